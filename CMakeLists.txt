@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.20)
+project(knuckle VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(KNUCKLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(KNUCKLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# Debian packages only: libeigen3-dev, libyaml-cpp-dev, libcli11-dev, libgtest-dev.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(GTest REQUIRED)
+
+# The planner library: scenario → model → problem → planner. No MuJoCo here (DESIGN.md §4).
+add_library(knuckle STATIC
+  src/scenario.cc
+  src/quasi_static.cc
+  src/finger_problem.cc
+  src/planner.cc
+  src/lattice_search.cc
+  src/trace.cc)
+target_include_directories(knuckle PUBLIC include)
+target_link_libraries(knuckle PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+
+add_executable(knuckle_cli tools/knuckle.cc tools/bench.cc)
+set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
+target_link_libraries(knuckle_cli PRIVATE knuckle CLI11::CLI11)
+
+enable_testing()
+include(GoogleTest)
+add_executable(knuckle_tests
+  tests/test_model.cc
+  tests/test_cost.cc
+  tests/test_problem.cc
+  tests/test_mcts_toy.cc
+  tests/test_planner.cc
+  tests/test_scenario.cc)
+target_link_libraries(knuckle_tests PRIVATE knuckle GTest::gtest_main)
+target_compile_definitions(knuckle_tests PRIVATE
+  KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
+  KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
+add_dependencies(knuckle_tests knuckle_cli)
+gtest_discover_tests(knuckle_tests DISCOVERY_TIMEOUT 60)

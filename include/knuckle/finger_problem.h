@@ -1,0 +1,121 @@
+// The decision problem of paper §III on the control lattice (DESIGN.md §2).
+//
+// A state is a lattice point of the controls (pressure and tension indices; control changes are
+// exact, paper §III) plus the joint deflections observed there. Only the deflections are noisy,
+// so the lattice point alone keys the planner's tree.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "knuckle/cost.h"
+#include "knuckle/rng.h"
+#include "knuckle/scenario.h"
+
+namespace knuckle {
+
+struct FingerState {
+  std::array<int, 3> p{0, 0, 0};  // pressure indices: P_j = p_j ΔP
+  int t = 0;                      // tension index: T = t ΔT
+  Eigen::Vector3d dtheta = Eigen::Vector3d::Zero();  // Δθ from neutral, rad (observed or sampled)
+
+  bool same_controls(const FingerState& o) const { return p == o.p && t == o.t; }
+};
+
+// The 8 actions: ±ΔP on one knuckle or ±ΔT on the tendon.
+enum Action : int { P1_up, P1_down, P2_up, P2_down, P3_up, P3_down, T_up, T_down };
+const char* action_name(int a);
+inline int reverse_of(int a) { return a ^ 1; }
+
+class FingerProblem {
+ public:
+  using State = FingerState;
+  static constexpr int kNumActions = 8;
+
+  explicit FingerProblem(const Scenario& s);
+
+  // Start of paper §III: P = 0, T = 0, θ = θ0.
+  State start() const { return State{}; }
+
+  // A state from known controls and measured angles (closed loop; rad).
+  State observed(const std::array<int, 3>& p, int t, const Eigen::Vector3d& theta_rad) const;
+
+  bool available(const State& s, int a) const;
+  // Transition of the planner's model: exact control change, stiffness drawn afresh
+  // (1 + σ ε) for this transition, Eq. 1 for the deflection. `cost` gets the planner's objective:
+  // the cost mode's step cost plus planner.step_penalty_nmm.
+  State step(const State& s, int a, Rng& rng, double& cost) const;
+  // The same, returning both costs (what summaries report).
+  State step(const State& s, int a, Rng& rng, StepCost& cost) const;
+  // The noise-free transition with the planner's objective (certainty-equivalent rollouts).
+  State step_mean(const State& s, int a, double& cost) const;
+  // The noise-free transition (σ ignored): what the exact lattice search walks.
+  State step_ideal(const State& s, int a, StepCost& cost) const;
+  bool is_goal(const State& s) const;
+  // Probability that the goal test passes on arriving at this lattice point, in closed form: with
+  // K = K_ideal (1 + σ ε_j), Δθ_j = Δθ_ideal,j / (1 + σ ε_j), so each joint's band on Δθ is a band
+  // on ε_j, and the joints' draws are independent. 0 or 1 when σ = 0. (The 0.05 floor on the
+  // stiffness factor is ignored; it matters only for σ near the validated maximum.)
+  double goal_probability(const State& s) const;
+
+  // Tree key: the lattice point, which the action determines exactly.
+  uint64_t key(const State& s) const { return key_of(s.p, s.t); }
+  uint64_t successor_key(const State& s, int a) const;
+
+  // The default policy "greedy toward the goal": heads for the cheapest goal lattice point of
+  // the noise-free model (pressures first, then tension), then dithers the tension when noise
+  // keeps the goal test failing. Angle-greedy would be blind here: with a slack tendon no
+  // pressure change moves any joint (Eq. 1, T = 0), so it pulls first and pays for it later.
+  int greedy_action(const State& s) const;
+  // Charged when a rollout stops short: N·mm per degree outside the tolerance, summed over joints.
+  double terminal_penalty(const State& s) const;
+
+  // Noise-free model.
+  Eigen::Vector3d ideal_dtheta(const std::array<int, 3>& p, int t) const;
+  bool ideal_is_goal(const std::array<int, 3>& p, int t) const;
+
+  struct Target {
+    bool exists = false;
+    std::array<int, 3> p{0, 0, 0};
+    int t = 0;
+    double cost_nmm = 0;  // cost of the monotone path start → target (pressures, then tension)
+  };
+  // The goal lattice point whose monotone path from the start is cheapest, and its cost in closed
+  // form: raising P_j from 0 to pΔP at T = 0 costs γΔP² p(p−1)/2 (the tendon is slack), then
+  // raising T to tΔT costs Σ_j r_j² ΔT² t(t−1) / (2 K_j). Exists iff the lattice holds a goal.
+  const Target& target() const { return target_; }
+
+  Eigen::Vector3d pressures_psi(const State& s) const;
+  double tension_n(const State& s) const { return s.t * tension_step_; }
+  Eigen::Vector3d angles_rad(const State& s) const { return finger_.neutral_rad + s.dtheta; }
+  int pressure_steps() const { return n_p_; }  // index range [0, n_p]
+  int tension_steps() const { return n_t_; }   // index range [0, n_t]
+  CostMode cost_mode() const { return cost_mode_; }
+  const FingerParams& finger() const { return finger_; }
+  const GoalParams& goal() const { return goal_; }
+
+  uint64_t key_of(const std::array<int, 3>& p, int t) const {
+    return ((static_cast<uint64_t>(p[0]) * (n_p_ + 1) + p[1]) * (n_p_ + 1) + p[2]) * (n_t_ + 1) + t;
+  }
+
+ private:
+  State apply(const State& s, int a) const;  // control change only
+  StepCost transition(const State& s, State& next, Rng* rng) const;
+  void find_target();
+
+  FingerParams finger_;
+  GoalParams goal_;
+  double pressure_step_, tension_step_, gamma_;
+  CostMode cost_mode_;
+  int n_p_, n_t_;
+  double penalty_per_rad_;
+  double step_penalty_;
+  std::array<std::vector<double>, 3> k_ideal_;  // K_j at each pressure index, N·mm/rad
+  std::array<std::vector<double>, 3> p_goal_;   // per joint, at [pressure index][tension index]
+  Target target_;
+};
+
+}  // namespace knuckle

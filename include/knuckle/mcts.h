@@ -1,0 +1,357 @@
+// Monte Carlo Tree Search over a small problem interface (paper Algorithm 1, with the changes
+// DESIGN.md §2 asks for). It knows nothing about fingers; tests run it on a toy problem too.
+//
+// What differs from a textbook UCT, and why:
+// - Transpositions. Nodes are keyed by the problem's deterministic key (for the finger: the
+//   control lattice point). Every sampled visit of a key feeds one set of statistics, so
+//   stiffness noise is averaged across all paths that reach it, and the table is reused from
+//   one real step to the next (the next root is usually already in it).
+// - No cycles inside a simulated path. An action leading to a key already on the path is not
+//   selectable: with non-negative costs no optimal path revisits a state, and it removes the
+//   "undo the last step" moves that a mean-cost UCT mistakes for progress.
+// - Bellman (min) backup by default. An edge's value is its mean immediate cost plus the best
+//   value of its child; a node's value is the min over its explored edges (or the mean of its
+//   rollouts while it has none). The mean of returns (`Backup::mean`, the paper's average) is kept
+//   for comparison: it lets one noisy rollout bias a whole subtree.
+// - Noise averaged in closed form (NoiseModel::expected, the default). Under noise the goal test
+//   passes on arriving at a state only with some probability p; a state's value is
+//   (1 − p) × its continuation. The problem supplies p and a noise-free step (`step_mean`), and
+//   tree and rollouts both use them, rollouts weighting each step by the probability of not yet
+//   being done. Sampling instead (NoiseModel::sampled, the paper's way) was measured to fail two
+//   ways: one noisy rollout per leaf swamps the small differences between first actions (the
+//   planner stalls; DESIGN.md §2 saw the same at σ = 0.05), and if only the rollouts are made
+//   noise-free, well-explored states near the goal carry the real cost of a noisy goal test
+//   while fresh leaves carry an optimistic rollout, so the planner flees the goal.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <concepts>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+#include <vector>
+
+#include "knuckle/rng.h"
+#include "knuckle/scenario.h"
+
+namespace knuckle {
+
+template <class P>
+concept MctsProblem = requires(const P& p, const typename P::State& s, int a, Rng& rng, double& cost) {
+  { P::kNumActions } -> std::convertible_to<int>;
+  { p.available(s, a) } -> std::same_as<bool>;
+  { p.step(s, a, rng, cost) } -> std::same_as<typename P::State>;  // samples a transition
+  { p.step_mean(s, a, cost) } -> std::same_as<typename P::State>;   // the noise-free model's
+  { p.goal_probability(s) } -> std::convertible_to<double>;  // P(goal test passes on arrival)
+  { p.is_goal(s) } -> std::same_as<bool>;
+  { p.key(s) } -> std::same_as<uint64_t>;
+  { p.successor_key(s, a) } -> std::same_as<uint64_t>;  // the key `step` will land on
+  { p.greedy_action(s) } -> std::same_as<int>;          // the problem's default policy
+  { p.terminal_penalty(s) } -> std::convertible_to<double>;
+};
+
+struct MctsSettings {
+  int iterations = 150;          // per search (0: time budget only)
+  double time_budget_s = 0.0;    // per search (0: none)
+  double exploration = 2.0;      // C in  Q − C sqrt(ln N_parent / N_child)  (cost units)
+  int tree_depth = 30;
+  RolloutPolicy rollout = RolloutPolicy::greedy;
+  double epsilon = 0.1;
+  int rollout_depth = 250;
+  NoiseModel noise = NoiseModel::expected;
+  Backup backup = Backup::min;
+  size_t max_nodes = 4'000'000;  // the table is cleared before a search that would exceed it
+
+  static MctsSettings from(const PlannerParams& p) {
+    MctsSettings m;
+    m.iterations = p.iterations;
+    m.time_budget_s = p.time_per_step_s;
+    m.exploration = p.exploration;
+    m.tree_depth = p.tree_depth;
+    m.rollout = p.rollout;
+    m.epsilon = p.epsilon;
+    m.rollout_depth = p.rollout_depth;
+    m.noise = p.noise;
+    m.backup = p.backup;
+    return m;
+  }
+};
+
+struct SearchStats {
+  int action = -1;       // best action at the root, −1 if none is available
+  int iterations = 0;
+  int max_depth = 0;     // deepest selection path
+  size_t nodes = 0;      // nodes in the table after the search
+  double seconds = 0;
+  double root_value = 0; // estimated cost to go from the root
+};
+
+template <MctsProblem P>
+class Mcts {
+ public:
+  using State = typename P::State;
+  static constexpr int A = P::kNumActions;
+
+  struct Edge {
+    int child = -1;  // node index, known after the first traversal
+    int n = 0;
+    double cost_sum = 0;    // immediate costs (averaged over noise)
+    double return_sum = 0;  // sampled cost to go through this edge (for Backup::mean)
+  };
+  struct Node {
+    uint64_t key = 0;
+    int visits = 0;          // selections made from here (Σ edge.n)
+    int arrivals = 0;        // transitions that landed here
+    double goal_sum = 0;     // Σ of their goal probabilities (0/1 samples, or exact p)
+    int rollouts = 0;
+    double rollout_sum = 0;
+    double value = 0;        // continuation value (cost to go if not already at the goal)
+    Edge edges[A];
+  };
+
+  Mcts(const P& problem, MctsSettings settings, uint64_t seed)
+      : problem_(problem), settings_(settings), rng_(seed) {}
+
+  // Runs one budget from `root` and returns the action to take.
+  SearchStats search(const State& root) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (nodes_.size() >= settings_.max_nodes) clear();
+    const int root_id = node_for(problem_.key(root));
+    SearchStats st;
+    for (;;) {
+      if (settings_.iterations > 0 && st.iterations >= settings_.iterations) break;
+      if (settings_.time_budget_s > 0 && (st.iterations & 15) == 0 &&
+          seconds_since(t0) >= settings_.time_budget_s)
+        break;
+      if (settings_.iterations == 0 && settings_.time_budget_s <= 0) break;
+      st.max_depth = std::max(st.max_depth, iterate(root_id, root));
+      ++st.iterations;
+    }
+    st.action = best_action(root_id, root);
+    st.nodes = nodes_.size();
+    st.root_value = nodes_[root_id].value;
+    st.seconds = seconds_since(t0);
+    return st;
+  }
+
+  void clear() {
+    nodes_.clear();
+    index_.clear();
+  }
+
+  // Inspection (tests, debugging): the node of a key, or nullptr.
+  const Node* find(uint64_t key) const {
+    auto it = index_.find(key);
+    return it == index_.end() ? nullptr : &nodes_[it->second];
+  }
+  // Value of taking `a` from a node: what selection and the final choice compare.
+  double q(const Node& n, int a) const {
+    const Edge& e = n.edges[a];
+    if (settings_.backup == Backup::mean) return e.return_sum / e.n;
+    return e.cost_sum / e.n + child_value(e.child);
+  }
+  size_t size() const { return nodes_.size(); }
+
+ private:
+  struct PathStep {
+    int node;
+    int action;
+    double cost;
+    double p_goal;  // of the transition's landing state
+  };
+
+  static double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  int node_for(uint64_t key) {
+    auto [it, inserted] = index_.try_emplace(key, static_cast<int>(nodes_.size()));
+    if (inserted) {
+      nodes_.emplace_back();
+      nodes_.back().key = key;
+    }
+    return it->second;
+  }
+
+  // Expected cost to go on arriving at a node: zero with the probability the goal test passes.
+  // Sampled, that probability is shrunk towards 0 by one pseudo-arrival so that one lucky draw
+  // does not make a node look like the goal (a sure goal node has no continuation: value 0).
+  double child_value(int id) const {
+    const Node& c = nodes_[id];
+    const double prior = settings_.noise == NoiseModel::sampled ? 1.0 : 0.0;
+    const double p_goal = c.arrivals > 0 ? c.goal_sum / (c.arrivals + prior) : 0.0;
+    return (1.0 - p_goal) * c.value;
+  }
+
+  struct Transition {
+    State next;
+    double cost = 0;
+    double p_goal = 0;  // sampled: 0 or 1; expected: the exact probability
+  };
+  Transition transition(const State& s, int a) {
+    Transition t;
+    if (settings_.noise == NoiseModel::expected) {
+      t.next = problem_.step_mean(s, a, t.cost);
+      t.p_goal = problem_.goal_probability(t.next);
+    } else {
+      t.next = problem_.step(s, a, rng_, t.cost);
+      t.p_goal = problem_.is_goal(t.next) ? 1.0 : 0.0;
+    }
+    return t;
+  }
+
+  bool on_path(uint64_t key) const {
+    return std::find(path_keys_.begin(), path_keys_.end(), key) != path_keys_.end();
+  }
+
+  // UCT for costs (paper's SELECTCHILD, argmin): untried actions first, the default policy's
+  // choice before the others so that the first child extends the rollout that valued the node.
+  int select(const Node& n, const State& s) const {
+    const int preferred = problem_.greedy_action(s);
+    int best = -1;
+    double best_score = std::numeric_limits<double>::infinity();
+    const double log_n = std::log(std::max(1, n.visits));
+    for (int k = -1; k < A; ++k) {
+      const int a = k < 0 ? preferred : k;
+      if (k >= 0 && a == preferred) continue;
+      if (a < 0 || a >= A || !problem_.available(s, a)) continue;
+      if (on_path(problem_.successor_key(s, a))) continue;
+      const Edge& e = n.edges[a];
+      if (e.n == 0) return a;
+      const double score = q(n, a) - settings_.exploration * std::sqrt(log_n / e.n);
+      if (score < best_score) best_score = score, best = a;
+    }
+    return best;
+  }
+
+  int random_action(const State& s) {
+    int avail[A], m = 0;
+    for (int a = 0; a < A; ++a)
+      if (problem_.available(s, a)) avail[m++] = a;
+    return m == 0 ? -1 : avail[rng_.below(m)];
+  }
+
+  int rollout_action(const State& s) {
+    switch (settings_.rollout) {
+      case RolloutPolicy::greedy: return problem_.greedy_action(s);
+      case RolloutPolicy::random: return random_action(s);
+      case RolloutPolicy::epsilon_greedy:
+        return rng_.uniform() < settings_.epsilon ? random_action(s) : problem_.greedy_action(s);
+    }
+    return -1;
+  }
+
+  // Paper's SIMULATE: follow the default policy and sum the costs until the goal; each step is
+  // weighted by the probability w of not being done yet (sampled: w is 1 until a goal, then 0).
+  // A rollout cut short by its depth is charged the problem's terminal penalty, weighted too.
+  double rollout(State s) {
+    double total = 0, w = 1;
+    for (int d = 0; d < settings_.rollout_depth; ++d) {
+      const int a = rollout_action(s);
+      if (a < 0 || !problem_.available(s, a)) break;
+      const Transition t = transition(s, a);
+      total += w * t.cost;
+      w *= 1.0 - t.p_goal;
+      s = t.next;
+      if (w < 1e-9) return total;
+    }
+    return total + w * problem_.terminal_penalty(s);
+  }
+
+  void refresh_value(Node& n) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < A; ++a)
+      if (n.edges[a].n > 0) best = std::min(best, q(n, a));
+    if (std::isfinite(best)) n.value = best;
+    else if (n.rollouts > 0) n.value = n.rollout_sum / n.rollouts;
+  }
+
+  void add_rollout(int id, const State& s) {
+    const double v = rollout(s);
+    Node& n = nodes_[id];
+    n.rollout_sum += v;
+    ++n.rollouts;
+    refresh_value(n);
+    leaf_value_ = v;
+  }
+
+  // One iteration: select and expand (paper's SELECTANDEXPAND), simulate, back up.
+  // Returns the depth of the selection path.
+  int iterate(int root_id, const State& root) {
+    path_.clear();
+    path_keys_.assign(1, nodes_[root_id].key);
+    int id = root_id;
+    State s = root;
+    leaf_value_ = 0;
+    for (int depth = 0;; ++depth) {
+      if (depth >= settings_.tree_depth) {
+        add_rollout(id, s);
+        break;
+      }
+      const int a = select(nodes_[id], s);
+      if (a < 0) {  // dead end: every move is unavailable or closes a cycle
+        add_rollout(id, s);
+        break;
+      }
+      const Transition t = transition(s, a);
+      int child = nodes_[id].edges[a].child;
+      if (child < 0) {
+        child = node_for(problem_.key(t.next));  // may reallocate nodes_: index, never hold refs
+        nodes_[id].edges[a].child = child;
+      }
+      path_.push_back({id, a, t.cost, t.p_goal});
+      Node& cn = nodes_[child];
+      ++cn.arrivals;
+      cn.goal_sum += t.p_goal;
+      if (t.p_goal >= 1.0) {  // surely done: nothing to go
+        leaf_value_ = 0;
+        break;
+      }
+      if (cn.visits == 0 && cn.rollouts == 0) {  // a new leaf: value it by a rollout
+        add_rollout(child, t.next);
+        break;
+      }
+      path_keys_.push_back(cn.key);
+      id = child;
+      s = t.next;
+    }
+    // Paper's BACKPROPAGATE, leaf to root.
+    double g = leaf_value_;
+    for (auto it = path_.rbegin(); it != path_.rend(); ++it) {
+      g = it->cost + (1.0 - it->p_goal) * g;
+      Node& n = nodes_[it->node];
+      Edge& e = n.edges[it->action];
+      ++e.n;
+      e.cost_sum += it->cost;
+      e.return_sum += g;
+      ++n.visits;
+      refresh_value(n);
+    }
+    return static_cast<int>(path_.size());
+  }
+
+  int best_action(int root_id, const State& root) const {
+    const Node& n = nodes_[root_id];
+    int best = -1;
+    double best_q = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < A; ++a) {
+      if (!problem_.available(root, a) || n.edges[a].n == 0) continue;
+      const double v = q(n, a);
+      if (v < best_q || (v == best_q && n.edges[a].n > n.edges[best].n)) best_q = v, best = a;
+    }
+    return best;
+  }
+
+  const P& problem_;
+  MctsSettings settings_;
+  Rng rng_;
+  std::vector<Node> nodes_;
+  std::unordered_map<uint64_t, int> index_;
+  std::vector<PathStep> path_;
+  std::vector<uint64_t> path_keys_;
+  double leaf_value_ = 0;
+};
+
+}  // namespace knuckle

@@ -1,0 +1,57 @@
+// Receding-horizon planning of a whole trajectory (paper Algorithm 1's outer loop): at every real
+// step the MCTS plans from the current state, the best action is executed, and the executed
+// transition draws its own stiffness noise. The exact lattice optimum lives in lattice_search.h.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "knuckle/cost.h"
+#include "knuckle/finger_problem.h"
+#include "knuckle/scenario.h"
+
+namespace knuckle {
+
+enum class PlanStatus { reached, cut_off, unreachable };
+const char* to_string(PlanStatus s);
+
+struct TraceRow {
+  int step = 0;
+  int action = -1;  // −1 for the start row
+  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  double t_n = 0;
+  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();
+  StepCost cost;        // of this step
+  StepCost cumulative;  // up to and including this step
+  double plan_s = 0;    // time spent choosing this step's action
+};
+
+struct PlanResult {
+  std::string method;  // "mcts" or "optimal"
+  PlanStatus status = PlanStatus::cut_off;
+  std::string reason;  // why it is unreachable or was cut off
+  std::vector<TraceRow> trace;  // row 0 is the start
+  double planning_s = 0;        // wall time of the whole trajectory's planning
+  long iterations = 0;          // MCTS iterations, or states the exact search settled
+  size_t nodes = 0;             // largest tree
+  int max_depth = 0;            // deepest selection path
+  int reversals = 0;            // steps that undo the previous step
+  int pressure_reversals = 0;   // … of which on a knuckle pressure
+
+  int steps() const { return static_cast<int>(trace.size()) - 1; }
+  const StepCost& total() const { return trace.back().cumulative; }
+};
+
+// Appends the executed step to a result's trace and counts reversals.
+void record_step(PlanResult& r, const FingerProblem& prob, const FingerState& next, int action,
+                 const StepCost& cost, double plan_s);
+// Starts a result: the start row.
+PlanResult begin_result(const std::string& method, const FingerProblem& prob, const FingerState& start);
+
+// Returns a reason if the goal cannot be reached (closed form, then the lattice), else "".
+std::string unreachable_reason(const FingerProblem& prob);
+
+PlanResult plan_mcts(const Scenario& s);
+
+}  // namespace knuckle

@@ -1,0 +1,118 @@
+// Scenario: every parameter of DESIGN.md §1–2 and the planner's settings, as plain structs.
+//
+// This is the only module that reads files. Units at this edge are the paper's (deg, psi,
+// N·mm/rad, mm, N); `finger.neutral_rad` and `goal.angles_rad` are converted once on load.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace knuckle {
+
+// Bad input from a user: which file, which key, what was expected. The CLI exits with 2.
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(const std::string& file, const std::string& key, const std::string& what);
+  const std::string& file() const { return file_; }
+  const std::string& key() const { return key_; }
+  const std::string& detail() const { return detail_; }  // what was expected, without file/key
+
+ private:
+  std::string file_, key_, detail_;
+};
+
+struct FingerParams {
+  Eigen::Vector3d neutral_rad = Eigen::Vector3d::Zero();  // θ0_j
+  Eigen::Vector3d k0_nmm_per_rad = Eigen::Vector3d::Constant(100.0);  // K0_j
+  double alpha_per_psi = 0.3;                              // α: K = K0 (1 + α P)
+  Eigen::Vector3d moment_arm_mm = Eigen::Vector3d::Ones(); // r_j
+  double pressure_max_psi = 5.0;                           // hard limit of the paper
+  double tension_max_n = 150.0;                            // T_max
+  double sigma = 0.0;  // stiffness uncertainty, fraction of ideal K (paper Fig. 4)
+};
+
+struct GoalParams {
+  std::string name;                                    // "pinch", "wrap", ...
+  Eigen::Vector3d angles_rad = Eigen::Vector3d::Zero(); // θ*_j
+  double tolerance_rad = 1.0 * M_PI / 180.0;           // every |θ_j − θ*_j| ≤ this
+};
+
+enum class CostMode { eq2, positive_work };
+
+struct ProblemParams {
+  double pressure_step_psi = 0.25;  // ΔP
+  double tension_step_n = 1.0;      // ΔT
+  CostMode cost = CostMode::positive_work;
+  double gamma = 20.0;              // γ of Eq. 2, N·mm/psi²
+};
+
+enum class RolloutPolicy { greedy, random, epsilon_greedy };
+enum class Backup { min, mean };
+enum class NoiseModel { expected, sampled };
+
+struct PlannerParams {
+  int iterations = 150;          // per real step (0: only the time budget counts)
+  double time_per_step_s = 0.0;  // 0: no time budget (a time budget makes plans machine-dependent)
+  double exploration = 2.0;      // UCT constant C, N·mm
+  int tree_depth = 30;           // longest selection path from the root
+  RolloutPolicy rollout = RolloutPolicy::greedy;
+  double epsilon = 0.1;          // for epsilon_greedy
+  int rollout_depth = 250;       // rollout steps before the terminal penalty is charged
+  // How the planner treats stiffness noise (mcts.h says why):
+  // expected: averaged in closed form (noise-free step costs, exact goal probability per state);
+  // sampled: every tree step and rollout draws its noise, like the paper's Algorithm 1.
+  NoiseModel noise = NoiseModel::expected;
+  double terminal_penalty_per_deg = 10.0;  // N·mm per degree left to the goal
+  Backup backup = Backup::min;
+  // Added to every step of the planner's objective only (never to reported costs). Eq. 2 makes
+  // the first step off zero pressure or zero tension free, so without it an undo-redo cycle ties
+  // with progress and the planner wanders; 0.01 N·mm × ~80 steps is below 1 % of a grasp's cost.
+  double step_penalty_nmm = 0.01;   // min: Bellman backup of the best child; mean: the paper's average
+  int step_cap = 600;            // real steps before the run is cut off
+  double cutoff_s = 100.0;       // the paper's overall cut-off, wall seconds
+  uint64_t seed = 1;
+};
+
+struct Scenario {
+  std::string source = "<defaults>";  // file the scenario came from (for messages)
+  FingerParams finger;
+  GoalParams goal;
+  ProblemParams problem;
+  PlannerParams planner;
+};
+
+// Reads and validates a scenario file; throws ScenarioError naming file, key and expectation.
+Scenario load_scenario(const std::string& path);
+
+// Parses scenario text (what load_scenario does after reading); `source` names it in errors.
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
+
+// Checks every range; `source` is reported as the file. Throws ScenarioError.
+void validate(const Scenario& s);
+
+// Command-line overrides of the common keys; re-validated, errors name the flag.
+struct Overrides {
+  std::optional<uint64_t> seed;
+  std::optional<double> sigma;
+  std::optional<Eigen::Vector3d> neutral_deg;
+  std::optional<int> iterations;
+  std::optional<std::string> cost;  // "eq2" | "positive_work"
+};
+void apply_overrides(Scenario& s, const Overrides& o);
+
+const char* to_string(CostMode m);
+const char* to_string(RolloutPolicy p);
+const char* to_string(Backup b);
+const char* to_string(NoiseModel m);
+CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key);
+
+// The scenario as YAML in the file format (what was run, overrides included).
+std::string to_yaml(const Scenario& s);
+
+inline double deg2rad(double deg) { return deg * M_PI / 180.0; }
+inline double rad2deg(double rad) { return rad * 180.0 / M_PI; }
+
+}  // namespace knuckle

@@ -1,0 +1,194 @@
+#include "knuckle/finger_problem.h"
+
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+#include "knuckle/quasi_static.h"
+#include "knuckle/stiffness.h"
+
+namespace knuckle {
+
+const char* action_name(int a) {
+  static const char* names[] = {"P1+", "P1-", "P2+", "P2-", "P3+", "P3-", "T+", "T-"};
+  return a >= 0 && a < 8 ? names[a] : "start";
+}
+
+FingerProblem::FingerProblem(const Scenario& s)
+    : finger_(s.finger),
+      goal_(s.goal),
+      pressure_step_(s.problem.pressure_step_psi),
+      tension_step_(s.problem.tension_step_n),
+      gamma_(s.problem.gamma),
+      cost_mode_(s.problem.cost),
+      // A small slack so that 5 / 0.25 is 20 steps, not 19.999…
+      n_p_(static_cast<int>(std::floor(s.finger.pressure_max_psi / s.problem.pressure_step_psi + 1e-9))),
+      n_t_(static_cast<int>(std::floor(s.finger.tension_max_n / s.problem.tension_step_n + 1e-9))),
+      penalty_per_rad_(s.planner.terminal_penalty_per_deg * 180.0 / M_PI),
+      step_penalty_(s.planner.step_penalty_nmm) {
+  for (int j = 0; j < 3; ++j) {
+    k_ideal_[j].resize(n_p_ + 1);
+    for (int i = 0; i <= n_p_; ++i)
+      k_ideal_[j][i] = finger_.k0_nmm_per_rad[j] * (1.0 + finger_.alpha_per_psi * i * pressure_step_);
+  }
+  // Per-joint goal probabilities (see goal_probability): a joint's band depends only on its own
+  // pressure index and the tension index.
+  for (int j = 0; j < 3; ++j) {
+    p_goal_[j].resize(static_cast<size_t>(n_p_ + 1) * (n_t_ + 1));
+    const double lo = goal_.angles_rad[j] - goal_.tolerance_rad - finger_.neutral_rad[j];
+    const double hi = goal_.angles_rad[j] + goal_.tolerance_rad - finger_.neutral_rad[j];
+    const double sigma = finger_.sigma;
+    auto phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+    for (int i = 0; i <= n_p_; ++i)
+      for (int t = 0; t <= n_t_; ++t) {
+        const double d = finger_.moment_arm_mm[j] * t * tension_step_ / k_ideal_[j][i];
+        double p;
+        if (sigma == 0.0 || d == 0.0) p = (d >= lo && d <= hi) ? 1.0 : 0.0;
+        else if (hi <= 0.0) p = 0.0;
+        else {
+          // d / f ∈ [lo, hi], f = 1 + σ ε > 0  ⇔  f ∈ [d / hi, d / lo] (no upper end if lo ≤ 0).
+          const double a = (d / hi - 1.0) / sigma;
+          p = lo > 0.0 ? phi((d / lo - 1.0) / sigma) - phi(a) : 1.0 - phi(a);
+        }
+        p_goal_[j][static_cast<size_t>(i) * (n_t_ + 1) + t] = p;
+      }
+  }
+  find_target();
+}
+
+double FingerProblem::goal_probability(const State& s) const {
+  double p = 1.0;
+  for (int j = 0; j < 3; ++j) p *= p_goal_[j][static_cast<size_t>(s.p[j]) * (n_t_ + 1) + s.t];
+  return p;
+}
+
+FingerState FingerProblem::observed(const std::array<int, 3>& p, int t, const Eigen::Vector3d& theta_rad) const {
+  for (int j = 0; j < 3; ++j) assert(p[j] >= 0 && p[j] <= n_p_);
+  assert(t >= 0 && t <= n_t_);
+  return State{p, t, theta_rad - finger_.neutral_rad};
+}
+
+Eigen::Vector3d FingerProblem::pressures_psi(const State& s) const {
+  return Eigen::Vector3d(s.p[0], s.p[1], s.p[2]) * pressure_step_;
+}
+
+bool FingerProblem::available(const State& s, int a) const {
+  const bool up = (a & 1) == 0;
+  if (a < T_up) {
+    const int i = s.p[a / 2];
+    return up ? i < n_p_ : i > 0;
+  }
+  return up ? s.t < n_t_ : s.t > 0;
+}
+
+FingerState FingerProblem::apply(const State& s, int a) const {
+  assert(available(s, a));
+  State n = s;
+  const int d = (a & 1) == 0 ? 1 : -1;
+  if (a < T_up) n.p[a / 2] += d;
+  else n.t += d;
+  return n;
+}
+
+uint64_t FingerProblem::successor_key(const State& s, int a) const { return key(apply(s, a)); }
+
+Eigen::Vector3d FingerProblem::ideal_dtheta(const std::array<int, 3>& p, int t) const {
+  const Eigen::Vector3d k(k_ideal_[0][p[0]], k_ideal_[1][p[1]], k_ideal_[2][p[2]]);
+  return deflection(k, finger_.moment_arm_mm, t * tension_step_);
+}
+
+StepCost FingerProblem::transition(const State& s, State& next, Rng* rng) const {
+  Eigen::Vector3d k(k_ideal_[0][next.p[0]], k_ideal_[1][next.p[1]], k_ideal_[2][next.p[2]]);
+  if (rng && finger_.sigma > 0)
+    for (int j = 0; j < 3; ++j) k[j] *= stiffness_factor(finger_.sigma, *rng);  // Fig. 4, drawn afresh
+  next.dtheta = deflection(k, finger_.moment_arm_mm, next.t * tension_step_);  // Eq. 1
+  return step_cost(s.dtheta, next.dtheta, k, pressures_psi(s), pressures_psi(next), gamma_);  // Eq. 2
+}
+
+FingerState FingerProblem::step(const State& s, int a, Rng& rng, StepCost& cost) const {
+  State n = apply(s, a);
+  cost = transition(s, n, &rng);
+  return n;
+}
+
+FingerState FingerProblem::step_ideal(const State& s, int a, StepCost& cost) const {
+  State n = apply(s, a);
+  cost = transition(s, n, nullptr);
+  return n;
+}
+
+FingerState FingerProblem::step_mean(const State& s, int a, double& cost) const {
+  StepCost c;
+  State n = step_ideal(s, a, c);
+  cost = c.of(cost_mode_) + step_penalty_;
+  return n;
+}
+
+FingerState FingerProblem::step(const State& s, int a, Rng& rng, double& cost) const {
+  StepCost c;
+  State n = step(s, a, rng, c);
+  cost = c.of(cost_mode_) + step_penalty_;
+  return n;
+}
+
+bool FingerProblem::is_goal(const State& s) const {
+  const Eigen::Vector3d err = finger_.neutral_rad + s.dtheta - goal_.angles_rad;
+  return err.cwiseAbs().maxCoeff() <= goal_.tolerance_rad;
+}
+
+bool FingerProblem::ideal_is_goal(const std::array<int, 3>& p, int t) const {
+  return is_goal(State{p, t, ideal_dtheta(p, t)});
+}
+
+double FingerProblem::terminal_penalty(const State& s) const {
+  const Eigen::Vector3d err = finger_.neutral_rad + s.dtheta - goal_.angles_rad;
+  return penalty_per_rad_ * (err.cwiseAbs().array() - goal_.tolerance_rad).cwiseMax(0.0).sum();
+}
+
+void FingerProblem::find_target() {
+  // Joints are independent once the tension is fixed (Eq. 1 is diagonal), so for each tension
+  // index pick, per joint, the cheapest pressure that puts that joint within tolerance.
+  const double dp2 = pressure_step_ * pressure_step_, dt2 = tension_step_ * tension_step_;
+  target_ = Target{};
+  double best = std::numeric_limits<double>::infinity();
+  for (int t = 0; t <= n_t_; ++t) {
+    const double tension = t * tension_step_;
+    std::array<int, 3> p{};
+    double total = 0;
+    bool ok = true;
+    for (int j = 0; j < 3 && ok; ++j) {
+      const double r = finger_.moment_arm_mm[j];
+      double bj = std::numeric_limits<double>::infinity();
+      for (int i = 0; i <= n_p_; ++i) {
+        const double dth = r * tension / k_ideal_[j][i];
+        if (std::fabs(finger_.neutral_rad[j] + dth - goal_.angles_rad[j]) > goal_.tolerance_rad) continue;
+        const double c = gamma_ * dp2 * i * (i - 1) / 2.0 + r * r * dt2 * t * (t - 1.0) / (2.0 * k_ideal_[j][i]);
+        if (c < bj) bj = c, p[j] = i;
+      }
+      ok = std::isfinite(bj);
+      total += bj;
+    }
+    if (ok && total < best) {
+      best = total;
+      target_ = Target{true, p, t, total};
+    }
+  }
+}
+
+int FingerProblem::greedy_action(const State& s) const {
+  if (!target_.exists) return T_up;  // nothing to head for: keep the rollout moving (penalised)
+  // Pressures first: at low tension a pressure step costs only its pump work.
+  int worst = -1, gap = 0;
+  for (int j = 0; j < 3; ++j)
+    if (target_.p[j] - s.p[j] > gap) gap = target_.p[j] - s.p[j], worst = j;
+  if (worst >= 0) return 2 * worst;  // Pj+
+  for (int j = 0; j < 3; ++j)
+    if (s.p[j] - target_.p[j] > gap) gap = s.p[j] - target_.p[j], worst = j;
+  if (worst >= 0) return 2 * worst + 1;  // Pj−
+  if (s.t < target_.t) return T_up;
+  if (s.t > target_.t) return T_down;
+  // On the target but the (noisy) goal test failed: step off and back to redraw.
+  return s.t > 0 ? T_down : T_up;
+}
+
+}  // namespace knuckle

@@ -1,0 +1,96 @@
+#include "knuckle/lattice_search.h"
+
+#include <chrono>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <vector>
+
+#include "knuckle/finger_problem.h"
+
+namespace knuckle {
+
+PlanResult plan_optimal(const Scenario& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const FingerProblem prob(s);
+  const FingerState start = prob.start();
+  PlanResult r = begin_result("optimal", prob, start);
+  r.reason = unreachable_reason(prob);
+  if (!r.reason.empty()) {
+    r.status = PlanStatus::unreachable;
+    return r;
+  }
+  const int np = prob.pressure_steps() + 1, nt = prob.tension_steps() + 1;
+  const size_t n = static_cast<size_t>(np) * np * np * nt;
+  auto decode = [&](uint64_t id) {
+    FingerState st;
+    st.t = static_cast<int>(id % nt);
+    id /= nt;
+    st.p[2] = static_cast<int>(id % np);
+    id /= np;
+    st.p[1] = static_cast<int>(id % np);
+    st.p[0] = static_cast<int>(id / np);
+    st.dtheta = prob.ideal_dtheta(st.p, st.t);
+    return st;
+  };
+
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int8_t> via(n, -1);  // action that reached the state on its best path
+  std::vector<bool> done(n, false);
+  using Item = std::pair<double, uint64_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  const uint64_t start_id = prob.key(start);
+  dist[start_id] = 0;
+  open.push({0.0, start_id});
+  int64_t goal_id = -1;
+  while (!open.empty()) {
+    const auto [d, id] = open.top();
+    open.pop();
+    if (done[id]) continue;
+    done[id] = true;
+    ++r.iterations;
+    const FingerState st = decode(id);
+    if (prob.is_goal(st)) {
+      goal_id = static_cast<int64_t>(id);
+      break;
+    }
+    for (int a = 0; a < FingerProblem::kNumActions; ++a) {
+      if (!prob.available(st, a)) continue;
+      StepCost c;
+      const FingerState nx = prob.step_ideal(st, a, c);
+      const uint64_t nid = prob.key(nx);
+      const double nd = d + c.positive_work;
+      if (nd < dist[nid]) {
+        dist[nid] = nd;
+        via[nid] = static_cast<int8_t>(a);
+        open.push({nd, nid});
+      }
+    }
+  }
+  if (goal_id < 0) {  // cannot happen when the target exists; kept as a clear verdict
+    r.status = PlanStatus::unreachable;
+    r.reason = "no goal state on the lattice";
+    return r;
+  }
+  // Walk the best path back, then replay it forward to fill the trace with both costs.
+  std::vector<int> actions;
+  for (uint64_t id = static_cast<uint64_t>(goal_id); id != start_id;) {
+    const int a = via[id];
+    actions.push_back(a);
+    FingerState st = decode(id);
+    const int rev = reverse_of(a);
+    StepCost unused;
+    id = prob.key(prob.step_ideal(st, rev, unused));
+  }
+  FingerState st = start;
+  for (auto it = actions.rbegin(); it != actions.rend(); ++it) {
+    StepCost c;
+    st = prob.step_ideal(st, *it, c);
+    record_step(r, prob, st, *it, c, 0.0);
+  }
+  r.status = PlanStatus::reached;
+  r.planning_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace knuckle

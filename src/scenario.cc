@@ -1,0 +1,328 @@
+#include "knuckle/scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace knuckle {
+
+ScenarioError::ScenarioError(const std::string& file, const std::string& key,
+                             const std::string& what)
+    : std::runtime_error(file + ": " + (key.empty() ? "" : "key '" + key + "': ") + what),
+      file_(file),
+      key_(key),
+      detail_(what) {}
+
+const char* to_string(CostMode m) { return m == CostMode::eq2 ? "eq2" : "positive_work"; }
+const char* to_string(RolloutPolicy p) {
+  switch (p) {
+    case RolloutPolicy::greedy: return "greedy";
+    case RolloutPolicy::random: return "random";
+    case RolloutPolicy::epsilon_greedy: return "epsilon_greedy";
+  }
+  return "?";
+}
+const char* to_string(Backup b) { return b == Backup::min ? "min" : "mean"; }
+const char* to_string(NoiseModel m) { return m == NoiseModel::expected ? "expected" : "sampled"; }
+
+CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key) {
+  if (text == "eq2") return CostMode::eq2;
+  if (text == "positive_work") return CostMode::positive_work;
+  throw ScenarioError(file, key, "expected 'eq2' or 'positive_work', got '" + text + "'");
+}
+
+namespace {
+
+// Reads typed values out of one YAML document, naming the file and the dotted key on error.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw ScenarioError(file_, key, what);
+  }
+
+  std::string where(const YAML::Node& n) const {
+    const YAML::Mark m = n.Mark();
+    return m.line >= 0 ? " (line " + std::to_string(m.line + 1) + ")" : "";
+  }
+
+  // A mapping whose keys must all be in `known`.
+  void check_map(const YAML::Node& n, const std::string& key, const std::set<std::string>& known) const {
+    if (!n.IsMap()) fail(key, "expected a mapping" + where(n));
+    for (const auto& kv : n) {
+      const std::string k = kv.first.as<std::string>();
+      if (!known.count(k)) {
+        std::string list;
+        for (const auto& s : known) list += (list.empty() ? "" : ", ") + s;
+        fail(key.empty() ? k : key + "." + k, "unknown key" + where(kv.first) + "; expected one of: " + list);
+      }
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "expected a number" + where(n));
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v)) fail(key, "expected a finite number, got '" + n.Scalar() + "'" + where(n));
+      return v;
+    } catch (const YAML::BadConversion&) {
+      fail(key, "expected a number, got '" + n.Scalar() + "'" + where(n));
+    }
+  }
+
+  long long integer(const YAML::Node& n, const std::string& key) const {
+    const double v = number(n, key);
+    if (v != std::floor(v) || std::fabs(v) > 9e15)
+      fail(key, "expected a whole number, got '" + n.Scalar() + "'" + where(n));
+    return static_cast<long long>(v);
+  }
+
+  std::string text(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "expected a string" + where(n));
+    return n.Scalar();
+  }
+
+  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsSequence() || n.size() != 3) fail(key, "expected a list of 3 numbers" + where(n));
+    Eigen::Vector3d v;
+    for (int j = 0; j < 3; ++j) v[j] = number(n[j], key + "[" + std::to_string(j) + "]");
+    return v;
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+};
+
+void read_finger(const Reader& r, const YAML::Node& n, FingerParams& f) {
+  r.check_map(n, "finger", {"neutral_deg", "k0_nmm_per_rad", "alpha_per_psi", "moment_arm_mm",
+                            "pressure_max_psi", "tension_max_n", "sigma"});
+  if (n["neutral_deg"]) f.neutral_rad = r.vec3(n["neutral_deg"], "finger.neutral_deg") * (M_PI / 180.0);
+  else r.fail("finger.neutral_deg", "missing; expected a list of 3 angles in degrees");
+  if (n["k0_nmm_per_rad"]) f.k0_nmm_per_rad = r.vec3(n["k0_nmm_per_rad"], "finger.k0_nmm_per_rad");
+  if (n["alpha_per_psi"]) f.alpha_per_psi = r.number(n["alpha_per_psi"], "finger.alpha_per_psi");
+  if (n["moment_arm_mm"]) f.moment_arm_mm = r.vec3(n["moment_arm_mm"], "finger.moment_arm_mm");
+  if (n["pressure_max_psi"]) f.pressure_max_psi = r.number(n["pressure_max_psi"], "finger.pressure_max_psi");
+  if (n["tension_max_n"]) f.tension_max_n = r.number(n["tension_max_n"], "finger.tension_max_n");
+  if (n["sigma"]) f.sigma = r.number(n["sigma"], "finger.sigma");
+}
+
+void read_goal(const Reader& r, const YAML::Node& n, GoalParams& g) {
+  r.check_map(n, "goal", {"name", "angles_deg", "tolerance_deg"});
+  if (n["name"]) g.name = r.text(n["name"], "goal.name");
+  if (n["angles_deg"]) g.angles_rad = r.vec3(n["angles_deg"], "goal.angles_deg") * (M_PI / 180.0);
+  else r.fail("goal.angles_deg", "missing; expected a list of 3 angles in degrees");
+  if (n["tolerance_deg"]) g.tolerance_rad = deg2rad(r.number(n["tolerance_deg"], "goal.tolerance_deg"));
+}
+
+void read_problem(const Reader& r, const YAML::Node& n, ProblemParams& p) {
+  r.check_map(n, "problem", {"pressure_step_psi", "tension_step_n", "cost", "gamma"});
+  if (n["pressure_step_psi"]) p.pressure_step_psi = r.number(n["pressure_step_psi"], "problem.pressure_step_psi");
+  if (n["tension_step_n"]) p.tension_step_n = r.number(n["tension_step_n"], "problem.tension_step_n");
+  if (n["cost"]) p.cost = parse_cost_mode(r.text(n["cost"], "problem.cost"), r.file(), "problem.cost");
+  if (n["gamma"]) p.gamma = r.number(n["gamma"], "problem.gamma");
+}
+
+void read_planner(const Reader& r, const YAML::Node& n, PlannerParams& p) {
+  r.check_map(n, "planner", {"iterations", "time_per_step_s", "exploration", "tree_depth", "rollout",
+                             "epsilon", "rollout_depth", "noise", "terminal_penalty_per_deg", "step_penalty_nmm", "backup",
+                             "step_cap", "cutoff_s", "seed"});
+  auto int_key = [&](const char* k, int& out) {
+    if (!n[k]) return;
+    const long long v = r.integer(n[k], std::string("planner.") + k);
+    if (v < 0 || v > 100000000) r.fail(std::string("planner.") + k, "expected a whole number in [0, 1e8], got " + std::to_string(v));
+    out = static_cast<int>(v);
+  };
+  int_key("iterations", p.iterations);
+  int_key("tree_depth", p.tree_depth);
+  int_key("rollout_depth", p.rollout_depth);
+  int_key("step_cap", p.step_cap);
+  if (n["time_per_step_s"]) p.time_per_step_s = r.number(n["time_per_step_s"], "planner.time_per_step_s");
+  if (n["exploration"]) p.exploration = r.number(n["exploration"], "planner.exploration");
+  if (n["epsilon"]) p.epsilon = r.number(n["epsilon"], "planner.epsilon");
+  if (n["terminal_penalty_per_deg"]) p.terminal_penalty_per_deg = r.number(n["terminal_penalty_per_deg"], "planner.terminal_penalty_per_deg");
+  if (n["step_penalty_nmm"]) p.step_penalty_nmm = r.number(n["step_penalty_nmm"], "planner.step_penalty_nmm");
+  if (n["cutoff_s"]) p.cutoff_s = r.number(n["cutoff_s"], "planner.cutoff_s");
+  if (n["rollout"]) {
+    const std::string v = r.text(n["rollout"], "planner.rollout");
+    if (v == "greedy") p.rollout = RolloutPolicy::greedy;
+    else if (v == "random") p.rollout = RolloutPolicy::random;
+    else if (v == "epsilon_greedy") p.rollout = RolloutPolicy::epsilon_greedy;
+    else r.fail("planner.rollout", "expected 'greedy', 'random' or 'epsilon_greedy', got '" + v + "'");
+  }
+  if (n["noise"]) {
+    const std::string v = r.text(n["noise"], "planner.noise");
+    if (v == "expected") p.noise = NoiseModel::expected;
+    else if (v == "sampled") p.noise = NoiseModel::sampled;
+    else r.fail("planner.noise", "expected 'expected' or 'sampled', got '" + v + "'");
+  }
+  if (n["backup"]) {
+    const std::string v = r.text(n["backup"], "planner.backup");
+    if (v == "min") p.backup = Backup::min;
+    else if (v == "mean") p.backup = Backup::mean;
+    else r.fail("planner.backup", "expected 'min' or 'mean', got '" + v + "'");
+  }
+  if (n["seed"]) {
+    const long long v = r.integer(n["seed"], "planner.seed");
+    if (v < 0) r.fail("planner.seed", "expected a whole number ≥ 0, got " + std::to_string(v));
+    p.seed = static_cast<uint64_t>(v);
+  }
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
+  Reader r(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    r.fail("", "not valid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
+  }
+  Scenario s;
+  s.source = source;
+  if (!root || root.IsNull()) r.fail("", "empty file; expected a mapping with finger, goal, problem, planner");
+  r.check_map(root, "", {"finger", "goal", "problem", "planner"});
+  if (!root["finger"]) r.fail("finger", "missing section; expected the finger's parameters");
+  if (!root["goal"]) r.fail("goal", "missing section; expected the goal pose");
+  read_finger(r, root["finger"], s.finger);
+  read_goal(r, root["goal"], s.goal);
+  if (root["problem"]) read_problem(r, root["problem"], s.problem);
+  if (root["planner"]) read_planner(r, root["planner"], s.planner);
+  validate(s);
+  return s;
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path, "", "cannot open the file (missing or unreadable); expected a scenario YAML file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path);
+}
+
+void validate(const Scenario& s) {
+  const std::string& f = s.source;
+  auto need = [&](bool ok, const std::string& key, const std::string& what) {
+    if (!ok) throw ScenarioError(f, key, what);
+  };
+  auto num = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  const FingerParams& fp = s.finger;
+  for (int j = 0; j < 3; ++j) {
+    const std::string i = "[" + std::to_string(j) + "]";
+    const double nd = rad2deg(fp.neutral_rad[j]);
+    need(nd >= -180 && nd <= 180, "finger.neutral_deg" + i, "expected an angle in [-180, 180] deg, got " + num(nd));
+    need(fp.k0_nmm_per_rad[j] > 0, "finger.k0_nmm_per_rad" + i,
+         "expected a stiffness > 0 N·mm/rad, got " + num(fp.k0_nmm_per_rad[j]));
+    need(fp.moment_arm_mm[j] > 0, "finger.moment_arm_mm" + i, "expected a moment arm > 0 mm, got " + num(fp.moment_arm_mm[j]));
+    const double gd = rad2deg(s.goal.angles_rad[j]);
+    need(gd >= -180 && gd <= 180, "goal.angles_deg" + i, "expected an angle in [-180, 180] deg, got " + num(gd));
+  }
+  need(fp.alpha_per_psi >= 0, "finger.alpha_per_psi", "expected a gain ≥ 0 1/psi, got " + num(fp.alpha_per_psi));
+  need(fp.pressure_max_psi > 0 && fp.pressure_max_psi <= 5.0, "finger.pressure_max_psi",
+       "expected a limit in (0, 5] psi (5 psi is the knuckle's hard limit), got " + num(fp.pressure_max_psi));
+  need(fp.tension_max_n > 0, "finger.tension_max_n", "expected a tension > 0 N, got " + num(fp.tension_max_n));
+  need(fp.sigma >= 0 && fp.sigma <= 0.5, "finger.sigma",
+       "expected a fraction of the ideal stiffness in [0, 0.5], got " + num(fp.sigma));
+  const double tol = rad2deg(s.goal.tolerance_rad);
+  need(tol > 0 && tol <= 45, "goal.tolerance_deg", "expected a tolerance in (0, 45] deg, got " + num(tol));
+
+  const ProblemParams& pp = s.problem;
+  need(pp.pressure_step_psi > 0 && pp.pressure_step_psi <= fp.pressure_max_psi, "problem.pressure_step_psi",
+       "expected a step in (0, pressure_max_psi] psi, got " + num(pp.pressure_step_psi));
+  need(pp.tension_step_n > 0 && pp.tension_step_n <= fp.tension_max_n, "problem.tension_step_n",
+       "expected a step in (0, tension_max_n] N, got " + num(pp.tension_step_n));
+  need(fp.pressure_max_psi / pp.pressure_step_psi <= 400, "problem.pressure_step_psi",
+       "expected at most 400 pressure steps per knuckle, got " + num(fp.pressure_max_psi / pp.pressure_step_psi));
+  need(fp.tension_max_n / pp.tension_step_n <= 20000, "problem.tension_step_n",
+       "expected at most 20000 tension steps, got " + num(fp.tension_max_n / pp.tension_step_n));
+  need(pp.gamma >= 0, "problem.gamma", "expected γ ≥ 0 N·mm/psi², got " + num(pp.gamma));
+
+  const PlannerParams& pl = s.planner;
+  need(pl.iterations > 0 || pl.time_per_step_s > 0, "planner.iterations",
+       "expected iterations ≥ 1 (or a time_per_step_s > 0), got " + std::to_string(pl.iterations));
+  need(pl.time_per_step_s >= 0, "planner.time_per_step_s", "expected seconds ≥ 0, got " + num(pl.time_per_step_s));
+  need(pl.exploration >= 0, "planner.exploration", "expected C ≥ 0 N·mm, got " + num(pl.exploration));
+  need(pl.tree_depth >= 1, "planner.tree_depth", "expected a depth ≥ 1, got " + std::to_string(pl.tree_depth));
+  need(pl.epsilon >= 0 && pl.epsilon <= 1, "planner.epsilon", "expected a probability in [0, 1], got " + num(pl.epsilon));
+  need(pl.terminal_penalty_per_deg >= 0, "planner.terminal_penalty_per_deg",
+       "expected a penalty ≥ 0 N·mm/deg, got " + num(pl.terminal_penalty_per_deg));
+  need(pl.step_penalty_nmm >= 0, "planner.step_penalty_nmm", "expected a penalty ≥ 0 N·mm, got " + num(pl.step_penalty_nmm));
+  need(pl.step_cap >= 1, "planner.step_cap", "expected a step cap ≥ 1, got " + std::to_string(pl.step_cap));
+  need(pl.cutoff_s > 0, "planner.cutoff_s", "expected a cut-off > 0 s, got " + num(pl.cutoff_s));
+}
+
+void apply_overrides(Scenario& s, const Overrides& o) {
+  if (o.seed) s.planner.seed = *o.seed;
+  if (o.sigma) s.finger.sigma = *o.sigma;
+  if (o.neutral_deg) s.finger.neutral_rad = *o.neutral_deg * (M_PI / 180.0);
+  if (o.iterations) s.planner.iterations = *o.iterations;
+  if (o.cost) s.problem.cost = parse_cost_mode(*o.cost, "command line", "--cost");
+  try {
+    validate(s);
+  } catch (const ScenarioError& e) {
+    // Name the flag that set the bad value, not only the file it was meant to override.
+    static const std::pair<const char*, const char*> flags[] = {
+        {"finger.sigma", "--sigma"}, {"finger.neutral_deg", "--neutral"}, {"planner.iterations", "--iters"}};
+    for (const auto& [key, flag] : flags)
+      if (e.key().rfind(key, 0) == 0)
+        throw ScenarioError(s.source + " with " + flag, e.key(), e.detail());
+    throw;
+  }
+}
+
+std::string to_yaml(const Scenario& s) {
+  std::ostringstream o;
+  o.precision(17);
+  auto v3 = [&](const Eigen::Vector3d& v, double scale) {
+    std::ostringstream t;
+    t.precision(12);
+    t << "[" << v[0] * scale << ", " << v[1] * scale << ", " << v[2] * scale << "]";
+    return t.str();
+  };
+  const double d = 180.0 / M_PI;
+  o << "finger:\n"
+    << "  neutral_deg: " << v3(s.finger.neutral_rad, d) << "\n"
+    << "  k0_nmm_per_rad: " << v3(s.finger.k0_nmm_per_rad, 1) << "\n"
+    << "  alpha_per_psi: " << s.finger.alpha_per_psi << "\n"
+    << "  moment_arm_mm: " << v3(s.finger.moment_arm_mm, 1) << "\n"
+    << "  pressure_max_psi: " << s.finger.pressure_max_psi << "\n"
+    << "  tension_max_n: " << s.finger.tension_max_n << "\n"
+    << "  sigma: " << s.finger.sigma << "\n"
+    << "goal:\n"
+    << "  name: " << (s.goal.name.empty() ? "goal" : s.goal.name) << "\n"
+    << "  angles_deg: " << v3(s.goal.angles_rad, d) << "\n"
+    << "  tolerance_deg: " << s.goal.tolerance_rad * d << "\n"
+    << "problem:\n"
+    << "  pressure_step_psi: " << s.problem.pressure_step_psi << "\n"
+    << "  tension_step_n: " << s.problem.tension_step_n << "\n"
+    << "  cost: " << to_string(s.problem.cost) << "\n"
+    << "  gamma: " << s.problem.gamma << "\n"
+    << "planner:\n"
+    << "  iterations: " << s.planner.iterations << "\n"
+    << "  time_per_step_s: " << s.planner.time_per_step_s << "\n"
+    << "  exploration: " << s.planner.exploration << "\n"
+    << "  tree_depth: " << s.planner.tree_depth << "\n"
+    << "  rollout: " << to_string(s.planner.rollout) << "\n"
+    << "  epsilon: " << s.planner.epsilon << "\n"
+    << "  rollout_depth: " << s.planner.rollout_depth << "\n"
+    << "  noise: " << to_string(s.planner.noise) << "\n"
+    << "  terminal_penalty_per_deg: " << s.planner.terminal_penalty_per_deg << "\n"
+    << "  step_penalty_nmm: " << s.planner.step_penalty_nmm << "\n"
+    << "  backup: " << to_string(s.planner.backup) << "\n"
+    << "  step_cap: " << s.planner.step_cap << "\n"
+    << "  cutoff_s: " << s.planner.cutoff_s << "\n"
+    << "  seed: " << s.planner.seed << "\n";
+  return o.str();
+}
+
+}  // namespace knuckle

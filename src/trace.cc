@@ -1,0 +1,136 @@
+#include "knuckle/trace.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace knuckle {
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
+    out << text;
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error(path + ": write failed (" + std::strerror(errno) + ")");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string err = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot rename the finished file into place (" + err + ")");
+  }
+}
+
+namespace {
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+}  // namespace
+
+std::string trace_csv(const PlanResult& r) {
+  std::ostringstream o;
+  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg,"
+       "cost_eq2_nmm,cost_positive_work_nmm,cum_eq2_nmm,cum_positive_work_nmm,plan_s\n";
+  for (const TraceRow& w : r.trace) {
+    o << w.step << ',' << action_name(w.action);
+    for (int j = 0; j < 3; ++j) o << ',' << fmt("%.4f", w.p_psi[j]);
+    o << ',' << fmt("%.4f", w.t_n);
+    for (int j = 0; j < 3; ++j) o << ',' << fmt("%.6f", rad2deg(w.theta_rad[j]));
+    o << ',' << fmt("%.9g", w.cost.eq2) << ',' << fmt("%.9g", w.cost.positive_work) << ','
+      << fmt("%.9g", w.cumulative.eq2) << ',' << fmt("%.9g", w.cumulative.positive_work) << ','
+      << fmt("%.6f", w.plan_s) << '\n';
+  }
+  return o.str();
+}
+
+std::string trace_json(const PlanResult& r) {
+  std::ostringstream o;
+  o << "[\n";
+  for (size_t i = 0; i < r.trace.size(); ++i) {
+    const TraceRow& w = r.trace[i];
+    o << "  {\"step\": " << w.step << ", \"action\": \"" << action_name(w.action) << "\", \"p_psi\": ["
+      << fmt("%.4f", w.p_psi[0]) << ", " << fmt("%.4f", w.p_psi[1]) << ", " << fmt("%.4f", w.p_psi[2])
+      << "], \"t_n\": " << fmt("%.4f", w.t_n) << ", \"theta_deg\": [" << fmt("%.6f", rad2deg(w.theta_rad[0]))
+      << ", " << fmt("%.6f", rad2deg(w.theta_rad[1])) << ", " << fmt("%.6f", rad2deg(w.theta_rad[2]))
+      << "], \"cost_eq2_nmm\": " << fmt("%.9g", w.cost.eq2) << ", \"cost_positive_work_nmm\": "
+      << fmt("%.9g", w.cost.positive_work) << ", \"cum_eq2_nmm\": " << fmt("%.9g", w.cumulative.eq2)
+      << ", \"cum_positive_work_nmm\": " << fmt("%.9g", w.cumulative.positive_work)
+      << ", \"plan_s\": " << fmt("%.6f", w.plan_s) << "}" << (i + 1 < r.trace.size() ? "," : "") << "\n";
+  }
+  o << "]\n";
+  return o.str();
+}
+
+void write_trace(const std::string& path, const PlanResult& r) {
+  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  write_file_atomic(path, json ? trace_json(r) : trace_csv(r));
+}
+
+namespace {
+std::string deg3(const Eigen::Vector3d& v_rad) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.2f, %.2f, %.2f", rad2deg(v_rad[0]), rad2deg(v_rad[1]), rad2deg(v_rad[2]));
+  return b;
+}
+std::string json_escape(const std::string& t) {
+  std::string o;
+  for (char c : t) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o;
+}
+}  // namespace
+
+std::string summary_text(const Scenario& s, const PlanResult& r) {
+  const TraceRow& f = r.trace.back();
+  char b[2048];
+  std::snprintf(b, sizeof b,
+                "method           %s (planner cost: %s, sigma %.3g, seed %llu)\n"
+                "goal             %s (%s) deg from neutral (%s) deg\n"
+                "status           %s%s%s\n"
+                "steps            %d (reversals %d, of which pressure %d)\n"
+                "cost eq2         %.3f N·mm\n"
+                "cost pos. work   %.3f N·mm\n"
+                "planning time    %.4f s (%ld %s)\n"
+                "final P          %.2f, %.2f, %.2f psi\n"
+                "final T          %.2f N\n"
+                "final theta      %s deg\n",
+                r.method.c_str(), to_string(s.problem.cost), s.finger.sigma,
+                static_cast<unsigned long long>(s.planner.seed), s.goal.name.c_str(), deg3(s.goal.angles_rad).c_str(),
+                deg3(s.finger.neutral_rad).c_str(), to_string(r.status), r.reason.empty() ? "" : ": ",
+                r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.total().eq2,
+                r.total().positive_work, r.planning_s, r.iterations,
+                r.method == "optimal" ? "states settled" : "iterations", f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
+                deg3(f.theta_rad).c_str());
+  return b;
+}
+
+std::string summary_json(const Scenario& s, const PlanResult& r) {
+  const TraceRow& f = r.trace.back();
+  std::ostringstream o;
+  o.precision(10);
+  o << "{\"method\": \"" << r.method << "\", \"goal\": \"" << json_escape(s.goal.name) << "\", \"status\": \""
+    << to_string(r.status) << "\", \"reason\": \"" << json_escape(r.reason) << "\", \"sigma\": " << s.finger.sigma
+    << ", \"seed\": " << s.planner.seed << ", \"planner_cost\": \"" << to_string(s.problem.cost)
+    << "\", \"steps\": " << r.steps() << ", \"cost_eq2_nmm\": " << r.total().eq2
+    << ", \"cost_positive_work_nmm\": " << r.total().positive_work << ", \"planning_s\": " << r.planning_s
+    << ", \"iterations\": " << r.iterations << ", \"nodes\": " << r.nodes << ", \"max_depth\": " << r.max_depth
+    << ", \"reversals\": " << r.reversals << ", \"pressure_reversals\": " << r.pressure_reversals
+    << ", \"final_p_psi\": [" << f.p_psi[0] << ", " << f.p_psi[1] << ", " << f.p_psi[2] << "], \"final_t_n\": " << f.t_n
+    << ", \"final_theta_deg\": [" << rad2deg(f.theta_rad[0]) << ", " << rad2deg(f.theta_rad[1]) << ", "
+    << rad2deg(f.theta_rad[2]) << "]}\n";
+  return o.str();
+}
+
+}  // namespace knuckle

@@ -1,0 +1,157 @@
+#include "bench.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <vector>
+
+#include "knuckle/lattice_search.h"
+#include "knuckle/planner.h"
+#include "knuckle/scenario.h"
+#include "knuckle/trace.h"
+
+namespace knuckle {
+namespace {
+
+struct Stat {
+  double mean = 0, sd = 0, median = 0;
+};
+Stat stat(std::vector<double> v) {
+  Stat s;
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x;
+  s.mean /= v.size();
+  for (double x : v) s.sd += (x - s.mean) * (x - s.mean);
+  s.sd = v.size() > 1 ? std::sqrt(s.sd / (v.size() - 1)) : 0;
+  std::sort(v.begin(), v.end());
+  s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  return s;
+}
+
+struct Variant {
+  std::string name;
+  double sigma;
+  CostMode cost;
+  void (*tweak)(Scenario&);
+};
+
+struct Row {
+  std::string grasp, variant, cost;
+  double sigma;
+  int runs = 0, reached = 0;
+  Stat pw, eq2, steps, reversals, pressure_reversals, plan_s;
+  double iters_per_s = 0, ratio = 0;
+};
+
+}  // namespace
+
+int run_bench(const BenchOptions& o) {
+  std::vector<Variant> variants = {
+      {"knuckle", 0.0, CostMode::positive_work, nullptr},
+      {"knuckle", 0.10, CostMode::positive_work, nullptr},
+      {"knuckle", 0.0, CostMode::eq2, nullptr},
+  };
+  if (o.ablation) {
+    variants.push_back({"mean-backup", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.backup = Backup::mean; }});
+    variants.push_back({"mean-backup", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.backup = Backup::mean; }});
+    variants.push_back({"eps-greedy", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.rollout = RolloutPolicy::epsilon_greedy; s.planner.epsilon = 0.2; }});
+    variants.push_back({"eps-greedy", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.rollout = RolloutPolicy::epsilon_greedy; s.planner.epsilon = 0.2; }});
+    variants.push_back({"random-rollout", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.rollout = RolloutPolicy::random; }});
+    variants.push_back({"greedy-only", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.iterations = 1; }});
+    variants.push_back({"greedy-only", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.iterations = 1; }});
+  }
+
+  std::vector<Row> rows;
+  std::ostringstream opt_json;
+  std::printf("exact lattice optimum (Dijkstra, positive_work; time is the median of 3 runs)\n");
+  std::printf("%-6s %10s %10s %6s %12s %10s\n", "grasp", "pw N·mm", "eq2 N·mm", "steps", "settled", "time s");
+  for (const char* grasp : {"pinch", "wrap"}) {
+    const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
+    std::vector<double> times;
+    PlanResult opt;
+    for (int k = 0; k < 3; ++k) {
+      opt = plan_optimal(base);
+      times.push_back(opt.planning_s);
+    }
+    const double t_opt = stat(times).median;
+    std::printf("%-6s %10.3f %10.3f %6d %12ld %10.3f\n", grasp, opt.total().positive_work, opt.total().eq2,
+                opt.steps(), opt.iterations, t_opt);
+    opt_json << (opt_json.tellp() > 0 ? ", " : "") << "{\"grasp\": \"" << grasp
+             << "\", \"positive_work_nmm\": " << opt.total().positive_work << ", \"eq2_nmm\": " << opt.total().eq2
+             << ", \"steps\": " << opt.steps() << ", \"time_s\": " << t_opt << "}";
+
+    for (const Variant& v : variants) {
+      Row row;
+      row.grasp = grasp;
+      row.variant = v.name;
+      row.sigma = v.sigma;
+      row.cost = to_string(v.cost);
+      std::vector<double> pw, eq2, steps, rev, prev, ps;
+      long iters = 0;
+      double plan_total = 0;
+      for (int seed = 1; seed <= o.seeds; ++seed) {
+        Scenario s = base;
+        s.finger.sigma = v.sigma;
+        s.problem.cost = v.cost;
+        s.planner.seed = static_cast<uint64_t>(seed);
+        if (v.tweak) v.tweak(s);
+        const PlanResult r = plan_mcts(s);
+        ++row.runs;
+        row.reached += r.status == PlanStatus::reached;
+        pw.push_back(r.total().positive_work);
+        eq2.push_back(r.total().eq2);
+        steps.push_back(r.steps());
+        rev.push_back(r.reversals);
+        prev.push_back(r.pressure_reversals);
+        ps.push_back(r.planning_s);
+        iters += r.iterations;
+        plan_total += r.planning_s;
+        std::fprintf(stderr, "\rbench %s %s sigma=%.2f %s: seed %d/%d", grasp, v.name.c_str(), v.sigma,
+                     row.cost.c_str(), seed, o.seeds);
+      }
+      std::fprintf(stderr, "\n");
+      row.pw = stat(pw);
+      row.eq2 = stat(eq2);
+      row.steps = stat(steps);
+      row.reversals = stat(rev);
+      row.pressure_reversals = stat(prev);
+      row.plan_s = stat(ps);
+      row.iters_per_s = plan_total > 0 ? iters / plan_total : 0;
+      row.ratio = row.pw.mean / opt.total().positive_work;
+      rows.push_back(row);
+    }
+  }
+
+  std::printf("\nMCTS, %d seeds per row (cost columns: mean ± sd of the executed path; ratio: mean "
+              "positive-work cost / exact optimum; time per whole trajectory)\n",
+              o.seeds);
+  std::printf("%-6s %-14s %5s %-13s %7s %17s %17s %6s %6s %8s %8s %9s %9s %10s\n", "grasp", "variant", "sigma",
+              "planner cost", "reached", "pos. work N·mm", "eq2 N·mm", "ratio", "steps", "revers.", "p-revers.",
+              "mean s", "median s", "iter/s");
+  std::ostringstream js;
+  js << "{\"seeds\": " << o.seeds << ", \"optimum\": [" << opt_json.str() << "], \"rows\": [";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    char reached[16];
+    std::snprintf(reached, sizeof reached, "%d/%d", r.reached, r.runs);
+    std::printf("%-6s %-14s %5.2f %-13s %7s %8.2f ± %6.2f %8.2f ± %6.2f %6.3f %6.1f %8.1f %9.1f %9.4f %9.4f %10.0f\n",
+                r.grasp.c_str(), r.variant.c_str(), r.sigma, r.cost.c_str(), reached, r.pw.mean, r.pw.sd, r.eq2.mean,
+                r.eq2.sd, r.ratio, r.steps.mean, r.reversals.mean, r.pressure_reversals.mean, r.plan_s.mean,
+                r.plan_s.median, r.iters_per_s);
+    js << (i ? ", " : "") << "{\"grasp\": \"" << r.grasp << "\", \"variant\": \"" << r.variant
+       << "\", \"sigma\": " << r.sigma << ", \"planner_cost\": \"" << r.cost << "\", \"runs\": " << r.runs
+       << ", \"reached\": " << r.reached << ", \"positive_work_mean\": " << r.pw.mean
+       << ", \"positive_work_sd\": " << r.pw.sd << ", \"eq2_mean\": " << r.eq2.mean << ", \"eq2_sd\": " << r.eq2.sd
+       << ", \"ratio_to_optimum\": " << r.ratio << ", \"steps_mean\": " << r.steps.mean
+       << ", \"reversals_mean\": " << r.reversals.mean << ", \"pressure_reversals_mean\": " << r.pressure_reversals.mean
+       << ", \"plan_s_mean\": " << r.plan_s.mean << ", \"plan_s_median\": " << r.plan_s.median
+       << ", \"iterations_per_s\": " << r.iters_per_s << "}";
+  }
+  js << "]}\n";
+  if (!o.json_path.empty()) write_file_atomic(o.json_path, js.str());
+  return 0;
+}
+
+}  // namespace knuckle

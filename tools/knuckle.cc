@@ -1,0 +1,130 @@
+// knuckle: plan, compare with the exact optimum, benchmark.
+//
+// Exit status: 0 success, 1 the run failed (e.g. the goal was not reached is NOT a failure: it is
+// reported in the summary), 2 bad input (scenario file, flags).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "bench.h"
+#include "knuckle/lattice_search.h"
+#include "knuckle/planner.h"
+#include "knuckle/scenario.h"
+#include "knuckle/trace.h"
+
+using namespace knuckle;
+
+namespace {
+
+Eigen::Vector3d parse_triple(const std::string& text, const std::string& flag) {
+  std::stringstream ss(text);
+  std::string part;
+  Eigen::Vector3d v;
+  int n = 0;
+  while (std::getline(ss, part, ',')) {
+    if (n >= 3) break;
+    try {
+      size_t used = 0;
+      v[n] = std::stod(part, &used);
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw ScenarioError("command line", flag, "expected three numbers like 50,0,0, got '" + text + "'");
+    }
+    ++n;
+  }
+  if (n != 3 || std::getline(ss, part, ','))
+    throw ScenarioError("command line", flag, "expected three numbers like 50,0,0, got '" + text + "'");
+  return v;
+}
+
+struct CommonFlags {
+  std::string scenario;
+  std::string out;
+  std::string summary_json;
+  std::optional<uint64_t> seed;
+  std::optional<double> sigma;
+  std::string neutral;
+  std::optional<int> iters;
+  std::string cost;
+
+  void add(CLI::App* app, bool planner_flags) {
+    app->add_option("scenario", scenario, "scenario file, e.g. models/pinch.yaml")->required();
+    app->add_option("--out", out, "per-step trace: .csv or .json");
+    app->add_option("--summary-json", summary_json, "write the summary as JSON here");
+    app->add_option("--neutral", neutral, "neutral angles in degrees, e.g. 50,0,0");
+    if (planner_flags) {
+      app->add_option("--seed", seed, "planner seed");
+      app->add_option("--sigma", sigma, "stiffness uncertainty, fraction of ideal K");
+      app->add_option("--iters", iters, "MCTS iterations per step");
+      app->add_option("--cost", cost, "cost the planner minimises: positive_work | eq2");
+    }
+  }
+
+  Scenario load() const {
+    Scenario s = load_scenario(scenario);
+    Overrides o;
+    o.seed = seed;
+    o.sigma = sigma;
+    o.iterations = iters;
+    if (!neutral.empty()) o.neutral_deg = parse_triple(neutral, "--neutral");
+    if (!cost.empty()) o.cost = cost;
+    apply_overrides(s, o);
+    return s;
+  }
+};
+
+int report(const Scenario& s, const PlanResult& r, const CommonFlags& f) {
+  std::cout << summary_text(s, r);
+  if (!f.out.empty()) write_trace(f.out, r);
+  if (!f.summary_json.empty()) write_file_atomic(f.summary_json, summary_json(s, r));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"knuckle: energy-optimal control of a variable-stiffness tendon-driven finger"};
+  app.require_subcommand(1);
+
+  CommonFlags plan_flags, opt_flags;
+  CLI::App* plan = app.add_subcommand("plan", "plan a trajectory with MCTS (receding horizon)");
+  plan_flags.add(plan, true);
+  CLI::App* opt = app.add_subcommand("optimal", "the exact lattice optimum (Dijkstra, positive_work)");
+  opt_flags.add(opt, false);
+
+  BenchOptions bench_opts;
+  CLI::App* bench = app.add_subcommand("bench", "planner benchmark: reach rate, cost vs optimum, time");
+  bench->add_option("--models", bench_opts.models_dir, "folder holding pinch.yaml and wrap.yaml");
+  bench->add_option("--seeds", bench_opts.seeds, "seeds per configuration")->check(CLI::Range(1, 1000));
+  bench->add_option("--json", bench_opts.json_path, "also write the figures as JSON");
+  bench->add_flag("--ablation", bench_opts.ablation, "add the paper-faithful and other-rollout variants");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "knuckle: " << e.what() << "\n" << "run 'knuckle --help' for usage\n";
+    return 2;
+  }
+
+  try {
+    if (*plan) {
+      const Scenario s = plan_flags.load();
+      return report(s, plan_mcts(s), plan_flags);
+    }
+    if (*opt) {
+      const Scenario s = opt_flags.load();
+      return report(s, plan_optimal(s), opt_flags);
+    }
+    if (*bench) return run_bench(bench_opts);
+  } catch (const ScenarioError& e) {
+    std::cerr << "knuckle: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "knuckle: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
