@@ -1,1 +1,173 @@
+// Scenario files and the command line: every bad input names file, key and expectation, exit 2.
 #include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+#include "knuckle/scenario.h"
+
+using namespace knuckle;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int status;
+  std::string output;  // stdout and stderr
+};
+
+CliRun cli(const std::string& args) {
+  const std::string cmd = std::string(KNUCKLE_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+class ScenarioFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("knuckle_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    base_ = read(KNUCKLE_MODELS "/pinch.yaml");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // The shipped pinch scenario with one line replaced (by its leading text).
+  std::string variant(const std::string& starts_with, const std::string& line) {
+    std::string out, l;
+    std::istringstream in(base_);
+    bool replaced = false;
+    while (std::getline(in, l)) {
+      if (!replaced && l.find(starts_with) == 0) {
+        out.append(line).append("\n");
+        replaced = true;
+      } else {
+        out.append(l).append("\n");
+      }
+    }
+    EXPECT_TRUE(replaced) << starts_with;
+    const std::string path = (dir_ / ("s" + std::to_string(count_++) + ".yaml")).string();
+    std::ofstream(path) << out;
+    return path;
+  }
+
+  fs::path dir_;
+  std::string base_;
+  int count_ = 0;
+};
+
+void expect_bad(const CliRun& r, const std::string& file, const std::string& key, const std::string& expected) {
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(file), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+}
+
+}  // namespace
+
+TEST(Scenario, ShippedFilesLoadWithTheirGoals) {
+  const Scenario p = load_scenario(KNUCKLE_MODELS "/pinch.yaml");
+  EXPECT_EQ(p.goal.name, "pinch");
+  EXPECT_NEAR(rad2deg(p.goal.angles_rad[0]), 85.0, 1e-12);
+  EXPECT_NEAR(rad2deg(p.finger.neutral_rad[0]), 50.0, 1e-12);
+  EXPECT_EQ(p.problem.cost, CostMode::positive_work);
+  const Scenario w = load_scenario(KNUCKLE_MODELS "/wrap.yaml");
+  EXPECT_NEAR(rad2deg(w.goal.angles_rad[1]), 40.0, 1e-12);
+  // What to_yaml writes reads back to the same scenario.
+  const Scenario again = parse_scenario(to_yaml(w), "round trip");
+  EXPECT_EQ(to_yaml(again), to_yaml(w));
+}
+
+TEST_F(ScenarioFiles, UnknownKey) {
+  const std::string f = variant("  sigma:", "  sigmaa: 0.1");
+  expect_bad(cli("plan " + f), f, "finger.sigmaa", "unknown key");
+}
+
+TEST_F(ScenarioFiles, WrongType) {
+  const std::string f = variant("  tension_max_n:", "  tension_max_n: lots");
+  expect_bad(cli("plan " + f), f, "finger.tension_max_n", "expected a number, got 'lots'");
+  const std::string g = variant("  neutral_deg:", "  neutral_deg: [50, 0]");
+  expect_bad(cli("plan " + g), g, "finger.neutral_deg", "expected a list of 3 numbers");
+}
+
+TEST_F(ScenarioFiles, PressureLimitAboveFivePsi) {
+  const std::string f = variant("  pressure_max_psi:", "  pressure_max_psi: 6");
+  expect_bad(cli("plan " + f), f, "finger.pressure_max_psi", "expected a limit in (0, 5] psi");
+}
+
+TEST_F(ScenarioFiles, NegativeStiffness) {
+  const std::string f = variant("  k0_nmm_per_rad:", "  k0_nmm_per_rad: [100, -5, 100]");
+  expect_bad(cli("plan " + f), f, "finger.k0_nmm_per_rad[1]", "expected a stiffness > 0");
+}
+
+TEST_F(ScenarioFiles, NegativeSigma) {
+  const std::string f = variant("  sigma:", "  sigma: -0.1");
+  expect_bad(cli("plan " + f), f, "finger.sigma", "expected a fraction of the ideal stiffness in [0, 0.5]");
+}
+
+TEST_F(ScenarioFiles, ZeroStep) {
+  const std::string f = variant("  tension_step_n:", "  tension_step_n: 0");
+  expect_bad(cli("plan " + f), f, "problem.tension_step_n", "expected a step in (0, tension_max_n] N");
+  const std::string g = variant("  pressure_step_psi:", "  pressure_step_psi: 0");
+  expect_bad(cli("optimal " + g), g, "problem.pressure_step_psi", "expected a step in (0, pressure_max_psi]");
+}
+
+TEST_F(ScenarioFiles, BadEnumAndNotYaml) {
+  const std::string f = variant("  cost:", "  cost: energy");
+  expect_bad(cli("plan " + f), f, "problem.cost", "expected 'eq2' or 'positive_work'");
+  const std::string g = (dir_ / "broken.yaml").string();
+  std::ofstream(g) << "finger: [1, 2\n";
+  expect_bad(cli("plan " + g), g, "", "not valid YAML");
+}
+
+TEST_F(ScenarioFiles, MissingFile) {
+  const std::string f = (dir_ / "nope.yaml").string();
+  expect_bad(cli("plan " + f), f, "", "cannot open the file");
+}
+
+TEST_F(ScenarioFiles, BadFlagsNameTheFlag) {
+  expect_bad(cli(std::string("plan ") + KNUCKLE_MODELS "/pinch.yaml --sigma -1"), "--sigma", "finger.sigma",
+             "expected a fraction");
+  expect_bad(cli(std::string("plan ") + KNUCKLE_MODELS "/pinch.yaml --neutral 50,0"), "command line", "--neutral",
+             "expected three numbers");
+  const CliRun r = cli(std::string("plan ") + KNUCKLE_MODELS "/pinch.yaml --iters many");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--iters"), std::string::npos) << r.output;
+}
+
+TEST_F(ScenarioFiles, UnreachableGoalIsReportedBeforePlanningWithTheReason) {
+  const CliRun r = cli(std::string("plan ") + KNUCKLE_MODELS "/pinch.yaml --neutral 25,0,0");
+  EXPECT_EQ(r.status, 3) << r.output;  // 3: the goal is unreachable
+  EXPECT_NE(r.output.find("unreachable"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("joint 1 (proximal)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("K_max/K_min = 2.50"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("steps            0"), std::string::npos) << r.output;
+}
+
+TEST_F(ScenarioFiles, TraceIsWrittenWholeAndUnwritablePathFailsCleanly) {
+  const std::string csv = (dir_ / "t.csv").string(), json = (dir_ / "t.json").string();
+  CliRun r = cli(std::string("plan ") + KNUCKLE_MODELS "/pinch.yaml --out " + csv);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string text = read(csv);
+  EXPECT_EQ(text.rfind("step,action,p1_psi", 0), 0u);
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 76);  // header, start row, 74 steps
+  r = cli(std::string("optimal ") + KNUCKLE_MODELS "/wrap.yaml --out " + json);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(read(json).rfind("[\n  {\"step\": 0", 0), 0u);
+  const std::string bad = (dir_ / "no_such_dir" / "t.csv").string();
+  r = cli(std::string("plan ") + KNUCKLE_MODELS "/pinch.yaml --out " + bad);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find(bad), std::string::npos) << r.output;
+  for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos);
+}

@@ -1,7 +1,8 @@
 // knuckle: plan, compare with the exact optimum, benchmark.
 //
-// Exit status: 0 success, 1 the run failed (e.g. the goal was not reached is NOT a failure: it is
-// reported in the summary), 2 bad input (scenario file, flags).
+// Exit status: 0 the goal was reached (or the command succeeded), 1 a run-time failure (e.g. an
+// unwritable output), 2 bad input (scenario file, flags), 3 the goal is unreachable (the summary
+// says why), 4 the plan was cut off (step cap or the overall cut-off).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -79,6 +80,11 @@ int report(const Scenario& s, const PlanResult& r, const CommonFlags& f) {
   std::cout << summary_text(s, r);
   if (!f.out.empty()) write_trace(f.out, r);
   if (!f.summary_json.empty()) write_file_atomic(f.summary_json, summary_json(s, r));
+  switch (r.status) {
+    case PlanStatus::reached: return 0;
+    case PlanStatus::unreachable: return 3;
+    case PlanStatus::cut_off: return 4;
+  }
   return 0;
 }
 
@@ -86,6 +92,7 @@ int report(const Scenario& s, const PlanResult& r, const CommonFlags& f) {
 
 int main(int argc, char** argv) {
   CLI::App app{"knuckle: energy-optimal control of a variable-stiffness tendon-driven finger"};
+  app.footer("Exit status: 0 reached, 1 run-time failure, 2 bad input, 3 goal unreachable, 4 cut off.");
   app.require_subcommand(1);
 
   CommonFlags plan_flags, opt_flags;
