@@ -103,6 +103,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 "cost eq2         %.3f N·mm\n"
                 "cost pos. work   %.3f N·mm\n"
                 "planning time    %.4f s (%ld %s)\n"
+                "tree             %zu nodes at most, deepest selection path %d\n"
                 "final P          %.2f, %.2f, %.2f psi\n"
                 "final T          %.2f N\n"
                 "final theta      %s deg\n",
@@ -111,7 +112,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 deg3(s.finger.neutral_rad).c_str(), to_string(r.status), r.reason.empty() ? "" : ": ",
                 r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.total().eq2,
                 r.total().positive_work, r.planning_s, r.iterations,
-                r.method == "optimal" ? "states settled" : "iterations", f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
+                r.method == "optimal" ? "states settled" : "iterations", r.nodes, r.max_depth, f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
                 deg3(f.theta_rad).c_str());
   return b;
 }

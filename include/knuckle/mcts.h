@@ -112,7 +112,7 @@ class Mcts {
   };
 
   Mcts(const P& problem, MctsSettings settings, uint64_t seed)
-      : problem_(problem), settings_(settings), rng_(seed) {}
+      : problem_(problem), settings_(settings), rng_(seed), crn_seed_(Rng::derive(seed, 0xC0FFEE)) {}
 
   // Runs one budget from `root` and returns the action to take.
   SearchStats search(const State& root) {
@@ -190,13 +190,13 @@ class Mcts {
     double cost = 0;
     double p_goal = 0;  // sampled: 0 or 1; expected: the exact probability
   };
-  Transition transition(const State& s, int a) {
+  Transition transition(const State& s, int a, Rng& rng) {
     Transition t;
     if (settings_.noise == NoiseModel::expected) {
       t.next = problem_.step_mean(s, a, t.cost);
       t.p_goal = problem_.goal_probability(t.next);
     } else {
-      t.next = problem_.step(s, a, rng_, t.cost);
+      t.next = problem_.step(s, a, rng, t.cost);
       t.p_goal = problem_.is_goal(t.next) ? 1.0 : 0.0;
     }
     return t;
@@ -226,19 +226,19 @@ class Mcts {
     return best;
   }
 
-  int random_action(const State& s) {
-    int avail[A], m = 0;
-    for (int a = 0; a < A; ++a)
-      if (problem_.available(s, a)) avail[m++] = a;
-    return m == 0 ? -1 : avail[rng_.below(m)];
+  // One draw among all A actions whatever is available (an unavailable one falls back to the
+  // default policy), so that common random streams stay aligned between neighbouring states.
+  int random_action(const State& s, Rng& rng) const {
+    const int a = rng.below(A);
+    return problem_.available(s, a) ? a : problem_.greedy_action(s);
   }
 
-  int rollout_action(const State& s) {
+  int rollout_action(const State& s, Rng& rng) const {
     switch (settings_.rollout) {
       case RolloutPolicy::greedy: return problem_.greedy_action(s);
-      case RolloutPolicy::random: return random_action(s);
+      case RolloutPolicy::random: return random_action(s, rng);
       case RolloutPolicy::epsilon_greedy:
-        return rng_.uniform() < settings_.epsilon ? random_action(s) : problem_.greedy_action(s);
+        return rng.uniform() < settings_.epsilon ? random_action(s, rng) : problem_.greedy_action(s);
     }
     return -1;
   }
@@ -246,12 +246,17 @@ class Mcts {
   // Paper's SIMULATE: follow the default policy and sum the costs until the goal; each step is
   // weighted by the probability w of not being done yet (sampled: w is 1 until a goal, then 0).
   // A rollout cut short by its depth is charged the problem's terminal penalty, weighted too.
-  double rollout(State s) {
+  // Common random numbers: the k-th rollout from any node draws the k-th random stream, so two
+  // leaves are compared under the same random moves (and, sampled, the same stiffness draws).
+  // With independent streams, ε-greedy rollouts were noisier than the true differences between
+  // nearly free first steps (a few hundredths of N·mm) and the planner wandered at T ≈ 0.
+  double rollout(State s, int k) {
+    Rng rng(Rng::derive(crn_seed_, static_cast<uint64_t>(k)));
     double total = 0, w = 1;
     for (int d = 0; d < settings_.rollout_depth; ++d) {
-      const int a = rollout_action(s);
+      const int a = rollout_action(s, rng);
       if (a < 0 || !problem_.available(s, a)) break;
-      const Transition t = transition(s, a);
+      const Transition t = transition(s, a, rng);
       total += w * t.cost;
       w *= 1.0 - t.p_goal;
       s = t.next;
@@ -269,7 +274,7 @@ class Mcts {
   }
 
   void add_rollout(int id, const State& s) {
-    const double v = rollout(s);
+    const double v = rollout(s, nodes_[id].rollouts);
     Node& n = nodes_[id];
     n.rollout_sum += v;
     ++n.rollouts;
@@ -295,7 +300,7 @@ class Mcts {
         add_rollout(id, s);
         break;
       }
-      const Transition t = transition(s, a);
+      const Transition t = transition(s, a, rng_);
       int child = nodes_[id].edges[a].child;
       if (child < 0) {
         child = node_for(problem_.key(t.next));  // may reallocate nodes_: index, never hold refs
@@ -346,7 +351,8 @@ class Mcts {
 
   const P& problem_;
   MctsSettings settings_;
-  Rng rng_;
+  Rng rng_;             // tree transitions (sampled noise)
+  uint64_t crn_seed_;   // rollouts' common random streams
   std::vector<Node> nodes_;
   std::unordered_map<uint64_t, int> index_;
   std::vector<PathStep> path_;
