@@ -32,9 +32,19 @@ add_library(knuckle STATIC
 target_include_directories(knuckle PUBLIC include)
 target_link_libraries(knuckle PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
 
+# The MuJoCo ground truth: the only library besides rendering that links MuJoCo (libmujoco-dev).
+# Debian's mujocoConfig.cmake (2.2.2-3) lists /usr/include/libqhull_r/ among its include folders
+# without depending on the package that provides it, so CMake refuses the imported target on a
+# machine without libqhull-dev. The library and its headers are all we need: find them directly.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+add_library(knuckle_plant STATIC src/plant.cc src/replay.cc)
+target_include_directories(knuckle_plant SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
+target_link_libraries(knuckle_plant PUBLIC knuckle ${MUJOCO_LIBRARY})
+
 add_executable(knuckle_cli tools/knuckle.cc tools/bench.cc)
 set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
-target_link_libraries(knuckle_cli PRIVATE knuckle CLI11::CLI11)
+target_link_libraries(knuckle_cli PRIVATE knuckle knuckle_plant CLI11::CLI11)
 
 enable_testing()
 include(GoogleTest)
@@ -46,6 +56,15 @@ add_executable(knuckle_tests
   tests/test_planner.cc
   tests/test_scenario.cc)
 target_link_libraries(knuckle_tests PRIVATE knuckle GTest::gtest_main)
+
+# Physics tests: MuJoCo against the closed forms of Eq. 1.
+add_executable(knuckle_plant_tests tests/test_plant.cc)
+target_link_libraries(knuckle_plant_tests PRIVATE knuckle_plant GTest::gtest_main)
+target_compile_definitions(knuckle_plant_tests PRIVATE
+  KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
+  KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
+add_dependencies(knuckle_plant_tests knuckle_cli)
+gtest_discover_tests(knuckle_plant_tests DISCOVERY_TIMEOUT 60)
 target_compile_definitions(knuckle_tests PRIVATE
   KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
   KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")

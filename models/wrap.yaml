@@ -31,3 +31,11 @@ planner:
   step_cap: 600
   cutoff_s: 100                  # the paper's overall cut-off
   seed: 1
+plant:                           # the MuJoCo ground truth (DESIGN.md §3)
+  model: finger.xml              # relative to this file; finger_spatial.xml routes the tendon over pulleys
+  gravity: true                  # along -z; the finger's plane is vertical
+  fill_time_s: 0.05              # hydraulic fill time constant of a knuckle
+  dwell_s: 2.0                   # cap on simulated time per executed action
+  settle_speed_rad_s: 1.0e-6     # settled: every joint slower than this ...
+  settle_hold_s: 0.05            # ... for this long
+  noise: per_action              # stiffness error drawn per action (paper) or per_episode

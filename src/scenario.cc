@@ -27,6 +27,7 @@ const char* to_string(RolloutPolicy p) {
 }
 const char* to_string(Backup b) { return b == Backup::min ? "min" : "mean"; }
 const char* to_string(NoiseModel m) { return m == NoiseModel::expected ? "expected" : "sampled"; }
+const char* to_string(PlantNoise m) { return m == PlantNoise::per_action ? "per_action" : "per_episode"; }
 
 CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key) {
   if (text == "eq2") return CostMode::eq2;
@@ -174,6 +175,33 @@ void read_planner(const Reader& r, const YAML::Node& n, PlannerParams& p) {
   }
 }
 
+void read_plant(const Reader& r, const YAML::Node& n, PlantParams& p) {
+  r.check_map(n, "plant", {"model", "gravity", "fill_time_s", "dwell_s", "settle_speed_rad_s", "settle_hold_s", "noise"});
+  if (n["model"]) p.model = r.text(n["model"], "plant.model");
+  if (n["gravity"]) {
+    const std::string v = r.text(n["gravity"], "plant.gravity");
+    if (v == "true" || v == "on") p.gravity = true;
+    else if (v == "false" || v == "off") p.gravity = false;
+    else r.fail("plant.gravity", "expected true or false, got '" + v + "'");
+  }
+  if (n["fill_time_s"]) p.fill_time_s = r.number(n["fill_time_s"], "plant.fill_time_s");
+  if (n["dwell_s"]) p.dwell_s = r.number(n["dwell_s"], "plant.dwell_s");
+  if (n["settle_speed_rad_s"]) p.settle_speed_rad_s = r.number(n["settle_speed_rad_s"], "plant.settle_speed_rad_s");
+  if (n["settle_hold_s"]) p.settle_hold_s = r.number(n["settle_hold_s"], "plant.settle_hold_s");
+  if (n["noise"]) {
+    const std::string v = r.text(n["noise"], "plant.noise");
+    if (v == "per_action") p.noise = PlantNoise::per_action;
+    else if (v == "per_episode") p.noise = PlantNoise::per_episode;
+    else r.fail("plant.noise", "expected 'per_action' or 'per_episode', got '" + v + "'");
+  }
+}
+
+// The folder a scenario file lives in, so that `plant.model` can be written relative to it.
+std::string folder_of(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? "" : path.substr(0, slash + 1);
+}
+
 }  // namespace
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
@@ -187,13 +215,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   Scenario s;
   s.source = source;
   if (!root || root.IsNull()) r.fail("", "empty file; expected a mapping with finger, goal, problem, planner");
-  r.check_map(root, "", {"finger", "goal", "problem", "planner"});
+  r.check_map(root, "", {"finger", "goal", "problem", "planner", "plant"});
   if (!root["finger"]) r.fail("finger", "missing section; expected the finger's parameters");
   if (!root["goal"]) r.fail("goal", "missing section; expected the goal pose");
   read_finger(r, root["finger"], s.finger);
   read_goal(r, root["goal"], s.goal);
   if (root["problem"]) read_problem(r, root["problem"], s.problem);
   if (root["planner"]) read_planner(r, root["planner"], s.planner);
+  if (root["plant"]) read_plant(r, root["plant"], s.plant);
+  s.plant.model_path = s.plant.model.rfind('/', 0) == 0 ? s.plant.model : folder_of(source) + s.plant.model;
   validate(s);
   return s;
 }
@@ -259,6 +289,17 @@ void validate(const Scenario& s) {
   need(pl.step_penalty_nmm >= 0, "planner.step_penalty_nmm", "expected a penalty ≥ 0 N·mm, got " + num(pl.step_penalty_nmm));
   need(pl.step_cap >= 1, "planner.step_cap", "expected a step cap ≥ 1, got " + std::to_string(pl.step_cap));
   need(pl.cutoff_s > 0, "planner.cutoff_s", "expected a cut-off > 0 s, got " + num(pl.cutoff_s));
+
+  const PlantParams& pt = s.plant;
+  need(!pt.model.empty(), "plant.model", "expected the path of an MJCF file");
+  // The filter's activation is integrated by explicit Euler: its time constant must stay well
+  // above the model's 1 ms step (DESIGN.md §3).
+  need(pt.fill_time_s >= 0.005 && pt.fill_time_s <= 10, "plant.fill_time_s",
+       "expected a time constant in [0.005, 10] s (well above the 1 ms step), got " + num(pt.fill_time_s));
+  need(pt.dwell_s > 0 && pt.dwell_s <= 60, "plant.dwell_s", "expected a dwell cap in (0, 60] s, got " + num(pt.dwell_s));
+  need(pt.settle_speed_rad_s > 0, "plant.settle_speed_rad_s", "expected a speed > 0 rad/s, got " + num(pt.settle_speed_rad_s));
+  need(pt.settle_hold_s >= 0 && pt.settle_hold_s < pt.dwell_s, "plant.settle_hold_s",
+       "expected a hold time in [0, dwell_s) s, got " + num(pt.settle_hold_s));
 }
 
 void apply_overrides(Scenario& s, const Overrides& o) {
@@ -321,7 +362,15 @@ std::string to_yaml(const Scenario& s) {
     << "  backup: " << to_string(s.planner.backup) << "\n"
     << "  step_cap: " << s.planner.step_cap << "\n"
     << "  cutoff_s: " << s.planner.cutoff_s << "\n"
-    << "  seed: " << s.planner.seed << "\n";
+    << "  seed: " << s.planner.seed << "\n"
+    << "plant:\n"
+    << "  model: " << s.plant.model_path << "\n"
+    << "  gravity: " << (s.plant.gravity ? "true" : "false") << "\n"
+    << "  fill_time_s: " << s.plant.fill_time_s << "\n"
+    << "  dwell_s: " << s.plant.dwell_s << "\n"
+    << "  settle_speed_rad_s: " << s.plant.settle_speed_rad_s << "\n"
+    << "  settle_hold_s: " << s.plant.settle_hold_s << "\n"
+    << "  noise: " << to_string(s.plant.noise) << "\n";
   return o.str();
 }
 

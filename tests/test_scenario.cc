@@ -57,7 +57,9 @@ class ScenarioFiles : public ::testing::Test {
       }
     }
     EXPECT_TRUE(replaced) << starts_with;
-    const std::string path = (dir_ / ("s" + std::to_string(count_++) + ".yaml")).string();
+    char name[32];  // (std::string + to_string trips GCC 12's false -Wrestrict, PR 105651)
+    std::snprintf(name, sizeof name, "s%d.yaml", count_++);
+    const std::string path = (dir_ / name).string();
     std::ofstream(path) << out;
     return path;
   }

@@ -88,7 +88,7 @@ int run_bench(const BenchOptions& o) {
       row.variant = v.name;
       row.sigma = v.sigma;
       row.cost = to_string(v.cost);
-      std::vector<double> pw, eq2, steps, rev, prev, ps;
+      std::vector<double> pw, eq2, steps, rev, prev, ps, pw_reached;
       long iters = 0;
       double plan_total = 0;
       for (int seed = 1; seed <= o.seeds; ++seed) {
@@ -101,6 +101,7 @@ int run_bench(const BenchOptions& o) {
         ++row.runs;
         row.reached += r.status == PlanStatus::reached;
         pw.push_back(r.total().positive_work);
+        if (r.status == PlanStatus::reached) pw_reached.push_back(r.total().positive_work);
         eq2.push_back(r.total().eq2);
         steps.push_back(r.steps());
         rev.push_back(r.reversals);
@@ -119,13 +120,15 @@ int run_bench(const BenchOptions& o) {
       row.pressure_reversals = stat(prev);
       row.plan_s = stat(ps);
       row.iters_per_s = plan_total > 0 ? iters / plan_total : 0;
-      row.ratio = row.pw.mean / opt.total().positive_work;
+      // Only runs that reached the goal are compared with the optimum (a run that farms or
+      // wanders until the cap spends little and would look "cheap").
+      row.ratio = pw_reached.empty() ? NAN : stat(pw_reached).mean / opt.total().positive_work;
       rows.push_back(row);
     }
   }
 
-  std::printf("\nMCTS, %d seeds per row (cost columns: mean ± sd of the executed path; ratio: mean "
-              "positive-work cost / exact optimum; time per whole trajectory)\n",
+  std::printf("\nMCTS, %d seeds per row (cost columns: mean ± sd of the executed path over all runs; ratio: "
+              "mean positive-work cost of the runs that reached / exact optimum; time per whole trajectory)\n",
               o.seeds);
   std::printf("%-6s %-14s %5s %-13s %7s %17s %17s %6s %6s %8s %8s %9s %9s %10s\n", "grasp", "variant", "sigma",
               "planner cost", "reached", "pos. work N·mm", "eq2 N·mm", "ratio", "steps", "revers.", "p-revers.",
@@ -144,7 +147,7 @@ int run_bench(const BenchOptions& o) {
        << "\", \"sigma\": " << r.sigma << ", \"planner_cost\": \"" << r.cost << "\", \"runs\": " << r.runs
        << ", \"reached\": " << r.reached << ", \"positive_work_mean\": " << r.pw.mean
        << ", \"positive_work_sd\": " << r.pw.sd << ", \"eq2_mean\": " << r.eq2.mean << ", \"eq2_sd\": " << r.eq2.sd
-       << ", \"ratio_to_optimum\": " << r.ratio << ", \"steps_mean\": " << r.steps.mean
+       << ", \"ratio_to_optimum\": " << (std::isnan(r.ratio) ? std::string("null") : std::to_string(r.ratio)) << ", \"steps_mean\": " << r.steps.mean
        << ", \"reversals_mean\": " << r.reversals.mean << ", \"pressure_reversals_mean\": " << r.pressure_reversals.mean
        << ", \"plan_s_mean\": " << r.plan_s.mean << ", \"plan_s_median\": " << r.plan_s.median
        << ", \"iterations_per_s\": " << r.iters_per_s << "}";

@@ -12,6 +12,8 @@
 #include "bench.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
+#include "knuckle/plant.h"
+#include "knuckle/replay.h"
 #include "knuckle/scenario.h"
 #include "knuckle/trace.h"
 
@@ -101,6 +103,15 @@ int main(int argc, char** argv) {
   CLI::App* opt = app.add_subcommand("optimal", "the exact lattice optimum (Dijkstra, positive_work)");
   opt_flags.add(opt, false);
 
+  std::string replay_trace, replay_scenario, replay_out, replay_model;
+  std::optional<bool> replay_gravity;
+  CLI::App* rep = app.add_subcommand("replay", "execute a planned trace open loop in MuJoCo beside Eq. 1");
+  rep->add_option("trace", replay_trace, "trace CSV written by 'knuckle plan --out'")->required();
+  rep->add_option("--scenario", replay_scenario, "scenario the trace was planned for")->required();
+  rep->add_option("--model", replay_model, "MJCF model instead of the scenario's (e.g. models/finger_spatial.xml)");
+  rep->add_option("--gravity", replay_gravity, "override the scenario's plant.gravity (true/false)");
+  rep->add_option("--out", replay_out, "write the comparison as CSV");
+
   BenchOptions bench_opts;
   CLI::App* bench = app.add_subcommand("bench", "planner benchmark: reach rate, cost vs optimum, time");
   bench->add_option("--models", bench_opts.models_dir, "folder holding pinch.yaml and wrap.yaml");
@@ -125,7 +136,21 @@ int main(int argc, char** argv) {
       const Scenario s = opt_flags.load();
       return report(s, plan_optimal(s), opt_flags);
     }
+    if (*rep) {
+      Scenario s = load_scenario(replay_scenario);
+      if (!replay_model.empty()) s.plant.model_path = replay_model;
+      if (replay_gravity) s.plant.gravity = *replay_gravity;
+      const std::vector<ControlRow> controls = read_trace_controls(replay_trace);
+      Plant plant(s);
+      const ReplayResult r = replay(plant, controls);
+      std::cout << replay_table(r);
+      if (!replay_out.empty()) write_file_atomic(replay_out, replay_csv(r));
+      return 0;
+    }
     if (*bench) return run_bench(bench_opts);
+  } catch (const PlantError& e) {
+    std::cerr << "knuckle: " << e.what() << "\n";
+    return 2;
   } catch (const ScenarioError& e) {
     std::cerr << "knuckle: " << e.what() << "\n";
     return 2;

@@ -76,12 +76,28 @@ struct PlannerParams {
   uint64_t seed = 1;
 };
 
+// How the MuJoCo ground truth draws the knuckles' stiffness error (DESIGN.md §1, issue 3).
+enum class PlantNoise { per_action, per_episode };
+
+// The MuJoCo ground truth (DESIGN.md §3). Read by the plant module only.
+struct PlantParams {
+  std::string model = "finger.xml";  // as written in the file: relative to the scenario's folder
+  std::string model_path = "models/finger.xml";  // resolved on load
+  bool gravity = true;                // along −z, the finger's plane is vertical
+  double fill_time_s = 0.05;          // hydraulic fill time constant of a knuckle (filter dynamics)
+  double dwell_s = 2.0;               // cap on simulated time per executed action
+  double settle_speed_rad_s = 1e-6;   // settled: every |joint speed| below this …
+  double settle_hold_s = 0.05;        // … for this long
+  PlantNoise noise = PlantNoise::per_action;  // the paper's model; per_episode: a miscalibrated knuckle
+};
+
 struct Scenario {
   std::string source = "<defaults>";  // file the scenario came from (for messages)
   FingerParams finger;
   GoalParams goal;
   ProblemParams problem;
   PlannerParams planner;
+  PlantParams plant;
 };
 
 // Reads and validates a scenario file; throws ScenarioError naming file, key and expectation.
@@ -107,6 +123,7 @@ const char* to_string(CostMode m);
 const char* to_string(RolloutPolicy p);
 const char* to_string(Backup b);
 const char* to_string(NoiseModel m);
+const char* to_string(PlantNoise m);
 CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key);
 
 // The scenario as YAML in the file format (what was run, overrides included).

@@ -1,0 +1,320 @@
+// MuJoCo against the closed forms: where Eq. 1 holds, and by how much it stops holding.
+// A MuJoCo warning in any test is an error (the plant throws), so a warning fails the test.
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+#include "knuckle/plant.h"
+#include "knuckle/quasi_static.h"
+#include "knuckle/replay.h"
+#include "knuckle/stiffness.h"
+
+using namespace knuckle;
+namespace fs = std::filesystem;
+
+namespace {
+
+Scenario pinch(bool gravity, const std::string& model = "finger.xml") {
+  Scenario s = load_scenario(KNUCKLE_MODELS "/pinch.yaml");
+  s.plant.gravity = gravity;
+  s.plant.model_path = std::string(KNUCKLE_MODELS "/") + model;
+  return s;
+}
+
+double deg(double rad) { return rad * 180.0 / M_PI; }
+
+}  // namespace
+
+TEST(Plant, BothModelsLoadWithoutWarningAndStartAtTheNeutralPose) {
+  for (const char* model : {"finger.xml", "finger_spatial.xml"}) {
+    Plant p(pinch(false, model));
+    const Observation o = p.observe();
+    EXPECT_NEAR(deg(o.theta_rad[0]), 50.0, 1e-6) << model;
+    EXPECT_NEAR(deg(o.theta_rad[1]), 0.0, 1e-6) << model;
+    EXPECT_EQ(p.model()->nu, 4);
+    EXPECT_EQ(p.model()->na, 3);
+  }
+}
+
+TEST(Plant, GravityOffSettledAnglesEqualEq1OnAGridIncludingTheCorners) {
+  const Scenario s = pinch(false);
+  Plant plant(s);
+  const double ps[] = {0.0, 2.5, 5.0};
+  const double ts[] = {0.0, 30.0, 60.0, 90.0};
+  int n = 0;
+  double worst = 0;
+  for (double p1 : ps)
+    for (double p2 : ps)
+      for (double p3 : ps)
+        for (double t : ts) {
+          const Eigen::Vector3d p(p1, p2, p3);
+          const Observation o = plant.execute(p, t);
+          ASSERT_TRUE(o.settled) << p.transpose() << " T " << t;
+          const Eigen::Vector3d diff = o.theta_rad - joint_angles(s.finger, p, t);
+          worst = std::max(worst, diff.cwiseAbs().maxCoeff());
+          ++n;
+        }
+  EXPECT_EQ(n, 108);
+  EXPECT_LT(deg(worst), 0.05);
+}
+
+TEST(Plant, GravityOnTorquesBalanceAndTheOffsetIsGravityOverStiffness) {
+  const Scenario s = pinch(true);
+  Plant plant(s);
+  for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 0.0}, std::pair{Eigen::Vector3d(1, 2, 3), 40.0},
+                             std::pair{Eigen::Vector3d(0, 1.25, 2.25), 60.0}}) {
+    const Observation o = plant.execute(p, t);
+    ASSERT_TRUE(o.settled);
+    const Eigen::Vector3d sum =
+        o.knuckle_torque_nm + o.tendon_torque_nm + o.gravity_torque_nm + o.limit_torque_nm + o.damping_torque_nm;
+    EXPECT_LT(sum.cwiseAbs().maxCoeff(), 1e-7) << "N·m, at P " << p.transpose() << " T " << t;
+    EXPECT_LT(o.limit_torque_nm.cwiseAbs().maxCoeff(), 1e-12);  // no joint at its limit here
+    EXPECT_NEAR(o.tendon_torque_nm[0], 1e-3 * t, 1e-12);       // r T
+    // −K (θ − θ0) + r T + g(θ) = 0  ⇒  θ − θ_Eq1 = g(θ) / K.
+    const Eigen::Vector3d k_nm = ideal_stiffness(s.finger, p) * 1e-3;
+    const Eigen::Vector3d predicted = o.gravity_torque_nm.cwiseQuotient(k_nm);
+    const Eigen::Vector3d offset = o.theta_rad - joint_angles(s.finger, p, t);
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(deg(offset[j]), deg(predicted[j]), 1e-4) << "joint " << j + 1;
+    EXPECT_GT(deg(offset.cwiseAbs().maxCoeff()), 0.1);  // gravity is not negligible on this finger
+  }
+}
+
+TEST(Plant, TooShortADwellLeavesTheFingerShortOfTheQuasiStaticAngle) {
+  const Scenario s = pinch(false);
+  const Eigen::Vector3d p(0, 1.25, 2.25);
+  const Eigen::Vector3d eq1 = joint_angles(s.finger, p, 60.0);
+  {
+    Plant plant(s);
+    const Observation o = plant.execute(p, 0.0);  // pressurise first, slack tendon
+    ASSERT_TRUE(o.settled);
+    const Observation quick = plant.execute(p, 60.0, 0.02);  // a 60 N step, 20 ms
+    EXPECT_FALSE(quick.settled);
+    EXPECT_GT(deg(eq1[0] - quick.theta_rad[0]), 1.0) << "short by " << deg(eq1[0] - quick.theta_rad[0]) << " deg";
+  }
+  Plant plant(s);
+  plant.execute(p, 0.0);
+  const Observation full = plant.execute(p, 60.0);
+  ASSERT_TRUE(full.settled);
+  EXPECT_LT(full.step_s, s.plant.dwell_s);
+  EXPECT_LT(deg((full.theta_rad - eq1).cwiseAbs().maxCoeff()), 0.05);
+}
+
+TEST(Plant, PressureFilterDelaysTheResponseByItsTimeConstant) {
+  Scenario s = pinch(false);
+  s.plant.fill_time_s = 0.2;
+  Plant plant(s);
+  const Eigen::Vector3d p0(0, 0, 0), p1(0, 0, 5);
+  plant.execute(p0, 60.0);
+  const double dt = plant.timestep_s();
+  double t_act = -1;
+  Observation at_tau;
+  for (int i = 1; i <= 400; ++i) {
+    const Observation o = plant.execute(p1, 60.0, dt);  // one step at a time
+    if (t_act < 0 && o.act_psi[2] >= 5.0 * (1 - std::exp(-1.0))) t_act = i * dt;
+    if (i == 200) at_tau = o;
+  }
+  // The filter itself: 63.2 % of the step after one time constant (explicit Euler, dt ≪ τ).
+  EXPECT_NEAR(t_act, 0.2, 0.002);
+  // At t = τ the finger sits close to the quasi-static angle of the *filtered* pressure (it lags
+  // that only by its damping), far from the one of the commanded pressure: the knuckle's response
+  // is delayed by the fill time, not by the mechanics.
+  const Eigen::Vector3d filtered(0, 0, at_tau.act_psi[2]);
+  const double to_filtered = deg(std::fabs(at_tau.theta_rad[2] - joint_angles(s.finger, filtered, 60.0)[2]));
+  const double to_commanded = deg(std::fabs(at_tau.theta_rad[2] - joint_angles(s.finger, p1, 60.0)[2]));
+  EXPECT_LT(to_filtered, 1.0);             // measured 0.86°: the damping's lag behind a moving target
+  EXPECT_GT(to_commanded, 4 * to_filtered);  // measured 4.75°
+  std::printf("at t = tau: %.3f deg from Eq. 1 at the filtered pressure, %.3f deg from the commanded\n",
+              to_filtered, to_commanded);
+}
+
+TEST(Plant, SpatialTendonArmsAreOneMillimetreWhileWrappedThenBowstring) {
+  Plant plant(pinch(false, "finger_spatial.xml"));
+  mjData* d = mj_makeData(plant.model());
+  for (double a : {-10.0, 0.0, 30.0, 60.0, 83.0, 90.0, 100.0, 110.0}) {
+    for (int j = 0; j < 3; ++j) d->qpos[j] = a * M_PI / 180;
+    mj_forward(plant.model(), d);
+    // Closed form: the pulley's 1 mm while the chord cuts it (1.5 mm · sin(θ/2) < 1 mm, θ < 83.6°),
+    // then the chord's distance from the axis.
+    const double expected_mm = std::max(1.0, 1.5 * std::sin(std::fabs(a) * M_PI / 360));
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(-d->ten_J[j] * 1e3, expected_mm, 1e-6) << a << " deg, joint " << j + 1;
+  }
+  mj_deleteData(d);
+}
+
+TEST(Plant, SpatialTendonPartsFromEq1BeyondEightyFourDegrees) {
+  const Scenario s = pinch(false, "finger_spatial.xml");
+  Plant plant(s);
+  // T = 30 N: every joint stays below 83.6°, the tendon wraps, Eq. 1 holds.
+  Observation o = plant.execute(Eigen::Vector3d::Zero(), 30.0);
+  EXPECT_LT(deg((o.theta_rad - joint_angles(s.finger, Eigen::Vector3d::Zero(), 30.0)).cwiseAbs().maxCoeff()), 0.05);
+  // T = 90 N: the proximal joint passes 83.6° and bowstrings; the arm 1.5 mm · sin(θ/2) makes the
+  // equilibrium K (θ − θ0) = 1.5e-3 sin(θ/2) T, solved here by fixed point: 115.37° against
+  // Eq. 1's 101.57°, 13.80° apart. The middle and distal joints (51.6°) still wrap.
+  o = plant.execute(Eigen::Vector3d::Zero(), 90.0);
+  const double th0 = s.finger.neutral_rad[0];
+  double th = th0 + 0.9;
+  for (int i = 0; i < 200; ++i) th = th0 + 1.5e-3 * std::sin(th / 2) * 90.0 / 0.1;
+  const Eigen::Vector3d eq1 = joint_angles(s.finger, Eigen::Vector3d::Zero(), 90.0);
+  EXPECT_NEAR(deg(o.theta_rad[0]), deg(th), 0.05);
+  EXPECT_NEAR(deg(o.theta_rad[0] - eq1[0]), 13.80, 0.05);
+  EXPECT_LT(deg(std::fabs(o.theta_rad[1] - eq1[1])), 0.05);
+  EXPECT_LT(deg(std::fabs(o.theta_rad[2] - eq1[2])), 0.05);
+}
+
+TEST(Plant, PerEpisodeNoiseMatchesEq1WithTheDrawnStiffness) {
+  Scenario s = pinch(false);
+  s.finger.sigma = 0.10;
+  s.plant.noise = PlantNoise::per_episode;
+  Plant plant(s);
+  const Eigen::Vector3d f = plant.stiffness_factor();
+  EXPECT_GT((f - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff(), 1e-3);  // something was drawn
+  for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 1, 2), 50.0}, std::pair{Eigen::Vector3d(3, 0, 5), 80.0}}) {
+    const Observation o = plant.execute(p, t);
+    EXPECT_EQ(plant.stiffness_factor(), f);  // once per episode
+    const Eigen::Vector3d k = ideal_stiffness(s.finger, p).cwiseProduct(f);
+    const Eigen::Vector3d drawn = s.finger.neutral_rad + deflection(k, s.finger.moment_arm_mm, t);
+    EXPECT_LT(deg((o.theta_rad - drawn).cwiseAbs().maxCoeff()), 0.05);
+    EXPECT_GT(deg((o.theta_rad - joint_angles(s.finger, p, t)).cwiseAbs().maxCoeff()), 0.1);
+  }
+  // A new episode draws a new error; per action, every execute draws one.
+  plant.reset();
+  EXPECT_NE(plant.stiffness_factor(), f);
+  s.plant.noise = PlantNoise::per_action;
+  Plant per_action(s);
+  per_action.execute(Eigen::Vector3d::Zero(), 10.0);
+  const Eigen::Vector3d f1 = per_action.stiffness_factor();
+  per_action.execute(Eigen::Vector3d::Zero(), 11.0);
+  EXPECT_NE(per_action.stiffness_factor(), f1);
+}
+
+TEST(Plant, SameSeedSameNoise) {
+  Scenario s = pinch(false);
+  s.finger.sigma = 0.10;
+  Plant a(s), b(s);
+  EXPECT_EQ(a.execute(Eigen::Vector3d(1, 1, 1), 20).theta_rad, b.execute(Eigen::Vector3d(1, 1, 1), 20).theta_rad);
+}
+
+class BadModels : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("knuckle_models_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    std::ifstream in(KNUCKLE_MODELS "/finger.xml");
+    good_ = std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string p = (dir_ / name).string();
+    std::ofstream(p) << text;
+    return p;
+  }
+  std::string with(const std::string& from, const std::string& to) {
+    std::string t = good_;
+    const size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return t.replace(at, from.size(), to);
+  }
+  std::string error_of(const std::string& path) {
+    Scenario s = pinch(false);
+    s.plant.model_path = path;
+    try {
+      Plant p(s);
+    } catch (const PlantError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+  std::string good_;
+};
+
+TEST_F(BadModels, EachCaseNamesTheFileAndWhatIsWrong) {
+  const std::string missing = (dir_ / "none.xml").string();
+  std::string e = error_of(missing);
+  EXPECT_NE(e.find(missing), std::string::npos) << e;
+  EXPECT_NE(e.find("cannot load"), std::string::npos) << e;
+
+  const std::string garbage = write("garbage.xml", "<mujoco><worldbody><body></mujoco>");
+  e = error_of(garbage);
+  EXPECT_NE(e.find(garbage), std::string::npos) << e;
+  EXPECT_NE(e.find("cannot load the MJCF model"), std::string::npos) << e;
+
+  std::string renamed = good_;  // the middle joint (and its body, geom, references) renamed: valid MJCF
+  for (size_t at; (at = renamed.find("\"middle\"")) != std::string::npos;) renamed.replace(at, 8, "\"mid\"");
+  e = error_of(write("nojoint.xml", renamed));
+  EXPECT_NE(e.find("expected a hinge joint named 'middle'"), std::string::npos) << e;
+
+  e = error_of(write("noactuator.xml", with("name=\"knuckle2\"", "name=\"pump2\"")));
+  EXPECT_NE(e.find("expected a general actuator 'knuckle2'"), std::string::npos) << e;
+
+  e = error_of(write("notendon.xml", with("<motor name=\"tension\" tendon=\"flexor\"", "<motor name=\"pull\" tendon=\"flexor\"")));
+  EXPECT_NE(e.find("expected an actuator 'tension'"), std::string::npos) << e;
+}
+
+TEST_F(BadModels, AnUnstableSimulationIsAnErrorNotAWarning) {
+  // A 50 ms step with no armature: the explicit knuckle springs blow up.
+  std::string t = with("timestep=\"0.001\"", "timestep=\"0.05\"");
+  t.replace(t.find("armature=\"1e-5\""), 15, "armature=\"0\"");
+  Scenario s = pinch(false);
+  s.plant.model_path = write("unstable.xml", t);
+  s.plant.dwell_s = 10;
+  s.plant.settle_hold_s = 0.5;
+  bool threw = false;
+  try {
+    Plant p(s);
+    p.execute(Eigen::Vector3d(5, 5, 5), 150.0);
+  } catch (const SimulationError& e) {
+    threw = true;
+    EXPECT_NE(std::string(e.what()).find("MuJoCo warning"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(threw);
+}
+
+TEST_F(BadModels, ReplayCommandExitsWithTwoOnABadModelOrTrace) {
+  const std::string trace = write("t.csv", "step,action,p1_psi,p2_psi,p3_psi,t_n\n0,start,0,0,0,0\n1,T+,0,0,0,1\n");
+  const std::string cmd = std::string(KNUCKLE_CLI) + " replay " + trace + " --scenario " KNUCKLE_MODELS "/pinch.yaml";
+  auto run = [](const std::string& c, std::string* out) {
+    FILE* p = popen((c + " 2>&1").c_str(), "r");
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+    const int st = pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  std::string out;
+  EXPECT_EQ(run(cmd, &out), 0) << out;
+  out.clear();
+  EXPECT_EQ(run(cmd + " --model " + (dir_ / "none.xml").string(), &out), 2) << out;
+  EXPECT_NE(out.find("none.xml"), std::string::npos) << out;
+  out.clear();
+  const std::string bad = write("bad.csv", "step,action,p1_psi,p2_psi,t_n\n0,start,0,0,0\n");
+  EXPECT_EQ(run(std::string(KNUCKLE_CLI) + " replay " + bad + " --scenario " KNUCKLE_MODELS "/pinch.yaml", &out), 2) << out;
+  EXPECT_NE(out.find("p3_psi"), std::string::npos) << out;
+}
+
+TEST(Replay, PlannedPinchHoldsWithoutGravityAndPartsWithIt) {
+  const std::string trace = (fs::temp_directory_path() / ("knuckle_replay_" + std::to_string(::getpid()) + ".csv")).string();
+  {
+    std::ofstream out(trace);
+    out << "step,action,p1_psi,p2_psi,p3_psi,t_n\n0,start,0,0,0,0\n";
+    int step = 1;
+    for (int i = 1; i <= 5; ++i) out << step++ << ",P2+,0," << 0.25 * i << ",0,0\n";
+    for (int i = 1; i <= 9; ++i) out << step++ << ",P3+,0,1.25," << 0.25 * i << ",0\n";
+    for (int t = 1; t <= 60; ++t) out << step++ << ",T+,0,1.25,2.25," << t << "\n";
+  }
+  const std::vector<ControlRow> rows = read_trace_controls(trace);
+  ASSERT_EQ(rows.size(), 75u);
+  Plant off(pinch(false));
+  const ReplayResult a = replay(off, rows);
+  EXPECT_EQ(a.unsettled, 0);
+  EXPECT_LT(deg(a.max_abs_diff_rad.maxCoeff()), 0.05);
+  Plant on(pinch(true));
+  const ReplayResult b = replay(on, rows);
+  EXPECT_GT(deg(b.max_abs_diff_rad[0]), 1.0);  // gravity: the quasi-static model's main error here
+  fs::remove(trace);
+}
