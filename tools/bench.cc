@@ -9,6 +9,8 @@
 
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
+#include "knuckle/plant.h"
+#include "knuckle/replay.h"
 #include "knuckle/scenario.h"
 #include "knuckle/trace.h"
 
@@ -64,7 +66,7 @@ int run_bench(const BenchOptions& o) {
   }
 
   std::vector<Row> rows;
-  std::ostringstream opt_json;
+  std::ostringstream opt_json, plant_json;
   std::printf("exact lattice optimum (Dijkstra, positive_work; time is the median of 3 runs)\n");
   std::printf("%-6s %10s %10s %6s %12s %10s\n", "grasp", "pw N·mm", "eq2 N·mm", "steps", "settled", "time s");
   for (const char* grasp : {"pinch", "wrap"}) {
@@ -152,7 +154,34 @@ int run_bench(const BenchOptions& o) {
        << ", \"plan_s_mean\": " << r.plan_s.mean << ", \"plan_s_median\": " << r.plan_s.median
        << ", \"iterations_per_s\": " << r.iters_per_s << "}";
   }
-  js << "]}\n";
+  js << "]";
+
+  // The MuJoCo ground truth: each grasp's optimal plan executed open loop (every action run to
+  // settled), 3 repetitions; medians of simulated seconds per wall second and wall time per action.
+  std::printf("\nMuJoCo plant (models/finger.xml, gravity on, 1 ms steps; median of 3 replays of the optimal plan)\n");
+  std::printf("%-6s %8s %12s %12s %16s %18s\n", "grasp", "actions", "sim s", "wall s", "sim s / wall s",
+              "wall ms / action");
+  for (const char* grasp : {"pinch", "wrap"}) {
+    const Scenario s = load_scenario(o.models_dir + "/" + grasp + ".yaml");
+    const PlanResult opt = plan_optimal(s);
+    std::vector<ControlRow> controls;
+    for (const TraceRow& w : opt.trace) controls.push_back({w.step, action_name(w.action), w.p_psi, w.t_n});
+    std::vector<double> ratio, per_action;
+    double sim = 0;
+    for (int k = 0; k < 3; ++k) {
+      Plant plant(s);
+      const ReplayResult rr = replay(plant, controls);
+      ratio.push_back(rr.sim_s / rr.wall_s);
+      per_action.push_back(1e3 * rr.wall_s / opt.steps());
+      sim = rr.sim_s;
+    }
+    const double rt = stat(ratio).median, pa = stat(per_action).median;
+    std::printf("%-6s %8d %12.2f %12.4f %16.0f %18.3f\n", grasp, opt.steps(), sim, sim / rt, rt, pa);
+    plant_json << (plant_json.tellp() > 0 ? ", " : "") << "{\"grasp\": \"" << grasp << "\", \"actions\": "
+               << opt.steps() << ", \"sim_s\": " << sim << ", \"sim_per_wall\": " << rt
+               << ", \"wall_ms_per_action\": " << pa << "}";
+  }
+  js << ", \"plant\": [" << plant_json.str() << "]}\n";
   if (!o.json_path.empty()) write_file_atomic(o.json_path, js.str());
   return 0;
 }
