@@ -132,7 +132,7 @@ void read_problem(const Reader& r, const YAML::Node& n, ProblemParams& p) {
 void read_planner(const Reader& r, const YAML::Node& n, PlannerParams& p) {
   r.check_map(n, "planner", {"iterations", "time_per_step_s", "exploration", "tree_depth", "rollout",
                              "epsilon", "rollout_depth", "noise", "terminal_penalty_per_deg", "step_penalty_nmm", "backup",
-                             "step_cap", "cutoff_s", "seed"});
+                             "step_cap", "cutoff_s", "seed", "offset_drift_deg", "adapt_stiffness"});
   auto int_key = [&](const char* k, int& out) {
     if (!n[k]) return;
     const long long v = r.integer(n[k], std::string("planner.") + k);
@@ -148,6 +148,13 @@ void read_planner(const Reader& r, const YAML::Node& n, PlannerParams& p) {
   if (n["epsilon"]) p.epsilon = r.number(n["epsilon"], "planner.epsilon");
   if (n["terminal_penalty_per_deg"]) p.terminal_penalty_per_deg = r.number(n["terminal_penalty_per_deg"], "planner.terminal_penalty_per_deg");
   if (n["step_penalty_nmm"]) p.step_penalty_nmm = r.number(n["step_penalty_nmm"], "planner.step_penalty_nmm");
+  if (n["offset_drift_deg"]) p.offset_drift_deg = r.number(n["offset_drift_deg"], "planner.offset_drift_deg");
+  if (n["adapt_stiffness"]) {
+    const std::string v = r.text(n["adapt_stiffness"], "planner.adapt_stiffness");
+    if (v == "true") p.adapt_stiffness = true;
+    else if (v == "false") p.adapt_stiffness = false;
+    else r.fail("planner.adapt_stiffness", "expected true or false, got '" + v + "'");
+  }
   if (n["cutoff_s"]) p.cutoff_s = r.number(n["cutoff_s"], "planner.cutoff_s");
   if (n["rollout"]) {
     const std::string v = r.text(n["rollout"], "planner.rollout");
@@ -289,6 +296,8 @@ void validate(const Scenario& s) {
   need(pl.step_penalty_nmm >= 0, "planner.step_penalty_nmm", "expected a penalty ≥ 0 N·mm, got " + num(pl.step_penalty_nmm));
   need(pl.step_cap >= 1, "planner.step_cap", "expected a step cap ≥ 1, got " + std::to_string(pl.step_cap));
   need(pl.cutoff_s > 0, "planner.cutoff_s", "expected a cut-off > 0 s, got " + num(pl.cutoff_s));
+  need(pl.offset_drift_deg >= 0 && pl.offset_drift_deg <= 90, "planner.offset_drift_deg",
+       "expected a drift in [0, 90] deg per step, got " + num(pl.offset_drift_deg));
 
   const PlantParams& pt = s.plant;
   need(!pt.model.empty(), "plant.model", "expected the path of an MJCF file");
@@ -363,6 +372,8 @@ std::string to_yaml(const Scenario& s) {
     << "  step_cap: " << s.planner.step_cap << "\n"
     << "  cutoff_s: " << s.planner.cutoff_s << "\n"
     << "  seed: " << s.planner.seed << "\n"
+    << "  offset_drift_deg: " << s.planner.offset_drift_deg << "\n"
+    << "  adapt_stiffness: " << (s.planner.adapt_stiffness ? "true" : "false") << "\n"
     << "plant:\n"
     << "  model: " << s.plant.model_path << "\n"
     << "  gravity: " << (s.plant.gravity ? "true" : "false") << "\n"

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "bench.h"
+#include "knuckle/episode.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
 #include "knuckle/plant.h"
@@ -103,6 +104,16 @@ int main(int argc, char** argv) {
   CLI::App* opt = app.add_subcommand("optimal", "the exact lattice optimum (Dijkstra, positive_work)");
   opt_flags.add(opt, false);
 
+  CommonFlags ep_flags;
+  std::string ep_dir;
+  bool ep_adapt = false;
+  std::string ep_noise;
+  CLI::App* ep = app.add_subcommand("episode", "closed loop: plan on Eq. 1, execute in MuJoCo, observe, replan");
+  ep_flags.add(ep, true);
+  ep->add_option("--dir", ep_dir, "run folder for trace.csv, summary.json, scenario.yaml");
+  ep->add_flag("--adapt-stiffness", ep_adapt, "estimate each knuckle's stiffness from what was observed");
+  ep->add_option("--plant-noise", ep_noise, "per_action | per_episode");
+
   std::string replay_trace, replay_scenario, replay_out, replay_model;
   std::optional<bool> replay_gravity;
   CLI::App* rep = app.add_subcommand("replay", "execute a planned trace open loop in MuJoCo beside Eq. 1");
@@ -135,6 +146,22 @@ int main(int argc, char** argv) {
     if (*opt) {
       const Scenario s = opt_flags.load();
       return report(s, plan_optimal(s), opt_flags);
+    }
+    if (*ep) {
+      Scenario s = ep_flags.load();
+      if (ep_adapt) s.planner.adapt_stiffness = true;
+      if (!ep_noise.empty()) {
+        if (ep_noise == "per_action") s.plant.noise = PlantNoise::per_action;
+        else if (ep_noise == "per_episode") s.plant.noise = PlantNoise::per_episode;
+        else throw ScenarioError("command line", "--plant-noise", "expected 'per_action' or 'per_episode', got '" + ep_noise + "'");
+      }
+      const EpisodeResult r = run_episode(s);
+      std::cout << episode_summary_text(s, r);
+      if (!ep_dir.empty()) {
+        write_run_folder(ep_dir, s, r);
+        std::cout << "run folder       " << ep_dir << "\n";
+      }
+      return r.status == PlanStatus::reached ? 0 : r.status == PlanStatus::unreachable ? 3 : 4;
     }
     if (*rep) {
       Scenario s = load_scenario(replay_scenario);

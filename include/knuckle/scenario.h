@@ -72,6 +72,15 @@ struct PlannerParams {
   // with progress and the planner wanders; 0.01 N·mm × ~80 steps is below 1 % of a grasp's cost.
   double step_penalty_nmm = 0.01;   // min: Bellman backup of the best child; mean: the paper's average
   int step_cap = 600;            // real steps before the run is cut off
+  // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows.
+  // A per-joint angle offset absorbs what Eq. 1 leaves out (gravity above all). It is a scalar
+  // Kalman filter on the residual (observed − model at the current controls): the offset may
+  // drift by offset_drift_deg per step (its process noise; 0 turns the offset off), the residual
+  // is as noisy as the model says (σ × the ideal deflection). At σ = 0 it follows the residual.
+  // adapt_stiffness: estimate each knuckle's stiffness factor too, Eq. 1 solved for K (ridge
+  // least squares over the observed steps, with forgetting).
+  double offset_drift_deg = 0.2;
+  bool adapt_stiffness = false;
   double cutoff_s = 100.0;       // the paper's overall cut-off, wall seconds
   uint64_t seed = 1;
 };

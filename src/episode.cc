@@ -1,0 +1,293 @@
+#include "knuckle/episode.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "knuckle/finger_problem.h"
+#include "knuckle/mcts.h"
+#include "knuckle/plant.h"
+#include "knuckle/quasi_static.h"
+#include "knuckle/stiffness.h"
+#include "knuckle/trace.h"
+
+namespace knuckle {
+namespace {
+
+// What the planner believes about the finger, updated from every observation.
+class ModelFollower {
+ public:
+  explicit ModelFollower(const Scenario& s) : s_(s) {}
+
+  Scenario planner_scenario() const {
+    Scenario c = s_;
+    // The planner's transition noise is what the plant really redraws at every action. A
+    // per-episode error is a bias: the same lattice point shows the same angles every time, so
+    // dithering for a lucky draw never ends; the observer follows it instead.
+    c.finger.sigma = sigma_believed();
+    c.finger.neutral_rad += offset_;
+    c.finger.k0_nmm_per_rad = c.finger.k0_nmm_per_rad.cwiseProduct(factor_);
+    return c;
+  }
+  // The model's angles for these controls (before any new observation).
+  Eigen::Vector3d predict(const Eigen::Vector3d& p, double t) const {
+    return joint_angles(planner_scenario().finger, p, t);
+  }
+
+  void observe(const Eigen::Vector3d& p, double t, const Eigen::Vector3d& theta, bool first) {
+    const FingerParams& f = s_.finger;
+    // x_j = r_j T / K_j(P): the ideal deflection; the model is Δθ_j = b_j + x_j g_j, g = 1/f.
+    const Eigen::Vector3d x = deflection(ideal_stiffness(f, p), f.moment_arm_mm, t);
+    const Eigen::Vector3d dth = theta - f.neutral_rad;
+    if (s_.planner.adapt_stiffness) {
+      // Ridge least squares per joint with forgetting (the offset drifts with the pose) and a prior
+      // g = 1 worth one observation at x = 0.1 rad, so low-tension steps cannot make it wild.
+      constexpr double forget = 0.95, prior = 0.01, tiny = 1e-9;
+      for (int j = 0; j < 3; ++j) {
+        s11_[j] = forget * s11_[j] + 1;
+        s1x_[j] = forget * s1x_[j] + x[j];
+        sxx_[j] = forget * sxx_[j] + x[j] * x[j];
+        s1y_[j] = forget * s1y_[j] + dth[j];
+        sxy_[j] = forget * sxy_[j] + x[j] * dth[j];
+        const double a11 = s11_[j] + tiny, a12 = s1x_[j], a22 = sxx_[j] + prior;
+        const double r1 = s1y_[j], r2 = sxy_[j] + prior * 1.0;
+        const double det = a11 * a22 - a12 * a12;
+        const double b = (r1 * a22 - a12 * r2) / det, g = (a11 * r2 - a12 * r1) / det;
+        factor_[j] = std::clamp(1.0 / std::max(g, 1e-3), 0.5, 2.0);
+        offset_[j] = b;
+      }
+    } else if (s_.planner.offset_drift_deg > 0) {
+      // Scalar Kalman filter per joint: b is a random walk (q per step), the residual measures b
+      // with the model's own noise, R = (σ x_j)² (Δθ = x / (1 + σ ε) ≈ x (1 − σ ε)).
+      const double q = std::pow(s_.planner.offset_drift_deg * M_PI / 180, 2);
+      for (int j = 0; j < 3; ++j) {
+        const double residual = dth[j] - x[j];
+        const double r = std::pow(sigma_believed() * x[j], 2);
+        var_[j] = first ? 0.0 : var_[j] + q;
+        const double gain = first || var_[j] + r == 0 ? 1.0 : var_[j] / (var_[j] + r);
+        offset_[j] += gain * (residual - offset_[j]);
+        var_[j] = first ? r : (1 - gain) * var_[j];
+      }
+    }
+  }
+  const Eigen::Vector3d& offset() const { return offset_; }
+  double sigma_believed() const { return s_.plant.noise == PlantNoise::per_episode ? 0.0 : s_.finger.sigma; }
+  const Eigen::Vector3d& factor() const { return factor_; }
+
+ private:
+  const Scenario& s_;
+  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero(), factor_ = Eigen::Vector3d::Ones();
+  Eigen::Vector3d var_ = Eigen::Vector3d::Zero();  // the offset's variance (Kalman)
+  Eigen::Vector3d s11_ = Eigen::Vector3d::Zero(), s1x_ = Eigen::Vector3d::Zero(), sxx_ = Eigen::Vector3d::Zero(),
+                  s1y_ = Eigen::Vector3d::Zero(), sxy_ = Eigen::Vector3d::Zero();
+};
+
+bool within(const Scenario& s, const Eigen::Vector3d& theta) {
+  return (theta - s.goal.angles_rad).cwiseAbs().maxCoeff() <= s.goal.tolerance_rad;
+}
+
+}  // namespace
+
+EpisodeResult run_episode(const Scenario& s) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  EpisodeResult r;
+  const FingerProblem nominal(s);
+  Plant plant(s);
+  r.plant_factor = plant.stiffness_factor();
+  ModelFollower model(s);
+
+  Observation obs = plant.observe();
+  std::array<int, 3> p_idx{0, 0, 0};
+  int t_idx = 0;
+  auto controls_p = [&]() -> Eigen::Vector3d {  // a plain vector: an Eigen expression would dangle
+    return Eigen::Vector3d(p_idx[0], p_idx[1], p_idx[2]) * s.problem.pressure_step_psi;
+  };
+  auto controls_t = [&] { return t_idx * s.problem.tension_step_n; };
+
+  EpisodeRow start;
+  start.theta_obs_rad = start.theta_pred_rad = obs.theta_rad;
+  start.theta_eq1_rad = joint_angles(s.finger, Eigen::Vector3d::Zero(), 0.0);
+  start.mj_state = plant.state();
+  model.observe(Eigen::Vector3d::Zero(), 0.0, obs.theta_rad, true);
+  start.offset_rad = model.offset();
+  start.stiffness_factor = model.factor();
+  r.rows.push_back(start);
+
+  r.reason = unreachable_reason(nominal);
+  if (!r.reason.empty()) {
+    r.status = PlanStatus::unreachable;
+    r.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+    return r;
+  }
+  const MctsSettings settings = MctsSettings::from(s.planner);
+  for (int step = 0;; ++step) {
+    if (within(s, obs.theta_rad)) {
+      r.status = PlanStatus::reached;
+      break;
+    }
+    if (step >= s.planner.step_cap) {
+      r.status = PlanStatus::cut_off;
+      r.reason = "the step cap of " + std::to_string(s.planner.step_cap) + " steps was reached";
+      break;
+    }
+    if (std::chrono::duration<double>(clock::now() - t0).count() >= s.planner.cutoff_s) {
+      r.status = PlanStatus::cut_off;
+      r.reason = "the overall cut-off of " + std::to_string(s.planner.cutoff_s) + " s was reached";
+      break;
+    }
+    // Plan on the corrected model; if the correction leaves it no goal on the lattice, plan on
+    // the nominal one (the correction is an estimate, the nominal verdict said reachable).
+    const Scenario believed = model.planner_scenario();
+    const FingerProblem corrected(believed);
+    const FingerProblem& prob = corrected.target().exists ? corrected : nominal;
+    const Scenario& prob_s = corrected.target().exists ? believed : s;
+    Mcts<FingerProblem> mcts(prob, settings, Rng::derive(s.planner.seed, 1000 + static_cast<uint64_t>(step)));
+    const FingerState root = prob.observed(p_idx, t_idx, obs.theta_rad - s.finger.neutral_rad + prob_s.finger.neutral_rad);
+    const SearchStats st = mcts.search(root);
+    r.planning_s += st.seconds;
+    r.iterations += st.iterations;
+    if (st.action < 0) {
+      r.status = PlanStatus::cut_off;
+      r.reason = "no action is available";
+      break;
+    }
+    // Exact control change (paper §III), executed in MuJoCo until settled.
+    const int a = st.action;
+    if (a < T_up) p_idx[a / 2] += (a & 1) ? -1 : 1;
+    else t_idx += (a & 1) ? -1 : 1;
+    const Eigen::Vector3d p = controls_p();
+    const double t = controls_t();
+    EpisodeRow row;
+    row.theta_pred_rad = joint_angles(prob_s.finger, p, t);
+    obs = plant.execute(p, t);
+    model.observe(p, t, obs.theta_rad, false);
+
+    const EpisodeRow& prev = r.rows.back();
+    row.step = prev.step + 1;
+    row.action = a;
+    row.p_psi = p;
+    row.t_n = t;
+    row.theta_obs_rad = obs.theta_rad;
+    row.theta_eq1_rad = joint_angles(s.finger, p, t);
+    // Eq. 2 on what was observed: deflections from the true neutral, the map's K(P).
+    row.cost = step_cost(prev.theta_obs_rad - s.finger.neutral_rad, obs.theta_rad - s.finger.neutral_rad,
+                         ideal_stiffness(s.finger, p), prev.p_psi, p, s.problem.gamma);
+    row.cumulative = {prev.cumulative.eq2 + row.cost.eq2, prev.cumulative.positive_work + row.cost.positive_work};
+    row.plan_s = st.seconds;
+    row.sim_time_s = obs.time_s;
+    row.settled = obs.settled;
+    row.offset_rad = model.offset();
+    row.stiffness_factor = model.factor();
+    row.mj_state = plant.state();
+    if (prev.action >= 0 && a == reverse_of(prev.action)) {
+      ++r.reversals;
+      if (a < T_up) ++r.pressure_reversals;
+    }
+    r.rows.push_back(row);
+  }
+  r.sim_s = obs.time_s;
+  r.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+  return r;
+}
+
+std::string episode_csv(const EpisodeResult& r) {
+  std::ostringstream o;
+  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg,pred1_deg,pred2_deg,pred3_deg,"
+       "eq1_1_deg,eq1_2_deg,eq1_3_deg,cost_eq2_nmm,cost_positive_work_nmm,cum_eq2_nmm,cum_positive_work_nmm,"
+       "plan_s,sim_time_s,settled,offset1_deg,offset2_deg,offset3_deg,kfactor1,kfactor2,kfactor3,mj_state\n";
+  char b[256];
+  auto d3 = [&](const Eigen::Vector3d& v) {
+    std::snprintf(b, sizeof b, "%.6f,%.6f,%.6f", v[0] * 180 / M_PI, v[1] * 180 / M_PI, v[2] * 180 / M_PI);
+    return std::string(b);
+  };
+  for (const EpisodeRow& w : r.rows) {
+    o << w.step << ',' << action_name(w.action);
+    std::snprintf(b, sizeof b, ",%.4f,%.4f,%.4f,%.4f,", w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n);
+    o << b << d3(w.theta_obs_rad) << ',' << d3(w.theta_pred_rad) << ',' << d3(w.theta_eq1_rad);
+    std::snprintf(b, sizeof b, ",%.9g,%.9g,%.9g,%.9g,%.6f,%.4f,%d,", w.cost.eq2, w.cost.positive_work,
+                  w.cumulative.eq2, w.cumulative.positive_work, w.plan_s, w.sim_time_s, w.settled ? 1 : 0);
+    o << b << d3(w.offset_rad);
+    std::snprintf(b, sizeof b, ",%.6f,%.6f,%.6f,", w.stiffness_factor[0], w.stiffness_factor[1], w.stiffness_factor[2]);
+    o << b;
+    // The MuJoCo state as one field of space-separated numbers (time qpos qvel act).
+    for (size_t i = 0; i < w.mj_state.size(); ++i) {
+      std::snprintf(b, sizeof b, "%s%.17g", i ? " " : "", w.mj_state[i]);
+      o << b;
+    }
+    o << '\n';
+  }
+  return o.str();
+}
+
+std::string episode_summary_json(const Scenario& s, const EpisodeResult& r) {
+  const EpisodeRow& f = r.rows.back();
+  std::ostringstream o;
+  o.precision(10);
+  auto v3 = [&](const Eigen::Vector3d& v, double k) {
+    std::ostringstream t;
+    t.precision(10);
+    t << "[" << v[0] * k << ", " << v[1] * k << ", " << v[2] * k << "]";
+    return t.str();
+  };
+  const double d = 180 / M_PI;
+  std::string reason;
+  for (char c : r.reason) reason += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  o << "{\"goal\": \"" << s.goal.name << "\", \"status\": \"" << to_string(r.status) << "\", \"reason\": \"" << reason
+    << "\", \"seed\": " << s.planner.seed << ", \"sigma\": " << s.finger.sigma << ", \"plant_noise\": \""
+    << to_string(s.plant.noise) << "\", \"gravity\": " << (s.plant.gravity ? "true" : "false")
+    << ", \"adapt_stiffness\": " << (s.planner.adapt_stiffness ? "true" : "false") << ", \"steps\": " << r.steps()
+    << ", \"cost_eq2_nmm\": " << r.total().eq2 << ", \"cost_positive_work_nmm\": " << r.total().positive_work
+    << ", \"planning_s\": " << r.planning_s << ", \"wall_s\": " << r.wall_s << ", \"sim_s\": " << r.sim_s
+    << ", \"iterations\": " << r.iterations << ", \"reversals\": " << r.reversals
+    << ", \"pressure_reversals\": " << r.pressure_reversals << ", \"final_p_psi\": " << v3(f.p_psi, 1)
+    << ", \"final_t_n\": " << f.t_n << ", \"final_theta_deg\": " << v3(f.theta_obs_rad, d)
+    << ", \"goal_deg\": " << v3(s.goal.angles_rad, d) << ", \"neutral_deg\": " << v3(s.finger.neutral_rad, d)
+    << ", \"plant_stiffness_factor\": " << v3(r.plant_factor, 1) << ", \"estimated_stiffness_factor\": "
+    << v3(f.stiffness_factor, 1) << "}\n";
+  return o.str();
+}
+
+std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
+  const EpisodeRow& f = r.rows.back();
+  const double d = 180 / M_PI;
+  char b[2048];
+  std::snprintf(b, sizeof b,
+                "episode          %s in MuJoCo (%s, gravity %s, sigma %.3g %s, seed %llu)\n"
+                "status           %s%s%s\n"
+                "steps            %d (reversals %d, of which pressure %d)\n"
+                "cost eq2         %.3f N·mm (on the observed angles)\n"
+                "cost pos. work   %.3f N·mm\n"
+                "planning time    %.4f s (%ld iterations); wall %.3f s; simulated %.2f s\n"
+                "final P          %.2f, %.2f, %.2f psi\n"
+                "final T          %.2f N\n"
+                "final theta      %.2f, %.2f, %.2f deg (goal %.2f, %.2f, %.2f)\n",
+                s.goal.name.c_str(), s.plant.model_path.c_str(), s.plant.gravity ? "on" : "off", s.finger.sigma,
+                to_string(s.plant.noise), static_cast<unsigned long long>(s.planner.seed), to_string(r.status),
+                r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals,
+                r.total().eq2, r.total().positive_work, r.planning_s, r.iterations, r.wall_s, r.sim_s, f.p_psi[0],
+                f.p_psi[1], f.p_psi[2], f.t_n, f.theta_obs_rad[0] * d, f.theta_obs_rad[1] * d,
+                f.theta_obs_rad[2] * d, s.goal.angles_rad[0] * d, s.goal.angles_rad[1] * d, s.goal.angles_rad[2] * d);
+  return b;
+}
+
+void write_run_folder(const std::string& dir, const Scenario& s, const EpisodeResult& r) {
+  namespace fs = std::filesystem;
+  const fs::path target(dir), tmp(dir + ".tmp." + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  write_file_atomic((tmp / "trace.csv").string(), episode_csv(r));
+  write_file_atomic((tmp / "summary.json").string(), episode_summary_json(s, r));
+  write_file_atomic((tmp / "scenario.yaml").string(), to_yaml(s));
+  std::error_code ec;
+  fs::remove_all(target, ec);
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove_all(tmp);
+    throw std::runtime_error(dir + ": cannot move the finished run folder into place (" + ec.message() + ")");
+  }
+}
+
+}  // namespace knuckle
