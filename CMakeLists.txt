@@ -38,9 +38,10 @@ target_link_libraries(knuckle PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
 # machine without libqhull-dev. The library and its headers are all we need: find them directly.
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_library(MUJOCO_LIBRARY mujoco REQUIRED)
-add_library(knuckle_plant STATIC src/plant.cc src/replay.cc src/episode.cc)
+add_library(knuckle_plant STATIC src/plant.cc src/replay.cc src/episode.cc src/sweep.cc)
 target_include_directories(knuckle_plant SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
-target_link_libraries(knuckle_plant PUBLIC knuckle ${MUJOCO_LIBRARY})
+find_package(Threads REQUIRED)
+target_link_libraries(knuckle_plant PUBLIC knuckle ${MUJOCO_LIBRARY} Threads::Threads)
 
 add_executable(knuckle_cli tools/knuckle.cc tools/bench.cc)
 set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)

@@ -123,6 +123,13 @@ EpisodeResult run_episode(const Scenario& s) {
     return r;
   }
   const MctsSettings settings = MctsSettings::from(s.planner);
+  // Gravity can push a goal that Eq. 1 just reaches out of reach (wrap from 45°). The episode says
+  // so, instead of dithering to the step cap, when the finger stands on a goal point of Eq. 1 (so
+  // the offset is measured at the goal pose itself) and the model corrected by that offset has no
+  // goal on the lattice, for this many steps in a row. Only without noise: under noise a lucky
+  // draw can still pass the goal test, and the step cap decides.
+  constexpr int kUnreachableSteps = 3;
+  int without_goal = 0;
   for (int step = 0;; ++step) {
     if (within(s, obs.theta_rad)) {
       r.status = PlanStatus::reached;
@@ -142,6 +149,18 @@ EpisodeResult run_episode(const Scenario& s) {
     // the nominal one (the correction is an estimate, the nominal verdict said reachable).
     const Scenario believed = model.planner_scenario();
     const FingerProblem corrected(believed);
+    const bool judged = model.sigma_believed() == 0 && nominal.ideal_is_goal(p_idx, t_idx);
+    without_goal = judged && !corrected.target().exists ? without_goal + 1 : 0;
+    if (without_goal >= kUnreachableSteps) {
+      const Eigen::Vector3d b = model.offset() * (180 / M_PI);
+      char off[160];
+      std::snprintf(off, sizeof off, "%.2f, %.2f, %.2f deg", b[0], b[1], b[2]);
+      const std::string why = unreachable_reason(corrected);
+      r.status = PlanStatus::unreachable;
+      r.reason = std::string("in the plant: with the angle offset MuJoCo shows (") + off +
+                 ", what Eq. 1 leaves out, gravity above all) " + (why.empty() ? "no lattice point reaches the goal" : why);
+      break;
+    }
     const FingerProblem& prob = corrected.target().exists ? corrected : nominal;
     const Scenario& prob_s = corrected.target().exists ? believed : s;
     Mcts<FingerProblem> mcts(prob, settings, Rng::derive(s.planner.seed, 1000 + static_cast<uint64_t>(step)));

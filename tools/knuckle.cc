@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -16,6 +17,7 @@
 #include "knuckle/plant.h"
 #include "knuckle/replay.h"
 #include "knuckle/scenario.h"
+#include "knuckle/sweep.h"
 #include "knuckle/trace.h"
 
 using namespace knuckle;
@@ -123,6 +125,24 @@ int main(int argc, char** argv) {
   rep->add_option("--gravity", replay_gravity, "override the scenario's plant.gravity (true/false)");
   rep->add_option("--out", replay_out, "write the comparison as CSV");
 
+  SweepOptions sw;
+  std::string shard_text, plot_script = "tools/plot_sweep.py";
+  std::vector<std::string> merge_dirs;
+  bool no_plot = false;
+  CLI::App* sweep = app.add_subcommand("sweep", "the paper's Table I and Figs. 6-8 on the closed loop, with plots");
+  sweep->add_option("--models", sw.models_dir, "folder holding pinch.yaml and wrap.yaml");
+  sweep->add_option("--out", sw.out_dir, "output folder (CSV, Markdown, PNG)");
+  sweep->add_option("--jobs", sw.jobs, "threads (default: the machine's cores); results do not depend on it");
+  sweep->add_option("--shard", shard_text, "run only slice i of N (i/N, 0-based), for array jobs; then --merge");
+  sweep->add_option("--merge", merge_dirs, "join these shard folders into --out and aggregate")->expected(1, -1);
+  sweep->add_option("--seed", sw.seed, "base seed; each trial's seed derives from it and the trial's number");
+  sweep->add_option("--table1-trials", sw.table1_trials, "trials per grasp for Table I")->check(CLI::Range(1, 1000));
+  sweep->add_option("--fig7-trials", sw.fig7_trials, "trials per point of Fig. 7")->check(CLI::Range(1, 1000));
+  sweep->add_option("--fig8-trials", sw.fig8_trials, "trials per point of Fig. 8")->check(CLI::Range(1, 1000));
+  sweep->add_option("--plot-script", plot_script, "matplotlib script that draws the PNGs");
+  sweep->add_flag("--no-plot", no_plot, "skip the PNG plots");
+  sweep->add_flag("--quiet", sw.quiet, "no progress on stderr");
+
   BenchOptions bench_opts;
   CLI::App* bench = app.add_subcommand("bench", "planner benchmark: reach rate, cost vs optimum, time");
   bench->add_option("--models", bench_opts.models_dir, "folder holding pinch.yaml and wrap.yaml");
@@ -172,6 +192,34 @@ int main(int argc, char** argv) {
       const ReplayResult r = replay(plant, controls);
       std::cout << replay_table(r);
       if (!replay_out.empty()) write_file_atomic(replay_out, replay_csv(r));
+      return 0;
+    }
+    if (*sweep) {
+      if (!shard_text.empty()) {
+        int i = -1, n = -1;
+        char tail = 0;
+        if (std::sscanf(shard_text.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
+          throw ScenarioError("command line", "--shard", "expected i/N with 0 <= i < N, got '" + shard_text + "'");
+        sw.shard = i;
+        sw.shards = n;
+      }
+      if (!merge_dirs.empty()) merge_sweep(merge_dirs, sw);
+      else run_sweep(sw);
+      if (sw.shards > 1) {
+        std::cout << "shard " << sw.shard << "/" << sw.shards << " written to " << sw.out_dir
+                  << "; join the shards with: knuckle sweep --merge DIR... --out OUT\n";
+        return 0;
+      }
+      std::cout << "Table I (" << sw.out_dir << "/table1.md)\n" << std::ifstream(sw.out_dir + "/table1.md").rdbuf();
+      std::cout << "Figures 7 and 8: " << sw.out_dir << "/fig7.md, " << sw.out_dir << "/fig8.md\n";
+      if (!no_plot) {
+        // Debian's interpreter, where python3-matplotlib installs (a python3 earlier on PATH, e.g.
+        // a pyenv one, does not see it).
+        const std::string py = std::ifstream("/usr/bin/python3").good() ? "/usr/bin/python3" : "python3";
+        const std::string cmd = py + " '" + plot_script + "' '" + sw.out_dir + "'";
+        if (std::system(cmd.c_str()) != 0)
+          std::cerr << "knuckle: the plots were not drawn (" << cmd << " failed); the CSV and Markdown are complete\n";
+      }
       return 0;
     }
     if (*bench) return run_bench(bench_opts);

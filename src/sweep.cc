@@ -1,0 +1,297 @@
+#include "knuckle/sweep.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "knuckle/trace.h"
+
+namespace knuckle {
+namespace fs = std::filesystem;
+
+std::vector<Trial> sweep_trials(const SweepOptions& o) {
+  std::vector<Trial> v;
+  auto add = [&](const char* exp, const char* grasp, double n1, double sigma, int k) {
+    Trial t;
+    t.index = static_cast<int>(v.size());
+    t.experiment = exp;
+    t.grasp = grasp;
+    t.neutral1_deg = n1;
+    t.sigma = sigma;
+    t.trial = k;
+    t.seed = Rng::derive(o.seed, static_cast<uint64_t>(t.index)) >> 33;  // small enough to print
+    v.push_back(t);
+  };
+  for (const char* g : {"pinch", "wrap"})
+    for (int k = 0; k < o.table1_trials; ++k) add("table1", g, g[0] == 'p' ? 50 : 30, 0.0, k);
+  for (const char* g : {"pinch", "wrap"})
+    for (int n = 25; n <= 60; n += 5)
+      for (int k = 0; k < o.fig7_trials; ++k) add("fig7", g, n, 0.0, k);
+  for (const char* g : {"pinch", "wrap"})
+    for (int si = 0; si <= 5; ++si)
+      for (int k = 0; k < o.fig8_trials; ++k) add("fig8", g, 45, 0.02 * si, k);
+  return v;
+}
+
+namespace {
+
+const char* kTrialHeader =
+    "index,experiment,grasp,neutral1_deg,sigma,trial,seed,status,steps,cost_positive_work_nmm,cost_eq2_nmm,"
+    "planning_s,wall_s\n";
+
+std::string trial_line(const TrialResult& r) {
+  char b[512];
+  std::snprintf(b, sizeof b, "%d,%s,%s,%.1f,%.2f,%d,%llu,%s,%d,%.6f,%.6f,%.6f,%.6f\n", r.trial.index,
+                r.trial.experiment.c_str(), r.trial.grasp.c_str(), r.trial.neutral1_deg, r.trial.sigma, r.trial.trial,
+                static_cast<unsigned long long>(r.trial.seed), r.status.c_str(), r.steps, r.cost_pw, r.cost_eq2,
+                r.planning_s, r.wall_s);
+  return b;
+}
+
+std::vector<TrialResult> read_trials(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path, "", "cannot open the trials file; expected a sweep (shard) folder");
+  std::string line;
+  std::getline(in, line);
+  if (line + "\n" != kTrialHeader) throw ScenarioError(path, "", "unexpected header; expected a trials.csv of knuckle sweep");
+  std::vector<TrialResult> v;
+  for (int n = 2; std::getline(in, line); ++n) {
+    std::stringstream ss(line);
+    std::vector<std::string> f;
+    std::string c;
+    while (std::getline(ss, c, ',')) f.push_back(c);
+    if (f.size() != 13) throw ScenarioError(path, "line " + std::to_string(n), "expected 13 fields");
+    TrialResult r;
+    r.trial.index = std::stoi(f[0]);
+    r.trial.experiment = f[1];
+    r.trial.grasp = f[2];
+    r.trial.neutral1_deg = std::stod(f[3]);
+    r.trial.sigma = std::stod(f[4]);
+    r.trial.trial = std::stoi(f[5]);
+    r.trial.seed = std::stoull(f[6]);
+    r.status = f[7];
+    r.steps = std::stoi(f[8]);
+    r.cost_pw = std::stod(f[9]);
+    r.cost_eq2 = std::stod(f[10]);
+    r.planning_s = std::stod(f[11]);
+    r.wall_s = std::stod(f[12]);
+    v.push_back(r);
+  }
+  return v;
+}
+
+void write_trials(const std::string& dir, const std::vector<TrialResult>& rs) {
+  std::string text = kTrialHeader;
+  for (const TrialResult& r : rs) text += trial_line(r);
+  write_file_atomic(dir + "/trials.csv", text);
+}
+
+std::string fig6_csv(const std::vector<EpisodeRow>& path) {
+  std::ostringstream o;
+  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg\n";
+  char b[256];
+  for (const EpisodeRow& w : path) {
+    std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", w.step, action_name(w.action), w.p_psi[0],
+                  w.p_psi[1], w.p_psi[2], w.t_n, w.theta_obs_rad[0] * 180 / M_PI, w.theta_obs_rad[1] * 180 / M_PI,
+                  w.theta_obs_rad[2] * 180 / M_PI);
+    o << b;
+  }
+  return o.str();
+}
+
+TrialResult run_trial(const Trial& t, const SweepOptions& o) {
+  Scenario s = load_scenario(o.models_dir + "/" + t.grasp + ".yaml");
+  s.finger.neutral_rad[0] = t.neutral1_deg * M_PI / 180;
+  s.finger.neutral_rad[1] = s.finger.neutral_rad[2] = 0;
+  s.finger.sigma = t.sigma;
+  s.planner.seed = t.seed;
+  validate(s);
+  const EpisodeResult e = run_episode(s);
+  TrialResult r;
+  r.trial = t;
+  r.status = to_string(e.status);
+  r.reason = e.reason;
+  r.steps = e.steps();
+  r.cost_pw = e.total().positive_work;
+  r.cost_eq2 = e.total().eq2;
+  r.planning_s = e.planning_s;
+  r.wall_s = e.wall_s;
+  if (t.experiment == "table1" && t.trial == 0) r.path = e.rows;
+  return r;
+}
+
+struct Agg {
+  int n = 0, reached = 0, unreachable = 0;
+  std::vector<double> cost, eq2, time, wall, steps;
+};
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / v.size();
+}
+double sd(const std::vector<double>& v) {
+  if (v.size() < 2) return v.empty() ? NAN : 0.0;
+  const double m = mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / (v.size() - 1));
+}
+std::string f2(double v, int digits = 2) {
+  if (std::isnan(v)) return "—";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+}  // namespace
+
+std::vector<TrialResult> run_sweep(const SweepOptions& o) {
+  const std::vector<Trial> all = sweep_trials(o);
+  std::vector<Trial> mine;
+  for (const Trial& t : all)
+    if (t.index % o.shards == o.shard) mine.push_back(t);
+  std::vector<TrialResult> results(mine.size());
+  const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  std::atomic<size_t> next{0}, done{0};
+  std::mutex err_mu;
+  std::string first_error;
+  double last_report = -1;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < mine.size();) {
+      try {
+        results[i] = run_trial(mine[i], o);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(err_mu);
+        if (first_error.empty()) first_error = "trial " + std::to_string(mine[i].index) + ": " + e.what();
+      }
+      const size_t d = ++done;
+      if (!o.quiet) {
+        std::lock_guard<std::mutex> lock(err_mu);
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (d < mine.size() && el < last_report + 0.5) continue;  // at most two lines a second
+        last_report = el;
+        std::fprintf(stderr, "\rsweep: %zu/%zu trials (%.0f%%), %.0f s elapsed, ~%.0f s left   ", d, mine.size(),
+                     100.0 * d / mine.size(), el, el / d * (mine.size() - d));
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < jobs; ++k) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  if (!o.quiet) std::fprintf(stderr, "\n");
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+
+  fs::create_directories(o.out_dir);
+  write_trials(o.out_dir, results);
+  for (const TrialResult& r : results)
+    if (!r.path.empty()) write_file_atomic(o.out_dir + "/fig6_" + r.trial.grasp + ".csv", fig6_csv(r.path));
+  if (o.shards == 1) aggregate_sweep(o);
+  return results;
+}
+
+void merge_sweep(const std::vector<std::string>& dirs, const SweepOptions& o) {
+  const std::vector<Trial> all = sweep_trials(o);
+  std::map<int, TrialResult> by_index;
+  fs::create_directories(o.out_dir);
+  for (const std::string& d : dirs) {
+    for (TrialResult& r : read_trials(d + "/trials.csv")) {
+      if (by_index.count(r.trial.index))
+        throw ScenarioError(d + "/trials.csv", "index " + std::to_string(r.trial.index), "trial appears in two shards");
+      by_index[r.trial.index] = r;
+    }
+    for (const char* g : {"pinch", "wrap"}) {
+      const fs::path f = fs::path(d) / (std::string("fig6_") + g + ".csv");
+      if (fs::exists(f) && fs::absolute(f) != fs::absolute(fs::path(o.out_dir) / f.filename()))
+        fs::copy_file(f, fs::path(o.out_dir) / f.filename(), fs::copy_options::overwrite_existing);
+    }
+  }
+  std::vector<TrialResult> rs;
+  for (const Trial& t : all) {
+    auto it = by_index.find(t.index);
+    if (it == by_index.end())
+      throw ScenarioError(dirs.empty() ? "merge" : dirs[0], "index " + std::to_string(t.index),
+                          "trial missing from every shard; expected all " + std::to_string(all.size()) + " trials");
+    rs.push_back(it->second);
+  }
+  if (rs.size() != by_index.size())
+    throw ScenarioError("merge", "", "shards hold trials this sweep does not define (different trial counts?)");
+  write_trials(o.out_dir, rs);
+  aggregate_sweep(o);
+}
+
+void aggregate_sweep(const SweepOptions& o) {
+  const std::vector<TrialResult> rs = read_trials(o.out_dir + "/trials.csv");
+  std::map<std::tuple<std::string, std::string, double, double>, Agg> groups;
+  for (const TrialResult& r : rs) {
+    Agg& a = groups[{r.trial.experiment, r.trial.grasp, r.trial.neutral1_deg, r.trial.sigma}];
+    ++a.n;
+    if (r.status == "unreachable") ++a.unreachable;
+    if (r.status != "reached") continue;
+    ++a.reached;
+    a.cost.push_back(r.cost_pw);
+    a.eq2.push_back(r.cost_eq2);
+    a.time.push_back(r.planning_s);
+    a.wall.push_back(r.wall_s);
+    a.steps.push_back(r.steps);
+  }
+  auto reached = [](const Agg& a) {
+    return a.unreachable == a.n ? std::string("unreachable") : std::to_string(a.reached) + "/" + std::to_string(a.n);
+  };
+  // Table I, beside the paper's numbers.
+  std::ostringstream csv1, md1;
+  csv1 << "grasp,trials,reached,planning_s_mean,planning_s_sd,cost_positive_work_mean,cost_positive_work_sd,"
+          "cost_eq2_mean,cost_eq2_sd,steps_mean,wall_s_mean,paper_time_s,paper_time_sd,paper_cost_nmm,paper_cost_sd\n";
+  md1 << "| grasp | reached | planning time (s) | cost, positive work (N·mm) | cost, Eq. 2 (N·mm) | steps | "
+         "paper: time (s) | paper: cost (N·mm) |\n|---|---|---|---|---|---|---|---|\n";
+  const std::map<std::string, std::array<double, 4>> paper = {{"wrap", {21.0, 1.1, 135.3, 7.3}},
+                                                              {"pinch", {17.4, 1.6, 153.4, 6.6}}};
+  for (const char* g : {"wrap", "pinch"}) {
+    const Agg& a = groups[{"table1", g, g[0] == 'p' ? 50.0 : 30.0, 0.0}];
+    const auto& p = paper.at(g);
+    csv1 << g << ',' << a.n << ',' << a.reached << ',' << f2(mean(a.time), 6) << ',' << f2(sd(a.time), 6) << ','
+         << f2(mean(a.cost), 4) << ',' << f2(sd(a.cost), 4) << ',' << f2(mean(a.eq2), 4) << ',' << f2(sd(a.eq2), 4) << ','
+         << f2(mean(a.steps), 1) << ',' << f2(mean(a.wall), 4) << ',' << p[0] << ',' << p[1] << ',' << p[2] << ','
+         << p[3] << "\n";
+    md1 << "| " << g << " | " << reached(a) << " | " << f2(mean(a.time), 3) << " (σ " << f2(sd(a.time), 3) << ") | "
+        << f2(mean(a.cost), 1) << " (σ " << f2(sd(a.cost), 1) << ") | " << f2(mean(a.eq2), 1) << " (σ "
+        << f2(sd(a.eq2), 1) << ") | " << f2(mean(a.steps), 1) << " | " << p[0] << " (σ " << p[1] << ") | " << p[2]
+        << " (σ " << p[3] << ") |\n";
+  }
+  write_file_atomic(o.out_dir + "/table1.csv", csv1.str());
+  write_file_atomic(o.out_dir + "/table1.md", md1.str());
+
+  // Figs. 7 and 8: one row per grasp and swept value.
+  auto figure = [&](const std::string& exp, const std::string& var) {
+    std::ostringstream csv, md;
+    csv << "grasp," << var << ",trials,reached,unreachable,cost_positive_work_mean,cost_positive_work_sd,"
+        << "cost_eq2_mean,planning_s_mean,planning_s_sd,steps_mean\n";
+    md << "| grasp | " << var << " | reached | cost, positive work (N·mm) | planning time (s) | steps |\n"
+       << "|---|---|---|---|---|---|\n";
+    for (const auto& [key, a] : groups) {
+      const auto& [e, g, n1, sigma] = key;
+      if (e != exp) continue;
+      const double x = exp == "fig7" ? n1 : sigma;
+      csv << g << ',' << x << ',' << a.n << ',' << a.reached << ',' << a.unreachable << ',' << f2(mean(a.cost), 4) << ','
+          << f2(sd(a.cost), 4) << ',' << f2(mean(a.eq2), 4) << ',' << f2(mean(a.time), 6) << ',' << f2(sd(a.time), 6)
+          << ',' << f2(mean(a.steps), 1) << "\n";
+      md << "| " << g << " | " << x << " | " << reached(a) << " | " << f2(mean(a.cost), 1) << " ± " << f2(sd(a.cost), 1)
+         << " | " << f2(mean(a.time), 3) << " ± " << f2(sd(a.time), 3) << " | " << f2(mean(a.steps), 1) << " |\n";
+    }
+    write_file_atomic(o.out_dir + "/" + exp + ".csv", csv.str());
+    write_file_atomic(o.out_dir + "/" + exp + ".md", md.str());
+  };
+  figure("fig7", "neutral1_deg");
+  figure("fig8", "sigma");
+}
+
+}  // namespace knuckle
