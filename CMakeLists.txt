@@ -59,7 +59,7 @@ add_executable(knuckle_tests
 target_link_libraries(knuckle_tests PRIVATE knuckle GTest::gtest_main)
 
 # Physics tests: MuJoCo against the closed forms of Eq. 1.
-add_executable(knuckle_plant_tests tests/test_plant.cc)
+add_executable(knuckle_plant_tests tests/test_plant.cc tests/test_episode.cc)
 target_link_libraries(knuckle_plant_tests PRIVATE knuckle_plant GTest::gtest_main)
 target_compile_definitions(knuckle_plant_tests PRIVATE
   KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"

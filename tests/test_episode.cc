@@ -1,0 +1,186 @@
+// Closed-loop episodes and the sweep: reaching in MuJoCo, honest statuses, determinism.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "knuckle/episode.h"
+#include "knuckle/quasi_static.h"
+#include "knuckle/sweep.h"
+
+using namespace knuckle;
+namespace fs = std::filesystem;
+
+namespace {
+Scenario grasp(const std::string& g) { return load_scenario(std::string(KNUCKLE_MODELS "/") + g + ".yaml"); }
+double deg(double r) { return r * 180 / M_PI; }
+
+std::string read(const std::string& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+// A CSV without the columns named (wall-clock times differ from run to run).
+std::string drop_columns(const std::string& csv, const std::vector<std::string>& names) {
+  std::istringstream in(csv);
+  std::string line, out;
+  std::vector<bool> keep;
+  for (bool header = true; std::getline(in, line); header = false) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) f.push_back(c);
+    if (header)
+      for (const auto& n : f) keep.push_back(std::find(names.begin(), names.end(), n) == names.end());
+    for (size_t i = 0; i < f.size(); ++i)
+      if (i >= keep.size() || keep[i]) out += f[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+}  // namespace
+
+class EpisodeGrasp : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EpisodeGrasp, ReachesTheGoalInMuJoCoAtSigmaZeroAndItsCostsAddUp) {
+  const Scenario s = grasp(GetParam());
+  ASSERT_TRUE(s.plant.gravity);
+  const EpisodeResult r = run_episode(s);
+  ASSERT_EQ(r.status, PlanStatus::reached) << r.reason;
+  EXPECT_LE((r.rows.back().theta_obs_rad - s.goal.angles_rad).cwiseAbs().maxCoeff(), s.goal.tolerance_rad);
+  double eq2 = 0, pw = 0;
+  for (size_t i = 1; i < r.rows.size(); ++i) {
+    eq2 += r.rows[i].cost.eq2;
+    pw += r.rows[i].cost.positive_work;
+    EXPECT_TRUE(r.rows[i].settled);
+    EXPECT_EQ(r.rows[i].mj_state.size(), 1u + 3 + 3 + 3);  // time, qpos, qvel, act
+  }
+  EXPECT_NEAR(r.total().eq2, eq2, 1e-9);
+  EXPECT_NEAR(r.total().positive_work, pw, 1e-9);
+  EXPECT_EQ(r.pressure_reversals, 0);
+}
+
+TEST_P(EpisodeGrasp, WithoutGravityObservedAndPredictedAnglesAgree) {
+  Scenario s = grasp(GetParam());
+  s.plant.gravity = false;
+  const EpisodeResult r = run_episode(s);
+  ASSERT_EQ(r.status, PlanStatus::reached);
+  double worst = 0;
+  for (const EpisodeRow& w : r.rows) worst = std::max(worst, (w.theta_obs_rad - w.theta_pred_rad).cwiseAbs().maxCoeff());
+  EXPECT_LT(deg(worst), 0.05);
+}
+
+TEST_P(EpisodeGrasp, ReachesUnderTenPercentNoiseInBothNoiseModes) {
+  for (const PlantNoise mode : {PlantNoise::per_action, PlantNoise::per_episode}) {
+    Scenario s = grasp(GetParam());
+    s.finger.sigma = 0.10;
+    s.plant.noise = mode;
+    s.planner.adapt_stiffness = mode == PlantNoise::per_episode;
+    int reached = 0;
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+      s.planner.seed = seed;
+      reached += run_episode(s).status == PlanStatus::reached;
+    }
+    EXPECT_GE(reached, 5) << to_string(mode);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Grasps, EpisodeGrasp, ::testing::Values("pinch", "wrap"));
+
+TEST(Episode, UnreachableNeutralEndsAtOnceWithTheReason) {
+  Scenario s = grasp("pinch");
+  s.finger.neutral_rad = Eigen::Vector3d(deg2rad(25), 0, 0);
+  const EpisodeResult r = run_episode(s);
+  EXPECT_EQ(r.status, PlanStatus::unreachable);
+  EXPECT_NE(r.reason.find("K_max/K_min"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.steps(), 0);
+  EXPECT_LT(r.wall_s, 5.0);
+}
+
+TEST(Episode, GravityTakesWrapFromFortyFiveDegreesOutOfReachAndItSaysSo) {
+  Scenario s = grasp("wrap");
+  s.finger.neutral_rad = Eigen::Vector3d(deg2rad(45), 0, 0);
+  ASSERT_TRUE(check_reachability(s.finger, s.goal).reachable);  // Eq. 1 reaches it …
+  const EpisodeResult r = run_episode(s);
+  EXPECT_EQ(r.status, PlanStatus::unreachable);               // … MuJoCo with gravity does not
+  EXPECT_NE(r.reason.find("in the plant"), std::string::npos) << r.reason;
+  EXPECT_LT(r.steps(), 150);
+  s.plant.gravity = false;
+  EXPECT_EQ(run_episode(s).status, PlanStatus::reached);
+}
+
+TEST(Episode, SameSeedSameTraceAndRunFolderIsComplete) {
+  Scenario s = grasp("wrap");
+  s.finger.sigma = 0.10;
+  s.planner.seed = 7;
+  const EpisodeResult a = run_episode(s), b = run_episode(s);
+  EXPECT_EQ(drop_columns(episode_csv(a), {"plan_s"}), drop_columns(episode_csv(b), {"plan_s"}));
+  s.planner.seed = 8;
+  EXPECT_NE(drop_columns(episode_csv(run_episode(s)), {"plan_s"}), drop_columns(episode_csv(a), {"plan_s"}));
+
+  const fs::path dir = fs::temp_directory_path() / ("knuckle_run_" + std::to_string(::getpid()));
+  write_run_folder(dir.string(), s, a);
+  EXPECT_EQ(read((dir / "trace.csv").string()), episode_csv(a));
+  EXPECT_NE(read((dir / "summary.json").string()).find("\"status\": \""), std::string::npos);
+  const Scenario again = load_scenario((dir / "scenario.yaml").string());  // the scenario as run
+  EXPECT_EQ(again.finger.sigma, 0.10);
+  EXPECT_EQ(again.planner.seed, 8u);
+  for (const auto& e : fs::directory_iterator(dir.parent_path()))
+    EXPECT_EQ(e.path().string().find(dir.filename().string() + ".tmp."), std::string::npos);
+  fs::remove_all(dir);
+}
+
+class SweepTest : public ::testing::Test {
+ protected:
+  SweepOptions opts(const std::string& name) {
+    SweepOptions o;
+    o.models_dir = KNUCKLE_MODELS;
+    o.out_dir = (base_ / name).string();
+    o.table1_trials = 2;
+    o.fig7_trials = 1;
+    o.fig8_trials = 1;
+    o.quiet = true;
+    return o;
+  }
+  void SetUp() override { base_ = fs::temp_directory_path() / ("knuckle_sweep_" + std::to_string(::getpid())); }
+  void TearDown() override { fs::remove_all(base_); }
+  fs::path base_;
+};
+
+TEST_F(SweepTest, ThreadCountDoesNotChangeResultsAndShardsMergedEqualTheWhole) {
+  const std::vector<std::string> times = {"planning_s", "wall_s", "planning_s_mean", "planning_s_sd", "wall_s_mean"};
+  SweepOptions one = opts("one"), two = opts("two");
+  one.jobs = 1;
+  two.jobs = 2;
+  run_sweep(one);
+  run_sweep(two);
+  const std::string whole = drop_columns(read(one.out_dir + "/trials.csv"), times);
+  EXPECT_EQ(whole, drop_columns(read(two.out_dir + "/trials.csv"), times));
+  EXPECT_GT(std::count(whole.begin(), whole.end(), '\n'), 30);
+
+  SweepOptions s0 = opts("s0"), s1 = opts("s1"), merged = opts("merged");
+  s0.shard = 0, s0.shards = 2;
+  s1.shard = 1, s1.shards = 2;
+  run_sweep(s0);
+  run_sweep(s1);
+  EXPECT_FALSE(fs::exists(s0.out_dir + "/table1.csv"));  // a shard does not aggregate
+  merge_sweep({s0.out_dir, s1.out_dir}, merged);
+  EXPECT_EQ(whole, drop_columns(read(merged.out_dir + "/trials.csv"), times));
+  for (const char* f : {"table1.csv", "fig7.csv", "fig8.csv"})
+    EXPECT_EQ(drop_columns(read(one.out_dir + "/" + f), times), drop_columns(read(merged.out_dir + "/" + f), times)) << f;
+  EXPECT_EQ(read(one.out_dir + "/fig6_pinch.csv"), read(merged.out_dir + "/fig6_pinch.csv"));
+  // A shard missing is an error, not a silently smaller table.
+  EXPECT_THROW(merge_sweep({s0.out_dir}, opts("partial")), ScenarioError);
+}
+
+TEST_F(SweepTest, TablesMarkUnreachablePointsAndReportTheReachedOnes) {
+  SweepOptions o = opts("marks");
+  run_sweep(o);
+  const std::string fig7 = read(o.out_dir + "/fig7.md");
+  EXPECT_NE(fig7.find("| pinch | 25 | unreachable |"), std::string::npos) << fig7;
+  EXPECT_NE(fig7.find("| wrap | 60 | unreachable |"), std::string::npos) << fig7;
+  EXPECT_NE(fig7.find("| pinch | 50 | 1/1 |"), std::string::npos) << fig7;
+  const std::string t1 = read(o.out_dir + "/table1.md");
+  EXPECT_NE(t1.find("| pinch | 2/2 |"), std::string::npos) << t1;
+  EXPECT_NE(t1.find("153.4"), std::string::npos);  // the paper's figure beside ours
+}
