@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "knuckle/episode.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
 #include "knuckle/plant.h"
@@ -61,6 +62,7 @@ int run_bench(const BenchOptions& o) {
     variants.push_back({"eps-greedy", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.rollout = RolloutPolicy::epsilon_greedy; s.planner.epsilon = 0.2; }});
     variants.push_back({"eps-greedy", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.rollout = RolloutPolicy::epsilon_greedy; s.planner.epsilon = 0.2; }});
     variants.push_back({"random-rollout", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.rollout = RolloutPolicy::random; }});
+    variants.push_back({"sampled-noise", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.noise = NoiseModel::sampled; }});
     variants.push_back({"greedy-only", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.iterations = 1; }});
     variants.push_back({"greedy-only", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.iterations = 1; }});
   }
@@ -181,7 +183,51 @@ int run_bench(const BenchOptions& o) {
                << opt.steps() << ", \"sim_s\": " << sim << ", \"sim_per_wall\": " << rt
                << ", \"wall_ms_per_action\": " << pa << "}";
   }
-  js << ", \"plant\": [" << plant_json.str() << "]}\n";
+  js << ", \"plant\": [" << plant_json.str() << "]";
+
+  // Closed-loop episodes in MuJoCo (gravity on): σ = 0, and σ = 0.10 in both noise modes, with and
+  // without the online stiffness estimate.
+  std::printf("\nClosed-loop episodes in MuJoCo (gravity on), %d seeds per row; cost on the observed angles\n", o.seeds);
+  std::printf("%-6s %5s %-12s %-6s %8s %22s %8s %10s %10s\n", "grasp", "sigma", "plant noise", "adapt", "reached",
+              "pos. work N·mm", "steps", "plan s", "wall s");
+  std::ostringstream ej;
+  for (const char* grasp : {"pinch", "wrap"}) {
+    const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
+    struct Cfg { double sigma; PlantNoise noise; bool adapt; };
+    for (const Cfg c : {Cfg{0.0, PlantNoise::per_action, false}, Cfg{0.0, PlantNoise::per_action, true},
+                        Cfg{0.1, PlantNoise::per_action, false}, Cfg{0.1, PlantNoise::per_action, true},
+                        Cfg{0.1, PlantNoise::per_episode, false}, Cfg{0.1, PlantNoise::per_episode, true}}) {
+      std::vector<double> cost, steps, plan, wall;
+      int reached = 0;
+      for (int seed = 1; seed <= o.seeds; ++seed) {
+        Scenario s = base;
+        s.finger.sigma = c.sigma;
+        s.plant.noise = c.noise;
+        s.planner.adapt_stiffness = c.adapt;
+        s.planner.seed = static_cast<uint64_t>(seed);
+        const EpisodeResult e = run_episode(s);
+        reached += e.status == PlanStatus::reached;
+        cost.push_back(e.total().positive_work);
+        steps.push_back(e.steps());
+        plan.push_back(e.planning_s);
+        wall.push_back(e.wall_s);
+        std::fprintf(stderr, "\rbench episodes %s sigma=%.2f %s adapt=%d: seed %d/%d", grasp, c.sigma,
+                     to_string(c.noise), c.adapt, seed, o.seeds);
+      }
+      std::fprintf(stderr, "\n");
+      const Stat sc = stat(cost), ss = stat(steps), sp = stat(plan), sw = stat(wall);
+      char rr[16];
+      std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
+      std::printf("%-6s %5.2f %-12s %-6s %8s %12.2f ± %7.2f %8.1f %10.4f %10.4f\n", grasp, c.sigma, to_string(c.noise),
+                  c.adapt ? "on" : "off", rr, sc.mean, sc.sd, ss.mean, sp.mean, sw.mean);
+      ej << (ej.tellp() > 0 ? ", " : "") << "{\"grasp\": \"" << grasp << "\", \"sigma\": " << c.sigma
+         << ", \"plant_noise\": \"" << to_string(c.noise) << "\", \"adapt_stiffness\": " << (c.adapt ? "true" : "false")
+         << ", \"reached\": " << reached << ", \"runs\": " << o.seeds << ", \"positive_work_mean\": " << sc.mean
+         << ", \"positive_work_sd\": " << sc.sd << ", \"steps_mean\": " << ss.mean << ", \"plan_s_mean\": " << sp.mean
+         << ", \"wall_s_mean\": " << sw.mean << "}";
+    }
+  }
+  js << ", \"episodes\": [" << ej.str() << "]}\n";
   if (!o.json_path.empty()) write_file_atomic(o.json_path, js.str());
   return 0;
 }

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
-# The main job: install what is missing, build in Release, plan the pinch and the wrap grasp
-# with the MCTS and print each summary beside the exact lattice optimum.
+# The main job: install what is missing, build in Release, then for the pinch and the wrap grasp
+# run the closed loop (MCTS on Eq. 1 ⇄ MuJoCo) and print each summary beside the exact optimum
+# of the quasi-static model. Run folders land in out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh build
 mkdir -p out
 for grasp in pinch wrap; do
-  echo "=== $grasp: MCTS (trace: out/$grasp.csv)"
-  build/knuckle plan "models/$grasp.yaml" --out "out/$grasp.csv"
-  echo "=== $grasp: exact lattice optimum (trace: out/${grasp}_optimal.csv)"
+  echo "=== $grasp: closed-loop episode in MuJoCo (run folder: out/$grasp)"
+  build/knuckle episode "models/$grasp.yaml" --dir "out/$grasp"
+  echo "=== $grasp: exact lattice optimum of the quasi-static model"
   build/knuckle optimal "models/$grasp.yaml" --out "out/${grasp}_optimal.csv"
 done
