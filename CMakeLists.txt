@@ -43,9 +43,18 @@ target_include_directories(knuckle_plant SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(knuckle_plant PUBLIC knuckle ${MUJOCO_LIBRARY} Threads::Threads)
 
+# Headless rendering: OSMesa only (not EGL or GLX), so that MuJoCo's GL loader picks it; zlib
+# for PNG stills; ffmpeg (a program, found at run time) for video.
+find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
+find_package(ZLIB REQUIRED)
+add_library(knuckle_render STATIC src/renderer.cc src/video.cc src/render_episode.cc)
+target_include_directories(knuckle_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIR})
+target_link_libraries(knuckle_render PUBLIC knuckle_plant ${OSMESA_LIBRARY} ZLIB::ZLIB)
+
 add_executable(knuckle_cli tools/knuckle.cc tools/bench.cc)
 set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
-target_link_libraries(knuckle_cli PRIVATE knuckle knuckle_plant CLI11::CLI11)
+target_link_libraries(knuckle_cli PRIVATE knuckle knuckle_plant knuckle_render CLI11::CLI11)
 
 enable_testing()
 include(GoogleTest)

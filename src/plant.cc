@@ -19,13 +19,6 @@ void on_warning(const char* msg) {
   g_warning += msg;
 }
 void on_error(const char* msg) { throw SimulationError(std::string("MuJoCo error: ") + msg); }
-void install_handlers() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    mju_user_warning = on_warning;
-    mju_user_error = on_error;
-  });
-}
 
 const char* const kJoints[3] = {"proximal", "middle", "distal"};
 const char* const kKnuckles[3] = {"knuckle1", "knuckle2", "knuckle3"};
@@ -35,8 +28,22 @@ const char* const kWarnings[] = {"near-singular inertia", "contact list full", "
 
 }  // namespace
 
+void install_mujoco_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mju_user_warning = on_warning;
+    mju_user_error = on_error;
+  });
+}
+
+std::string take_mujoco_warnings() {
+  std::string w;
+  w.swap(g_warning);
+  return w;
+}
+
 Plant::Plant(const Scenario& s) : s_(s), rng_(Rng::derive(s.planner.seed, 3)) {
-  install_handlers();
+  install_mujoco_handlers();
   const std::string& path = s_.plant.model_path;
   char err[1024] = "";
   g_warning.clear();

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -375,7 +376,8 @@ std::string to_yaml(const Scenario& s) {
     << "  offset_drift_deg: " << s.planner.offset_drift_deg << "\n"
     << "  adapt_stiffness: " << (s.planner.adapt_stiffness ? "true" : "false") << "\n"
     << "plant:\n"
-    << "  model: " << s.plant.model_path << "\n"
+    // Absolute, so that the scenario as run loads from wherever it is written (a run folder).
+    << "  model: " << std::filesystem::absolute(s.plant.model_path).lexically_normal().string() << "\n"
     << "  gravity: " << (s.plant.gravity ? "true" : "false") << "\n"
     << "  fill_time_s: " << s.plant.fill_time_s << "\n"
     << "  dwell_s: " << s.plant.dwell_s << "\n"

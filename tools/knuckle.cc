@@ -15,7 +15,9 @@
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
 #include "knuckle/plant.h"
+#include "knuckle/render_episode.h"
 #include "knuckle/replay.h"
+#include "knuckle/video.h"
 #include "knuckle/scenario.h"
 #include "knuckle/sweep.h"
 #include "knuckle/trace.h"
@@ -115,6 +117,22 @@ int main(int argc, char** argv) {
   ep->add_option("--dir", ep_dir, "run folder for trace.csv, summary.json, scenario.yaml");
   ep->add_flag("--adapt-stiffness", ep_adapt, "estimate each knuckle's stiffness from what was observed");
   ep->add_option("--plant-noise", ep_noise, "per_action | per_episode");
+  RenderOptions ep_render;
+  ep->add_option("--video", ep_render.mp4, "also render the episode to this MP4");
+  ep->add_option("--still", ep_render.still, "and its final pose to this PNG");
+
+  std::string render_dir;
+  RenderOptions ro;
+  CLI::App* rend = app.add_subcommand("render", "draw a recorded episode (no re-simulation), headless");
+  rend->add_option("run_dir", render_dir, "run folder written by 'knuckle episode --dir'")->required();
+  rend->add_option("--out", ro.mp4, "H.264 MP4 (default renders/<goal>.mp4 unless --gif/--frames/--still)");
+  rend->add_option("--gif", ro.gif, "animated GIF");
+  rend->add_option("--frames", ro.frames_dir, "PNG stills, one per frame, into this folder (needs no ffmpeg)");
+  rend->add_option("--still", ro.still, "PNG of the final pose");
+  rend->add_option("--width", ro.width, "pixels")->check(CLI::Range(16, 8192));
+  rend->add_option("--height", ro.height, "pixels")->check(CLI::Range(16, 8192));
+  rend->add_option("--fps", ro.fps, "frames per second")->check(CLI::Range(1.0, 240.0));
+  rend->add_option("--frames-per-step", ro.frames_per_step, "frames per executed step")->check(CLI::Range(1, 100));
 
   std::string replay_trace, replay_scenario, replay_out, replay_model;
   std::optional<bool> replay_gravity;
@@ -175,13 +193,31 @@ int main(int argc, char** argv) {
         else if (ep_noise == "per_episode") s.plant.noise = PlantNoise::per_episode;
         else throw ScenarioError("command line", "--plant-noise", "expected 'per_action' or 'per_episode', got '" + ep_noise + "'");
       }
+      if (!ep_render.mp4.empty()) check_writable(ep_render.mp4);  // fail before simulating
+      if (!ep_render.still.empty()) check_writable(ep_render.still);
       const EpisodeResult r = run_episode(s);
       std::cout << episode_summary_text(s, r);
       if (!ep_dir.empty()) {
         write_run_folder(ep_dir, s, r);
         std::cout << "run folder       " << ep_dir << "\n";
       }
+      if (!ep_render.mp4.empty() || !ep_render.still.empty()) {
+        const RenderStats st = render_episode(record(s, r), ep_render);
+        if (!ep_render.mp4.empty()) std::cout << "video            " << ep_render.mp4 << " (" << st.frames << " frames)\n";
+        if (!ep_render.still.empty()) std::cout << "still            " << ep_render.still << "\n";
+      }
       return r.status == PlanStatus::reached ? 0 : r.status == PlanStatus::unreachable ? 3 : 4;
+    }
+    if (*rend) {
+      const RecordedEpisode e = read_run_folder(render_dir);
+      if (ro.mp4.empty() && ro.gif.empty() && ro.frames_dir.empty() && ro.still.empty())
+        ro.mp4 = "renders/" + (e.scenario.goal.name.empty() ? std::string("episode") : e.scenario.goal.name) + ".mp4";
+      const RenderStats st = render_episode(e, ro);
+      std::cout << "rendered " << st.frames << " frames at " << ro.width << "x" << ro.height << " in " << st.render_s
+                << " s (" << st.frames / st.render_s << " frames/s)\n";
+      for (const std::string* p : {&ro.mp4, &ro.gif, &ro.still, &ro.frames_dir})
+        if (!p->empty()) std::cout << "wrote " << *p << "\n";
+      return 0;
     }
     if (*rep) {
       Scenario s = load_scenario(replay_scenario);
@@ -223,6 +259,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*bench) return run_bench(bench_opts);
+  } catch (const RenderError& e) {
+    std::cerr << "knuckle: " << e.what() << "\n";
+    return 2;
+  } catch (const VideoError& e) {
+    std::cerr << "knuckle: " << e.what() << "\n";
+    return 2;
   } catch (const PlantError& e) {
     std::cerr << "knuckle: " << e.what() << "\n";
     return 2;

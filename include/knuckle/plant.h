@@ -47,6 +47,12 @@ struct Observation {
   bool settled = false;   // the last execute ended settled (else at the dwell cap)
 };
 
+// Routes MuJoCo's warnings to an error check and its errors (whose default handler exits the
+// process) to a thrown SimulationError. Idempotent; the plant and the renderer call it.
+void install_mujoco_handlers();
+// Warnings MuJoCo reported on this thread since the last call, and clears them.
+std::string take_mujoco_warnings();
+
 class Plant {
  public:
   // Loads `s.plant.model_path` and writes the scenario onto the loaded model. Throws PlantError.

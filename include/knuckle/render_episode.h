@@ -1,0 +1,53 @@
+// Drawing a recorded episode: from the MuJoCo states in its trace, with no re-simulation.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "knuckle/episode.h"
+#include "knuckle/renderer.h"
+#include "knuckle/scenario.h"
+
+namespace knuckle {
+
+struct RecordedStep {
+  int step = 0;
+  std::string action;
+  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  double t_n = 0;
+  Eigen::Vector3d predicted_rad = Eigen::Vector3d::Zero();
+  double cum_eq2 = 0, cum_positive_work = 0, sim_time_s = 0;
+  std::vector<double> qpos;
+};
+
+struct RecordedEpisode {
+  Scenario scenario;
+  std::string status;
+  std::vector<RecordedStep> steps;
+};
+
+// Reads RUN_DIR/scenario.yaml and RUN_DIR/trace.csv (as `knuckle episode --dir` writes them).
+// Throws ScenarioError naming the file and what is missing.
+RecordedEpisode read_run_folder(const std::string& dir);
+RecordedEpisode record(const Scenario& s, const EpisodeResult& r);
+
+struct RenderOptions {
+  int width = 1280, height = 720;
+  double fps = 30;
+  int frames_per_step = 3;  // frames per executed step, the pose interpolated between settled states
+  double hold_end_s = 1.0;  // the final pose held this long
+  std::string mp4, gif, frames_dir, still;  // outputs; any may be empty
+  CameraSettings camera;
+};
+
+struct RenderStats {
+  int frames = 0;
+  double render_s = 0;  // wall time spent rendering (not encoding)
+};
+
+// Expected number of frames for an episode of n steps.
+int frame_count(int n_steps, const RenderOptions& o);
+RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o);
+
+}  // namespace knuckle

@@ -1,0 +1,60 @@
+// Headless rendering of the finger with OSMesa (no display, no GPU) and MuJoCo's renderer.
+// Only this module and the plant include MuJoCo.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace knuckle {
+
+class RenderError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct CameraSettings {
+  // A side view of the finger's plane (x–z): looking along +y, x to the right, z up. The fixed
+  // frame holds the finger's whole reach: the base is at z = 0.12 m and 0.11 m of links can point
+  // anywhere from straight out (+x) to curled back (−x); 45° of field of view at 0.30 m shows
+  // 0.25 m × 0.44 m around the base.
+  Eigen::Vector3d lookat{0.0, 0.0, 0.115};
+  double distance_m = 0.30;
+  double azimuth_deg = 90;
+  double elevation_deg = -4;
+};
+
+struct Frame {
+  std::vector<double> qpos;                      // the finger as simulated (rad)
+  std::optional<Eigen::Vector3d> goal_rad;       // drawn as a translucent green ghost
+  std::optional<Eigen::Vector3d> predicted_rad;  // the quasi-static prediction: a blue ghost
+  std::string overlay_labels, overlay_values;    // two columns of text, top left
+  std::string legend;                            // bottom left
+};
+
+class Renderer {
+ public:
+  // Loads the MJCF model for drawing and makes an OSMesa context of width × height. Throws
+  // RenderError: a missing model, a size above the model's <visual><global offwidth offheight>,
+  // no OSMesa context, no offscreen buffer.
+  Renderer(const std::string& model_path, int width, int height, CameraSettings cam = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Renders one frame into `rgb` (width × height × 3, rows top-down).
+  void render(const Frame& f, std::vector<unsigned char>& rgb);
+
+  int width() const { return w_; }
+  int height() const { return h_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int w_, h_;
+};
+
+}  // namespace knuckle
