@@ -75,6 +75,15 @@ target_compile_definitions(knuckle_plant_tests PRIVATE
   KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
 add_dependencies(knuckle_plant_tests knuckle_cli)
 gtest_discover_tests(knuckle_plant_tests DISCOVERY_TIMEOUT 60)
+
+# Rendering tests: real frames from OSMesa, decoded by ffmpeg/ffprobe.
+add_executable(knuckle_render_tests tests/test_render.cc)
+target_link_libraries(knuckle_render_tests PRIVATE knuckle_render GTest::gtest_main)
+target_compile_definitions(knuckle_render_tests PRIVATE
+  KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
+  KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
+add_dependencies(knuckle_render_tests knuckle_cli)
+gtest_discover_tests(knuckle_render_tests DISCOVERY_TIMEOUT 60)
 target_compile_definitions(knuckle_tests PRIVATE
   KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
   KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")

@@ -30,7 +30,7 @@
   </default>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.92 0.93 0.95" rgb2="0.82 0.84 0.88" width="256" height="256"/>
-    <material name="grid" texture="grid" texrepeat="8 8" reflectance="0.1"/>
+    <material name="grid" texture="grid" texrepeat="8 8" reflectance="0"/>
     <texture name="sky" type="skybox" builtin="gradient" rgb1="0.86 0.89 0.94" rgb2="0.42 0.47 0.56" width="256" height="256"/>
   </asset>
   <worldbody>

@@ -1,6 +1,7 @@
 #include "bench.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -11,6 +12,7 @@
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
 #include "knuckle/plant.h"
+#include "knuckle/renderer.h"
 #include "knuckle/replay.h"
 #include "knuckle/scenario.h"
 #include "knuckle/trace.h"
@@ -227,7 +229,36 @@ int run_bench(const BenchOptions& o) {
          << ", \"wall_s_mean\": " << sw.mean << "}";
     }
   }
-  js << ", \"episodes\": [" << ej.str() << "]}\n";
+  js << ", \"episodes\": [" << ej.str() << "]";
+
+  // Rendering (OSMesa, software): frames per second, rendering and reading back only (no encoding),
+  // 60 frames sweeping the pinch's pose with both ghosts; median of 3 runs.
+  std::printf("\nHeadless rendering (OSMesa, models/finger.xml, both ghosts and the overlay; median of 3 x 60 frames)\n");
+  std::printf("%-12s %12s\n", "resolution", "frames/s");
+  std::ostringstream rj;
+  const Scenario pinch = load_scenario(o.models_dir + "/pinch.yaml");
+  for (const auto& [w, h] : {std::pair{1280, 720}, std::pair{640, 480}}) {
+    Renderer r(pinch.plant.model_path, w, h);
+    std::vector<unsigned char> rgb;
+    std::vector<double> fps;
+    for (int k = 0; k < 3; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < 60; ++i) {
+        const double a = i / 59.0;
+        Frame f;
+        f.qpos = {pinch.finger.neutral_rad[0] + a * 0.6, a * 0.44, a * 0.35};
+        f.goal_rad = pinch.goal.angles_rad;
+        f.predicted_rad = Eigen::Vector3d(f.qpos[0] + 0.02, f.qpos[1], f.qpos[2]);
+        f.overlay_labels = "step\nT";
+        f.overlay_values = std::to_string(i) + "\n0";
+        r.render(f, rgb);
+      }
+      fps.push_back(60.0 / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::printf("%-12s %12.1f\n", (std::to_string(w) + "x" + std::to_string(h)).c_str(), stat(fps).median);
+    rj << (rj.tellp() > 0 ? ", " : "") << "{\"width\": " << w << ", \"height\": " << h << ", \"fps\": " << stat(fps).median << "}";
+  }
+  js << ", \"render\": [" << rj.str() << "]}\n";
   if (!o.json_path.empty()) write_file_atomic(o.json_path, js.str());
   return 0;
 }

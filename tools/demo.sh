@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build in Release, then for the pinch and the wrap grasp
-# run the closed loop (MCTS on Eq. 1 ⇄ MuJoCo) and print each summary beside the exact optimum
-# of the quasi-static model. Run folders land in out/.
+# run the closed loop (MCTS on Eq. 1 ⇄ MuJoCo), print each summary beside the exact optimum of the
+# quasi-static model, and render the episode headless to renders/<grasp>.mp4 and .png.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh build
-mkdir -p out
+mkdir -p out renders
 for grasp in pinch wrap; do
   echo "=== $grasp: closed-loop episode in MuJoCo (run folder: out/$grasp)"
-  build/knuckle episode "models/$grasp.yaml" --dir "out/$grasp"
+  build/knuckle episode "models/$grasp.yaml" --dir "out/$grasp" \
+    --video "renders/$grasp.mp4" --still "renders/$grasp.png"
   echo "=== $grasp: exact lattice optimum of the quasi-static model"
   build/knuckle optimal "models/$grasp.yaml" --out "out/${grasp}_optimal.csv"
 done
+echo
+echo "videos: $(pwd)/renders/pinch.mp4 $(pwd)/renders/wrap.mp4"
+echo "stills: $(pwd)/renders/pinch.png $(pwd)/renders/wrap.png"

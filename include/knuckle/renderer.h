@@ -19,10 +19,10 @@ class RenderError : public std::runtime_error {
 struct CameraSettings {
   // A side view of the finger's plane (x–z): looking along +y, x to the right, z up. The fixed
   // frame holds the finger's whole reach: the base is at z = 0.12 m and 0.11 m of links can point
-  // anywhere from straight out (+x) to curled back (−x); 45° of field of view at 0.30 m shows
-  // 0.25 m × 0.44 m around the base.
-  Eigen::Vector3d lookat{0.0, 0.0, 0.115};
-  double distance_m = 0.30;
+  // anywhere from straight out (+x) to curled back (−x); 45° of field of view at 0.33 m shows
+  // 0.27 m × 0.49 m around the base (tested at the joint limits).
+  Eigen::Vector3d lookat{0.0, 0.0, 0.11};
+  double distance_m = 0.33;
   double azimuth_deg = 90;
   double elevation_deg = -4;
 };

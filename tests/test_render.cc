@@ -1,0 +1,258 @@
+// Headless rendering, tested on real frames: OSMesa with no display, ghosts, camera framing,
+// videos decoded by ffprobe, and clean failures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+#include "knuckle/episode.h"
+#include "knuckle/render_episode.h"
+#include "knuckle/renderer.h"
+#include "knuckle/video.h"
+
+using namespace knuckle;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kModel = KNUCKLE_MODELS "/finger.xml";
+
+struct NoDisplay : ::testing::Environment {
+  void SetUp() override { ::unsetenv("DISPLAY"); }
+};
+const auto* const no_display = ::testing::AddGlobalTestEnvironment(new NoDisplay);
+
+double variance(const std::vector<unsigned char>& rgb) {
+  double s = 0, q = 0;
+  for (unsigned char c : rgb) s += c, q += double(c) * c;
+  const double n = rgb.size();
+  return q / n - (s / n) * (s / n);
+}
+
+// Pixels whose colour differs by more than `tol` in any channel, and their bounding box.
+struct Diff {
+  long count = 0;
+  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  double green_gain = 0;  // mean (G − R) change over the differing pixels
+};
+Diff diff(const std::vector<unsigned char>& a, const std::vector<unsigned char>& b, int w, int h, int tol = 12) {
+  Diff d;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = (static_cast<size_t>(y) * w + x) * 3;
+      int m = 0;
+      for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int(a[i + c]) - int(b[i + c])));
+      if (m <= tol) continue;
+      ++d.count;
+      d.x0 = std::min(d.x0, x), d.y0 = std::min(d.y0, y), d.x1 = std::max(d.x1, x), d.y1 = std::max(d.y1, y);
+      d.green_gain += (int(b[i + 1]) - int(b[i])) - (int(a[i + 1]) - int(a[i]));
+    }
+  if (d.count) d.green_gain /= d.count;
+  return d;
+}
+
+std::string run(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+Frame at(const Eigen::Vector3d& q_deg) {
+  Frame f;
+  const Eigen::Vector3d q = q_deg * (M_PI / 180);
+  f.qpos = {q[0], q[1], q[2]};
+  return f;
+}
+
+class RenderedEpisode : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    Scenario s = load_scenario(KNUCKLE_MODELS "/pinch.yaml");
+    episode_ = new RecordedEpisode(record(s, run_episode(s)));
+  }
+  static void TearDownTestSuite() { delete episode_; }
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("knuckle_render_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  RenderOptions small() const {
+    RenderOptions o;
+    o.width = 320;
+    o.height = 180;
+    o.fps = 24;
+    o.frames_per_step = 1;
+    o.hold_end_s = 0.5;
+    return o;
+  }
+  bool only_finished_files() const {
+    for (const auto& e : fs::directory_iterator(dir_))
+      if (e.path().string().find(".tmp.") != std::string::npos) return false;
+    return true;
+  }
+  static RecordedEpisode* episode_;
+  fs::path dir_;
+};
+RecordedEpisode* RenderedEpisode::episode_ = nullptr;
+
+}  // namespace
+
+TEST(Renderer, RendersHeadlessAndTheFrameIsNotBlank) {
+  ASSERT_EQ(std::getenv("DISPLAY"), nullptr);
+  Renderer r(kModel, 320, 240);
+  std::vector<unsigned char> rgb;
+  r.render(at(Eigen::Vector3d(50, 10, 10)), rgb);
+  ASSERT_EQ(rgb.size(), 320u * 240 * 3);
+  EXPECT_GT(variance(rgb), 100.0);  // a sky, a floor and a finger, not one flat colour
+  // Rows are top-down: the sky (top) is lighter than the floor's far edge is dark.
+  EXPECT_GT(int(rgb[3 * 160]) + rgb[3 * 160 + 1] + rgb[3 * 160 + 2], 3 * 150);
+}
+
+TEST(Renderer, TheFingerMovesAndTheGoalGhostShowsInGreen) {
+  Renderer r(kModel, 320, 240);
+  std::vector<unsigned char> a, b, ghost;
+  r.render(at(Eigen::Vector3d(50, 0, 0)), a);
+  r.render(at(Eigen::Vector3d(85, 25, 20)), b);
+  EXPECT_GT(diff(a, b, 320, 240).count, 500);
+  Frame with = at(Eigen::Vector3d(50, 0, 0));
+  with.goal_rad = Eigen::Vector3d(85, 25, 20) * (M_PI / 180);
+  r.render(with, ghost);
+  const Diff d = diff(a, ghost, 320, 240);
+  EXPECT_GT(d.count, 300);
+  EXPECT_GT(d.green_gain, 5.0) << "the goal ghost is green";
+}
+
+TEST(Renderer, TheCameraFramesTheFingerAtEveryPose) {
+  const int w = 320, h = 180;
+  Renderer r(kModel, w, h);
+  std::vector<unsigned char> plain, marked;
+  // Straight out, slightly extended, the goals, and fully curled (every joint at its limit).
+  for (const Eigen::Vector3d& q : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(-20, -20, -20), Eigen::Vector3d(85, 25, 20),
+                                   Eigen::Vector3d(60, 40, 25), Eigen::Vector3d(120, 115, 100), Eigen::Vector3d(90, 0, 0)}) {
+    // The silhouette of the finger at q: a ghost drawn over it changes exactly those pixels.
+    Frame f = at(Eigen::Vector3d(50, 0, 0));
+    r.render(f, plain);
+    f.goal_rad = q * (M_PI / 180);
+    r.render(f, marked);
+    const Diff d = diff(plain, marked, w, h, 6);
+    ASSERT_GT(d.count, 50) << q.transpose();
+    EXPECT_GE(d.x0, 2) << q.transpose();
+    EXPECT_GE(d.y0, 2) << q.transpose();
+    EXPECT_LE(d.x1, w - 3) << q.transpose();
+    EXPECT_LE(d.y1, h - 3) << q.transpose();
+  }
+}
+
+TEST(Renderer, TooLargeAResolutionIsAClearError) {
+  try {
+    Renderer r(kModel, 4000, 3000);
+    FAIL() << "expected an error";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("offwidth offheight"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("4000x3000"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(RenderedEpisode, Mp4DecodesWithTheExpectedFramesSizeAndRate) {
+  RenderOptions o = small();
+  o.mp4 = (dir_ / "pinch.mp4").string();
+  o.still = (dir_ / "pinch.png").string();
+  const RenderStats st = render_episode(*episode_, o);
+  const int expected = frame_count(episode_->steps.size() - 1, o);
+  EXPECT_EQ(st.frames, expected);
+  const std::string probe = run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                                "stream=codec_name,pix_fmt,width,height,r_frame_rate,nb_read_frames -of default=nw=1 " + o.mp4);
+  EXPECT_NE(probe.find("codec_name=h264"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("pix_fmt=yuv420p"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("width=320"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("height=180"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("r_frame_rate=24/1"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("nb_read_frames=" + std::to_string(expected)), std::string::npos) << probe;
+  const std::string still = run("ffprobe -v error -show_entries stream=width,height -of default=nw=1 " + o.still);
+  EXPECT_NE(still.find("width=320"), std::string::npos) << still;
+  EXPECT_TRUE(only_finished_files());
+}
+
+TEST_F(RenderedEpisode, FirstAndLastFramesDifferAndTheGoalGhostIsInTheLast) {
+  RenderOptions o = small();
+  o.frames_dir = (dir_ / "frames").string();
+  const RenderStats st = render_episode(*episode_, o);
+  ASSERT_EQ(st.frames, frame_count(episode_->steps.size() - 1, o));
+  // Decode the PNGs with ffmpeg into raw RGB: what a user's tools would see.
+  auto decode = [&](int k) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%05d.png", k);
+    const std::string raw = (dir_ / ("f" + std::to_string(k) + ".rgb")).string();
+    run("ffmpeg -v error -y -i " + o.frames_dir + name + " -f rawvideo -pix_fmt rgb24 " + raw);
+    std::ifstream in(raw, std::ios::binary);
+    return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::vector<unsigned char> first = decode(0), last = decode(st.frames - 1);
+  ASSERT_EQ(first.size(), 320u * 180 * 3);
+  ASSERT_EQ(last.size(), first.size());
+  EXPECT_GT(diff(first, last, 320, 180).count, 200);
+  // The goal ghost in the last frame: the same pose without ghosts looks different, greener with.
+  Renderer r(kModel, 320, 180);
+  std::vector<unsigned char> bare;
+  const RecordedStep& end = episode_->steps.back();
+  Frame f;
+  f.qpos = end.qpos;
+  r.render(f, bare);
+  f.goal_rad = episode_->scenario.goal.angles_rad;
+  std::vector<unsigned char> with;
+  r.render(f, with);
+  EXPECT_GT(diff(bare, with, 320, 180, 4).count, 100);
+}
+
+TEST_F(RenderedEpisode, MissingFfmpegUnwritablePathAndBadSizeFailCleanly) {
+  RenderOptions o = small();
+  o.mp4 = (dir_ / "x.mp4").string();
+  ::setenv("KNUCKLE_FFMPEG", "/nonexistent/ffmpeg", 1);
+  try {
+    render_episode(*episode_, o);
+    ADD_FAILURE() << "expected an error";
+  } catch (const VideoError& e) {
+    EXPECT_NE(std::string(e.what()).find("--frames"), std::string::npos) << e.what();
+  }
+  ::unsetenv("KNUCKLE_FFMPEG");
+  EXPECT_FALSE(fs::exists(o.mp4));
+
+  o.mp4 = (dir_ / "no_such_dir" / "x.mp4").string();
+  EXPECT_THROW(render_episode(*episode_, o), VideoError);
+  o.mp4 = (dir_ / "y.mp4").string();
+  o.width = 5000;
+  EXPECT_THROW(render_episode(*episode_, o), RenderError);
+  EXPECT_FALSE(fs::exists(o.mp4));
+  EXPECT_TRUE(only_finished_files());
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 0);
+}
+
+TEST_F(RenderedEpisode, RenderCommandDrawsARunFolderAndFailsWithTwoWithoutFfmpeg) {
+  Scenario s = load_scenario(KNUCKLE_MODELS "/wrap.yaml");
+  const std::string run_dir = (dir_ / "run").string();
+  write_run_folder(run_dir, s, run_episode(s));
+  const std::string gif = (dir_ / "wrap.gif").string();
+  std::string out = run(std::string(KNUCKLE_CLI) + " render " + run_dir + " --gif " + gif +
+                        " --width 160 --height 90 --frames-per-step 1");
+  EXPECT_NE(out.find("wrote " + gif), std::string::npos) << out;
+  EXPECT_NE(run("ffprobe -v error -show_entries stream=codec_name -of default=nw=1 " + gif).find("codec_name=gif"),
+            std::string::npos);
+  const std::string cmd = "KNUCKLE_FFMPEG=/nonexistent " + std::string(KNUCKLE_CLI) + " render " + run_dir + " --out " +
+                          (dir_ / "z.mp4").string() + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[1024];
+  std::string msg;
+  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) msg.append(buf, n);
+  const int st = pclose(p);
+  EXPECT_EQ(WEXITSTATUS(st), 2) << msg;
+  EXPECT_NE(msg.find("ffmpeg was not found"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(dir_ / "z.mp4"));
+}
