@@ -38,7 +38,7 @@ target_link_libraries(knuckle PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
 # machine without libqhull-dev. The library and its headers are all we need: find them directly.
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_library(MUJOCO_LIBRARY mujoco REQUIRED)
-add_library(knuckle_plant STATIC src/plant.cc src/replay.cc src/episode.cc src/sweep.cc)
+add_library(knuckle_plant STATIC src/plant.cc src/replay.cc src/episode.cc src/sweep.cc src/grasp.cc)
 target_include_directories(knuckle_plant SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(knuckle_plant PUBLIC knuckle ${MUJOCO_LIBRARY} Threads::Threads)
@@ -68,7 +68,7 @@ add_executable(knuckle_tests
 target_link_libraries(knuckle_tests PRIVATE knuckle GTest::gtest_main)
 
 # Physics tests: MuJoCo against the closed forms of Eq. 1.
-add_executable(knuckle_plant_tests tests/test_plant.cc tests/test_episode.cc)
+add_executable(knuckle_plant_tests tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
 target_link_libraries(knuckle_plant_tests PRIVATE knuckle_plant GTest::gtest_main)
 target_compile_definitions(knuckle_plant_tests PRIVATE
   KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"

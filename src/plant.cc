@@ -49,50 +49,128 @@ Plant::Plant(const Scenario& s) : s_(s), rng_(Rng::derive(s.planner.seed, 3)) {
   g_warning.clear();
   m_ = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
   if (!m_) throw PlantError(path, std::string("cannot load the MJCF model: ") + (err[0] ? err : "unknown error"));
-  auto fail = [&](const std::string& what) {
+  try {
+    if (err[0] || !g_warning.empty()) throw PlantError(path, std::string("MuJoCo warned while loading: ") + err + g_warning);
+    // One finger (finger.xml) or the gripper's two.
+    if (mj_name2id(m_, mjOBJ_JOINT, "left_proximal") >= 0) {
+      find_finger("left_", path);
+      find_finger("right_", path);
+    } else {
+      find_finger("", path);
+    }
+    if (m_->na != 3 * finger_count() || m_->nu - m_->na < finger_count())
+      throw PlantError(path, "expected the filtered knuckles to be the only stateful actuators");
+
+    // The scenario onto the loaded model (DESIGN.md §3: no XML text editing).
+    m_->opt.gravity[0] = m_->opt.gravity[1] = 0;
+    m_->opt.gravity[2] = s_.plant.gravity ? -9.81 : 0.0;
+    for (Finger& f : fingers_) {
+      m_->actuator_ctrlrange[2 * f.tension + 1] = s_.finger.tension_max_n;
+      for (int j = 0; j < 3; ++j) {
+        m_->actuator_ctrlrange[2 * f.knuckle[j] + 1] = s_.finger.pressure_max_psi;
+        m_->actuator_dynprm[mjNDYN * f.knuckle[j]] = s_.plant.fill_time_s;
+      }
+      // A fixed tendon's coefficients are Eq. 1's moment arms (shortening on flexion: −r_j). A
+      // spatial tendon's arms come from its geometry.
+      for (int w = m_->tendon_adr[f.tendon]; w < m_->tendon_adr[f.tendon] + m_->tendon_num[f.tendon]; ++w)
+        for (int j = 0; j < 3; ++j)
+          if (m_->wrap_type[w] == mjWRAP_JOINT && m_->wrap_objid[w] == f.jnt[j])
+            m_->wrap_prm[w] = -s_.finger.moment_arm_mm[j] * 1e-3;
+    }
+    if (s_.gripper.enabled || mj_name2id(m_, mjOBJ_ACTUATOR, "lift") >= 0) setup_gripper(path);
+  } catch (...) {
     mj_deleteModel(m_);
     m_ = nullptr;
-    throw PlantError(path, what);
-  };
-  if (err[0] || !g_warning.empty()) fail(std::string("MuJoCo warned while loading: ") + err + g_warning);
+    throw;
+  }
+  d_ = mj_makeData(m_);
+  reset();
+}
 
+void Plant::find_finger(const std::string& prefix, const std::string& path) {
+  Finger f;
+  f.prefix = prefix;
   for (int j = 0; j < 3; ++j) {
-    const int jid = mj_name2id(m_, mjOBJ_JOINT, kJoints[j]);
-    if (jid < 0 || m_->jnt_type[jid] != mjJNT_HINGE)
-      fail(std::string("expected a hinge joint named '") + kJoints[j] + "'");
-    qadr_[j] = m_->jnt_qposadr[jid];
-    dadr_[j] = m_->jnt_dofadr[jid];
-    knuckle_[j] = mj_name2id(m_, mjOBJ_ACTUATOR, kKnuckles[j]);
-    const int a = knuckle_[j];
+    const std::string jn = prefix + kJoints[j], an = prefix + kKnuckles[j];
+    const int jid = mj_name2id(m_, mjOBJ_JOINT, jn.c_str());
+    if (jid < 0 || m_->jnt_type[jid] != mjJNT_HINGE) throw PlantError(path, "expected a hinge joint named '" + jn + "'");
+    f.jnt[j] = jid;
+    f.qadr[j] = m_->jnt_qposadr[jid];
+    f.dadr[j] = m_->jnt_dofadr[jid];
+    f.body[j] = m_->jnt_bodyid[jid];
+    f.knuckle[j] = mj_name2id(m_, mjOBJ_ACTUATOR, an.c_str());
+    const int a = f.knuckle[j];
     if (a < 0 || m_->actuator_trntype[a] != mjTRN_JOINT || m_->actuator_trnid[2 * a] != jid ||
         m_->actuator_gaintype[a] != mjGAIN_AFFINE || m_->actuator_biastype[a] != mjBIAS_AFFINE ||
         m_->actuator_dyntype[a] != mjDYN_FILTER)
-      fail(std::string("expected a general actuator '") + kKnuckles[j] + "' on joint '" + kJoints[j] +
-           "' with affine gain and bias and filter dynamics");
+      throw PlantError(path, "expected a general actuator '" + an + "' on joint '" + jn +
+                                 "' with affine gain and bias and filter dynamics");
   }
-  const int tendon = mj_name2id(m_, mjOBJ_TENDON, "flexor");
-  if (tendon < 0) fail("expected a tendon named 'flexor'");
-  tension_ = mj_name2id(m_, mjOBJ_ACTUATOR, "tension");
-  if (tension_ < 0 || m_->actuator_trntype[tension_] != mjTRN_TENDON || m_->actuator_trnid[2 * tension_] != tendon)
-    fail("expected an actuator 'tension' on the tendon 'flexor'");
+  f.tendon = mj_name2id(m_, mjOBJ_TENDON, (prefix + "flexor").c_str());
+  if (f.tendon < 0) throw PlantError(path, "expected a tendon named '" + prefix + "flexor'");
+  f.tension = mj_name2id(m_, mjOBJ_ACTUATOR, (prefix + "tension").c_str());
+  if (f.tension < 0 || m_->actuator_trntype[f.tension] != mjTRN_TENDON || m_->actuator_trnid[2 * f.tension] != f.tendon)
+    throw PlantError(path, "expected an actuator '" + prefix + "tension' on the tendon '" + prefix + "flexor'");
+  fingers_.push_back(f);
+}
 
-  // The scenario onto the loaded model (DESIGN.md §3: no XML text editing).
-  m_->opt.gravity[0] = m_->opt.gravity[1] = 0;
-  m_->opt.gravity[2] = s_.plant.gravity ? -9.81 : 0.0;
-  m_->actuator_ctrlrange[2 * tension_ + 1] = s_.finger.tension_max_n;
-  for (int j = 0; j < 3; ++j) {
-    m_->actuator_ctrlrange[2 * knuckle_[j] + 1] = s_.finger.pressure_max_psi;
-    m_->actuator_dynprm[mjNDYN * knuckle_[j]] = s_.plant.fill_time_s;
+void Plant::setup_gripper(const std::string& path) {
+  lift_ = mj_name2id(m_, mjOBJ_ACTUATOR, "lift");
+  lift_jnt_ = mj_name2id(m_, mjOBJ_JOINT, "lift");
+  const GripperParams& g = s_.gripper;
+  // With no object, the ball is "used" but parked too (see place_object).
+  const std::string used = g.object == "can" ? "can" : "ball", parked = used == "ball" ? "can" : "ball";
+  object_body_ = mj_name2id(m_, mjOBJ_BODY, used.c_str());
+  object_geom_ = mj_name2id(m_, mjOBJ_GEOM, used.c_str());
+  object_jnt_ = mj_name2id(m_, mjOBJ_JOINT, used.c_str());
+  parked_jnt_ = mj_name2id(m_, mjOBJ_JOINT, parked.c_str());
+  if (lift_ < 0 || lift_jnt_ < 0 || fingers_.size() != 2 || object_body_ < 0 || object_geom_ < 0 || object_jnt_ < 0 ||
+      parked_jnt_ < 0)
+    throw PlantError(path, "expected a gripper: a 'lift' slide and actuator, fingers 'left_' and 'right_', free "
+                           "bodies 'ball' and 'can' with geoms of those names");
+  // The gap: the finger bases sit at ±gap/2 on the palm.
+  for (const char* base : {"left_base", "right_base"}) {
+    const int b = mj_name2id(m_, mjOBJ_BODY, base);
+    if (b < 0) throw PlantError(path, std::string("expected a body named '") + base + "'");
+    m_->body_pos[3 * b] = (base[0] == 'l' ? -0.5 : 0.5) * g.gap_mm * 1e-3;
   }
-  // A fixed tendon's coefficients are Eq. 1's moment arms (shortening on flexion: −r_j). A spatial
-  // tendon's arms come from its geometry.
-  for (int w = m_->tendon_adr[tendon]; w < m_->tendon_adr[tendon] + m_->tendon_num[tendon]; ++w)
-    for (int j = 0; j < 3; ++j)
-      if (m_->wrap_type[w] == mjWRAP_JOINT && m_->wrap_objid[w] == mj_name2id(m_, mjOBJ_JOINT, kJoints[j]))
-        m_->wrap_prm[w] = -s_.finger.moment_arm_mm[j] * 1e-3;
-  if (m_->na != 3 || m_->nu - m_->na < 1) fail("expected the three filtered knuckles to be the only stateful actuators");
-  d_ = mj_makeData(m_);
-  reset();
+  // The object's size and mass (volume × density), with the inertia of a solid sphere or cylinder.
+  const double r = g.object_radius_mm * 1e-3, half = 0.5 * g.object_length_mm * 1e-3;
+  mjtNum* size = m_->geom_size + 3 * object_geom_;
+  mjtNum* inertia = m_->body_inertia + 3 * object_body_;
+  if (g.object == "ball") {
+    size[0] = r;
+    m_->geom_rbound[object_geom_] = r;
+    const double mass = g.object_density * 4.0 / 3.0 * M_PI * r * r * r;
+    m_->body_mass[object_body_] = mass;
+    inertia[0] = inertia[1] = inertia[2] = 0.4 * mass * r * r;
+  } else {
+    size[0] = r;
+    size[1] = half;
+    m_->geom_rbound[object_geom_] = std::sqrt(r * r + half * half);
+    const double mass = g.object_density * M_PI * r * r * 2 * half;
+    m_->body_mass[object_body_] = mass;
+    // Principal axes in the body frame: the cylinder's own axis is the geom's z (turned along y).
+    inertia[0] = inertia[1] = mass * (3 * r * r + 4 * half * half) / 12.0;
+    inertia[2] = 0.5 * mass * r * r;
+    m_->body_ipos[3 * object_body_ + 0] = m_->body_ipos[3 * object_body_ + 1] = m_->body_ipos[3 * object_body_ + 2] = 0;
+    for (int k = 0; k < 4; ++k) m_->body_iquat[4 * object_body_ + k] = m_->geom_quat[4 * object_geom_ + k];
+  }
+}
+
+// Object on the table below the palm, the palm at the height that puts it `object_depth_mm` above
+// the object's centre; the other object parked off the table's far end.
+void Plant::place_object() {
+  const GripperParams& g = s_.gripper;
+  const double table_top = 0.10, r = g.object_radius_mm * 1e-3;
+  const int palm = m_->jnt_bodyid[lift_jnt_];
+  m_->body_pos[3 * palm + 2] = table_top + r + g.object_depth_mm * 1e-3;
+  mjtNum* q = d_->qpos + m_->jnt_qposadr[object_jnt_];
+  q[0] = g.object == "none" ? -0.5 : 0.0, q[1] = 0, q[2] = table_top + r;
+  mjtNum* qp = d_->qpos + m_->jnt_qposadr[parked_jnt_];
+  qp[0] = 0.5, qp[1] = 0, qp[2] = table_top + 0.05;
+  // Upright bodies: the can's geom is already turned to lie along y (across the fingers' plane).
+  q[3] = 1, q[4] = q[5] = q[6] = 0;
 }
 
 Plant::~Plant() {
@@ -103,20 +181,26 @@ Plant::~Plant() {
 double Plant::timestep_s() const { return m_->opt.timestep; }
 
 void Plant::set_stiffness_factor(const Eigen::Vector3d& f) {
-  factor_ = f;
+  for (Finger& fi : fingers_) fi.factor = f;
   write_knuckles();
+}
+
+void Plant::draw_noise() {
+  for (Finger& f : fingers_)
+    for (int j = 0; j < 3; ++j) f.factor[j] = knuckle::stiffness_factor(s_.finger.sigma, rng_);
 }
 
 void Plant::write_knuckles() {
   // τ = −K0 f (1 + α P)(θ − θ0) = gain·P + bias with gain = K0 f α (θ0 − θ), bias = K0 f (θ0 − θ).
-  for (int j = 0; j < 3; ++j) {
-    const double k0 = s_.finger.k0_nmm_per_rad[j] * 1e-3 * factor_[j];  // N·mm/rad → N·m/rad
-    const double a = s_.finger.alpha_per_psi, th0 = s_.finger.neutral_rad[j];
-    mjtNum* g = m_->actuator_gainprm + mjNGAIN * knuckle_[j];
-    mjtNum* b = m_->actuator_biasprm + mjNBIAS * knuckle_[j];
-    g[0] = k0 * a * th0, g[1] = -k0 * a, g[2] = 0;
-    b[0] = k0 * th0, b[1] = -k0, b[2] = 0;
-  }
+  for (const Finger& f : fingers_)
+    for (int j = 0; j < 3; ++j) {
+      const double k0 = s_.finger.k0_nmm_per_rad[j] * 1e-3 * f.factor[j];  // N·mm/rad → N·m/rad
+      const double a = s_.finger.alpha_per_psi, th0 = s_.finger.neutral_rad[j];
+      mjtNum* g = m_->actuator_gainprm + mjNGAIN * f.knuckle[j];
+      mjtNum* b = m_->actuator_biasprm + mjNBIAS * f.knuckle[j];
+      g[0] = k0 * a * th0, g[1] = -k0 * a, g[2] = 0;
+      b[0] = k0 * th0, b[1] = -k0, b[2] = 0;
+    }
 }
 
 void Plant::check_warnings() const {
@@ -133,10 +217,11 @@ void Plant::check_warnings() const {
 
 Observation Plant::reset() {
   mj_resetData(m_, d_);
-  for (int j = 0; j < 3; ++j) d_->qpos[qadr_[j]] = s_.finger.neutral_rad[j];
-  factor_ = Eigen::Vector3d::Ones();
-  if (s_.plant.noise == PlantNoise::per_episode)
-    for (int j = 0; j < 3; ++j) factor_[j] = knuckle::stiffness_factor(s_.finger.sigma, rng_);
+  for (const Finger& f : fingers_)
+    for (int j = 0; j < 3; ++j) d_->qpos[f.qadr[j]] = s_.finger.neutral_rad[j];
+  if (is_gripper()) place_object();
+  for (Finger& f : fingers_) f.factor = Eigen::Vector3d::Ones();
+  if (s_.plant.noise == PlantNoise::per_episode) draw_noise();
   write_knuckles();
   mju_zero(d_->ctrl, m_->nu);
   mj_forward(m_, d_);
@@ -155,7 +240,8 @@ void Plant::settle(double dwell_s, Observation& o) {
     mj_step(m_, d_);
     check_warnings();
     double vmax = 0;
-    for (int j = 0; j < 3; ++j) vmax = std::max(vmax, std::fabs(d_->qvel[dadr_[j]]));
+    for (const Finger& f : fingers_)
+      for (int j = 0; j < 3; ++j) vmax = std::max(vmax, std::fabs(d_->qvel[f.dadr[j]]));
     held = vmax < s_.plant.settle_speed_rad_s ? held + dt : 0.0;
     if (held >= s_.plant.settle_hold_s - 0.5 * dt) {
       o.settled = true;
@@ -167,33 +253,104 @@ void Plant::settle(double dwell_s, Observation& o) {
 
 Observation Plant::execute(const Eigen::Vector3d& p_psi, double t_n, double dwell_s) {
   if (s_.plant.noise == PlantNoise::per_action) {
-    for (int j = 0; j < 3; ++j) factor_[j] = knuckle::stiffness_factor(s_.finger.sigma, rng_);
+    draw_noise();
     write_knuckles();
   }
-  d_->ctrl[tension_] = t_n;
-  for (int j = 0; j < 3; ++j) d_->ctrl[knuckle_[j]] = p_psi[j];
+  for (const Finger& f : fingers_) {
+    d_->ctrl[f.tension] = t_n;
+    for (int j = 0; j < 3; ++j) d_->ctrl[f.knuckle[j]] = p_psi[j];
+  }
   Observation o;
   settle(dwell_s > 0 ? dwell_s : s_.plant.dwell_s, o);
-  const Observation now = observe();
-  o = Observation{now.theta_rad, now.qvel_rad_s, now.knuckle_torque_nm, now.tendon_torque_nm, now.gravity_torque_nm,
-                  now.limit_torque_nm, now.damping_torque_nm, now.act_psi, now.time_s, o.step_s, o.settled};
+  const double step_s = o.step_s;
+  const bool settled = o.settled;
+  o = observe();
+  o.step_s = step_s;
+  o.settled = settled;
+  return o;
+}
+
+std::vector<Plant::Contact> Plant::object_contacts() const {
+  std::vector<Contact> out;
+  if (!is_gripper()) return out;
+  for (int i = 0; i < d_->ncon; ++i) {
+    const mjContact& c = d_->contact[i];
+    const int b1 = m_->geom_bodyid[c.geom1], b2 = m_->geom_bodyid[c.geom2];
+    const int other = b1 == object_body_ ? b2 : b2 == object_body_ ? b1 : -1;
+    if (other < 0) continue;
+    for (int k = 0; k < finger_count(); ++k)
+      for (int j = 0; j < 3; ++j)
+        if (fingers_[k].body[j] == other) out.push_back({k, j});
+  }
+  return out;
+}
+
+bool Plant::fingers_touch() const {
+  for (int i = 0; i < d_->ncon; ++i) {
+    const int b1 = m_->geom_bodyid[d_->contact[i].geom1], b2 = m_->geom_bodyid[d_->contact[i].geom2];
+    int f1 = -1, f2 = -1;
+    for (int k = 0; k < finger_count(); ++k)
+      for (int j = 0; j < 3; ++j) {
+        if (fingers_[k].body[j] == b1) f1 = k;
+        if (fingers_[k].body[j] == b2) f2 = k;
+      }
+    if (f1 >= 0 && f2 >= 0) return true;
+  }
+  return false;
+}
+
+double Plant::palm_z() const {
+  return is_gripper() ? d_->xpos[3 * m_->jnt_bodyid[lift_jnt_] + 2] : 0.0;
+}
+
+Eigen::Vector3d Plant::object_pos() const {
+  if (!is_gripper()) return Eigen::Vector3d::Zero();
+  const mjtNum* p = d_->xpos + 3 * object_body_;
+  return Eigen::Vector3d(p[0], p[1], p[2]);
+}
+
+Observation Plant::lift(double dz, double ramp_s, double hold_s, std::vector<std::vector<double>>* states,
+                        double sample_s) {
+  if (!is_gripper()) throw SimulationError("lift: this model has no palm slide");
+  const double t0 = d_->time, start = d_->ctrl[lift_], dt = m_->opt.timestep;
+  double next_sample = t0;
+  while (d_->time - t0 < ramp_s + hold_s - 0.5 * dt) {
+    const double a = std::min(1.0, (d_->time - t0) / ramp_s);
+    d_->ctrl[lift_] = start + a * dz;
+    mj_step(m_, d_);
+    check_warnings();
+    if (states && d_->time >= next_sample) {
+      states->push_back(state());
+      next_sample += sample_s;
+    }
+  }
+  Observation o = observe();
+  o.step_s = d_->time - t0;
   return o;
 }
 
 Observation Plant::observe() const {
   Observation o;
   const int nv = m_->nv;
-  for (int j = 0; j < 3; ++j) {
-    const int v = dadr_[j];
-    o.theta_rad[j] = d_->qpos[qadr_[j]];
-    o.qvel_rad_s[j] = d_->qvel[v];
-    o.knuckle_torque_nm[j] = d_->qfrc_actuator[v] - d_->actuator_moment[tension_ * nv + v] * d_->actuator_force[tension_];
-    o.tendon_torque_nm[j] = d_->actuator_moment[tension_ * nv + v] * d_->actuator_force[tension_];
-    o.gravity_torque_nm[j] = -d_->qfrc_bias[v];
-    o.limit_torque_nm[j] = d_->qfrc_constraint[v];
-    o.damping_torque_nm[j] = d_->qfrc_passive[v];
-    // MuJoCo 2.2.2 keeps stateful actuators last, so actuator a's activation is act[a − (nu − na)].
-    o.act_psi[j] = d_->act[knuckle_[j] - (m_->nu - m_->na)];
+  for (size_t k = 0; k < fingers_.size(); ++k) {
+    const Finger& f = fingers_[k];
+    Eigen::Vector3d th;
+    for (int j = 0; j < 3; ++j) th[j] = d_->qpos[f.qadr[j]];
+    o.finger_theta_rad.push_back(th);
+    if (k > 0) continue;
+    for (int j = 0; j < 3; ++j) {
+      const int v = f.dadr[j];
+      const double tendon = d_->actuator_moment[f.tension * nv + v] * d_->actuator_force[f.tension];
+      o.theta_rad[j] = th[j];
+      o.qvel_rad_s[j] = d_->qvel[v];
+      o.knuckle_torque_nm[j] = d_->actuator_force[f.knuckle[j]];
+      o.tendon_torque_nm[j] = tendon;
+      o.gravity_torque_nm[j] = -d_->qfrc_bias[v];
+      o.limit_torque_nm[j] = d_->qfrc_constraint[v];
+      o.damping_torque_nm[j] = d_->qfrc_passive[v];
+      // MuJoCo 2.2.2 keeps stateful actuators last, so actuator a's activation is act[a − (nu − na)].
+      o.act_psi[j] = d_->act[f.knuckle[j] - (m_->nu - m_->na)];
+    }
   }
   o.time_s = d_->time;
   return o;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <sstream>
 
+#include "knuckle/grasp.h"
 #include "knuckle/video.h"
 
 namespace knuckle {
@@ -133,6 +134,71 @@ RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
     }
   const int hold = static_cast<int>(std::lround(o.hold_end_s * o.fps));
   for (int k = 0; k < hold; ++k) emit(e.steps[n], e.steps[n].qpos);
+  if (!o.still.empty()) write_png(o.still, rgb, o.width, o.height);
+  if (mp4) mp4->finish();
+  if (gif) gif->finish();
+  return stats;
+}
+
+RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOptions& o) {
+  for (const std::string* p : {&o.mp4, &o.gif, &o.still})
+    if (!p->empty()) check_writable(*p);
+  if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
+  Renderer renderer(s.plant.model_path, o.width, o.height, gripper_camera());
+  std::unique_ptr<VideoWriter> mp4, gif;
+  if (!o.mp4.empty()) mp4 = std::make_unique<VideoWriter>(o.mp4, o.width, o.height, o.fps, VideoWriter::Format::mp4);
+  if (!o.gif.empty()) gif = std::make_unique<VideoWriter>(o.gif, o.width, o.height, o.fps, VideoWriter::Format::gif);
+  const int nq = renderer.nq();
+  auto qpos_of = [&](const std::vector<double>& st) { return std::vector<double>(st.begin() + 1, st.begin() + 1 + nq); };
+  RenderStats stats;
+  std::vector<unsigned char> rgb;
+  const int n = g.steps();
+  auto emit = [&](const std::vector<double>& qpos, const std::string& phase, const GraspRow& row) {
+    Frame f;
+    f.qpos = qpos;
+    f.goal_rad = s.goal.angles_rad;
+    std::string touching;
+    for (int k = 0; k < 6; ++k)
+      if (row.touching[k]) touching += std::string(touching.empty() ? "" : " ") + (k < 3 ? "L" : "R") + std::to_string(k % 3 + 1);
+    char v[512];
+    std::snprintf(v, sizeof v, "%s\n%d / %d\n%.2f  %.2f  %.2f psi\n%.1f N\n%s", phase.c_str(), row.step, n, row.p_psi[0],
+                  row.p_psi[1], row.p_psi[2], row.t_n, touching.empty() ? "-" : touching.c_str());
+    f.overlay_labels = s.goal.name + " grasp\nstep\nP1  P2  P3\nT\ncontact";
+    f.overlay_values = v;
+    f.legend = std::string("green ghost: the goal pose   verdict: ") + (g.held ? "held" : "dropped");
+    const auto t0 = std::chrono::steady_clock::now();
+    renderer.render(f, rgb);
+    stats.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (mp4) mp4->add(rgb);
+    if (gif) gif->add(rgb);
+    if (!o.frames_dir.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "/frame_%05d.png", stats.frames);
+      write_png(o.frames_dir + name, rgb, o.width, o.height);
+    }
+    ++stats.frames;
+  };
+  const bool still_only = !mp4 && !gif && o.frames_dir.empty();
+  if (still_only) {  // just the final pose
+    const std::vector<double> q = g.lift_states.empty() ? qpos_of(g.rows.back().mj_state) : qpos_of(g.lift_states.back());
+    emit(q, g.held ? "held" : "dropped", g.rows.back());
+    if (!o.still.empty()) write_png(o.still, rgb, o.width, o.height);
+    return stats;
+  }
+  emit(qpos_of(g.rows[0].mj_state), "closing", g.rows[0]);
+  for (int k = 1; k <= n; ++k)
+    for (int f = 1; f <= o.frames_per_step; ++f) {
+      const double a = static_cast<double>(f) / o.frames_per_step;
+      const std::vector<double> qa = qpos_of(g.rows[k - 1].mj_state), qb = qpos_of(g.rows[k].mj_state);
+      std::vector<double> q(qa.size());
+      // Hinges and positions interpolate; the objects' quaternions are nearly still while closing.
+      for (size_t i = 0; i < q.size(); ++i) q[i] = (1 - a) * qa[i] + a * qb[i];
+      emit(q, "closing", g.rows[k]);
+    }
+  for (const auto& st : g.lift_states) emit(qpos_of(st), "lift", g.rows.back());
+  const std::vector<double> last = g.lift_states.empty() ? qpos_of(g.rows.back().mj_state) : qpos_of(g.lift_states.back());
+  for (int k = 0, hold = static_cast<int>(std::lround(o.hold_end_s * o.fps)); k < hold; ++k)
+    emit(last, g.held ? "held" : "dropped", g.rows.back());
   if (!o.still.empty()) write_png(o.still, rgb, o.width, o.height);
   if (mp4) mp4->finish();
   if (gif) gif->finish();

@@ -3,6 +3,7 @@
 #include <GL/osmesa.h>
 #include <mujoco/mujoco.h>
 
+#include <array>
 #include <cstring>
 
 #include "knuckle/plant.h"
@@ -21,6 +22,8 @@ struct Renderer::Impl {
   mjvPerturb pert;
   mjrContext con;
   bool scene_made = false, context_made = false;
+  std::vector<std::array<int, 3>> finger_qadr;  // each finger's hinge addresses ("", left_, right_)
+  std::vector<bool> finger_body;                // per body: a finger link (ghosts show only those)
 
   ~Impl() {
     if (context_made) mjr_freeContext(&con);
@@ -32,17 +35,44 @@ struct Renderer::Impl {
   }
 
   // Adds the model's moving geoms posed at `q` as a translucent copy in one colour.
+  void find_fingers() {
+    finger_body.assign(m->nbody, false);
+    for (const char* prefix : {"", "left_", "right_"}) {
+      std::array<int, 3> adr{};
+      bool ok = true;
+      int j = 0;
+      for (const char* name : {"proximal", "middle", "distal"}) {
+        const int id = mj_name2id(m, mjOBJ_JOINT, (std::string(prefix) + name).c_str());
+        if (id < 0) {
+          ok = false;
+          break;
+        }
+        adr[j++] = m->jnt_qposadr[id];
+        finger_body[m->jnt_bodyid[id]] = true;
+      }
+      if (ok) finger_qadr.push_back(adr);
+    }
+  }
+
+  // Adds every finger's links posed at `q` (the rest as simulated) as a translucent copy.
   void add_ghost(const Eigen::Vector3d& q, const float rgba[4]) {
-    for (int j = 0; j < 3 && j < m->nq; ++j) ghost->qpos[j] = q[j];
+    mju_copy(ghost->qpos, d->qpos, m->nq);
+    for (const auto& adr : finger_qadr)
+      for (int j = 0; j < 3; ++j) ghost->qpos[adr[j]] = q[j];
     mj_kinematics(m, ghost);
     const int first = scn.ngeom;
     mjv_addGeoms(m, ghost, &opt, &pert, mjCAT_DYNAMIC, &scn);
+    int kept = first;
     for (int i = first; i < scn.ngeom; ++i) {
-      std::memcpy(scn.geoms[i].rgba, rgba, sizeof(float) * 4);
-      scn.geoms[i].segid = -1;
+      mjvGeom g = scn.geoms[i];
+      if (g.objtype != mjOBJ_GEOM || g.objid < 0 || !finger_body[m->geom_bodyid[g.objid]]) continue;
+      std::memcpy(g.rgba, rgba, sizeof(float) * 4);
+      g.segid = -1;
       // A shade larger than the finger, so that a ghost over the finger does not z-fight with it.
-      for (float& s : scn.geoms[i].size) s *= 1.02f;
+      for (float& s : g.size) s *= 1.02f;
+      scn.geoms[kept++] = g;
     }
+    scn.ngeom = kept;
   }
 };
 
@@ -61,6 +91,7 @@ Renderer::Renderer(const std::string& model_path, int width, int height, CameraS
                       " (<visual><global offwidth offheight>)");
   r.d = mj_makeData(r.m);
   r.ghost = mj_makeData(r.m);
+  r.find_fingers();
 
   // OSMesa renders into memory: MuJoCo's GL loader finds its functions in this process.
   r.ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
@@ -91,6 +122,8 @@ Renderer::Renderer(const std::string& model_path, int width, int height, CameraS
 }
 
 Renderer::~Renderer() = default;
+
+int Renderer::nq() const { return impl_->m->nq; }
 
 void Renderer::render(const Frame& f, std::vector<unsigned char>& rgb) {
   Impl& r = *impl_;

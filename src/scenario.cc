@@ -204,6 +204,29 @@ void read_plant(const Reader& r, const YAML::Node& n, PlantParams& p) {
   }
 }
 
+void read_gripper(const Reader& r, const YAML::Node& n, GripperParams& g) {
+  r.check_map(n, "gripper", {"gap_mm", "object", "object_radius_mm", "object_length_mm", "object_depth_mm",
+                             "object_density", "lift_mm", "lift_time_s", "hold_s", "max_slip_mm"});
+  g.enabled = true;
+  auto numk = [&](const char* k, double& out) {
+    if (n[k]) out = r.number(n[k], std::string("gripper.") + k);
+  };
+  numk("gap_mm", g.gap_mm);
+  numk("object_radius_mm", g.object_radius_mm);
+  numk("object_length_mm", g.object_length_mm);
+  numk("object_depth_mm", g.object_depth_mm);
+  numk("object_density", g.object_density);
+  numk("lift_mm", g.lift_mm);
+  numk("lift_time_s", g.lift_time_s);
+  numk("hold_s", g.hold_s);
+  numk("max_slip_mm", g.max_slip_mm);
+  if (n["object"]) {
+    g.object = r.text(n["object"], "gripper.object");
+    if (g.object != "ball" && g.object != "can" && g.object != "none")
+      r.fail("gripper.object", "expected 'ball', 'can' or 'none', got '" + g.object + "'");
+  }
+}
+
 // The folder a scenario file lives in, so that `plant.model` can be written relative to it.
 std::string folder_of(const std::string& path) {
   const size_t slash = path.find_last_of('/');
@@ -223,7 +246,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   Scenario s;
   s.source = source;
   if (!root || root.IsNull()) r.fail("", "empty file; expected a mapping with finger, goal, problem, planner");
-  r.check_map(root, "", {"finger", "goal", "problem", "planner", "plant"});
+  r.check_map(root, "", {"finger", "goal", "problem", "planner", "plant", "gripper"});
   if (!root["finger"]) r.fail("finger", "missing section; expected the finger's parameters");
   if (!root["goal"]) r.fail("goal", "missing section; expected the goal pose");
   read_finger(r, root["finger"], s.finger);
@@ -231,6 +254,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   if (root["problem"]) read_problem(r, root["problem"], s.problem);
   if (root["planner"]) read_planner(r, root["planner"], s.planner);
   if (root["plant"]) read_plant(r, root["plant"], s.plant);
+  if (root["gripper"]) read_gripper(r, root["gripper"], s.gripper);
   s.plant.model_path = s.plant.model.rfind('/', 0) == 0 ? s.plant.model : folder_of(source) + s.plant.model;
   validate(s);
   return s;
@@ -310,6 +334,22 @@ void validate(const Scenario& s) {
   need(pt.settle_speed_rad_s > 0, "plant.settle_speed_rad_s", "expected a speed > 0 rad/s, got " + num(pt.settle_speed_rad_s));
   need(pt.settle_hold_s >= 0 && pt.settle_hold_s < pt.dwell_s, "plant.settle_hold_s",
        "expected a hold time in [0, dwell_s) s, got " + num(pt.settle_hold_s));
+  if (s.gripper.enabled) {
+    const GripperParams& g = s.gripper;
+    need(g.gap_mm >= 20 && g.gap_mm <= 200, "gripper.gap_mm", "expected a gap in [20, 200] mm, got " + num(g.gap_mm));
+    need(g.object_radius_mm >= 2 && g.object_radius_mm <= 80, "gripper.object_radius_mm",
+         "expected a radius in [2, 80] mm, got " + num(g.object_radius_mm));
+    need(g.object_length_mm >= 5 && g.object_length_mm <= 200, "gripper.object_length_mm",
+         "expected a length in [5, 200] mm, got " + num(g.object_length_mm));
+    need(g.object_depth_mm >= 0 && g.object_depth_mm <= 200, "gripper.object_depth_mm",
+         "expected a depth in [0, 200] mm, got " + num(g.object_depth_mm));
+    need(g.object_density > 0 && g.object_density <= 20000, "gripper.object_density",
+         "expected a density in (0, 20000] kg/m³, got " + num(g.object_density));
+    need(g.lift_mm >= 0 && g.lift_mm <= 140, "gripper.lift_mm", "expected a lift in [0, 140] mm, got " + num(g.lift_mm));
+    need(g.lift_time_s > 0 && g.lift_time_s <= 30, "gripper.lift_time_s", "expected (0, 30] s, got " + num(g.lift_time_s));
+    need(g.hold_s >= 0 && g.hold_s <= 30, "gripper.hold_s", "expected [0, 30] s, got " + num(g.hold_s));
+    need(g.max_slip_mm > 0, "gripper.max_slip_mm", "expected a slip > 0 mm, got " + num(g.max_slip_mm));
+  }
 }
 
 void apply_overrides(Scenario& s, const Overrides& o) {
@@ -384,6 +424,20 @@ std::string to_yaml(const Scenario& s) {
     << "  settle_speed_rad_s: " << s.plant.settle_speed_rad_s << "\n"
     << "  settle_hold_s: " << s.plant.settle_hold_s << "\n"
     << "  noise: " << to_string(s.plant.noise) << "\n";
+  if (s.gripper.enabled) {
+    const GripperParams& g = s.gripper;
+    o << "gripper:\n"
+      << "  gap_mm: " << g.gap_mm << "\n"
+      << "  object: " << g.object << "\n"
+      << "  object_radius_mm: " << g.object_radius_mm << "\n"
+      << "  object_length_mm: " << g.object_length_mm << "\n"
+      << "  object_depth_mm: " << g.object_depth_mm << "\n"
+      << "  object_density: " << g.object_density << "\n"
+      << "  lift_mm: " << g.lift_mm << "\n"
+      << "  lift_time_s: " << g.lift_time_s << "\n"
+      << "  hold_s: " << g.hold_s << "\n"
+      << "  max_slip_mm: " << g.max_slip_mm << "\n";
+  }
   return o.str();
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -13,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "knuckle/grasp.h"
 #include "knuckle/trace.h"
 
 namespace knuckle {
@@ -154,34 +156,31 @@ std::string f2(double v, int digits = 2) {
 
 }  // namespace
 
-std::vector<TrialResult> run_sweep(const SweepOptions& o) {
-  const std::vector<Trial> all = sweep_trials(o);
-  std::vector<Trial> mine;
-  for (const Trial& t : all)
-    if (t.index % o.shards == o.shard) mine.push_back(t);
-  std::vector<TrialResult> results(mine.size());
+// Runs fn(i) for i in [0, n) on `jobs` threads (results go to slot i, so the thread count cannot
+// change them), with progress on stderr; rethrows the first failure.
+void parallel_for(size_t n, const SweepOptions& o, const char* what, const std::function<void(size_t)>& fn) {
   const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
   std::atomic<size_t> next{0}, done{0};
-  std::mutex err_mu;
+  std::mutex mu;
   std::string first_error;
   double last_report = -1;
   const auto t0 = std::chrono::steady_clock::now();
   auto worker = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < mine.size();) {
+    for (size_t i; (i = next.fetch_add(1)) < n;) {
       try {
-        results[i] = run_trial(mine[i], o);
+        fn(i);
       } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(err_mu);
-        if (first_error.empty()) first_error = "trial " + std::to_string(mine[i].index) + ": " + e.what();
+        std::lock_guard<std::mutex> lock(mu);
+        if (first_error.empty()) first_error = std::string(what) + " " + std::to_string(i) + ": " + e.what();
       }
       const size_t d = ++done;
       if (!o.quiet) {
-        std::lock_guard<std::mutex> lock(err_mu);
+        std::lock_guard<std::mutex> lock(mu);
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (d < mine.size() && el < last_report + 0.5) continue;  // at most two lines a second
+        if (d < n && el < last_report + 0.5) continue;  // at most two lines a second
         last_report = el;
-        std::fprintf(stderr, "\rsweep: %zu/%zu trials (%.0f%%), %.0f s elapsed, ~%.0f s left   ", d, mine.size(),
-                     100.0 * d / mine.size(), el, el / d * (mine.size() - d));
+        std::fprintf(stderr, "\r%s: %zu/%zu (%.0f%%), %.0f s elapsed, ~%.0f s left   ", what, d, n, 100.0 * d / n, el,
+                     el / d * (n - d));
       }
     }
   };
@@ -190,6 +189,15 @@ std::vector<TrialResult> run_sweep(const SweepOptions& o) {
   for (auto& th : pool) th.join();
   if (!o.quiet) std::fprintf(stderr, "\n");
   if (!first_error.empty()) throw std::runtime_error(first_error);
+}
+
+std::vector<TrialResult> run_sweep(const SweepOptions& o) {
+  const std::vector<Trial> all = sweep_trials(o);
+  std::vector<Trial> mine;
+  for (const Trial& t : all)
+    if (t.index % o.shards == o.shard) mine.push_back(t);
+  std::vector<TrialResult> results(mine.size());
+  parallel_for(mine.size(), o, "sweep trials", [&](size_t i) { results[i] = run_trial(mine[i], o); });
 
   fs::create_directories(o.out_dir);
   write_trials(o.out_dir, results);
@@ -292,6 +300,65 @@ void aggregate_sweep(const SweepOptions& o) {
   };
   figure("fig7", "neutral1_deg");
   figure("fig8", "sigma");
+}
+
+void run_grasp_test(const SweepOptions& o) {
+  struct G {
+    std::string grasp;
+    double sigma, radius_mm;
+    std::string varied;
+    int trial;
+    uint64_t seed;
+    bool held = false;
+    double slip_mm = 0;
+  };
+  std::vector<G> trials;
+  const std::map<std::string, std::vector<double>> sizes = {{"pinch", {6, 8, 10, 12, 14}}, {"wrap", {35, 40, 45, 50, 55}}};
+  for (const char* g : {"pinch", "wrap"}) {
+    const double nominal = g[0] == 'p' ? 10 : 45;
+    for (int si = 0; si <= 4; ++si)
+      for (int k = 0; k < o.grasp_sigma_trials; ++k) trials.push_back({g, 0.025 * si, nominal, "sigma", k, 0});
+    for (double r : sizes.at(g))
+      for (int k = 0; k < o.grasp_size_trials; ++k) trials.push_back({g, 0.05, r, "size", k, 0});
+  }
+  for (size_t i = 0; i < trials.size(); ++i) trials[i].seed = Rng::derive(o.seed ^ 0x6A5Bull, i) >> 33;
+  parallel_for(trials.size(), o, "grasp test", [&](size_t i) {
+    G& t = trials[i];
+    Scenario s = load_scenario(o.models_dir + "/gripper_" + t.grasp + ".yaml");
+    s.finger.sigma = t.sigma;
+    s.gripper.object_radius_mm = t.radius_mm;
+    s.planner.seed = t.seed;
+    validate(s);
+    const GraspResult r = run_grasp(s);
+    t.held = r.held;
+    t.slip_mm = r.slip_m * 1e3;
+  });
+  fs::create_directories(o.out_dir);
+  std::ostringstream raw;
+  raw << "index,grasp,varied,sigma,object_radius_mm,trial,seed,held,slip_mm\n";
+  for (size_t i = 0; i < trials.size(); ++i) {
+    const G& t = trials[i];
+    raw << i << ',' << t.grasp << ',' << t.varied << ',' << t.sigma << ',' << t.radius_mm << ',' << t.trial << ','
+        << t.seed << ',' << (t.held ? 1 : 0) << ',' << f2(t.slip_mm, 3) << "\n";
+  }
+  write_file_atomic(o.out_dir + "/grasp_trials.csv", raw.str());
+  std::ostringstream csv, md;
+  csv << "grasp,varied,sigma,object_radius_mm,trials,held,hold_rate,slip_mm_mean\n";
+  md << "| grasp | varied | σ | object radius (mm) | held | mean slip (mm) |\n|---|---|---|---|---|---|\n";
+  std::map<std::tuple<std::string, std::string, double, double>, std::vector<const G*>> groups;
+  for (const G& t : trials) groups[{t.grasp, t.varied, t.sigma, t.radius_mm}].push_back(&t);
+  for (const auto& [key, v] : groups) {
+    const auto& [g, varied, sigma, r] = key;
+    int held = 0;
+    std::vector<double> slip;
+    for (const G* t : v) held += t->held, slip.push_back(t->slip_mm);
+    csv << g << ',' << varied << ',' << sigma << ',' << r << ',' << v.size() << ',' << held << ','
+        << f2(static_cast<double>(held) / v.size(), 3) << ',' << f2(mean(slip), 3) << "\n";
+    md << "| " << g << " | " << varied << " | " << sigma << " | " << r << " | " << held << "/" << v.size() << " | "
+       << f2(mean(slip), 1) << " |\n";
+  }
+  write_file_atomic(o.out_dir + "/grasp_test.csv", csv.str());
+  write_file_atomic(o.out_dir + "/grasp_test.md", md.str());
 }
 
 }  // namespace knuckle

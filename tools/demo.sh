@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build in Release, then for the pinch and the wrap grasp
 # run the closed loop (MCTS on Eq. 1 ⇄ MuJoCo), print each summary beside the exact optimum of the
-# quasi-static model, and render the episode headless to renders/<grasp>.mp4 and .png.
+# quasi-static model, and render the episode headless to renders/<grasp>.mp4 and .png; then the
+# two-finger gripper grasps its object and lifts it (renders/gripper_<grasp>.mp4 and .png).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh build
@@ -13,6 +14,11 @@ for grasp in pinch wrap; do
   echo "=== $grasp: exact lattice optimum of the quasi-static model"
   build/knuckle optimal "models/$grasp.yaml" --out "out/${grasp}_optimal.csv"
 done
+for grasp in pinch wrap; do
+  echo "=== gripper $grasp: two fingers, an object, the lift (run folder: out/gripper_$grasp)"
+  build/knuckle episode "models/gripper_$grasp.yaml" --dir "out/gripper_$grasp" \
+    --video "renders/gripper_$grasp.mp4" --still "renders/gripper_$grasp.png"
+done
 echo
-echo "videos: $(pwd)/renders/pinch.mp4 $(pwd)/renders/wrap.mp4"
-echo "stills: $(pwd)/renders/pinch.png $(pwd)/renders/wrap.png"
+echo "videos: $(pwd)/renders/{pinch,wrap,gripper_pinch,gripper_wrap}.mp4"
+echo "stills: $(pwd)/renders/{pinch,wrap,gripper_pinch,gripper_wrap}.png"

@@ -12,6 +12,7 @@
 
 #include "bench.h"
 #include "knuckle/episode.h"
+#include "knuckle/grasp.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
 #include "knuckle/plant.h"
@@ -160,6 +161,8 @@ int main(int argc, char** argv) {
   sweep->add_option("--plot-script", plot_script, "matplotlib script that draws the PNGs");
   sweep->add_flag("--no-plot", no_plot, "skip the PNG plots");
   sweep->add_flag("--quiet", sw.quiet, "no progress on stderr");
+  bool grasp_test = false;
+  sweep->add_flag("--grasp-test", grasp_test, "the gripper's hold rate over sigma and object size, with a plot");
 
   BenchOptions bench_opts;
   CLI::App* bench = app.add_subcommand("bench", "planner benchmark: reach rate, cost vs optimum, time");
@@ -195,6 +198,20 @@ int main(int argc, char** argv) {
       }
       if (!ep_render.mp4.empty()) check_writable(ep_render.mp4);  // fail before simulating
       if (!ep_render.still.empty()) check_writable(ep_render.still);
+      if (s.gripper.enabled) {
+        const GraspResult g = run_grasp(s);
+        std::cout << grasp_summary_text(s, g);
+        if (!ep_dir.empty()) {
+          write_grasp_folder(ep_dir, s, g);
+          std::cout << "run folder       " << ep_dir << "\n";
+        }
+        if (!ep_render.mp4.empty() || !ep_render.still.empty()) {
+          const RenderStats st = render_grasp(s, g, ep_render);
+          if (!ep_render.mp4.empty()) std::cout << "video            " << ep_render.mp4 << " (" << st.frames << " frames)\n";
+          if (!ep_render.still.empty()) std::cout << "still            " << ep_render.still << "\n";
+        }
+        return g.plan_status == PlanStatus::unreachable ? 3 : 0;
+      }
       const EpisodeResult r = run_episode(s);
       std::cout << episode_summary_text(s, r);
       if (!ep_dir.empty()) {
@@ -239,15 +256,23 @@ int main(int argc, char** argv) {
         sw.shard = i;
         sw.shards = n;
       }
-      if (!merge_dirs.empty()) merge_sweep(merge_dirs, sw);
-      else run_sweep(sw);
+      if (grasp_test) {
+        run_grasp_test(sw);
+        std::cout << "Hold rate (" << sw.out_dir << "/grasp_test.md)\n" << std::ifstream(sw.out_dir + "/grasp_test.md").rdbuf();
+      } else if (!merge_dirs.empty()) {
+        merge_sweep(merge_dirs, sw);
+      } else {
+        run_sweep(sw);
+      }
       if (sw.shards > 1) {
         std::cout << "shard " << sw.shard << "/" << sw.shards << " written to " << sw.out_dir
                   << "; join the shards with: knuckle sweep --merge DIR... --out OUT\n";
         return 0;
       }
-      std::cout << "Table I (" << sw.out_dir << "/table1.md)\n" << std::ifstream(sw.out_dir + "/table1.md").rdbuf();
-      std::cout << "Figures 7 and 8: " << sw.out_dir << "/fig7.md, " << sw.out_dir << "/fig8.md\n";
+      if (!grasp_test) {
+        std::cout << "Table I (" << sw.out_dir << "/table1.md)\n" << std::ifstream(sw.out_dir + "/table1.md").rdbuf();
+        std::cout << "Figures 7 and 8: " << sw.out_dir << "/fig7.md, " << sw.out_dir << "/fig8.md\n";
+      }
       if (!no_plot) {
         // Debian's interpreter, where python3-matplotlib installs (a python3 earlier on PATH, e.g.
         // a pyenv one, does not see it).

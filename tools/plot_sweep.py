@@ -31,6 +31,8 @@ def save(fig, path):
 
 
 def fig6(out):
+    if not any(os.path.exists(os.path.join(out, f"fig6_{g}.csv")) for g in ("pinch", "wrap")):
+        return
     fig, axes = plt.subplots(1, 2, figsize=(13, 4))
     fig.subplots_adjust(wspace=0.5)
     for ax, grasp, title in zip(axes, ("pinch", "wrap"), ("(a) pinch from (50°, 0°, 0°)", "(b) wrap from (30°, 0°, 0°)")):
@@ -112,6 +114,29 @@ def table1(out):
     save(fig, os.path.join(out, "table1.png"))
 
 
+def grasp_test(out):
+    path = os.path.join(out, "grasp_test.csv")
+    if not os.path.exists(path):
+        return
+    r = rows(path)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
+    for grasp, marker in (("pinch", "o"), ("wrap", "s")):
+        s = sorted((x for x in r if x["grasp"] == grasp and x["varied"] == "sigma"), key=lambda x: num(x["sigma"]))
+        a1.plot([num(x["sigma"]) for x in s], [num(x["hold_rate"]) for x in s], marker=marker, label=grasp)
+        z = sorted((x for x in r if x["grasp"] == grasp and x["varied"] == "size"), key=lambda x: num(x["object_radius_mm"]))
+        a2.plot([num(x["object_radius_mm"]) for x in z], [num(x["hold_rate"]) for x in z], marker=marker,
+                label=f"{grasp} (nominal {'10' if grasp == 'pinch' else '45'} mm)")
+    a1.set_xlabel("stiffness error σ (per episode, each knuckle of each finger)")
+    a2.set_xlabel("object radius (mm), σ = 0.05")
+    for a in (a1, a2):
+        a.set_ylabel("hold rate through the lift")
+        a.set_ylim(-0.05, 1.05)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    fig.suptitle("Gripper: does the open-loop quasi-static plan hold the object?")
+    save(fig, os.path.join(out, "grasp_test.png"))
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: plot_sweep.py OUT_DIR")
@@ -121,6 +146,7 @@ def main():
     sweep_figure(out, "fig7", "neutral1_deg", "neutral proximal angle (deg)",
                  "Fig. 7: neutral proximal angle (middle, distal 0°), σ = 0; × = unreachable")
     sweep_figure(out, "fig8", "sigma", "stiffness uncertainty σ", "Fig. 8: uncertainty, neutral (45°, 0°, 0°)")
+    grasp_test(out)
     print(f"plots: {', '.join(sorted(f for f in os.listdir(out) if f.endswith('.png')))} in {out}")
 
 

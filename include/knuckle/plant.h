@@ -42,6 +42,7 @@ struct Observation {
   Eigen::Vector3d limit_torque_nm = Eigen::Vector3d::Zero();    // joint-limit constraint forces
   Eigen::Vector3d damping_torque_nm = Eigen::Vector3d::Zero();  // joint damping (−c θ̇)
   Eigen::Vector3d act_psi = Eigen::Vector3d::Zero();            // the knuckles' filtered pressure
+  std::vector<Eigen::Vector3d> finger_theta_rad;  // every finger's angles (the gripper has two)
   double time_s = 0;      // simulated time since reset
   double step_s = 0;      // simulated time the last execute took
   bool settled = false;   // the last execute ended settled (else at the dwell cap)
@@ -70,10 +71,26 @@ class Plant {
   Observation execute(const Eigen::Vector3d& p_psi, double t_n, double dwell_s = -1);
   Observation observe() const;
 
-  // The knuckles' true stiffness factors (1 + σ ε_j) now in force.
-  const Eigen::Vector3d& stiffness_factor() const { return factor_; }
-  // Sets them directly (tests, replays of a known miscalibration).
+  // The knuckles' true stiffness factors (1 + σ ε_j) now in force (the first finger's; each finger
+  // of a gripper draws its own).
+  const Eigen::Vector3d& stiffness_factor() const { return fingers_[0].factor; }
+  // Sets them directly (tests, replays of a known miscalibration), on every finger.
   void set_stiffness_factor(const Eigen::Vector3d& f);
+  int finger_count() const { return static_cast<int>(fingers_.size()); }
+
+  // The gripper (a model with a palm on a 'lift' slide and objects 'ball' and 'can').
+  bool is_gripper() const { return lift_ >= 0; }
+  struct Contact {
+    int finger, link;  // link 0 proximal, 1 middle, 2 distal
+  };
+  std::vector<Contact> object_contacts() const;  // links touching the object now
+  bool fingers_touch() const;                    // any contact between the two fingers' links
+  double palm_z() const;                         // m
+  Eigen::Vector3d object_pos() const;            // m
+  // Raises the palm by dz (m) along a ramp of `ramp_s`, then holds `hold_s`; samples states every
+  // `sample_s` into `states` when given (for video).
+  Observation lift(double dz, double ramp_s, double hold_s, std::vector<std::vector<double>>* states = nullptr,
+                   double sample_s = 1.0 / 30);
 
   // Time, qpos, qvel, act: enough to redraw a frame without re-simulating.
   std::vector<double> state() const;
@@ -84,6 +101,15 @@ class Plant {
   double timestep_s() const;
 
  private:
+  struct Finger {
+    std::string prefix;  // "" for finger.xml, "left_" / "right_" for the gripper
+    int jnt[3], qadr[3], dadr[3], body[3], knuckle[3], tension = -1, tendon = -1;
+    Eigen::Vector3d factor = Eigen::Vector3d::Ones();
+  };
+  void find_finger(const std::string& prefix, const std::string& path);
+  void setup_gripper(const std::string& path);
+  void place_object();
+  void draw_noise();
   void write_knuckles();
   void check_warnings() const;
   void settle(double dwell_s, Observation& o);
@@ -91,9 +117,9 @@ class Plant {
   Scenario s_;
   mjModel_* m_ = nullptr;
   mjData_* d_ = nullptr;
-  int qadr_[3], dadr_[3], knuckle_[3], tension_ = -1;
+  std::vector<Finger> fingers_;
+  int lift_ = -1, lift_jnt_ = -1, object_body_ = -1, object_geom_ = -1, object_jnt_ = -1, parked_jnt_ = -1;
   Rng rng_;
-  Eigen::Vector3d factor_ = Eigen::Vector3d::Ones();
 };
 
 }  // namespace knuckle

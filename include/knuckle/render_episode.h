@@ -50,4 +50,7 @@ struct RenderStats {
 int frame_count(int n_steps, const RenderOptions& o);
 RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o);
 
+// A gripper episode: the closing (steps), then the lift as sampled, then the final hold.
+RenderStats render_grasp(const Scenario& s, const struct GraspResult& g, const RenderOptions& o);
+
 }  // namespace knuckle

@@ -27,9 +27,18 @@ struct CameraSettings {
   double elevation_deg = -4;
 };
 
+// The gripper seen from the side: palm, both fingers, the object and the lift.
+inline CameraSettings gripper_camera() {
+  CameraSettings c;
+  c.lookat = Eigen::Vector3d(0.0, 0.0, 0.195);
+  c.distance_m = 0.36;
+  c.elevation_deg = -6;
+  return c;
+}
+
 struct Frame {
-  std::vector<double> qpos;                      // the finger as simulated (rad)
-  std::optional<Eigen::Vector3d> goal_rad;       // drawn as a translucent green ghost
+  std::vector<double> qpos;                      // the model's qpos as simulated
+  std::optional<Eigen::Vector3d> goal_rad;       // every finger, a translucent green ghost
   std::optional<Eigen::Vector3d> predicted_rad;  // the quasi-static prediction: a blue ghost
   std::string overlay_labels, overlay_values;    // two columns of text, top left
   std::string legend;                            // bottom left
@@ -49,6 +58,7 @@ class Renderer {
   void render(const Frame& f, std::vector<unsigned char>& rgb);
 
   int width() const { return w_; }
+  int nq() const;  // the model's qpos size
   int height() const { return h_; }
 
  private:

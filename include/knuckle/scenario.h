@@ -100,6 +100,21 @@ struct PlantParams {
   PlantNoise noise = PlantNoise::per_action;  // the paper's model; per_episode: a miscalibrated knuckle
 };
 
+// The paper's gripper (issue 6): two fingers on a palm, an object on a table.
+struct GripperParams {
+  bool enabled = false;         // a `gripper:` section turns episodes into grasps
+  double gap_mm = 75;           // between the two finger bases
+  std::string object = "ball";  // ball (a sphere, for pinch) | can (a cylinder lying across, for wrap) | none
+  double object_radius_mm = 10;
+  double object_length_mm = 40;  // the can's length along y
+  double object_depth_mm = 100;  // the object's centre below the finger bases
+  double object_density = 100;   // kg/m³ (foam)
+  double lift_mm = 50;           // the palm's lift after the last step
+  double lift_time_s = 1.0;
+  double hold_s = 0.5;           // held still after the lift, before judging
+  double max_slip_mm = 10;       // held: the object rose with the palm to within this
+};
+
 struct Scenario {
   std::string source = "<defaults>";  // file the scenario came from (for messages)
   FingerParams finger;
@@ -107,6 +122,7 @@ struct Scenario {
   ProblemParams problem;
   PlannerParams planner;
   PlantParams plant;
+  GripperParams gripper;
 };
 
 // Reads and validates a scenario file; throws ScenarioError naming file, key and expectation.

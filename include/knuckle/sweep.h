@@ -23,6 +23,7 @@ struct SweepOptions {
   uint64_t seed = 1;
   int table1_trials = 10, fig7_trials = 3, fig8_trials = 10;
   bool quiet = false;      // no progress on stderr
+  int grasp_sigma_trials = 10, grasp_size_trials = 5;  // --grasp-test
 };
 
 struct Trial {
@@ -52,5 +53,8 @@ std::vector<TrialResult> run_sweep(const SweepOptions& o);
 void merge_sweep(const std::vector<std::string>& shard_dirs, const SweepOptions& o);
 // Writes table1/fig7/fig8 .csv and .md from OUT/trials.csv.
 void aggregate_sweep(const SweepOptions& o);
+// `--grasp-test` (issue 6): the gripper's hold rate over σ (per-episode stiffness error, nominal
+// objects) and over object size (σ = 0.05); OUT/grasp_test.csv and .md.
+void run_grasp_test(const SweepOptions& o);
 
 }  // namespace knuckle

@@ -1,0 +1,184 @@
+#include "knuckle/grasp.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "knuckle/plant.h"
+#include "knuckle/quasi_static.h"
+#include "knuckle/trace.h"
+
+namespace knuckle {
+namespace {
+const char* kLinks[3] = {"proximal", "middle", "distal"};
+const char* kFingers[2] = {"left", "right"};
+std::string free_model_path(const Scenario& s) {
+  const std::filesystem::path p(s.plant.model_path);
+  return (p.parent_path() / "finger.xml").string();
+}
+}  // namespace
+
+GraspResult run_grasp(const Scenario& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  GraspResult r;
+  // The plan: one finger, the quasi-static model, no noise (the object and each knuckle's own
+  // error are what the plant adds).
+  Scenario plan_s = s;
+  plan_s.finger.sigma = 0;
+  const PlanResult plan = plan_mcts(plan_s);
+  r.plan_status = plan.status;
+  r.reason = plan.reason;
+
+  Plant gripper(s);
+  Scenario free_s = s;
+  free_s.gripper.enabled = false;
+  free_s.finger.sigma = 0;  // given the left finger's drawn stiffness each step instead
+  free_s.plant.model_path = free_model_path(s);
+  Plant free(free_s);
+
+  auto record = [&](const Observation& o, const Observation& f, const TraceRow& w) {
+    GraspRow row;
+    row.step = w.step;
+    row.action = w.action;
+    row.p_psi = w.p_psi;
+    row.t_n = w.t_n;
+    row.theta_left_rad = o.finger_theta_rad[0];
+    row.theta_right_rad = o.finger_theta_rad[1];
+    row.theta_free_rad = f.theta_rad;
+    row.theta_eq1_rad = joint_angles(s.finger, w.p_psi, w.t_n);
+    for (const Plant::Contact& c : gripper.object_contacts()) {
+      row.touching[c.finger * 3 + c.link] = true;
+      int& first = r.first_contact_step[c.finger * 3 + c.link];
+      if (first < 0) first = w.step;
+    }
+    row.fingers_touch = gripper.fingers_touch();
+    r.fingers_ever_touch |= row.fingers_touch;
+    row.sim_time_s = o.time_s;
+    row.mj_state = gripper.state();
+    const Eigen::Vector3d err = row.theta_left_rad - row.theta_free_rad;
+    r.max_contact_error_rad = r.max_contact_error_rad.cwiseMax(err.cwiseAbs());
+    r.contact_error_rad = err;
+    r.rows.push_back(row);
+  };
+  free.set_stiffness_factor(gripper.stiffness_factor());
+  record(gripper.observe(), free.observe(), plan.trace[0]);
+  if (plan.status == PlanStatus::unreachable) {
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+  for (size_t i = 1; i < plan.trace.size(); ++i) {
+    const TraceRow& w = plan.trace[i];
+    const Observation o = gripper.execute(w.p_psi, w.t_n);
+    free.set_stiffness_factor(gripper.stiffness_factor());
+    const Observation f = free.execute(w.p_psi, w.t_n);
+    record(o, f, w);
+  }
+  // The lift: the palm rises by lift_mm; held if the object rose with it (slip below the limit).
+  const double palm0 = gripper.palm_z(), obj0 = gripper.object_pos()[2];
+  gripper.lift(s.gripper.lift_mm * 1e-3, s.gripper.lift_time_s, s.gripper.hold_s, &r.lift_states);
+  r.palm_rise_m = gripper.palm_z() - palm0;
+  r.object_rise_m = gripper.object_pos()[2] - obj0;
+  r.slip_m = r.palm_rise_m - r.object_rise_m;
+  r.held = s.gripper.object != "none" && r.slip_m < s.gripper.max_slip_mm * 1e-3 && r.palm_rise_m > 0.5 * s.gripper.lift_mm * 1e-3;
+  r.fingers_ever_touch |= gripper.fingers_touch();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
+  std::ostringstream o;
+  char b[512];
+  const double d = 180 / M_PI;
+  std::snprintf(b, sizeof b, "grasp            %s of a %s (radius %.1f mm) by two fingers in MuJoCo (sigma %.3g %s)\n",
+                s.goal.name.c_str(), s.gripper.object.c_str(), s.gripper.object_radius_mm, s.finger.sigma,
+                to_string(s.plant.noise));
+  o << b;
+  std::snprintf(b, sizeof b, "plan             %s%s%s, %d steps (one finger, quasi-static, no object)\n",
+                to_string(r.plan_status), r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps());
+  o << b;
+  o << "first contact    ";
+  bool any = false;
+  for (int k = 0; k < 6; ++k)
+    if (r.first_contact_step[k] >= 0) {
+      std::snprintf(b, sizeof b, "%s%s %s at step %d", any ? ", " : "", kFingers[k / 3], kLinks[k % 3], r.first_contact_step[k]);
+      o << b;
+      any = true;
+    }
+  o << (any ? "\n" : "none\n");
+  std::snprintf(b, sizeof b,
+                "contact error    %.2f, %.2f, %.2f deg at the end (left finger minus the free finger), max %.2f, %.2f, %.2f\n",
+                r.contact_error_rad[0] * d, r.contact_error_rad[1] * d, r.contact_error_rad[2] * d,
+                r.max_contact_error_rad[0] * d, r.max_contact_error_rad[1] * d, r.max_contact_error_rad[2] * d);
+  o << b;
+  std::snprintf(b, sizeof b, "lift             palm +%.1f mm, object +%.1f mm, slip %.1f mm (limit %.1f)\n",
+                r.palm_rise_m * 1e3, r.object_rise_m * 1e3, r.slip_m * 1e3, s.gripper.max_slip_mm);
+  o << b;
+  o << "verdict          " << (r.held ? "held" : "dropped") << (r.fingers_ever_touch ? " (the fingers touched each other)" : "")
+    << "\n";
+  return o.str();
+}
+
+std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
+  std::ostringstream o;
+  o.precision(8);
+  const double d = 180 / M_PI;
+  o << "{\"goal\": \"" << s.goal.name << "\", \"object\": \"" << s.gripper.object << "\", \"object_radius_mm\": "
+    << s.gripper.object_radius_mm << ", \"sigma\": " << s.finger.sigma << ", \"seed\": " << s.planner.seed
+    << ", \"plan_status\": \"" << to_string(r.plan_status) << "\", \"steps\": " << r.steps()
+    << ", \"held\": " << (r.held ? "true" : "false") << ", \"palm_rise_mm\": " << r.palm_rise_m * 1e3
+    << ", \"object_rise_mm\": " << r.object_rise_m * 1e3 << ", \"slip_mm\": " << r.slip_m * 1e3
+    << ", \"fingers_touched\": " << (r.fingers_ever_touch ? "true" : "false") << ", \"first_contact_step\": {";
+  for (int k = 0; k < 6; ++k)
+    o << (k ? ", " : "") << "\"" << kFingers[k / 3] << "_" << kLinks[k % 3] << "\": " << r.first_contact_step[k];
+  o << "}, \"contact_error_deg\": [" << r.contact_error_rad[0] * d << ", " << r.contact_error_rad[1] * d << ", "
+    << r.contact_error_rad[2] * d << "], \"max_contact_error_deg\": [" << r.max_contact_error_rad[0] * d << ", "
+    << r.max_contact_error_rad[1] * d << ", " << r.max_contact_error_rad[2] * d << "], \"wall_s\": " << r.wall_s << "}\n";
+  return o.str();
+}
+
+std::string grasp_csv(const GraspResult& r) {
+  std::ostringstream o;
+  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,left1_deg,left2_deg,left3_deg,right1_deg,right2_deg,right3_deg,"
+       "free1_deg,free2_deg,free3_deg,eq1_1_deg,eq1_2_deg,eq1_3_deg,contacts,fingers_touch,sim_time_s,mj_state\n";
+  char b[512];
+  const double d = 180 / M_PI;
+  for (const GraspRow& w : r.rows) {
+    std::string contacts;
+    for (int k = 0; k < 6; ++k)
+      if (w.touching[k]) contacts += std::string(contacts.empty() ? "" : " ") + kFingers[k / 3] + "_" + kLinks[k % 3];
+    std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d,%.4f,",
+                  w.step, action_name(w.action), w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n, w.theta_left_rad[0] * d,
+                  w.theta_left_rad[1] * d, w.theta_left_rad[2] * d, w.theta_right_rad[0] * d, w.theta_right_rad[1] * d,
+                  w.theta_right_rad[2] * d, w.theta_free_rad[0] * d, w.theta_free_rad[1] * d, w.theta_free_rad[2] * d,
+                  w.theta_eq1_rad[0] * d, w.theta_eq1_rad[1] * d, w.theta_eq1_rad[2] * d, contacts.c_str(),
+                  w.fingers_touch ? 1 : 0, w.sim_time_s);
+    o << b;
+    for (size_t i = 0; i < w.mj_state.size(); ++i) {
+      std::snprintf(b, sizeof b, "%s%.17g", i ? " " : "", w.mj_state[i]);
+      o << b;
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+void write_grasp_folder(const std::string& dir, const Scenario& s, const GraspResult& r) {
+  namespace fs = std::filesystem;
+  const fs::path target(dir), tmp(dir + ".tmp." + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  write_file_atomic((tmp / "trace.csv").string(), grasp_csv(r));
+  write_file_atomic((tmp / "summary.json").string(), grasp_summary_json(s, r));
+  write_file_atomic((tmp / "scenario.yaml").string(), to_yaml(s));
+  std::error_code ec;
+  fs::remove_all(target, ec);
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove_all(tmp);
+    throw std::runtime_error(dir + ": cannot move the finished run folder into place (" + ec.message() + ")");
+  }
+}
+
+}  // namespace knuckle
