@@ -58,34 +58,22 @@ target_link_libraries(knuckle_cli PRIVATE knuckle knuckle_plant knuckle_render C
 
 enable_testing()
 include(GoogleTest)
-add_executable(knuckle_tests
-  tests/test_model.cc
-  tests/test_cost.cc
-  tests/test_problem.cc
-  tests/test_mcts_toy.cc
-  tests/test_planner.cc
-  tests/test_scenario.cc)
-target_link_libraries(knuckle_tests PRIVATE knuckle GTest::gtest_main)
+# One test executable: its sources, the library it tests; it finds the CLI and the models.
+function(knuckle_test name lib)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
+    KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
+  add_dependencies(${name} knuckle_cli)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
 
-# Physics tests: MuJoCo against the closed forms of Eq. 1.
-add_executable(knuckle_plant_tests tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
-target_link_libraries(knuckle_plant_tests PRIVATE knuckle_plant GTest::gtest_main)
-target_compile_definitions(knuckle_plant_tests PRIVATE
-  KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
-  KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
-add_dependencies(knuckle_plant_tests knuckle_cli)
-gtest_discover_tests(knuckle_plant_tests DISCOVERY_TIMEOUT 60)
-
-# Rendering tests: real frames from OSMesa, decoded by ffmpeg/ffprobe.
-add_executable(knuckle_render_tests tests/test_render.cc)
-target_link_libraries(knuckle_render_tests PRIVATE knuckle_render GTest::gtest_main)
-target_compile_definitions(knuckle_render_tests PRIVATE
-  KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
-  KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
-add_dependencies(knuckle_render_tests knuckle_cli)
-gtest_discover_tests(knuckle_render_tests DISCOVERY_TIMEOUT 60)
-target_compile_definitions(knuckle_tests PRIVATE
-  KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
-  KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
-add_dependencies(knuckle_tests knuckle_cli)
-gtest_discover_tests(knuckle_tests DISCOVERY_TIMEOUT 60)
+# The planner: model, Eq. 2, problem, toy MCTS and the finger against the exact optimum, bad input.
+knuckle_test(knuckle_tests knuckle
+  tests/test_model.cc tests/test_cost.cc tests/test_problem.cc tests/test_mcts_toy.cc
+  tests/test_planner.cc tests/test_scenario.cc)
+# Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
+knuckle_test(knuckle_plant_tests knuckle_plant tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
+# Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.
+knuckle_test(knuckle_render_tests knuckle_render tests/test_render.cc)

@@ -293,20 +293,8 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
 }
 
 void write_run_folder(const std::string& dir, const Scenario& s, const EpisodeResult& r) {
-  namespace fs = std::filesystem;
-  const fs::path target(dir), tmp(dir + ".tmp." + std::to_string(::getpid()));
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  write_file_atomic((tmp / "trace.csv").string(), episode_csv(r));
-  write_file_atomic((tmp / "summary.json").string(), episode_summary_json(s, r));
-  write_file_atomic((tmp / "scenario.yaml").string(), to_yaml(s));
-  std::error_code ec;
-  fs::remove_all(target, ec);
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove_all(tmp);
-    throw std::runtime_error(dir + ": cannot move the finished run folder into place (" + ec.message() + ")");
-  }
+  write_folder_atomic(dir, {{"trace.csv", episode_csv(r)}, {"summary.json", episode_summary_json(s, r)},
+                            {"scenario.yaml", to_yaml(s)}});
 }
 
 }  // namespace knuckle

@@ -78,27 +78,72 @@ RecordedEpisode record(const Scenario& s, const EpisodeResult& r) {
   return e;
 }
 
+namespace {
+
+// Where frames go: an MP4, a GIF, a folder of PNGs, and a still of the last one. Every output is
+// checked before anything is rendered, so a bad path costs nothing and leaves nothing.
+class FrameSink {
+ public:
+  explicit FrameSink(const RenderOptions& o) : o_(o) {
+    if (o.fps <= 0 || o.fps > 240) throw RenderError("frame rate " + std::to_string(o.fps) + " is outside (0, 240] fps");
+    if (o.frames_per_step < 1) throw RenderError("frames per step must be at least 1");
+    for (const std::string* p : {&o.mp4, &o.gif, &o.still})
+      if (!p->empty()) check_writable(*p);
+    if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
+  }
+  // After the renderer exists (a bad resolution fails first and starts no ffmpeg).
+  void open() {
+    if (!o_.mp4.empty()) mp4_ = std::make_unique<VideoWriter>(o_.mp4, o_.width, o_.height, o_.fps, VideoWriter::Format::mp4);
+    if (!o_.gif.empty()) gif_ = std::make_unique<VideoWriter>(o_.gif, o_.width, o_.height, o_.fps, VideoWriter::Format::gif);
+  }
+  bool still_only() const { return o_.mp4.empty() && o_.gif.empty() && o_.frames_dir.empty(); }
+
+  void render(Renderer& r, const Frame& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r.render(f, rgb_);
+    stats.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (mp4_) mp4_->add(rgb_);
+    if (gif_) gif_->add(rgb_);
+    if (!o_.frames_dir.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "/frame_%05d.png", stats.frames);
+      write_png(o_.frames_dir + name, rgb_, o_.width, o_.height);
+    }
+    ++stats.frames;
+  }
+  RenderStats finish() {
+    if (!o_.still.empty() && stats.frames > 0) write_png(o_.still, rgb_, o_.width, o_.height);
+    if (mp4_) mp4_->finish();
+    if (gif_) gif_->finish();
+    return stats;
+  }
+  RenderStats stats;
+
+ private:
+  const RenderOptions& o_;
+  std::unique_ptr<VideoWriter> mp4_, gif_;
+  std::vector<unsigned char> rgb_;
+};
+
+std::vector<double> lerp(const std::vector<double>& a, const std::vector<double>& b, double t) {
+  std::vector<double> q(a.size());
+  for (size_t i = 0; i < q.size(); ++i) q[i] = (1 - t) * a[i] + t * b[i];
+  return q;
+}
+
+}  // namespace
+
 int frame_count(int n_steps, const RenderOptions& o) {
   return 1 + n_steps * o.frames_per_step + static_cast<int>(std::lround(o.hold_end_s * o.fps));
 }
 
 RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
-  if (o.fps <= 0 || o.fps > 240) throw RenderError("frame rate " + std::to_string(o.fps) + " is outside (0, 240] fps");
-  if (o.frames_per_step < 1) throw RenderError("frames per step must be at least 1");
-  // Check every output before rendering anything, so that a bad path costs nothing and leaves nothing.
-  for (const std::string* p : {&o.mp4, &o.gif, &o.still})
-    if (!p->empty()) check_writable(*p);
-  if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
+  FrameSink sink(o);
   Renderer renderer(e.scenario.plant.model_path, o.width, o.height, o.camera);
-  std::unique_ptr<VideoWriter> mp4, gif;
-  if (!o.mp4.empty()) mp4 = std::make_unique<VideoWriter>(o.mp4, o.width, o.height, o.fps, VideoWriter::Format::mp4);
-  if (!o.gif.empty()) gif = std::make_unique<VideoWriter>(o.gif, o.width, o.height, o.fps, VideoWriter::Format::gif);
-
-  RenderStats stats;
-  std::vector<unsigned char> rgb;
+  sink.open();
   const Scenario& s = e.scenario;
   const int n = static_cast<int>(e.steps.size()) - 1;
-  auto emit = [&](const RecordedStep& st, const std::vector<double>& qpos) {
+  auto frame = [&](const RecordedStep& st, const std::vector<double>& qpos) {
     Frame f;
     f.qpos = qpos;
     f.goal_rad = s.goal.angles_rad;
@@ -111,49 +156,26 @@ RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
     f.overlay_labels = s.goal.name + " step\nP1  P2  P3\nT\ncost, positive work\ncost, Eq. 2\nsimulated time";
     f.overlay_values = v;
     f.legend = "green ghost: goal pose   blue ghost: Eq. 1's prediction for this step";
-    const auto t0 = std::chrono::steady_clock::now();
-    renderer.render(f, rgb);
-    stats.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (mp4) mp4->add(rgb);
-    if (gif) gif->add(rgb);
-    if (!o.frames_dir.empty()) {
-      char name[32];
-      std::snprintf(name, sizeof name, "/frame_%05d.png", stats.frames);
-      write_png(o.frames_dir + name, rgb, o.width, o.height);
-    }
-    ++stats.frames;
+    sink.render(renderer, f);
   };
-  emit(e.steps[0], e.steps[0].qpos);
+  frame(e.steps[0], e.steps[0].qpos);
+  // Between two settled states the pose is interpolated for display only.
   for (int k = 1; k <= n; ++k)
-    for (int f = 1; f <= o.frames_per_step; ++f) {
-      // Between two settled states the pose is interpolated for display only.
-      const double a = static_cast<double>(f) / o.frames_per_step;
-      std::vector<double> q(e.steps[k].qpos.size());
-      for (size_t i = 0; i < q.size(); ++i) q[i] = (1 - a) * e.steps[k - 1].qpos[i] + a * e.steps[k].qpos[i];
-      emit(e.steps[k], q);
-    }
-  const int hold = static_cast<int>(std::lround(o.hold_end_s * o.fps));
-  for (int k = 0; k < hold; ++k) emit(e.steps[n], e.steps[n].qpos);
-  if (!o.still.empty()) write_png(o.still, rgb, o.width, o.height);
-  if (mp4) mp4->finish();
-  if (gif) gif->finish();
-  return stats;
+    for (int f = 1; f <= o.frames_per_step; ++f)
+      frame(e.steps[k], lerp(e.steps[k - 1].qpos, e.steps[k].qpos, static_cast<double>(f) / o.frames_per_step));
+  for (int k = 0, hold = static_cast<int>(std::lround(o.hold_end_s * o.fps)); k < hold; ++k)
+    frame(e.steps[n], e.steps[n].qpos);
+  return sink.finish();
 }
 
 RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOptions& o) {
-  for (const std::string* p : {&o.mp4, &o.gif, &o.still})
-    if (!p->empty()) check_writable(*p);
-  if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
+  FrameSink sink(o);
   Renderer renderer(s.plant.model_path, o.width, o.height, gripper_camera());
-  std::unique_ptr<VideoWriter> mp4, gif;
-  if (!o.mp4.empty()) mp4 = std::make_unique<VideoWriter>(o.mp4, o.width, o.height, o.fps, VideoWriter::Format::mp4);
-  if (!o.gif.empty()) gif = std::make_unique<VideoWriter>(o.gif, o.width, o.height, o.fps, VideoWriter::Format::gif);
+  sink.open();
   const int nq = renderer.nq();
   auto qpos_of = [&](const std::vector<double>& st) { return std::vector<double>(st.begin() + 1, st.begin() + 1 + nq); };
-  RenderStats stats;
-  std::vector<unsigned char> rgb;
   const int n = g.steps();
-  auto emit = [&](const std::vector<double>& qpos, const std::string& phase, const GraspRow& row) {
+  auto frame = [&](const std::vector<double>& qpos, const std::string& phase, const GraspRow& row) {
     Frame f;
     f.qpos = qpos;
     f.goal_rad = s.goal.angles_rad;
@@ -166,43 +188,23 @@ RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOp
     f.overlay_labels = s.goal.name + " grasp\nstep\nP1  P2  P3\nT\ncontact";
     f.overlay_values = v;
     f.legend = std::string("green ghost: the goal pose   verdict: ") + (g.held ? "held" : "dropped");
-    const auto t0 = std::chrono::steady_clock::now();
-    renderer.render(f, rgb);
-    stats.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (mp4) mp4->add(rgb);
-    if (gif) gif->add(rgb);
-    if (!o.frames_dir.empty()) {
-      char name[32];
-      std::snprintf(name, sizeof name, "/frame_%05d.png", stats.frames);
-      write_png(o.frames_dir + name, rgb, o.width, o.height);
-    }
-    ++stats.frames;
+    sink.render(renderer, f);
   };
-  const bool still_only = !mp4 && !gif && o.frames_dir.empty();
-  if (still_only) {  // just the final pose
-    const std::vector<double> q = g.lift_states.empty() ? qpos_of(g.rows.back().mj_state) : qpos_of(g.lift_states.back());
-    emit(q, g.held ? "held" : "dropped", g.rows.back());
-    if (!o.still.empty()) write_png(o.still, rgb, o.width, o.height);
-    return stats;
-  }
-  emit(qpos_of(g.rows[0].mj_state), "closing", g.rows[0]);
-  for (int k = 1; k <= n; ++k)
-    for (int f = 1; f <= o.frames_per_step; ++f) {
-      const double a = static_cast<double>(f) / o.frames_per_step;
-      const std::vector<double> qa = qpos_of(g.rows[k - 1].mj_state), qb = qpos_of(g.rows[k].mj_state);
-      std::vector<double> q(qa.size());
-      // Hinges and positions interpolate; the objects' quaternions are nearly still while closing.
-      for (size_t i = 0; i < q.size(); ++i) q[i] = (1 - a) * qa[i] + a * qb[i];
-      emit(q, "closing", g.rows[k]);
-    }
-  for (const auto& st : g.lift_states) emit(qpos_of(st), "lift", g.rows.back());
   const std::vector<double> last = g.lift_states.empty() ? qpos_of(g.rows.back().mj_state) : qpos_of(g.lift_states.back());
-  for (int k = 0, hold = static_cast<int>(std::lround(o.hold_end_s * o.fps)); k < hold; ++k)
-    emit(last, g.held ? "held" : "dropped", g.rows.back());
-  if (!o.still.empty()) write_png(o.still, rgb, o.width, o.height);
-  if (mp4) mp4->finish();
-  if (gif) gif->finish();
-  return stats;
+  const std::string verdict = g.held ? "held" : "dropped";
+  if (sink.still_only()) {  // just the final pose
+    frame(last, verdict, g.rows.back());
+    return sink.finish();
+  }
+  frame(qpos_of(g.rows[0].mj_state), "closing", g.rows[0]);
+  // The closing, one step at a time (poses interpolated for display), then the lift as sampled.
+  for (int k = 1; k <= n; ++k)
+    for (int f = 1; f <= o.frames_per_step; ++f)
+      frame(lerp(qpos_of(g.rows[k - 1].mj_state), qpos_of(g.rows[k].mj_state), static_cast<double>(f) / o.frames_per_step),
+            "closing", g.rows[k]);
+  for (const auto& st : g.lift_states) frame(qpos_of(st), "lift", g.rows.back());
+  for (int k = 0, hold = static_cast<int>(std::lround(o.hold_end_s * o.fps)); k < hold; ++k) frame(last, verdict, g.rows.back());
+  return sink.finish();
 }
 
 }  // namespace knuckle

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -26,6 +27,26 @@ void write_file_atomic(const std::string& path, const std::string& text) {
     const std::string err = std::strerror(errno);
     std::remove(tmp.c_str());
     throw std::runtime_error(path + ": cannot rename the finished file into place (" + err + ")");
+  }
+}
+
+void write_folder_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files) {
+  namespace fs = std::filesystem;
+  const fs::path target(dir), tmp(dir + ".tmp." + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  try {
+    for (const auto& [name, text] : files) write_file_atomic((tmp / name).string(), text);
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+  std::error_code ec;
+  fs::remove_all(target, ec);
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove_all(tmp);
+    throw std::runtime_error(dir + ": cannot move the finished run folder into place (" + ec.message() + ")");
   }
 }
 
