@@ -115,6 +115,11 @@ std::string json_escape(const std::string& t) {
 
 std::string summary_text(const Scenario& s, const PlanResult& r) {
   const TraceRow& f = r.trace.back();
+  char tree_line[128] = "";
+  if (r.method == "mcts")
+    std::snprintf(tree_line, sizeof tree_line, "tree             %zu nodes at most, deepest selection path %d\n", r.nodes,
+                  r.max_depth);
+  const std::string tree = tree_line;
   char b[2048];
   std::snprintf(b, sizeof b,
                 "method           %s (planner cost: %s, sigma %.3g, seed %llu)\n"
@@ -124,7 +129,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 "cost eq2         %.3f N·mm\n"
                 "cost pos. work   %.3f N·mm\n"
                 "planning time    %.4f s (%ld %s)\n"
-                "tree             %zu nodes at most, deepest selection path %d\n"
+                "%s"
                 "final P          %.2f, %.2f, %.2f psi\n"
                 "final T          %.2f N\n"
                 "final theta      %s deg\n",
@@ -133,7 +138,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 deg3(s.finger.neutral_rad).c_str(), to_string(r.status), r.reason.empty() ? "" : ": ",
                 r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.total().eq2,
                 r.total().positive_work, r.planning_s, r.iterations,
-                r.method == "optimal" ? "states settled" : "iterations", r.nodes, r.max_depth, f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
+                r.method == "optimal" ? "states settled" : "iterations", tree.c_str(), f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
                 deg3(f.theta_rad).c_str());
   return b;
 }
