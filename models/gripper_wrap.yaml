@@ -52,3 +52,12 @@ gripper:
   lift_time_s: 1.0
   hold_s: 0.5                    # held still after the lift before judging
   max_slip_mm: 10                # held: the object rose with the palm to within this
+render:                          # how episodes are drawn (flags of knuckle render override these)
+  width: 1280
+  height: 720
+  fps: 30
+  frames_per_step: 3             # frames per executed step (poses interpolated for display)
+  # camera_lookat_m: [0, 0, 0.11]  # set any camera key to leave the model's default side view
+  # camera_distance_m: 0.33
+  # camera_azimuth_deg: 90
+  # camera_elevation_deg: -4

@@ -41,3 +41,12 @@ plant:                           # the MuJoCo ground truth (DESIGN.md §3)
   settle_speed_rad_s: 1.0e-6     # settled: every joint slower than this ...
   settle_hold_s: 0.05            # ... for this long
   noise: per_action              # stiffness error drawn per action (paper) or per_episode
+render:                          # how episodes are drawn (flags of knuckle render override these)
+  width: 1280
+  height: 720
+  fps: 30
+  frames_per_step: 3             # frames per executed step (poses interpolated for display)
+  # camera_lookat_m: [0, 0, 0.11]  # set any camera key to leave the model's default side view
+  # camera_distance_m: 0.33
+  # camera_azimuth_deg: 90
+  # camera_elevation_deg: -4

@@ -133,6 +133,22 @@ std::vector<double> lerp(const std::vector<double>& a, const std::vector<double>
 
 }  // namespace
 
+RenderOptions render_options(const Scenario& s) {
+  RenderOptions o;
+  o.width = s.render.width;
+  o.height = s.render.height;
+  o.fps = s.render.fps;
+  o.frames_per_step = s.render.frames_per_step;
+  o.camera = s.gripper.enabled ? gripper_camera() : CameraSettings{};
+  if (s.render.camera_set) {
+    o.camera.lookat = s.render.camera_lookat_m;
+    o.camera.distance_m = s.render.camera_distance_m;
+    o.camera.azimuth_deg = s.render.camera_azimuth_deg;
+    o.camera.elevation_deg = s.render.camera_elevation_deg;
+  }
+  return o;
+}
+
 int frame_count(int n_steps, const RenderOptions& o) {
   return 1 + n_steps * o.frames_per_step + static_cast<int>(std::lround(o.hold_end_s * o.fps));
 }
@@ -158,6 +174,10 @@ RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
     f.legend = "green ghost: goal pose   blue ghost: Eq. 1's prediction for this step";
     sink.render(renderer, f);
   };
+  if (sink.still_only()) {  // just the final pose
+    frame(e.steps[n], e.steps[n].qpos);
+    return sink.finish();
+  }
   frame(e.steps[0], e.steps[0].qpos);
   // Between two settled states the pose is interpolated for display only.
   for (int k = 1; k <= n; ++k)
@@ -170,7 +190,7 @@ RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
 
 RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOptions& o) {
   FrameSink sink(o);
-  Renderer renderer(s.plant.model_path, o.width, o.height, gripper_camera());
+  Renderer renderer(s.plant.model_path, o.width, o.height, o.camera);
   sink.open();
   const int nq = renderer.nq();
   auto qpos_of = [&](const std::vector<double>& st) { return std::vector<double>(st.begin() + 1, st.begin() + 1 + nq); };

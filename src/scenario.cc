@@ -227,6 +227,30 @@ void read_gripper(const Reader& r, const YAML::Node& n, GripperParams& g) {
   }
 }
 
+void read_render(const Reader& r, const YAML::Node& n, RenderParams& p) {
+  r.check_map(n, "render", {"width", "height", "fps", "frames_per_step", "camera_lookat_m", "camera_distance_m",
+                            "camera_azimuth_deg", "camera_elevation_deg"});
+  auto whole = [&](const char* k, int& out, int lo, int hi) {
+    if (!n[k]) return;
+    const long long v = r.integer(n[k], std::string("render.") + k);
+    if (v < lo || v > hi)
+      r.fail(std::string("render.") + k, "expected a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                             "], got " + std::to_string(v));
+    out = static_cast<int>(v);
+  };
+  whole("width", p.width, 16, 8192);
+  whole("height", p.height, 16, 8192);
+  whole("frames_per_step", p.frames_per_step, 1, 100);
+  if (n["fps"]) p.fps = r.number(n["fps"], "render.fps");
+  if (n["camera_lookat_m"]) p.camera_lookat_m = r.vec3(n["camera_lookat_m"], "render.camera_lookat_m"), p.camera_set = true;
+  if (n["camera_distance_m"]) p.camera_distance_m = r.number(n["camera_distance_m"], "render.camera_distance_m"), p.camera_set = true;
+  if (n["camera_azimuth_deg"]) p.camera_azimuth_deg = r.number(n["camera_azimuth_deg"], "render.camera_azimuth_deg"), p.camera_set = true;
+  if (n["camera_elevation_deg"])
+    p.camera_elevation_deg = r.number(n["camera_elevation_deg"], "render.camera_elevation_deg"), p.camera_set = true;
+  if (p.fps <= 0 || p.fps > 240) r.fail("render.fps", "expected a frame rate in (0, 240], got " + std::to_string(p.fps));
+  if (p.camera_distance_m <= 0) r.fail("render.camera_distance_m", "expected a distance > 0 m");
+}
+
 // The folder a scenario file lives in, so that `plant.model` can be written relative to it.
 std::string folder_of(const std::string& path) {
   const size_t slash = path.find_last_of('/');
@@ -246,7 +270,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   Scenario s;
   s.source = source;
   if (!root || root.IsNull()) r.fail("", "empty file; expected a mapping with finger, goal, problem, planner");
-  r.check_map(root, "", {"finger", "goal", "problem", "planner", "plant", "gripper"});
+  r.check_map(root, "", {"finger", "goal", "problem", "planner", "plant", "gripper", "render"});
   if (!root["finger"]) r.fail("finger", "missing section; expected the finger's parameters");
   if (!root["goal"]) r.fail("goal", "missing section; expected the goal pose");
   read_finger(r, root["finger"], s.finger);
@@ -255,6 +279,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   if (root["planner"]) read_planner(r, root["planner"], s.planner);
   if (root["plant"]) read_plant(r, root["plant"], s.plant);
   if (root["gripper"]) read_gripper(r, root["gripper"], s.gripper);
+  if (root["render"]) read_render(r, root["render"], s.render);
   s.plant.model_path = s.plant.model.rfind('/', 0) == 0 ? s.plant.model : folder_of(source) + s.plant.model;
   validate(s);
   return s;
@@ -424,6 +449,17 @@ std::string to_yaml(const Scenario& s) {
     << "  settle_speed_rad_s: " << s.plant.settle_speed_rad_s << "\n"
     << "  settle_hold_s: " << s.plant.settle_hold_s << "\n"
     << "  noise: " << to_string(s.plant.noise) << "\n";
+  const RenderParams& rp = s.render;
+  o << "render:\n"
+    << "  width: " << rp.width << "\n"
+    << "  height: " << rp.height << "\n"
+    << "  fps: " << rp.fps << "\n"
+    << "  frames_per_step: " << rp.frames_per_step << "\n";
+  if (rp.camera_set)
+    o << "  camera_lookat_m: " << v3(rp.camera_lookat_m, 1) << "\n"
+      << "  camera_distance_m: " << rp.camera_distance_m << "\n"
+      << "  camera_azimuth_deg: " << rp.camera_azimuth_deg << "\n"
+      << "  camera_elevation_deg: " << rp.camera_elevation_deg << "\n";
   if (s.gripper.enabled) {
     const GripperParams& g = s.gripper;
     o << "gripper:\n"

@@ -86,6 +86,13 @@ TEST(Scenario, ShippedFilesLoadWithTheirGoals) {
   EXPECT_EQ(p.problem.cost, CostMode::positive_work);
   const Scenario w = load_scenario(KNUCKLE_MODELS "/wrap.yaml");
   EXPECT_NEAR(rad2deg(w.goal.angles_rad[1]), 40.0, 1e-12);
+  EXPECT_EQ(p.render.width, 1280);
+  EXPECT_EQ(p.render.fps, 30);
+  EXPECT_FALSE(p.render.camera_set);
+  const Scenario g = load_scenario(KNUCKLE_MODELS "/gripper_wrap.yaml");
+  EXPECT_TRUE(g.gripper.enabled);
+  EXPECT_EQ(g.gripper.object, "can");
+  EXPECT_EQ(parse_scenario(to_yaml(g), "round trip").gripper.object_radius_mm, 45);
   // What to_yaml writes reads back to the same scenario.
   const Scenario again = parse_scenario(to_yaml(w), "round trip");
   EXPECT_EQ(to_yaml(again), to_yaml(w));
@@ -131,6 +138,13 @@ TEST_F(ScenarioFiles, BadEnumAndNotYaml) {
   const std::string g = (dir_ / "broken.yaml").string();
   std::ofstream(g) << "finger: [1, 2\n";
   expect_bad(cli("plan " + g), g, "", "not valid YAML");
+}
+
+TEST_F(ScenarioFiles, RenderAndGripperSectionsAreCheckedToo) {
+  const std::string f = variant("  width: 1280", "  width: 0");
+  expect_bad(cli("plan " + f), f, "render.width", "expected a whole number in [16, 8192], got 0");
+  const std::string g = variant("  frames_per_step: 3", "  frames_per_step: 3\n  camera_distance_m: -1");
+  expect_bad(cli("plan " + g), g, "render.camera_distance_m", "expected a distance > 0 m");
 }
 
 TEST_F(ScenarioFiles, MissingFile) {

@@ -130,10 +130,12 @@ int main(int argc, char** argv) {
   rend->add_option("--gif", ro.gif, "animated GIF");
   rend->add_option("--frames", ro.frames_dir, "PNG stills, one per frame, into this folder (needs no ffmpeg)");
   rend->add_option("--still", ro.still, "PNG of the final pose");
-  rend->add_option("--width", ro.width, "pixels")->check(CLI::Range(16, 8192));
-  rend->add_option("--height", ro.height, "pixels")->check(CLI::Range(16, 8192));
-  rend->add_option("--fps", ro.fps, "frames per second")->check(CLI::Range(1.0, 240.0));
-  rend->add_option("--frames-per-step", ro.frames_per_step, "frames per executed step")->check(CLI::Range(1, 100));
+  std::optional<int> r_width, r_height, r_fps_steps;
+  std::optional<double> r_fps;
+  rend->add_option("--width", r_width, "pixels (default: the scenario's render.width)")->check(CLI::Range(16, 8192));
+  rend->add_option("--height", r_height, "pixels (default: render.height)")->check(CLI::Range(16, 8192));
+  rend->add_option("--fps", r_fps, "frames per second (default: render.fps)")->check(CLI::Range(1.0, 240.0));
+  rend->add_option("--frames-per-step", r_fps_steps, "frames per executed step")->check(CLI::Range(1, 100));
 
   std::string replay_trace, replay_scenario, replay_out, replay_model;
   std::optional<bool> replay_gravity;
@@ -196,6 +198,11 @@ int main(int argc, char** argv) {
         else if (ep_noise == "per_episode") s.plant.noise = PlantNoise::per_episode;
         else throw ScenarioError("command line", "--plant-noise", "expected 'per_action' or 'per_episode', got '" + ep_noise + "'");
       }
+      {  // the scenario's render section, with the outputs from the flags
+        RenderOptions from = render_options(s);
+        from.mp4 = ep_render.mp4, from.still = ep_render.still;
+        ep_render = from;
+      }
       if (!ep_render.mp4.empty()) check_writable(ep_render.mp4);  // fail before simulating
       if (!ep_render.still.empty()) check_writable(ep_render.still);
       if (s.gripper.enabled) {
@@ -227,6 +234,15 @@ int main(int argc, char** argv) {
     }
     if (*rend) {
       const RecordedEpisode e = read_run_folder(render_dir);
+      {  // the scenario's render section, then the flags
+        RenderOptions from = render_options(e.scenario);
+        from.mp4 = ro.mp4, from.gif = ro.gif, from.frames_dir = ro.frames_dir, from.still = ro.still;
+        ro = from;
+        if (r_width) ro.width = *r_width;
+        if (r_height) ro.height = *r_height;
+        if (r_fps) ro.fps = *r_fps;
+        if (r_fps_steps) ro.frames_per_step = *r_fps_steps;
+      }
       if (ro.mp4.empty() && ro.gif.empty() && ro.frames_dir.empty() && ro.still.empty())
         ro.mp4 = "renders/" + (e.scenario.goal.name.empty() ? std::string("episode") : e.scenario.goal.name) + ".mp4";
       const RenderStats st = render_episode(e, ro);

@@ -41,6 +41,9 @@ struct RenderOptions {
   CameraSettings camera;
 };
 
+// The scenario's `render:` section as options; `gripper` picks the gripper's default camera.
+RenderOptions render_options(const Scenario& s);
+
 struct RenderStats {
   int frames = 0;
   double render_s = 0;  // wall time spent rendering (not encoding)
