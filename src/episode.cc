@@ -31,10 +31,6 @@ class ModelFollower {
     c.finger.k0_nmm_per_rad = c.finger.k0_nmm_per_rad.cwiseProduct(factor_);
     return c;
   }
-  // The model's angles for these controls (before any new observation).
-  Eigen::Vector3d predict(const Eigen::Vector3d& p, double t) const {
-    return joint_angles(planner_scenario().finger, p, t);
-  }
 
   void observe(const Eigen::Vector3d& p, double t, const Eigen::Vector3d& theta, bool first) {
     const FingerParams& f = s_.finger;

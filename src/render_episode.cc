@@ -61,7 +61,6 @@ RecordedEpisode read_run_folder(const std::string& dir) {
 RecordedEpisode record(const Scenario& s, const EpisodeResult& r) {
   RecordedEpisode e;
   e.scenario = s;
-  e.status = to_string(r.status);
   for (const EpisodeRow& w : r.rows) {
     RecordedStep st;
     st.step = w.step;

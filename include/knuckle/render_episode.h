@@ -23,7 +23,6 @@ struct RecordedStep {
 
 struct RecordedEpisode {
   Scenario scenario;
-  std::string status;
   std::vector<RecordedStep> steps;
 };
 
