@@ -80,10 +80,6 @@ class ModelFollower {
                   s1y_ = Eigen::Vector3d::Zero(), sxy_ = Eigen::Vector3d::Zero();
 };
 
-bool within(const Scenario& s, const Eigen::Vector3d& theta) {
-  return (theta - s.goal.angles_rad).cwiseAbs().maxCoeff() <= s.goal.tolerance_rad;
-}
-
 }  // namespace
 
 EpisodeResult run_episode(const Scenario& s) {
@@ -98,10 +94,6 @@ EpisodeResult run_episode(const Scenario& s) {
   Observation obs = plant.observe();
   std::array<int, 3> p_idx{0, 0, 0};
   int t_idx = 0;
-  auto controls_p = [&]() -> Eigen::Vector3d {  // a plain vector: an Eigen expression would dangle
-    return Eigen::Vector3d(p_idx[0], p_idx[1], p_idx[2]) * s.problem.pressure_step_psi;
-  };
-  auto controls_t = [&] { return t_idx * s.problem.tension_step_n; };
 
   EpisodeRow start;
   start.theta_obs_rad = start.theta_pred_rad = obs.theta_rad;
@@ -127,7 +119,7 @@ EpisodeResult run_episode(const Scenario& s) {
   constexpr int kUnreachableSteps = 3;
   int without_goal = 0;
   for (int step = 0;; ++step) {
-    if (within(s, obs.theta_rad)) {
+    if (nominal.is_goal(nominal.observed(p_idx, t_idx, obs.theta_rad))) {
       r.status = PlanStatus::reached;
       break;
     }
@@ -171,10 +163,11 @@ EpisodeResult run_episode(const Scenario& s) {
     }
     // Exact control change (paper §III), executed in MuJoCo until settled.
     const int a = st.action;
-    if (a < T_up) p_idx[a / 2] += (a & 1) ? -1 : 1;
-    else t_idx += (a & 1) ? -1 : 1;
-    const Eigen::Vector3d p = controls_p();
-    const double t = controls_t();
+    const FingerState moved = nominal.apply(root, a);
+    p_idx = moved.p;
+    t_idx = moved.t;
+    const Eigen::Vector3d p = nominal.pressures_psi(moved);
+    const double t = nominal.tension_n(moved);
     EpisodeRow row;
     row.theta_pred_rad = joint_angles(prob_s.finger, p, t);
     obs = plant.execute(p, t);
@@ -197,7 +190,7 @@ EpisodeResult run_episode(const Scenario& s) {
     row.offset_rad = model.offset();
     row.stiffness_factor = model.factor();
     row.mj_state = plant.state();
-    if (prev.action >= 0 && a == reverse_of(prev.action)) {
+    if (is_reversal(prev.action, a)) {
       ++r.reversals;
       if (a < T_up) ++r.pressure_reversals;
     }

@@ -57,9 +57,6 @@ GraspResult run_grasp(const Scenario& s) {
     r.fingers_ever_touch |= row.fingers_touch;
     row.sim_time_s = o.time_s;
     row.mj_state = gripper.state();
-    const Eigen::Vector3d err = row.theta_left_rad - row.theta_free_rad;
-    r.max_contact_error_rad = r.max_contact_error_rad.cwiseMax(err.cwiseAbs());
-    r.contact_error_rad = err;
     r.rows.push_back(row);
   };
   free.set_stiffness_factor(gripper.stiffness_factor());
@@ -88,6 +85,7 @@ GraspResult run_grasp(const Scenario& s) {
 }
 
 std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
+  const Eigen::Vector3d ce = r.contact_error_rad(), me = r.max_contact_error_rad();
   std::ostringstream o;
   char b[512];
   const double d = 180 / M_PI;
@@ -109,8 +107,8 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
   o << (any ? "\n" : "none\n");
   std::snprintf(b, sizeof b,
                 "contact error    %.2f, %.2f, %.2f deg at the end (left finger minus the free finger), max %.2f, %.2f, %.2f\n",
-                r.contact_error_rad[0] * d, r.contact_error_rad[1] * d, r.contact_error_rad[2] * d,
-                r.max_contact_error_rad[0] * d, r.max_contact_error_rad[1] * d, r.max_contact_error_rad[2] * d);
+                ce[0] * d, ce[1] * d, ce[2] * d,
+                me[0] * d, me[1] * d, me[2] * d);
   o << b;
   std::snprintf(b, sizeof b, "lift             palm +%.1f mm, object +%.1f mm, slip %.1f mm (limit %.1f)\n",
                 r.palm_rise_m * 1e3, r.object_rise_m * 1e3, r.slip_m * 1e3, s.gripper.max_slip_mm);
@@ -121,6 +119,7 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
 }
 
 std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
+  const Eigen::Vector3d ce = r.contact_error_rad(), me = r.max_contact_error_rad();
   std::ostringstream o;
   o.precision(8);
   const double d = 180 / M_PI;
@@ -132,9 +131,9 @@ std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
     << ", \"fingers_touched\": " << (r.fingers_ever_touch ? "true" : "false") << ", \"first_contact_step\": {";
   for (int k = 0; k < 6; ++k)
     o << (k ? ", " : "") << "\"" << kFingers[k / 3] << "_" << kLinks[k % 3] << "\": " << r.first_contact_step[k];
-  o << "}, \"contact_error_deg\": [" << r.contact_error_rad[0] * d << ", " << r.contact_error_rad[1] * d << ", "
-    << r.contact_error_rad[2] * d << "], \"max_contact_error_deg\": [" << r.max_contact_error_rad[0] * d << ", "
-    << r.max_contact_error_rad[1] * d << ", " << r.max_contact_error_rad[2] * d << "], \"wall_s\": " << r.wall_s << "}\n";
+  o << "}, \"contact_error_deg\": [" << ce[0] * d << ", " << ce[1] * d << ", "
+    << ce[2] * d << "], \"max_contact_error_deg\": [" << me[0] * d << ", "
+    << me[1] * d << ", " << me[2] * d << "], \"wall_s\": " << r.wall_s << "}\n";
   return o.str();
 }
 

@@ -39,7 +39,7 @@ void record_step(PlanResult& r, const FingerProblem& prob, const FingerState& ne
   row.cost = cost;
   row.cumulative = {prev.cumulative.eq2 + cost.eq2, prev.cumulative.positive_work + cost.positive_work};
   row.plan_s = plan_s;
-  if (prev.action >= 0 && action == reverse_of(prev.action)) {
+  if (is_reversal(prev.action, action)) {
     ++r.reversals;
     if (action < T_up) ++r.pressure_reversals;
   }

@@ -44,7 +44,7 @@ TEST_P(GripperGrasp, HoldsItsObjectThroughTheLiftAtSigmaZero) {
   // Both fingers touch the object, and contact is reported with the angle error it causes.
   EXPECT_GE(r.first_contact_step[2], 0);  // left distal
   EXPECT_GE(r.first_contact_step[5], 0);  // right distal
-  EXPECT_GT(r.max_contact_error_rad.maxCoeff(), 0.0);
+  EXPECT_GT(r.max_contact_error_rad().maxCoeff(), 0.0);
   // The fingers never touch each other, in any step or in the lift.
   EXPECT_FALSE(r.fingers_ever_touch);
   for (const GraspRow& w : r.rows) EXPECT_FALSE(w.fingers_touch) << "step " << w.step;
@@ -66,6 +66,6 @@ TEST(Gripper, WrapContactStopsTheFingersShortOfTheFreeFinger) {
   // The can blocks the fingers before their quasi-static pose: the left finger ends behind the
   // free finger (negative error) — the quasi-static model's validity ends at contact.
   const GraspResult r = run_grasp(gripper("wrap"));
-  EXPECT_LT(deg(r.contact_error_rad[0]), -0.5);
-  EXPECT_LT(deg(r.contact_error_rad[1]), -0.5);
+  EXPECT_LT(deg(r.contact_error_rad()[0]), -0.5);
+  EXPECT_LT(deg(r.contact_error_rad()[1]), -0.5);
 }

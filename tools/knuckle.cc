@@ -203,6 +203,11 @@ int main(int argc, char** argv) {
         from.mp4 = ep_render.mp4, from.still = ep_render.still;
         ep_render = from;
       }
+      auto print_rendered = [&](const RenderStats& st) {
+        if (!ep_render.mp4.empty()) std::cout << "video            " << ep_render.mp4 << " (" << st.frames << " frames)\n";
+        if (!ep_render.still.empty()) std::cout << "still            " << ep_render.still << "\n";
+      };
+      const bool draw = !ep_render.mp4.empty() || !ep_render.still.empty();
       if (!ep_render.mp4.empty()) check_writable(ep_render.mp4);  // fail before simulating
       if (!ep_render.still.empty()) check_writable(ep_render.still);
       if (s.gripper.enabled) {
@@ -212,11 +217,7 @@ int main(int argc, char** argv) {
           write_grasp_folder(ep_dir, s, g);
           std::cout << "run folder       " << ep_dir << "\n";
         }
-        if (!ep_render.mp4.empty() || !ep_render.still.empty()) {
-          const RenderStats st = render_grasp(s, g, ep_render);
-          if (!ep_render.mp4.empty()) std::cout << "video            " << ep_render.mp4 << " (" << st.frames << " frames)\n";
-          if (!ep_render.still.empty()) std::cout << "still            " << ep_render.still << "\n";
-        }
+        if (draw) print_rendered(render_grasp(s, g, ep_render));
         return g.plan_status == PlanStatus::unreachable ? 3 : 0;
       }
       const EpisodeResult r = run_episode(s);
@@ -225,11 +226,7 @@ int main(int argc, char** argv) {
         write_run_folder(ep_dir, s, r);
         std::cout << "run folder       " << ep_dir << "\n";
       }
-      if (!ep_render.mp4.empty() || !ep_render.still.empty()) {
-        const RenderStats st = render_episode(record(s, r), ep_render);
-        if (!ep_render.mp4.empty()) std::cout << "video            " << ep_render.mp4 << " (" << st.frames << " frames)\n";
-        if (!ep_render.still.empty()) std::cout << "still            " << ep_render.still << "\n";
-      }
+      if (draw) print_rendered(render_episode(record(s, r), ep_render));
       return r.status == PlanStatus::reached ? 0 : r.status == PlanStatus::unreachable ? 3 : 4;
     }
     if (*rend) {

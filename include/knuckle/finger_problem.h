@@ -29,6 +29,8 @@ struct FingerState {
 enum Action : int { P1_up, P1_down, P2_up, P2_down, P3_up, P3_down, T_up, T_down };
 const char* action_name(int a);
 inline int reverse_of(int a) { return a ^ 1; }
+// Does `a` undo the previous step `prev` (−1: there was none)? Counted in every summary.
+inline bool is_reversal(int prev, int a) { return prev >= 0 && a == reverse_of(prev); }
 
 class FingerProblem {
  public:
@@ -63,6 +65,8 @@ class FingerProblem {
 
   // Tree key: the lattice point, which the action determines exactly.
   uint64_t key(const State& s) const { return key_of(s.p, s.t); }
+  // The exact control change of an available action (paper §III); the angles are left as they were.
+  State apply(const State& s, int a) const;
   uint64_t successor_key(const State& s, int a) const;
 
   // The default policy "greedy toward the goal": heads for the cheapest goal lattice point of
@@ -102,7 +106,6 @@ class FingerProblem {
   }
 
  private:
-  State apply(const State& s, int a) const;  // control change only
   StepCost transition(const State& s, State& next, Rng* rng) const;
   void find_target();
 

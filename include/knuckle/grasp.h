@@ -36,8 +36,6 @@ struct GraspResult {
   std::string reason;
   std::vector<GraspRow> rows;  // row 0: the settled start
   std::array<int, 6> first_contact_step{-1, -1, -1, -1, -1, -1};
-  Eigen::Vector3d contact_error_rad = Eigen::Vector3d::Zero();      // θ_left − θ_free at the last step
-  Eigen::Vector3d max_contact_error_rad = Eigen::Vector3d::Zero();  // largest |θ_left − θ_free| over the steps
   double palm_rise_m = 0, object_rise_m = 0, slip_m = 0;
   bool held = false;
   bool fingers_ever_touch = false;
@@ -45,6 +43,13 @@ struct GraspResult {
   double wall_s = 0;
 
   int steps() const { return static_cast<int>(rows.size()) - 1; }
+  // θ_left − θ_free at the last step, and its largest magnitude over the steps.
+  Eigen::Vector3d contact_error_rad() const { return rows.back().theta_left_rad - rows.back().theta_free_rad; }
+  Eigen::Vector3d max_contact_error_rad() const {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const GraspRow& w : rows) m = m.cwiseMax((w.theta_left_rad - w.theta_free_rad).cwiseAbs());
+    return m;
+  }
 };
 
 GraspResult run_grasp(const Scenario& s);
