@@ -20,17 +20,26 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # nlohmann-json3-dev
+find_package(Threads REQUIRED)
 
 # The planner library: scenario → model → problem → planner. No MuJoCo here (DESIGN.md §4).
 add_library(knuckle STATIC
+  src/errors.cc
+  src/files.cc
+  src/cleanup.cc
+  src/child_process.cc
+  src/csv.cc
   src/scenario.cc
+  src/run_folder.cc
+  src/trials.cc
   src/quasi_static.cc
   src/finger_problem.cc
   src/planner.cc
   src/lattice_search.cc
   src/trace.cc)
 target_include_directories(knuckle PUBLIC include)
-target_link_libraries(knuckle PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(knuckle PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)
 
 # The MuJoCo ground truth: the only library besides rendering that links MuJoCo (libmujoco-dev).
 # Debian's mujocoConfig.cmake (2.2.2-3) lists /usr/include/libqhull_r/ among its include folders
@@ -40,7 +49,6 @@ find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_library(MUJOCO_LIBRARY mujoco REQUIRED)
 add_library(knuckle_plant STATIC src/plant.cc src/replay.cc src/episode.cc src/sweep.cc src/grasp.cc)
 target_include_directories(knuckle_plant SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
-find_package(Threads REQUIRED)
 target_link_libraries(knuckle_plant PUBLIC knuckle ${MUJOCO_LIBRARY} Threads::Threads)
 
 # Headless rendering: OSMesa only (not EGL or GLX), so that MuJoCo's GL loader picks it; zlib
@@ -54,6 +62,8 @@ target_link_libraries(knuckle_render PUBLIC knuckle_plant ${OSMESA_LIBRARY} ZLIB
 
 add_executable(knuckle_cli tools/knuckle.cc tools/bench.cc)
 set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
+# Where the plot script is when the executable is not beside the source tree's tools/ folder.
+target_compile_definitions(knuckle_cli PRIVATE KNUCKLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(knuckle_cli PRIVATE knuckle knuckle_plant knuckle_render CLI11::CLI11)
 
 enable_testing()

@@ -11,6 +11,8 @@
 #include "knuckle/plant.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/stiffness.h"
+#include "knuckle/files.h"
+#include "knuckle/json.h"
 #include "knuckle/trace.h"
 
 namespace knuckle {
@@ -232,30 +234,18 @@ std::string episode_csv(const EpisodeResult& r) {
 
 std::string episode_summary_json(const Scenario& s, const EpisodeResult& r) {
   const EpisodeRow& f = r.rows.back();
-  std::ostringstream o;
-  o.precision(10);
-  auto v3 = [&](const Eigen::Vector3d& v, double k) {
-    std::ostringstream t;
-    t.precision(10);
-    t << "[" << v[0] * k << ", " << v[1] * k << ", " << v[2] * k << "]";
-    return t.str();
-  };
   const double d = 180 / M_PI;
-  std::string reason;
-  for (char c : r.reason) reason += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  o << "{\"goal\": \"" << s.goal.name << "\", \"status\": \"" << to_string(r.status) << "\", \"reason\": \"" << reason
-    << "\", \"seed\": " << s.planner.seed << ", \"sigma\": " << s.finger.sigma << ", \"plant_noise\": \""
-    << to_string(s.plant.noise) << "\", \"gravity\": " << (s.plant.gravity ? "true" : "false")
-    << ", \"adapt_stiffness\": " << (s.planner.adapt_stiffness ? "true" : "false") << ", \"steps\": " << r.steps()
-    << ", \"cost_eq2_nmm\": " << r.total().eq2 << ", \"cost_positive_work_nmm\": " << r.total().positive_work
-    << ", \"planning_s\": " << r.planning_s << ", \"wall_s\": " << r.wall_s << ", \"sim_s\": " << r.sim_s
-    << ", \"iterations\": " << r.iterations << ", \"reversals\": " << r.reversals
-    << ", \"pressure_reversals\": " << r.pressure_reversals << ", \"final_p_psi\": " << v3(f.p_psi, 1)
-    << ", \"final_t_n\": " << f.t_n << ", \"final_theta_deg\": " << v3(f.theta_obs_rad, d)
-    << ", \"goal_deg\": " << v3(s.goal.angles_rad, d) << ", \"neutral_deg\": " << v3(s.finger.neutral_rad, d)
-    << ", \"plant_stiffness_factor\": " << v3(r.plant_factor, 1) << ", \"estimated_stiffness_factor\": "
-    << v3(f.stiffness_factor, 1) << "}\n";
-  return o.str();
+  const Json j = {
+      {"goal", s.goal.name}, {"status", to_string(r.status)}, {"reason", r.reason}, {"seed", s.planner.seed},
+      {"sigma", s.finger.sigma}, {"plant_noise", to_string(s.plant.noise)}, {"gravity", s.plant.gravity},
+      {"adapt_stiffness", s.planner.adapt_stiffness}, {"steps", r.steps()}, {"cost_eq2_nmm", r.total().eq2},
+      {"cost_positive_work_nmm", r.total().positive_work}, {"planning_s", r.planning_s}, {"wall_s", r.wall_s},
+      {"sim_s", r.sim_s}, {"iterations", r.iterations}, {"reversals", r.reversals},
+      {"pressure_reversals", r.pressure_reversals}, {"final_p_psi", json_vec3(f.p_psi)}, {"final_t_n", f.t_n},
+      {"final_theta_deg", json_vec3(f.theta_obs_rad * d)}, {"goal_deg", json_vec3(s.goal.angles_rad * d)},
+      {"neutral_deg", json_vec3(s.finger.neutral_rad * d)}, {"plant_stiffness_factor", json_vec3(r.plant_factor)},
+      {"estimated_stiffness_factor", json_vec3(f.stiffness_factor)}};
+  return json_text(j);
 }
 
 std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
@@ -282,8 +272,9 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
 }
 
 void write_run_folder(const std::string& dir, const Scenario& s, const EpisodeResult& r) {
-  write_folder_atomic(dir, {{"trace.csv", episode_csv(r)}, {"summary.json", episode_summary_json(s, r)},
-                            {"scenario.yaml", to_yaml(s)}});
+  write_folder_atomic(
+      dir, {{"trace.csv", episode_csv(r)}, {"summary.json", episode_summary_json(s, r)}, {"scenario.yaml", to_yaml(s)}},
+      "run folder of knuckle episode");
 }
 
 }  // namespace knuckle

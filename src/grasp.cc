@@ -8,6 +8,8 @@
 
 #include "knuckle/plant.h"
 #include "knuckle/quasi_static.h"
+#include "knuckle/files.h"
+#include "knuckle/json.h"
 #include "knuckle/trace.h"
 
 namespace knuckle {
@@ -119,22 +121,18 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
 }
 
 std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
-  const Eigen::Vector3d ce = r.contact_error_rad(), me = r.max_contact_error_rad();
-  std::ostringstream o;
-  o.precision(8);
   const double d = 180 / M_PI;
-  o << "{\"goal\": \"" << s.goal.name << "\", \"object\": \"" << s.gripper.object << "\", \"object_radius_mm\": "
-    << s.gripper.object_radius_mm << ", \"sigma\": " << s.finger.sigma << ", \"seed\": " << s.planner.seed
-    << ", \"plan_status\": \"" << to_string(r.plan_status) << "\", \"steps\": " << r.steps()
-    << ", \"held\": " << (r.held ? "true" : "false") << ", \"palm_rise_mm\": " << r.palm_rise_m * 1e3
-    << ", \"object_rise_mm\": " << r.object_rise_m * 1e3 << ", \"slip_mm\": " << r.slip_m * 1e3
-    << ", \"fingers_touched\": " << (r.fingers_ever_touch ? "true" : "false") << ", \"first_contact_step\": {";
-  for (int k = 0; k < 6; ++k)
-    o << (k ? ", " : "") << "\"" << kFingers[k / 3] << "_" << kLinks[k % 3] << "\": " << r.first_contact_step[k];
-  o << "}, \"contact_error_deg\": [" << ce[0] * d << ", " << ce[1] * d << ", "
-    << ce[2] * d << "], \"max_contact_error_deg\": [" << me[0] * d << ", "
-    << me[1] * d << ", " << me[2] * d << "], \"wall_s\": " << r.wall_s << "}\n";
-  return o.str();
+  const Eigen::Vector3d ce = r.contact_error_rad() * d, me = r.max_contact_error_rad() * d;
+  Json first = Json::object();
+  for (int k = 0; k < 6; ++k) first[std::string(kFingers[k / 3]) + "_" + kLinks[k % 3]] = r.first_contact_step[k];
+  const Json j = {
+      {"goal", s.goal.name}, {"object", s.gripper.object}, {"object_radius_mm", s.gripper.object_radius_mm},
+      {"sigma", s.finger.sigma}, {"seed", s.planner.seed}, {"plan_status", to_string(r.plan_status)},
+      {"steps", r.steps()}, {"held", r.held}, {"palm_rise_mm", r.palm_rise_m * 1e3},
+      {"object_rise_mm", r.object_rise_m * 1e3}, {"slip_mm", r.slip_m * 1e3}, {"fingers_touched", r.fingers_ever_touch},
+      {"first_contact_step", first}, {"contact_error_deg", {ce[0], ce[1], ce[2]}},
+      {"max_contact_error_deg", {me[0], me[1], me[2]}}, {"wall_s", r.wall_s}};
+  return json_text(j);
 }
 
 std::string grasp_csv(const GraspResult& r) {
@@ -164,8 +162,9 @@ std::string grasp_csv(const GraspResult& r) {
 }
 
 void write_grasp_folder(const std::string& dir, const Scenario& s, const GraspResult& r) {
-  write_folder_atomic(dir, {{"trace.csv", grasp_csv(r)}, {"summary.json", grasp_summary_json(s, r)},
-                            {"scenario.yaml", to_yaml(s)}});
+  write_folder_atomic(dir,
+                      {{"trace.csv", grasp_csv(r)}, {"summary.json", grasp_summary_json(s, r)}, {"scenario.yaml", to_yaml(s)}},
+                      "run folder of knuckle episode (gripper)");
 }
 
 }  // namespace knuckle

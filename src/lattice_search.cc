@@ -1,6 +1,9 @@
 #include "knuckle/lattice_search.h"
 
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdio>
 #include <cstdint>
 #include <limits>
 #include <queue>
@@ -22,6 +25,16 @@ PlanResult plan_optimal(const Scenario& s) {
   }
   const int np = prob.pressure_steps() + 1, nt = prob.tension_steps() + 1;
   const size_t n = static_cast<size_t>(np) * np * np * nt;
+  // What the arrays below take (the open list comes on top, a fraction of it): refuse before
+  // allocating what the machine does not have, rather than die of bad_alloc halfway.
+  const double bytes = static_cast<double>(n) * (sizeof(double) + sizeof(int8_t) + 1.0 / 8);
+  const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (physical > 0 && bytes > 0.5 * physical) {
+    char b[200];
+    std::snprintf(b, sizeof b, "the exact search would need about %.1f GiB for %.3g lattice states; this machine has %.1f GiB: take larger steps",
+                  bytes / (1u << 30), static_cast<double>(n), physical / (1u << 30));
+    throw ScenarioError(s.source, "problem.pressure_step_psi", b);
+  }
   auto decode = [&](uint64_t id) {
     FingerState st;
     st.t = static_cast<int>(id % nt);

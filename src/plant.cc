@@ -51,6 +51,17 @@ Plant::Plant(const Scenario& s) : s_(s), rng_(Rng::derive(s.planner.seed, 3)) {
   if (!m_) throw PlantError(path, std::string("cannot load the MJCF model: ") + (err[0] ? err : "unknown error"));
   try {
     if (err[0] || !g_warning.empty()) throw PlantError(path, std::string("MuJoCo warned while loading: ") + err + g_warning);
+    // Simulated time must advance, and an action must take a bounded number of steps: a zero
+    // timestep would make every wait below loop forever.
+    const double dt = m_->opt.timestep;
+    if (!std::isfinite(dt) || dt <= 0)
+      throw PlantError(path, "<option timestep=\"" + std::to_string(dt) + "\">: expected a finite timestep > 0 s");
+    const double longest_s = std::max(s_.plant.dwell_s, s_.gripper.lift_time_s + s_.gripper.hold_s);
+    if (longest_s / dt > kMaxStepsPerWait)
+      throw PlantError(path, "<option timestep=\"" + std::to_string(dt) + "\">: an action of up to " +
+                                 std::to_string(longest_s) + " s would take more than " +
+                                 std::to_string(static_cast<long>(kMaxStepsPerWait)) +
+                                 " steps; expected a larger timestep (or a shorter plant.dwell_s)");
     // One finger (finger.xml) or the gripper's two.
     if (mj_name2id(m_, mjOBJ_JOINT, "left_proximal") >= 0) {
       find_finger("left_", path);
@@ -236,7 +247,9 @@ void Plant::settle(double dwell_s, Observation& o) {
   const double t0 = d_->time, dt = m_->opt.timestep;
   double held = 0;
   o.settled = false;
-  while (d_->time - t0 < dwell_s - 0.5 * dt) {
+  // Bounded in steps as well as in simulated time (the constructor bounds the count).
+  const long max_steps = static_cast<long>(std::ceil(dwell_s / dt)) + 1;
+  for (long k = 0; k < max_steps && d_->time - t0 < dwell_s - 0.5 * dt; ++k) {
     mj_step(m_, d_);
     check_warnings();
     double vmax = 0;
@@ -314,7 +327,8 @@ Observation Plant::lift(double dz, double ramp_s, double hold_s, std::vector<std
   if (!is_gripper()) throw SimulationError("lift: this model has no palm slide");
   const double t0 = d_->time, start = d_->ctrl[lift_], dt = m_->opt.timestep;
   double next_sample = t0;
-  while (d_->time - t0 < ramp_s + hold_s - 0.5 * dt) {
+  const long max_steps = static_cast<long>(std::ceil((ramp_s + hold_s) / dt)) + 1;
+  for (long k = 0; k < max_steps && d_->time - t0 < ramp_s + hold_s - 0.5 * dt; ++k) {
     const double a = std::min(1.0, (d_->time - t0) / ramp_s);
     d_->ctrl[lift_] = start + a * dz;
     mj_step(m_, d_);

@@ -9,54 +9,11 @@
 #include <memory>
 #include <sstream>
 
+#include "knuckle/files.h"
 #include "knuckle/grasp.h"
 #include "knuckle/video.h"
 
 namespace knuckle {
-
-RecordedEpisode read_run_folder(const std::string& dir) {
-  RecordedEpisode e;
-  e.scenario = load_scenario(dir + "/scenario.yaml");
-  const std::string path = dir + "/trace.csv";
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path, "", "cannot open the trace; expected a run folder written by 'knuckle episode --dir'");
-  std::string line;
-  std::getline(in, line);
-  std::map<std::string, int> col;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    for (int i = 0; std::getline(ss, c, ','); ++i) col[c] = i;
-  }
-  for (const char* need : {"step", "action", "p1_psi", "p2_psi", "p3_psi", "t_n", "pred1_deg", "pred2_deg", "pred3_deg",
-                           "cum_eq2_nmm", "cum_positive_work_nmm", "sim_time_s", "mj_state"})
-    if (!col.count(need)) throw ScenarioError(path, need, "missing column; expected a trace written by 'knuckle episode'");
-  for (int n = 2; std::getline(in, line); ++n) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) f.push_back(c);
-    if (f.size() < col.size()) throw ScenarioError(path, "line " + std::to_string(n), "too few fields");
-    auto num = [&](const char* k) { return std::stod(f[col[k]]); };
-    RecordedStep s;
-    s.step = static_cast<int>(num("step"));
-    s.action = f[col["action"]];
-    s.p_psi = Eigen::Vector3d(num("p1_psi"), num("p2_psi"), num("p3_psi"));
-    s.t_n = num("t_n");
-    s.predicted_rad = Eigen::Vector3d(num("pred1_deg"), num("pred2_deg"), num("pred3_deg")) * (M_PI / 180);
-    s.cum_eq2 = num("cum_eq2_nmm");
-    s.cum_positive_work = num("cum_positive_work_nmm");
-    s.sim_time_s = num("sim_time_s");
-    std::stringstream st(f[col["mj_state"]]);
-    std::vector<double> state;
-    for (double v; st >> v;) state.push_back(v);
-    if (state.size() < 4) throw ScenarioError(path, "mj_state (line " + std::to_string(n) + ")", "expected time and qpos");
-    s.qpos.assign(state.begin() + 1, state.begin() + 4);  // time, then qpos of the three hinges
-    e.steps.push_back(s);
-  }
-  if (e.steps.empty()) throw ScenarioError(path, "", "no rows");
-  return e;
-}
 
 RecordedEpisode record(const Scenario& s, const EpisodeResult& r) {
   RecordedEpisode e;
@@ -87,8 +44,9 @@ class FrameSink {
     if (o.fps <= 0 || o.fps > 240) throw RenderError("frame rate " + std::to_string(o.fps) + " is outside (0, 240] fps");
     if (o.frames_per_step < 1) throw RenderError("frames per step must be at least 1");
     for (const std::string* p : {&o.mp4, &o.gif, &o.still})
-      if (!p->empty()) check_writable(*p);
-    if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
+      if (!p->empty()) check_output_file(*p);
+    // A folder of frames replaces only an earlier folder of frames (files.h).
+    if (!o.frames_dir.empty()) frames_ = std::make_unique<OutputFolder>(o.frames_dir, "frames of knuckle render");
   }
   // After the renderer exists (a bad resolution fails first and starts no ffmpeg).
   void open() {
@@ -106,7 +64,7 @@ class FrameSink {
     if (!o_.frames_dir.empty()) {
       char name[32];
       std::snprintf(name, sizeof name, "/frame_%05d.png", stats.frames);
-      write_png(o_.frames_dir + name, rgb_, o_.width, o_.height);
+      write_png(frames_->path() + name, rgb_, o_.width, o_.height);
     }
     ++stats.frames;
   }
@@ -114,6 +72,7 @@ class FrameSink {
     if (!o_.still.empty() && stats.frames > 0) write_png(o_.still, rgb_, o_.width, o_.height);
     if (mp4_) mp4_->finish();
     if (gif_) gif_->finish();
+    if (frames_) frames_->commit();
     return stats;
   }
   RenderStats stats;
@@ -121,6 +80,7 @@ class FrameSink {
  private:
   const RenderOptions& o_;
   std::unique_ptr<VideoWriter> mp4_, gif_;
+  std::unique_ptr<OutputFolder> frames_;
   std::vector<unsigned char> rgb_;
 };
 

@@ -6,50 +6,29 @@
 #include <map>
 #include <sstream>
 
+#include "knuckle/csv.h"
+#include "knuckle/files.h"
 #include "knuckle/quasi_static.h"
 
 namespace knuckle {
 
-std::vector<ControlRow> read_trace_controls(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path, "", "cannot open the trace (missing or unreadable); expected a CSV from 'knuckle plan --out'");
-  std::string line;
-  if (!std::getline(in, line)) throw ScenarioError(path, "", "empty file; expected a CSV header line");
-  std::map<std::string, int> col;
-  {
-    std::stringstream ss(line);
-    std::string name;
-    for (int i = 0; std::getline(ss, name, ','); ++i) col[name] = i;
-  }
-  for (const char* need : {"step", "action", "p1_psi", "p2_psi", "p3_psi", "t_n"})
-    if (!col.count(need)) throw ScenarioError(path, need, "missing column; expected a trace written by 'knuckle plan --out x.csv'");
+std::vector<ControlRow> read_trace_controls(const std::string& path, const Scenario& s) {
+  const std::string expected = "a trace written by 'knuckle plan --out x.csv'";
+  const CsvTable t(read_text_file(path, kMaxTableBytes, expected), path);
+  const size_t step = t.column("step", expected), action = t.column("action", expected), t_n = t.column("t_n", expected);
+  const size_t p[3] = {t.column("p1_psi", expected), t.column("p2_psi", expected), t.column("p3_psi", expected)};
   std::vector<ControlRow> rows;
-  for (int lineno = 2; std::getline(in, line); ++lineno) {
-    if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) f.push_back(cell);
-    auto num = [&](const char* name) {
-      const int i = col[name];
-      try {
-        size_t used = 0;
-        const double v = std::stod(f.at(i), &used);
-        if (used != f.at(i).size()) throw std::invalid_argument(f.at(i));
-        return v;
-      } catch (const std::exception&) {
-        throw ScenarioError(path, std::string(name) + " (line " + std::to_string(lineno) + ")",
-                            "expected a number, got '" + (i < static_cast<int>(f.size()) ? f[i] : "") + "'");
-      }
-    };
+  for (size_t i = 0; i < t.rows(); ++i) {
     ControlRow r;
-    r.step = static_cast<int>(num("step"));
-    r.action = col["action"] < static_cast<int>(f.size()) ? f[col["action"]] : "";
-    r.p_psi = Eigen::Vector3d(num("p1_psi"), num("p2_psi"), num("p3_psi"));
-    r.t_n = num("t_n");
+    r.step = static_cast<int>(t.integer(i, step, 0, 100000000));
+    r.action = t.text(i, action);
+    // The controls the finger can take (NaN, infinities and negative values are refused).
+    for (int j = 0; j < 3; ++j)
+      r.p_psi[j] = t.number_in(i, p[j], 0, s.finger.pressure_max_psi, "psi (finger.pressure_max_psi)");
+    r.t_n = t.number_in(i, t_n, 0, s.finger.tension_max_n, "N (finger.tension_max_n)");
     rows.push_back(r);
   }
-  if (rows.empty()) throw ScenarioError(path, "", "no rows; expected at least the start row");
+  if (rows.empty()) throw InputError(path, "", "no rows; expected at least the start row");
   return rows;
 }
 

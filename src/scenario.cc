@@ -1,8 +1,12 @@
 #include "knuckle/scenario.h"
 
+#include "knuckle/files.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -12,10 +16,7 @@ namespace knuckle {
 
 ScenarioError::ScenarioError(const std::string& file, const std::string& key,
                              const std::string& what)
-    : std::runtime_error(file + ": " + (key.empty() ? "" : "key '" + key + "': ") + what),
-      file_(file),
-      key_(key),
-      detail_(what) {}
+    : InputError(file, key.empty() ? "" : "key '" + key + "'", what), key_(key) {}
 
 const char* to_string(CostMode m) { return m == CostMode::eq2 ? "eq2" : "positive_work"; }
 const char* to_string(RolloutPolicy p) {
@@ -53,10 +54,17 @@ class Reader {
   }
 
   // A mapping whose keys must all be in `known`.
+  // A key given twice (YAML keeps both; the first would silently win) and a key that is not a
+  // plain name (`? [a, b]`) are errors too.
   void check_map(const YAML::Node& n, const std::string& key, const std::set<std::string>& known) const {
     if (!n.IsMap()) fail(key, "expected a mapping" + where(n));
+    std::set<std::string> seen;
     for (const auto& kv : n) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar())
+        fail(key.empty() ? "(a key)" : key, "expected a plain name as a key, got a list or mapping" + where(kv.first));
+      const std::string k = kv.first.Scalar();
+      if (!seen.insert(k).second)
+        fail(key.empty() ? k : key + "." + k, "given twice" + where(kv.first) + "; expected each key once");
       if (!known.count(k)) {
         std::string list;
         for (const auto& s : known) list += (list.empty() ? "" : ", ") + s;
@@ -263,7 +271,10 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   Reader r(source);
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
+    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
+    if (docs.size() > 1)
+      r.fail("", "holds " + std::to_string(docs.size()) + " YAML documents (separated by '---'); expected one");
+    if (!docs.empty()) root = docs[0];
   } catch (const YAML::Exception& e) {
     r.fail("", "not valid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
   }
@@ -286,11 +297,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path, "", "cannot open the file (missing or unreadable); expected a scenario YAML file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), path);
+  return parse_scenario(read_text_file(path, kMaxScenarioBytes, "a scenario YAML file"), path);
 }
 
 void validate(const Scenario& s) {
@@ -332,6 +339,13 @@ void validate(const Scenario& s) {
        "expected at most 400 pressure steps per knuckle, got " + num(fp.pressure_max_psi / pp.pressure_step_psi));
   need(fp.tension_max_n / pp.tension_step_n <= 20000, "problem.tension_step_n",
        "expected at most 20000 tension steps, got " + num(fp.tension_max_n / pp.tension_step_n));
+  // The whole lattice must fit the exact search (and a per-step scan must stay quick): refuse a
+  // lattice the machine cannot hold before anything allocates it.
+  const double states = std::pow(std::floor(fp.pressure_max_psi / pp.pressure_step_psi + 1e-9) + 1, 3) *
+                        (std::floor(fp.tension_max_n / pp.tension_step_n + 1e-9) + 1);
+  need(states <= kMaxLatticeStates, "problem.pressure_step_psi",
+       "the control lattice would have " + num(states) + " states (with problem.tension_step_n); expected at most " +
+           num(kMaxLatticeStates) + ": take larger steps");
   need(pp.gamma >= 0, "problem.gamma", "expected γ ≥ 0 N·mm/psi², got " + num(pp.gamma));
 
   const PlannerParams& pl = s.planner;
@@ -396,85 +410,127 @@ void apply_overrides(Scenario& s, const Overrides& o) {
   }
 }
 
+namespace {
+
+// The shortest decimal that reads back as the same double (so a run folder's scenario.yaml
+// holds exactly what was run, and 0.1 stays "0.1").
+std::string shortest(double v) {
+  char b[40];
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(b, sizeof b, "%.*g", digits, v);
+    if (std::strtod(b, nullptr) == v) break;
+  }
+  return b;
+}
+
+// yaml-cpp's emitter writes the structure and quotes the strings (a goal named "a: b" or "#x",
+// a model in a folder named "dir #1", a name with control characters all read back as written).
+class YamlOut {
+ public:
+  void section(const char* name) {
+    if (open_) e_ << YAML::EndMap;
+    e_ << YAML::Key << name << YAML::Value << YAML::BeginMap;
+    open_ = true;
+  }
+  void num(const char* key, double v) { e_ << YAML::Key << key << YAML::Value << shortest(v); }
+  void whole(const char* key, long long v) { e_ << YAML::Key << key << YAML::Value << std::to_string(v); }
+  void whole(const char* key, uint64_t v) { e_ << YAML::Key << key << YAML::Value << std::to_string(v); }
+  void flag(const char* key, bool v) { e_ << YAML::Key << key << YAML::Value << (v ? "true" : "false"); }
+  void word(const char* key, const char* v) { e_ << YAML::Key << key << YAML::Value << v; }
+  void text(const char* key, const std::string& v) { e_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << v; }
+  void vec(const char* key, const Eigen::Vector3d& v, double scale) {
+    e_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int j = 0; j < 3; ++j) e_ << shortest(v[j] * scale);
+    e_ << YAML::EndSeq;
+  }
+  std::string finish() {
+    if (open_) e_ << YAML::EndMap;
+    e_ << YAML::EndMap;
+    return std::string(e_.c_str()) + "\n";
+  }
+  YamlOut() { e_ << YAML::BeginMap; }
+
+ private:
+  YAML::Emitter e_;
+  bool open_ = false;
+};
+
+}  // namespace
+
 std::string to_yaml(const Scenario& s) {
-  std::ostringstream o;
-  o.precision(17);
-  auto v3 = [&](const Eigen::Vector3d& v, double scale) {
-    std::ostringstream t;
-    t.precision(12);
-    t << "[" << v[0] * scale << ", " << v[1] * scale << ", " << v[2] * scale << "]";
-    return t.str();
-  };
+  YamlOut y;
   const double d = 180.0 / M_PI;
-  o << "finger:\n"
-    << "  neutral_deg: " << v3(s.finger.neutral_rad, d) << "\n"
-    << "  k0_nmm_per_rad: " << v3(s.finger.k0_nmm_per_rad, 1) << "\n"
-    << "  alpha_per_psi: " << s.finger.alpha_per_psi << "\n"
-    << "  moment_arm_mm: " << v3(s.finger.moment_arm_mm, 1) << "\n"
-    << "  pressure_max_psi: " << s.finger.pressure_max_psi << "\n"
-    << "  tension_max_n: " << s.finger.tension_max_n << "\n"
-    << "  sigma: " << s.finger.sigma << "\n"
-    << "goal:\n"
-    << "  name: " << (s.goal.name.empty() ? "goal" : s.goal.name) << "\n"
-    << "  angles_deg: " << v3(s.goal.angles_rad, d) << "\n"
-    << "  tolerance_deg: " << s.goal.tolerance_rad * d << "\n"
-    << "problem:\n"
-    << "  pressure_step_psi: " << s.problem.pressure_step_psi << "\n"
-    << "  tension_step_n: " << s.problem.tension_step_n << "\n"
-    << "  cost: " << to_string(s.problem.cost) << "\n"
-    << "  gamma: " << s.problem.gamma << "\n"
-    << "planner:\n"
-    << "  iterations: " << s.planner.iterations << "\n"
-    << "  time_per_step_s: " << s.planner.time_per_step_s << "\n"
-    << "  exploration: " << s.planner.exploration << "\n"
-    << "  tree_depth: " << s.planner.tree_depth << "\n"
-    << "  rollout: " << to_string(s.planner.rollout) << "\n"
-    << "  epsilon: " << s.planner.epsilon << "\n"
-    << "  rollout_depth: " << s.planner.rollout_depth << "\n"
-    << "  noise: " << to_string(s.planner.noise) << "\n"
-    << "  terminal_penalty_per_deg: " << s.planner.terminal_penalty_per_deg << "\n"
-    << "  step_penalty_nmm: " << s.planner.step_penalty_nmm << "\n"
-    << "  backup: " << to_string(s.planner.backup) << "\n"
-    << "  step_cap: " << s.planner.step_cap << "\n"
-    << "  cutoff_s: " << s.planner.cutoff_s << "\n"
-    << "  seed: " << s.planner.seed << "\n"
-    << "  offset_drift_deg: " << s.planner.offset_drift_deg << "\n"
-    << "  adapt_stiffness: " << (s.planner.adapt_stiffness ? "true" : "false") << "\n"
-    << "plant:\n"
-    // Absolute, so that the scenario as run loads from wherever it is written (a run folder).
-    << "  model: " << std::filesystem::absolute(s.plant.model_path).lexically_normal().string() << "\n"
-    << "  gravity: " << (s.plant.gravity ? "true" : "false") << "\n"
-    << "  fill_time_s: " << s.plant.fill_time_s << "\n"
-    << "  dwell_s: " << s.plant.dwell_s << "\n"
-    << "  settle_speed_rad_s: " << s.plant.settle_speed_rad_s << "\n"
-    << "  settle_hold_s: " << s.plant.settle_hold_s << "\n"
-    << "  noise: " << to_string(s.plant.noise) << "\n";
+  y.section("finger");
+  y.vec("neutral_deg", s.finger.neutral_rad, d);
+  y.vec("k0_nmm_per_rad", s.finger.k0_nmm_per_rad, 1);
+  y.num("alpha_per_psi", s.finger.alpha_per_psi);
+  y.vec("moment_arm_mm", s.finger.moment_arm_mm, 1);
+  y.num("pressure_max_psi", s.finger.pressure_max_psi);
+  y.num("tension_max_n", s.finger.tension_max_n);
+  y.num("sigma", s.finger.sigma);
+  y.section("goal");
+  y.text("name", s.goal.name.empty() ? "goal" : s.goal.name);
+  y.vec("angles_deg", s.goal.angles_rad, d);
+  y.num("tolerance_deg", s.goal.tolerance_rad * d);
+  y.section("problem");
+  y.num("pressure_step_psi", s.problem.pressure_step_psi);
+  y.num("tension_step_n", s.problem.tension_step_n);
+  y.word("cost", to_string(s.problem.cost));
+  y.num("gamma", s.problem.gamma);
+  const PlannerParams& p = s.planner;
+  y.section("planner");
+  y.whole("iterations", static_cast<long long>(p.iterations));
+  y.num("time_per_step_s", p.time_per_step_s);
+  y.num("exploration", p.exploration);
+  y.whole("tree_depth", static_cast<long long>(p.tree_depth));
+  y.word("rollout", to_string(p.rollout));
+  y.num("epsilon", p.epsilon);
+  y.whole("rollout_depth", static_cast<long long>(p.rollout_depth));
+  y.word("noise", to_string(p.noise));
+  y.num("terminal_penalty_per_deg", p.terminal_penalty_per_deg);
+  y.num("step_penalty_nmm", p.step_penalty_nmm);
+  y.word("backup", to_string(p.backup));
+  y.whole("step_cap", static_cast<long long>(p.step_cap));
+  y.num("cutoff_s", p.cutoff_s);
+  y.whole("seed", p.seed);
+  y.num("offset_drift_deg", p.offset_drift_deg);
+  y.flag("adapt_stiffness", p.adapt_stiffness);
+  y.section("plant");
+  // Absolute, so that the scenario as run loads from wherever it is written (a run folder).
+  y.text("model", std::filesystem::absolute(s.plant.model_path).lexically_normal().string());
+  y.flag("gravity", s.plant.gravity);
+  y.num("fill_time_s", s.plant.fill_time_s);
+  y.num("dwell_s", s.plant.dwell_s);
+  y.num("settle_speed_rad_s", s.plant.settle_speed_rad_s);
+  y.num("settle_hold_s", s.plant.settle_hold_s);
+  y.word("noise", to_string(s.plant.noise));
   const RenderParams& rp = s.render;
-  o << "render:\n"
-    << "  width: " << rp.width << "\n"
-    << "  height: " << rp.height << "\n"
-    << "  fps: " << rp.fps << "\n"
-    << "  frames_per_step: " << rp.frames_per_step << "\n";
-  if (rp.camera_set)
-    o << "  camera_lookat_m: " << v3(rp.camera_lookat_m, 1) << "\n"
-      << "  camera_distance_m: " << rp.camera_distance_m << "\n"
-      << "  camera_azimuth_deg: " << rp.camera_azimuth_deg << "\n"
-      << "  camera_elevation_deg: " << rp.camera_elevation_deg << "\n";
+  y.section("render");
+  y.whole("width", static_cast<long long>(rp.width));
+  y.whole("height", static_cast<long long>(rp.height));
+  y.num("fps", rp.fps);
+  y.whole("frames_per_step", static_cast<long long>(rp.frames_per_step));
+  if (rp.camera_set) {
+    y.vec("camera_lookat_m", rp.camera_lookat_m, 1);
+    y.num("camera_distance_m", rp.camera_distance_m);
+    y.num("camera_azimuth_deg", rp.camera_azimuth_deg);
+    y.num("camera_elevation_deg", rp.camera_elevation_deg);
+  }
   if (s.gripper.enabled) {
     const GripperParams& g = s.gripper;
-    o << "gripper:\n"
-      << "  gap_mm: " << g.gap_mm << "\n"
-      << "  object: " << g.object << "\n"
-      << "  object_radius_mm: " << g.object_radius_mm << "\n"
-      << "  object_length_mm: " << g.object_length_mm << "\n"
-      << "  object_depth_mm: " << g.object_depth_mm << "\n"
-      << "  object_density: " << g.object_density << "\n"
-      << "  lift_mm: " << g.lift_mm << "\n"
-      << "  lift_time_s: " << g.lift_time_s << "\n"
-      << "  hold_s: " << g.hold_s << "\n"
-      << "  max_slip_mm: " << g.max_slip_mm << "\n";
+    y.section("gripper");
+    y.num("gap_mm", g.gap_mm);
+    y.text("object", g.object);
+    y.num("object_radius_mm", g.object_radius_mm);
+    y.num("object_length_mm", g.object_length_mm);
+    y.num("object_depth_mm", g.object_depth_mm);
+    y.num("object_density", g.object_density);
+    y.num("lift_mm", g.lift_mm);
+    y.num("lift_time_s", g.lift_time_s);
+    y.num("hold_s", g.hold_s);
+    y.num("max_slip_mm", g.max_slip_mm);
   }
-  return o.str();
+  return y.finish();
 }
 
 }  // namespace knuckle

@@ -14,88 +14,14 @@
 #include <sstream>
 #include <thread>
 
+#include "knuckle/child_process.h"
+#include "knuckle/files.h"
 #include "knuckle/grasp.h"
-#include "knuckle/trace.h"
 
 namespace knuckle {
 namespace fs = std::filesystem;
 
-std::vector<Trial> sweep_trials(const SweepOptions& o) {
-  std::vector<Trial> v;
-  auto add = [&](const char* exp, const char* grasp, double n1, double sigma, int k) {
-    Trial t;
-    t.index = static_cast<int>(v.size());
-    t.experiment = exp;
-    t.grasp = grasp;
-    t.neutral1_deg = n1;
-    t.sigma = sigma;
-    t.trial = k;
-    t.seed = Rng::derive(o.seed, static_cast<uint64_t>(t.index)) >> 33;  // small enough to print
-    v.push_back(t);
-  };
-  for (const char* g : {"pinch", "wrap"})
-    for (int k = 0; k < o.table1_trials; ++k) add("table1", g, g[0] == 'p' ? 50 : 30, 0.0, k);
-  for (const char* g : {"pinch", "wrap"})
-    for (int n = 25; n <= 60; n += 5)
-      for (int k = 0; k < o.fig7_trials; ++k) add("fig7", g, n, 0.0, k);
-  for (const char* g : {"pinch", "wrap"})
-    for (int si = 0; si <= 5; ++si)
-      for (int k = 0; k < o.fig8_trials; ++k) add("fig8", g, 45, 0.02 * si, k);
-  return v;
-}
-
 namespace {
-
-const char* kTrialHeader =
-    "index,experiment,grasp,neutral1_deg,sigma,trial,seed,status,steps,cost_positive_work_nmm,cost_eq2_nmm,"
-    "planning_s,wall_s\n";
-
-std::string trial_line(const TrialResult& r) {
-  char b[512];
-  std::snprintf(b, sizeof b, "%d,%s,%s,%.1f,%.2f,%d,%llu,%s,%d,%.6f,%.6f,%.6f,%.6f\n", r.trial.index,
-                r.trial.experiment.c_str(), r.trial.grasp.c_str(), r.trial.neutral1_deg, r.trial.sigma, r.trial.trial,
-                static_cast<unsigned long long>(r.trial.seed), r.status.c_str(), r.steps, r.cost_pw, r.cost_eq2,
-                r.planning_s, r.wall_s);
-  return b;
-}
-
-std::vector<TrialResult> read_trials(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path, "", "cannot open the trials file; expected a sweep (shard) folder");
-  std::string line;
-  std::getline(in, line);
-  if (line + "\n" != kTrialHeader) throw ScenarioError(path, "", "unexpected header; expected a trials.csv of knuckle sweep");
-  std::vector<TrialResult> v;
-  for (int n = 2; std::getline(in, line); ++n) {
-    std::stringstream ss(line);
-    std::vector<std::string> f;
-    std::string c;
-    while (std::getline(ss, c, ',')) f.push_back(c);
-    if (f.size() != 13) throw ScenarioError(path, "line " + std::to_string(n), "expected 13 fields");
-    TrialResult r;
-    r.trial.index = std::stoi(f[0]);
-    r.trial.experiment = f[1];
-    r.trial.grasp = f[2];
-    r.trial.neutral1_deg = std::stod(f[3]);
-    r.trial.sigma = std::stod(f[4]);
-    r.trial.trial = std::stoi(f[5]);
-    r.trial.seed = std::stoull(f[6]);
-    r.status = f[7];
-    r.steps = std::stoi(f[8]);
-    r.cost_pw = std::stod(f[9]);
-    r.cost_eq2 = std::stod(f[10]);
-    r.planning_s = std::stod(f[11]);
-    r.wall_s = std::stod(f[12]);
-    v.push_back(r);
-  }
-  return v;
-}
-
-void write_trials(const std::string& dir, const std::vector<TrialResult>& rs) {
-  std::string text = kTrialHeader;
-  for (const TrialResult& r : rs) text += trial_line(r);
-  write_file_atomic(dir + "/trials.csv", text);
-}
 
 std::string fig6_csv(const std::vector<EpisodeRow>& path) {
   std::ostringstream o;
@@ -191,54 +117,81 @@ void parallel_for(size_t n, const SweepOptions& o, const char* what, const std::
   if (!first_error.empty()) throw std::runtime_error(first_error);
 }
 
+namespace {
+
+// Draws the plots into the folder being built, so they appear with it or not at all.
+// Returns "" or why the plots were not drawn.
+std::string draw_plots(const OutputFolder& out, const SweepOptions& o) {
+  if (o.plot_script.empty()) return "";
+  try {
+    const ChildStatus st = run_child({o.python, o.plot_script, out.path()});
+    return st.ok() ? "" : o.python + " " + o.plot_script + ": " + st.describe();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+// Commits the folder (the tables are complete either way), then reports a plot that failed.
+void finish_folder(OutputFolder& out, const SweepOptions& o) {
+  const std::string plot_error = draw_plots(out, o);
+  out.commit();
+  if (!plot_error.empty())
+    throw std::runtime_error("the plots were not drawn (" + plot_error + "); the CSV and Markdown are complete in " +
+                             out.target() + " (--no-plot skips the plots)");
+}
+
+void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& rs,
+                        const std::vector<std::pair<std::string, std::string>>& fig6) {
+  OutputFolder out(o.out_dir, o.shards > 1 ? "shard of knuckle sweep" : "knuckle sweep");
+  out.write("trials.csv", trials_csv(rs));
+  for (const auto& [name, text] : fig6) out.write(name, text);
+  if (o.shards == 1) {
+    for (const auto& [name, text] : aggregate_sweep(rs)) out.write(name, text);
+    finish_folder(out, o);
+  } else {
+    out.commit();
+  }
+}
+
+}  // namespace
+
 std::vector<TrialResult> run_sweep(const SweepOptions& o) {
+  check_output_folder(o.out_dir);  // before the work
   const std::vector<Trial> all = sweep_trials(o);
   std::vector<Trial> mine;
   for (const Trial& t : all)
     if (t.index % o.shards == o.shard) mine.push_back(t);
   std::vector<TrialResult> results(mine.size());
   parallel_for(mine.size(), o, "sweep trials", [&](size_t i) { results[i] = run_trial(mine[i], o); });
-
-  fs::create_directories(o.out_dir);
-  write_trials(o.out_dir, results);
+  std::vector<std::pair<std::string, std::string>> fig6;
   for (const TrialResult& r : results)
-    if (!r.path.empty()) write_file_atomic(o.out_dir + "/fig6_" + r.trial.grasp + ".csv", fig6_csv(r.path));
-  if (o.shards == 1) aggregate_sweep(o);
+    if (!r.path.empty()) fig6.push_back({"fig6_" + r.trial.grasp + ".csv", fig6_csv(r.path)});
+  write_sweep_folder(o, results, fig6);
   return results;
 }
 
 void merge_sweep(const std::vector<std::string>& dirs, const SweepOptions& o) {
-  const std::vector<Trial> all = sweep_trials(o);
-  std::map<int, TrialResult> by_index;
-  fs::create_directories(o.out_dir);
+  check_output_folder(o.out_dir);
+  std::vector<std::vector<TrialResult>> shards;
+  std::vector<std::string> sources;
+  std::vector<std::pair<std::string, std::string>> fig6;
   for (const std::string& d : dirs) {
-    for (TrialResult& r : read_trials(d + "/trials.csv")) {
-      if (by_index.count(r.trial.index))
-        throw ScenarioError(d + "/trials.csv", "index " + std::to_string(r.trial.index), "trial appears in two shards");
-      by_index[r.trial.index] = r;
-    }
+    const std::string path = d + "/trials.csv";
+    shards.push_back(parse_trials(read_text_file(path, kMaxTableBytes, "a trials.csv of knuckle sweep --shard"), path));
+    sources.push_back(path);
     for (const char* g : {"pinch", "wrap"}) {
-      const fs::path f = fs::path(d) / (std::string("fig6_") + g + ".csv");
-      if (fs::exists(f) && fs::absolute(f) != fs::absolute(fs::path(o.out_dir) / f.filename()))
-        fs::copy_file(f, fs::path(o.out_dir) / f.filename(), fs::copy_options::overwrite_existing);
+      const std::string name = std::string("fig6_") + g + ".csv", f = d + "/" + name;
+      if (fs::exists(f)) fig6.push_back({name, read_text_file(f, kMaxTableBytes, "a Fig. 6 path of knuckle sweep")});
     }
   }
-  std::vector<TrialResult> rs;
-  for (const Trial& t : all) {
-    auto it = by_index.find(t.index);
-    if (it == by_index.end())
-      throw ScenarioError(dirs.empty() ? "merge" : dirs[0], "index " + std::to_string(t.index),
-                          "trial missing from every shard; expected all " + std::to_string(all.size()) + " trials");
-    rs.push_back(it->second);
-  }
-  if (rs.size() != by_index.size())
-    throw ScenarioError("merge", "", "shards hold trials this sweep does not define (different trial counts?)");
-  write_trials(o.out_dir, rs);
-  aggregate_sweep(o);
+  SweepOptions whole = o;
+  whole.shard = 0, whole.shards = 1;
+  write_sweep_folder(whole, merge_trials(shards, sources, sweep_trials(o)), fig6);
 }
 
-void aggregate_sweep(const SweepOptions& o) {
-  const std::vector<TrialResult> rs = read_trials(o.out_dir + "/trials.csv");
+std::vector<std::pair<std::string, std::string>> aggregate_sweep(const std::vector<TrialResult>& rs) {
+  std::vector<std::pair<std::string, std::string>> files;
+
   std::map<std::tuple<std::string, std::string, double, double>, Agg> groups;
   for (const TrialResult& r : rs) {
     Agg& a = groups[{r.trial.experiment, r.trial.grasp, r.trial.neutral1_deg, r.trial.sigma}];
@@ -275,8 +228,8 @@ void aggregate_sweep(const SweepOptions& o) {
         << f2(sd(a.eq2), 1) << ") | " << f2(mean(a.steps), 1) << " | " << p[0] << " (σ " << p[1] << ") | " << p[2]
         << " (σ " << p[3] << ") |\n";
   }
-  write_file_atomic(o.out_dir + "/table1.csv", csv1.str());
-  write_file_atomic(o.out_dir + "/table1.md", md1.str());
+  files.push_back({"table1.csv", csv1.str()});
+  files.push_back({"table1.md", md1.str()});
 
   // Figs. 7 and 8: one row per grasp and swept value.
   auto figure = [&](const std::string& exp, const std::string& var) {
@@ -295,14 +248,16 @@ void aggregate_sweep(const SweepOptions& o) {
       md << "| " << g << " | " << x << " | " << reached(a) << " | " << f2(mean(a.cost), 1) << " ± " << f2(sd(a.cost), 1)
          << " | " << f2(mean(a.time), 3) << " ± " << f2(sd(a.time), 3) << " | " << f2(mean(a.steps), 1) << " |\n";
     }
-    write_file_atomic(o.out_dir + "/" + exp + ".csv", csv.str());
-    write_file_atomic(o.out_dir + "/" + exp + ".md", md.str());
+    files.push_back({exp + ".csv", csv.str()});
+    files.push_back({exp + ".md", md.str()});
   };
   figure("fig7", "neutral1_deg");
   figure("fig8", "sigma");
+  return files;
 }
 
 void run_grasp_test(const SweepOptions& o) {
+  check_output_folder(o.out_dir);  // before the work
   struct G {
     std::string grasp;
     double sigma, radius_mm;
@@ -333,7 +288,7 @@ void run_grasp_test(const SweepOptions& o) {
     t.held = r.held;
     t.slip_mm = r.slip_m * 1e3;
   });
-  fs::create_directories(o.out_dir);
+  OutputFolder out(o.out_dir, "knuckle sweep --grasp-test");
   std::ostringstream raw;
   raw << "index,grasp,varied,sigma,object_radius_mm,trial,seed,held,slip_mm\n";
   for (size_t i = 0; i < trials.size(); ++i) {
@@ -341,7 +296,7 @@ void run_grasp_test(const SweepOptions& o) {
     raw << i << ',' << t.grasp << ',' << t.varied << ',' << t.sigma << ',' << t.radius_mm << ',' << t.trial << ','
         << t.seed << ',' << (t.held ? 1 : 0) << ',' << f2(t.slip_mm, 3) << "\n";
   }
-  write_file_atomic(o.out_dir + "/grasp_trials.csv", raw.str());
+  out.write("grasp_trials.csv", raw.str());
   std::ostringstream csv, md;
   csv << "grasp,varied,sigma,object_radius_mm,trials,held,hold_rate,slip_mm_mean\n";
   md << "| grasp | varied | σ | object radius (mm) | held | mean slip (mm) |\n|---|---|---|---|---|---|\n";
@@ -357,8 +312,9 @@ void run_grasp_test(const SweepOptions& o) {
     md << "| " << g << " | " << varied << " | " << sigma << " | " << r << " | " << held << "/" << v.size() << " | "
        << f2(mean(slip), 1) << " |\n";
   }
-  write_file_atomic(o.out_dir + "/grasp_test.csv", csv.str());
-  write_file_atomic(o.out_dir + "/grasp_test.md", md.str());
+  out.write("grasp_test.csv", csv.str());
+  out.write("grasp_test.md", md.str());
+  finish_folder(out, o);
 }
 
 }  // namespace knuckle

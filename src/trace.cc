@@ -1,5 +1,8 @@
 #include "knuckle/trace.h"
 
+#include "knuckle/files.h"
+#include "knuckle/json.h"
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -10,45 +13,6 @@
 #include <unistd.h>
 
 namespace knuckle {
-
-void write_file_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": write failed (" + std::strerror(errno) + ")");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename the finished file into place (" + err + ")");
-  }
-}
-
-void write_folder_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files) {
-  namespace fs = std::filesystem;
-  const fs::path target(dir), tmp(dir + ".tmp." + std::to_string(::getpid()));
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  try {
-    for (const auto& [name, text] : files) write_file_atomic((tmp / name).string(), text);
-  } catch (...) {
-    fs::remove_all(tmp);
-    throw;
-  }
-  std::error_code ec;
-  fs::remove_all(target, ec);
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove_all(tmp);
-    throw std::runtime_error(dir + ": cannot move the finished run folder into place (" + ec.message() + ")");
-  }
-}
 
 namespace {
 std::string fmt(const char* f, double v) {
@@ -75,21 +39,23 @@ std::string trace_csv(const PlanResult& r) {
 }
 
 std::string trace_json(const PlanResult& r) {
-  std::ostringstream o;
-  o << "[\n";
+  // One row per line: a long trace stays readable and diffable.
+  std::string o = "[\n";
   for (size_t i = 0; i < r.trace.size(); ++i) {
     const TraceRow& w = r.trace[i];
-    o << "  {\"step\": " << w.step << ", \"action\": \"" << action_name(w.action) << "\", \"p_psi\": ["
-      << fmt("%.4f", w.p_psi[0]) << ", " << fmt("%.4f", w.p_psi[1]) << ", " << fmt("%.4f", w.p_psi[2])
-      << "], \"t_n\": " << fmt("%.4f", w.t_n) << ", \"theta_deg\": [" << fmt("%.6f", rad2deg(w.theta_rad[0]))
-      << ", " << fmt("%.6f", rad2deg(w.theta_rad[1])) << ", " << fmt("%.6f", rad2deg(w.theta_rad[2]))
-      << "], \"cost_eq2_nmm\": " << fmt("%.9g", w.cost.eq2) << ", \"cost_positive_work_nmm\": "
-      << fmt("%.9g", w.cost.positive_work) << ", \"cum_eq2_nmm\": " << fmt("%.9g", w.cumulative.eq2)
-      << ", \"cum_positive_work_nmm\": " << fmt("%.9g", w.cumulative.positive_work)
-      << ", \"plan_s\": " << fmt("%.6f", w.plan_s) << "}" << (i + 1 < r.trace.size() ? "," : "") << "\n";
+    const Json row = {{"step", w.step},
+                      {"action", action_name(w.action)},
+                      {"p_psi", json_vec3(w.p_psi)},
+                      {"t_n", w.t_n},
+                      {"theta_deg", json_vec3(w.theta_rad * (180 / M_PI))},
+                      {"cost_eq2_nmm", w.cost.eq2},
+                      {"cost_positive_work_nmm", w.cost.positive_work},
+                      {"cum_eq2_nmm", w.cumulative.eq2},
+                      {"cum_positive_work_nmm", w.cumulative.positive_work},
+                      {"plan_s", w.plan_s}};
+    o += "  " + row.dump(-1, ' ', false, Json::error_handler_t::replace) + (i + 1 < r.trace.size() ? ",\n" : "\n");
   }
-  o << "]\n";
-  return o.str();
+  return o + "]\n";
 }
 
 void write_trace(const std::string& path, const PlanResult& r) {
@@ -102,14 +68,6 @@ std::string deg3(const Eigen::Vector3d& v_rad) {
   char b[96];
   std::snprintf(b, sizeof b, "%.2f, %.2f, %.2f", rad2deg(v_rad[0]), rad2deg(v_rad[1]), rad2deg(v_rad[2]));
   return b;
-}
-std::string json_escape(const std::string& t) {
-  std::string o;
-  for (char c : t) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o;
 }
 }  // namespace
 
@@ -145,19 +103,26 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
 
 std::string summary_json(const Scenario& s, const PlanResult& r) {
   const TraceRow& f = r.trace.back();
-  std::ostringstream o;
-  o.precision(10);
-  o << "{\"method\": \"" << r.method << "\", \"goal\": \"" << json_escape(s.goal.name) << "\", \"status\": \""
-    << to_string(r.status) << "\", \"reason\": \"" << json_escape(r.reason) << "\", \"sigma\": " << s.finger.sigma
-    << ", \"seed\": " << s.planner.seed << ", \"planner_cost\": \"" << to_string(s.problem.cost)
-    << "\", \"steps\": " << r.steps() << ", \"cost_eq2_nmm\": " << r.total().eq2
-    << ", \"cost_positive_work_nmm\": " << r.total().positive_work << ", \"planning_s\": " << r.planning_s
-    << ", \"iterations\": " << r.iterations << ", \"nodes\": " << r.nodes << ", \"max_depth\": " << r.max_depth
-    << ", \"reversals\": " << r.reversals << ", \"pressure_reversals\": " << r.pressure_reversals
-    << ", \"final_p_psi\": [" << f.p_psi[0] << ", " << f.p_psi[1] << ", " << f.p_psi[2] << "], \"final_t_n\": " << f.t_n
-    << ", \"final_theta_deg\": [" << rad2deg(f.theta_rad[0]) << ", " << rad2deg(f.theta_rad[1]) << ", "
-    << rad2deg(f.theta_rad[2]) << "]}\n";
-  return o.str();
+  const Json j = {{"method", r.method},
+                  {"goal", s.goal.name},
+                  {"status", to_string(r.status)},
+                  {"reason", r.reason},
+                  {"sigma", s.finger.sigma},
+                  {"seed", s.planner.seed},
+                  {"planner_cost", to_string(s.problem.cost)},
+                  {"steps", r.steps()},
+                  {"cost_eq2_nmm", r.total().eq2},
+                  {"cost_positive_work_nmm", r.total().positive_work},
+                  {"planning_s", r.planning_s},
+                  {"iterations", r.iterations},
+                  {"nodes", r.nodes},
+                  {"max_depth", r.max_depth},
+                  {"reversals", r.reversals},
+                  {"pressure_reversals", r.pressure_reversals},
+                  {"final_p_psi", json_vec3(f.p_psi)},
+                  {"final_t_n", f.t_n},
+                  {"final_theta_deg", json_vec3(f.theta_rad * (180 / M_PI))}};
+  return json_text(j);
 }
 
 }  // namespace knuckle

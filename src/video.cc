@@ -5,48 +5,19 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
 
-#include "knuckle/trace.h"
+#include "knuckle/files.h"
 
 namespace knuckle {
-namespace {
-
-std::string folder_of(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string o = "'";
-  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return o + "'";
-}
-
-}  // namespace
-
-void check_writable(const std::string& path) {
-  const std::string dir = folder_of(path);
-  struct stat st;
-  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-    throw VideoError(path + ": the folder " + dir + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw VideoError(path + ": the folder " + dir + " is not writable");
-}
-
 std::string find_ffmpeg() {
   if (const char* e = std::getenv("KNUCKLE_FFMPEG")) return ::access(e, X_OK) == 0 ? e : "";
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    const std::string f = (dir.empty() ? "." : dir) + "/ffmpeg";
-    if (::access(f.c_str(), X_OK) == 0) return f;
-  }
-  return "";
+  return find_program("ffmpeg");
 }
 
 VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps, Format format)
@@ -55,56 +26,64 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   if (ffmpeg.empty())
     throw VideoError(path + ": ffmpeg was not found (install Debian's ffmpeg package, or write PNG stills with "
                             "--frames DIR, which needs no ffmpeg)");
-  check_writable(path);
-  tmp_ = path + ".tmp." + std::to_string(::getpid());
+  check_output_file(path);
+  // ffmpeg creates the temporary itself; registered first, so an interrupt removes it.
+  static std::atomic<unsigned> counter{0};
+  tmp_ = std::make_unique<TemporaryGuard>(path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++));
   char size[64], rate[32];
   std::snprintf(size, sizeof size, "%dx%d", width, height);
   std::snprintf(rate, sizeof rate, "%.6g", fps);
-  std::string cmd = shell_quote(ffmpeg) + " -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + size +
-                    " -r " + rate + " -i - ";
+  std::vector<std::string> argv = {ffmpeg, "-nostdin", "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo",
+                                   "-pix_fmt", "rgb24", "-s", size, "-r", rate, "-i", "pipe:0"};
   if (format == Format::mp4) {
     // yuv420p so that ordinary players open it; H.264 needs even sizes.
-    cmd += "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -preset veryfast -crf 20 -pix_fmt yuv420p "
-           "-movflags +faststart -f mp4 ";
+    argv.insert(argv.end(), {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast", "-crf",
+                             "20", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4"});
   } else {
-    cmd += "-vf 'split[a][b];[a]palettegen=stats_mode=diff[p];[b][p]paletteuse' -f gif ";
+    argv.insert(argv.end(), {"-vf", "split[a][b];[a]palettegen=stats_mode=diff[p];[b][p]paletteuse", "-f", "gif"});
   }
-  cmd += shell_quote(tmp_);
-  pipe_ = ::popen(cmd.c_str(), "w");
-  if (!pipe_) throw VideoError(path + ": cannot start ffmpeg (" + std::strerror(errno) + ")");
+  argv.push_back(tmp_->path());
+  try {
+    ffmpeg_ = std::make_unique<ChildProcess>(argv, true);
+  } catch (const std::exception& e) {
+    throw VideoError(path + ": cannot start ffmpeg (" + e.what() + ")");
+  }
+}
+
+void VideoWriter::fail(const std::string& what) {
+  const ChildStatus st = ffmpeg_->wait();
+  ffmpeg_.reset();
+  tmp_.reset();  // removes whatever ffmpeg wrote
+  throw std::runtime_error(path_ + ": " + what + " (ffmpeg " + st.describe() + ")");
 }
 
 void VideoWriter::add(const std::vector<unsigned char>& rgb) {
-  if (!pipe_) throw VideoError(path_ + ": the video is already finished");
-  if (rgb.size() != static_cast<size_t>(w_) * h_ * 3) throw VideoError(path_ + ": frame of the wrong size");
-  if (std::fwrite(rgb.data(), 1, rgb.size(), pipe_) != rgb.size())
-    throw VideoError(path_ + ": ffmpeg stopped taking frames");
+  if (!ffmpeg_) throw std::logic_error(path_ + ": the video is already finished");
+  if (rgb.size() != static_cast<size_t>(w_) * h_ * 3) throw std::logic_error(path_ + ": frame of the wrong size");
+  if (!ffmpeg_->write(rgb.data(), rgb.size())) fail("ffmpeg stopped taking frames after " + std::to_string(frames_));
   ++frames_;
 }
 
 void VideoWriter::finish() {
-  if (!pipe_) return;
-  const int st = ::pclose(pipe_);
-  pipe_ = nullptr;
-  if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
-    std::remove(tmp_.c_str());
-    throw VideoError(path_ + ": ffmpeg failed (exit status " + std::to_string(WEXITSTATUS(st)) + ")");
+  if (!ffmpeg_) return;
+  const ChildStatus st = ffmpeg_->wait();
+  ffmpeg_.reset();
+  if (!st.ok()) {
+    tmp_.reset();
+    throw std::runtime_error(path_ + ": ffmpeg failed (" + st.describe() + ")");
   }
-  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    std::remove(tmp_.c_str());
-    throw VideoError(path_ + ": cannot rename the finished video into place");
+  if (std::rename(tmp_->path().c_str(), path_.c_str()) != 0) {
+    tmp_.reset();
+    throw std::runtime_error(path_ + ": cannot rename the finished video into place (" + std::strerror(errno) + ")");
   }
+  tmp_->release();
+  tmp_.reset();
 }
 
-VideoWriter::~VideoWriter() {
-  if (pipe_) {
-    ::pclose(pipe_);  // ffmpeg sees end of input; whatever it wrote is discarded
-    std::remove(tmp_.c_str());
-  }
-}
+VideoWriter::~VideoWriter() = default;  // ffmpeg stopped (ChildProcess), then the temporary removed
 
 void write_png(const std::string& path, const std::vector<unsigned char>& rgb, int width, int height) {
-  check_writable(path);
+  check_output_file(path);
   // Each row is prefixed with filter type 0 (none), then the whole is deflated.
   std::vector<unsigned char> raw;
   raw.reserve(static_cast<size_t>(height) * (width * 3 + 1));
@@ -133,11 +112,7 @@ void write_png(const std::string& path, const std::vector<unsigned char>& rgb, i
   chunk("IHDR", ihdr, 13);
   chunk("IDAT", z.data(), z.size());
   chunk("IEND", nullptr, 0);
-  try {
-    write_file_atomic(path, out);
-  } catch (const std::exception& e) {
-    throw VideoError(e.what());
-  }
+  write_file_atomic(path, out);
 }
 
 }  // namespace knuckle

@@ -170,7 +170,7 @@ TEST_F(SweepTest, ThreadCountDoesNotChangeResultsAndShardsMergedEqualTheWhole) {
     EXPECT_EQ(drop_columns(read(one.out_dir + "/" + f), times), drop_columns(read(merged.out_dir + "/" + f), times)) << f;
   EXPECT_EQ(read(one.out_dir + "/fig6_pinch.csv"), read(merged.out_dir + "/fig6_pinch.csv"));
   // A shard missing is an error, not a silently smaller table.
-  EXPECT_THROW(merge_sweep({s0.out_dir}, opts("partial")), ScenarioError);
+  EXPECT_THROW(merge_sweep({s0.out_dir}, opts("partial")), InputError);
 }
 
 TEST_F(SweepTest, TablesMarkUnreachablePointsAndReportTheReachedOnes) {

@@ -307,7 +307,7 @@ TEST(Replay, PlannedPinchHoldsWithoutGravityAndPartsWithIt) {
     for (int i = 1; i <= 9; ++i) out << step++ << ",P3+,0,1.25," << 0.25 * i << ",0\n";
     for (int t = 1; t <= 60; ++t) out << step++ << ",T+,0,1.25,2.25," << t << "\n";
   }
-  const std::vector<ControlRow> rows = read_trace_controls(trace);
+  const std::vector<ControlRow> rows = read_trace_controls(trace, pinch(false));
   ASSERT_EQ(rows.size(), 75u);
   Plant off(pinch(false));
   const ReplayResult a = replay(off, rows);

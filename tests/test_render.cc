@@ -226,7 +226,7 @@ TEST_F(RenderedEpisode, MissingFfmpegUnwritablePathAndBadSizeFailCleanly) {
   EXPECT_FALSE(fs::exists(o.mp4));
 
   o.mp4 = (dir_ / "no_such_dir" / "x.mp4").string();
-  EXPECT_THROW(render_episode(*episode_, o), VideoError);
+  EXPECT_THROW(render_episode(*episode_, o), InputError);
   o.mp4 = (dir_ / "y.mp4").string();
   o.width = 5000;
   EXPECT_THROW(render_episode(*episode_, o), RenderError);

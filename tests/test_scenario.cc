@@ -1,5 +1,6 @@
 // Scenario files and the command line: every bad input names file, key and expectation, exit 2.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -180,10 +181,14 @@ TEST_F(ScenarioFiles, TraceIsWrittenWholeAndUnwritablePathFailsCleanly) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 76);  // header, start row, 74 steps
   r = cli(std::string("optimal ") + KNUCKLE_MODELS "/wrap.yaml --out " + json);
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(read(json).rfind("[\n  {\"step\": 0", 0), 0u);
+  const nlohmann::json rows = nlohmann::json::parse(read(json));
+  ASSERT_TRUE(rows.is_array());
+  EXPECT_EQ(rows.size(), 81u);  // start row, 80 steps
+  EXPECT_EQ(rows[0]["step"], 0);
+  EXPECT_EQ(rows[0]["action"], "start");
   const std::string bad = (dir_ / "no_such_dir" / "t.csv").string();
   r = cli(std::string("plan ") + KNUCKLE_MODELS "/pinch.yaml --out " + bad);
-  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.status, 2) << r.output;  // refused before planning: the folder does not exist
   EXPECT_NE(r.output.find(bad), std::string::npos) << r.output;
   for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos);
 }

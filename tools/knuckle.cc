@@ -10,7 +10,16 @@
 #include <iostream>
 #include <sstream>
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+
 #include "bench.h"
+#include "knuckle/child_process.h"
+#include "knuckle/cleanup.h"
+#include "knuckle/errors.h"
+#include "knuckle/files.h"
 #include "knuckle/episode.h"
 #include "knuckle/grasp.h"
 #include "knuckle/lattice_search.h"
@@ -33,7 +42,7 @@ Eigen::Vector3d parse_triple(const std::string& text, const std::string& flag) {
   Eigen::Vector3d v;
   int n = 0;
   while (std::getline(ss, part, ',')) {
-    if (n >= 3) break;
+    if (n >= 3) throw ScenarioError("command line", flag, "expected three numbers like 50,0,0, got '" + text + "'");
     try {
       size_t used = 0;
       v[n] = std::stod(part, &used);
@@ -43,8 +52,18 @@ Eigen::Vector3d parse_triple(const std::string& text, const std::string& flag) {
     }
     ++n;
   }
-  if (n != 3 || std::getline(ss, part, ','))
+  if (n != 3 || (!text.empty() && text.back() == ','))
     throw ScenarioError("command line", flag, "expected three numbers like 50,0,0, got '" + text + "'");
+  return v;
+}
+
+// A seed as the scenario file takes it: a whole number in [0, 2^53] ("-1" must not wrap around).
+uint64_t parse_seed(const std::string& text, const std::string& flag) {
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = text.empty() || text[0] == '-' || text[0] == '+' ? 0 : std::strtoull(text.c_str(), &end, 10);
+  if (text.empty() || !end || *end != '\0' || errno == ERANGE || v > (1ull << 53))
+    throw ScenarioError("command line", flag, "expected a whole number in [0, 2^53], got '" + text + "'");
   return v;
 }
 
@@ -52,7 +71,7 @@ struct CommonFlags {
   std::string scenario;
   std::string out;
   std::string summary_json;
-  std::optional<uint64_t> seed;
+  std::string seed;
   std::optional<double> sigma;
   std::string neutral;
   std::optional<int> iters;
@@ -71,10 +90,13 @@ struct CommonFlags {
     }
   }
 
+  // The outputs are checked before any work, so a bad path costs nothing.
   Scenario load() const {
+    if (!out.empty()) check_output_file(out);
+    if (!summary_json.empty()) check_output_file(summary_json);
     Scenario s = load_scenario(scenario);
     Overrides o;
-    o.seed = seed;
+    if (!seed.empty()) o.seed = parse_seed(seed, "--seed");
     o.sigma = sigma;
     o.iterations = iters;
     if (!neutral.empty()) o.neutral_deg = parse_triple(neutral, "--neutral");
@@ -84,21 +106,37 @@ struct CommonFlags {
   }
 };
 
+int exit_code(PlanStatus st) {
+  switch (st) {
+    case PlanStatus::reached: return kExitOk;
+    case PlanStatus::unreachable: return kExitUnreachable;
+    case PlanStatus::cut_off: return kExitCutOff;
+  }
+  return kExitOk;
+}
+
+// The plot script: beside the executable in a build of the source tree (build/knuckle →
+// tools/plot_sweep.py), in an install (bin/knuckle → share/knuckle/), or the source tree this
+// was built from. Never looked up in the working folder.
+std::string default_plot_script() {
+  const std::string exe = executable_folder();
+  for (const std::string& p : {exe + "/../tools/plot_sweep.py", exe + "/../share/knuckle/plot_sweep.py",
+                               std::string(KNUCKLE_SOURCE_DIR "/tools/plot_sweep.py")})
+    if (!exe.empty() && ::access(p.c_str(), R_OK) == 0) return p;
+  return "";
+}
+
 int report(const Scenario& s, const PlanResult& r, const CommonFlags& f) {
   std::cout << summary_text(s, r);
   if (!f.out.empty()) write_trace(f.out, r);
   if (!f.summary_json.empty()) write_file_atomic(f.summary_json, summary_json(s, r));
-  switch (r.status) {
-    case PlanStatus::reached: return 0;
-    case PlanStatus::unreachable: return 3;
-    case PlanStatus::cut_off: return 4;
-  }
-  return 0;
+  return exit_code(r.status);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  install_interrupt_cleanup();  // Ctrl-C / SIGTERM remove the temporaries, exit 130 / 143
   CLI::App app{"knuckle: energy-optimal control of a variable-stiffness tendon-driven finger"};
   app.footer("Exit status: 0 reached, 1 run-time failure, 2 bad input, 3 goal unreachable, 4 cut off.");
   app.require_subcommand(1);
@@ -147,20 +185,22 @@ int main(int argc, char** argv) {
   rep->add_option("--out", replay_out, "write the comparison as CSV");
 
   SweepOptions sw;
-  std::string shard_text, plot_script = "tools/plot_sweep.py";
+  std::string shard_text, plot_script;
   std::vector<std::string> merge_dirs;
   bool no_plot = false;
   CLI::App* sweep = app.add_subcommand("sweep", "the paper's Table I and Figs. 6-8 on the closed loop, with plots");
   sweep->add_option("--models", sw.models_dir, "folder holding pinch.yaml and wrap.yaml");
   sweep->add_option("--out", sw.out_dir, "output folder (CSV, Markdown, PNG)");
-  sweep->add_option("--jobs", sw.jobs, "threads (default: the machine's cores); results do not depend on it");
+  sweep->add_option("--jobs", sw.jobs, "threads (default: the machine's cores); results do not depend on it")
+      ->check(CLI::Range(1, kMaxJobs));
   sweep->add_option("--shard", shard_text, "run only slice i of N (i/N, 0-based), for array jobs; then --merge");
   sweep->add_option("--merge", merge_dirs, "join these shard folders into --out and aggregate")->expected(1, -1);
-  sweep->add_option("--seed", sw.seed, "base seed; each trial's seed derives from it and the trial's number");
+  std::string sweep_seed;
+  sweep->add_option("--seed", sweep_seed, "base seed; each trial's seed derives from it and the trial's number");
   sweep->add_option("--table1-trials", sw.table1_trials, "trials per grasp for Table I")->check(CLI::Range(1, 1000));
   sweep->add_option("--fig7-trials", sw.fig7_trials, "trials per point of Fig. 7")->check(CLI::Range(1, 1000));
   sweep->add_option("--fig8-trials", sw.fig8_trials, "trials per point of Fig. 8")->check(CLI::Range(1, 1000));
-  sweep->add_option("--plot-script", plot_script, "matplotlib script that draws the PNGs");
+  sweep->add_option("--plot-script", plot_script, "matplotlib script that draws the PNGs (default: tools/plot_sweep.py of this build)");
   sweep->add_flag("--no-plot", no_plot, "skip the PNG plots");
   sweep->add_flag("--quiet", sw.quiet, "no progress on stderr");
   bool grasp_test = false;
@@ -208,8 +248,9 @@ int main(int argc, char** argv) {
         if (!ep_render.still.empty()) std::cout << "still            " << ep_render.still << "\n";
       };
       const bool draw = !ep_render.mp4.empty() || !ep_render.still.empty();
-      if (!ep_render.mp4.empty()) check_writable(ep_render.mp4);  // fail before simulating
-      if (!ep_render.still.empty()) check_writable(ep_render.still);
+      if (!ep_render.mp4.empty()) check_output_file(ep_render.mp4);  // fail before simulating
+      if (!ep_render.still.empty()) check_output_file(ep_render.still);
+      if (!ep_dir.empty()) check_output_folder(ep_dir);
       if (s.gripper.enabled) {
         const GraspResult g = run_grasp(s);
         std::cout << grasp_summary_text(s, g);
@@ -218,7 +259,7 @@ int main(int argc, char** argv) {
           std::cout << "run folder       " << ep_dir << "\n";
         }
         if (draw) print_rendered(render_grasp(s, g, ep_render));
-        return g.plan_status == PlanStatus::unreachable ? 3 : 0;
+        return g.plan_status == PlanStatus::unreachable ? kExitUnreachable : kExitOk;
       }
       const EpisodeResult r = run_episode(s);
       std::cout << episode_summary_text(s, r);
@@ -227,7 +268,7 @@ int main(int argc, char** argv) {
         std::cout << "run folder       " << ep_dir << "\n";
       }
       if (draw) print_rendered(render_episode(record(s, r), ep_render));
-      return r.status == PlanStatus::reached ? 0 : r.status == PlanStatus::unreachable ? 3 : 4;
+      return exit_code(r.status);
     }
     if (*rend) {
       const RecordedEpisode e = read_run_folder(render_dir);
@@ -250,10 +291,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*rep) {
+      if (!replay_out.empty()) check_output_file(replay_out);
       Scenario s = load_scenario(replay_scenario);
       if (!replay_model.empty()) s.plant.model_path = replay_model;
       if (replay_gravity) s.plant.gravity = *replay_gravity;
-      const std::vector<ControlRow> controls = read_trace_controls(replay_trace);
+      const std::vector<ControlRow> controls = read_trace_controls(replay_trace, s);
       Plant plant(s);
       const ReplayResult r = replay(plant, controls);
       std::cout << replay_table(r);
@@ -268,6 +310,17 @@ int main(int argc, char** argv) {
           throw ScenarioError("command line", "--shard", "expected i/N with 0 <= i < N, got '" + shard_text + "'");
         sw.shard = i;
         sw.shards = n;
+      }
+      if (!sweep_seed.empty()) sw.seed = parse_seed(sweep_seed, "--seed");
+      if (!no_plot && sw.shards == 1) {
+        sw.plot_script = plot_script.empty() ? default_plot_script() : plot_script;
+        if (sw.plot_script.empty())
+          throw InputError("command line", "--plot-script",
+                           "cannot find tools/plot_sweep.py beside this executable; give its path, or --no-plot");
+        // Debian's interpreter, where python3-matplotlib installs (a python3 earlier on PATH, e.g.
+        // a pyenv one, does not see it).
+        sw.python = ::access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : find_program("python3");
+        if (sw.python.empty()) throw InputError("command line", "--plot-script", "no python3 to run it; install python3-matplotlib, or --no-plot");
       }
       if (grasp_test) {
         run_grasp_test(sw);
@@ -286,32 +339,19 @@ int main(int argc, char** argv) {
         std::cout << "Table I (" << sw.out_dir << "/table1.md)\n" << std::ifstream(sw.out_dir + "/table1.md").rdbuf();
         std::cout << "Figures 7 and 8: " << sw.out_dir << "/fig7.md, " << sw.out_dir << "/fig8.md\n";
       }
-      if (!no_plot) {
-        // Debian's interpreter, where python3-matplotlib installs (a python3 earlier on PATH, e.g.
-        // a pyenv one, does not see it).
-        const std::string py = std::ifstream("/usr/bin/python3").good() ? "/usr/bin/python3" : "python3";
-        const std::string cmd = py + " '" + plot_script + "' '" + sw.out_dir + "'";
-        if (std::system(cmd.c_str()) != 0)
-          std::cerr << "knuckle: the plots were not drawn (" << cmd << " failed); the CSV and Markdown are complete\n";
-      }
+      if (!sw.plot_script.empty()) std::cout << "Plots: " << sw.out_dir << "/*.png\n";
       return 0;
     }
     if (*bench) return run_bench(bench_opts);
-  } catch (const RenderError& e) {
+  } catch (const InputError& e) {
     std::cerr << "knuckle: " << e.what() << "\n";
-    return 2;
-  } catch (const VideoError& e) {
-    std::cerr << "knuckle: " << e.what() << "\n";
-    return 2;
-  } catch (const PlantError& e) {
-    std::cerr << "knuckle: " << e.what() << "\n";
-    return 2;
-  } catch (const ScenarioError& e) {
-    std::cerr << "knuckle: " << e.what() << "\n";
-    return 2;
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "knuckle: out of memory\n";
+    return kExitFailure;
   } catch (const std::exception& e) {
     std::cerr << "knuckle: " << e.what() << "\n";
-    return 1;
+    return kExitFailure;
   }
-  return 0;
+  return kExitOk;
 }

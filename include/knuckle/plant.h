@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "knuckle/errors.h"
 #include "knuckle/rng.h"
 #include "knuckle/scenario.h"
 
@@ -21,10 +22,13 @@ namespace knuckle {
 
 // A model file that cannot be used: missing, not MJCF, a MuJoCo warning on load, a missing named
 // joint, tendon or actuator. The CLI exits with 2.
-class PlantError : public std::runtime_error {
+class PlantError : public InputError {
  public:
-  PlantError(const std::string& file, const std::string& what) : std::runtime_error(file + ": " + what) {}
+  PlantError(const std::string& file, const std::string& what) : InputError(file, "", what) {}
 };
+
+// The most simulation steps one wait (an action's dwell, the gripper's lift) may take.
+constexpr double kMaxStepsPerWait = 1e7;
 
 // MuJoCo flagged the simulation (instability, bad acceleration, …): an error, never a warning.
 class SimulationError : public std::runtime_error {

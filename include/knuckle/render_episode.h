@@ -7,28 +7,11 @@
 
 #include "knuckle/episode.h"
 #include "knuckle/renderer.h"
+#include "knuckle/run_folder.h"
 #include "knuckle/scenario.h"
 
 namespace knuckle {
 
-struct RecordedStep {
-  int step = 0;
-  std::string action;
-  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
-  double t_n = 0;
-  Eigen::Vector3d predicted_rad = Eigen::Vector3d::Zero();
-  double cum_eq2 = 0, cum_positive_work = 0, sim_time_s = 0;
-  std::vector<double> qpos;
-};
-
-struct RecordedEpisode {
-  Scenario scenario;
-  std::vector<RecordedStep> steps;
-};
-
-// Reads RUN_DIR/scenario.yaml and RUN_DIR/trace.csv (as `knuckle episode --dir` writes them).
-// Throws ScenarioError naming the file and what is missing.
-RecordedEpisode read_run_folder(const std::string& dir);
 RecordedEpisode record(const Scenario& s, const EpisodeResult& r);
 
 struct RenderOptions {

@@ -9,11 +9,15 @@
 #include <string>
 #include <vector>
 
+#include "knuckle/errors.h"
+
 namespace knuckle {
 
-class RenderError : public std::runtime_error {
+// A render that cannot be made as asked (a missing model, a size above the offscreen buffer, a
+// bad frame rate): bad input, exit 2.
+class RenderError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 struct CameraSettings {

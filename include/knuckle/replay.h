@@ -19,8 +19,9 @@ struct ControlRow {
 };
 
 // Reads the controls of a trace written by `knuckle plan --out x.csv` (columns step, action,
-// p1_psi, p2_psi, p3_psi, t_n; others are ignored). Throws ScenarioError naming file, line, column.
-std::vector<ControlRow> read_trace_controls(const std::string& csv_path);
+// p1_psi, p2_psi, p3_psi, t_n; others are ignored), bounded by the scenario's control limits.
+// Throws InputError naming file, line, column.
+std::vector<ControlRow> read_trace_controls(const std::string& csv_path, const Scenario& s);
 
 struct ReplayRow {
   ControlRow controls;

@@ -7,22 +7,26 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <optional>
-#include <stdexcept>
 #include <string>
+
+#include "knuckle/errors.h"
 
 namespace knuckle {
 
-// Bad input from a user: which file, which key, what was expected. The CLI exits with 2.
-class ScenarioError : public std::runtime_error {
+// Bad input in a scenario (or a flag that overrides one): which file, which key, what was
+// expected. An InputError, so the CLI exits with 2.
+class ScenarioError : public InputError {
  public:
   ScenarioError(const std::string& file, const std::string& key, const std::string& what);
-  const std::string& file() const { return file_; }
   const std::string& key() const { return key_; }
-  const std::string& detail() const { return detail_; }  // what was expected, without file/key
 
  private:
-  std::string file_, key_, detail_;
+  std::string key_;
 };
+
+// The largest control lattice knuckle accepts: (P steps + 1)³ × (T steps + 1) states. The exact
+// search keeps about 10 bytes per state (files.h has the other limits); the default is 1.4e6.
+constexpr double kMaxLatticeStates = 1e8;
 
 struct FingerParams {
   Eigen::Vector3d neutral_rad = Eigen::Vector3d::Zero();  // θ0_j

@@ -10,49 +10,20 @@
 #include <string>
 #include <vector>
 
-#include "knuckle/episode.h"
 #include "knuckle/scenario.h"
+#include "knuckle/trials.h"
 
 namespace knuckle {
 
-struct SweepOptions {
-  std::string models_dir = "models";
-  std::string out_dir = "out/sweep";
-  int jobs = 0;            // threads; 0 = the machine's cores
-  int shard = 0, shards = 1;  // run trials with index % shards == shard
-  uint64_t seed = 1;
-  int table1_trials = 10, fig7_trials = 3, fig8_trials = 10;
-  bool quiet = false;      // no progress on stderr
-  int grasp_sigma_trials = 10, grasp_size_trials = 5;  // --grasp-test
-};
-
-struct Trial {
-  int index = 0;
-  std::string experiment;  // table1 | fig7 | fig8
-  std::string grasp;       // pinch | wrap
-  double neutral1_deg = 0;
-  double sigma = 0;
-  int trial = 0;
-  uint64_t seed = 0;
-};
-
-struct TrialResult {
-  Trial trial;
-  std::string status, reason;
-  int steps = 0;
-  double cost_pw = 0, cost_eq2 = 0, planning_s = 0, wall_s = 0;
-  std::vector<EpisodeRow> path;  // kept for Fig. 6 trials only
-};
-
-std::vector<Trial> sweep_trials(const SweepOptions& o);
-// Runs this shard's trials (in parallel) and writes OUT/trials.csv and the Fig. 6 paths it ran;
-// with one shard, also the tables (aggregate). Returns the results in index order.
+// Runs this shard's trials (in parallel) and writes the folder OUT (files.h: whole or not at all,
+// replacing only an earlier output of knuckle's): trials.csv and the Fig. 6 paths it ran; with one
+// shard, also the tables and the plots. Returns the results in index order.
 std::vector<TrialResult> run_sweep(const SweepOptions& o);
-// Joins shard folders' trials.csv (checking that every trial is there exactly once) into OUT and
-// aggregates.
+// Joins shard folders' trials.csv (checking that every trial is there exactly once) into OUT, with
+// the tables and plots.
 void merge_sweep(const std::vector<std::string>& shard_dirs, const SweepOptions& o);
-// Writes table1/fig7/fig8 .csv and .md from OUT/trials.csv.
-void aggregate_sweep(const SweepOptions& o);
+// table1/fig7/fig8 .csv and .md (name → text) from the trials.
+std::vector<std::pair<std::string, std::string>> aggregate_sweep(const std::vector<TrialResult>& rs);
 // `--grasp-test` (issue 6): the gripper's hold rate over σ (per-episode stiffness error, nominal
 // objects) and over object size (σ = 0.05); OUT/grasp_test.csv and .md.
 void run_grasp_test(const SweepOptions& o);

@@ -2,16 +2,22 @@
 // zlib. Every file is written under a temporary name and renamed when complete.
 #pragma once
 
-#include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "knuckle/child_process.h"
+#include "knuckle/cleanup.h"
+#include "knuckle/errors.h"
+
 namespace knuckle {
 
-class VideoError : public std::runtime_error {
+// A video that cannot be started as asked (no ffmpeg, an output path that is refused): bad input,
+// exit 2. ffmpeg failing while it encodes is a run-time failure (std::runtime_error, exit 1).
+class VideoError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 // The ffmpeg to run: $KNUCKLE_FFMPEG if set, else `ffmpeg` found on PATH; "" if there is none.
@@ -20,27 +26,28 @@ std::string find_ffmpeg();
 class VideoWriter {
  public:
   enum class Format { mp4, gif };
-  // Starts ffmpeg reading raw RGB frames. Throws VideoError: no ffmpeg (the message suggests
-  // --frames, which needs none), an output folder that cannot be written.
+  // Starts ffmpeg (an argument vector, no shell) reading raw RGB frames. Throws VideoError: no
+  // ffmpeg (the message suggests --frames, which needs none), an output path that is refused.
   VideoWriter(const std::string& path, int width, int height, double fps, Format format);
   ~VideoWriter();  // unfinished: stops ffmpeg and removes the temporary file
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
 
+  // Throws std::runtime_error with ffmpeg's own message and status if it stopped taking frames.
   void add(const std::vector<unsigned char>& rgb);
   void finish();  // waits for ffmpeg, checks it succeeded, renames into place
   int frames() const { return frames_; }
 
  private:
-  std::string path_, tmp_;
+  [[noreturn]] void fail(const std::string& what);
+  std::string path_;
   int w_, h_, frames_ = 0;
-  FILE* pipe_ = nullptr;
+  std::unique_ptr<TemporaryGuard> tmp_;
+  std::unique_ptr<ChildProcess> ffmpeg_;
 };
 
 // An 8-bit RGB PNG (rows top-down), zlib-compressed. Throws VideoError naming the path.
 void write_png(const std::string& path, const std::vector<unsigned char>& rgb, int width, int height);
 
-// Checks a path's folder exists and is writable; throws VideoError naming it otherwise.
-void check_writable(const std::string& path);
 
 }  // namespace knuckle

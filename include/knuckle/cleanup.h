@@ -1,0 +1,40 @@
+// Interrupted runs leave nothing behind: temporary outputs and child programs are registered here,
+// and on SIGINT/SIGTERM/SIGHUP they are removed (or stopped) before the process exits 128 + signal.
+//
+// The CLI calls install_interrupt_cleanup() first thing in main: it blocks those signals in every
+// thread and waits for them on a thread of its own (sigwait), so that the clean-up runs as
+// ordinary code, not in an async signal handler. Library code registers and unregisters whether
+// or not the handler is installed (tests do not install it).
+#pragma once
+
+#include <string>
+#include <sys/types.h>
+
+namespace knuckle {
+
+void install_interrupt_cleanup();
+
+// A temporary file or folder (removed recursively) that is not yet renamed into place.
+void register_temporary(const std::string& path);
+void unregister_temporary(const std::string& path);
+
+// A child process to stop (SIGTERM, then reap) if knuckle is interrupted.
+void register_child(pid_t pid);
+void unregister_child(pid_t pid);
+
+// Registers a temporary for the lifetime of the guard; release() keeps it (it was renamed).
+class TemporaryGuard {
+ public:
+  explicit TemporaryGuard(std::string path);
+  ~TemporaryGuard();  // removes the temporary unless released
+  TemporaryGuard(const TemporaryGuard&) = delete;
+  TemporaryGuard& operator=(const TemporaryGuard&) = delete;
+  void release();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  bool active_ = true;
+};
+
+}  // namespace knuckle

@@ -1,0 +1,71 @@
+// Reading the user's files with limits, and writing outputs so that nobody's data is lost.
+//
+// The promises (README "Inputs and outputs: what knuckle promises"):
+// - Every output appears whole or not at all: it is written under a temporary name beside its
+//   final place and renamed when complete; an error or an interrupt removes the temporary.
+// - A file output replaces only a regular file. A directory, a device or a symbolic link at the
+//   path is refused (InputError), and nothing is touched.
+// - A folder output (a run folder, a sweep's folder, a folder of frames) replaces only a folder
+//   that knuckle wrote itself and that holds nothing else: knuckle leaves a marker file,
+//   `.knuckle-output`, listing what it wrote. An empty folder may be used too. Anything else
+//   is refused (InputError) and nothing is deleted.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace knuckle {
+
+// Limits on what knuckle reads (a bigger file is refused with InputError, not read whole).
+constexpr size_t kMaxScenarioBytes = 1 << 20;      // a scenario is a few kB
+constexpr size_t kMaxTableBytes = 256u << 20;      // trace.csv, trials.csv
+
+// Reads a whole file of at most `max_bytes`; `what` describes it for the messages ("a scenario
+// YAML file"). Throws InputError naming the path: missing, a folder, unreadable, too large.
+std::string read_text_file(const std::string& path, size_t max_bytes, const std::string& what);
+
+// Refuses (InputError) a file output path that must not be written: empty, ending in '/', an
+// existing folder or anything else that is not a regular file, or in a folder that does not
+// exist or is not writable. Commands call it before the work, so a bad path costs nothing.
+void check_output_file(const std::string& path);
+
+// Writes `text` to `path` atomically (temporary file in the same folder, then rename).
+// Throws InputError for a path check_output_file refuses, std::runtime_error when writing fails.
+void write_file_atomic(const std::string& path, const std::string& text);
+
+// The marker a folder output carries: its first line names knuckle, the rest the files it wrote.
+constexpr const char* kOutputMarker = ".knuckle-output";
+
+// Refuses (InputError) a folder output that may not be replaced (see the top of this file), or
+// whose parent folder does not exist. Trailing slashes are ignored; ".", ".." and "/" are refused,
+// as are the current folder and the folders above it.
+void check_output_folder(const std::string& dir);
+
+// A folder output being built: files go into path() (a sibling temporary folder); commit()
+// writes the marker and renames it into place, replacing a previous output of knuckle's.
+// Destroyed uncommitted, it removes the temporary folder. The target is checked on construction.
+class OutputFolder {
+ public:
+  // `kind` says what wrote it (e.g. "run folder of knuckle episode"), for the marker.
+  OutputFolder(std::string dir, std::string kind);
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+  const std::string& path() const { return tmp_; }   // write here
+  const std::string& target() const { return dir_; }
+  void write(const std::string& name, const std::string& text);  // one file into path()
+  void commit();
+
+ private:
+  std::string dir_, tmp_, kind_;
+  bool committed_ = false;
+};
+
+// Writes a folder of files (name → text) as a whole, with the rules of OutputFolder.
+void write_folder_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files,
+                         const std::string& kind);
+
+}  // namespace knuckle

@@ -1,0 +1,59 @@
+// The trials of `knuckle sweep` as data: their numbering and seeds, their CSV (trials.csv), and
+// the merge of shards. No simulation here (sweep.h runs them), so the merger is fuzzed on its own.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "knuckle/episode.h"
+
+namespace knuckle {
+
+// The most threads a sweep may use (a thread each costs a MuJoCo model and data).
+constexpr int kMaxJobs = 256;
+
+struct SweepOptions {
+  std::string models_dir = "models";
+  std::string out_dir = "out/sweep";
+  int jobs = 0;            // threads; 0 = the machine's cores; at most kMaxJobs
+  int shard = 0, shards = 1;  // run trials with index % shards == shard
+  uint64_t seed = 1;
+  int table1_trials = 10, fig7_trials = 3, fig8_trials = 10;
+  bool quiet = false;      // no progress on stderr
+  int grasp_sigma_trials = 10, grasp_size_trials = 5;  // --grasp-test
+  // The matplotlib script that draws the PNGs into the output folder before it is renamed into
+  // place, and the interpreter that runs it; an empty script draws nothing.
+  std::string plot_script, python = "/usr/bin/python3";
+};
+
+struct Trial {
+  int index = 0;
+  std::string experiment;  // table1 | fig7 | fig8
+  std::string grasp;       // pinch | wrap
+  double neutral1_deg = 0;
+  double sigma = 0;
+  int trial = 0;
+  uint64_t seed = 0;
+};
+
+struct TrialResult {
+  Trial trial;
+  std::string status, reason;
+  int steps = 0;
+  double cost_pw = 0, cost_eq2 = 0, planning_s = 0, wall_s = 0;
+  std::vector<EpisodeRow> path;  // kept for Fig. 6 trials only
+};
+
+std::vector<Trial> sweep_trials(const SweepOptions& o);
+
+// trials.csv: its text, and back (InputError naming the file, line and column).
+std::string trials_csv(const std::vector<TrialResult>& rs);
+std::vector<TrialResult> parse_trials(const std::string& text, const std::string& source);
+
+// Joins shards (each `sources[k]` names shard k in errors): every trial of `all` exactly once,
+// each as the sweep defines it (experiment, grasp, neutral, σ, seed). InputError otherwise.
+std::vector<TrialResult> merge_trials(const std::vector<std::vector<TrialResult>>& shards,
+                                      const std::vector<std::string>& sources, const std::vector<Trial>& all);
+
+}  // namespace knuckle

@@ -1,0 +1,98 @@
+#include "knuckle/cleanup.h"
+
+#include <pthread.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "knuckle/errors.h"
+
+namespace knuckle {
+namespace {
+
+std::mutex& registry_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::set<std::string>& temporaries() {
+  static std::set<std::string> s;
+  return s;
+}
+std::set<pid_t>& children() {
+  static std::set<pid_t> s;
+  return s;
+}
+
+void remove_path(const std::string& p) {
+  std::error_code ec;
+  std::filesystem::remove_all(p, ec);
+}
+
+// Runs on its own thread: the signals are blocked everywhere else.
+[[noreturn]] void wait_for_interrupt(sigset_t set) {
+  int sig = 0;
+  while (sigwait(&set, &sig) != 0) {
+  }
+  {
+    std::lock_guard<std::mutex> lock(registry_mutex());
+    for (pid_t pid : children()) ::kill(pid, SIGTERM);
+    for (pid_t pid : children()) ::waitpid(pid, nullptr, 0);
+    for (const std::string& p : temporaries()) remove_path(p);
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "\nknuckle: interrupted (%s); temporary outputs removed, nothing was renamed into place\n",
+                  sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP");
+    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, msg, std::strlen(msg));
+  }
+  ::_exit(sig == SIGINT ? kExitSigInt : sig == SIGTERM ? kExitSigTerm : 128 + sig);
+}
+
+}  // namespace
+
+void install_interrupt_cleanup() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);
+  // Threads started later (sweep workers) inherit the mask; child programs get it cleared
+  // (child_process.cc), so Ctrl-C still stops them.
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread(wait_for_interrupt, set).detach();
+}
+
+void register_temporary(const std::string& path) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  temporaries().insert(path);
+}
+void unregister_temporary(const std::string& path) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  temporaries().erase(path);
+}
+void register_child(pid_t pid) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  children().insert(pid);
+}
+void unregister_child(pid_t pid) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  children().erase(pid);
+}
+
+TemporaryGuard::TemporaryGuard(std::string path) : path_(std::move(path)) { register_temporary(path_); }
+TemporaryGuard::~TemporaryGuard() {
+  if (!active_) return;
+  unregister_temporary(path_);
+  remove_path(path_);
+}
+void TemporaryGuard::release() {
+  if (active_) unregister_temporary(path_);
+  active_ = false;
+}
+
+}  // namespace knuckle

@@ -1,0 +1,243 @@
+#include "knuckle/files.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "knuckle/cleanup.h"
+#include "knuckle/errors.h"
+
+namespace knuckle {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string errno_text() { return std::strerror(errno); }
+
+std::string human_bytes(size_t n) {
+  if (n >= (1u << 20) && n % (1u << 20) == 0) return std::to_string(n >> 20) + " MiB";
+  return std::to_string(n) + " bytes";
+}
+
+// A name for a temporary beside `path` that no other writer in this process or another uses.
+std::string temporary_name(const std::string& path) {
+  static std::atomic<unsigned> counter{0};
+  return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+}
+
+std::string strip_trailing_slashes(std::string p) {
+  while (p.size() > 1 && p.back() == '/') p.pop_back();
+  return p;
+}
+
+std::string parent_of(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+}
+
+std::string list_some(const std::vector<std::string>& names) {
+  std::string s;
+  for (size_t i = 0; i < names.size() && i < 3; ++i) s += (i ? ", " : "") + names[i];
+  if (names.size() > 3) s += " and " + std::to_string(names.size() - 3) + " more";
+  return s;
+}
+
+// The entries of `dir` (top level) that its marker does not list; all of them if it has none.
+std::vector<std::string> foreign_entries(const fs::path& dir, bool& has_marker) {
+  std::set<std::string> listed;
+  has_marker = false;
+  std::ifstream marker(dir / kOutputMarker);
+  if (marker) {
+    std::string line;
+    std::getline(marker, line);
+    if (line.rfind("knuckle output", 0) == 0) {
+      has_marker = true;
+      while (std::getline(marker, line))
+        if (!line.empty()) listed.insert(line);
+    }
+  }
+  std::vector<std::string> foreign;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    std::string name = e.path().filename().string();
+    if ((has_marker && name == kOutputMarker) || listed.count(name)) continue;
+    if (e.is_directory() && !e.is_symlink()) name += "/";
+    foreign.push_back(name);
+  }
+  std::sort(foreign.begin(), foreign.end());
+  return foreign;
+}
+
+}  // namespace
+
+std::string read_text_file(const std::string& path, size_t max_bytes, const std::string& what) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+    throw InputError(path, "", "cannot open the file (" + errno_text() + "); expected " + what);
+  if (S_ISDIR(st.st_mode)) throw InputError(path, "", "is a folder; expected " + what);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open the file (" + errno_text() + "); expected " + what);
+  // Read at most one byte more than allowed: a device like /dev/zero has no size to check first.
+  std::string text;
+  char buf[1 << 16];
+  while (in && text.size() <= max_bytes) {
+    in.read(buf, sizeof buf);
+    text.append(buf, static_cast<size_t>(in.gcount()));
+  }
+  if (text.size() > max_bytes)
+    throw InputError(path, "", "larger than " + human_bytes(max_bytes) + "; expected " + what + " (at most " +
+                                   human_bytes(max_bytes) + ")");
+  if (in.bad()) throw InputError(path, "", "read failed (" + errno_text() + "); expected " + what);
+  return text;
+}
+
+void check_output_file(const std::string& path) {
+  if (path.empty()) throw InputError("command line", "", "an output path is empty; expected a file name");
+  if (path.back() == '/') throw InputError(path, "", "ends in '/'; expected the name of a file to write, not a folder");
+  struct stat st;
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode))
+      throw InputError(path, "", "is a folder; knuckle writes a file here and will not replace a folder");
+    if (!S_ISREG(st.st_mode))
+      throw InputError(path, "",
+                       "is not a regular file (a link, a device or a pipe); knuckle replaces only regular files");
+  }
+  const std::string dir = parent_of(path);
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw InputError(path, "", "the folder " + dir + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) throw InputError(path, "", "the folder " + dir + " is not writable");
+}
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  check_output_file(path);
+  std::string tmp;
+  int fd = -1;
+  for (int attempt = 0; fd < 0 && attempt < 100; ++attempt) {
+    tmp = temporary_name(path);
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) throw std::runtime_error(path + ": cannot write (" + errno_text() + ")");
+  }
+  if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file beside it");
+  TemporaryGuard guard(tmp);
+  for (size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string err = errno_text();
+      ::close(fd);
+      throw std::runtime_error(path + ": write failed (" + err + ")");
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0) throw std::runtime_error(path + ": write failed (" + errno_text() + ")");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(path + ": cannot rename the finished file into place (" + errno_text() + ")");
+  guard.release();
+}
+
+void check_output_folder(const std::string& dir_in) {
+  if (dir_in.empty()) throw InputError("command line", "", "an output folder is empty; expected a folder name");
+  const std::string dir = strip_trailing_slashes(dir_in);
+  const std::string last = fs::path(dir).filename().string();
+  if (dir == "/" || last == "." || last == "..")
+    throw InputError(dir_in, "", "names the current folder, one above it or the root; expected a new folder's name, e.g. out/run");
+  std::error_code ec;
+  const fs::path here = fs::current_path(ec), target = fs::weakly_canonical(fs::absolute(dir), ec);
+  if (!here.empty() && !target.empty()) {
+    const fs::path rel = here.lexically_relative(target);
+    if (!rel.empty() && *rel.begin() != "..")
+      throw InputError(dir_in, "", "is the current folder or one above it; expected a new folder's name, e.g. out/run");
+  }
+  struct stat st;
+  if (::lstat(dir.c_str(), &st) != 0) return;  // a new folder (its parents are made as needed)
+  if (S_ISLNK(st.st_mode)) throw InputError(dir_in, "", "is a symbolic link; knuckle writes a folder here and will not replace a link");
+  if (!S_ISDIR(st.st_mode)) throw InputError(dir_in, "", "is a file; knuckle writes a folder here and will not replace a file");
+  bool marked = false;
+  const std::vector<std::string> foreign = foreign_entries(dir, marked);
+  if (foreign.empty()) return;
+  throw InputError(dir_in, "",
+                   std::string(marked ? "holds files that knuckle did not write" : "is a folder that knuckle did not write") +
+                       " (" + list_some(foreign) +
+                       "); knuckle replaces only its own output folders, and deletes nothing else. Choose a new "
+                       "folder, or move those files away");
+}
+
+OutputFolder::OutputFolder(std::string dir, std::string kind) : dir_(strip_trailing_slashes(dir)), kind_(std::move(kind)) {
+  check_output_folder(dir);
+  const std::string parent = parent_of(dir_);
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw std::runtime_error(dir_ + ": cannot make the folder " + parent + " (" + ec.message() + ")");
+  for (int attempt = 0; tmp_.empty() && attempt < 100; ++attempt) {
+    const std::string t = temporary_name(dir_);
+    if (::mkdir(t.c_str(), 0777) == 0) tmp_ = t;
+    else if (errno != EEXIST) throw std::runtime_error(dir_ + ": cannot make a temporary folder beside it (" + errno_text() + ")");
+  }
+  if (tmp_.empty()) throw std::runtime_error(dir_ + ": cannot make a temporary folder beside it");
+  register_temporary(tmp_);
+}
+
+OutputFolder::~OutputFolder() {
+  if (committed_) return;
+  unregister_temporary(tmp_);
+  std::error_code ec;
+  fs::remove_all(tmp_, ec);
+}
+
+void OutputFolder::write(const std::string& name, const std::string& text) {
+  const std::string p = tmp_ + "/" + name;
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.flush();
+  if (!out) throw std::runtime_error(dir_ + "/" + name + ": write failed (" + errno_text() + ")");
+}
+
+void OutputFolder::commit() {
+  std::ostringstream marker;
+  marker << "knuckle output: " << kind_ << "\n";
+  std::vector<std::string> names;
+  for (const fs::directory_entry& e : fs::directory_iterator(tmp_)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  for (const std::string& n : names) marker << n << "\n";
+  write(kOutputMarker, marker.str());
+
+  check_output_folder(dir_);  // again: something may have appeared while we worked
+  struct stat st;
+  const bool exists = ::lstat(dir_.c_str(), &st) == 0;
+  // rename(2) replaces an empty folder in one step; a previous output is moved aside first.
+  bool empty = exists && fs::is_empty(dir_);
+  std::string old;
+  if (exists && !empty) {
+    old = temporary_name(dir_ + ".old");
+    if (std::rename(dir_.c_str(), old.c_str()) != 0)
+      throw std::runtime_error(dir_ + ": cannot move the previous output aside (" + errno_text() + ")");
+  }
+  if (std::rename(tmp_.c_str(), dir_.c_str()) != 0) {
+    const std::string err = errno_text();
+    if (!old.empty()) std::rename(old.c_str(), dir_.c_str());
+    throw std::runtime_error(dir_ + ": cannot move the finished folder into place (" + err + ")");
+  }
+  committed_ = true;
+  unregister_temporary(tmp_);
+  if (!old.empty()) {
+    std::error_code ec;
+    fs::remove_all(old, ec);
+  }
+}
+
+void write_folder_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files,
+                         const std::string& kind) {
+  OutputFolder out(dir, kind);
+  for (const auto& [name, text] : files) out.write(name, text);
+  out.commit();
+}
+
+}  // namespace knuckle
