@@ -41,6 +41,20 @@ add_library(knuckle STATIC
 target_include_directories(knuckle PUBLIC include)
 target_link_libraries(knuckle PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)
 
+# The readers of user input, fuzzed (tests/fuzz/): each target is a libFuzzer binary in a clang
+# build with -DKNUCKLE_FUZZ=ON (tools/fuzz.sh), and a replay of its seed corpus under ctest here.
+set(KNUCKLE_FUZZ_TARGETS scenario run_folder trials)
+option(KNUCKLE_FUZZ "Build only the libFuzzer targets (needs clang)" OFF)
+if(KNUCKLE_FUZZ)
+  foreach(t ${KNUCKLE_FUZZ_TARGETS})
+    add_executable(fuzz_${t} tests/fuzz/fuzz_${t}.cc)
+    target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${t} PRIVATE knuckle)
+  endforeach()
+  return()
+endif()
+
 # The MuJoCo ground truth: the only library besides rendering that links MuJoCo (libmujoco-dev).
 # Debian's mujocoConfig.cmake (2.2.2-3) lists /usr/include/libqhull_r/ among its include folders
 # without depending on the package that provides it, so CMake refuses the imported target on a
@@ -76,13 +90,21 @@ function(knuckle_test name lib)
     KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
     KNUCKLE_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
   add_dependencies(${name} knuckle_cli)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # A hang is a failure, not a stuck CI (the slowest test takes about 10 s).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
 # The planner: model, Eq. 2, problem, toy MCTS and the finger against the exact optimum, bad input.
 knuckle_test(knuckle_tests knuckle
   tests/test_model.cc tests/test_cost.cc tests/test_problem.cc tests/test_mcts_toy.cc
-  tests/test_planner.cc tests/test_scenario.cc)
+  tests/test_planner.cc tests/test_scenario.cc tests/test_io.cc)
+foreach(t ${KNUCKLE_FUZZ_TARGETS})
+  add_executable(fuzz_${t}_replay tests/fuzz/fuzz_${t}.cc tests/fuzz/replay_main.cc)
+  target_link_libraries(fuzz_${t}_replay PRIVATE knuckle)
+  add_test(NAME Fuzz.${t}_corpus COMMAND fuzz_${t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/corpus/${t})
+endforeach()
+# Inputs and outputs as a user meets them (issue 9's reproducers), through the CLI.
+knuckle_test(knuckle_safety_tests knuckle tests/test_safety.cc)
 # Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
 knuckle_test(knuckle_plant_tests knuckle_plant tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.

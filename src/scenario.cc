@@ -2,6 +2,7 @@
 
 #include "knuckle/files.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -259,6 +260,19 @@ void read_render(const Reader& r, const YAML::Node& n, RenderParams& p) {
   if (p.camera_distance_m <= 0) r.fail("render.camera_distance_m", "expected a distance > 0 m");
 }
 
+// Sees a document's events and keeps nothing: for counting documents.
+struct DocumentCounter : YAML::EventHandler {
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 // The folder a scenario file lives in, so that `plant.model` can be written relative to it.
 std::string folder_of(const std::string& path) {
   const size_t slash = path.find_last_of('/');
@@ -269,12 +283,29 @@ std::string folder_of(const std::string& path) {
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
   Reader r(source);
+  // YAML is text: control characters other than tab and line breaks are not allowed in it, and
+  // yaml-cpp takes minutes and gigabytes over some binary inputs (found by tests/fuzz/).
+  for (size_t i = 0, line = 1; i < yaml_text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(yaml_text[i]);
+    if (c == '\n') ++line;
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
+      char b[16];
+      std::snprintf(b, sizeof b, "0x%02x", c);
+      r.fail("", "not a text file: byte " + std::to_string(i + 1) + " (line " + std::to_string(line) + ") is the control character " +
+                     b + "; expected a scenario YAML file");
+    }
+  }
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
-    if (docs.size() > 1)
-      r.fail("", "holds " + std::to_string(docs.size()) + " YAML documents (separated by '---'); expected one");
-    if (!docs.empty()) root = docs[0];
+    // Count the documents without building them, and stop at two: YAML::LoadAll loops forever
+    // on some malformed input (found by tests/fuzz/).
+    std::istringstream in(yaml_text);
+    YAML::Parser parser(in);
+    DocumentCounter counter;
+    int docs = 0;
+    while (docs < 2 && parser.HandleNextDocument(counter)) ++docs;
+    if (docs > 1) r.fail("", "holds more than one YAML document (separated by '---'); expected one");
+    root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
     r.fail("", "not valid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
   }

@@ -53,6 +53,7 @@ struct Row {
 }  // namespace
 
 int run_bench(const BenchOptions& o) {
+  if (!o.json_path.empty()) check_output_file(o.json_path);  // before the minutes of work
   std::vector<Variant> variants = {
       {"knuckle", 0.0, CostMode::positive_work, nullptr},
       {"knuckle", 0.10, CostMode::positive_work, nullptr},

@@ -1,0 +1,23 @@
+// libFuzzer target: the scenario reader. Any input may be refused, but only as an InputError (a
+// message naming file and key); nothing may crash, hang or throw anything else. And what knuckle
+// writes of a scenario it accepted must read back as the same scenario.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "knuckle/scenario.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  knuckle::Scenario s;
+  try {
+    s = knuckle::parse_scenario(text, "fuzz.yaml");
+  } catch (const knuckle::InputError&) {
+    return 0;
+  }
+  const knuckle::Scenario back = knuckle::parse_scenario(knuckle::to_yaml(s), "run/scenario.yaml");
+  if (back.goal.name != (s.goal.name.empty() ? "goal" : s.goal.name) || back.goal.angles_rad != s.goal.angles_rad ||
+      back.finger.neutral_rad != s.finger.neutral_rad || back.planner.seed != s.planner.seed)
+    __builtin_trap();
+  return 0;
+}

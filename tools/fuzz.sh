@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Fuzzes the readers of user input (scenario YAML, a run folder's trace.csv, the trials merger)
+# with libFuzzer under ASan + UBSan, each for SECONDS (default 60), from the seed corpus in
+# tests/fuzz/corpus/. Fails on any finding (a crash input is left in build-fuzz/findings/).
+#   tools/fuzz.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+PACKAGES=(clang-14 libclang-rt-14-dev)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "fuzz: installing ${missing[*]}" >&2
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+tools/setup.sh build-fuzz -DKNUCKLE_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+mkdir -p build-fuzz/findings
+status=0
+for t in scenario run_folder trials; do
+  work="build-fuzz/corpus/$t"          # grows here; the committed seeds stay as they are
+  mkdir -p "$work"
+  echo "fuzz: $t for ${seconds} s" >&2
+  if ! build-fuzz/fuzz_$t "$work" "tests/fuzz/corpus/$t" -max_total_time="$seconds" -max_len=4096 \
+       -timeout=10 -rss_limit_mb=2048 -artifact_prefix="build-fuzz/findings/${t}-" -print_final_stats=1 \
+       > "build-fuzz/fuzz_$t.log" 2>&1; then
+    echo "fuzz: $t FOUND A FAILURE; the input is in build-fuzz/findings/, the log:" >&2
+    tail -n 40 "build-fuzz/fuzz_$t.log" >&2
+    status=1
+  else
+    grep -E "stat::number_of_executed_units|cov:" "build-fuzz/fuzz_$t.log" | tail -n 2 >&2 || true
+  fi
+done
+exit $status
