@@ -260,6 +260,25 @@ void read_render(const Reader& r, const YAML::Node& n, RenderParams& p) {
   if (p.camera_distance_m <= 0) r.fail("render.camera_distance_m", "expected a distance > 0 m");
 }
 
+// The length of the UTF-8 character at `i` (1 to 4 bytes), 0 if none starts there.
+size_t utf8_length(const std::string& s, size_t i) {
+  const unsigned char c = static_cast<unsigned char>(s[i]);
+  if (c < 0x80) return 1;
+  const size_t n = (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 ? 4 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  uint32_t cp = c & (0x7F >> n);
+  for (size_t k = 1; k < n; ++k) {
+    const unsigned char d = static_cast<unsigned char>(s[i + k]);
+    if ((d & 0xC0) != 0x80) return 0;
+    cp = (cp << 6) | (d & 0x3F);
+  }
+  // Overlong forms, surrogates and values past U+10FFFF are not UTF-8.
+  if ((n == 2 && cp < 0x80) || (n == 3 && cp < 0x800) || (n == 4 && cp < 0x10000) || cp > 0x10FFFF ||
+      (cp >= 0xD800 && cp <= 0xDFFF))
+    return 0;
+  return n;
+}
+
 // Sees a document's events and keeps nothing: for counting documents.
 struct DocumentCounter : YAML::EventHandler {
   void OnDocumentStart(const YAML::Mark&) override {}
@@ -283,17 +302,21 @@ std::string folder_of(const std::string& path) {
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
   Reader r(source);
-  // YAML is text: control characters other than tab and line breaks are not allowed in it, and
-  // yaml-cpp takes minutes and gigabytes over some binary inputs (found by tests/fuzz/).
-  for (size_t i = 0, line = 1; i < yaml_text.size(); ++i) {
+  // YAML is UTF-8 text: control characters other than tab and line breaks are not allowed in it,
+  // yaml-cpp takes minutes and gigabytes over some binary inputs, and its emitter cannot write
+  // back a name that is not UTF-8 as it was read (both found by tests/fuzz/).
+  for (size_t i = 0, line = 1; i < yaml_text.size();) {
     const unsigned char c = static_cast<unsigned char>(yaml_text[i]);
+    const std::string at = "byte " + std::to_string(i + 1) + " (line " + std::to_string(line) + ")";
     if (c == '\n') ++line;
     if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
       char b[16];
       std::snprintf(b, sizeof b, "0x%02x", c);
-      r.fail("", "not a text file: byte " + std::to_string(i + 1) + " (line " + std::to_string(line) + ") is the control character " +
-                     b + "; expected a scenario YAML file");
+      r.fail("", "not a text file: " + at + " is the control character " + b + "; expected a scenario YAML file");
     }
+    const size_t n = utf8_length(yaml_text, i);
+    if (n == 0) r.fail("", "not UTF-8 text: " + at + " starts no valid UTF-8 character; expected a scenario YAML file");
+    i += n;
   }
   YAML::Node root;
   try {

@@ -147,6 +147,7 @@ TEST(ScenarioYaml, DuplicateKeysComplexKeysAndASecondDocumentAreRefused) {
   EXPECT_NE(key_of(",20]\n---\nx: ine ?: andeg: [825---\nx: 1\n ! ef25,20]\n---\nx: ine ?: andeg: [825---\n").find(
                 "more than one YAML document"),
             std::string::npos);
+  EXPECT_NE(key_of(base + goal + "  name: wr\xff\xfe" + "ap\n").find("not UTF-8 text"), std::string::npos);
 }
 
 // Issue 9 item 7: a goal named "a: b" or "#x", a model in "dir #1", a quote in a summary.
