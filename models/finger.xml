@@ -1,4 +1,4 @@
-<!-- knuckle: the finger as MuJoCo ground truth (DESIGN.md §3). SI units: m, kg, N, s, rad.
+<!-- knuckle: the finger as MuJoCo ground truth (docs/DESIGN.md §3). SI units: m, kg, N, s, rad.
 
      Three capsule links (50, 35, 25 mm) on hinge joints about +y, in the vertical x-z plane.
      Positive angles flex the finger: they turn +x towards -z, the palm side, where the tendon runs.

@@ -7,7 +7,7 @@
      left finger is finger.xml turned 180° about z.
      The plant writes from the scenario: the gap between the finger bases (body_pos of left_base and
      right_base), the object (which of ball/can is used, its size and mass), the palm's height.
-     Contact (DESIGN.md §3, what held objects in 2.2.2): elliptic cones, impratio 10, condim 4.
+     Contact (docs/DESIGN.md §3, what held objects in 2.2.2): elliptic cones, impratio 10, condim 4.
      Collision bits: links contype 2 / conaffinity 0 (never each other, never the palm), objects
      contype 1 / conaffinity 2|1 (the links and the table), table 1/1, palm none.
 -->

@@ -1,4 +1,4 @@
-# Wrap grasp (paper Fig. 5b) from the neutral pose of Fig. 6b. Every number is DESIGN.md's default.
+# Wrap grasp (paper Fig. 5b) from the neutral pose of Fig. 6b. Every number is docs/DESIGN.md's default.
 finger:
   neutral_deg: [30, 0, 0]        # θ0, proximal, middle, distal
   k0_nmm_per_rad: [100, 100, 100] # unpressurised stiffness K0
@@ -33,7 +33,7 @@ planner:
   seed: 1
   offset_drift_deg: 0.2          # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step
   adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
-plant:                           # the MuJoCo ground truth (DESIGN.md §3)
+plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   model: finger.xml              # relative to this file; finger_spatial.xml routes the tendon over pulleys
   gravity: true                  # along -z; the finger's plane is vertical
   fill_time_s: 0.05              # hydraulic fill time constant of a knuckle

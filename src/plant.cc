@@ -72,7 +72,7 @@ Plant::Plant(const Scenario& s) : s_(s), rng_(Rng::derive(s.planner.seed, 3)) {
     if (m_->na != 3 * finger_count() || m_->nu - m_->na < finger_count())
       throw PlantError(path, "expected the filtered knuckles to be the only stateful actuators");
 
-    // The scenario onto the loaded model (DESIGN.md §3: no XML text editing).
+    // The scenario onto the loaded model (docs/DESIGN.md §3: no XML text editing).
     m_->opt.gravity[0] = m_->opt.gravity[1] = 0;
     m_->opt.gravity[2] = s_.plant.gravity ? -9.81 : 0.0;
     for (Finger& f : fingers_) {

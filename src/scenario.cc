@@ -420,7 +420,7 @@ void validate(const Scenario& s) {
   const PlantParams& pt = s.plant;
   need(!pt.model.empty(), "plant.model", "expected the path of an MJCF file");
   // The filter's activation is integrated by explicit Euler: its time constant must stay well
-  // above the model's 1 ms step (DESIGN.md §3).
+  // above the model's 1 ms step (docs/DESIGN.md §3).
   need(pt.fill_time_s >= 0.005 && pt.fill_time_s <= 10, "plant.fill_time_s",
        "expected a time constant in [0.005, 10] s (well above the 1 ms step), got " + num(pt.fill_time_s));
   need(pt.dwell_s > 0 && pt.dwell_s <= 60, "plant.dwell_s", "expected a dwell cap in (0, 60] s, got " + num(pt.dwell_s));

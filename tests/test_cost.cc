@@ -50,7 +50,7 @@ TEST(Eq2, FingerProblemStepsReproduceTheHandValues) {
 
 TEST(Eq2, PressureCycleNetsMinusGammaDeltaPSquared) {
   // With a slack tendon, up-then-down from P nets γ P ΔP − γ (P + ΔP) ΔP = −γ ΔP² in eq2 and
-  // +γ P ΔP in positive work: the farm DESIGN.md §2 describes.
+  // +γ P ΔP in positive work: the farm docs/DESIGN.md §2 describes.
   const Eigen::Vector3d z = Eigen::Vector3d::Zero(), k(100, 100, 100);
   const Eigen::Vector3d pa(2.0, 0, 0), pb(2.25, 0, 0);
   const StepCost up = step_cost(z, z, k, pa, pb, 20), down = step_cost(z, z, k, pb, pa, 20);

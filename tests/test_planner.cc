@@ -120,7 +120,7 @@ TEST(Planner, GoalOffTheLatticeIsUnreachableWithTheReason) {
 }
 
 TEST(Planner, PrintedEq2MakesThePlannerFarmPressureCycles) {
-  // DESIGN.md §2: minimising the signed Eq. 2 rewards releasing pressure. The planner is not
+  // docs/DESIGN.md §2: minimising the signed Eq. 2 rewards releasing pressure. The planner is not
   // changed for it; it is measured (`knuckle bench` reports the figures).
   Scenario s = grasp("pinch");
   s.problem.cost = CostMode::eq2;

@@ -1,4 +1,4 @@
-// The actuator effort of one step, paper Eq. 2, in both modes (DESIGN.md §2). Unit: N·mm.
+// The actuator effort of one step, paper Eq. 2, in both modes (docs/DESIGN.md §2). Unit: N·mm.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,4 @@
-// The decision problem of paper §III on the control lattice (DESIGN.md §2).
+// The decision problem of paper §III on the control lattice (docs/DESIGN.md §2).
 //
 // A state is a lattice point of the controls (pressure and tension indices; control changes are
 // exact, paper §III) plus the joint deflections observed there. Only the deflections are noisy,

@@ -1,5 +1,5 @@
 // Monte Carlo Tree Search over a small problem interface (paper Algorithm 1, with the changes
-// DESIGN.md §2 asks for). It knows nothing about fingers; tests run it on a toy problem too.
+// docs/DESIGN.md §2 asks for). It knows nothing about fingers; tests run it on a toy problem too.
 //
 // What differs from a textbook UCT, and why:
 // - Transpositions. Nodes are keyed by the problem's deterministic key (for the finger: the
@@ -19,7 +19,7 @@
 //   tree and rollouts both use them, rollouts weighting each step by the probability of not yet
 //   being done. Sampling instead (NoiseModel::sampled, the paper's way) was measured to fail two
 //   ways: one noisy rollout per leaf swamps the small differences between first actions (the
-//   planner stalls; DESIGN.md §2 saw the same at σ = 0.05), and if only the rollouts are made
+//   planner stalls; docs/DESIGN.md §2 saw the same at σ = 0.05), and if only the rollouts are made
 //   noise-free, well-explored states near the goal carry the real cost of a noisy goal test
 //   while fresh leaves carry an optimistic rollout, so the planner flees the goal.
 #pragma once

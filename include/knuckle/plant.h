@@ -1,4 +1,4 @@
-// The MuJoCo ground truth behind a small interface (DESIGN.md §3). With rendering, the only code
+// The MuJoCo ground truth behind a small interface (docs/DESIGN.md §3). With rendering, the only code
 // that includes MuJoCo; the planner never sees it.
 //
 // Units: SI inside (m, N, N·m, rad, s); this interface takes the paper's control units (psi, N)

@@ -1,4 +1,4 @@
-// Scenario: every parameter of DESIGN.md §1–2 and the planner's settings, as plain structs.
+// Scenario: every parameter of docs/DESIGN.md §1–2 and the planner's settings, as plain structs.
 //
 // This is the only module that reads files. Units at this edge are the paper's (deg, psi,
 // N·mm/rad, mm, N); `finger.neutral_rad` and `goal.angles_rad` are converted once on load.
@@ -89,10 +89,10 @@ struct PlannerParams {
   uint64_t seed = 1;
 };
 
-// How the MuJoCo ground truth draws the knuckles' stiffness error (DESIGN.md §1, issue 3).
+// How the MuJoCo ground truth draws the knuckles' stiffness error (docs/DESIGN.md §1, issue 3).
 enum class PlantNoise { per_action, per_episode };
 
-// The MuJoCo ground truth (DESIGN.md §3). Read by the plant module only.
+// The MuJoCo ground truth (docs/DESIGN.md §3). Read by the plant module only.
 struct PlantParams {
   std::string model = "finger.xml";  // as written in the file: relative to the scenario's folder
   std::string model_path = "models/finger.xml";  // resolved on load

@@ -1,4 +1,4 @@
-// The knuckle's stiffness map (paper Fig. 4, DESIGN.md §1).
+// The knuckle's stiffness map (paper Fig. 4, docs/DESIGN.md §1).
 #pragma once
 
 #include <Eigen/Core>
