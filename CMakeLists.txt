@@ -31,6 +31,10 @@ add_library(knuckle STATIC
   src/child_process.cc
   src/csv.cc
   src/scenario.cc
+  src/belief.cc
+  src/estimators/estimator.cc
+  src/estimators/offset_filter.cc
+  src/estimators/stiffness_fit.cc
   src/run_folder.cc
   src/trials.cc
   src/quasi_static.cc
@@ -97,7 +101,7 @@ endfunction()
 # The planner: model, Eq. 2, problem, toy MCTS and the finger against the exact optimum, bad input.
 knuckle_test(knuckle_tests knuckle
   tests/test_model.cc tests/test_cost.cc tests/test_problem.cc tests/test_mcts_toy.cc
-  tests/test_planner.cc tests/test_scenario.cc tests/test_io.cc)
+  tests/test_planner.cc tests/test_scenario.cc tests/test_io.cc tests/test_estimators.cc)
 foreach(t ${KNUCKLE_FUZZ_TARGETS})
   add_executable(fuzz_${t}_replay tests/fuzz/fuzz_${t}.cc tests/fuzz/replay_main.cc)
   target_link_libraries(fuzz_${t}_replay PRIVATE knuckle)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "knuckle/estimator.h"
 #include "knuckle/finger_problem.h"
 #include "knuckle/mcts.h"
 #include "knuckle/plant.h"
@@ -18,69 +19,10 @@
 namespace knuckle {
 namespace {
 
-// What the planner believes about the finger, updated from every observation.
-class ModelFollower {
- public:
-  explicit ModelFollower(const Scenario& s) : s_(s) {}
-
-  Scenario planner_scenario() const {
-    Scenario c = s_;
-    // The planner's transition noise is what the plant really redraws at every action. A
-    // per-episode error is a bias: the same lattice point shows the same angles every time, so
-    // dithering for a lucky draw never ends; the observer follows it instead.
-    c.finger.sigma = sigma_believed();
-    c.finger.neutral_rad += offset_;
-    c.finger.k0_nmm_per_rad = c.finger.k0_nmm_per_rad.cwiseProduct(factor_);
-    return c;
-  }
-
-  void observe(const Eigen::Vector3d& p, double t, const Eigen::Vector3d& theta, bool first) {
-    const FingerParams& f = s_.finger;
-    // x_j = r_j T / K_j(P): the ideal deflection; the model is Δθ_j = b_j + x_j g_j, g = 1/f.
-    const Eigen::Vector3d x = deflection(ideal_stiffness(f, p), f.moment_arm_mm, t);
-    const Eigen::Vector3d dth = theta - f.neutral_rad;
-    if (s_.planner.adapt_stiffness) {
-      // Ridge least squares per joint with forgetting (the offset drifts with the pose) and a prior
-      // g = 1 worth one observation at x = 0.1 rad, so low-tension steps cannot make it wild.
-      constexpr double forget = 0.95, prior = 0.01, tiny = 1e-9;
-      for (int j = 0; j < 3; ++j) {
-        s11_[j] = forget * s11_[j] + 1;
-        s1x_[j] = forget * s1x_[j] + x[j];
-        sxx_[j] = forget * sxx_[j] + x[j] * x[j];
-        s1y_[j] = forget * s1y_[j] + dth[j];
-        sxy_[j] = forget * sxy_[j] + x[j] * dth[j];
-        const double a11 = s11_[j] + tiny, a12 = s1x_[j], a22 = sxx_[j] + prior;
-        const double r1 = s1y_[j], r2 = sxy_[j] + prior * 1.0;
-        const double det = a11 * a22 - a12 * a12;
-        const double b = (r1 * a22 - a12 * r2) / det, g = (a11 * r2 - a12 * r1) / det;
-        factor_[j] = std::clamp(1.0 / std::max(g, 1e-3), 0.5, 2.0);
-        offset_[j] = b;
-      }
-    } else if (s_.planner.offset_drift_deg > 0) {
-      // Scalar Kalman filter per joint: b is a random walk (q per step), the residual measures b
-      // with the model's own noise, R = (σ x_j)² (Δθ = x / (1 + σ ε) ≈ x (1 − σ ε)).
-      const double q = std::pow(s_.planner.offset_drift_deg * M_PI / 180, 2);
-      for (int j = 0; j < 3; ++j) {
-        const double residual = dth[j] - x[j];
-        const double r = std::pow(sigma_believed() * x[j], 2);
-        var_[j] = first ? 0.0 : var_[j] + q;
-        const double gain = first || var_[j] + r == 0 ? 1.0 : var_[j] / (var_[j] + r);
-        offset_[j] += gain * (residual - offset_[j]);
-        var_[j] = first ? r : (1 - gain) * var_[j];
-      }
-    }
-  }
-  const Eigen::Vector3d& offset() const { return offset_; }
-  double sigma_believed() const { return s_.plant.noise == PlantNoise::per_episode ? 0.0 : s_.finger.sigma; }
-  const Eigen::Vector3d& factor() const { return factor_; }
-
- private:
-  const Scenario& s_;
-  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero(), factor_ = Eigen::Vector3d::Ones();
-  Eigen::Vector3d var_ = Eigen::Vector3d::Zero();  // the offset's variance (Kalman)
-  Eigen::Vector3d s11_ = Eigen::Vector3d::Zero(), s1x_ = Eigen::Vector3d::Zero(), sxx_ = Eigen::Vector3d::Zero(),
-                  s1y_ = Eigen::Vector3d::Zero(), sxy_ = Eigen::Vector3d::Zero();
-};
+// The planner's transition noise is what the plant really redraws at every action. A per-episode
+// error is a bias: the same lattice point shows the same angles every time, so dithering for a
+// lucky draw never ends; the estimator follows it instead.
+double sigma_believed(const Scenario& s) { return s.plant.noise == PlantNoise::per_episode ? 0.0 : s.finger.sigma; }
 
 }  // namespace
 
@@ -88,10 +30,14 @@ EpisodeResult run_episode(const Scenario& s) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   EpisodeResult r;
-  const FingerProblem nominal(s);
+  // The nominal problem judges the goal and gives the control values; the planner plans on the
+  // belief the estimator corrects (with the noise it believes in).
+  const FingerProblem nominal(nominal_belief(s));
+  Belief believed_nominal = nominal_belief(s);
+  believed_nominal.finger.sigma = sigma_believed(s);
   Plant plant(s);
   r.plant_factor = plant.stiffness_factor();
-  ModelFollower model(s);
+  const std::unique_ptr<Estimator> model = make_estimator(s.planner, s.finger, sigma_believed(s));
 
   Observation obs = plant.observe();
   std::array<int, 3> p_idx{0, 0, 0};
@@ -101,9 +47,9 @@ EpisodeResult run_episode(const Scenario& s) {
   start.theta_obs_rad = start.theta_pred_rad = obs.theta_rad;
   start.theta_eq1_rad = joint_angles(s.finger, Eigen::Vector3d::Zero(), 0.0);
   start.mj_state = plant.state();
-  model.observe(Eigen::Vector3d::Zero(), 0.0, obs.theta_rad, true);
-  start.offset_rad = model.offset();
-  start.stiffness_factor = model.factor();
+  model->observe(Eigen::Vector3d::Zero(), 0.0, obs.theta_rad, true);
+  start.offset_rad = model->offset_rad();
+  start.stiffness_factor = model->stiffness_factor();
   r.rows.push_back(start);
 
   r.reason = unreachable_reason(nominal);
@@ -137,12 +83,12 @@ EpisodeResult run_episode(const Scenario& s) {
     }
     // Plan on the corrected model; if the correction leaves it no goal on the lattice, plan on
     // the nominal one (the correction is an estimate, the nominal verdict said reachable).
-    const Scenario believed = model.planner_scenario();
+    const Belief believed = model->corrected(believed_nominal);
     const FingerProblem corrected(believed);
-    const bool judged = model.sigma_believed() == 0 && nominal.ideal_is_goal(p_idx, t_idx);
+    const bool judged = believed.finger.sigma == 0 && nominal.ideal_is_goal(p_idx, t_idx);
     without_goal = judged && !corrected.target().exists ? without_goal + 1 : 0;
     if (without_goal >= kUnreachableSteps) {
-      const Eigen::Vector3d b = model.offset() * (180 / M_PI);
+      const Eigen::Vector3d b = model->offset_rad() * (180 / M_PI);
       char off[160];
       std::snprintf(off, sizeof off, "%.2f, %.2f, %.2f deg", b[0], b[1], b[2]);
       const std::string why = unreachable_reason(corrected);
@@ -152,9 +98,9 @@ EpisodeResult run_episode(const Scenario& s) {
       break;
     }
     const FingerProblem& prob = corrected.target().exists ? corrected : nominal;
-    const Scenario& prob_s = corrected.target().exists ? believed : s;
-    Mcts<FingerProblem> mcts(prob, settings, Rng::derive(s.planner.seed, 1000 + static_cast<uint64_t>(step)));
-    const FingerState root = prob.observed(p_idx, t_idx, obs.theta_rad - s.finger.neutral_rad + prob_s.finger.neutral_rad);
+    const FingerParams& prob_f = corrected.target().exists ? believed.finger : s.finger;
+    Mcts<FingerProblem> mcts(prob, settings, Rng::derive(s.planner.seed, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
+    const FingerState root = prob.observed(p_idx, t_idx, obs.theta_rad - s.finger.neutral_rad + prob_f.neutral_rad);
     const SearchStats st = mcts.search(root);
     r.planning_s += st.seconds;
     r.iterations += st.iterations;
@@ -171,9 +117,9 @@ EpisodeResult run_episode(const Scenario& s) {
     const Eigen::Vector3d p = nominal.pressures_psi(moved);
     const double t = nominal.tension_n(moved);
     EpisodeRow row;
-    row.theta_pred_rad = joint_angles(prob_s.finger, p, t);
+    row.theta_pred_rad = joint_angles(prob_f, p, t);
     obs = plant.execute(p, t);
-    model.observe(p, t, obs.theta_rad, false);
+    model->observe(p, t, obs.theta_rad, false);
 
     const EpisodeRow& prev = r.rows.back();
     row.step = prev.step + 1;
@@ -189,8 +135,8 @@ EpisodeResult run_episode(const Scenario& s) {
     row.plan_s = st.seconds;
     row.sim_time_s = obs.time_s;
     row.settled = obs.settled;
-    row.offset_rad = model.offset();
-    row.stiffness_factor = model.factor();
+    row.offset_rad = model->offset_rad();
+    row.stiffness_factor = model->stiffness_factor();
     row.mj_state = plant.state();
     if (is_reversal(prev.action, a)) {
       ++r.reversals;

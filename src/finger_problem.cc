@@ -14,18 +14,18 @@ const char* action_name(int a) {
   return a >= 0 && a < 8 ? names[a] : "start";
 }
 
-FingerProblem::FingerProblem(const Scenario& s)
-    : finger_(s.finger),
-      goal_(s.goal),
-      pressure_step_(s.problem.pressure_step_psi),
-      tension_step_(s.problem.tension_step_n),
-      gamma_(s.problem.gamma),
-      cost_mode_(s.problem.cost),
+FingerProblem::FingerProblem(const Belief& b)
+    : finger_(b.finger),
+      goal_(b.goal),
+      pressure_step_(b.problem.pressure_step_psi),
+      tension_step_(b.problem.tension_step_n),
+      gamma_(b.problem.gamma),
+      cost_mode_(b.problem.cost),
       // A small slack so that 5 / 0.25 is 20 steps, not 19.999…
-      n_p_(static_cast<int>(std::floor(s.finger.pressure_max_psi / s.problem.pressure_step_psi + 1e-9))),
-      n_t_(static_cast<int>(std::floor(s.finger.tension_max_n / s.problem.tension_step_n + 1e-9))),
-      penalty_per_rad_(s.planner.terminal_penalty_per_deg * 180.0 / M_PI),
-      step_penalty_(s.planner.step_penalty_nmm) {
+      n_p_(static_cast<int>(std::floor(b.finger.pressure_max_psi / b.problem.pressure_step_psi + 1e-9))),
+      n_t_(static_cast<int>(std::floor(b.finger.tension_max_n / b.problem.tension_step_n + 1e-9))),
+      penalty_per_rad_(b.terminal_penalty_per_deg * 180.0 / M_PI),
+      step_penalty_(b.step_penalty_nmm) {
   for (int j = 0; j < 3; ++j) {
     k_ideal_[j].resize(n_p_ + 1);
     for (int i = 0; i <= n_p_; ++i)

@@ -15,7 +15,7 @@ namespace knuckle {
 
 PlanResult plan_optimal(const Scenario& s) {
   const auto t0 = std::chrono::steady_clock::now();
-  const FingerProblem prob(s);
+  const FingerProblem prob(nominal_belief(s));
   const FingerState start = prob.start();
   PlanResult r = begin_result("optimal", prob, start);
   r.reason = unreachable_reason(prob);

@@ -58,7 +58,7 @@ std::string unreachable_reason(const FingerProblem& prob) {
 PlanResult plan_mcts(const Scenario& s) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  const FingerProblem prob(s);
+  const FingerProblem prob(nominal_belief(s));
   FingerState state = prob.start();
   PlanResult r = begin_result("mcts", prob, state);
   r.reason = unreachable_reason(prob);
@@ -71,8 +71,8 @@ PlanResult plan_mcts(const Scenario& s) {
     return r;
   }
   // Separate streams: what the planner imagines and what the executed step draws.
-  Mcts<FingerProblem> mcts(prob, MctsSettings::from(s.planner), Rng::derive(s.planner.seed, 1));
-  Rng world(Rng::derive(s.planner.seed, 2));
+  Mcts<FingerProblem> mcts(prob, MctsSettings::from(s.planner), Rng::derive(s.planner.seed, streams::kPlanner));
+  Rng world(Rng::derive(s.planner.seed, streams::kQuasiStaticWorld));
   for (int step = 0; step < s.planner.step_cap; ++step) {
     if (std::chrono::duration<double>(clock::now() - t0).count() >= s.planner.cutoff_s) {
       r.reason = "the overall cut-off of " + std::to_string(s.planner.cutoff_s) + " s was reached";

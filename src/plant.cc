@@ -42,7 +42,7 @@ std::string take_mujoco_warnings() {
   return w;
 }
 
-Plant::Plant(const Scenario& s) : s_(s), rng_(Rng::derive(s.planner.seed, 3)) {
+Plant::Plant(const Scenario& s) : s_(s), rng_(Rng::derive(s.planner.seed, streams::kPlant)) {
   install_mujoco_handlers();
   const std::string& path = s_.plant.model_path;
   char err[1024] = "";

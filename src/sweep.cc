@@ -276,7 +276,7 @@ void run_grasp_test(const SweepOptions& o) {
     for (double r : sizes.at(g))
       for (int k = 0; k < o.grasp_size_trials; ++k) trials.push_back({g, 0.05, r, "size", k, 0});
   }
-  for (size_t i = 0; i < trials.size(); ++i) trials[i].seed = Rng::derive(o.seed ^ 0x6A5Bull, i) >> 33;
+  for (size_t i = 0; i < trials.size(); ++i) trials[i].seed = Rng::derive(o.seed ^ streams::kGraspTestSeedSalt, i) >> 33;
   parallel_for(trials.size(), o, "grasp test", [&](size_t i) {
     G& t = trials[i];
     Scenario s = load_scenario(o.models_dir + "/gripper_" + t.grasp + ".yaml");

@@ -35,7 +35,7 @@ TEST(Eq2, HandComputedThreeSteps) {
 TEST(Eq2, FingerProblemStepsReproduceTheHandValues) {
   Scenario s;
   s.problem.pressure_step_psi = 1.0;
-  const FingerProblem prob(s);
+  const FingerProblem prob(nominal_belief(s));
   FingerState x{{1, 0, 0}, 10, dA};
   StepCost c;
   x = prob.step_ideal(x, T_up, c);

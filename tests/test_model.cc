@@ -101,7 +101,7 @@ TEST(GoalProbability, MatchesMonteCarloOfTheNoisyGoalTest) {
   s.finger.neutral_rad = Eigen::Vector3d(deg2rad(50), 0, 0);
   s.goal.angles_rad = Eigen::Vector3d(deg2rad(85), deg2rad(25), deg2rad(20));
   s.finger.sigma = 0.1;
-  const FingerProblem prob(s);
+  const FingerProblem prob(nominal_belief(s));
   const FingerState at{{0, 5, 9}, 60, Eigen::Vector3d::Zero()};
   Rng rng(3);
   const int n = 400000;
@@ -117,7 +117,7 @@ TEST(GoalProbability, MatchesMonteCarloOfTheNoisyGoalTest) {
   EXPECT_NEAR(mc, p, 4 * std::sqrt(p * (1 - p) / n));
   // σ = 0: the probability is the deterministic goal test.
   s.finger.sigma = 0;
-  const FingerProblem exact(s);
+  const FingerProblem exact(nominal_belief(s));
   EXPECT_EQ(exact.goal_probability(at), exact.ideal_is_goal(at.p, at.t) ? 1.0 : 0.0);
   EXPECT_EQ(exact.goal_probability(FingerState{}), 0.0);
 }

@@ -42,9 +42,9 @@ TEST_P(PlannerGrasp, ReachesWithinTwoPercentOfTheExactOptimumAtSigmaZero) {
     EXPECT_LE(r.total().positive_work, 1.02 * opt.total().positive_work);
     EXPECT_LE(r.steps(), opt.steps() + 4);  // no wandering
     EXPECT_EQ(r.pressure_reversals, 0);
-    expect_consistent(FingerProblem(t), r);
+    expect_consistent(FingerProblem(nominal_belief(t)), r);
   }
-  expect_consistent(FingerProblem(s), opt);
+  expect_consistent(FingerProblem(nominal_belief(s)), opt);
 }
 
 TEST_P(PlannerGrasp, ReachesUnderTenPercentStiffnessNoise) {
@@ -55,7 +55,7 @@ TEST_P(PlannerGrasp, ReachesUnderTenPercentStiffnessNoise) {
     s.planner.seed = seed;
     const PlanResult r = plan_mcts(s);
     reached += r.status == PlanStatus::reached;
-    expect_consistent(FingerProblem(s), r);
+    expect_consistent(FingerProblem(nominal_belief(s)), r);
   }
   EXPECT_GE(reached, 5);
 }

@@ -13,14 +13,14 @@ Scenario pinch() { return load_scenario(KNUCKLE_MODELS "/pinch.yaml"); }
 }  // namespace
 
 TEST(Actions, NoneLeavesTheBoundsAtTheStart) {
-  const FingerProblem prob(pinch());
+  const FingerProblem prob(nominal_belief(pinch()));
   const FingerState s = prob.start();
   for (int a : {P1_up, P2_up, P3_up, T_up}) EXPECT_TRUE(prob.available(s, a)) << action_name(a);
   for (int a : {P1_down, P2_down, P3_down, T_down}) EXPECT_FALSE(prob.available(s, a)) << action_name(a);
 }
 
 TEST(Actions, NoneLeavesTheBoundsAtTheTop) {
-  const FingerProblem prob(pinch());
+  const FingerProblem prob(nominal_belief(pinch()));
   EXPECT_EQ(prob.pressure_steps(), 20);  // 5 psi / 0.25 psi
   EXPECT_EQ(prob.tension_steps(), 150);  // 150 N / 1 N
   const FingerState s{{20, 20, 20}, 150, Eigen::Vector3d::Zero()};
@@ -29,7 +29,7 @@ TEST(Actions, NoneLeavesTheBoundsAtTheTop) {
 }
 
 TEST(Actions, RandomWalkStaysInsideAndChangesOneControlByOneStep) {
-  const FingerProblem prob(pinch());
+  const FingerProblem prob(nominal_belief(pinch()));
   Rng rng(11);
   FingerState s = prob.start();
   for (int i = 0; i < 20000; ++i) {
@@ -58,7 +58,7 @@ TEST(Actions, KeysAreDistinctPerLatticePoint) {
   Scenario sc = pinch();
   sc.problem.pressure_step_psi = 1.0;
   sc.problem.tension_step_n = 10.0;
-  const FingerProblem prob(sc);
+  const FingerProblem prob(nominal_belief(sc));
   std::set<uint64_t> keys;
   for (int a = 0; a <= 5; ++a)
     for (int b = 0; b <= 5; ++b)
@@ -69,7 +69,7 @@ TEST(Actions, KeysAreDistinctPerLatticePoint) {
 
 TEST(Goal, ToleranceIsOneDegreeOnEveryJoint) {
   const Scenario sc = pinch();
-  const FingerProblem prob(sc);
+  const FingerProblem prob(nominal_belief(sc));
   FingerState s;
   s.dtheta = sc.goal.angles_rad - sc.finger.neutral_rad + Eigen::Vector3d(deg2rad(0.99), -deg2rad(0.99), 0);
   EXPECT_TRUE(prob.is_goal(s));
@@ -80,7 +80,7 @@ TEST(Goal, ToleranceIsOneDegreeOnEveryJoint) {
 TEST(Target, ClosedFormMonotoneCostMatchesItsReplayAndBoundsTheOptimum) {
   for (const char* g : {"pinch", "wrap"}) {
     const Scenario sc = load_scenario(std::string(KNUCKLE_MODELS "/") + g + ".yaml");
-    const FingerProblem prob(sc);
+    const FingerProblem prob(nominal_belief(sc));
     const auto& tg = prob.target();
     ASSERT_TRUE(tg.exists) << g;
     EXPECT_TRUE(prob.ideal_is_goal(tg.p, tg.t)) << g;

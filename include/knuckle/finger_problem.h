@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "knuckle/belief.h"
 #include "knuckle/cost.h"
 #include "knuckle/rng.h"
-#include "knuckle/scenario.h"
 
 namespace knuckle {
 
@@ -37,7 +37,8 @@ class FingerProblem {
   using State = FingerState;
   static constexpr int kNumActions = 8;
 
-  explicit FingerProblem(const Scenario& s);
+  // The problem as the planner believes it (belief.h): never the world's parameters directly.
+  explicit FingerProblem(const Belief& b);
 
   // Start of paper §III: P = 0, T = 0, θ = θ0.
   State start() const { return State{}; }

@@ -112,7 +112,7 @@ class Mcts {
   };
 
   Mcts(const P& problem, MctsSettings settings, uint64_t seed)
-      : problem_(problem), settings_(settings), rng_(seed), crn_seed_(Rng::derive(seed, 0xC0FFEE)) {}
+      : problem_(problem), settings_(settings), rng_(seed), crn_seed_(Rng::derive(seed, streams::kRolloutCommonNumbers)) {}
 
   // Runs one budget from `root` and returns the action to take.
   SearchStats search(const State& root) {

@@ -10,6 +10,18 @@
 
 namespace knuckle {
 
+// The named streams of one seed, all in one place: Rng(Rng::derive(seed, streams::kX)). A new
+// consumer of randomness takes a new number here, so no two draw the same sequence by accident.
+namespace streams {
+constexpr uint64_t kPlanner = 1;                 // `plan`: what the MCTS imagines
+constexpr uint64_t kQuasiStaticWorld = 2;        // `plan`: the executed steps' stiffness draws
+constexpr uint64_t kPlant = 3;                   // the MuJoCo plant's stiffness errors
+constexpr uint64_t kEpisodePlannerBase = 1000;   // `episode`: the MCTS of step k uses 1000 + k
+constexpr uint64_t kRolloutCommonNumbers = 0xC0FFEE;  // inside the MCTS: the rollouts' common random numbers
+constexpr uint64_t kGraspTestSeedSalt = 0x6A5B;  // `sweep --grasp-test`: XORed into the base seed
+// `sweep`: trial i's seed is derive(base seed, i) (trials.cc), a stream per trial.
+}  // namespace streams
+
 class Rng {
  public:
   explicit Rng(uint64_t seed = 0) { reseed(seed); }

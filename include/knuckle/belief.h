@@ -1,0 +1,25 @@
+// What the planner believes, apart from what the world is (docs/DESIGN.md §6).
+//
+// The world (the scenario's plant section, the stiffness error it draws, gravity, the MJCF model)
+// is what executes an action. The belief is the model the planner plans on: Eq. 1 with the
+// parameters it assumes (its estimate of the neutral pose and of each knuckle's stiffness), the
+// noise it assumes, the goal, the lattice and cost, and its objective's extras. FingerProblem is
+// built from a Belief, never from a Scenario; estimators (estimator.h) update it from what was seen.
+#pragma once
+
+#include "knuckle/scenario.h"
+
+namespace knuckle {
+
+struct Belief {
+  FingerParams finger;  // finger.sigma: the stiffness noise the planner assumes per transition
+  GoalParams goal;
+  ProblemParams problem;
+  double terminal_penalty_per_deg = 10.0;  // planner.terminal_penalty_per_deg
+  double step_penalty_nmm = 0.01;          // planner.step_penalty_nmm (objective only)
+};
+
+// The scenario's nominal model, believed as written: the planner assumes the noise finger.sigma.
+Belief nominal_belief(const Scenario& s);
+
+}  // namespace knuckle

@@ -1,0 +1,40 @@
+// How the planner's belief follows what the world shows (docs/DESIGN.md §6): an estimator sees
+// every settled observation (the controls applied and the joint angles) and keeps an estimate of
+// what Eq. 1 leaves out. Each estimator is a file of its own under estimators/, tested on its own.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "knuckle/belief.h"
+
+namespace knuckle {
+
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  // One settled observation: controls (psi, N) and joint angles (rad); `first` marks the start pose.
+  virtual void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) = 0;
+  // The per-joint angle offset, observed − Eq. 1 (gravity above all), rad.
+  virtual Eigen::Vector3d offset_rad() const = 0;
+  // Each knuckle's stiffness as a factor of the nominal K(P).
+  virtual Eigen::Vector3d stiffness_factor() const = 0;
+
+  // The nominal belief corrected by the estimate: θ_model = θ0 + b + r T / (K0 f (1 + α P)).
+  Belief corrected(const Belief& nominal) const;
+};
+
+// No estimate: the nominal model as it is (offset 0, factor 1).
+class NominalModel final : public Estimator {
+ public:
+  void observe(const Eigen::Vector3d&, double, const Eigen::Vector3d&, bool) override {}
+  Eigen::Vector3d offset_rad() const override { return Eigen::Vector3d::Zero(); }
+  Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
+};
+
+// The estimator the planner settings ask for: planner.adapt_stiffness → StiffnessFit, else
+// planner.offset_drift_deg > 0 → OffsetFilter, else NominalModel. `nominal` is the finger the
+// estimate is relative to; `sigma` the measurement noise the filter assumes (fraction of K).
+std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerParams& nominal, double sigma);
+
+}  // namespace knuckle

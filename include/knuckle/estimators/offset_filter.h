@@ -1,0 +1,25 @@
+// A per-joint angle offset b, observed − Eq. 1 at the current controls, followed by a scalar
+// Kalman filter: b is a random walk (process noise: drift_deg per step) measured with the model's
+// own noise, R = (σ x_j)² for the ideal deflection x_j (Δθ = x / (1 + σ ε) ≈ x (1 − σ ε)). At σ = 0
+// it follows the residual at once, which is what absorbs gravity; under noise it averages.
+#pragma once
+
+#include "knuckle/estimator.h"
+
+namespace knuckle {
+
+class OffsetFilter final : public Estimator {
+ public:
+  OffsetFilter(const FingerParams& nominal, double drift_deg, double sigma);
+  void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) override;
+  Eigen::Vector3d offset_rad() const override { return offset_; }
+  Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
+  const Eigen::Vector3d& variance() const { return var_; }  // of the offset, rad²
+
+ private:
+  FingerParams f_;
+  double q_, sigma_;
+  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero(), var_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace knuckle

@@ -1,0 +1,21 @@
+#include "knuckle/estimator.h"
+
+#include "knuckle/estimators/offset_filter.h"
+#include "knuckle/estimators/stiffness_fit.h"
+
+namespace knuckle {
+
+Belief Estimator::corrected(const Belief& nominal) const {
+  Belief b = nominal;
+  b.finger.neutral_rad += offset_rad();
+  b.finger.k0_nmm_per_rad = b.finger.k0_nmm_per_rad.cwiseProduct(stiffness_factor());
+  return b;
+}
+
+std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerParams& nominal, double sigma) {
+  if (p.adapt_stiffness) return std::make_unique<StiffnessFit>(nominal);
+  if (p.offset_drift_deg > 0) return std::make_unique<OffsetFilter>(nominal, p.offset_drift_deg, sigma);
+  return std::make_unique<NominalModel>();
+}
+
+}  // namespace knuckle
