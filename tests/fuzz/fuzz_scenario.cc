@@ -16,8 +16,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   const knuckle::Scenario back = knuckle::parse_scenario(knuckle::to_yaml(s), "run/scenario.yaml");
-  if (back.goal.name != (s.goal.name.empty() ? "goal" : s.goal.name) || back.goal.angles_rad != s.goal.angles_rad ||
-      back.finger.neutral_rad != s.finger.neutral_rad || back.planner.seed != s.planner.seed)
+  // Angles are written in degrees: rad → deg → rad may move the last bit, nothing more.
+  const bool angles_same = (back.goal.angles_rad - s.goal.angles_rad).cwiseAbs().maxCoeff() <= 1e-12 &&
+                           (back.finger.neutral_rad - s.finger.neutral_rad).cwiseAbs().maxCoeff() <= 1e-12;
+  if (back.goal.name != (s.goal.name.empty() ? "goal" : s.goal.name) || !angles_same ||
+      back.planner.seed != s.planner.seed || back.finger.sigma != s.finger.sigma ||
+      back.problem.pressure_step_psi != s.problem.pressure_step_psi || back.plant.model_path != s.plant.model_path)
     __builtin_trap();
   return 0;
 }

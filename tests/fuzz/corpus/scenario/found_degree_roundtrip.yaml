@@ -1,0 +1,59 @@
+# The paper's gripper: a pinch grasp of a ball (issue 6). Finger numbers as in models/pinch.yaml.
+finger:
+  neutral_deg: [50, 0, 0]        # θ0, proximal, middle, distal
+  k0_nmm_per_rad: [100, 100, 100] # unpressurised stiffness K0
+  alpha_per_psi: 0.3             # K = K0 (1 + α P)
+  moment_arm_mm: [1, 1, 1]       # r_j of Eq. 1
+  pressure_max_psi: 5            # the knuckle's hard limit
+  tension_max_n: 150
+  sigma: 0.0                     # stiffness uncertainty, fraction of ideal K (paper: 0–0.10)
+goal:
+  name: pinch
+  angles_deg: [85, 24, 20]
+  tolerance_deg: 1.0
+problem:
+  pressure_step_psi: 0.25        # ΔP of one action
+  tension_step_n: 1.0            # ΔT of one action
+  cost: positive_work            # what the planner minimises: positive_work | eq2 (as printed)
+  gamma: 20                      # γ of Eq. 2, N·mm/psi²
+planner:
+  iterations: 150                # MCTS iterations per real step
+  time_per_step_s: 0             # 0: iterations only (deterministic); > 0 adds a wall-time budget
+  exploration: 2.0               # UCT constant C, N·mm
+  tree_depth: 30
+  rollout: greedy                # greedy | random | epsilon_greedy
+  epsilon: 0.1
+  rollout_depth: 250
+  noise: expected                # stiffness noise averaged in closed form (expected) or drawn (sampled)
+  terminal_penalty_per_deg: 10   # N·mm per degree a rollout ends outside the tolerance
+  step_penalty_nmm: 0.01         # planner-only tie-breaker: equal energy, fewer steps wins
+  backup: min                    # min (Bellman) | mean (the paper's average)
+  step_cap: 600
+  cutoff_s: 100                  # the paper's overall cut-off
+  seed: 1
+  offset_drift_deg: 0.2          # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step
+  adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
+plant:                           # the MuJoCo ground truth (DESIGN.md §3)&  model: gripper.xml             # two fingers on a palm, an object on a table
+  gravity: true                  # along -z; the finger's plane is vertical
+  fill_time_s: 0.05              # hydraulic fill time constant of a knuckle
+  dwell_s: 1.0                   # cap on simulated time per exee of each finger its own error (a grasp is short)
+gripper:
+  gap_mm: 75                     # between the finger bases on the palm
+  object: ball                   # ball (sphere) | can (cylinder lying across the fingers' plane) | none
+  object_radius_mm: 10
+  object_length_mm: 40           # the can's length
+  object_depth_mm: 100              # object centre below the finger bases
+  object_density: 100            # kg/m^3, foam
+  lift_mm: 50                    # the palm's lift after the last step
+  lift_time_s: 1.0
+  hold_s: 0.5                    # held still after the lift before judging
+  max_slip_mm: 10                # held: the object rose with the palm to within this
+render:                          # how episodes are drawn (flags of knuckle render override these)
+  width: 1279
+  height: 720
+  fps: 30
+  frames_per_step: 3             # frames per executed step (poses interpolated for display)
+  # camera_lookat_m: [0, 0, 0.11]  # set any camera key to leave the model's default side view
+  # camera_distance_m: 0.33
+  # camera_azimuth_deg: 90
+  # camera_elevation_deg: -4
