@@ -3,6 +3,7 @@
 // writes of a scenario it accepted must read back as the same scenario.
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 
 #include "knuckle/scenario.h"
@@ -21,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                            (back.finger.neutral_rad - s.finger.neutral_rad).cwiseAbs().maxCoeff() <= 1e-12;
   if (back.goal.name != (s.goal.name.empty() ? "goal" : s.goal.name) || !angles_same ||
       back.planner.seed != s.planner.seed || back.finger.sigma != s.finger.sigma ||
-      back.problem.pressure_step_psi != s.problem.pressure_step_psi || back.plant.model_path != s.plant.model_path)
+      back.problem.pressure_step_psi != s.problem.pressure_step_psi || back.plant.model_path != std::filesystem::absolute(s.plant.model_path).lexically_normal().string())
     __builtin_trap();
   return 0;
 }
