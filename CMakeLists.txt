@@ -81,7 +81,8 @@ target_link_libraries(knuckle_render PUBLIC knuckle_plant ${OSMESA_LIBRARY} ZLIB
 add_executable(knuckle_cli tools/knuckle.cc tools/bench.cc)
 set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
 # Where the plot script is when the executable is not beside the source tree's tools/ folder.
-target_compile_definitions(knuckle_cli PRIVATE KNUCKLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(knuckle_cli PRIVATE KNUCKLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                              KNUCKLE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(knuckle_cli PRIVATE knuckle knuckle_plant knuckle_render CLI11::CLI11)
 
 enable_testing()

@@ -5,6 +5,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -35,11 +37,14 @@ void remove_path(const std::string& p) {
   std::filesystem::remove_all(p, ec);
 }
 
+std::atomic<bool> g_interrupted{false};
+
 // Runs on its own thread: the signals are blocked everywhere else.
 [[noreturn]] void wait_for_interrupt(sigset_t set) {
   int sig = 0;
   while (sigwait(&set, &sig) != 0) {
   }
+  g_interrupted = true;
   {
     std::lock_guard<std::mutex> lock(registry_mutex());
     for (pid_t pid : children()) ::kill(pid, SIGTERM);
@@ -65,6 +70,11 @@ void install_interrupt_cleanup() {
   // (child_process.cc), so Ctrl-C still stops them.
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   std::thread(wait_for_interrupt, set).detach();
+}
+
+int exit_status(int code) {
+  while (g_interrupted) std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the handler exits
+  return code;
 }
 
 void register_temporary(const std::string& path) {

@@ -27,9 +27,9 @@ GraspResult run_grasp(const Scenario& s) {
   GraspResult r;
   // The plan: one finger, the quasi-static model, no noise (the object and each knuckle's own
   // error are what the plant adds).
-  Scenario plan_s = s;
-  plan_s.finger.sigma = 0;
-  const PlanResult plan = plan_mcts(plan_s);
+  Belief noise_free = nominal_belief(s);
+  noise_free.finger.sigma = 0;
+  const PlanResult plan = plan_mcts(noise_free, s.planner);
   r.plan_status = plan.status;
   r.reason = plan.reason;
 

@@ -55,10 +55,13 @@ std::string unreachable_reason(const FingerProblem& prob) {
   return "";
 }
 
-PlanResult plan_mcts(const Scenario& s) {
+PlanResult plan_mcts(const Scenario& s) { return plan_mcts(nominal_belief(s), s.planner); }
+
+PlanResult plan_mcts(const Belief& belief, const PlannerParams& planner) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  const FingerProblem prob(nominal_belief(s));
+  const PlannerParams& pl = planner;
+  const FingerProblem prob(belief);
   FingerState state = prob.start();
   PlanResult r = begin_result("mcts", prob, state);
   r.reason = unreachable_reason(prob);
@@ -71,11 +74,11 @@ PlanResult plan_mcts(const Scenario& s) {
     return r;
   }
   // Separate streams: what the planner imagines and what the executed step draws.
-  Mcts<FingerProblem> mcts(prob, MctsSettings::from(s.planner), Rng::derive(s.planner.seed, streams::kPlanner));
-  Rng world(Rng::derive(s.planner.seed, streams::kQuasiStaticWorld));
-  for (int step = 0; step < s.planner.step_cap; ++step) {
-    if (std::chrono::duration<double>(clock::now() - t0).count() >= s.planner.cutoff_s) {
-      r.reason = "the overall cut-off of " + std::to_string(s.planner.cutoff_s) + " s was reached";
+  Mcts<FingerProblem> mcts(prob, MctsSettings::from(pl), Rng::derive(pl.seed, streams::kPlanner));
+  Rng world(Rng::derive(pl.seed, streams::kQuasiStaticWorld));
+  for (int step = 0; step < pl.step_cap; ++step) {
+    if (std::chrono::duration<double>(clock::now() - t0).count() >= pl.cutoff_s) {
+      r.reason = "the overall cut-off of " + std::to_string(pl.cutoff_s) + " s was reached";
       r.status = PlanStatus::cut_off;
       return r;
     }
@@ -97,7 +100,7 @@ PlanResult plan_mcts(const Scenario& s) {
       return r;
     }
   }
-  r.reason = "the step cap of " + std::to_string(s.planner.step_cap) + " steps was reached";
+  r.reason = "the step cap of " + std::to_string(pl.step_cap) + " steps was reached";
   r.status = PlanStatus::cut_off;
   return r;
 }

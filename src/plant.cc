@@ -42,6 +42,11 @@ std::string take_mujoco_warnings() {
   return w;
 }
 
+std::string mujoco_version() {
+  const int v = mj_version();  // 222 for 2.2.2
+  return std::to_string(v / 100) + "." + std::to_string(v / 10 % 10) + "." + std::to_string(v % 10);
+}
+
 Plant::Plant(const Scenario& s) : s_(s), rng_(Rng::derive(s.planner.seed, streams::kPlant)) {
   install_mujoco_handlers();
   const std::string& path = s_.plant.model_path;

@@ -14,6 +14,11 @@ namespace knuckle {
 
 void install_interrupt_cleanup();
 
+// What main() returns through: if an interrupt is being handled (a child killed by it may have
+// made the work fail meanwhile), it waits for the handler to exit 130 / 143 instead, so that an
+// interrupted run never reports an ordinary failure or success.
+int exit_status(int code);
+
 // A temporary file or folder (removed recursively) that is not yet renamed into place.
 void register_temporary(const std::string& path);
 void unregister_temporary(const std::string& path);

@@ -27,6 +27,9 @@ class PlantError : public InputError {
   PlantError(const std::string& file, const std::string& what) : InputError(file, "", what) {}
 };
 
+// The MuJoCo library's version, e.g. "2.2.2" (for knuckle --version).
+std::string mujoco_version();
+
 // The most simulation steps one wait (an action's dwell, the gripper's lift) may take.
 constexpr double kMaxStepsPerWait = 1e7;
 
