@@ -41,6 +41,7 @@ add_library(knuckle STATIC
   src/finger_problem.cc
   src/planner.cc
   src/lattice_search.cc
+  src/loop.cc
   src/trace.cc)
 target_include_directories(knuckle PUBLIC include)
 target_link_libraries(knuckle PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)

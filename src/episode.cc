@@ -8,6 +8,7 @@
 
 #include "knuckle/estimator.h"
 #include "knuckle/finger_problem.h"
+#include "knuckle/loop.h"
 #include "knuckle/mcts.h"
 #include "knuckle/plant.h"
 #include "knuckle/quasi_static.h"
@@ -26,126 +27,73 @@ double sigma_believed(const Scenario& s) { return s.plant.noise == PlantNoise::p
 
 }  // namespace
 
+namespace {
+
+// MuJoCo as the world: an action settles in the plant; Eq. 2 charges the knuckles' map K(P).
+class MujocoWorld final : public World {
+ public:
+  MujocoWorld(Plant& plant, const FingerParams& calibrated) : plant_(plant), f_(calibrated) {}
+  Sensed start() override {
+    last_ = plant_.observe();
+    return {last_.theta_rad, ideal_stiffness(f_, Eigen::Vector3d::Zero())};
+  }
+  Sensed execute(const Controls& c) override {
+    last_ = plant_.execute(c.p_psi, c.t_n);
+    return {last_.theta_rad, ideal_stiffness(f_, c.p_psi)};
+  }
+  const FingerParams& finger() const override { return f_; }
+  const char* name() const override { return "MuJoCo"; }
+  const Observation& last() const { return last_; }
+
+ private:
+  Plant& plant_;
+  const FingerParams& f_;
+  Observation last_;
+};
+
+}  // namespace
+
 EpisodeResult run_episode(const Scenario& s) {
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
+  Stop stop;  // the clock starts before the plant loads
+  stop.step_cap = s.planner.step_cap;
+  stop.cutoff_s = s.planner.cutoff_s;
   EpisodeResult r;
-  // The nominal problem judges the goal and gives the control values; the planner plans on the
-  // belief the estimator corrects (with the noise it believes in).
-  const FingerProblem nominal(nominal_belief(s));
-  Belief believed_nominal = nominal_belief(s);
-  believed_nominal.finger.sigma = sigma_believed(s);
   Plant plant(s);
   r.plant_factor = plant.stiffness_factor();
-  const std::unique_ptr<Estimator> model = make_estimator(s.planner, s.finger, sigma_believed(s));
-
-  Observation obs = plant.observe();
-  std::array<int, 3> p_idx{0, 0, 0};
-  int t_idx = 0;
-
-  EpisodeRow start;
-  start.theta_obs_rad = start.theta_pred_rad = obs.theta_rad;
-  start.theta_eq1_rad = joint_angles(s.finger, Eigen::Vector3d::Zero(), 0.0);
-  start.mj_state = plant.state();
-  model->observe(Eigen::Vector3d::Zero(), 0.0, obs.theta_rad, true);
-  start.offset_rad = model->offset_rad();
-  start.stiffness_factor = model->stiffness_factor();
-  r.rows.push_back(start);
-
-  r.reason = unreachable_reason(nominal);
-  if (!r.reason.empty()) {
-    r.status = PlanStatus::unreachable;
-    r.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
-    return r;
-  }
-  const MctsSettings settings = MctsSettings::from(s.planner);
-  // Gravity can push a goal that Eq. 1 just reaches out of reach (wrap from 45°). The episode says
-  // so, instead of dithering to the step cap, when the finger stands on a goal point of Eq. 1 (so
-  // the offset is measured at the goal pose itself) and the model corrected by that offset has no
-  // goal on the lattice, for this many steps in a row. Only without noise: under noise a lucky
-  // draw can still pass the goal test, and the step cap decides.
-  constexpr int kUnreachableSteps = 3;
-  int without_goal = 0;
-  for (int step = 0;; ++step) {
-    if (nominal.is_goal(nominal.observed(p_idx, t_idx, obs.theta_rad))) {
-      r.status = PlanStatus::reached;
-      break;
-    }
-    if (step >= s.planner.step_cap) {
-      r.status = PlanStatus::cut_off;
-      r.reason = "the step cap of " + std::to_string(s.planner.step_cap) + " steps was reached";
-      break;
-    }
-    if (std::chrono::duration<double>(clock::now() - t0).count() >= s.planner.cutoff_s) {
-      r.status = PlanStatus::cut_off;
-      r.reason = "the overall cut-off of " + std::to_string(s.planner.cutoff_s) + " s was reached";
-      break;
-    }
-    // Plan on the corrected model; if the correction leaves it no goal on the lattice, plan on
-    // the nominal one (the correction is an estimate, the nominal verdict said reachable).
-    const Belief believed = model->corrected(believed_nominal);
-    const FingerProblem corrected(believed);
-    const bool judged = believed.finger.sigma == 0 && nominal.ideal_is_goal(p_idx, t_idx);
-    without_goal = judged && !corrected.target().exists ? without_goal + 1 : 0;
-    if (without_goal >= kUnreachableSteps) {
-      const Eigen::Vector3d b = model->offset_rad() * (180 / M_PI);
-      char off[160];
-      std::snprintf(off, sizeof off, "%.2f, %.2f, %.2f deg", b[0], b[1], b[2]);
-      const std::string why = unreachable_reason(corrected);
-      r.status = PlanStatus::unreachable;
-      r.reason = std::string("in the plant: with the angle offset MuJoCo shows (") + off +
-                 ", what Eq. 1 leaves out, gravity above all) " + (why.empty() ? "no lattice point reaches the goal" : why);
-      break;
-    }
-    const FingerProblem& prob = corrected.target().exists ? corrected : nominal;
-    const FingerParams& prob_f = corrected.target().exists ? believed.finger : s.finger;
-    Mcts<FingerProblem> mcts(prob, settings, Rng::derive(s.planner.seed, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
-    const FingerState root = prob.observed(p_idx, t_idx, obs.theta_rad - s.finger.neutral_rad + prob_f.neutral_rad);
-    const SearchStats st = mcts.search(root);
-    r.planning_s += st.seconds;
-    r.iterations += st.iterations;
-    if (st.action < 0) {
-      r.status = PlanStatus::cut_off;
-      r.reason = "no action is available";
-      break;
-    }
-    // Exact control change (paper §III), executed in MuJoCo until settled.
-    const int a = st.action;
-    const FingerState moved = nominal.apply(root, a);
-    p_idx = moved.p;
-    t_idx = moved.t;
-    const Eigen::Vector3d p = nominal.pressures_psi(moved);
-    const double t = nominal.tension_n(moved);
+  MujocoWorld world(plant, s.finger);
+  Belief believed = nominal_belief(s);
+  believed.finger.sigma = sigma_believed(s);
+  const std::unique_ptr<Estimator> estimator = make_estimator(s.planner, s.finger, sigma_believed(s));
+  MctsPlanner planner(MctsSettings::from(s.planner), s.planner.seed, /*reuse_tree=*/false);  // the belief moves
+  const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const LoopStep& w) {
     EpisodeRow row;
-    row.theta_pred_rad = joint_angles(prob_f, p, t);
-    obs = plant.execute(p, t);
-    model->observe(p, t, obs.theta_rad, false);
-
-    const EpisodeRow& prev = r.rows.back();
-    row.step = prev.step + 1;
-    row.action = a;
-    row.p_psi = p;
-    row.t_n = t;
-    row.theta_obs_rad = obs.theta_rad;
-    row.theta_eq1_rad = joint_angles(s.finger, p, t);
-    // Eq. 2 on what was observed: deflections from the true neutral, the map's K(P).
-    row.cost = step_cost(prev.theta_obs_rad - s.finger.neutral_rad, obs.theta_rad - s.finger.neutral_rad,
-                         ideal_stiffness(s.finger, p), prev.p_psi, p, s.problem.gamma);
-    row.cumulative = {prev.cumulative.eq2 + row.cost.eq2, prev.cumulative.positive_work + row.cost.positive_work};
-    row.plan_s = st.seconds;
-    row.sim_time_s = obs.time_s;
-    row.settled = obs.settled;
-    row.offset_rad = model->offset_rad();
-    row.stiffness_factor = model->stiffness_factor();
-    row.mj_state = plant.state();
-    if (is_reversal(prev.action, a)) {
-      ++r.reversals;
-      if (a < T_up) ++r.pressure_reversals;
+    row.step = w.step;
+    row.action = w.controls.action;
+    row.p_psi = w.controls.p_psi;
+    row.t_n = w.controls.t_n;
+    row.theta_obs_rad = w.theta_rad;
+    row.theta_pred_rad = w.theta_pred_rad;
+    row.theta_eq1_rad = joint_angles(s.finger, w.controls.p_psi, w.controls.t_n);
+    row.cost = w.cost;
+    row.cumulative = w.cumulative;
+    row.plan_s = w.plan_s;
+    if (w.step > 0) {  // the start row keeps time 0 and "settled"
+      row.sim_time_s = world.last().time_s;
+      row.settled = world.last().settled;
     }
+    row.offset_rad = estimator->offset_rad();
+    row.stiffness_factor = estimator->stiffness_factor();
+    row.mj_state = plant.state();
     r.rows.push_back(row);
-  }
-  r.sim_s = obs.time_s;
-  r.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+  });
+  r.status = lr.status;
+  r.reason = lr.reason;
+  r.planning_s = lr.planning_s;
+  r.iterations = lr.iterations;
+  r.reversals = lr.reversals;
+  r.pressure_reversals = lr.pressure_reversals;
+  r.sim_s = world.last().time_s;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stop.started).count();
   return r;
 }
 

@@ -97,11 +97,12 @@ Eigen::Vector3d FingerProblem::ideal_dtheta(const std::array<int, 3>& p, int t) 
   return deflection(k, finger_.moment_arm_mm, t * tension_step_);
 }
 
-StepCost FingerProblem::transition(const State& s, State& next, Rng* rng) const {
-  Eigen::Vector3d k(k_ideal_[0][next.p[0]], k_ideal_[1][next.p[1]], k_ideal_[2][next.p[2]]);
+StepCost FingerProblem::transition(const State& s, State& next, Rng* rng, Eigen::Vector3d* k_out) const {
+  Eigen::Vector3d k = stiffness(next);
   if (rng && finger_.sigma > 0)
     for (int j = 0; j < 3; ++j) k[j] *= stiffness_factor(finger_.sigma, *rng);  // Fig. 4, drawn afresh
   next.dtheta = deflection(k, finger_.moment_arm_mm, next.t * tension_step_);  // Eq. 1
+  if (k_out) *k_out = k;
   return step_cost(s.dtheta, next.dtheta, k, pressures_psi(s), pressures_psi(next), gamma_);  // Eq. 2
 }
 
@@ -109,6 +110,16 @@ FingerState FingerProblem::step(const State& s, int a, Rng& rng, StepCost& cost)
   State n = apply(s, a);
   cost = transition(s, n, &rng);
   return n;
+}
+
+FingerState FingerProblem::draw_step(const State& s, int a, Rng& rng, Eigen::Vector3d& k) const {
+  State n = apply(s, a);
+  transition(s, n, &rng, &k);
+  return n;
+}
+
+Eigen::Vector3d FingerProblem::stiffness(const State& s) const {
+  return Eigen::Vector3d(k_ideal_[0][s.p[0]], k_ideal_[1][s.p[1]], k_ideal_[2][s.p[2]]);
 }
 
 FingerState FingerProblem::step_ideal(const State& s, int a, StepCost& cost) const {

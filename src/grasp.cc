@@ -2,12 +2,15 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
+#include "knuckle/loop.h"
 #include "knuckle/plant.h"
 #include "knuckle/quasi_static.h"
+#include "knuckle/stiffness.h"
 #include "knuckle/files.h"
 #include "knuckle/json.h"
 #include "knuckle/trace.h"
@@ -22,6 +25,39 @@ std::string free_model_path(const Scenario& s) {
 }
 }  // namespace
 
+namespace {
+
+// The gripper as the world: both fingers execute the controls with their own stiffness errors,
+// and a free finger (finger.xml, the left finger's stiffness) runs in lockstep to measure what
+// contact changes.
+class GripperWorld final : public World {
+ public:
+  GripperWorld(Plant& gripper, Plant& free, const FingerParams& calibrated) : gripper_(gripper), free_(free), f_(calibrated) {}
+  Sensed start() override {
+    free_.set_stiffness_factor(gripper_.stiffness_factor());
+    hand_ = gripper_.observe();
+    free_obs_ = free_.observe();
+    return {hand_.theta_rad, ideal_stiffness(f_, Eigen::Vector3d::Zero())};
+  }
+  Sensed execute(const Controls& c) override {
+    hand_ = gripper_.execute(c.p_psi, c.t_n);
+    free_.set_stiffness_factor(gripper_.stiffness_factor());
+    free_obs_ = free_.execute(c.p_psi, c.t_n);
+    return {hand_.theta_rad, ideal_stiffness(f_, c.p_psi)};
+  }
+  const FingerParams& finger() const override { return f_; }
+  const char* name() const override { return "MuJoCo"; }
+  const Observation& hand() const { return hand_; }
+  const Observation& free() const { return free_obs_; }
+
+ private:
+  Plant &gripper_, &free_;
+  const FingerParams& f_;
+  Observation hand_, free_obs_;
+};
+
+}  // namespace
+
 GraspResult run_grasp(const Scenario& s) {
   const auto t0 = std::chrono::steady_clock::now();
   GraspResult r;
@@ -34,22 +70,34 @@ GraspResult run_grasp(const Scenario& s) {
   r.reason = plan.reason;
 
   Plant gripper(s);
-  Scenario free_s = s;
+  Scenario free_s = s;  // the same world with the free finger's model
   free_s.gripper.enabled = false;
   free_s.finger.sigma = 0;  // given the left finger's drawn stiffness each step instead
   free_s.plant.model_path = free_model_path(s);
   Plant free(free_s);
+  GripperWorld world(gripper, free, s.finger);
 
-  auto record = [&](const Observation& o, const Observation& f, const TraceRow& w) {
+  // Executed open loop: the plan's actions as they are, to its end (the planner cannot tell
+  // "wrapped" from "not there yet", so the goal test does not stop it).
+  std::vector<int> actions;
+  for (size_t i = 1; i < plan.trace.size(); ++i) actions.push_back(plan.trace[i].action);
+  NominalModel estimator;
+  ReplayPlanner planner(actions);
+  Stop stop;
+  stop.step_cap = static_cast<int>(actions.size());
+  stop.cutoff_s = std::numeric_limits<double>::infinity();
+  stop.at_goal = false;
+  run_loop(world, noise_free, estimator, planner, stop, [&](const LoopStep& w) {
+    const Observation &o = world.hand(), &f = world.free();
     GraspRow row;
     row.step = w.step;
-    row.action = w.action;
-    row.p_psi = w.p_psi;
-    row.t_n = w.t_n;
+    row.action = w.controls.action;
+    row.p_psi = w.controls.p_psi;
+    row.t_n = w.controls.t_n;
     row.theta_left_rad = o.finger_theta_rad[0];
     row.theta_right_rad = o.finger_theta_rad[1];
     row.theta_free_rad = f.theta_rad;
-    row.theta_eq1_rad = joint_angles(s.finger, w.p_psi, w.t_n);
+    row.theta_eq1_rad = joint_angles(s.finger, w.controls.p_psi, w.controls.t_n);
     for (const Plant::Contact& c : gripper.object_contacts()) {
       row.touching[c.finger * 3 + c.link] = true;
       int& first = r.first_contact_step[c.finger * 3 + c.link];
@@ -60,19 +108,10 @@ GraspResult run_grasp(const Scenario& s) {
     row.sim_time_s = o.time_s;
     row.mj_state = gripper.state();
     r.rows.push_back(row);
-  };
-  free.set_stiffness_factor(gripper.stiffness_factor());
-  record(gripper.observe(), free.observe(), plan.trace[0]);
+  });
   if (plan.status == PlanStatus::unreachable) {
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
-  }
-  for (size_t i = 1; i < plan.trace.size(); ++i) {
-    const TraceRow& w = plan.trace[i];
-    const Observation o = gripper.execute(w.p_psi, w.t_n);
-    free.set_stiffness_factor(gripper.stiffness_factor());
-    const Observation f = free.execute(w.p_psi, w.t_n);
-    record(o, f, w);
   }
   // The lift: the palm rises by lift_mm; held if the object rose with it (slip below the limit).
   const double palm0 = gripper.palm_z(), obj0 = gripper.object_pos()[2];

@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "knuckle/estimator.h"
+#include "knuckle/loop.h"
 #include "knuckle/mcts.h"
 #include "knuckle/quasi_static.h"
 
@@ -57,51 +59,38 @@ std::string unreachable_reason(const FingerProblem& prob) {
 
 PlanResult plan_mcts(const Scenario& s) { return plan_mcts(nominal_belief(s), s.planner); }
 
-PlanResult plan_mcts(const Belief& belief, const PlannerParams& planner) {
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
-  const PlannerParams& pl = planner;
-  const FingerProblem prob(belief);
-  FingerState state = prob.start();
-  PlanResult r = begin_result("mcts", prob, state);
-  r.reason = unreachable_reason(prob);
-  if (!r.reason.empty()) {
-    r.status = PlanStatus::unreachable;
-    return r;
+PlanResult plan_mcts(const Belief& belief, const PlannerParams& pl) {
+  Stop stop;
+  stop.step_cap = pl.step_cap;
+  stop.cutoff_s = pl.cutoff_s;
+  // The quasi-static world draws the stiffness noise the planner believes in; the planner's belief
+  // never changes, so one tree serves the whole run.
+  QuasiStaticWorld world(belief, Rng::derive(pl.seed, streams::kQuasiStaticWorld));
+  NominalModel estimator;
+  MctsPlanner planner(MctsSettings::from(pl), pl.seed, /*reuse_tree=*/true);
+  const LoopResult lr = run_loop(world, belief, estimator, planner, stop);
+  PlanResult r;
+  r.method = "mcts";
+  r.status = lr.status;
+  r.reason = lr.reason;
+  for (const LoopStep& w : lr.steps) {
+    TraceRow row;
+    row.step = w.step;
+    row.action = w.controls.action;
+    row.p_psi = w.controls.p_psi;
+    row.t_n = w.controls.t_n;
+    row.theta_rad = w.theta_rad;
+    row.cost = w.cost;
+    row.cumulative = w.cumulative;
+    row.plan_s = w.plan_s;
+    r.trace.push_back(row);
   }
-  if (prob.is_goal(state)) {
-    r.status = PlanStatus::reached;
-    return r;
-  }
-  // Separate streams: what the planner imagines and what the executed step draws.
-  Mcts<FingerProblem> mcts(prob, MctsSettings::from(pl), Rng::derive(pl.seed, streams::kPlanner));
-  Rng world(Rng::derive(pl.seed, streams::kQuasiStaticWorld));
-  for (int step = 0; step < pl.step_cap; ++step) {
-    if (std::chrono::duration<double>(clock::now() - t0).count() >= pl.cutoff_s) {
-      r.reason = "the overall cut-off of " + std::to_string(pl.cutoff_s) + " s was reached";
-      r.status = PlanStatus::cut_off;
-      return r;
-    }
-    const SearchStats st = mcts.search(state);
-    r.planning_s += st.seconds;
-    r.iterations += st.iterations;
-    r.nodes = std::max(r.nodes, st.nodes);
-    r.max_depth = std::max(r.max_depth, st.max_depth);
-    if (st.action < 0) {
-      r.reason = "no action is available";
-      r.status = PlanStatus::cut_off;
-      return r;
-    }
-    StepCost cost;
-    state = prob.step(state, st.action, world, cost);  // the executed step draws its own noise
-    record_step(r, prob, state, st.action, cost, st.seconds);
-    if (prob.is_goal(state)) {
-      r.status = PlanStatus::reached;
-      return r;
-    }
-  }
-  r.reason = "the step cap of " + std::to_string(pl.step_cap) + " steps was reached";
-  r.status = PlanStatus::cut_off;
+  r.planning_s = lr.planning_s;
+  r.iterations = lr.iterations;
+  r.nodes = lr.nodes;
+  r.max_depth = lr.max_depth;
+  r.reversals = lr.reversals;
+  r.pressure_reversals = lr.pressure_reversals;
   return r;
 }
 

@@ -19,6 +19,8 @@ class Estimator {
   virtual Eigen::Vector3d offset_rad() const = 0;
   // Each knuckle's stiffness as a factor of the nominal K(P).
   virtual Eigen::Vector3d stiffness_factor() const = 0;
+  // False if the estimate is always the nominal model (then the planner may keep its tree).
+  virtual bool corrects() const { return true; }
 
   // The nominal belief corrected by the estimate: θ_model = θ0 + b + r T / (K0 f (1 + α P)).
   Belief corrected(const Belief& nominal) const;
@@ -30,6 +32,7 @@ class NominalModel final : public Estimator {
   void observe(const Eigen::Vector3d&, double, const Eigen::Vector3d&, bool) override {}
   Eigen::Vector3d offset_rad() const override { return Eigen::Vector3d::Zero(); }
   Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
+  bool corrects() const override { return false; }
 };
 
 // The estimator the planner settings ask for: planner.adapt_stiffness → StiffnessFit, else

@@ -55,6 +55,11 @@ class FingerProblem {
   State step(const State& s, int a, Rng& rng, StepCost& cost) const;
   // The noise-free transition with the planner's objective (certainty-equivalent rollouts).
   State step_mean(const State& s, int a, double& cost) const;
+  // The world's transition (the quasi-static world, loop.h): as step(), returning the drawn
+  // stiffness that Eq. 2 charges instead of the costs.
+  State draw_step(const State& s, int a, Rng& rng, Eigen::Vector3d& k_nmm_per_rad) const;
+  // The ideal stiffness at a state's pressures, N·mm/rad.
+  Eigen::Vector3d stiffness(const State& s) const;
   // The noise-free transition (σ ignored): what the exact lattice search walks.
   State step_ideal(const State& s, int a, StepCost& cost) const;
   bool is_goal(const State& s) const;
@@ -107,7 +112,7 @@ class FingerProblem {
   }
 
  private:
-  StepCost transition(const State& s, State& next, Rng* rng) const;
+  StepCost transition(const State& s, State& next, Rng* rng, Eigen::Vector3d* k_out = nullptr) const;
   void find_target();
 
   FingerParams finger_;

@@ -1,0 +1,140 @@
+// The one plan–act–observe loop (docs/DESIGN.md §6): `plan` (the quasi-static world), `episode`
+// (the MuJoCo world) and the gripper (two fingers and an object) all run here. Stopping rules,
+// the reachability verdicts, reversal counts, costs on what was observed and the trace rows live
+// in it once; what differs between them is the World, the Estimator and the Planner.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "knuckle/belief.h"
+#include "knuckle/cost.h"
+#include "knuckle/estimator.h"
+#include "knuckle/finger_problem.h"
+#include "knuckle/mcts.h"
+#include "knuckle/planner.h"
+#include "knuckle/rng.h"
+
+namespace knuckle {
+
+// One lattice point of the controls, as indices and in the paper's units.
+struct Controls {
+  std::array<int, 3> p_idx{0, 0, 0};
+  int t_idx = 0;
+  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  double t_n = 0;
+  int action = -1;  // the action that led here (−1: the start)
+};
+
+// What the world shows after the controls settle.
+struct Sensed {
+  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();
+  // The stiffness Eq. 2 charges this step with (N·mm/rad): the quasi-static world's drawn K, the
+  // MuJoCo world's map K(P) (what the knuckle is calibrated to; the plant's error is unseen).
+  Eigen::Vector3d k_cost_nmm_per_rad = Eigen::Vector3d::Zero();
+};
+
+// What really executes an action. Its own randomness is its own (seeded) stream.
+class World {
+ public:
+  virtual ~World() = default;
+  virtual Sensed start() = 0;  // the start pose at P = 0, T = 0
+  virtual Sensed execute(const Controls& c) = 0;
+  // The finger as calibrated: costs are deflections from its neutral pose.
+  virtual const FingerParams& finger() const = 0;
+  virtual const char* name() const = 0;  // for messages: "MuJoCo", "Eq. 1"
+};
+
+// Eq. 1 as the world: the stiffness drawn afresh for every executed step (paper Fig. 4).
+class QuasiStaticWorld final : public World {
+ public:
+  QuasiStaticWorld(const Belief& truth, uint64_t seed);
+  Sensed start() override;
+  Sensed execute(const Controls& c) override;
+  const FingerParams& finger() const override { return problem_.finger(); }
+  const char* name() const override { return "Eq. 1"; }
+
+ private:
+  FingerProblem problem_;
+  Rng rng_;
+  FingerState state_;
+};
+
+// Chooses the action for one step.
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  // `prob` is the belief at this step, `root` the observed state in its frame; `step` counts from 0.
+  // SearchStats::action is −1 if there is none.
+  virtual SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) = 0;
+};
+
+// The MCTS. reuse_tree: one tree for the whole run (its transposition table carries over; only
+// valid while the belief stays the same), seeded from streams::kPlanner; otherwise a fresh tree
+// every step, seeded from streams::kEpisodePlannerBase + step (the belief changes every step).
+class MctsPlanner final : public Planner {
+ public:
+  MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree);
+  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
+
+ private:
+  MctsSettings settings_;
+  uint64_t seed_;
+  bool reuse_;
+  std::unique_ptr<Mcts<FingerProblem>> tree_;
+  const FingerProblem* tree_problem_ = nullptr;
+};
+
+// A plan made beforehand, executed as it is (open loop: the gripper).
+class ReplayPlanner final : public Planner {
+ public:
+  explicit ReplayPlanner(std::vector<int> actions) : actions_(std::move(actions)) {}
+  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
+
+ private:
+  std::vector<int> actions_;
+};
+
+struct Stop {
+  int step_cap = 600;
+  double cutoff_s = 100;  // wall seconds since `started`
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+  bool at_goal = true;    // false: run until the planner has no action (an open-loop plan)
+};
+
+// One row of the loop's trace (row 0 is the start).
+struct LoopStep {
+  int step = 0;
+  Controls controls;
+  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();       // observed
+  Eigen::Vector3d theta_pred_rad = Eigen::Vector3d::Zero();  // the belief's Eq. 1 for these controls
+  StepCost cost, cumulative;  // Eq. 2 on the observed angles
+  double plan_s = 0;
+};
+
+struct LoopResult {
+  PlanStatus status = PlanStatus::cut_off;
+  std::string reason;
+  std::vector<LoopStep> steps;
+  double planning_s = 0;
+  long iterations = 0;
+  size_t nodes = 0;
+  int max_depth = 0;
+  int reversals = 0, pressure_reversals = 0;
+};
+
+// Called after the start and after every step, while the world still shows that step (so a
+// caller can record what only its world knows: the MuJoCo state, contacts).
+using Recorder = std::function<void(const LoopStep&)>;
+
+// Plans on `nominal` corrected by `estimator`, executes in `world`, observes, replans, until the
+// goal (judged on the nominal model), the step cap, the cut-off or an unreachable verdict.
+LoopResult run_loop(World& world, const Belief& nominal, Estimator& estimator, Planner& planner, const Stop& stop,
+                    const Recorder& record = nullptr);
+
+}  // namespace knuckle

@@ -1,0 +1,158 @@
+#include "knuckle/loop.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "knuckle/quasi_static.h"
+
+namespace knuckle {
+
+QuasiStaticWorld::QuasiStaticWorld(const Belief& truth, uint64_t seed) : problem_(truth), rng_(seed) {}
+
+Sensed QuasiStaticWorld::start() {
+  state_ = problem_.start();
+  return {problem_.angles_rad(state_), problem_.stiffness(state_)};
+}
+
+Sensed QuasiStaticWorld::execute(const Controls& c) {
+  Eigen::Vector3d k;
+  state_ = problem_.draw_step(state_, c.action, rng_, k);  // the executed step draws its own noise
+  return {problem_.angles_rad(state_), k};
+}
+
+MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree)
+    : settings_(settings), seed_(seed), reuse_(reuse_tree) {}
+
+SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step) {
+  if (!reuse_) {
+    Mcts<FingerProblem> mcts(prob, settings_, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
+    return mcts.search(root);
+  }
+  if (!tree_ || tree_problem_ != &prob) {
+    tree_ = std::make_unique<Mcts<FingerProblem>>(prob, settings_, Rng::derive(seed_, streams::kPlanner));
+    tree_problem_ = &prob;
+  }
+  return tree_->search(root);
+}
+
+SearchStats ReplayPlanner::choose(const FingerProblem&, const FingerState&, int step) {
+  SearchStats st;
+  st.action = step < static_cast<int>(actions_.size()) ? actions_[static_cast<size_t>(step)] : -1;
+  return st;
+}
+
+namespace {
+
+Controls controls_of(const FingerProblem& prob, const FingerState& s, int action) {
+  return {s.p, s.t, prob.pressures_psi(s), prob.tension_n(s), action};
+}
+
+}  // namespace
+
+LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estimator, Planner& planner, const Stop& stop,
+                    const Recorder& record) {
+  using clock = std::chrono::steady_clock;
+  LoopResult r;
+  // The nominal problem judges the goal and gives the control values; the planner plans on the
+  // belief the estimator corrects.
+  const FingerProblem nominal(nominal_belief);
+  const FingerParams& calibrated = world.finger();
+
+  Sensed seen = world.start();
+  Controls controls = controls_of(nominal, nominal.start(), -1);
+  estimator.observe(controls.p_psi, controls.t_n, seen.theta_rad, true);
+  {
+    LoopStep start;
+    start.controls = controls;
+    start.theta_rad = start.theta_pred_rad = seen.theta_rad;
+    r.steps.push_back(start);
+    if (record) record(start);
+  }
+  r.reason = unreachable_reason(nominal);
+  if (!r.reason.empty()) {
+    r.status = PlanStatus::unreachable;
+    return r;
+  }
+
+  // Gravity can push a goal that Eq. 1 just reaches out of reach (wrap from 45°). The loop says
+  // so, instead of dithering to the step cap, when the finger stands on a goal point of the
+  // nominal model (so the estimate is measured at the goal pose itself) and the corrected model has
+  // no goal on the lattice, for this many steps in a row. Only when the belief has no noise: under
+  // noise a lucky draw can still pass the goal test, and the step cap decides.
+  constexpr int kUnreachableSteps = 3;
+  int without_goal = 0;
+  for (int step = 0;; ++step) {
+    if (stop.at_goal && nominal.is_goal(nominal.observed(controls.p_idx, controls.t_idx, seen.theta_rad))) {
+      r.status = PlanStatus::reached;
+      break;
+    }
+    if (step >= stop.step_cap) {
+      r.status = PlanStatus::cut_off;
+      r.reason = "the step cap of " + std::to_string(stop.step_cap) + " steps was reached";
+      break;
+    }
+    if (std::chrono::duration<double>(clock::now() - stop.started).count() >= stop.cutoff_s) {
+      r.status = PlanStatus::cut_off;
+      r.reason = "the overall cut-off of " + std::to_string(stop.cutoff_s) + " s was reached";
+      break;
+    }
+    // Plan on the corrected belief; if the correction leaves it no goal on the lattice, plan on
+    // the nominal one (the correction is an estimate, the nominal verdict said reachable).
+    const Belief believed = estimator.corrected(nominal_belief);
+    const FingerProblem corrected(believed);
+    const bool judged = believed.finger.sigma == 0 && nominal.ideal_is_goal(controls.p_idx, controls.t_idx);
+    without_goal = judged && !corrected.target().exists ? without_goal + 1 : 0;
+    if (without_goal >= kUnreachableSteps) {
+      const Eigen::Vector3d b = estimator.offset_rad() * (180 / M_PI);
+      char off[160];
+      std::snprintf(off, sizeof off, "%.2f, %.2f, %.2f deg", b[0], b[1], b[2]);
+      const std::string why = unreachable_reason(corrected);
+      r.status = PlanStatus::unreachable;
+      r.reason = std::string("in the plant: with the angle offset ") + world.name() + " shows (" + off +
+                 ", what Eq. 1 leaves out, gravity above all) " + (why.empty() ? "no lattice point reaches the goal" : why);
+      break;
+    }
+    // An estimator that never corrects leaves the nominal problem, the same object every step
+    // (an MCTS planner may keep its tree).
+    const bool use_corrected = estimator.corrects() && corrected.target().exists;
+    const FingerProblem& prob = use_corrected ? corrected : nominal;
+    const FingerParams& prob_f = use_corrected ? believed.finger : nominal_belief.finger;
+    const FingerState root =
+        prob.observed(controls.p_idx, controls.t_idx, seen.theta_rad - calibrated.neutral_rad + prob_f.neutral_rad);
+    const SearchStats st = planner.choose(prob, root, step);
+    r.planning_s += st.seconds;
+    r.iterations += st.iterations;
+    r.nodes = std::max(r.nodes, st.nodes);
+    r.max_depth = std::max(r.max_depth, st.max_depth);
+    if (st.action < 0) {
+      r.status = PlanStatus::cut_off;
+      r.reason = "no action is available";
+      break;
+    }
+    // Exact control change (paper §III), executed in the world until settled.
+    const LoopStep& prev = r.steps.back();
+    const Sensed before = seen;
+    controls = controls_of(nominal, nominal.apply(root, st.action), st.action);
+    LoopStep row;
+    row.step = prev.step + 1;
+    row.controls = controls;
+    row.theta_pred_rad = joint_angles(prob_f, controls.p_psi, controls.t_n);
+    seen = world.execute(controls);
+    estimator.observe(controls.p_psi, controls.t_n, seen.theta_rad, false);
+    row.theta_rad = seen.theta_rad;
+    // Eq. 2 on what was observed: deflections from the calibrated neutral pose.
+    row.cost = step_cost(before.theta_rad - calibrated.neutral_rad, seen.theta_rad - calibrated.neutral_rad,
+                         seen.k_cost_nmm_per_rad, prev.controls.p_psi, controls.p_psi, nominal_belief.problem.gamma);
+    row.cumulative = {prev.cumulative.eq2 + row.cost.eq2, prev.cumulative.positive_work + row.cost.positive_work};
+    row.plan_s = st.seconds;
+    if (is_reversal(prev.controls.action, st.action)) {
+      ++r.reversals;
+      if (st.action < T_up) ++r.pressure_reversals;
+    }
+    r.steps.push_back(row);
+    if (record) record(row);
+  }
+  return r;
+}
+
+}  // namespace knuckle
