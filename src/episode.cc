@@ -64,7 +64,7 @@ EpisodeResult run_episode(const Scenario& s) {
   Belief believed = nominal_belief(s);
   believed.finger.sigma = sigma_believed(s);
   const std::unique_ptr<Estimator> estimator = make_estimator(s.planner, s.finger, sigma_believed(s));
-  MctsPlanner planner(MctsSettings::from(s.planner), s.planner.seed, /*reuse_tree=*/false);  // the belief moves
+  MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false);  // the belief moves
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const LoopStep& w) {
     EpisodeRow row;
     row.step = w.step;

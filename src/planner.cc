@@ -67,7 +67,7 @@ PlanResult plan_mcts(const Belief& belief, const PlannerParams& pl) {
   // never changes, so one tree serves the whole run.
   QuasiStaticWorld world(belief, Rng::derive(pl.seed, streams::kQuasiStaticWorld));
   NominalModel estimator;
-  MctsPlanner planner(MctsSettings::from(pl), pl.seed, /*reuse_tree=*/true);
+  MctsPlanner planner(pl.mcts, pl.seed, /*reuse_tree=*/true);
   const LoopResult lr = run_loop(world, belief, estimator, planner, stop);
   PlanResult r;
   r.method = "mcts";

@@ -111,7 +111,7 @@ TEST(MctsToy, FindsTheDijkstraOptimumAroundTheWall) {
     m.rollout_depth = 40;
     int steps = 0;
     const double cost = run(g, m, 5, &steps);
-    EXPECT_NEAR(cost, opt, 1e-9) << "rollout " << to_string(rp);
+    EXPECT_NEAR(cost, opt, 1e-9) << "rollout " << static_cast<int>(rp);
   }
 }
 

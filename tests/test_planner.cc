@@ -89,7 +89,7 @@ TEST(Planner, DifferentSeedsUnderNoiseGiveDifferentTraces) {
 
 TEST(Planner, SampledNoiseModelAlsoPlansAndIsSeeded) {
   Scenario s = grasp("pinch");
-  s.planner.noise = NoiseModel::sampled;
+  s.planner.mcts.noise = NoiseModel::sampled;
   const PlanResult r = plan_mcts(s);  // σ = 0: sampling changes nothing
   EXPECT_EQ(r.status, PlanStatus::reached);
   EXPECT_NEAR(r.total().positive_work, plan_optimal(s).total().positive_work, 1e-9);

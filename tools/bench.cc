@@ -60,14 +60,14 @@ int run_bench(const BenchOptions& o) {
       {"knuckle", 0.0, CostMode::eq2, nullptr},
   };
   if (o.ablation) {
-    variants.push_back({"mean-backup", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.backup = Backup::mean; }});
-    variants.push_back({"mean-backup", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.backup = Backup::mean; }});
-    variants.push_back({"eps-greedy", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.rollout = RolloutPolicy::epsilon_greedy; s.planner.epsilon = 0.2; }});
-    variants.push_back({"eps-greedy", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.rollout = RolloutPolicy::epsilon_greedy; s.planner.epsilon = 0.2; }});
-    variants.push_back({"random-rollout", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.rollout = RolloutPolicy::random; }});
-    variants.push_back({"sampled-noise", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.noise = NoiseModel::sampled; }});
-    variants.push_back({"greedy-only", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.iterations = 1; }});
-    variants.push_back({"greedy-only", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.iterations = 1; }});
+    variants.push_back({"mean-backup", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.backup = Backup::mean; }});
+    variants.push_back({"mean-backup", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.backup = Backup::mean; }});
+    variants.push_back({"eps-greedy", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.rollout = RolloutPolicy::epsilon_greedy; s.planner.mcts.epsilon = 0.2; }});
+    variants.push_back({"eps-greedy", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.rollout = RolloutPolicy::epsilon_greedy; s.planner.mcts.epsilon = 0.2; }});
+    variants.push_back({"random-rollout", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.rollout = RolloutPolicy::random; }});
+    variants.push_back({"sampled-noise", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.noise = NoiseModel::sampled; }});
+    variants.push_back({"greedy-only", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.iterations = 1; }});
+    variants.push_back({"greedy-only", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.iterations = 1; }});
   }
 
   std::vector<Row> rows;

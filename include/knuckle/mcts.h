@@ -33,8 +33,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "knuckle/mcts_settings.h"
 #include "knuckle/rng.h"
-#include "knuckle/scenario.h"
 
 namespace knuckle {
 
@@ -50,33 +50,6 @@ concept MctsProblem = requires(const P& p, const typename P::State& s, int a, Rn
   { p.successor_key(s, a) } -> std::same_as<uint64_t>;  // the key `step` will land on
   { p.greedy_action(s) } -> std::same_as<int>;          // the problem's default policy
   { p.terminal_penalty(s) } -> std::convertible_to<double>;
-};
-
-struct MctsSettings {
-  int iterations = 150;          // per search (0: time budget only)
-  double time_budget_s = 0.0;    // per search (0: none)
-  double exploration = 2.0;      // C in  Q − C sqrt(ln N_parent / N_child)  (cost units)
-  int tree_depth = 30;
-  RolloutPolicy rollout = RolloutPolicy::greedy;
-  double epsilon = 0.1;
-  int rollout_depth = 250;
-  NoiseModel noise = NoiseModel::expected;
-  Backup backup = Backup::min;
-  size_t max_nodes = 4'000'000;  // the table is cleared before a search that would exceed it
-
-  static MctsSettings from(const PlannerParams& p) {
-    MctsSettings m;
-    m.iterations = p.iterations;
-    m.time_budget_s = p.time_per_step_s;
-    m.exploration = p.exploration;
-    m.tree_depth = p.tree_depth;
-    m.rollout = p.rollout;
-    m.epsilon = p.epsilon;
-    m.rollout_depth = p.rollout_depth;
-    m.noise = p.noise;
-    m.backup = p.backup;
-    return m;
-  }
 };
 
 struct SearchStats {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "knuckle/errors.h"
+#include "knuckle/mcts_settings.h"
 
 namespace knuckle {
 
@@ -53,36 +54,20 @@ struct ProblemParams {
   double gamma = 20.0;              // γ of Eq. 2, N·mm/psi²
 };
 
-enum class RolloutPolicy { greedy, random, epsilon_greedy };
-enum class Backup { min, mean };
-enum class NoiseModel { expected, sampled };
 
 struct PlannerParams {
-  int iterations = 150;          // per real step (0: only the time budget counts)
-  double time_per_step_s = 0.0;  // 0: no time budget (a time budget makes plans machine-dependent)
-  double exploration = 2.0;      // UCT constant C, N·mm
-  int tree_depth = 30;           // longest selection path from the root
-  RolloutPolicy rollout = RolloutPolicy::greedy;
-  double epsilon = 0.1;          // for epsilon_greedy
-  int rollout_depth = 250;       // rollout steps before the terminal penalty is charged
-  // How the planner treats stiffness noise (mcts.h says why):
-  // expected: averaged in closed form (noise-free step costs, exact goal probability per state);
-  // sampled: every tree step and rollout draws its noise, like the paper's Algorithm 1.
-  NoiseModel noise = NoiseModel::expected;
+  // The MCTS's own settings, as the MCTS declares them (keys planner.iterations, time_per_step_s,
+  // exploration, tree_depth, rollout, epsilon, rollout_depth, noise, backup).
+  MctsSettings mcts;
   double terminal_penalty_per_deg = 10.0;  // N·mm per degree left to the goal
-  Backup backup = Backup::min;
   // Added to every step of the planner's objective only (never to reported costs). Eq. 2 makes
   // the first step off zero pressure or zero tension free, so without it an undo-redo cycle ties
   // with progress and the planner wanders; 0.01 N·mm × ~80 steps is below 1 % of a grasp's cost.
-  double step_penalty_nmm = 0.01;   // min: Bellman backup of the best child; mean: the paper's average
+  double step_penalty_nmm = 0.01;
   int step_cap = 600;            // real steps before the run is cut off
-  // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows.
-  // A per-joint angle offset absorbs what Eq. 1 leaves out (gravity above all). It is a scalar
-  // Kalman filter on the residual (observed − model at the current controls): the offset may
-  // drift by offset_drift_deg per step (its process noise; 0 turns the offset off), the residual
-  // is as noisy as the model says (σ × the ideal deflection). At σ = 0 it follows the residual.
-  // adapt_stiffness: estimate each knuckle's stiffness factor too, Eq. 1 solved for K (ridge
-  // least squares over the observed steps, with forgetting).
+  // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows
+  // (estimator.h): offset_drift_deg is the OffsetFilter's drift per step (0 turns it off);
+  // adapt_stiffness picks the StiffnessFit, Eq. 1 solved for K.
   double offset_drift_deg = 0.2;
   bool adapt_stiffness = false;
   double cutoff_s = 100.0;       // the paper's overall cut-off, wall seconds
