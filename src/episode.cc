@@ -58,7 +58,7 @@ EpisodeResult run_episode(const Scenario& s) {
   stop.step_cap = s.planner.step_cap;
   stop.cutoff_s = s.planner.cutoff_s;
   EpisodeResult r;
-  Plant plant(s);
+  Plant plant(plant_world(s));
   r.plant_factor = plant.stiffness_factor();
   MujocoWorld world(plant, s.finger);
   Belief believed = nominal_belief(s);

@@ -69,12 +69,12 @@ GraspResult run_grasp(const Scenario& s) {
   r.plan_status = plan.status;
   r.reason = plan.reason;
 
-  Plant gripper(s);
-  Scenario free_s = s;  // the same world with the free finger's model
-  free_s.gripper.enabled = false;
-  free_s.finger.sigma = 0;  // given the left finger's drawn stiffness each step instead
-  free_s.plant.model_path = free_model_path(s);
-  Plant free(free_s);
+  Plant gripper(plant_world(s));
+  PlantWorld free_world = plant_world(s);  // a lone finger (finger.xml) in the same world
+  free_world.gripper.enabled = false;
+  free_world.finger.sigma = 0;  // given the left finger's drawn stiffness each step instead
+  free_world.plant.model_path = free_model_path(s);
+  Plant free(free_world);
   GripperWorld world(gripper, free, s.finger);
 
   // Executed open loop: the plan's actions as they are, to its end (the planner cannot tell

@@ -47,7 +47,16 @@ std::string mujoco_version() {
   return std::to_string(v / 100) + "." + std::to_string(v / 10 % 10) + "." + std::to_string(v % 10);
 }
 
-Plant::Plant(const Scenario& s) : s_(s), rng_(Rng::derive(s.planner.seed, streams::kPlant)) {
+PlantWorld plant_world(const Scenario& s) {
+  PlantWorld w;
+  w.finger = s.finger;
+  w.plant = s.plant;
+  w.gripper = s.gripper;
+  w.seed = s.planner.seed;
+  return w;
+}
+
+Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPlant)) {
   install_mujoco_handlers();
   const std::string& path = s_.plant.model_path;
   char err[1024] = "";

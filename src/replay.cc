@@ -34,7 +34,7 @@ std::vector<ControlRow> read_trace_controls(const std::string& path, const Scena
 
 ReplayResult replay(Plant& plant, const std::vector<ControlRow>& controls) {
   const auto t0 = std::chrono::steady_clock::now();
-  const FingerParams& f = plant.scenario().finger;
+  const FingerParams& f = plant.world().finger;
   ReplayResult r;
   Observation o = plant.reset();
   for (size_t i = 0; i < controls.size(); ++i) {

@@ -14,13 +14,13 @@ double deg(double r) { return r * 180 / M_PI; }
 TEST(Gripper, LoadsWithoutWarningAndWithoutAnObjectBothFingersMatchTheSingleFinger) {
   Scenario s = gripper("pinch");
   s.gripper.object = "none";
-  Plant g(s);  // a MuJoCo warning on load or in any step throws
+  Plant g(plant_world(s));  // a MuJoCo warning on load or in any step throws
   EXPECT_TRUE(g.is_gripper());
   EXPECT_EQ(g.finger_count(), 2);
   Scenario single = s;
   single.gripper.enabled = false;
   single.plant.model_path = KNUCKLE_MODELS "/finger.xml";
-  Plant f(single);
+  Plant f(plant_world(single));
   for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 0.0}, std::pair{Eigen::Vector3d(0, 1.25, 2.25), 60.0},
                              std::pair{Eigen::Vector3d(2, 0, 1), 90.0}}) {
     const Observation a = g.execute(p, t), b = f.execute(p, t);
@@ -54,7 +54,7 @@ INSTANTIATE_TEST_SUITE_P(Grasps, GripperGrasp, ::testing::Values("pinch", "wrap"
 
 TEST(Gripper, AnOpenGripperLiftedDropsTheObject) {
   const Scenario s = gripper("pinch");
-  Plant g(s);
+  Plant g(plant_world(s));
   const double obj0 = g.object_pos()[2], palm0 = g.palm_z();
   g.lift(0.05, 1.0, 0.5);
   EXPECT_GT(g.palm_z() - palm0, 0.045);

@@ -32,7 +32,7 @@ double deg(double rad) { return rad * 180.0 / M_PI; }
 
 TEST(Plant, BothModelsLoadWithoutWarningAndStartAtTheNeutralPose) {
   for (const char* model : {"finger.xml", "finger_spatial.xml"}) {
-    Plant p(pinch(false, model));
+    Plant p(plant_world(pinch(false, model)));
     const Observation o = p.observe();
     EXPECT_NEAR(deg(o.theta_rad[0]), 50.0, 1e-6) << model;
     EXPECT_NEAR(deg(o.theta_rad[1]), 0.0, 1e-6) << model;
@@ -43,7 +43,7 @@ TEST(Plant, BothModelsLoadWithoutWarningAndStartAtTheNeutralPose) {
 
 TEST(Plant, GravityOffSettledAnglesEqualEq1OnAGridIncludingTheCorners) {
   const Scenario s = pinch(false);
-  Plant plant(s);
+  Plant plant(plant_world(s));
   const double ps[] = {0.0, 2.5, 5.0};
   const double ts[] = {0.0, 30.0, 60.0, 90.0};
   int n = 0;
@@ -65,7 +65,7 @@ TEST(Plant, GravityOffSettledAnglesEqualEq1OnAGridIncludingTheCorners) {
 
 TEST(Plant, GravityOnTorquesBalanceAndTheOffsetIsGravityOverStiffness) {
   const Scenario s = pinch(true);
-  Plant plant(s);
+  Plant plant(plant_world(s));
   for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 0.0}, std::pair{Eigen::Vector3d(1, 2, 3), 40.0},
                              std::pair{Eigen::Vector3d(0, 1.25, 2.25), 60.0}}) {
     const Observation o = plant.execute(p, t);
@@ -89,14 +89,14 @@ TEST(Plant, TooShortADwellLeavesTheFingerShortOfTheQuasiStaticAngle) {
   const Eigen::Vector3d p(0, 1.25, 2.25);
   const Eigen::Vector3d eq1 = joint_angles(s.finger, p, 60.0);
   {
-    Plant plant(s);
+    Plant plant(plant_world(s));
     const Observation o = plant.execute(p, 0.0);  // pressurise first, slack tendon
     ASSERT_TRUE(o.settled);
     const Observation quick = plant.execute(p, 60.0, 0.02);  // a 60 N step, 20 ms
     EXPECT_FALSE(quick.settled);
     EXPECT_GT(deg(eq1[0] - quick.theta_rad[0]), 1.0) << "short by " << deg(eq1[0] - quick.theta_rad[0]) << " deg";
   }
-  Plant plant(s);
+  Plant plant(plant_world(s));
   plant.execute(p, 0.0);
   const Observation full = plant.execute(p, 60.0);
   ASSERT_TRUE(full.settled);
@@ -107,7 +107,7 @@ TEST(Plant, TooShortADwellLeavesTheFingerShortOfTheQuasiStaticAngle) {
 TEST(Plant, PressureFilterDelaysTheResponseByItsTimeConstant) {
   Scenario s = pinch(false);
   s.plant.fill_time_s = 0.2;
-  Plant plant(s);
+  Plant plant(plant_world(s));
   const Eigen::Vector3d p0(0, 0, 0), p1(0, 0, 5);
   plant.execute(p0, 60.0);
   const double dt = plant.timestep_s();
@@ -133,7 +133,7 @@ TEST(Plant, PressureFilterDelaysTheResponseByItsTimeConstant) {
 }
 
 TEST(Plant, SpatialTendonArmsAreOneMillimetreWhileWrappedThenBowstring) {
-  Plant plant(pinch(false, "finger_spatial.xml"));
+  Plant plant(plant_world(pinch(false, "finger_spatial.xml")));
   mjData* d = mj_makeData(plant.model());
   for (double a : {-10.0, 0.0, 30.0, 60.0, 83.0, 90.0, 100.0, 110.0}) {
     for (int j = 0; j < 3; ++j) d->qpos[j] = a * M_PI / 180;
@@ -148,7 +148,7 @@ TEST(Plant, SpatialTendonArmsAreOneMillimetreWhileWrappedThenBowstring) {
 
 TEST(Plant, SpatialTendonPartsFromEq1BeyondEightyFourDegrees) {
   const Scenario s = pinch(false, "finger_spatial.xml");
-  Plant plant(s);
+  Plant plant(plant_world(s));
   // T = 30 N: every joint stays below 83.6°, the tendon wraps, Eq. 1 holds.
   Observation o = plant.execute(Eigen::Vector3d::Zero(), 30.0);
   EXPECT_LT(deg((o.theta_rad - joint_angles(s.finger, Eigen::Vector3d::Zero(), 30.0)).cwiseAbs().maxCoeff()), 0.05);
@@ -170,7 +170,7 @@ TEST(Plant, PerEpisodeNoiseMatchesEq1WithTheDrawnStiffness) {
   Scenario s = pinch(false);
   s.finger.sigma = 0.10;
   s.plant.noise = PlantNoise::per_episode;
-  Plant plant(s);
+  Plant plant(plant_world(s));
   const Eigen::Vector3d f = plant.stiffness_factor();
   EXPECT_GT((f - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff(), 1e-3);  // something was drawn
   for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 1, 2), 50.0}, std::pair{Eigen::Vector3d(3, 0, 5), 80.0}}) {
@@ -185,7 +185,7 @@ TEST(Plant, PerEpisodeNoiseMatchesEq1WithTheDrawnStiffness) {
   plant.reset();
   EXPECT_NE(plant.stiffness_factor(), f);
   s.plant.noise = PlantNoise::per_action;
-  Plant per_action(s);
+  Plant per_action(plant_world(s));
   per_action.execute(Eigen::Vector3d::Zero(), 10.0);
   const Eigen::Vector3d f1 = per_action.stiffness_factor();
   per_action.execute(Eigen::Vector3d::Zero(), 11.0);
@@ -195,7 +195,7 @@ TEST(Plant, PerEpisodeNoiseMatchesEq1WithTheDrawnStiffness) {
 TEST(Plant, SameSeedSameNoise) {
   Scenario s = pinch(false);
   s.finger.sigma = 0.10;
-  Plant a(s), b(s);
+  Plant a(plant_world(s)), b(plant_world(s));
   EXPECT_EQ(a.execute(Eigen::Vector3d(1, 1, 1), 20).theta_rad, b.execute(Eigen::Vector3d(1, 1, 1), 20).theta_rad);
 }
 
@@ -223,7 +223,7 @@ class BadModels : public ::testing::Test {
     Scenario s = pinch(false);
     s.plant.model_path = path;
     try {
-      Plant p(s);
+      Plant p(plant_world(s));
     } catch (const PlantError& e) {
       return e.what();
     }
@@ -266,7 +266,7 @@ TEST_F(BadModels, AnUnstableSimulationIsAnErrorNotAWarning) {
   s.plant.settle_hold_s = 0.5;
   bool threw = false;
   try {
-    Plant p(s);
+    Plant p(plant_world(s));
     p.execute(Eigen::Vector3d(5, 5, 5), 150.0);
   } catch (const SimulationError& e) {
     threw = true;
@@ -309,11 +309,11 @@ TEST(Replay, PlannedPinchHoldsWithoutGravityAndPartsWithIt) {
   }
   const std::vector<ControlRow> rows = read_trace_controls(trace, pinch(false));
   ASSERT_EQ(rows.size(), 75u);
-  Plant off(pinch(false));
+  Plant off(plant_world(pinch(false)));
   const ReplayResult a = replay(off, rows);
   EXPECT_EQ(a.unsettled, 0);
   EXPECT_LT(deg(a.max_abs_diff_rad.maxCoeff()), 0.05);
-  Plant on(pinch(true));
+  Plant on(plant_world(pinch(true)));
   const ReplayResult b = replay(on, rows);
   EXPECT_GT(deg(b.max_abs_diff_rad[0]), 1.0);  // gravity: the quasi-static model's main error here
   fs::remove(trace);

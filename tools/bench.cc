@@ -174,7 +174,7 @@ int run_bench(const BenchOptions& o) {
     std::vector<double> ratio, per_action;
     double sim = 0;
     for (int k = 0; k < 3; ++k) {
-      Plant plant(s);
+      Plant plant(plant_world(s));
       const ReplayResult rr = replay(plant, controls);
       ratio.push_back(rr.sim_s / rr.wall_s);
       per_action.push_back(1e3 * rr.wall_s / opt.steps());

@@ -275,7 +275,7 @@ struct ReplayCommand : Command {
     if (!model.empty()) s.plant.model_path = model;
     if (gravity) s.plant.gravity = *gravity;
     const std::vector<ControlRow> controls = read_trace_controls(trace, s);
-    Plant plant(s);
+    Plant plant(plant_world(s));
     const ReplayResult r = replay(plant, controls);
     std::cout << replay_table(r);
     if (!out.empty()) write_file_atomic(out, replay_csv(r));

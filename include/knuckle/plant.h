@@ -61,10 +61,22 @@ void install_mujoco_handlers();
 // Warnings MuJoCo reported on this thread since the last call, and clears them.
 std::string take_mujoco_warnings();
 
+// What the MuJoCo world is (docs/DESIGN.md §6), apart from what the planner believes: the finger
+// as built (its calibration, and finger.sigma: the stiffness error its knuckles draw), the MJCF
+// model and its physics (plant), the gripper and its object, and the seed of its own draws. The plant
+// reads this and nothing else of a scenario.
+struct PlantWorld {
+  FingerParams finger;
+  PlantParams plant;
+  GripperParams gripper;          // enabled: the two-finger gripper, its object and its lift
+  uint64_t seed = 1;              // streams::kPlant is drawn from it
+};
+PlantWorld plant_world(const Scenario& s);
+
 class Plant {
  public:
-  // Loads `s.plant.model_path` and writes the scenario onto the loaded model. Throws PlantError.
-  explicit Plant(const Scenario& s);
+  // Loads `w.plant.model_path` and writes the world onto the loaded model. Throws PlantError.
+  explicit Plant(const PlantWorld& w);
   ~Plant();
   Plant(const Plant&) = delete;
   Plant& operator=(const Plant&) = delete;
@@ -104,7 +116,7 @@ class Plant {
 
   const mjModel_* model() const { return m_; }
   const mjData_* data() const { return d_; }
-  const Scenario& scenario() const { return s_; }
+  const PlantWorld& world() const { return s_; }
   double timestep_s() const;
 
  private:
@@ -121,7 +133,7 @@ class Plant {
   void check_warnings() const;
   void settle(double dwell_s, Observation& o);
 
-  Scenario s_;
+  PlantWorld s_;
   mjModel_* m_ = nullptr;
   mjData_* d_ = nullptr;
   std::vector<Finger> fingers_;
