@@ -41,8 +41,13 @@ namespace {
 class FrameSink {
  public:
   explicit FrameSink(const RenderOptions& o) : o_(o) {
-    if (o.fps <= 0 || o.fps > 240) throw RenderError("frame rate " + std::to_string(o.fps) + " is outside (0, 240] fps");
-    if (o.frames_per_step < 1) throw RenderError("frames per step must be at least 1");
+    if (o.fps <= 0 || o.fps > kMaxFps) {
+      char b[96];
+      std::snprintf(b, sizeof b, "frame rate %g is outside (0, %g] fps", o.fps, kMaxFps);
+      throw RenderError(b);
+    }
+    if (o.frames_per_step < 1 || o.frames_per_step > kMaxFramesPerStep)
+      throw RenderError("frames per step must be in [1, " + std::to_string(kMaxFramesPerStep) + "]");
     for (const std::string* p : {&o.mp4, &o.gif, &o.still})
       if (!p->empty()) check_output_file(*p);
     // A folder of frames replaces only an earlier folder of frames (files.h).
@@ -94,17 +99,7 @@ std::vector<double> lerp(const std::vector<double>& a, const std::vector<double>
 
 RenderOptions render_options(const Scenario& s) {
   RenderOptions o;
-  o.width = s.render.width;
-  o.height = s.render.height;
-  o.fps = s.render.fps;
-  o.frames_per_step = s.render.frames_per_step;
-  o.camera = s.gripper.enabled ? gripper_camera() : CameraSettings{};
-  if (s.render.camera_set) {
-    o.camera.lookat = s.render.camera_lookat_m;
-    o.camera.distance_m = s.render.camera_distance_m;
-    o.camera.azimuth_deg = s.render.camera_azimuth_deg;
-    o.camera.elevation_deg = s.render.camera_elevation_deg;
-  }
+  static_cast<RenderSettings&>(o) = s.render;
   return o;
 }
 
@@ -114,7 +109,7 @@ int frame_count(int n_steps, const RenderOptions& o) {
 
 RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
   FrameSink sink(o);
-  Renderer renderer(e.scenario.plant.model_path, o.width, o.height, o.camera);
+  Renderer renderer(e.scenario.plant.model_path, o.width, o.height, o.view(e.scenario.gripper.enabled));
   sink.open();
   const Scenario& s = e.scenario;
   const int n = static_cast<int>(e.steps.size()) - 1;
@@ -149,7 +144,7 @@ RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
 
 RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOptions& o) {
   FrameSink sink(o);
-  Renderer renderer(s.plant.model_path, o.width, o.height, o.camera);
+  Renderer renderer(s.plant.model_path, o.width, o.height, o.view(s.gripper.enabled));
   sink.open();
   const int nq = renderer.nq();
   auto qpos_of = [&](const std::vector<double>& st) { return std::vector<double>(st.begin() + 1, st.begin() + 1 + nq); };

@@ -419,24 +419,30 @@ const std::vector<Key>& schema() {
     v.push_back(number("plant", "settle_hold_s", KREF(double, plant.settle_hold_s), any()));  // < dwell_s: validate()
     v.push_back(choice("plant", "noise", KREF(PlantNoise, plant.noise), kPlantNoises));
     // render: how episodes are drawn; a camera key leaves the model's default view.
-    v.push_back(whole<int>("render", "width", KREF(int, render.width), 16, 8192));
-    v.push_back(whole<int>("render", "height", KREF(int, render.height), 16, 8192));
-    v.push_back(number("render", "fps", KREF(double, render.fps), Range{0, 240, true, false, "a frame rate", ""}));
-    v.push_back(whole<int>("render", "frames_per_step", KREF(int, render.frames_per_step), 1, 100));
+    v.push_back(whole<int>("render", "width", KREF(int, render.width), kMinPixels, kMaxPixels));
+    v.push_back(whole<int>("render", "height", KREF(int, render.height), kMinPixels, kMaxPixels));
+    v.push_back(number("render", "fps", KREF(double, render.fps), Range{0, kMaxFps, true, false, "a frame rate", ""}));
+    v.push_back(whole<int>("render", "frames_per_step", KREF(int, render.frames_per_step), 1, kMaxFramesPerStep));
+    // A camera key sets the camera, starting from the finger's default view; unset, it is the model's.
+    auto cam = [](Scenario& s) -> CameraSettings& {
+      if (!s.render.camera) s.render.camera = CameraSettings{};
+      return *s.render.camera;
+    };
+    static Ref<CameraSettings> camera_ref = +cam;
     std::vector<Key> camera = {
-        vector3("render", "camera_lookat_m", KREF(Eigen::Vector3d, render.camera_lookat_m), any()),
-        number("render", "camera_distance_m", KREF(double, render.camera_distance_m), above(0, "a distance", "m")),
-        number("render", "camera_azimuth_deg", KREF(double, render.camera_azimuth_deg), any()),
-        number("render", "camera_elevation_deg", KREF(double, render.camera_elevation_deg), any())};
-    for (Key& c : camera) {
-      auto read = c.read;
-      c.read = [read](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) {
-        read(r, n, s, key);
-        s.render.camera_set = true;
+        vector3("render", "camera_lookat_m", [](Scenario& s) -> Eigen::Vector3d& { return camera_ref(s).lookat; }, any()),
+        number("render", "camera_distance_m", [](Scenario& s) -> double& { return camera_ref(s).distance_m; },
+               above(0, "a distance", "m")),
+        number("render", "camera_azimuth_deg", [](Scenario& s) -> double& { return camera_ref(s).azimuth_deg; }, any()),
+        number("render", "camera_elevation_deg", [](Scenario& s) -> double& { return camera_ref(s).elevation_deg; }, any())};
+    for (Key& c : camera) {  // checked and written only when set
+      auto check = c.check;
+      c.check = [check](const Scenario& s, const std::string& file, const std::string& key) {
+        if (s.render.camera) check(s, file, key);
       };
       auto write = c.write;
       c.write = [write](YamlOut& y, const Scenario& s) {
-        if (s.render.camera_set) write(y, s);
+        if (s.render.camera) write(y, s);
       };
       v.push_back(c);
     }

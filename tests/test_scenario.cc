@@ -89,7 +89,7 @@ TEST(Scenario, ShippedFilesLoadWithTheirGoals) {
   EXPECT_NEAR(rad2deg(w.goal.angles_rad[1]), 40.0, 1e-12);
   EXPECT_EQ(p.render.width, 1280);
   EXPECT_EQ(p.render.fps, 30);
-  EXPECT_FALSE(p.render.camera_set);
+  EXPECT_FALSE(p.render.camera.has_value());
   const Scenario g = load_scenario(KNUCKLE_MODELS "/gripper_wrap.yaml");
   EXPECT_TRUE(g.gripper.enabled);
   EXPECT_EQ(g.gripper.object, "can");

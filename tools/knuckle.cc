@@ -233,10 +233,10 @@ struct RenderCommand : Command {
     app.add_option("--gif", outputs.gif, "animated GIF");
     app.add_option("--frames", outputs.frames_dir, "PNG stills, one per frame, into this folder (needs no ffmpeg)");
     app.add_option("--still", outputs.still, "PNG of the final pose");
-    app.add_option("--width", width, "pixels (default: the scenario's render.width)")->check(CLI::Range(16, 8192));
-    app.add_option("--height", height, "pixels (default: render.height)")->check(CLI::Range(16, 8192));
-    app.add_option("--fps", fps, "frames per second (default: render.fps)")->check(CLI::Range(1.0, 240.0));
-    app.add_option("--frames-per-step", frames_per_step, "frames per executed step")->check(CLI::Range(1, 100));
+    app.add_option("--width", width, "pixels (default: the scenario's render.width)")->check(CLI::Range(kMinPixels, kMaxPixels));
+    app.add_option("--height", height, "pixels (default: render.height)")->check(CLI::Range(kMinPixels, kMaxPixels));
+    app.add_option("--fps", fps, "frames per second (default: render.fps)")->check(CLI::Range(1.0, kMaxFps));
+    app.add_option("--frames-per-step", frames_per_step, "frames per executed step")->check(CLI::Range(1, kMaxFramesPerStep));
   }
   int run() override {
     const RecordedEpisode e = read_run_folder(run_dir);

@@ -14,16 +14,12 @@ namespace knuckle {
 
 RecordedEpisode record(const Scenario& s, const EpisodeResult& r);
 
-struct RenderOptions {
-  int width = 1280, height = 720;
-  double fps = 30;
-  int frames_per_step = 3;  // frames per executed step, the pose interpolated between settled states
-  double hold_end_s = 1.0;  // the final pose held this long
-  std::string mp4, gif, frames_dir, still;  // outputs; any may be empty
-  CameraSettings camera;
+// The settings (the scenario's, then the flags') and the outputs; any output may be empty.
+struct RenderOptions : RenderSettings {
+  std::string mp4, gif, frames_dir, still;
 };
 
-// The scenario's `render:` section as options; `gripper` picks the gripper's default camera.
+// The scenario's `render:` section as options, with no outputs.
 RenderOptions render_options(const Scenario& s);
 
 struct RenderStats {

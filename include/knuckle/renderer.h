@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "knuckle/errors.h"
+#include "knuckle/render_settings.h"
 
 namespace knuckle {
 
@@ -19,26 +20,6 @@ class RenderError : public InputError {
  public:
   using InputError::InputError;
 };
-
-struct CameraSettings {
-  // A side view of the finger's plane (x–z): looking along +y, x to the right, z up. The fixed
-  // frame holds the finger's whole reach: the base is at z = 0.12 m and 0.11 m of links can point
-  // anywhere from straight out (+x) to curled back (−x); 45° of field of view at 0.33 m shows
-  // 0.27 m × 0.49 m around the base (tested at the joint limits).
-  Eigen::Vector3d lookat{0.0, 0.0, 0.11};
-  double distance_m = 0.33;
-  double azimuth_deg = 90;
-  double elevation_deg = -4;
-};
-
-// The gripper seen from the side: palm, both fingers, the object and the lift.
-inline CameraSettings gripper_camera() {
-  CameraSettings c;
-  c.lookat = Eigen::Vector3d(0.0, 0.0, 0.195);
-  c.distance_m = 0.36;
-  c.elevation_deg = -6;
-  return c;
-}
 
 struct Frame {
   std::vector<double> qpos;                      // the model's qpos as simulated

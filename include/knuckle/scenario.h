@@ -11,6 +11,7 @@
 
 #include "knuckle/errors.h"
 #include "knuckle/mcts_settings.h"
+#include "knuckle/render_settings.h"
 
 namespace knuckle {
 
@@ -104,16 +105,6 @@ struct GripperParams {
   double max_slip_mm = 10;       // held: the object rose with the palm to within this
 };
 
-// How episodes are drawn (issue 5). Flags of `knuckle render` / `episode --video` override these.
-struct RenderParams {
-  int width = 1280, height = 720;  // pixels (at most the model's offscreen buffer)
-  double fps = 30;
-  int frames_per_step = 3;
-  bool camera_set = false;  // false: the model's default side view (the finger's, or the gripper's)
-  Eigen::Vector3d camera_lookat_m = Eigen::Vector3d(0, 0, 0.11);
-  double camera_distance_m = 0.33, camera_azimuth_deg = 90, camera_elevation_deg = -4;
-};
-
 struct Scenario {
   std::string source = "<defaults>";  // file the scenario came from (for messages)
   FingerParams finger;
@@ -122,7 +113,7 @@ struct Scenario {
   PlannerParams planner;
   PlantParams plant;
   GripperParams gripper;
-  RenderParams render;
+  RenderSettings render;  // render_settings.h
 };
 
 // Reads and validates a scenario file; throws ScenarioError naming file, key and expectation.
