@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "knuckle/episode.h"
+#include "knuckle/json.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
 #include "knuckle/plant.h"
@@ -71,7 +72,7 @@ int run_bench(const BenchOptions& o) {
   }
 
   std::vector<Row> rows;
-  std::ostringstream opt_json, plant_json;
+  Json opt_json = Json::array(), plant_json = Json::array();
   std::printf("exact lattice optimum (Dijkstra, positive_work; time is the median of 3 runs)\n");
   std::printf("%-6s %10s %10s %6s %12s %10s\n", "grasp", "pw N·mm", "eq2 N·mm", "steps", "settled", "time s");
   for (const char* grasp : {"pinch", "wrap"}) {
@@ -85,9 +86,8 @@ int run_bench(const BenchOptions& o) {
     const double t_opt = stat(times).median;
     std::printf("%-6s %10.3f %10.3f %6d %12ld %10.3f\n", grasp, opt.total().positive_work, opt.total().eq2,
                 opt.steps(), opt.iterations, t_opt);
-    opt_json << (opt_json.tellp() > 0 ? ", " : "") << "{\"grasp\": \"" << grasp
-             << "\", \"positive_work_nmm\": " << opt.total().positive_work << ", \"eq2_nmm\": " << opt.total().eq2
-             << ", \"steps\": " << opt.steps() << ", \"time_s\": " << t_opt << "}";
+    opt_json.push_back({{"grasp", grasp}, {"positive_work_nmm", opt.total().positive_work}, {"eq2_nmm", opt.total().eq2},
+                        {"steps", opt.steps()}, {"time_s", t_opt}});
 
     for (const Variant& v : variants) {
       Row row;
@@ -140,8 +140,7 @@ int run_bench(const BenchOptions& o) {
   std::printf("%-6s %-14s %5s %-13s %7s %17s %17s %6s %6s %8s %8s %9s %9s %10s\n", "grasp", "variant", "sigma",
               "planner cost", "reached", "pos. work N·mm", "eq2 N·mm", "ratio", "steps", "revers.", "p-revers.",
               "mean s", "median s", "iter/s");
-  std::ostringstream js;
-  js << "{\"seeds\": " << o.seeds << ", \"optimum\": [" << opt_json.str() << "], \"rows\": [";
+  Json js = {{"seeds", o.seeds}, {"optimum", opt_json}, {"rows", Json::array()}};
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     char reached[16];
@@ -150,16 +149,14 @@ int run_bench(const BenchOptions& o) {
                 r.grasp.c_str(), r.variant.c_str(), r.sigma, r.cost.c_str(), reached, r.pw.mean, r.pw.sd, r.eq2.mean,
                 r.eq2.sd, r.ratio, r.steps.mean, r.reversals.mean, r.pressure_reversals.mean, r.plan_s.mean,
                 r.plan_s.median, r.iters_per_s);
-    js << (i ? ", " : "") << "{\"grasp\": \"" << r.grasp << "\", \"variant\": \"" << r.variant
-       << "\", \"sigma\": " << r.sigma << ", \"planner_cost\": \"" << r.cost << "\", \"runs\": " << r.runs
-       << ", \"reached\": " << r.reached << ", \"positive_work_mean\": " << r.pw.mean
-       << ", \"positive_work_sd\": " << r.pw.sd << ", \"eq2_mean\": " << r.eq2.mean << ", \"eq2_sd\": " << r.eq2.sd
-       << ", \"ratio_to_optimum\": " << (std::isnan(r.ratio) ? std::string("null") : std::to_string(r.ratio)) << ", \"steps_mean\": " << r.steps.mean
-       << ", \"reversals_mean\": " << r.reversals.mean << ", \"pressure_reversals_mean\": " << r.pressure_reversals.mean
-       << ", \"plan_s_mean\": " << r.plan_s.mean << ", \"plan_s_median\": " << r.plan_s.median
-       << ", \"iterations_per_s\": " << r.iters_per_s << "}";
+    js["rows"].push_back({{"grasp", r.grasp}, {"variant", r.variant}, {"sigma", r.sigma}, {"planner_cost", r.cost},
+                          {"runs", r.runs}, {"reached", r.reached}, {"positive_work_mean", r.pw.mean},
+                          {"positive_work_sd", r.pw.sd}, {"eq2_mean", r.eq2.mean}, {"eq2_sd", r.eq2.sd},
+                          {"ratio_to_optimum", std::isnan(r.ratio) ? Json(nullptr) : Json(r.ratio)},
+                          {"steps_mean", r.steps.mean}, {"reversals_mean", r.reversals.mean},
+                          {"pressure_reversals_mean", r.pressure_reversals.mean}, {"plan_s_mean", r.plan_s.mean},
+                          {"plan_s_median", r.plan_s.median}, {"iterations_per_s", r.iters_per_s}});
   }
-  js << "]";
 
   // The MuJoCo ground truth: each grasp's optimal plan executed open loop (every action run to
   // settled), 3 repetitions; medians of simulated seconds per wall second and wall time per action.
@@ -182,18 +179,17 @@ int run_bench(const BenchOptions& o) {
     }
     const double rt = stat(ratio).median, pa = stat(per_action).median;
     std::printf("%-6s %8d %12.2f %12.4f %16.0f %18.3f\n", grasp, opt.steps(), sim, sim / rt, rt, pa);
-    plant_json << (plant_json.tellp() > 0 ? ", " : "") << "{\"grasp\": \"" << grasp << "\", \"actions\": "
-               << opt.steps() << ", \"sim_s\": " << sim << ", \"sim_per_wall\": " << rt
-               << ", \"wall_ms_per_action\": " << pa << "}";
+    plant_json.push_back({{"grasp", grasp}, {"actions", opt.steps()}, {"sim_s", sim}, {"sim_per_wall", rt},
+                          {"wall_ms_per_action", pa}});
   }
-  js << ", \"plant\": [" << plant_json.str() << "]";
+  js["plant"] = plant_json;
 
   // Closed-loop episodes in MuJoCo (gravity on): σ = 0, and σ = 0.10 in both noise modes, with and
   // without the online stiffness estimate.
   std::printf("\nClosed-loop episodes in MuJoCo (gravity on), %d seeds per row; cost on the observed angles\n", o.seeds);
   std::printf("%-6s %5s %-12s %-6s %8s %22s %8s %10s %10s\n", "grasp", "sigma", "plant noise", "adapt", "reached",
               "pos. work N·mm", "steps", "plan s", "wall s");
-  std::ostringstream ej;
+  Json ej = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
     struct Cfg { double sigma; PlantNoise noise; bool adapt; };
@@ -223,20 +219,18 @@ int run_bench(const BenchOptions& o) {
       std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
       std::printf("%-6s %5.2f %-12s %-6s %8s %12.2f ± %7.2f %8.1f %10.4f %10.4f\n", grasp, c.sigma, to_string(c.noise),
                   c.adapt ? "on" : "off", rr, sc.mean, sc.sd, ss.mean, sp.mean, sw.mean);
-      ej << (ej.tellp() > 0 ? ", " : "") << "{\"grasp\": \"" << grasp << "\", \"sigma\": " << c.sigma
-         << ", \"plant_noise\": \"" << to_string(c.noise) << "\", \"adapt_stiffness\": " << (c.adapt ? "true" : "false")
-         << ", \"reached\": " << reached << ", \"runs\": " << o.seeds << ", \"positive_work_mean\": " << sc.mean
-         << ", \"positive_work_sd\": " << sc.sd << ", \"steps_mean\": " << ss.mean << ", \"plan_s_mean\": " << sp.mean
-         << ", \"wall_s_mean\": " << sw.mean << "}";
+      ej.push_back({{"grasp", grasp}, {"sigma", c.sigma}, {"plant_noise", to_string(c.noise)}, {"adapt_stiffness", c.adapt},
+                    {"reached", reached}, {"runs", o.seeds}, {"positive_work_mean", sc.mean}, {"positive_work_sd", sc.sd},
+                    {"steps_mean", ss.mean}, {"plan_s_mean", sp.mean}, {"wall_s_mean", sw.mean}});
     }
   }
-  js << ", \"episodes\": [" << ej.str() << "]";
+  js["episodes"] = ej;
 
   // Rendering (OSMesa, software): frames per second, rendering and reading back only (no encoding),
   // 60 frames sweeping the pinch's pose with both ghosts; median of 3 runs.
   std::printf("\nHeadless rendering (OSMesa, models/finger.xml, both ghosts and the overlay; median of 3 x 60 frames)\n");
   std::printf("%-12s %12s\n", "resolution", "frames/s");
-  std::ostringstream rj;
+  Json rj = Json::array();
   const Scenario pinch = load_scenario(o.models_dir + "/pinch.yaml");
   for (const auto& [w, h] : {std::pair{1280, 720}, std::pair{640, 480}}) {
     Renderer r(pinch.plant.model_path, w, h);
@@ -257,10 +251,10 @@ int run_bench(const BenchOptions& o) {
       fps.push_back(60.0 / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
     std::printf("%-12s %12.1f\n", (std::to_string(w) + "x" + std::to_string(h)).c_str(), stat(fps).median);
-    rj << (rj.tellp() > 0 ? ", " : "") << "{\"width\": " << w << ", \"height\": " << h << ", \"fps\": " << stat(fps).median << "}";
+    rj.push_back({{"width", w}, {"height", h}, {"fps", stat(fps).median}});
   }
-  js << ", \"render\": [" << rj.str() << "]}\n";
-  if (!o.json_path.empty()) write_file_atomic(o.json_path, js.str());
+  js["render"] = rj;
+  if (!o.json_path.empty()) write_file_atomic(o.json_path, json_text(js));
   return 0;
 }
 
