@@ -23,8 +23,13 @@ find_package(GTest REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # nlohmann-json3-dev
 find_package(Threads REQUIRED)
 
-# The planner library: scenario → model → problem → planner. No MuJoCo here (DESIGN.md §4).
-add_library(knuckle STATIC
+# The libraries are named for the layers they hold (docs/DESIGN.md §4):
+#   knuckle_core         io, scenario, model, problem, planner, the loop and its estimators (no MuJoCo)
+#   knuckle_sim          the MuJoCo plant and replay
+#   knuckle_episodes     the closed loop in MuJoCo: episodes and the gripper
+#   knuckle_experiments  the paper's experiments: sweep, grasp test
+#   knuckle_render       OSMesa, ffmpeg, PNG
+add_library(knuckle_core STATIC
   src/errors.cc
   src/files.cc
   src/cleanup.cc
@@ -43,8 +48,8 @@ add_library(knuckle STATIC
   src/lattice_search.cc
   src/loop.cc
   src/trace.cc)
-target_include_directories(knuckle PUBLIC include)
-target_link_libraries(knuckle PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)
+target_include_directories(knuckle_core PUBLIC include)
+target_link_libraries(knuckle_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)
 
 # The readers of user input, fuzzed (tests/fuzz/): each target is a libFuzzer binary in a clang
 # build with -DKNUCKLE_FUZZ=ON (tools/fuzz.sh), and a replay of its seed corpus under ctest here.
@@ -55,7 +60,7 @@ if(KNUCKLE_FUZZ)
     add_executable(fuzz_${t} tests/fuzz/fuzz_${t}.cc)
     target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
-    target_link_libraries(fuzz_${t} PRIVATE knuckle)
+    target_link_libraries(fuzz_${t} PRIVATE knuckle_core)
   endforeach()
   return()
 endif()
@@ -66,9 +71,13 @@ endif()
 # machine without libqhull-dev. The library and its headers are all we need: find them directly.
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_library(MUJOCO_LIBRARY mujoco REQUIRED)
-add_library(knuckle_plant STATIC src/plant.cc src/replay.cc src/episode.cc src/sweep.cc src/grasp.cc)
-target_include_directories(knuckle_plant SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
-target_link_libraries(knuckle_plant PUBLIC knuckle ${MUJOCO_LIBRARY} Threads::Threads)
+add_library(knuckle_sim STATIC src/plant.cc src/replay.cc)
+target_include_directories(knuckle_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
+target_link_libraries(knuckle_sim PUBLIC knuckle_core ${MUJOCO_LIBRARY})
+add_library(knuckle_episodes STATIC src/episode.cc src/grasp.cc)
+target_link_libraries(knuckle_episodes PUBLIC knuckle_sim)
+add_library(knuckle_experiments STATIC src/sweep.cc)
+target_link_libraries(knuckle_experiments PUBLIC knuckle_episodes)
 
 # Headless rendering: OSMesa only (not EGL or GLX), so that MuJoCo's GL loader picks it; zlib
 # for PNG stills; ffmpeg (a program, found at run time) for video.
@@ -77,14 +86,14 @@ find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
 find_package(ZLIB REQUIRED)
 add_library(knuckle_render STATIC src/renderer.cc src/video.cc src/render_episode.cc)
 target_include_directories(knuckle_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIR})
-target_link_libraries(knuckle_render PUBLIC knuckle_plant ${OSMESA_LIBRARY} ZLIB::ZLIB)
+target_link_libraries(knuckle_render PUBLIC knuckle_episodes ${OSMESA_LIBRARY} ZLIB::ZLIB)
 
 add_executable(knuckle_cli tools/knuckle.cc tools/bench.cc)
 set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
 # Where the plot script is when the executable is not beside the source tree's tools/ folder.
 target_compile_definitions(knuckle_cli PRIVATE KNUCKLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                                               KNUCKLE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(knuckle_cli PRIVATE knuckle knuckle_plant knuckle_render CLI11::CLI11)
+target_link_libraries(knuckle_cli PRIVATE knuckle_experiments knuckle_render CLI11::CLI11)
 
 enable_testing()
 include(GoogleTest)
@@ -101,17 +110,17 @@ function(knuckle_test name lib)
 endfunction()
 
 # The planner: model, Eq. 2, problem, toy MCTS and the finger against the exact optimum, bad input.
-knuckle_test(knuckle_tests knuckle
+knuckle_test(knuckle_tests knuckle_core
   tests/test_model.cc tests/test_cost.cc tests/test_problem.cc tests/test_mcts_toy.cc
   tests/test_planner.cc tests/test_scenario.cc tests/test_io.cc tests/test_estimators.cc)
 foreach(t ${KNUCKLE_FUZZ_TARGETS})
   add_executable(fuzz_${t}_replay tests/fuzz/fuzz_${t}.cc tests/fuzz/replay_main.cc)
-  target_link_libraries(fuzz_${t}_replay PRIVATE knuckle)
+  target_link_libraries(fuzz_${t}_replay PRIVATE knuckle_core)
   add_test(NAME Fuzz.${t}_corpus COMMAND fuzz_${t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/corpus/${t})
 endforeach()
 # Inputs and outputs as a user meets them (issue 9's reproducers), through the CLI.
-knuckle_test(knuckle_safety_tests knuckle tests/test_safety.cc)
+knuckle_test(knuckle_safety_tests knuckle_core tests/test_safety.cc)
 # Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
-knuckle_test(knuckle_plant_tests knuckle_plant tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
+knuckle_test(knuckle_plant_tests knuckle_experiments tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.
 knuckle_test(knuckle_render_tests knuckle_render tests/test_render.cc)
