@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -64,6 +65,20 @@ inline CliRun run_cli(const std::vector<std::string>& args, const fs::path& cwd 
   ::unlink(name);
   return r;
 }
+
+// Runs a shell command line: a test tool (ffprobe, ffmpeg) or the CLI with a line of flags.
+inline CliRun run_shell(const std::string& cmd) {
+  CliRun r;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return r;
+}
+// `knuckle ARGS` where ARGS is one line of flags (no quoting needed in the tests that use it).
+inline CliRun cli(const std::string& args) { return run_shell(std::string(KNUCKLE_CLI) + " " + args); }
 
 // Waits (up to `timeout_s`) until `p` exists; false on time-out.
 inline bool wait_for_file(const fs::path& p, double timeout_s = 60) {

@@ -5,21 +5,20 @@
 #include <fstream>
 #include <sstream>
 
+#include "fixture.h"
 #include "knuckle/episode.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/sweep.h"
 
 using namespace knuckle;
+using namespace knuckle::test;
 namespace fs = std::filesystem;
 
 namespace {
-Scenario grasp(const std::string& g) { return load_scenario(std::string(KNUCKLE_MODELS "/") + g + ".yaml"); }
+Scenario grasp(const std::string& g) { return shipped(g + ".yaml"); }
 double deg(double r) { return r * 180 / M_PI; }
 
-std::string read(const std::string& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+std::string read(const std::string& p) { return read_file(p); }
 // A CSV without the columns named (wall-clock times differ from run to run).
 std::string drop_columns(const std::string& csv, const std::vector<std::string>& names) {
   std::istringstream in(csv);

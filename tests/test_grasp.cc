@@ -1,13 +1,15 @@
 // The gripper: its model, its fingers against the single finger, grasps that hold and one that drops.
 #include <gtest/gtest.h>
 
+#include "fixture.h"
 #include "knuckle/grasp.h"
 #include "knuckle/plant.h"
 
 using namespace knuckle;
+using namespace knuckle::test;
 
 namespace {
-Scenario gripper(const std::string& g) { return load_scenario(std::string(KNUCKLE_MODELS "/gripper_") + g + ".yaml"); }
+Scenario gripper(const std::string& g) { return shipped("gripper_" + g + ".yaml"); }
 double deg(double r) { return r * 180 / M_PI; }
 }  // namespace
 

@@ -3,14 +3,16 @@
 
 #include <chrono>
 
+#include "fixture.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
 #include "knuckle/trace.h"
 
 using namespace knuckle;
+using namespace knuckle::test;
 
 namespace {
-Scenario grasp(const std::string& name) { return load_scenario(std::string(KNUCKLE_MODELS "/") + name + ".yaml"); }
+Scenario grasp(const std::string& name) { return shipped(name + ".yaml"); }
 
 void expect_consistent(const FingerProblem& prob, const PlanResult& r) {
   double eq2 = 0, pw = 0;

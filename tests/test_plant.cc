@@ -9,18 +9,20 @@
 #include <fstream>
 #include <sys/wait.h>
 
+#include "fixture.h"
 #include "knuckle/plant.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/replay.h"
 #include "knuckle/stiffness.h"
 
 using namespace knuckle;
+using namespace knuckle::test;
 namespace fs = std::filesystem;
 
 namespace {
 
 Scenario pinch(bool gravity, const std::string& model = "finger.xml") {
-  Scenario s = load_scenario(KNUCKLE_MODELS "/pinch.yaml");
+  Scenario s = shipped("pinch.yaml");
   s.plant.gravity = gravity;
   s.plant.model_path = std::string(KNUCKLE_MODELS "/") + model;
   return s;
@@ -279,12 +281,9 @@ TEST_F(BadModels, ReplayCommandExitsWithTwoOnABadModelOrTrace) {
   const std::string trace = write("t.csv", "step,action,p1_psi,p2_psi,p3_psi,t_n\n0,start,0,0,0,0\n1,T+,0,0,0,1\n");
   const std::string cmd = std::string(KNUCKLE_CLI) + " replay " + trace + " --scenario " KNUCKLE_MODELS "/pinch.yaml";
   auto run = [](const std::string& c, std::string* out) {
-    FILE* p = popen((c + " 2>&1").c_str(), "r");
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-    const int st = pclose(p);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    const CliRun r = run_shell(c);
+    *out += r.output;
+    return r.status;
   };
   std::string out;
   EXPECT_EQ(run(cmd, &out), 0) << out;

@@ -3,13 +3,15 @@
 
 #include <set>
 
+#include "fixture.h"
 #include "knuckle/finger_problem.h"
 #include "knuckle/lattice_search.h"
 
 using namespace knuckle;
+using namespace knuckle::test;
 
 namespace {
-Scenario pinch() { return load_scenario(KNUCKLE_MODELS "/pinch.yaml"); }
+Scenario pinch() { return shipped("pinch.yaml"); }
 }  // namespace
 
 TEST(Actions, NoneLeavesTheBoundsAtTheStart) {
@@ -79,7 +81,7 @@ TEST(Goal, ToleranceIsOneDegreeOnEveryJoint) {
 
 TEST(Target, ClosedFormMonotoneCostMatchesItsReplayAndBoundsTheOptimum) {
   for (const char* g : {"pinch", "wrap"}) {
-    const Scenario sc = load_scenario(std::string(KNUCKLE_MODELS "/") + g + ".yaml");
+    const Scenario sc = shipped(std::string(g) + ".yaml");
     const FingerProblem prob(nominal_belief(sc));
     const auto& tg = prob.target();
     ASSERT_TRUE(tg.exists) << g;

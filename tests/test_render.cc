@@ -9,12 +9,14 @@
 #include <fstream>
 #include <sys/wait.h>
 
+#include "fixture.h"
 #include "knuckle/episode.h"
 #include "knuckle/render_episode.h"
 #include "knuckle/renderer.h"
 #include "knuckle/video.h"
 
 using namespace knuckle;
+using namespace knuckle::test;
 namespace fs = std::filesystem;
 
 namespace {
@@ -55,15 +57,7 @@ Diff diff(const std::vector<unsigned char>& a, const std::vector<unsigned char>&
   return d;
 }
 
-std::string run(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  pclose(p);
-  return out;
-}
+std::string run(const std::string& cmd) { return run_shell(cmd).output; }
 
 Frame at(const Eigen::Vector3d& q_deg) {
   Frame f;
@@ -75,7 +69,7 @@ Frame at(const Eigen::Vector3d& q_deg) {
 class RenderedEpisode : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    Scenario s = load_scenario(KNUCKLE_MODELS "/pinch.yaml");
+    Scenario s = shipped("pinch.yaml");
     episode_ = new RecordedEpisode(record(s, run_episode(s)));
   }
   static void TearDownTestSuite() { delete episode_; }
@@ -236,7 +230,7 @@ TEST_F(RenderedEpisode, MissingFfmpegUnwritablePathAndBadSizeFailCleanly) {
 }
 
 TEST_F(RenderedEpisode, RenderCommandDrawsARunFolderAndFailsWithTwoWithoutFfmpeg) {
-  Scenario s = load_scenario(KNUCKLE_MODELS "/wrap.yaml");
+  Scenario s = shipped("wrap.yaml");
   const std::string run_dir = (dir_ / "run").string();
   write_run_folder(run_dir, s, run_episode(s));
   const std::string gif = (dir_ / "wrap.gif").string();
@@ -245,14 +239,9 @@ TEST_F(RenderedEpisode, RenderCommandDrawsARunFolderAndFailsWithTwoWithoutFfmpeg
   EXPECT_NE(out.find("wrote " + gif), std::string::npos) << out;
   EXPECT_NE(run("ffprobe -v error -show_entries stream=codec_name -of default=nw=1 " + gif).find("codec_name=gif"),
             std::string::npos);
-  const std::string cmd = "KNUCKLE_FFMPEG=/nonexistent " + std::string(KNUCKLE_CLI) + " render " + run_dir + " --out " +
-                          (dir_ / "z.mp4").string() + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[1024];
-  std::string msg;
-  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) msg.append(buf, n);
-  const int st = pclose(p);
-  EXPECT_EQ(WEXITSTATUS(st), 2) << msg;
+  const CliRun r = run_cli({"render", run_dir, "--out", (dir_ / "z.mp4").string()}, {}, {"KNUCKLE_FFMPEG=/nonexistent"});
+  const std::string& msg = r.output;
+  EXPECT_EQ(r.status, 2) << msg;
   EXPECT_NE(msg.find("ffmpeg was not found"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(dir_ / "z.mp4"));
 }

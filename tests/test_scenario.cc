@@ -7,40 +7,20 @@
 #include <fstream>
 #include <sys/wait.h>
 
+#include "fixture.h"
 #include "knuckle/scenario.h"
 
 using namespace knuckle;
-namespace fs = std::filesystem;
+using namespace knuckle::test;
 
 namespace {
-
-struct CliRun {
-  int status;
-  std::string output;  // stdout and stderr
-};
-
-CliRun cli(const std::string& args) {
-  const std::string cmd = std::string(KNUCKLE_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 class ScenarioFiles : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("knuckle_test_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
-    base_ = read(KNUCKLE_MODELS "/pinch.yaml");
+    base_ = read_file(KNUCKLE_MODELS "/pinch.yaml");
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -80,17 +60,17 @@ void expect_bad(const CliRun& r, const std::string& file, const std::string& key
 }  // namespace
 
 TEST(Scenario, ShippedFilesLoadWithTheirGoals) {
-  const Scenario p = load_scenario(KNUCKLE_MODELS "/pinch.yaml");
+  const Scenario p = shipped("pinch.yaml");
   EXPECT_EQ(p.goal.name, "pinch");
   EXPECT_NEAR(rad2deg(p.goal.angles_rad[0]), 85.0, 1e-12);
   EXPECT_NEAR(rad2deg(p.finger.neutral_rad[0]), 50.0, 1e-12);
   EXPECT_EQ(p.problem.cost, CostMode::positive_work);
-  const Scenario w = load_scenario(KNUCKLE_MODELS "/wrap.yaml");
+  const Scenario w = shipped("wrap.yaml");
   EXPECT_NEAR(rad2deg(w.goal.angles_rad[1]), 40.0, 1e-12);
   EXPECT_EQ(p.render.width, 1280);
   EXPECT_EQ(p.render.fps, 30);
   EXPECT_FALSE(p.render.camera.has_value());
-  const Scenario g = load_scenario(KNUCKLE_MODELS "/gripper_wrap.yaml");
+  const Scenario g = shipped("gripper_wrap.yaml");
   EXPECT_TRUE(g.gripper.enabled);
   EXPECT_EQ(g.gripper.object, "can");
   EXPECT_EQ(parse_scenario(to_yaml(g), "round trip").gripper.object_radius_mm, 45);
@@ -176,12 +156,12 @@ TEST_F(ScenarioFiles, TraceIsWrittenWholeAndUnwritablePathFailsCleanly) {
   const std::string csv = (dir_ / "t.csv").string(), json = (dir_ / "t.json").string();
   CliRun r = cli(std::string("plan ") + KNUCKLE_MODELS "/pinch.yaml --out " + csv);
   ASSERT_EQ(r.status, 0) << r.output;
-  const std::string text = read(csv);
+  const std::string text = read_file(csv);
   EXPECT_EQ(text.rfind("step,action,p1_psi", 0), 0u);
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 76);  // header, start row, 74 steps
   r = cli(std::string("optimal ") + KNUCKLE_MODELS "/wrap.yaml --out " + json);
   ASSERT_EQ(r.status, 0) << r.output;
-  const nlohmann::json rows = nlohmann::json::parse(read(json));
+  const nlohmann::json rows = nlohmann::json::parse(read_file(json));
   ASSERT_TRUE(rows.is_array());
   EXPECT_EQ(rows.size(), 81u);  // start row, 80 steps
   EXPECT_EQ(rows[0]["step"], 0);
