@@ -67,16 +67,8 @@ EpisodeResult run_episode(const Scenario& s) {
   MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false);  // the belief moves
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const LoopStep& w) {
     EpisodeRow row;
-    row.step = w.step;
-    row.action = w.controls.action;
-    row.p_psi = w.controls.p_psi;
-    row.t_n = w.controls.t_n;
-    row.theta_obs_rad = w.theta_rad;
-    row.theta_pred_rad = w.theta_pred_rad;
-    row.theta_eq1_rad = joint_angles(s.finger, w.controls.p_psi, w.controls.t_n);
-    row.cost = w.cost;
-    row.cumulative = w.cumulative;
-    row.plan_s = w.plan_s;
+    static_cast<TraceRow&>(row) = w;
+    row.theta_eq1_rad = joint_angles(s.finger, w.p_psi, w.t_n);
     if (w.step > 0) {  // the start row keeps time 0 and "settled"
       row.sim_time_s = world.last().time_s;
       row.settled = world.last().settled;
@@ -86,12 +78,7 @@ EpisodeResult run_episode(const Scenario& s) {
     row.mj_state = plant.state();
     r.rows.push_back(row);
   });
-  r.status = lr.status;
-  r.reason = lr.reason;
-  r.planning_s = lr.planning_s;
-  r.iterations = lr.iterations;
-  r.reversals = lr.reversals;
-  r.pressure_reversals = lr.pressure_reversals;
+  static_cast<RunSummary&>(r) = lr;
   r.sim_s = world.last().time_s;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stop.started).count();
   return r;
@@ -110,7 +97,7 @@ std::string episode_csv(const EpisodeResult& r) {
   for (const EpisodeRow& w : r.rows) {
     o << w.step << ',' << action_name(w.action);
     std::snprintf(b, sizeof b, ",%.4f,%.4f,%.4f,%.4f,", w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n);
-    o << b << d3(w.theta_obs_rad) << ',' << d3(w.theta_pred_rad) << ',' << d3(w.theta_eq1_rad);
+    o << b << d3(w.theta_rad) << ',' << d3(w.theta_pred_rad) << ',' << d3(w.theta_eq1_rad);
     std::snprintf(b, sizeof b, ",%.9g,%.9g,%.9g,%.9g,%.6f,%.4f,%d,", w.cost.eq2, w.cost.positive_work,
                   w.cumulative.eq2, w.cumulative.positive_work, w.plan_s, w.sim_time_s, w.settled ? 1 : 0);
     o << b << d3(w.offset_rad);
@@ -136,7 +123,7 @@ std::string episode_summary_json(const Scenario& s, const EpisodeResult& r) {
       {"cost_positive_work_nmm", r.total().positive_work}, {"planning_s", r.planning_s}, {"wall_s", r.wall_s},
       {"sim_s", r.sim_s}, {"iterations", r.iterations}, {"reversals", r.reversals},
       {"pressure_reversals", r.pressure_reversals}, {"final_p_psi", json_vec3(f.p_psi)}, {"final_t_n", f.t_n},
-      {"final_theta_deg", json_vec3(f.theta_obs_rad * d)}, {"goal_deg", json_vec3(s.goal.angles_rad * d)},
+      {"final_theta_deg", json_vec3(f.theta_rad * d)}, {"goal_deg", json_vec3(s.goal.angles_rad * d)},
       {"neutral_deg", json_vec3(s.finger.neutral_rad * d)}, {"plant_stiffness_factor", json_vec3(r.plant_factor)},
       {"estimated_stiffness_factor", json_vec3(f.stiffness_factor)}};
   return json_text(j);
@@ -160,8 +147,8 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
                 to_string(s.plant.noise), static_cast<unsigned long long>(s.planner.seed), to_string(r.status),
                 r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals,
                 r.total().eq2, r.total().positive_work, r.planning_s, r.iterations, r.wall_s, r.sim_s, f.p_psi[0],
-                f.p_psi[1], f.p_psi[2], f.t_n, f.theta_obs_rad[0] * d, f.theta_obs_rad[1] * d,
-                f.theta_obs_rad[2] * d, s.goal.angles_rad[0] * d, s.goal.angles_rad[1] * d, s.goal.angles_rad[2] * d);
+                f.p_psi[1], f.p_psi[2], f.t_n, f.theta_rad[0] * d, f.theta_rad[1] * d,
+                f.theta_rad[2] * d, s.goal.angles_rad[0] * d, s.goal.angles_rad[1] * d, s.goal.angles_rad[2] * d);
   return b;
 }
 

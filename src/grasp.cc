@@ -91,13 +91,13 @@ GraspResult run_grasp(const Scenario& s) {
     const Observation &o = world.hand(), &f = world.free();
     GraspRow row;
     row.step = w.step;
-    row.action = w.controls.action;
-    row.p_psi = w.controls.p_psi;
-    row.t_n = w.controls.t_n;
+    row.action = w.action;
+    row.p_psi = w.p_psi;
+    row.t_n = w.t_n;
     row.theta_left_rad = o.finger_theta_rad[0];
     row.theta_right_rad = o.finger_theta_rad[1];
     row.theta_free_rad = f.theta_rad;
-    row.theta_eq1_rad = joint_angles(s.finger, w.controls.p_psi, w.controls.t_n);
+    row.theta_eq1_rad = joint_angles(s.finger, w.p_psi, w.t_n);
     for (const Plant::Contact& c : gripper.object_contacts()) {
       row.touching[c.finger * 3 + c.link] = true;
       int& first = r.first_contact_step[c.finger * 3 + c.link];

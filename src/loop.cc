@@ -136,16 +136,19 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     LoopStep row;
     row.step = prev.step + 1;
     row.controls = controls;
+    row.action = controls.action;
+    row.p_psi = controls.p_psi;
+    row.t_n = controls.t_n;
     row.theta_pred_rad = joint_angles(prob_f, controls.p_psi, controls.t_n);
     seen = world.execute(controls);
     estimator.observe(controls.p_psi, controls.t_n, seen.theta_rad, false);
     row.theta_rad = seen.theta_rad;
     // Eq. 2 on what was observed: deflections from the calibrated neutral pose.
     row.cost = step_cost(before.theta_rad - calibrated.neutral_rad, seen.theta_rad - calibrated.neutral_rad,
-                         seen.k_cost_nmm_per_rad, prev.controls.p_psi, controls.p_psi, nominal_belief.problem.gamma);
+                         seen.k_cost_nmm_per_rad, prev.p_psi, controls.p_psi, nominal_belief.problem.gamma);
     row.cumulative = {prev.cumulative.eq2 + row.cost.eq2, prev.cumulative.positive_work + row.cost.positive_work};
     row.plan_s = st.seconds;
-    if (is_reversal(prev.controls.action, st.action)) {
+    if (is_reversal(prev.action, st.action)) {
       ++r.reversals;
       if (st.action < T_up) ++r.pressure_reversals;
     }

@@ -70,27 +70,9 @@ PlanResult plan_mcts(const Belief& belief, const PlannerParams& pl) {
   MctsPlanner planner(pl.mcts, pl.seed, /*reuse_tree=*/true);
   const LoopResult lr = run_loop(world, belief, estimator, planner, stop);
   PlanResult r;
+  static_cast<RunSummary&>(r) = lr;
   r.method = "mcts";
-  r.status = lr.status;
-  r.reason = lr.reason;
-  for (const LoopStep& w : lr.steps) {
-    TraceRow row;
-    row.step = w.step;
-    row.action = w.controls.action;
-    row.p_psi = w.controls.p_psi;
-    row.t_n = w.controls.t_n;
-    row.theta_rad = w.theta_rad;
-    row.cost = w.cost;
-    row.cumulative = w.cumulative;
-    row.plan_s = w.plan_s;
-    r.trace.push_back(row);
-  }
-  r.planning_s = lr.planning_s;
-  r.iterations = lr.iterations;
-  r.nodes = lr.nodes;
-  r.max_depth = lr.max_depth;
-  r.reversals = lr.reversals;
-  r.pressure_reversals = lr.pressure_reversals;
+  r.trace.assign(lr.steps.begin(), lr.steps.end());  // the trace rows, without the lattice indices
   return r;
 }
 

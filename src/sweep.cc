@@ -29,8 +29,8 @@ std::string fig6_csv(const std::vector<EpisodeRow>& path) {
   char b[256];
   for (const EpisodeRow& w : path) {
     std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", w.step, action_name(w.action), w.p_psi[0],
-                  w.p_psi[1], w.p_psi[2], w.t_n, w.theta_obs_rad[0] * 180 / M_PI, w.theta_obs_rad[1] * 180 / M_PI,
-                  w.theta_obs_rad[2] * 180 / M_PI);
+                  w.p_psi[1], w.p_psi[2], w.t_n, w.theta_rad[0] * 180 / M_PI, w.theta_rad[1] * 180 / M_PI,
+                  w.theta_rad[2] * 180 / M_PI);
     o << b;
   }
   return o.str();

@@ -46,7 +46,7 @@ TEST_P(EpisodeGrasp, ReachesTheGoalInMuJoCoAtSigmaZeroAndItsCostsAddUp) {
   ASSERT_TRUE(s.plant.gravity);
   const EpisodeResult r = run_episode(s);
   ASSERT_EQ(r.status, PlanStatus::reached) << r.reason;
-  EXPECT_LE((r.rows.back().theta_obs_rad - s.goal.angles_rad).cwiseAbs().maxCoeff(), s.goal.tolerance_rad);
+  EXPECT_LE((r.rows.back().theta_rad - s.goal.angles_rad).cwiseAbs().maxCoeff(), s.goal.tolerance_rad);
   double eq2 = 0, pw = 0;
   for (size_t i = 1; i < r.rows.size(); ++i) {
     eq2 += r.rows[i].cost.eq2;
@@ -65,7 +65,7 @@ TEST_P(EpisodeGrasp, WithoutGravityObservedAndPredictedAnglesAgree) {
   const EpisodeResult r = run_episode(s);
   ASSERT_EQ(r.status, PlanStatus::reached);
   double worst = 0;
-  for (const EpisodeRow& w : r.rows) worst = std::max(worst, (w.theta_obs_rad - w.theta_pred_rad).cwiseAbs().maxCoeff());
+  for (const EpisodeRow& w : r.rows) worst = std::max(worst, (w.theta_rad - w.theta_pred_rad).cwiseAbs().maxCoeff());
   EXPECT_LT(deg(worst), 0.05);
 }
 

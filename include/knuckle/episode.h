@@ -18,16 +18,10 @@
 
 namespace knuckle {
 
-struct EpisodeRow {
-  int step = 0;
-  int action = -1;  // −1: the start
-  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
-  double t_n = 0;
-  Eigen::Vector3d theta_obs_rad = Eigen::Vector3d::Zero();   // MuJoCo, settled
-  Eigen::Vector3d theta_pred_rad = Eigen::Vector3d::Zero();  // the planner's model before the step
+// A trace row (theta_rad: MuJoCo's settled angles; costs with the map's K(P)) and what only the
+// plant and the estimator know.
+struct EpisodeRow : TraceRow {
   Eigen::Vector3d theta_eq1_rad = Eigen::Vector3d::Zero();   // plain Eq. 1, ideal stiffness
-  StepCost cost, cumulative;  // Eq. 2 on the observed angles, ideal K(P)
-  double plan_s = 0;
   double sim_time_s = 0;  // simulated time at the end of the step
   bool settled = true;
   Eigen::Vector3d offset_rad = Eigen::Vector3d::Zero();  // b after this step
@@ -35,13 +29,9 @@ struct EpisodeRow {
   std::vector<double> mj_state;  // time, qpos, qvel, act: enough to redraw the frame
 };
 
-struct EpisodeResult {
-  PlanStatus status = PlanStatus::cut_off;
-  std::string reason;
+struct EpisodeResult : RunSummary {
   std::vector<EpisodeRow> rows;  // row 0 is the settled start
-  double planning_s = 0, wall_s = 0, sim_s = 0;
-  long iterations = 0;
-  int reversals = 0, pressure_reversals = 0;
+  double wall_s = 0, sim_s = 0;
   Eigen::Vector3d plant_factor = Eigen::Vector3d::Ones();  // the plant's true per-episode factor
 
   int steps() const { return static_cast<int>(rows.size()) - 1; }

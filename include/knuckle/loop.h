@@ -107,25 +107,13 @@ struct Stop {
   bool at_goal = true;    // false: run until the planner has no action (an open-loop plan)
 };
 
-// One row of the loop's trace (row 0 is the start).
-struct LoopStep {
-  int step = 0;
+// One row of the loop's trace (row 0 is the start): the trace row and the lattice point.
+struct LoopStep : TraceRow {
   Controls controls;
-  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();       // observed
-  Eigen::Vector3d theta_pred_rad = Eigen::Vector3d::Zero();  // the belief's Eq. 1 for these controls
-  StepCost cost, cumulative;  // Eq. 2 on the observed angles
-  double plan_s = 0;
 };
 
-struct LoopResult {
-  PlanStatus status = PlanStatus::cut_off;
-  std::string reason;
+struct LoopResult : RunSummary {
   std::vector<LoopStep> steps;
-  double planning_s = 0;
-  long iterations = 0;
-  size_t nodes = 0;
-  int max_depth = 0;
-  int reversals = 0, pressure_reversals = 0;
 };
 
 // Called after the start and after every step, while the world still shows that step (so a

@@ -16,28 +16,35 @@ namespace knuckle {
 enum class PlanStatus { reached, cut_off, unreachable };
 const char* to_string(PlanStatus s);
 
+// One executed step as every run records it (the loop's trace row; an episode adds what only
+// MuJoCo knows).
 struct TraceRow {
   int step = 0;
   int action = -1;  // −1 for the start row
   Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
   double t_n = 0;
-  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();
-  StepCost cost;        // of this step
+  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();       // observed (settled)
+  Eigen::Vector3d theta_pred_rad = Eigen::Vector3d::Zero();  // the planner's model before the step
+  StepCost cost;        // of this step, Eq. 2 on the observed angles
   StepCost cumulative;  // up to and including this step
   double plan_s = 0;    // time spent choosing this step's action
 };
 
-struct PlanResult {
-  std::string method;  // "mcts" or "optimal"
+// How a run ended and what its planning took: the same for a plan, an episode and the loop.
+struct RunSummary {
   PlanStatus status = PlanStatus::cut_off;
-  std::string reason;  // why it is unreachable or was cut off
-  std::vector<TraceRow> trace;  // row 0 is the start
+  std::string reason;           // why it is unreachable or was cut off
   double planning_s = 0;        // wall time of the whole trajectory's planning
   long iterations = 0;          // MCTS iterations, or states the exact search settled
   size_t nodes = 0;             // largest tree
   int max_depth = 0;            // deepest selection path
   int reversals = 0;            // steps that undo the previous step
   int pressure_reversals = 0;   // … of which on a knuckle pressure
+};
+
+struct PlanResult : RunSummary {
+  std::string method;  // "mcts" or "optimal"
+  std::vector<TraceRow> trace;  // row 0 is the start
 
   int steps() const { return static_cast<int>(trace.size()) - 1; }
   const StepCost& total() const { return trace.back().cumulative; }
