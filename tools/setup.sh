@@ -5,7 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(g++ make cmake pkg-config libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libmujoco-dev libosmesa6-dev zlib1g-dev ffmpeg python3-matplotlib)
+# KNUCKLE_EXTRA_PACKAGES adds more (tools/fuzz.sh: clang).
+PACKAGES=(g++ make cmake pkg-config libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libmujoco-dev libosmesa6-dev zlib1g-dev ffmpeg python3-matplotlib ${KNUCKLE_EXTRA_PACKAGES:-})
 
 missing=()
 for p in "${PACKAGES[@]}"; do
