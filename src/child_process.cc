@@ -36,7 +36,11 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, bool pipe_stdin
   if (stderr_fd_ < 0) throw std::runtime_error(argv[0] + ": cannot make a file for its messages (" + std::strerror(errno) + ")");
   ::unlink(name);
   int in_pipe[2] = {-1, -1};
-  if (pipe_stdin && ::pipe2(in_pipe, O_CLOEXEC) != 0) throw std::runtime_error(argv[0] + ": cannot make a pipe");
+  if (pipe_stdin && ::pipe2(in_pipe, O_CLOEXEC) != 0) {
+    ::close(stderr_fd_);
+    stderr_fd_ = -1;
+    throw std::runtime_error(argv[0] + ": cannot make a pipe");
+  }
 
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
@@ -104,13 +108,18 @@ ChildStatus ChildProcess::wait() {
   if (stdin_fd_ >= 0) ::close(stdin_fd_), stdin_fd_ = -1;
   if (pid_ < 0) return st;
   int status = 0;
-  while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  pid_t got;
+  while ((got = ::waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
   }
   unregister_child(pid_);
   pid_ = -1;
-  st.exited = WIFEXITED(status);
-  st.code = st.exited ? WEXITSTATUS(status) : -1;
-  st.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+  if (got < 0) {  // reaped by the interrupt handler: it was stopped, never a success
+    st.signal = SIGTERM;
+  } else {
+    st.exited = WIFEXITED(status);
+    st.code = st.exited ? WEXITSTATUS(status) : -1;
+    st.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+  }
   // The last 4 kB of what it said.
   const off_t end = ::lseek(stderr_fd_, 0, SEEK_END);
   const off_t from = end > 4096 ? end - 4096 : 0;

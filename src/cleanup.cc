@@ -3,15 +3,18 @@
 #include <pthread.h>
 #include <signal.h>
 #include <sys/wait.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 #include "knuckle/errors.h"
@@ -19,17 +22,18 @@
 namespace knuckle {
 namespace {
 
+// Never destroyed: the interrupt thread may use them while the process exits.
 std::mutex& registry_mutex() {
-  static std::mutex m;
-  return m;
+  static std::mutex* m = new std::mutex;
+  return *m;
 }
 std::set<std::string>& temporaries() {
-  static std::set<std::string> s;
-  return s;
+  static std::set<std::string>* s = new std::set<std::string>;
+  return *s;
 }
 std::set<pid_t>& children() {
-  static std::set<pid_t> s;
-  return s;
+  static std::set<pid_t>* s = new std::set<pid_t>;
+  return *s;
 }
 
 void remove_path(const std::string& p) {
@@ -85,6 +89,33 @@ void unregister_temporary(const std::string& path) {
   std::lock_guard<std::mutex> lock(registry_mutex());
   temporaries().erase(path);
 }
+void rename_into_place(const std::string& tmp, const std::string& dst, bool replace_folder) {
+  std::string old;
+  {
+    std::lock_guard<std::mutex> lock(registry_mutex());
+    if (g_interrupted) throw std::runtime_error(dst + ": interrupted before it was renamed into place");
+    struct stat st;
+    std::error_code ec;
+    if (replace_folder && ::lstat(dst.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && !std::filesystem::is_empty(dst, ec)) {
+      static std::atomic<unsigned> counter{0};
+      old = dst + ".old.tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+      if (std::rename(dst.c_str(), old.c_str()) != 0)
+        throw std::runtime_error(dst + ": cannot move the previous output aside (" + std::strerror(errno) + ")");
+      temporaries().insert(old);  // the replaced output: removed below, or by an interrupt
+    }
+    if (std::rename(tmp.c_str(), dst.c_str()) != 0) {
+      const std::string err = std::strerror(errno);
+      if (!old.empty() && std::rename(old.c_str(), dst.c_str()) == 0) temporaries().erase(old);
+      throw std::runtime_error(dst + ": cannot rename the finished output into place (" + err + ")");
+    }
+    temporaries().erase(tmp);
+  }
+  if (!old.empty()) {
+    remove_path(old);
+    unregister_temporary(old);
+  }
+}
+
 void register_child(pid_t pid) {
   std::lock_guard<std::mutex> lock(registry_mutex());
   children().insert(pid);

@@ -155,7 +155,7 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
 void write_run_folder(const std::string& dir, const Scenario& s, const EpisodeResult& r) {
   write_folder_atomic(
       dir, {{"trace.csv", episode_csv(r)}, {"summary.json", episode_summary_json(s, r)}, {"scenario.yaml", to_yaml(s)}},
-      "run folder of knuckle episode");
+      kRunFolderKind);
 }
 
 }  // namespace knuckle

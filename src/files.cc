@@ -52,21 +52,26 @@ std::string list_some(const std::vector<std::string>& names) {
 }
 
 // The entries of `dir` (top level) that its marker does not list; all of them if it has none.
-std::vector<std::string> foreign_entries(const fs::path& dir, bool& has_marker) {
+std::vector<std::string> foreign_entries(const fs::path& dir, bool& has_marker, std::string& kind) {
   std::set<std::string> listed;
   has_marker = false;
   std::ifstream marker(dir / kOutputMarker);
   if (marker) {
     std::string line;
     std::getline(marker, line);
-    if (line.rfind("knuckle output", 0) == 0) {
+    const std::string prefix = "knuckle output: ";
+    if (line.rfind(prefix, 0) == 0) {
       has_marker = true;
+      kind = line.substr(prefix.size());
       while (std::getline(marker, line))
         if (!line.empty()) listed.insert(line);
     }
   }
   std::vector<std::string> foreign;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec);
+  if (ec) throw InputError(dir.string(), "", "cannot read the folder (" + ec.message() + "); knuckle replaces only its own output folders");
+  for (const fs::directory_entry& e : it) {
     std::string name = e.path().filename().string();
     if ((has_marker && name == kOutputMarker) || listed.count(name)) continue;
     if (e.is_directory() && !e.is_symlink()) name += "/";
@@ -118,15 +123,11 @@ void check_output_file(const std::string& path) {
 
 void write_file_atomic(const std::string& path, const std::string& text) {
   check_output_file(path);
-  std::string tmp;
-  int fd = -1;
-  for (int attempt = 0; fd < 0 && attempt < 100; ++attempt) {
-    tmp = temporary_name(path);
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) throw std::runtime_error(path + ": cannot write (" + errno_text() + ")");
-  }
-  if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file beside it");
-  TemporaryGuard guard(tmp);
+  // The name is registered before the file exists, so an interrupt in between leaves nothing.
+  TemporaryGuard guard(temporary_name(path));
+  const std::string& tmp = guard.path();
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) throw std::runtime_error(path + ": cannot write (" + errno_text() + ")");
   for (size_t done = 0; done < text.size();) {
     const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
     if (n < 0 && errno == EINTR) continue;
@@ -138,12 +139,11 @@ void write_file_atomic(const std::string& path, const std::string& text) {
     done += static_cast<size_t>(n);
   }
   if (::close(fd) != 0) throw std::runtime_error(path + ": write failed (" + errno_text() + ")");
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error(path + ": cannot rename the finished file into place (" + errno_text() + ")");
+  rename_into_place(tmp, path);
   guard.release();
 }
 
-void check_output_folder(const std::string& dir_in) {
+void check_output_folder(const std::string& dir_in, const std::string& kind) {
   if (dir_in.empty()) throw InputError("command line", "", "an output folder is empty; expected a folder name");
   const std::string dir = strip_trailing_slashes(dir_in);
   const std::string last = fs::path(dir).filename().string();
@@ -157,11 +157,25 @@ void check_output_folder(const std::string& dir_in) {
       throw InputError(dir_in, "", "is the current folder or one above it; expected a new folder's name, e.g. out/run");
   }
   struct stat st;
-  if (::lstat(dir.c_str(), &st) != 0) return;  // a new folder (its parents are made as needed)
+  if (::lstat(dir.c_str(), &st) != 0) {
+    // A new folder: its parents are made as needed, from the nearest one that exists, which must
+    // be a writable folder (checked now, not after the work).
+    fs::path up = fs::path(dir).parent_path();
+    while (!up.empty() && ::lstat(up.c_str(), &st) != 0) up = up.parent_path();
+    const std::string base = up.empty() ? "." : up.string();
+    if (::stat(base.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+      throw InputError(dir_in, "", base + " is not a folder; expected a path whose parent folders exist or can be made");
+    if (::access(base.c_str(), W_OK) != 0) throw InputError(dir_in, "", "the folder " + base + " is not writable");
+    return;
+  }
   if (S_ISLNK(st.st_mode)) throw InputError(dir_in, "", "is a symbolic link; knuckle writes a folder here and will not replace a link");
   if (!S_ISDIR(st.st_mode)) throw InputError(dir_in, "", "is a file; knuckle writes a folder here and will not replace a file");
   bool marked = false;
-  const std::vector<std::string> foreign = foreign_entries(dir, marked);
+  std::string found_kind;
+  const std::vector<std::string> foreign = foreign_entries(dir, marked, found_kind);
+  if (marked && !kind.empty() && found_kind != kind)
+    throw InputError(dir_in, "", "is a " + found_kind + ", not a " + kind +
+                                     "; knuckle replaces an output only with one of its own kind. Choose a new folder");
   if (foreign.empty()) return;
   throw InputError(dir_in, "",
                    std::string(marked ? "holds files that knuckle did not write" : "is a folder that knuckle did not write") +
@@ -171,18 +185,17 @@ void check_output_folder(const std::string& dir_in) {
 }
 
 OutputFolder::OutputFolder(std::string dir, std::string kind) : dir_(strip_trailing_slashes(dir)), kind_(std::move(kind)) {
-  check_output_folder(dir);
+  check_output_folder(dir, kind_);
   const std::string parent = parent_of(dir_);
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw std::runtime_error(dir_ + ": cannot make the folder " + parent + " (" + ec.message() + ")");
-  for (int attempt = 0; tmp_.empty() && attempt < 100; ++attempt) {
-    const std::string t = temporary_name(dir_);
-    if (::mkdir(t.c_str(), 0777) == 0) tmp_ = t;
-    else if (errno != EEXIST) throw std::runtime_error(dir_ + ": cannot make a temporary folder beside it (" + errno_text() + ")");
+  tmp_ = temporary_name(dir_);
+  register_temporary(tmp_);  // before it exists, so an interrupt in between leaves nothing
+  if (::mkdir(tmp_.c_str(), 0777) != 0) {
+    unregister_temporary(tmp_);
+    throw std::runtime_error(dir_ + ": cannot make a temporary folder beside it (" + errno_text() + ")");
   }
-  if (tmp_.empty()) throw std::runtime_error(dir_ + ": cannot make a temporary folder beside it");
-  register_temporary(tmp_);
 }
 
 OutputFolder::~OutputFolder() {
@@ -209,28 +222,9 @@ void OutputFolder::commit() {
   for (const std::string& n : names) marker << n << "\n";
   write(kOutputMarker, marker.str());
 
-  check_output_folder(dir_);  // again: something may have appeared while we worked
-  struct stat st;
-  const bool exists = ::lstat(dir_.c_str(), &st) == 0;
-  // rename(2) replaces an empty folder in one step; a previous output is moved aside first.
-  bool empty = exists && fs::is_empty(dir_);
-  std::string old;
-  if (exists && !empty) {
-    old = temporary_name(dir_ + ".old");
-    if (std::rename(dir_.c_str(), old.c_str()) != 0)
-      throw std::runtime_error(dir_ + ": cannot move the previous output aside (" + errno_text() + ")");
-  }
-  if (std::rename(tmp_.c_str(), dir_.c_str()) != 0) {
-    const std::string err = errno_text();
-    if (!old.empty()) std::rename(old.c_str(), dir_.c_str());
-    throw std::runtime_error(dir_ + ": cannot move the finished folder into place (" + err + ")");
-  }
+  check_output_folder(dir_, kind_);  // again: something may have appeared while we worked
+  rename_into_place(tmp_, dir_, /*replace_folder=*/true);
   committed_ = true;
-  unregister_temporary(tmp_);
-  if (!old.empty()) {
-    std::error_code ec;
-    fs::remove_all(old, ec);
-  }
 }
 
 void write_folder_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files,

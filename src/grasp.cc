@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "knuckle/episode.h"
 #include "knuckle/loop.h"
 #include "knuckle/plant.h"
 #include "knuckle/quasi_static.h"
@@ -203,7 +204,7 @@ std::string grasp_csv(const GraspResult& r) {
 void write_grasp_folder(const std::string& dir, const Scenario& s, const GraspResult& r) {
   write_folder_atomic(dir,
                       {{"trace.csv", grasp_csv(r)}, {"summary.json", grasp_summary_json(s, r)}, {"scenario.yaml", to_yaml(s)}},
-                      "run folder of knuckle episode (gripper)");
+                      kRunFolderKind);
 }
 
 }  // namespace knuckle

@@ -296,7 +296,8 @@ Key vector3(const char* sec, const char* name, Ref<Eigen::Vector3d> ref, Range r
       need(range.ok(v), file, key + "[" + std::to_string(j) + "]", range.expected() + ", got " + num(v));
     }
   };
-  k.write = [=](YamlOut& y, const Scenario& s) { y.vec(name, ref(const_cast<Scenario&>(s)), 1 / scale); };
+  // Divided, as read values were multiplied: deg → rad → deg is then exact more often.
+  k.write = [=](YamlOut& y, const Scenario& s) { y.vec(name, ref(const_cast<Scenario&>(s)) / scale, 1); };
   return k;
 }
 

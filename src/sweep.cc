@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "knuckle/child_process.h"
+#include "knuckle/errors.h"
 #include "knuckle/files.h"
 #include "knuckle/grasp.h"
 
@@ -89,6 +90,7 @@ void parallel_for(size_t n, const SweepOptions& o, const char* what, const std::
   std::atomic<size_t> next{0}, done{0};
   std::mutex mu;
   std::string first_error;
+  bool first_is_input = false;  // bad input stays bad input (exit 2), whichever thread met it
   double last_report = -1;
   const auto t0 = std::chrono::steady_clock::now();
   auto worker = [&] {
@@ -97,7 +99,10 @@ void parallel_for(size_t n, const SweepOptions& o, const char* what, const std::
         fn(i);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mu);
-        if (first_error.empty()) first_error = std::string(what) + " " + std::to_string(i) + ": " + e.what();
+        if (first_error.empty()) {
+          first_error = std::string(what) + " " + std::to_string(i) + ": " + e.what();
+          first_is_input = dynamic_cast<const InputError*>(&e) != nullptr;
+        }
       }
       const size_t d = ++done;
       if (!o.quiet) {
@@ -114,10 +119,18 @@ void parallel_for(size_t n, const SweepOptions& o, const char* what, const std::
   for (int k = 0; k < jobs; ++k) pool.emplace_back(worker);
   for (auto& th : pool) th.join();
   if (!o.quiet) std::fprintf(stderr, "\n");
-  if (!first_error.empty()) throw std::runtime_error(first_error);
+  if (!first_error.empty()) {
+    if (first_is_input) throw InputError(first_error);
+    throw std::runtime_error(first_error);
+  }
 }
 
 namespace {
+
+// What each folder's marker says it is (files.h): one kind never replaces another.
+constexpr const char* kSweepKind = "knuckle sweep";
+constexpr const char* kGraspTestKind = "knuckle sweep --grasp-test";
+const char* sweep_kind(const SweepOptions& o) { return o.shards > 1 ? "shard of knuckle sweep" : kSweepKind; }
 
 // Draws the plots into the folder being built, so they appear with it or not at all.
 // Returns "" or why the plots were not drawn.
@@ -142,7 +155,7 @@ void finish_folder(OutputFolder& out, const SweepOptions& o) {
 
 void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& rs,
                         const std::vector<std::pair<std::string, std::string>>& fig6) {
-  OutputFolder out(o.out_dir, o.shards > 1 ? "shard of knuckle sweep" : "knuckle sweep");
+  OutputFolder out(o.out_dir, sweep_kind(o));
   out.write("trials.csv", trials_csv(rs));
   for (const auto& [name, text] : fig6) out.write(name, text);
   if (o.shards == 1) {
@@ -156,7 +169,7 @@ void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& r
 }  // namespace
 
 std::vector<TrialResult> run_sweep(const SweepOptions& o) {
-  check_output_folder(o.out_dir);  // before the work
+  check_output_folder(o.out_dir, sweep_kind(o));  // before the work
   const std::vector<Trial> all = sweep_trials(o);
   std::vector<Trial> mine;
   for (const Trial& t : all)
@@ -171,7 +184,7 @@ std::vector<TrialResult> run_sweep(const SweepOptions& o) {
 }
 
 void merge_sweep(const std::vector<std::string>& dirs, const SweepOptions& o) {
-  check_output_folder(o.out_dir);
+  check_output_folder(o.out_dir, kSweepKind);
   std::vector<std::vector<TrialResult>> shards;
   std::vector<std::string> sources;
   std::vector<std::pair<std::string, std::string>> fig6;
@@ -257,7 +270,7 @@ std::vector<std::pair<std::string, std::string>> aggregate_sweep(const std::vect
 }
 
 void run_grasp_test(const SweepOptions& o) {
-  check_output_folder(o.out_dir);  // before the work
+  check_output_folder(o.out_dir, kGraspTestKind);  // before the work
   struct G {
     std::string grasp;
     double sigma, radius_mm;
@@ -288,7 +301,7 @@ void run_grasp_test(const SweepOptions& o) {
     t.held = r.held;
     t.slip_mm = r.slip_m * 1e3;
   });
-  OutputFolder out(o.out_dir, "knuckle sweep --grasp-test");
+  OutputFolder out(o.out_dir, kGraspTestKind);
   std::ostringstream raw;
   raw << "index,grasp,varied,sigma,object_radius_mm,trial,seed,held,slip_mm\n";
   for (size_t i = 0; i < trials.size(); ++i) {

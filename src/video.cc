@@ -72,10 +72,7 @@ void VideoWriter::finish() {
     tmp_.reset();
     throw std::runtime_error(path_ + ": ffmpeg failed (" + st.describe() + ")");
   }
-  if (std::rename(tmp_->path().c_str(), path_.c_str()) != 0) {
-    tmp_.reset();
-    throw std::runtime_error(path_ + ": cannot rename the finished video into place (" + std::strerror(errno) + ")");
-  }
+  rename_into_place(tmp_->path(), path_);  // throws (and the guard removes it) if that fails
   tmp_->release();
   tmp_.reset();
 }

@@ -170,6 +170,20 @@ TEST(ScenarioYaml, HostileNamesRoundTripThroughTheScenarioAndTheSummary) {
   }
 }
 
+// What a run folder's scenario.yaml holds reads back as what was run: angles given in degrees
+// with four decimals come back to the last bit.
+TEST(ScenarioYaml, AnglesInDegreesRoundTripExactly) {
+  Scenario s = shipped("pinch.yaml");
+  int differ = 0;
+  for (int k = -1800000; k <= 1800000; k += 7919) {
+    const double deg = k / 10000.0;
+    s.finger.neutral_rad = Eigen::Vector3d(deg, std::round(deg * 5000) / 10000, -deg) * (M_PI / 180);
+    const Scenario back = parse_scenario(to_yaml(s), "run/scenario.yaml");
+    differ += back.finger.neutral_rad != s.finger.neutral_rad;
+  }
+  EXPECT_EQ(differ, 0);
+}
+
 // Issue 9 item 3: a repeated column crashed `render`.
 TEST(CsvReader, ARepeatedColumnAShortRowAndANonNumberAreInputErrorsNamingLineAndColumn) {
   auto message = [](const std::string& text) {

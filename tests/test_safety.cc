@@ -66,6 +66,26 @@ TEST_F(Safety, OutOverAFolderAndFramesIntoAForeignFolderAreRefused) {
   EXPECT_TRUE(temporaries_in(dir_).empty());
 }
 
+// Found in review: an output of one kind never replaces another (frames over the run folder they
+// are drawn from), and a path under a file is refused before the work.
+TEST_F(Safety, AnOutputOfAnotherKindOrUnderAFileIsRefusedBeforeTheWork) {
+  const fs::path run = run_folder();
+  CliRun r = run_cli({"render", run.string(), "--frames", run.string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("is a run folder of knuckle episode, not a frames of knuckle render"), std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::exists(run / "trace.csv"));
+  write_file(dir_ / "plain", "p");
+  r = run_cli({"episode", model("pinch.yaml"), "--dir", (dir_ / "plain" / "run").string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("is not a folder"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("steps"), std::string::npos) << "the episode ran first: " << r.output;
+  r = run_cli({"sweep", "--models", (dir_ / "nowhere").string(), "--out", (dir_ / "sw").string(), "--no-plot", "--quiet",
+               "--table1-trials", "1", "--fig7-trials", "1", "--fig8-trials", "1"});
+  EXPECT_EQ(r.status, 2) << r.output;  // a missing scenario is bad input, whichever worker meets it
+  EXPECT_FALSE(fs::exists(dir_ / "sw"));
+}
+
 // Item 2: `--out "x'; touch PWNED; '"` ran `touch`.
 TEST_F(Safety, NoNameIsEverRunAsACommand) {
   const std::string hostile = "x'; touch PWNED; '\"$(touch PWNED2)\"";

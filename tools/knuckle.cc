@@ -193,7 +193,7 @@ struct EpisodeCommand : Command {
     // Every output is checked before simulating.
     if (!ro.mp4.empty()) check_output_file(ro.mp4);
     if (!ro.still.empty()) check_output_file(ro.still);
-    if (!dir.empty()) check_output_folder(dir);
+    if (!dir.empty()) check_output_folder(dir, kRunFolderKind);
     auto print_rendered = [&](const RenderStats& st) {
       if (!ro.mp4.empty()) std::cout << "video            " << ro.mp4 << " (" << st.frames << " frames)\n";
       if (!ro.still.empty()) std::cout << "still            " << ro.still << "\n";

@@ -23,6 +23,13 @@ int exit_status(int code);
 void register_temporary(const std::string& path);
 void unregister_temporary(const std::string& path);
 
+// Renames a finished temporary into place and unregisters it, under the lock the interrupt
+// handler takes: either the rename happens whole before the handler runs, or the handler removes
+// the temporary and the rename never happens (then this throws; the process is exiting anyway).
+// With `replace_folder`, an existing non-empty folder at `dst` is moved aside first and removed
+// after (restored if the rename fails).
+void rename_into_place(const std::string& tmp, const std::string& dst, bool replace_folder = false);
+
 // A child process to stop (SIGTERM, then reap) if knuckle is interrupted.
 void register_child(pid_t pid);
 void unregister_child(pid_t pid);

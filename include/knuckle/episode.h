@@ -40,6 +40,9 @@ struct EpisodeResult : RunSummary {
 
 EpisodeResult run_episode(const Scenario& s);
 
+// What a run folder's marker says it is (files.h): an episode's, the finger's or the gripper's.
+constexpr const char* kRunFolderKind = "run folder of knuckle episode";
+
 std::string episode_csv(const EpisodeResult& r);
 std::string episode_summary_json(const Scenario& s, const EpisodeResult& r);
 std::string episode_summary_text(const Scenario& s, const EpisodeResult& r);

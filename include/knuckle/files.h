@@ -40,8 +40,9 @@ constexpr const char* kOutputMarker = ".knuckle-output";
 
 // Refuses (InputError) a folder output that may not be replaced (see the top of this file), or
 // whose parent folder does not exist. Trailing slashes are ignored; ".", ".." and "/" are refused,
-// as are the current folder and the folders above it.
-void check_output_folder(const std::string& dir);
+// as are the current folder and the folders above it. With `kind`, an output of another kind
+// (a run folder where frames should go) is refused too.
+void check_output_folder(const std::string& dir, const std::string& kind = "");
 
 // A folder output being built: files go into path() (a sibling temporary folder); commit()
 // writes the marker and renames it into place, replacing a previous output of knuckle's.
