@@ -12,4 +12,10 @@ Belief nominal_belief(const Scenario& s) {
   return b;
 }
 
+Belief planner_belief(const Scenario& s, bool world_redraws_per_action) {
+  Belief b = nominal_belief(s);
+  b.finger.sigma = s.belief.sigma ? *s.belief.sigma : world_redraws_per_action ? s.finger.sigma : 0.0;
+  return b;
+}
+
 }  // namespace knuckle

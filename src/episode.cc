@@ -18,14 +18,9 @@
 #include "knuckle/trace.h"
 
 namespace knuckle {
-namespace {
-
-// The planner's transition noise is what the plant really redraws at every action. A per-episode
-// error is a bias: the same lattice point shows the same angles every time, so dithering for a
-// lucky draw never ends; the estimator follows it instead.
-double sigma_believed(const Scenario& s) { return s.plant.noise == PlantNoise::per_episode ? 0.0 : s.finger.sigma; }
-
-}  // namespace
+// The planner's transition noise (belief.h, planner_belief) is what the plant really redraws at
+// every action. A per-episode error is a bias: the same lattice point shows the same angles every
+// time, so dithering for a lucky draw never ends; the estimator follows it instead.
 
 namespace {
 
@@ -61,9 +56,8 @@ EpisodeResult run_episode(const Scenario& s) {
   Plant plant(plant_world(s));
   r.plant_factor = plant.stiffness_factor();
   MujocoWorld world(plant, s.finger);
-  Belief believed = nominal_belief(s);
-  believed.finger.sigma = sigma_believed(s);
-  const std::unique_ptr<Estimator> estimator = make_estimator(s.planner, s.finger, sigma_believed(s));
+  const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
+  const std::unique_ptr<Estimator> estimator = make_estimator(s.planner, s.finger, believed.finger.sigma);
   MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false);  // the belief moves
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const LoopStep& w) {
     EpisodeRow row;

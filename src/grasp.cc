@@ -66,7 +66,7 @@ GraspResult run_grasp(const Scenario& s) {
   // error are what the plant adds).
   Belief noise_free = nominal_belief(s);
   noise_free.finger.sigma = 0;
-  const PlanResult plan = plan_mcts(noise_free, s.planner);
+  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner);
   r.plan_status = plan.status;
   r.reason = plan.reason;
 

@@ -57,15 +57,15 @@ std::string unreachable_reason(const FingerProblem& prob) {
   return "";
 }
 
-PlanResult plan_mcts(const Scenario& s) { return plan_mcts(nominal_belief(s), s.planner); }
+PlanResult plan_mcts(const Scenario& s) { return plan_mcts(nominal_belief(s), planner_belief(s, true), s.planner); }
 
-PlanResult plan_mcts(const Belief& belief, const PlannerParams& pl) {
+PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& pl) {
   Stop stop;
   stop.step_cap = pl.step_cap;
   stop.cutoff_s = pl.cutoff_s;
-  // The quasi-static world draws the stiffness noise the planner believes in; the planner's belief
-  // never changes, so one tree serves the whole run.
-  QuasiStaticWorld world(belief, Rng::derive(pl.seed, streams::kQuasiStaticWorld));
+  // The quasi-static world draws the stiffness noise of `truth` (Eq. 1 is the world here); the
+  // planner's belief never changes, so one tree serves the whole run.
+  QuasiStaticWorld world(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld));
   NominalModel estimator;
   MctsPlanner planner(pl.mcts, pl.seed, /*reuse_tree=*/true);
   const LoopResult lr = run_loop(world, belief, estimator, planner, stop);

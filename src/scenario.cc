@@ -362,7 +362,7 @@ Key required(Key k) {
 constexpr double kDeg = M_PI / 180.0;
 
 // The sections in the file's order.
-const std::vector<std::string> kSections = {"finger", "goal", "problem", "planner", "plant", "render", "gripper"};
+const std::vector<std::string> kSections = {"finger", "goal", "problem", "planner", "plant", "render", "gripper", "belief"};
 
 const std::vector<Key>& schema() {
   static const std::vector<Key> keys = [] {
@@ -458,13 +458,26 @@ const std::vector<Key>& schema() {
     v.push_back(number("gripper", "lift_time_s", KREF(double, gripper.lift_time_s), Range{0, 30, true, false, "a time", "s"}));
     v.push_back(number("gripper", "hold_s", KREF(double, gripper.hold_s), within(0, 30, "a time", "s")));
     v.push_back(number("gripper", "max_slip_mm", KREF(double, gripper.max_slip_mm), above(0, "a slip", "mm")));
+    // belief: what the planner assumes where it differs from the nominal model (scenario.h).
+    Key sigma = number("belief", "sigma", [](Scenario& s) -> double& {
+      if (!s.belief.sigma) s.belief.sigma = s.finger.sigma;
+      return *s.belief.sigma;
+    }, within(0, 0.5, "a fraction of the ideal stiffness"));
+    auto check = sigma.check;
+    sigma.check = [check](const Scenario& s, const std::string& file, const std::string& key) {
+      if (s.belief.sigma) check(s, file, key);
+    };
+    v.push_back(sigma);
     return v;
   }();
   return keys;
 }
 #undef KREF
 
-bool section_applies(const Scenario& s, const std::string& section) { return section != "gripper" || s.gripper.enabled; }
+bool section_applies(const Scenario& s, const std::string& section) {
+  if (section == "belief") return s.belief.sigma.has_value();
+  return section != "gripper" || s.gripper.enabled;
+}
 
 }  // namespace
 

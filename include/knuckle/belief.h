@@ -19,7 +19,11 @@ struct Belief {
   double step_penalty_nmm = 0.01;          // planner.step_penalty_nmm (objective only)
 };
 
-// The scenario's nominal model, believed as written: the planner assumes the noise finger.sigma.
+// The scenario's nominal model, as the world is calibrated: finger.sigma is the world's noise.
 Belief nominal_belief(const Scenario& s);
+// What the planner believes (the scenario's `belief:` section, else the nominal model): the noise
+// it assumes is belief.sigma if given, else finger.sigma if the world redraws the error per
+// action, else 0.
+Belief planner_belief(const Scenario& s, bool world_redraws_per_action);
 
 }  // namespace knuckle

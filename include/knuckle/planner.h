@@ -59,9 +59,10 @@ PlanResult begin_result(const std::string& method, const FingerProblem& prob, co
 // Returns a reason if the goal cannot be reached (closed form, then the lattice), else "".
 std::string unreachable_reason(const FingerProblem& prob);
 
-// The quasi-static world: the planner believes the scenario's nominal model, and the executed
-// steps draw the stiffness noise it believes in (Eq. 1 is both the model and the world here).
+// The quasi-static world: Eq. 1 executes each step with the stiffness noise of `truth` (the
+// scenario's finger), the planner plans on `belief` (planner_belief: finger.sigma unless the
+// scenario's belief section says otherwise).
 PlanResult plan_mcts(const Scenario& s);
-PlanResult plan_mcts(const Belief& belief, const PlannerParams& planner);
+PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& planner);
 
 }  // namespace knuckle

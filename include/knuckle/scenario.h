@@ -105,6 +105,15 @@ struct GripperParams {
   double max_slip_mm = 10;       // held: the object rose with the palm to within this
 };
 
+// What the planner believes, where it differs from the nominal model (belief.h). Unset keys
+// believe the nominal model; the world (finger, plant) is what really executes.
+struct BeliefParams {
+  // The stiffness noise the planner assumes per transition, a fraction of K. Unset: finger.sigma
+  // when the world redraws the error per action (the quasi-static world, plant.noise: per_action),
+  // 0 when it is drawn once per episode (a bias the estimator follows, not noise to average).
+  std::optional<double> sigma;
+};
+
 struct Scenario {
   std::string source = "<defaults>";  // file the scenario came from (for messages)
   FingerParams finger;
@@ -114,6 +123,7 @@ struct Scenario {
   PlantParams plant;
   GripperParams gripper;
   RenderSettings render;  // render_settings.h
+  BeliefParams belief;
 };
 
 // Reads and validates a scenario file; throws ScenarioError naming file, key and expectation.
