@@ -230,9 +230,11 @@ void Plant::write_knuckles() {
 
 void Plant::check_warnings() const {
   for (int i = 0; i < mjNWARNING; ++i)
-    if (d_->warning[i].number > 0)
+    if (d_->warning[i].number > 0) {
+      g_warning.clear();  // reported here: the text MuJoCo also sent is the same warning
       throw SimulationError(std::string("MuJoCo warning at t = ") + std::to_string(d_->time) + " s: " +
                             (i < 8 ? kWarnings[i] : "warning") + " (info " + std::to_string(d_->warning[i].lastinfo) + ")");
+    }
   if (!g_warning.empty()) {
     const std::string w = g_warning;
     g_warning.clear();

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 
 #include "fixture.h"
+#include "mujoco_fixture.h"
 #include "knuckle/plant.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/replay.h"

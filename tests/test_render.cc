@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 
 #include "fixture.h"
+#include "mujoco_fixture.h"
 #include "knuckle/episode.h"
 #include "knuckle/render_episode.h"
 #include "knuckle/renderer.h"

@@ -235,7 +235,7 @@ struct RenderCommand : Command {
     app.add_option("--still", outputs.still, "PNG of the final pose");
     app.add_option("--width", width, "pixels (default: the scenario's render.width)")->check(CLI::Range(kMinPixels, kMaxPixels));
     app.add_option("--height", height, "pixels (default: render.height)")->check(CLI::Range(kMinPixels, kMaxPixels));
-    app.add_option("--fps", fps, "frames per second (default: render.fps)")->check(CLI::Range(1.0, kMaxFps));
+    app.add_option("--fps", fps, "frames per second, in (0, 240] (default: render.fps)");  // checked where it is used
     app.add_option("--frames-per-step", frames_per_step, "frames per executed step")->check(CLI::Range(1, kMaxFramesPerStep));
   }
   int run() override {
