@@ -76,6 +76,11 @@ void install_interrupt_cleanup() {
   std::thread(wait_for_interrupt, set).detach();
 }
 
+std::string temporary_name(const std::string& path) {
+  static std::atomic<unsigned> counter{0};
+  return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+}
+
 int exit_status(int code) {
   while (g_interrupted) std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the handler exits
   return code;
@@ -97,8 +102,7 @@ void rename_into_place(const std::string& tmp, const std::string& dst, bool repl
     struct stat st;
     std::error_code ec;
     if (replace_folder && ::lstat(dst.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && !std::filesystem::is_empty(dst, ec)) {
-      static std::atomic<unsigned> counter{0};
-      old = dst + ".old.tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+      old = temporary_name(dst + ".old");
       if (std::rename(dst.c_str(), old.c_str()) != 0)
         throw std::runtime_error(dst + ": cannot move the previous output aside (" + std::strerror(errno) + ")");
       temporaries().insert(old);  // the replaced output: removed below, or by an interrupt

@@ -59,9 +59,9 @@ EpisodeResult run_episode(const Scenario& s) {
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
   const std::unique_ptr<Estimator> estimator = make_estimator(s.planner, s.finger, believed.finger.sigma);
   MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false);  // the belief moves
-  const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const LoopStep& w) {
+  const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;
-    static_cast<TraceRow&>(row) = w;
+    static_cast<TraceRow&>(row) = w;  // what the loop recorded, then what only MuJoCo knows
     row.theta_eq1_rad = joint_angles(s.finger, w.p_psi, w.t_n);
     if (w.step > 0) {  // the start row keeps time 0 and "settled"
       row.sim_time_s = world.last().time_s;

@@ -28,12 +28,6 @@ std::string human_bytes(size_t n) {
   return std::to_string(n) + " bytes";
 }
 
-// A name for a temporary beside `path` that no other writer in this process or another uses.
-std::string temporary_name(const std::string& path) {
-  static std::atomic<unsigned> counter{0};
-  return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-}
-
 std::string strip_trailing_slashes(std::string p) {
   while (p.size() > 1 && p.back() == '/') p.pop_back();
   return p;
@@ -184,29 +178,21 @@ void check_output_folder(const std::string& dir_in, const std::string& kind) {
                        "folder, or move those files away");
 }
 
-OutputFolder::OutputFolder(std::string dir, std::string kind) : dir_(strip_trailing_slashes(dir)), kind_(std::move(kind)) {
+OutputFolder::OutputFolder(std::string dir, std::string kind)
+    : dir_(strip_trailing_slashes(dir)), kind_(std::move(kind)), tmp_(temporary_name(dir_)) {
   check_output_folder(dir, kind_);
   const std::string parent = parent_of(dir_);
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw std::runtime_error(dir_ + ": cannot make the folder " + parent + " (" + ec.message() + ")");
-  tmp_ = temporary_name(dir_);
-  register_temporary(tmp_);  // before it exists, so an interrupt in between leaves nothing
-  if (::mkdir(tmp_.c_str(), 0777) != 0) {
-    unregister_temporary(tmp_);
+  if (::mkdir(path().c_str(), 0777) != 0)
     throw std::runtime_error(dir_ + ": cannot make a temporary folder beside it (" + errno_text() + ")");
-  }
 }
 
-OutputFolder::~OutputFolder() {
-  if (committed_) return;
-  unregister_temporary(tmp_);
-  std::error_code ec;
-  fs::remove_all(tmp_, ec);
-}
+OutputFolder::~OutputFolder() = default;  // the guard removes an uncommitted folder
 
 void OutputFolder::write(const std::string& name, const std::string& text) {
-  const std::string p = tmp_ + "/" + name;
+  const std::string p = path() + "/" + name;
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
   out << text;
   out.flush();
@@ -217,14 +203,14 @@ void OutputFolder::commit() {
   std::ostringstream marker;
   marker << "knuckle output: " << kind_ << "\n";
   std::vector<std::string> names;
-  for (const fs::directory_entry& e : fs::directory_iterator(tmp_)) names.push_back(e.path().filename().string());
+  for (const fs::directory_entry& e : fs::directory_iterator(path())) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   for (const std::string& n : names) marker << n << "\n";
   write(kOutputMarker, marker.str());
 
   check_output_folder(dir_, kind_);  // again: something may have appeared while we worked
-  rename_into_place(tmp_, dir_, /*replace_folder=*/true);
-  committed_ = true;
+  rename_into_place(path(), dir_, /*replace_folder=*/true);
+  tmp_.release();
 }
 
 void write_folder_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files,

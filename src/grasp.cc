@@ -88,7 +88,7 @@ GraspResult run_grasp(const Scenario& s) {
   stop.step_cap = static_cast<int>(actions.size());
   stop.cutoff_s = std::numeric_limits<double>::infinity();
   stop.at_goal = false;
-  run_loop(world, noise_free, estimator, planner, stop, [&](const LoopStep& w) {
+  run_loop(world, noise_free, estimator, planner, stop, [&](const TraceRow& w) {
     const Observation &o = world.hand(), &f = world.free();
     GraspRow row;
     row.step = w.step;

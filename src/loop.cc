@@ -62,8 +62,7 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
   Controls controls = controls_of(nominal, nominal.start(), -1);
   estimator.observe(controls.p_psi, controls.t_n, seen.theta_rad, true);
   {
-    LoopStep start;
-    start.controls = controls;
+    TraceRow start;
     start.theta_rad = start.theta_pred_rad = seen.theta_rad;
     r.steps.push_back(start);
     if (record) record(start);
@@ -130,12 +129,11 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
       break;
     }
     // Exact control change (paper §III), executed in the world until settled.
-    const LoopStep& prev = r.steps.back();
+    const TraceRow& prev = r.steps.back();
     const Sensed before = seen;
     controls = controls_of(nominal, nominal.apply(root, st.action), st.action);
-    LoopStep row;
+    TraceRow row;
     row.step = prev.step + 1;
-    row.controls = controls;
     row.action = controls.action;
     row.p_psi = controls.p_psi;
     row.t_n = controls.t_n;

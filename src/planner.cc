@@ -72,7 +72,7 @@ PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerPar
   PlanResult r;
   static_cast<RunSummary&>(r) = lr;
   r.method = "mcts";
-  r.trace.assign(lr.steps.begin(), lr.steps.end());  // the trace rows, without the lattice indices
+  r.trace = lr.steps;
   return r;
 }
 

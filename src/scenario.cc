@@ -254,9 +254,12 @@ struct Range {
   }
 };
 constexpr double kInf = std::numeric_limits<double>::infinity();
-Range above(double lo, std::string what, std::string unit = "") { return {lo, kInf, true, false, std::move(what), std::move(unit)}; }
-Range at_least(double lo, std::string what, std::string unit = "") { return {lo, kInf, false, false, std::move(what), std::move(unit)}; }
-Range within(double lo, double hi, std::string what, std::string unit = "") { return {lo, hi, false, false, std::move(what), std::move(unit)}; }
+Range above(double lo, std::string what, std::string unit = "") { return {lo, kInf, true, false, std::move(what), std::move(unit), ""}; }
+Range at_least(double lo, std::string what, std::string unit = "") { return {lo, kInf, false, false, std::move(what), std::move(unit), ""}; }
+Range within(double lo, double hi, std::string what, std::string unit = "") { return {lo, hi, false, false, std::move(what), std::move(unit), ""}; }
+Range left_open(double lo, double hi, std::string what, std::string unit = "") {  // (lo, hi]
+  return {lo, hi, true, false, std::move(what), std::move(unit), ""};
+}
 Range any() { return {}; }
 
 template <class T>
@@ -270,13 +273,20 @@ struct Key {
   bool required = false;
 };
 
+Key key_at(const char* section, const char* name) {
+  Key k;
+  k.section = section;
+  k.name = name;
+  return k;
+}
+
 void need(bool ok, const std::string& file, const std::string& key, const std::string& what) {
   if (!ok) throw ScenarioError(file, key, what);
 }
 
 // A number; `scale` converts the file's unit to the member's (degrees → radians).
 Key number(const char* sec, const char* name, Ref<double> ref, Range range, double scale = 1) {
-  Key k{sec, name};
+  Key k = key_at(sec, name);
   k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) { ref(s) = r.number(n, key) * scale; };
   k.check = [=](const Scenario& s, const std::string& file, const std::string& key) {
     const double v = ref(const_cast<Scenario&>(s)) / scale;
@@ -288,7 +298,7 @@ Key number(const char* sec, const char* name, Ref<double> ref, Range range, doub
 
 // Three numbers, each checked on its own (the key names the element: finger.k0_nmm_per_rad[1]).
 Key vector3(const char* sec, const char* name, Ref<Eigen::Vector3d> ref, Range range, double scale = 1) {
-  Key k{sec, name};
+  Key k = key_at(sec, name);
   k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) { ref(s) = r.vec3(n, key) * scale; };
   k.check = [=](const Scenario& s, const std::string& file, const std::string& key) {
     for (int j = 0; j < 3; ++j) {
@@ -304,7 +314,7 @@ Key vector3(const char* sec, const char* name, Ref<Eigen::Vector3d> ref, Range r
 // A whole number, its range checked as it is read (it must fit its type).
 template <class T>
 Key whole(const char* sec, const char* name, Ref<T> ref, long long lo, long long hi) {
-  Key k{sec, name};
+  Key k = key_at(sec, name);
   k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) {
     const long long v = r.integer(n, key);
     if (v < lo || v > hi)
@@ -325,7 +335,7 @@ Key whole(const char* sec, const char* name, Ref<T> ref, long long lo, long long
 }
 
 Key flag(const char* sec, const char* name, Ref<bool> ref) {
-  Key k{sec, name};
+  Key k = key_at(sec, name);
   k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) {
     const std::string v = r.text(n, key);
     if (v == "true" || v == "on") ref(s) = true;
@@ -337,7 +347,7 @@ Key flag(const char* sec, const char* name, Ref<bool> ref) {
 }
 
 Key text(const char* sec, const char* name, Ref<std::string> ref) {
-  Key k{sec, name};
+  Key k = key_at(sec, name);
   k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) { ref(s) = r.text(n, key); };
   k.write = [=](YamlOut& y, const Scenario& s) { y.text(name, ref(const_cast<Scenario&>(s))); };
   return k;
@@ -345,7 +355,7 @@ Key text(const char* sec, const char* name, Ref<std::string> ref) {
 
 template <class E>
 Key choice(const char* sec, const char* name, std::type_identity_t<Ref<E>> ref, const Names<E>& names) {
-  Key k{sec, name};
+  Key k = key_at(sec, name);
   k.read = [=, &names](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) {
     ref(s) = parse_name(names, r.text(n, key), r.file(), key);
   };
@@ -379,7 +389,7 @@ const std::vector<Key>& schema() {
     // goal: §2
     v.push_back(text("goal", "name", KREF(std::string, goal.name)));
     v.push_back(required(vector3("goal", "angles_deg", KREF(Eigen::Vector3d, goal.angles_rad), within(-180, 180, "an angle", "deg"), kDeg)));
-    Range tol{0, 45, true, false, "a tolerance", "deg"};
+    const Range tol = left_open(0, 45, "a tolerance", "deg");
     v.push_back(number("goal", "tolerance_deg", KREF(double, goal.tolerance_rad), tol, kDeg));
     // problem: §2 (the steps' ranges depend on the limits: validate())
     v.push_back(number("problem", "pressure_step_psi", KREF(double, problem.pressure_step_psi), any()));
@@ -415,14 +425,14 @@ const std::vector<Key>& schema() {
     // above the model's 1 ms step (docs/DESIGN.md §3).
     Range fill{0.005, 10, false, false, "a time constant", "s", " (well above the 1 ms step)"};
     v.push_back(number("plant", "fill_time_s", KREF(double, plant.fill_time_s), fill));
-    v.push_back(number("plant", "dwell_s", KREF(double, plant.dwell_s), Range{0, 60, true, false, "a dwell cap", "s"}));
+    v.push_back(number("plant", "dwell_s", KREF(double, plant.dwell_s), left_open(0, 60, "a dwell cap", "s")));
     v.push_back(number("plant", "settle_speed_rad_s", KREF(double, plant.settle_speed_rad_s), above(0, "a speed", "rad/s")));
     v.push_back(number("plant", "settle_hold_s", KREF(double, plant.settle_hold_s), any()));  // < dwell_s: validate()
     v.push_back(choice("plant", "noise", KREF(PlantNoise, plant.noise), kPlantNoises));
     // render: how episodes are drawn; a camera key leaves the model's default view.
     v.push_back(whole<int>("render", "width", KREF(int, render.width), kMinPixels, kMaxPixels));
     v.push_back(whole<int>("render", "height", KREF(int, render.height), kMinPixels, kMaxPixels));
-    v.push_back(number("render", "fps", KREF(double, render.fps), Range{0, kMaxFps, true, false, "a frame rate", ""}));
+    v.push_back(number("render", "fps", KREF(double, render.fps), left_open(0, kMaxFps, "a frame rate", "")));
     v.push_back(whole<int>("render", "frames_per_step", KREF(int, render.frames_per_step), 1, kMaxFramesPerStep));
     // A camera key sets the camera, starting from the finger's default view; unset, it is the model's.
     auto cam = [](Scenario& s) -> CameraSettings& {
@@ -453,9 +463,9 @@ const std::vector<Key>& schema() {
     v.push_back(number("gripper", "object_radius_mm", KREF(double, gripper.object_radius_mm), within(2, 80, "a radius", "mm")));
     v.push_back(number("gripper", "object_length_mm", KREF(double, gripper.object_length_mm), within(5, 200, "a length", "mm")));
     v.push_back(number("gripper", "object_depth_mm", KREF(double, gripper.object_depth_mm), within(0, 200, "a depth", "mm")));
-    v.push_back(number("gripper", "object_density", KREF(double, gripper.object_density), Range{0, 20000, true, false, "a density", "kg/m³"}));
+    v.push_back(number("gripper", "object_density", KREF(double, gripper.object_density), left_open(0, 20000, "a density", "kg/m³")));
     v.push_back(number("gripper", "lift_mm", KREF(double, gripper.lift_mm), within(0, 140, "a lift", "mm")));
-    v.push_back(number("gripper", "lift_time_s", KREF(double, gripper.lift_time_s), Range{0, 30, true, false, "a time", "s"}));
+    v.push_back(number("gripper", "lift_time_s", KREF(double, gripper.lift_time_s), left_open(0, 30, "a time", "s")));
     v.push_back(number("gripper", "hold_s", KREF(double, gripper.hold_s), within(0, 30, "a time", "s")));
     v.push_back(number("gripper", "max_slip_mm", KREF(double, gripper.max_slip_mm), above(0, "a slip", "mm")));
     // belief: what the planner assumes where it differs from the nominal model (scenario.h).

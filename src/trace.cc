@@ -1,16 +1,10 @@
 #include "knuckle/trace.h"
 
+#include <cstdio>
+#include <sstream>
+
 #include "knuckle/files.h"
 #include "knuckle/json.h"
-
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <stdexcept>
-#include <unistd.h>
 
 namespace knuckle {
 

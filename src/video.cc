@@ -28,8 +28,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
                             "--frames DIR, which needs no ffmpeg)");
   check_output_file(path);
   // ffmpeg creates the temporary itself; registered first, so an interrupt removes it.
-  static std::atomic<unsigned> counter{0};
-  tmp_ = std::make_unique<TemporaryGuard>(path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++));
+  tmp_ = std::make_unique<TemporaryGuard>(temporary_name(path));
   char size[64], rate[32];
   std::snprintf(size, sizeof size, "%dx%d", width, height);
   std::snprintf(rate, sizeof rate, "%.6g", fps);

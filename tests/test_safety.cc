@@ -34,7 +34,7 @@ TEST_F(Safety, EpisodeDirNeverDeletesWhatKnuckleDidNotWrite) {
   fs::create_directories(dir_ / "d" / "sub");
   write_file(dir_ / "d" / "thesis.tex", "x");
   write_file(dir_ / "keep.txt", "k");
-  for (const std::string& target : {"d", "d/", "."}) {
+  for (const std::string target : {"d", "d/", "."}) {
     const CliRun r = run_cli({"episode", model("pinch.yaml"), "--dir", target}, dir_);
     EXPECT_EQ(r.status, 2) << target << ": " << r.output;
     EXPECT_NE(r.output.find(target + ": "), std::string::npos) << r.output;
@@ -44,7 +44,7 @@ TEST_F(Safety, EpisodeDirNeverDeletesWhatKnuckleDidNotWrite) {
   EXPECT_EQ(read_file(dir_ / "keep.txt"), "k");
   EXPECT_TRUE(temporaries_in(dir_).empty());
   // Its own run folder it replaces, with or without the slash.
-  for (const std::string& target : {"run", "run/"}) {
+  for (const std::string target : {"run", "run/"}) {
     const CliRun r = run_cli({"episode", model("pinch.yaml"), "--dir", target}, dir_);
     EXPECT_EQ(r.status, 0) << r.output;
   }
@@ -184,7 +184,7 @@ TEST_F(Safety, AZeroOrNegativeTimestepIsAModelError) {
   const std::string xml = read_file(model("finger.xml"));
   const size_t at = xml.find("timestep=\"");
   ASSERT_NE(at, std::string::npos);
-  for (const std::string& dt : {"0", "-0.001", "1e-12"}) {
+  for (const std::string dt : {"0", "-0.001", "1e-12"}) {
     std::string bad = xml;
     bad.replace(at, xml.find('"', at + 10) - at + 1, "timestep=\"" + dt + "\"");
     write_file(dir_ / "finger.xml", bad);
@@ -213,7 +213,7 @@ TEST_F(Safety, BadFlagsAreRefusedNamingTheFlag) {
 }
 
 TEST_F(Safety, ReplayRefusesNanInfiniteAndNegativeControls) {
-  for (const std::string& value : {"nan", "inf", "-0.25", "1e999", "0.25x"}) {
+  for (const std::string value : {"nan", "inf", "-0.25", "1e999", "0.25x"}) {
     write_file(dir_ / "t.csv", "step,action,p1_psi,p2_psi,p3_psi,t_n\n0,start,0,0,0,0\n1,P1+," + value + ",0,0,0\n");
     const CliRun r = run_cli({"replay", (dir_ / "t.csv").string(), "--scenario", model("pinch.yaml")});
     EXPECT_EQ(r.status, 2) << value << ": " << r.output;

@@ -19,6 +19,9 @@ void install_interrupt_cleanup();
 // interrupted run never reports an ordinary failure or success.
 int exit_status(int code);
 
+// A name for a temporary beside `path` ("PATH.tmp.PID.N") that no other writer uses.
+std::string temporary_name(const std::string& path);
+
 // A temporary file or folder (removed recursively) that is not yet renamed into place.
 void register_temporary(const std::string& path);
 void unregister_temporary(const std::string& path);

@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "knuckle/cleanup.h"
+
 namespace knuckle {
 
 // Limits on what knuckle reads (a bigger file is refused with InputError, not read whole).
@@ -55,14 +57,14 @@ class OutputFolder {
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;
 
-  const std::string& path() const { return tmp_; }   // write here
+  const std::string& path() const { return tmp_.path(); }  // write here
   const std::string& target() const { return dir_; }
   void write(const std::string& name, const std::string& text);  // one file into path()
   void commit();
 
  private:
-  std::string dir_, tmp_, kind_;
-  bool committed_ = false;
+  std::string dir_, kind_;
+  TemporaryGuard tmp_;  // registered before the folder exists; removed unless committed
 };
 
 // Writes a folder of files (name → text) as a whole, with the rules of OutputFolder.

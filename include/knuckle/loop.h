@@ -107,18 +107,13 @@ struct Stop {
   bool at_goal = true;    // false: run until the planner has no action (an open-loop plan)
 };
 
-// One row of the loop's trace (row 0 is the start): the trace row and the lattice point.
-struct LoopStep : TraceRow {
-  Controls controls;
-};
-
 struct LoopResult : RunSummary {
-  std::vector<LoopStep> steps;
+  std::vector<TraceRow> steps;  // row 0 is the start
 };
 
 // Called after the start and after every step, while the world still shows that step (so a
 // caller can record what only its world knows: the MuJoCo state, contacts).
-using Recorder = std::function<void(const LoopStep&)>;
+using Recorder = std::function<void(const TraceRow&)>;
 
 // Plans on `nominal` corrected by `estimator`, executes in `world`, observes, replans, until the
 // goal (judged on the nominal model), the step cap, the cut-off or an unreachable verdict.
