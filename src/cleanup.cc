@@ -55,7 +55,7 @@ std::atomic<bool> g_interrupted{false};
     for (pid_t pid : children()) ::waitpid(pid, nullptr, 0);
     for (const std::string& p : temporaries()) remove_path(p);
     char msg[160];
-    std::snprintf(msg, sizeof msg, "\nknuckle: interrupted (%s); temporary outputs removed, nothing was renamed into place\n",
+    std::snprintf(msg, sizeof msg, "\nknuckle: interrupted (%s); unfinished outputs removed (finished ones are kept whole)\n",
                   sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP");
     [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, msg, std::strlen(msg));
   }
