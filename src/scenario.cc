@@ -491,7 +491,7 @@ bool section_applies(const Scenario& s, const std::string& section) {
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source, const std::vector<Setting>& settings) {
   Reader r(source);
   // YAML is UTF-8 text: control characters other than tab and line breaks are not allowed in it,
   // yaml-cpp takes minutes and gigabytes over some binary inputs, and its emitter cannot write
@@ -527,6 +527,31 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   s.source = source;
   if (!root || root.IsNull()) r.fail("", "empty file; expected a mapping with finger, goal, problem, planner");
   r.check_map(root, "", std::set<std::string>(kSections.begin(), kSections.end()));
+  // Settings replace (or add) keys of the file before anything is read, so each is checked by
+  // the same schema; an error in one names it.
+  for (const Setting& set : settings) {
+    const Reader by(source + " with the setting " + set.key + "=" + set.yaml);
+    const size_t dot = set.key.find('.');
+    const std::string section = set.key.substr(0, dot), name = dot == std::string::npos ? "" : set.key.substr(dot + 1);
+    bool known = false;
+    for (const Key& k : schema()) known = known || (k.section == section && k.name == name);
+    if (!known) {  // the keys of its section, or the sections
+      std::string list;
+      for (const Key& k : schema())
+        if (k.section == section) list += (list.empty() ? "" : ", ") + k.section + "." + k.name;
+      if (list.empty())
+        for (const std::string& sec : kSections) list += (list.empty() ? "" : ", ") + sec + ".…";
+      by.fail(set.key, "unknown key; expected section.name, one of: " + list);
+    }
+    YAML::Node value;
+    try {
+      value = YAML::Load(set.yaml);
+    } catch (const YAML::Exception& e) {
+      by.fail(set.key, "not a YAML value: " + e.msg);
+    }
+    if (root[section] && !root[section].IsMap()) r.check_map(root[section], section, {});
+    root[section][name] = value;
+  }
   for (const std::string& section : kSections) {
     const YAML::Node n = root[section];
     std::set<std::string> known;
@@ -542,17 +567,31 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
     for (const Key& k : schema()) {
       if (k.section != section) continue;
       const std::string key = section + "." + k.name;
-      if (n[k.name]) k.read(r, n[k.name], s, key);
+      const Setting* set = nullptr;  // the last setting of this key wins, as on a command line
+      for (const Setting& t : settings)
+        if (t.key == key) set = &t;
+      const Reader by(set ? source + " with the setting " + set->key + "=" + set->yaml : source);
+      if (n[k.name]) k.read(by, n[k.name], s, key);
       else if (k.required) r.fail(key, "missing; expected a list of 3 angles in degrees");
     }
   }
   s.plant.model_path = s.plant.model.rfind('/', 0) == 0 ? s.plant.model : folder_of(source) + s.plant.model;
-  validate(s);
+  try {
+    validate(s);
+  } catch (const ScenarioError& e) {
+    for (const Setting& set : settings)  // a bad value that a setting gave: name the setting
+      if (e.key().rfind(set.key, 0) == 0) throw ScenarioError(source + " with the setting " + set.key + "=" + set.yaml, e.key(), e.detail());
+    throw;
+  }
   return s;
 }
 
 Scenario load_scenario(const std::string& path) {
   return parse_scenario(read_text_file(path, kMaxScenarioBytes, "a scenario YAML file"), path);
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<Setting>& settings) {
+  return parse_scenario(read_text_file(path, kMaxScenarioBytes, "a scenario YAML file"), path, settings);
 }
 
 void validate(const Scenario& s) {

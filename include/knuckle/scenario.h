@@ -129,8 +129,20 @@ struct Scenario {
 // Reads and validates a scenario file; throws ScenarioError naming file, key and expectation.
 Scenario load_scenario(const std::string& path);
 
+// One key set over what a scenario file says: `key` is "section.name" (e.g. "planner.iterations"),
+// `yaml` its value as YAML text ("200", "[50, 0, 0]", "true", "\"pinch\""). The `--set` flag and
+// the Python bindings' overrides; checked like the file's own keys, errors name the setting.
+struct Setting {
+  std::string key;
+  std::string yaml;
+};
+
+// Reads and validates a scenario file with settings over it.
+Scenario load_scenario(const std::string& path, const std::vector<Setting>& settings);
+
 // Parses scenario text (what load_scenario does after reading); `source` names it in errors.
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
+                        const std::vector<Setting>& settings = {});
 
 // Checks every range; `source` is reported as the file. Throws ScenarioError.
 void validate(const Scenario& s);
