@@ -47,7 +47,8 @@ add_library(knuckle_core STATIC
   src/planner.cc
   src/lattice_search.cc
   src/loop.cc
-  src/trace.cc)
+  src/trace.cc
+  src/progress.cc)
 target_include_directories(knuckle_core PUBLIC include)
 target_link_libraries(knuckle_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)
 
@@ -88,12 +89,22 @@ add_library(knuckle_render STATIC src/renderer.cc src/video.cc src/render_episod
 target_include_directories(knuckle_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIR})
 target_link_libraries(knuckle_render PUBLIC knuckle_episodes ${OSMESA_LIBRARY} ZLIB::ZLIB)
 
-add_executable(knuckle_cli tools/knuckle.cc tools/bench.cc)
-set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
+# The command line, in two executables (tools/knuckle.cc): `knuckle`, the front, links only the
+# core (no MuJoCo, OSMesa or Mesa's LLVM to load: `plan` and `optimal` start in milliseconds) and
+# executes `knuckle-sim`, which has every command, for the commands that simulate or render.
+add_library(knuckle_cli_common OBJECT tools/cli_core.cc)
+target_link_libraries(knuckle_cli_common PUBLIC knuckle_core CLI11::CLI11)
+add_executable(knuckle_sim_cli tools/knuckle.cc tools/cli_sim.cc tools/bench.cc)
+set_target_properties(knuckle_sim_cli PROPERTIES OUTPUT_NAME knuckle-sim)
 # Where the plot script is when the executable is not beside the source tree's tools/ folder.
-target_compile_definitions(knuckle_cli PRIVATE KNUCKLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-                                              KNUCKLE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(knuckle_cli PRIVATE knuckle_experiments knuckle_render CLI11::CLI11)
+target_compile_definitions(knuckle_sim_cli PRIVATE KNUCKLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                                  KNUCKLE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(knuckle_sim_cli PRIVATE knuckle_cli_common knuckle_experiments knuckle_render)
+add_executable(knuckle_cli tools/knuckle.cc)
+set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
+target_compile_definitions(knuckle_cli PRIVATE KNUCKLE_FRONT KNUCKLE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(knuckle_cli PRIVATE knuckle_cli_common)
+add_dependencies(knuckle_cli knuckle_sim_cli)  # the front is useless without it
 
 enable_testing()
 include(GoogleTest)

@@ -11,6 +11,7 @@
 
 #include "knuckle/files.h"
 #include "knuckle/grasp.h"
+#include "knuckle/progress.h"
 #include "knuckle/video.h"
 
 namespace knuckle {
@@ -54,7 +55,8 @@ class FrameSink {
     if (!o.frames_dir.empty()) frames_ = std::make_unique<OutputFolder>(o.frames_dir, "frames of knuckle render");
   }
   // After the renderer exists (a bad resolution fails first and starts no ffmpeg).
-  void open() {
+  void open(int total_frames) {
+    progress_ = std::make_unique<Progress>("rendering frames", static_cast<size_t>(total_frames));
     if (!o_.mp4.empty()) mp4_ = std::make_unique<VideoWriter>(o_.mp4, o_.width, o_.height, o_.fps, VideoWriter::Format::mp4);
     if (!o_.gif.empty()) gif_ = std::make_unique<VideoWriter>(o_.gif, o_.width, o_.height, o_.fps, VideoWriter::Format::gif);
   }
@@ -72,6 +74,7 @@ class FrameSink {
       write_png(frames_->path() + name, rgb_, o_.width, o_.height);
     }
     ++stats.frames;
+    progress_->advance();
   }
   RenderStats finish() {
     if (!o_.still.empty() && stats.frames > 0) write_png(o_.still, rgb_, o_.width, o_.height);
@@ -86,6 +89,7 @@ class FrameSink {
   const RenderOptions& o_;
   std::unique_ptr<VideoWriter> mp4_, gif_;
   std::unique_ptr<OutputFolder> frames_;
+  std::unique_ptr<Progress> progress_;
   std::vector<unsigned char> rgb_;
 };
 
@@ -110,9 +114,9 @@ int frame_count(int n_steps, const RenderOptions& o) {
 RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
   FrameSink sink(o);
   Renderer renderer(e.scenario.plant.model_path, o.width, o.height, o.view(e.scenario.gripper.enabled));
-  sink.open();
   const Scenario& s = e.scenario;
   const int n = static_cast<int>(e.steps.size()) - 1;
+  sink.open(sink.still_only() ? 1 : frame_count(n, o));
   auto frame = [&](const RecordedStep& st, const std::vector<double>& qpos) {
     Frame f;
     f.qpos = qpos;
@@ -145,10 +149,10 @@ RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
 RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOptions& o) {
   FrameSink sink(o);
   Renderer renderer(s.plant.model_path, o.width, o.height, o.view(s.gripper.enabled));
-  sink.open();
   const int nq = renderer.nq();
   auto qpos_of = [&](const std::vector<double>& st) { return std::vector<double>(st.begin() + 1, st.begin() + 1 + nq); };
   const int n = g.steps();
+  sink.open(sink.still_only() ? 1 : frame_count(n, o) + static_cast<int>(g.lift_states.size()));
   auto frame = [&](const std::vector<double>& qpos, const std::string& phase, const GraspRow& row) {
     Frame f;
     f.qpos = qpos;

@@ -16,6 +16,7 @@
 #include "knuckle/errors.h"
 #include "knuckle/files.h"
 #include "knuckle/grasp.h"
+#include "knuckle/progress.h"
 
 namespace knuckle {
 namespace fs = std::filesystem;
@@ -85,38 +86,30 @@ std::string f2(double v, int digits = 2) {
 // change them), with progress on stderr; rethrows the first failure.
 void parallel_for(size_t n, const SweepOptions& o, const char* what, const std::function<void(size_t)>& fn) {
   const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
-  std::atomic<size_t> next{0}, done{0};
+  std::atomic<size_t> next{0};
   std::mutex mu;
   std::string first_error;
   bool first_is_input = false;  // bad input stays bad input (exit 2), whichever thread met it
-  double last_report = -1;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto worker = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < n;) {
-      try {
-        fn(i);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (first_error.empty()) {
-          first_error = std::string(what) + " " + std::to_string(i) + ": " + e.what();
-          first_is_input = dynamic_cast<const InputError*>(&e) != nullptr;
+  {
+    Progress progress(what, n, !o.quiet);
+    auto worker = [&] {
+      for (size_t i; (i = next.fetch_add(1)) < n;) {
+        try {
+          fn(i);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (first_error.empty()) {
+            first_error = std::string(what) + " " + std::to_string(i) + ": " + e.what();
+            first_is_input = dynamic_cast<const InputError*>(&e) != nullptr;
+          }
         }
+        progress.advance();
       }
-      const size_t d = ++done;
-      if (!o.quiet) {
-        std::lock_guard<std::mutex> lock(mu);
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (d < n && el < last_report + 0.5) continue;  // at most two lines a second
-        last_report = el;
-        std::fprintf(stderr, "\r%s: %zu/%zu (%.0f%%), %.0f s elapsed, ~%.0f s left   ", what, d, n, 100.0 * d / n, el,
-                     el / d * (n - d));
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 0; k < jobs; ++k) pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
-  if (!o.quiet) std::fprintf(stderr, "\n");
+    };
+    std::vector<std::thread> pool;
+    for (int k = 0; k < jobs; ++k) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
   if (!first_error.empty()) {
     if (first_is_input) throw InputError(first_error);
     throw std::runtime_error(first_error);

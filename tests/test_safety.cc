@@ -233,3 +233,28 @@ TEST_F(Safety, MergeOfAShardWithANonNumberNamesTheFileAndLine) {
 }
 
 }  // namespace
+
+// Fast start (issue 14): `knuckle` plans without loading MuJoCo, OSMesa or Mesa (the dynamic
+// loader's own log says which libraries a process opened), and hands the commands that need
+// them to knuckle-sim with the arguments and the exit status unchanged.
+TEST(FastStart, PlanLoadsNoMujocoAndSimCommandsStillRun) {
+  const CliRun plan = run_cli({"plan", model("pinch.yaml"), "--iters", "20"}, {}, {"LD_DEBUG=libs"});
+  EXPECT_EQ(plan.status, 0) << plan.output;
+  EXPECT_NE(plan.output.find("libyaml-cpp"), std::string::npos) << "LD_DEBUG showed nothing: the test sees no loads";
+  for (const char* lib : {"libmujoco", "libOSMesa", "libLLVM", "libGL"})
+    EXPECT_EQ(plan.output.find(lib), std::string::npos) << lib << " was loaded by knuckle plan";
+  // --help lists every command, also those knuckle-sim runs.
+  const CliRun help = run_cli({"--help"});
+  EXPECT_EQ(help.status, 0);
+  for (const char* c : {"plan", "optimal", "episode", "render", "replay", "sweep", "bench"})
+    EXPECT_NE(help.output.find(std::string("  ") + c), std::string::npos) << c;
+  // Handed over: MuJoCo's version, a sim command's own flags and its exit status for bad input.
+  const CliRun version = run_cli({"--version"});
+  EXPECT_EQ(version.status, 0);
+  EXPECT_NE(version.output.find("(MuJoCo 2."), std::string::npos) << version.output;
+  const CliRun episode_help = run_cli({"episode", "--help"});
+  EXPECT_NE(episode_help.output.find("--adapt-stiffness"), std::string::npos) << episode_help.output;
+  const CliRun bad = run_cli({"replay", "nowhere.csv", "--scenario", model("pinch.yaml")});
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("nowhere.csv"), std::string::npos) << bad.output;
+}

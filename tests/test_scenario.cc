@@ -172,3 +172,44 @@ TEST_F(ScenarioFiles, TraceIsWrittenWholeAndUnwritablePathFailsCleanly) {
   EXPECT_NE(r.output.find(bad), std::string::npos) << r.output;
   for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos);
 }
+
+// --set and the Python bindings' overrides: any key over what the file says, checked by the same
+// schema, an error naming the setting.
+TEST(Scenario, SettingsOverrideAnyKeyAndNameThemselvesInErrors) {
+  const Scenario s = load_scenario(model("pinch.yaml"), {{"planner.iterations", "37"},
+                                                         {"finger.neutral_deg", "[45, 1, 2]"},
+                                                         {"belief.sigma", "0.05"},
+                                                         {"planner.iterations", "38"}});  // the last one wins
+  EXPECT_EQ(s.planner.mcts.iterations, 38);
+  EXPECT_NEAR(rad2deg(s.finger.neutral_rad[1]), 1.0, 1e-12);
+  ASSERT_TRUE(s.belief.sigma.has_value());
+  EXPECT_EQ(*s.belief.sigma, 0.05);
+  EXPECT_EQ(s.source, model("pinch.yaml"));  // the model path stays relative to the file
+  EXPECT_EQ(s.plant.model_path, shipped("pinch.yaml").plant.model_path);
+  auto message = [](const std::vector<Setting>& set) {
+    try {
+      load_scenario(model("pinch.yaml"), set);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({{"planner.iters", "5"}}).find("planner.iters': unknown key; expected section.name, one of: planner.iterations"),
+            std::string::npos);
+  EXPECT_NE(message({{"planner.iterations", "-5"}}).find("with the setting planner.iterations=-5: key 'planner.iterations': expected a whole number"),
+            std::string::npos);
+  EXPECT_NE(message({{"finger.tension_max_n", "lots"}}).find("with the setting finger.tension_max_n=lots: key 'finger.tension_max_n': expected a number"),
+            std::string::npos);
+  EXPECT_NE(message({{"goal.angles_deg", "[1, 2"}}).find("not a YAML value"), std::string::npos);
+  EXPECT_NE(message({{"nosection", "1"}}).find("expected section.name, one of: finger.…"), std::string::npos);
+}
+
+TEST_F(ScenarioFiles, SetFlagReachesThePlanAndNamesItselfInErrors) {
+  const CliRun ok = cli("plan " + model("pinch.yaml") + " --set planner.iterations=20 --set planner.seed=3");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("seed 3"), std::string::npos) << ok.output;
+  expect_bad(cli("plan " + model("pinch.yaml") + " --set planner.iterations"), "command line", "--set",
+             "expected section.key=value");
+  expect_bad(cli("plan " + model("pinch.yaml") + " --set finger.sigma=2"), "with the setting finger.sigma=2",
+             "finger.sigma", "expected");
+}

@@ -8,11 +8,15 @@
 #include <sstream>
 #include <vector>
 
+#include "knuckle/child_process.h"
+#include "knuckle/cleanup.h"
 #include "knuckle/episode.h"
+#include "knuckle/files.h"
 #include "knuckle/json.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
 #include "knuckle/plant.h"
+#include "knuckle/progress.h"
 #include "knuckle/renderer.h"
 #include "knuckle/replay.h"
 #include "knuckle/scenario.h"
@@ -51,6 +55,41 @@ struct Row {
   double iters_per_s = 0, ratio = 0;
 };
 
+// Start-up (issue 14): the whole `knuckle plan` process against the planning it reports, and the
+// bare start of the front and of knuckle-sim (which loads MuJoCo, OSMesa and Mesa's LLVM); medians
+// of 7 runs of the executables beside this one.
+Json bench_start_up(const BenchOptions& o) {
+  const std::string exe = executable_folder();
+  const std::string front = exe + "/knuckle", sim = exe + "/knuckle-sim";
+  const std::string summary = temporary_name(exe + "/bench-start-up.json");
+  TemporaryGuard guard(summary);
+  auto wall = [](const std::vector<std::string>& argv) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ChildStatus st = run_child(argv);
+    if (!st.ok()) throw std::runtime_error(argv[0] + " " + argv[1] + ": " + st.describe());
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::vector<double> process, planning, overhead, help_front, help_sim;
+  for (int k = 0; k < 7; ++k) {
+    const double w = wall({front, "plan", o.models_dir + "/pinch.yaml", "--summary-json", summary});
+    const double p = Json::parse(read_text_file(summary, 1 << 20, "a summary JSON"))["planning_s"].get<double>();
+    process.push_back(w);
+    planning.push_back(p);
+    overhead.push_back(w - p);
+    help_front.push_back(wall({front, "--help"}));
+    help_sim.push_back(wall({sim, "--help"}));
+  }
+  const double ov = stat(overhead).median;
+  std::printf("start-up (median of 7 processes; target: plan's whole process <= its planning + 20 ms)\n");
+  std::printf("%-40s %10.1f ms\n", "knuckle plan models/pinch.yaml, process", 1e3 * stat(process).median);
+  std::printf("%-40s %10.1f ms\n", "  of which planning (its summary)", 1e3 * stat(planning).median);
+  std::printf("%-40s %10.1f ms  %s\n", "  the rest (start, load, print)", 1e3 * ov, ov <= 0.020 ? "(met)" : "(NOT met)");
+  std::printf("%-40s %10.1f ms\n", "knuckle --help (the front)", 1e3 * stat(help_front).median);
+  std::printf("%-40s %10.1f ms\n\n", "knuckle-sim --help (loads MuJoCo, OSMesa)", 1e3 * stat(help_sim).median);
+  return {{"plan_process_s", stat(process).median}, {"plan_planning_s", stat(planning).median},
+          {"plan_overhead_s", ov}, {"help_front_s", stat(help_front).median}, {"help_sim_s", stat(help_sim).median}};
+}
+
 }  // namespace
 
 int run_bench(const BenchOptions& o) {
@@ -71,6 +110,7 @@ int run_bench(const BenchOptions& o) {
     variants.push_back({"greedy-only", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.iterations = 1; }});
   }
 
+  const Json start_up = bench_start_up(o);
   std::vector<Row> rows;
   Json opt_json = Json::array(), plant_json = Json::array();
   std::printf("exact lattice optimum (Dijkstra, positive_work; time is the median of 3 runs)\n");
@@ -98,6 +138,9 @@ int run_bench(const BenchOptions& o) {
       std::vector<double> pw, eq2, steps, rev, prev, ps, pw_reached;
       long iters = 0;
       double plan_total = 0;
+      char what[128];
+      std::snprintf(what, sizeof what, "bench %s %s sigma=%.2f %s", grasp, v.name.c_str(), v.sigma, row.cost.c_str());
+      Progress progress(what, static_cast<size_t>(o.seeds));
       for (int seed = 1; seed <= o.seeds; ++seed) {
         Scenario s = base;
         s.finger.sigma = v.sigma;
@@ -116,10 +159,8 @@ int run_bench(const BenchOptions& o) {
         ps.push_back(r.planning_s);
         iters += r.iterations;
         plan_total += r.planning_s;
-        std::fprintf(stderr, "\rbench %s %s sigma=%.2f %s: seed %d/%d", grasp, v.name.c_str(), v.sigma,
-                     row.cost.c_str(), seed, o.seeds);
+        progress.advance();
       }
-      std::fprintf(stderr, "\n");
       row.pw = stat(pw);
       row.eq2 = stat(eq2);
       row.steps = stat(steps);
@@ -140,7 +181,7 @@ int run_bench(const BenchOptions& o) {
   std::printf("%-6s %-14s %5s %-13s %7s %17s %17s %6s %6s %8s %8s %9s %9s %10s\n", "grasp", "variant", "sigma",
               "planner cost", "reached", "pos. work N·mm", "eq2 N·mm", "ratio", "steps", "revers.", "p-revers.",
               "mean s", "median s", "iter/s");
-  Json js = {{"seeds", o.seeds}, {"optimum", opt_json}, {"rows", Json::array()}};
+  Json js = {{"seeds", o.seeds}, {"start_up", start_up}, {"optimum", opt_json}, {"rows", Json::array()}};
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     char reached[16];
@@ -198,6 +239,9 @@ int run_bench(const BenchOptions& o) {
                         Cfg{0.1, PlantNoise::per_episode, false}, Cfg{0.1, PlantNoise::per_episode, true}}) {
       std::vector<double> cost, steps, plan, wall;
       int reached = 0;
+      char what[128];
+      std::snprintf(what, sizeof what, "bench episodes %s sigma=%.2f %s adapt=%d", grasp, c.sigma, to_string(c.noise), c.adapt);
+      Progress progress(what, static_cast<size_t>(o.seeds));
       for (int seed = 1; seed <= o.seeds; ++seed) {
         Scenario s = base;
         s.finger.sigma = c.sigma;
@@ -210,10 +254,8 @@ int run_bench(const BenchOptions& o) {
         steps.push_back(e.steps());
         plan.push_back(e.planning_s);
         wall.push_back(e.wall_s);
-        std::fprintf(stderr, "\rbench episodes %s sigma=%.2f %s adapt=%d: seed %d/%d", grasp, c.sigma,
-                     to_string(c.noise), c.adapt, seed, o.seeds);
+        progress.advance();
       }
-      std::fprintf(stderr, "\n");
       const Stat sc = stat(cost), ss = stat(steps), sp = stat(plan), sw = stat(wall);
       char rr[16];
       std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);

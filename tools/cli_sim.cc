@@ -1,0 +1,257 @@
+// The commands that simulate or render (MuJoCo, OSMesa): built only into knuckle-sim, which the
+// `knuckle` front executes for them (tools/cli.h).
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include <unistd.h>
+
+#include "bench.h"
+#include "cli.h"
+#include "knuckle/child_process.h"
+#include "knuckle/episode.h"
+#include "knuckle/errors.h"
+#include "knuckle/files.h"
+#include "knuckle/grasp.h"
+#include "knuckle/plant.h"
+#include "knuckle/progress.h"
+#include "knuckle/render_episode.h"
+#include "knuckle/replay.h"
+#include "knuckle/sweep.h"
+#include "knuckle/trace.h"
+
+namespace knuckle::cli {
+namespace {
+
+// The plot script: beside the executable in a build of the source tree (build/knuckle →
+// tools/plot_sweep.py), in an install (bin/knuckle → share/knuckle/), or the source tree this
+// was built from. Never looked up in the working folder.
+std::string default_plot_script() {
+  const std::string exe = executable_folder();
+  for (const std::string& p : {exe + "/../tools/plot_sweep.py", exe + "/../share/knuckle/plot_sweep.py",
+                               std::string(KNUCKLE_SOURCE_DIR "/tools/plot_sweep.py")})
+    if (!exe.empty() && ::access(p.c_str(), R_OK) == 0) return p;
+  return "";
+}
+
+struct EpisodeCommand : Command {
+  CommonFlags f;
+  std::string dir, plant_noise;
+  bool adapt = false, quiet = false;
+  RenderOptions render;  // only the outputs are set by flags
+  const char* name() const override { return "episode"; }
+  const char* help() const override { return sim_command("episode").help; }
+  void add_flags(CLI::App& app) override {
+    f.add(&app, true);
+    app.add_option("--dir", dir, "run folder for trace.csv, summary.json, scenario.yaml");
+    app.add_flag("--adapt-stiffness", adapt, "estimate each knuckle's stiffness from what was observed");
+    app.add_option("--plant-noise", plant_noise, "per_action | per_episode");
+    app.add_option("--video", render.mp4, "also render the episode to this MP4");
+    app.add_option("--still", render.still, "and its final pose to this PNG");
+    app.add_flag("--quiet", quiet, "no progress on stderr");
+  }
+  int run() override {
+    set_quiet(quiet);
+    Scenario s = f.load();
+    if (adapt) s.planner.adapt_stiffness = true;
+    if (!plant_noise.empty()) {
+      if (plant_noise == "per_action") s.plant.noise = PlantNoise::per_action;
+      else if (plant_noise == "per_episode") s.plant.noise = PlantNoise::per_episode;
+      else throw ScenarioError("command line", "--plant-noise", "expected 'per_action' or 'per_episode', got '" + plant_noise + "'");
+    }
+    RenderOptions ro = render_options(s);  // the scenario's render section, with the outputs from the flags
+    ro.mp4 = render.mp4, ro.still = render.still;
+    // Every output is checked before simulating.
+    if (!ro.mp4.empty()) check_output_file(ro.mp4);
+    if (!ro.still.empty()) check_output_file(ro.still);
+    if (!dir.empty()) check_output_folder(dir, kRunFolderKind);
+    auto print_rendered = [&](const RenderStats& st) {
+      if (!ro.mp4.empty()) std::cout << "video            " << ro.mp4 << " (" << st.frames << " frames)\n";
+      if (!ro.still.empty()) std::cout << "still            " << ro.still << "\n";
+    };
+    const bool draw = !ro.mp4.empty() || !ro.still.empty();
+    if (s.gripper.enabled) {
+      const GraspResult g = run_grasp(s);
+      std::cout << grasp_summary_text(s, g);
+      if (!dir.empty()) {
+        write_grasp_folder(dir, s, g);
+        std::cout << "run folder       " << dir << "\n";
+      }
+      if (draw) print_rendered(render_grasp(s, g, ro));
+      return g.plan_status == PlanStatus::unreachable ? kExitUnreachable : kExitOk;
+    }
+    const EpisodeResult r = run_episode(s);
+    std::cout << episode_summary_text(s, r);
+    if (!dir.empty()) {
+      write_run_folder(dir, s, r);
+      std::cout << "run folder       " << dir << "\n";
+    }
+    if (draw) print_rendered(render_episode(record(s, r), ro));
+    return exit_code(r.status);
+  }
+};
+
+struct RenderCommand : Command {
+  std::string run_dir;
+  RenderOptions outputs;
+  std::optional<int> width, height, frames_per_step;
+  std::optional<double> fps;
+  bool quiet = false;
+  const char* name() const override { return "render"; }
+  const char* help() const override { return sim_command("render").help; }
+  void add_flags(CLI::App& app) override {
+    app.add_option("run_dir", run_dir, "run folder written by 'knuckle episode --dir'")->required();
+    app.add_option("--out", outputs.mp4, "H.264 MP4 (default renders/<goal>.mp4 unless --gif/--frames/--still)");
+    app.add_option("--gif", outputs.gif, "animated GIF");
+    app.add_option("--frames", outputs.frames_dir, "PNG stills, one per frame, into this folder (needs no ffmpeg)");
+    app.add_option("--still", outputs.still, "PNG of the final pose");
+    app.add_option("--width", width, "pixels (default: the scenario's render.width)")->check(CLI::Range(kMinPixels, kMaxPixels));
+    app.add_option("--height", height, "pixels (default: render.height)")->check(CLI::Range(kMinPixels, kMaxPixels));
+    app.add_option("--fps", fps, "frames per second, in (0, 240] (default: render.fps)");  // checked where it is used
+    app.add_option("--frames-per-step", frames_per_step, "frames per executed step")->check(CLI::Range(1, kMaxFramesPerStep));
+    app.add_flag("--quiet", quiet, "no progress on stderr");
+  }
+  int run() override {
+    set_quiet(quiet);
+    const RecordedEpisode e = read_run_folder(run_dir);
+    RenderOptions ro = render_options(e.scenario);  // the scenario's render section, then the flags
+    ro.mp4 = outputs.mp4, ro.gif = outputs.gif, ro.frames_dir = outputs.frames_dir, ro.still = outputs.still;
+    if (width) ro.width = *width;
+    if (height) ro.height = *height;
+    if (fps) ro.fps = *fps;
+    if (frames_per_step) ro.frames_per_step = *frames_per_step;
+    if (ro.mp4.empty() && ro.gif.empty() && ro.frames_dir.empty() && ro.still.empty())
+      ro.mp4 = "renders/" + (e.scenario.goal.name.empty() ? std::string("episode") : e.scenario.goal.name) + ".mp4";
+    const RenderStats st = render_episode(e, ro);
+    std::cout << "rendered " << st.frames << " frames at " << ro.width << "x" << ro.height << " in " << st.render_s
+              << " s (" << st.frames / st.render_s << " frames/s)\n";
+    for (const std::string* p : {&ro.mp4, &ro.gif, &ro.still, &ro.frames_dir})
+      if (!p->empty()) std::cout << "wrote " << *p << "\n";
+    return kExitOk;
+  }
+};
+
+struct ReplayCommand : Command {
+  std::string trace, scenario, out, model;
+  std::optional<bool> gravity;
+  const char* name() const override { return "replay"; }
+  const char* help() const override { return sim_command("replay").help; }
+  void add_flags(CLI::App& app) override {
+    app.add_option("trace", trace, "trace CSV written by 'knuckle plan --out'")->required();
+    app.add_option("--scenario", scenario, "scenario the trace was planned for")->required();
+    app.add_option("--model", model, "MJCF model instead of the scenario's (e.g. models/finger_spatial.xml)");
+    app.add_option("--gravity", gravity, "override the scenario's plant.gravity (true/false)");
+    app.add_option("--out", out, "write the comparison as CSV");
+  }
+  int run() override {
+    if (!out.empty()) check_output_file(out);
+    Scenario s = load_scenario(scenario);
+    if (!model.empty()) s.plant.model_path = model;
+    if (gravity) s.plant.gravity = *gravity;
+    const std::vector<ControlRow> controls = read_trace_controls(trace, s);
+    Plant plant(plant_world(s));
+    const ReplayResult r = replay(plant, controls);
+    std::cout << replay_table(r);
+    if (!out.empty()) write_file_atomic(out, replay_csv(r));
+    return kExitOk;
+  }
+};
+
+struct SweepCommand : Command {
+  SweepOptions sw;
+  std::string shard, seed, plot_script;
+  std::vector<std::string> merge;
+  bool no_plot = false, grasp_test = false;
+  const char* name() const override { return "sweep"; }
+  const char* help() const override { return sim_command("sweep").help; }
+  void add_flags(CLI::App& app) override {
+    app.add_option("--models", sw.models_dir, "folder holding pinch.yaml and wrap.yaml");
+    app.add_option("--out", sw.out_dir, "output folder (CSV, Markdown, PNG)");
+    app.add_option("--jobs", sw.jobs, "threads (default: the machine's cores); results do not depend on it")
+        ->check(CLI::Range(1, kMaxJobs));
+    app.add_option("--shard", shard, "run only slice i of N (i/N, 0-based), for array jobs; then --merge");
+    app.add_option("--merge", merge, "join these shard folders into --out and aggregate")->expected(1, -1);
+    app.add_option("--seed", seed, "base seed; each trial's seed derives from it and the trial's number");
+    app.add_option("--table1-trials", sw.table1_trials, "trials per grasp for Table I")->check(CLI::Range(1, 1000));
+    app.add_option("--fig7-trials", sw.fig7_trials, "trials per point of Fig. 7")->check(CLI::Range(1, 1000));
+    app.add_option("--fig8-trials", sw.fig8_trials, "trials per point of Fig. 8")->check(CLI::Range(1, 1000));
+    app.add_option("--plot-script", plot_script, "matplotlib script that draws the PNGs (default: tools/plot_sweep.py of this build)");
+    app.add_flag("--no-plot", no_plot, "skip the PNG plots");
+    app.add_flag("--quiet", sw.quiet, "no progress on stderr");
+    app.add_flag("--grasp-test", grasp_test, "the gripper's hold rate over sigma and object size, with a plot");
+  }
+  int run() override {
+    set_quiet(sw.quiet);
+    if (!shard.empty()) {
+      int i = -1, n = -1;
+      char tail = 0;
+      if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
+        throw ScenarioError("command line", "--shard", "expected i/N with 0 <= i < N, got '" + shard + "'");
+      sw.shard = i;
+      sw.shards = n;
+    }
+    if (!seed.empty()) sw.seed = parse_seed(seed, "--seed");
+    if (!no_plot && sw.shards == 1) {
+      sw.plot_script = plot_script.empty() ? default_plot_script() : plot_script;
+      if (sw.plot_script.empty())
+        throw InputError("command line", "--plot-script",
+                         "cannot find tools/plot_sweep.py beside this executable; give its path, or --no-plot");
+      // Debian's interpreter, where python3-matplotlib installs (a python3 earlier on PATH, e.g.
+      // a pyenv one, does not see it).
+      sw.python = ::access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : find_program("python3");
+      if (sw.python.empty())
+        throw InputError("command line", "--plot-script", "no python3 to run it; install python3-matplotlib, or --no-plot");
+    }
+    if (grasp_test) {
+      run_grasp_test(sw);
+      std::cout << "Hold rate (" << sw.out_dir << "/grasp_test.md)\n" << std::ifstream(sw.out_dir + "/grasp_test.md").rdbuf();
+    } else if (!merge.empty()) {
+      merge_sweep(merge, sw);
+    } else {
+      run_sweep(sw);
+    }
+    if (sw.shards > 1) {
+      std::cout << "shard " << sw.shard << "/" << sw.shards << " written to " << sw.out_dir
+                << "; join the shards with: knuckle sweep --merge DIR... --out OUT\n";
+      return kExitOk;
+    }
+    if (!grasp_test) {
+      std::cout << "Table I (" << sw.out_dir << "/table1.md)\n" << std::ifstream(sw.out_dir + "/table1.md").rdbuf();
+      std::cout << "Figures 7 and 8: " << sw.out_dir << "/fig7.md, " << sw.out_dir << "/fig8.md\n";
+    }
+    if (!sw.plot_script.empty()) std::cout << "Plots: " << sw.out_dir << "/*.png\n";
+    return kExitOk;
+  }
+};
+
+struct BenchCommand : Command {
+  BenchOptions o;
+  const char* name() const override { return "bench"; }
+  const char* help() const override { return sim_command("bench").help; }
+  void add_flags(CLI::App& app) override {
+    app.add_option("--models", o.models_dir, "folder holding pinch.yaml and wrap.yaml");
+    app.add_option("--seeds", o.seeds, "seeds per configuration")->check(CLI::Range(1, 1000));
+    app.add_option("--json", o.json_path, "also write the figures as JSON");
+    app.add_flag("--ablation", o.ablation, "add the paper-faithful and other-rollout variants");
+    app.add_flag("--quiet", quiet, "no progress on stderr");
+  }
+  int run() override {
+    set_quiet(quiet);
+    return run_bench(o);
+  }
+  bool quiet = false;
+};
+
+}  // namespace
+
+std::vector<std::unique_ptr<Command>> sim_commands() {
+  std::vector<std::unique_ptr<Command>> v;
+  v.push_back(std::make_unique<EpisodeCommand>());
+  v.push_back(std::make_unique<RenderCommand>());
+  v.push_back(std::make_unique<ReplayCommand>());
+  v.push_back(std::make_unique<SweepCommand>());
+  v.push_back(std::make_unique<BenchCommand>());
+  return v;
+}
+
+}  // namespace knuckle::cli
