@@ -22,31 +22,17 @@ namespace knuckle {
 // every action. A per-episode error is a bias: the same lattice point shows the same angles every
 // time, so dithering for a lucky draw never ends; the estimator follows it instead.
 
-namespace {
+MujocoWorld::MujocoWorld(Plant& plant, const FingerParams& calibrated) : plant_(plant), f_(calibrated) {}
 
-// MuJoCo as the world: an action settles in the plant; Eq. 2 charges the knuckles' map K(P).
-class MujocoWorld final : public World {
- public:
-  MujocoWorld(Plant& plant, const FingerParams& calibrated) : plant_(plant), f_(calibrated) {}
-  Sensed start() override {
-    last_ = plant_.observe();
-    return {last_.theta_rad, ideal_stiffness(f_, Eigen::Vector3d::Zero())};
-  }
-  Sensed execute(const Controls& c) override {
-    last_ = plant_.execute(c.p_psi, c.t_n);
-    return {last_.theta_rad, ideal_stiffness(f_, c.p_psi)};
-  }
-  const FingerParams& finger() const override { return f_; }
-  const char* name() const override { return "MuJoCo"; }
-  const Observation& last() const { return last_; }
+Sensed MujocoWorld::start() {
+  last_ = plant_.observe();
+  return {last_.theta_rad, ideal_stiffness(f_, Eigen::Vector3d::Zero())};
+}
 
- private:
-  Plant& plant_;
-  const FingerParams& f_;
-  Observation last_;
-};
-
-}  // namespace
+Sensed MujocoWorld::execute(const Controls& c) {
+  last_ = plant_.execute(c.p_psi, c.t_n);
+  return {last_.theta_rad, ideal_stiffness(f_, c.p_psi)};
+}
 
 EpisodeResult run_episode(const Scenario& s) {
   Stop stop;  // the clock starts before the plant loads

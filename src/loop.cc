@@ -49,6 +49,42 @@ Controls controls_of(const FingerProblem& prob, const FingerState& s, int action
 
 }  // namespace
 
+TraceRow start_world(World& world, const FingerProblem& nominal, LoopState& st) {
+  st.seen = world.start();
+  st.controls = controls_of(nominal, nominal.start(), -1);
+  TraceRow start;
+  start.theta_rad = start.theta_pred_rad = st.seen.theta_rad;
+  return start;
+}
+
+bool at_goal(const FingerProblem& nominal, const LoopState& st) {
+  return nominal.is_goal(nominal.observed(st.controls.p_idx, st.controls.t_idx, st.seen.theta_rad));
+}
+
+TraceRow execute_action(World& world, const FingerProblem& nominal, const FingerParams& predicted_by,
+                        const TraceRow& prev, int action, LoopState& st) {
+  const FingerParams& calibrated = world.finger();
+  // Exact control change (paper §III), executed in the world until settled.
+  FingerState from;
+  from.p = st.controls.p_idx;
+  from.t = st.controls.t_idx;
+  const Sensed before = st.seen;
+  st.controls = controls_of(nominal, nominal.apply(from, action), action);
+  TraceRow row;
+  row.step = prev.step + 1;
+  row.action = action;
+  row.p_psi = st.controls.p_psi;
+  row.t_n = st.controls.t_n;
+  row.theta_pred_rad = joint_angles(predicted_by, st.controls.p_psi, st.controls.t_n);
+  st.seen = world.execute(st.controls);
+  row.theta_rad = st.seen.theta_rad;
+  // Eq. 2 on what was observed: deflections from the calibrated neutral pose.
+  row.cost = step_cost(before.theta_rad - calibrated.neutral_rad, st.seen.theta_rad - calibrated.neutral_rad,
+                       st.seen.k_cost_nmm_per_rad, prev.p_psi, st.controls.p_psi, nominal.gamma());
+  row.cumulative = {prev.cumulative.eq2 + row.cost.eq2, prev.cumulative.positive_work + row.cost.positive_work};
+  return row;
+}
+
 LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estimator, Planner& planner, const Stop& stop,
                     const Recorder& record) {
   using clock = std::chrono::steady_clock;
@@ -58,12 +94,10 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
   const FingerProblem nominal(nominal_belief);
   const FingerParams& calibrated = world.finger();
 
-  Sensed seen = world.start();
-  Controls controls = controls_of(nominal, nominal.start(), -1);
-  estimator.observe(controls.p_psi, controls.t_n, seen.theta_rad, true);
+  LoopState ls;
   {
-    TraceRow start;
-    start.theta_rad = start.theta_pred_rad = seen.theta_rad;
+    const TraceRow start = start_world(world, nominal, ls);
+    estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, true);
     r.steps.push_back(start);
     if (record) record(start);
   }
@@ -81,7 +115,7 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
   constexpr int kUnreachableSteps = 3;
   int without_goal = 0;
   for (int step = 0;; ++step) {
-    if (stop.at_goal && nominal.is_goal(nominal.observed(controls.p_idx, controls.t_idx, seen.theta_rad))) {
+    if (stop.at_goal && at_goal(nominal, ls)) {
       r.status = PlanStatus::reached;
       break;
     }
@@ -99,7 +133,7 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     // the nominal one (the correction is an estimate, the nominal verdict said reachable).
     const Belief believed = estimator.corrected(nominal_belief);
     const FingerProblem corrected(believed);
-    const bool judged = believed.finger.sigma == 0 && nominal.ideal_is_goal(controls.p_idx, controls.t_idx);
+    const bool judged = believed.finger.sigma == 0 && nominal.ideal_is_goal(ls.controls.p_idx, ls.controls.t_idx);
     without_goal = judged && !corrected.target().exists ? without_goal + 1 : 0;
     if (without_goal >= kUnreachableSteps) {
       const Eigen::Vector3d b = estimator.offset_rad() * (180 / M_PI);
@@ -116,8 +150,8 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     const bool use_corrected = estimator.corrects() && corrected.target().exists;
     const FingerProblem& prob = use_corrected ? corrected : nominal;
     const FingerParams& prob_f = use_corrected ? believed.finger : nominal_belief.finger;
-    const FingerState root =
-        prob.observed(controls.p_idx, controls.t_idx, seen.theta_rad - calibrated.neutral_rad + prob_f.neutral_rad);
+    const FingerState root = prob.observed(ls.controls.p_idx, ls.controls.t_idx,
+                                           ls.seen.theta_rad - calibrated.neutral_rad + prob_f.neutral_rad);
     const SearchStats st = planner.choose(prob, root, step);
     r.planning_s += st.seconds;
     r.iterations += st.iterations;
@@ -128,23 +162,9 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
       r.reason = "no action is available";
       break;
     }
-    // Exact control change (paper §III), executed in the world until settled.
     const TraceRow& prev = r.steps.back();
-    const Sensed before = seen;
-    controls = controls_of(nominal, nominal.apply(root, st.action), st.action);
-    TraceRow row;
-    row.step = prev.step + 1;
-    row.action = controls.action;
-    row.p_psi = controls.p_psi;
-    row.t_n = controls.t_n;
-    row.theta_pred_rad = joint_angles(prob_f, controls.p_psi, controls.t_n);
-    seen = world.execute(controls);
-    estimator.observe(controls.p_psi, controls.t_n, seen.theta_rad, false);
-    row.theta_rad = seen.theta_rad;
-    // Eq. 2 on what was observed: deflections from the calibrated neutral pose.
-    row.cost = step_cost(before.theta_rad - calibrated.neutral_rad, seen.theta_rad - calibrated.neutral_rad,
-                         seen.k_cost_nmm_per_rad, prev.p_psi, controls.p_psi, nominal_belief.problem.gamma);
-    row.cumulative = {prev.cumulative.eq2 + row.cost.eq2, prev.cumulative.positive_work + row.cost.positive_work};
+    TraceRow row = execute_action(world, nominal, prob_f, prev, st.action, ls);
+    estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, false);
     row.plan_s = st.seconds;
     if (is_reversal(prev.action, st.action)) {
       ++r.reversals;

@@ -104,6 +104,7 @@ class FingerProblem {
   int pressure_steps() const { return n_p_; }  // index range [0, n_p]
   int tension_steps() const { return n_t_; }   // index range [0, n_t]
   CostMode cost_mode() const { return cost_mode_; }
+  double gamma() const { return gamma_; }  // Eq. 2's γ, N·mm/psi²
   const FingerParams& finger() const { return finger_; }
   const GoalParams& goal() const { return goal_; }
 

@@ -115,6 +115,24 @@ struct LoopResult : RunSummary {
 // caller can record what only its world knows: the MuJoCo state, contacts).
 using Recorder = std::function<void(const TraceRow&)>;
 
+// Where a run stands between steps: the controls applied and what the world showed after them.
+struct LoopState {
+  Controls controls;
+  Sensed seen;
+};
+
+// The loop's own steps, which run_loop is made of and a driver outside it uses too (the Python
+// environment, python/knuckle/env.py, executes one action per call with them).
+// Starts the world at P = 0, T = 0: the start row.
+TraceRow start_world(World& world, const FingerProblem& nominal, LoopState& st);
+// The exact control change of `action` (it must be available at st.controls), executed in the world
+// until settled; the row records it, Eq. 2 on the observed angles (deflections from the world's
+// calibrated neutral pose), the prediction of `predicted_by`'s Eq. 1. Leaves plan_s to the caller.
+TraceRow execute_action(World& world, const FingerProblem& nominal, const FingerParams& predicted_by,
+                        const TraceRow& prev, int action, LoopState& st);
+// The goal test of the nominal model on what the world shows.
+bool at_goal(const FingerProblem& nominal, const LoopState& st);
+
 // Plans on `nominal` corrected by `estimator`, executes in `world`, observes, replans, until the
 // goal (judged on the nominal model), the step cap, the cut-off or an unreachable verdict.
 LoopResult run_loop(World& world, const Belief& nominal, Estimator& estimator, Planner& planner, const Stop& stop,
