@@ -4,6 +4,8 @@ project(knuckle VERSION 0.1 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+# The static layers link into the Python module too (python/), so they are position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -106,6 +108,24 @@ target_compile_definitions(knuckle_cli PRIVATE KNUCKLE_FRONT KNUCKLE_VERSION="${
 target_link_libraries(knuckle_cli PRIVATE knuckle_cli_common)
 add_dependencies(knuckle_cli knuckle_sim_cli)  # the front is useless without it
 
+# The Python bindings (pybind11-dev, python3-dev): the package knuckle in build/python/, used
+# with PYTHONPATH=build/python. Debian's interpreter is the one: its numpy, pytest and pybind11
+# are what apt installs (a python3 earlier on PATH, e.g. a pyenv one, has none of them).
+option(KNUCKLE_PYTHON "Build the Python bindings" ON)
+if(KNUCKLE_PYTHON)
+  if(NOT PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(PYTHON_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(knuckle_python MODULE NO_EXTRAS src/python/bindings.cc)
+  set_target_properties(knuckle_python PROPERTIES OUTPUT_NAME _knuckle
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/knuckle)
+  target_link_libraries(knuckle_python PRIVATE knuckle_render)
+  foreach(f __init__.py env.py spaces.py)
+    configure_file(python/knuckle/${f} ${CMAKE_BINARY_DIR}/python/knuckle/${f} COPYONLY)
+  endforeach()
+endif()
+
 enable_testing()
 include(GoogleTest)
 # One test executable: its sources, the library it tests; it finds the CLI and the models.
@@ -135,3 +155,19 @@ knuckle_test(knuckle_safety_tests knuckle_core tests/test_safety.cc)
 knuckle_test(knuckle_plant_tests knuckle_experiments tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.
 knuckle_test(knuckle_render_tests knuckle_render tests/test_render.cc)
+# The Python package: its API against the CLI (same costs for the same scenario and seed), the
+# environment in both worlds, errors as exceptions (pytest, python3-pytest).
+if(KNUCKLE_PYTHON)
+  add_test(NAME Python.pytest COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/tests/python)
+  set(python_test_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "KNUCKLE_CLI=$<TARGET_FILE:knuckle_cli>"
+      "KNUCKLE_MODELS=${CMAKE_CURRENT_SOURCE_DIR}/models" "KNUCKLE_EXAMPLES=${CMAKE_CURRENT_SOURCE_DIR}/examples")
+  if(KNUCKLE_SANITIZE)
+    # The interpreter is not instrumented: the sanitizer's runtime must come first. Python keeps
+    # its objects to the end by design, so leaks are not checked here.
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan_lib
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND python_test_env "LD_PRELOAD=${asan_lib}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
+  set_tests_properties(Python.pytest PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 300)
+endif()
