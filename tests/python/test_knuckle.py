@@ -223,3 +223,36 @@ def test_the_example_runs():
                          capture_output=True, text=True, env=dict(os.environ))
     assert run.returncode == 0, run.stderr
     assert "replayed in MuJoCo" in run.stdout
+
+
+def test_gymnasium_spaces_are_used_when_gymnasium_is_importable(tmp_path):
+    # Debian has no gymnasium: a stand-in package with its names shows that env.py takes them.
+    fake = tmp_path / "gymnasium"
+    fake.mkdir()
+    (fake / "__init__.py").write_text(
+        "class Env:\n"
+        "    def reset(self, *, seed=None, options=None):\n"
+        "        self.seeded = seed\n"
+        "from . import spaces\n")
+    (fake / "spaces.py").write_text(
+        "class Discrete:\n"
+        "    def __init__(self, n): self.n = n; self.gymnasium = True\n"
+        "class Box:\n"
+        "    def __init__(self, low, high, dtype=None): self.shape = low.shape; self.gymnasium = True\n")
+    code = ("import knuckle, gymnasium\n"
+            f"env = knuckle.FingerEnv({PINCH!r})\n"
+            "assert isinstance(env, gymnasium.Env) and env.action_space.gymnasium and env.observation_space.gymnasium\n"
+            "obs, info = env.reset(seed=7)\n"
+            "assert env.seeded == 7 and obs.shape == (7,)\n"
+            "print('ok')\n")
+    path = os.pathsep.join([str(tmp_path), os.environ["PYTHONPATH"]])
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=dict(os.environ, PYTHONPATH=path))
+    assert run.returncode == 0 and "ok" in run.stdout, run.stderr
+    # And without it, knuckle.spaces.
+    from knuckle import spaces
+    env = knuckle.FingerEnv(PINCH)
+    assert isinstance(env.action_space, spaces.Discrete) and isinstance(env.observation_space, spaces.Box)
+    assert env.action_space.contains(3) and not env.action_space.contains(8)
+    env.action_space.seed(1)
+    assert env.action_space.sample(mask=np.array([0, 0, 1, 0, 0, 0, 0, 0])) == 2
