@@ -17,7 +17,9 @@
   scenario's planner.step_cap steps without it.
 - World: "quasi_static" is Eq. 1 with the stiffness redrawn per step (knuckle plan's world);
   "mujoco" is the MuJoCo plant (knuckle episode's). reset(seed=N) seeds the world's draws as
-  planner.seed = N does in the CLI, so the CLI's actions replayed here give its costs exactly.
+  planner.seed = N does in the CLI, so the CLI's actions replayed here give its costs exactly;
+  reset() without a seed takes the scenario's planner.seed the first time and the next seed after
+  the last one every further time (env.seed says which), so runs differ and stay reproducible.
 Gymnasium's spaces are used when gymnasium is importable, knuckle.spaces (plain NumPy) otherwise.
 """
 import numbers
@@ -91,6 +93,11 @@ class FingerEnv(_Base):
 
     def action_mask(self):
         return np.array([self._env.available(a) for a in range(len(self.action_names))], dtype=np.int8)
+
+    @property
+    def seed(self):
+        """The seed of the current run (its world's draws)."""
+        return self._env.seed
 
     @property
     def trace(self):

@@ -188,9 +188,12 @@ class Env {
   }
 
   // Starts a run: `seed` seeds the world's draws as planner.seed does in the CLI (the quasi-static
-  // world's per-action stiffness, the MuJoCo plant's per-episode error).
+  // world's per-action stiffness, the MuJoCo plant's per-episode error). Without one, the first run
+  // takes the scenario's planner.seed and every further run the next seed after the last one, so
+  // runs differ and a sequence of resets is reproducible.
   void reset(std::optional<uint64_t> seed) {
     if (seed) s_.planner.seed = *seed;
+    else if (world_) ++s_.planner.seed;
     world_.reset();
     plant_.reset();
     if (mujoco_) {
@@ -212,13 +215,13 @@ class Env {
     if (action < 0 || action >= FingerProblem::kNumActions)
       throw InputError("Env.step", "action", "expected an integer in [0, 8) (see Env.action_names), got " +
                                                  std::to_string(action));
+    if (terminated()) throw std::logic_error("Env.step() after the goal was reached: call reset()");
     if (!available(action))
       throw InputError("Env.step", "action",
                        std::to_string(action) + " (" + action_name(action) + ") is not available at P = (" +
                            std::to_string(ls_.controls.p_psi[0]) + ", " + std::to_string(ls_.controls.p_psi[1]) + ", " +
                            std::to_string(ls_.controls.p_psi[2]) + ") psi, T = " + std::to_string(ls_.controls.t_n) +
                            " N: it would leave the control limits; see info['action_mask']");
-    if (terminated()) throw std::logic_error("Env.step() after the goal was reached: call reset()");
     rows_.push_back(execute_action(*world_, *nominal_, nominal_->finger(), rows_.back(), action, ls_));
     record(rows_.back());
   }
@@ -427,6 +430,7 @@ PYBIND11_MODULE(_knuckle, m) {
       .def_property_readonly("unreachable", &Env::unreachable)
       .def_property_readonly("mujoco", &Env::mujoco)
       .def_property_readonly("scenario", &Env::scenario)
+      .def_property_readonly("seed", [](const Env& e) { return e.scenario().planner.seed; })
       .def_property_readonly("reward", [](const Env& e) { return e.steps() > 0 ? e.reward_of(e.last()) : 0.0; })
       .def_property_readonly("theta_deg", [](const Env& e) { return vec(e.state().seen.theta_rad, kDeg); })
       .def_property_readonly("p_psi", [](const Env& e) { return vec(e.state().controls.p_psi); })

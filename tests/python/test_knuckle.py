@@ -256,3 +256,20 @@ def test_gymnasium_spaces_are_used_when_gymnasium_is_importable(tmp_path):
     assert env.action_space.contains(3) and not env.action_space.contains(8)
     env.action_space.seed(1)
     assert env.action_space.sample(mask=np.array([0, 0, 1, 0, 0, 0, 0, 0])) == 2
+
+
+def test_resets_without_a_seed_move_on_reproducibly():
+    env = knuckle.FingerEnv(knuckle.load_scenario(PINCH, {"finger.sigma": 0.1, "planner.seed": 11}))
+    seeds, angles = [], []
+    for _ in range(3):
+        env.reset()
+        seeds.append(env.seed)
+        for a in [0, 6, 6, 6]:
+            obs, *_ = env.step(a)
+        angles.append(obs[:3])
+    assert seeds == [11, 12, 13]
+    assert not np.allclose(angles[0], angles[1])
+    env.reset(seed=12)
+    for a in [0, 6, 6, 6]:
+        obs, *_ = env.step(a)
+    assert np.array_equal(obs[:3], angles[1])  # the same seed, the same run
