@@ -258,3 +258,26 @@ TEST(FastStart, PlanLoadsNoMujocoAndSimCommandsStillRun) {
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_NE(bad.output.find("nowhere.csv"), std::string::npos) << bad.output;
 }
+
+// Progress (issue 14): a line with the count and the time left on a terminal (script(1) gives the
+// command one), nothing on a file or a pipe, nothing with --quiet.
+TEST_F(Safety, ProgressIsDrawnOnATerminalOnly) {
+  const std::string sweep = std::string(KNUCKLE_CLI) + " sweep --models " + KNUCKLE_MODELS + " --no-plot --jobs 1 " +
+                            "--table1-trials 1 --fig7-trials 1 --fig8-trials 1 --out ";
+  auto on_terminal = [&](const std::string& flags, const std::string& out) {
+    return run_shell("script -qec '" + sweep + (dir_ / out).string() + flags + "' /dev/null");
+  };
+  const CliRun shown = on_terminal("", "a");
+  EXPECT_EQ(shown.status, 0) << shown.output;
+  EXPECT_NE(shown.output.find("sweep trials: "), std::string::npos) << shown.output;
+  EXPECT_NE(shown.output.find("(100%)"), std::string::npos) << shown.output;
+  EXPECT_NE(shown.output.find("s left"), std::string::npos) << shown.output;
+  const CliRun quiet = on_terminal(" --quiet", "b");
+  EXPECT_EQ(quiet.status, 0) << quiet.output;
+  EXPECT_NE(quiet.output.find("Table I"), std::string::npos) << quiet.output;
+  EXPECT_EQ(quiet.output.find("sweep trials: "), std::string::npos) << quiet.output;
+  const CliRun file = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--no-plot", "--jobs", "1", "--table1-trials", "1",
+                               "--fig7-trials", "1", "--fig8-trials", "1", "--out", (dir_ / "c").string()});
+  EXPECT_EQ(file.status, 0) << file.output;
+  EXPECT_EQ(file.output.find("sweep trials: "), std::string::npos) << file.output;
+}
