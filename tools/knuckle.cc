@@ -29,20 +29,14 @@ using namespace knuckle::cli;
 namespace {
 
 #ifdef KNUCKLE_FRONT
-// Replaces this process by knuckle-sim with the same arguments: beside this executable (a build
-// folder) or in ../libexec/knuckle/ (an install). Returns only if that fails.
+// Replaces this process by knuckle-sim, beside this executable (in a build folder and in an
+// install's bin/), with the same arguments. Returns only if that fails.
 int run_sim(char** argv) {
   const std::string exe = executable_folder();
-  std::string tried;
-  for (const std::string& p : {exe + "/knuckle-sim", exe + "/../libexec/knuckle/knuckle-sim"}) {
-    if (exe.empty() || ::access(p.c_str(), X_OK) != 0) continue;
-    ::execv(p.c_str(), argv);
-    tried = p + ": " + std::strerror(errno);
-  }
-  std::cerr << "knuckle: cannot start knuckle-sim, which runs the commands that simulate or render"
-            << (tried.empty() ? " (it is neither beside " + exe + "/knuckle nor in " + exe + "/../libexec/knuckle/)"
-                              : " (" + tried + ")")
-            << "\n";
+  const std::string sim = exe + "/knuckle-sim";
+  if (!exe.empty()) ::execv(sim.c_str(), argv);
+  std::cerr << "knuckle: cannot start " << sim << ", which runs the commands that simulate or render: "
+            << std::strerror(errno) << "\n";
   return kExitFailure;
 }
 
