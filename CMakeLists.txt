@@ -22,6 +22,7 @@ find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # nlohmann-json3-dev
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 # The libraries are named for the layers they hold (docs/DESIGN.md §4):
 #   knuckle_core         io, scenario, model, problem, planner, the loop and its estimators (no MuJoCo)
@@ -48,7 +49,10 @@ add_library(knuckle_core STATIC
   src/lattice_search.cc
   src/loop.cc
   src/trace.cc)
-target_include_directories(knuckle_core PUBLIC include)
+# The headers from the source tree here, from <prefix>/include in an install; the headers need C++20.
+target_include_directories(knuckle_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(knuckle_core PUBLIC cxx_std_20)
 target_link_libraries(knuckle_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)
 
 # The readers of user input, fuzzed (tests/fuzz/): each target is a libFuzzer binary in a clang
@@ -65,15 +69,16 @@ if(KNUCKLE_FUZZ)
   return()
 endif()
 
-# The MuJoCo ground truth: the only library besides rendering that links MuJoCo (libmujoco-dev).
-# Debian's mujocoConfig.cmake (2.2.2-3) lists /usr/include/libqhull_r/ among its include folders
-# without depending on the package that provides it, so CMake refuses the imported target on a
-# machine without libqhull-dev. The library and its headers are all we need: find them directly.
-find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
-find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+# MuJoCo (libmujoco-dev) and OSMesa (libosmesa6-dev) by path, as imported targets knuckle::mujoco
+# and knuckle::osmesa; the installed package config recreates them (the file says why).
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/knuckle_system_libraries.cmake)
+if(knuckle_SYSTEM_LIBRARIES_MISSING)
+  message(FATAL_ERROR "not found: ${knuckle_SYSTEM_LIBRARIES_MISSING} (install libmujoco-dev and libosmesa6-dev)")
+endif()
+
+# The MuJoCo ground truth: the only library besides rendering that links MuJoCo.
 add_library(knuckle_sim STATIC src/plant.cc src/replay.cc)
-target_include_directories(knuckle_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
-target_link_libraries(knuckle_sim PUBLIC knuckle_core ${MUJOCO_LIBRARY})
+target_link_libraries(knuckle_sim PUBLIC knuckle_core knuckle::mujoco)
 add_library(knuckle_episodes STATIC src/episode.cc src/grasp.cc)
 target_link_libraries(knuckle_episodes PUBLIC knuckle_sim)
 add_library(knuckle_experiments STATIC src/sweep.cc)
@@ -81,12 +86,18 @@ target_link_libraries(knuckle_experiments PUBLIC knuckle_episodes)
 
 # Headless rendering: OSMesa only (not EGL or GLX), so that MuJoCo's GL loader picks it; zlib
 # for PNG stills; ffmpeg (a program, found at run time) for video.
-find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
 find_package(ZLIB REQUIRED)
 add_library(knuckle_render STATIC src/renderer.cc src/video.cc src/render_episode.cc)
 target_include_directories(knuckle_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIR})
-target_link_libraries(knuckle_render PUBLIC knuckle_episodes ${OSMESA_LIBRARY} ZLIB::ZLIB)
+target_link_libraries(knuckle_render PUBLIC knuckle_episodes knuckle::osmesa ZLIB::ZLIB)
+
+# Installed as knuckle::core … knuckle::render (find_package(knuckle)); the same names work in a
+# project that adds this one as a subfolder.
+foreach(layer core sim episodes experiments render)
+  set_target_properties(knuckle_${layer} PROPERTIES EXPORT_NAME ${layer})
+  add_library(knuckle::${layer} ALIAS knuckle_${layer})
+endforeach()
 
 add_executable(knuckle_cli tools/knuckle.cc tools/bench.cc)
 set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
@@ -94,6 +105,50 @@ set_target_properties(knuckle_cli PROPERTIES OUTPUT_NAME knuckle)
 target_compile_definitions(knuckle_cli PRIVATE KNUCKLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                                               KNUCKLE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(knuckle_cli PRIVATE knuckle_experiments knuckle_render CLI11::CLI11)
+
+# `cmake --install build --prefix P`: headers to P/include/knuckle, the static libraries to P/lib,
+# the CLI to P/bin, the models and the plot script to P/share/knuckle (where the CLI looks for
+# the script: bin/../share/knuckle/plot_sweep.py), a CMake package (find_package(knuckle CONFIG),
+# targets knuckle::core … knuckle::render, knuckle_MODELS_DIR) and a pkg-config file. examples/cpp
+# is a consumer; tests/install_test.sh builds it against a fresh prefix.
+set(KNUCKLE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/knuckle)
+set(KNUCKLE_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/knuckle)
+set(KNUCKLE_INSTALL_MODELSDIR ${KNUCKLE_INSTALL_DATADIR}/models)
+install(TARGETS knuckle_core knuckle_sim knuckle_episodes knuckle_experiments knuckle_render
+        EXPORT knuckleTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS knuckle_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# knuckle-sim: installed beside knuckle once it exists
+install(DIRECTORY include/knuckle DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY models/ DESTINATION ${KNUCKLE_INSTALL_MODELSDIR})
+install(PROGRAMS tools/plot_sweep.py DESTINATION ${KNUCKLE_INSTALL_DATADIR})
+install(EXPORT knuckleTargets NAMESPACE knuckle:: DESTINATION ${KNUCKLE_INSTALL_CMAKEDIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/knuckleConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/knuckleConfig.cmake
+                              INSTALL_DESTINATION ${KNUCKLE_INSTALL_CMAKEDIR}
+                              PATH_VARS KNUCKLE_INSTALL_MODELSDIR)
+# Before 1.0 a minor version may change the API.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/knuckleConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/knuckleConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/knuckleConfigVersion.cmake
+              cmake/knuckle_system_libraries.cmake
+        DESTINATION ${KNUCKLE_INSTALL_CMAKEDIR})
+# A sanitized build's static libraries need the sanitizers' runtime in whatever links them, an
+# installed consumer too (tools/test.sh --sanitize runs tests/install_test.sh).
+if(KNUCKLE_SANITIZE)
+  set(KNUCKLE_SANITIZE_LINK_FLAGS -fsanitize=address,undefined)
+  target_link_options(knuckle_core INTERFACE ${KNUCKLE_SANITIZE_LINK_FLAGS})
+endif()
+# pkg-config: the prefix is found from the .pc file's own place (${pcfiledir}), so the file is
+# right in whatever prefix `cmake --install --prefix` chose. The layers come in link order, then
+# what they link: the libraries as this build found them.
+file(RELATIVE_PATH KNUCKLE_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+string(REGEX REPLACE "/$" "" KNUCKLE_PC_TO_PREFIX "${KNUCKLE_PC_TO_PREFIX}")
+get_target_property(KNUCKLE_EIGEN_INCLUDE_DIRS Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+list(TRANSFORM KNUCKLE_EIGEN_INCLUDE_DIRS PREPEND -I)
+list(JOIN KNUCKLE_EIGEN_INCLUDE_DIRS " " KNUCKLE_PC_EIGEN_CFLAGS)
+configure_file(cmake/knuckle.pc.in ${CMAKE_CURRENT_BINARY_DIR}/knuckle.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/knuckle.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 enable_testing()
 include(GoogleTest)
@@ -124,3 +179,7 @@ knuckle_test(knuckle_safety_tests knuckle_core tests/test_safety.cc)
 knuckle_test(knuckle_plant_tests knuckle_experiments tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.
 knuckle_test(knuckle_render_tests knuckle_render tests/test_render.cc)
+# The install: a consumer of examples/cpp built against a fresh prefix, by CMake and by pkg-config.
+add_test(NAME Install.consumer_builds_against_prefix
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(Install.consumer_builds_against_prefix PROPERTIES TIMEOUT 300)
