@@ -187,3 +187,7 @@ set_tests_properties(Install.consumer_builds_against_prefix PROPERTIES TIMEOUT 3
 add_test(NAME Sweep.four_shards_with_gnu_parallel_equal_one_process
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/shards_test.sh $<TARGET_FILE:knuckle_cli> ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(Sweep.four_shards_with_gnu_parallel_equal_one_process PROPERTIES TIMEOUT 300)
+# tools/setup.sh on a tiny project with apt-get faked: one line per step, the log, the failures.
+add_test(NAME Setup.one_line_per_step_and_the_log_on_failure
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/setup_test.sh ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(Setup.one_line_per_step_and_the_log_on_failure PROPERTIES TIMEOUT 300)
