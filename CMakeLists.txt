@@ -223,11 +223,14 @@ if(KNUCKLE_PYTHON)
   set(python_test_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "KNUCKLE_CLI=$<TARGET_FILE:knuckle_cli>"
       "KNUCKLE_MODELS=${CMAKE_CURRENT_SOURCE_DIR}/models" "KNUCKLE_EXAMPLES=${CMAKE_CURRENT_SOURCE_DIR}/examples")
   if(KNUCKLE_SANITIZE)
-    # The interpreter is not instrumented: the sanitizer's runtime must come first. Python keeps
-    # its objects to the end by design, so leaks are not checked here.
+    # The interpreter is not instrumented: the sanitizer's runtime must come first, and the C++
+    # runtime with it (ASan's __cxa_throw interceptor needs the real one when the module throws).
+    # Python keeps its objects to the end by design, so leaks are not checked here.
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan_lib
                     OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND python_test_env "LD_PRELOAD=${asan_lib}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so OUTPUT_VARIABLE cxx_lib
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND python_test_env "LD_PRELOAD=${asan_lib}:${cxx_lib}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endif()
   set_tests_properties(Python.pytest PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 300)
 endif()

@@ -9,6 +9,7 @@
 #include "knuckle/estimator.h"
 #include "knuckle/finger_problem.h"
 #include "knuckle/loop.h"
+#include "knuckle/mujoco_world.h"
 #include "knuckle/mcts.h"
 #include "knuckle/plant.h"
 #include "knuckle/quasi_static.h"

@@ -22,11 +22,22 @@ struct Renderer::Impl {
   mjvPerturb pert;
   mjrContext con;
   bool scene_made = false, context_made = false;
+  int width = 0, height = 0;
   std::vector<std::array<int, 3>> finger_qadr;  // each finger's hinge addresses ("", left_, right_)
   std::vector<bool> finger_body;                // per body: a finger link (ghosts show only those)
 
+  // Makes this renderer's context current on the calling thread: several renderers may live in
+  // one process (the Python bindings keep one per environment), and GL draws into whichever
+  // context is current.
+  void make_current() {
+    if (!OSMesaMakeCurrent(ctx, osmesa_buffer.data(), GL_UNSIGNED_BYTE, width, height))
+      throw RenderError("OSMesa: cannot make the context current");
+  }
+
   ~Impl() {
-    if (context_made) mjr_freeContext(&con);
+    // Free the GL objects in this context, not in whichever is current.
+    if (context_made && OSMesaMakeCurrent(ctx, osmesa_buffer.data(), GL_UNSIGNED_BYTE, width, height))
+      mjr_freeContext(&con);
     if (scene_made) mjv_freeScene(&scn);
     if (ctx) OSMesaDestroyContext(ctx);
     if (ghost) mj_deleteData(ghost);
@@ -97,8 +108,8 @@ Renderer::Renderer(const std::string& model_path, int width, int height, CameraS
   r.ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (!r.ctx) throw RenderError("OSMesa: cannot create a context (is libosmesa6 installed?)");
   r.osmesa_buffer.resize(static_cast<size_t>(width) * height * 4);
-  if (!OSMesaMakeCurrent(r.ctx, r.osmesa_buffer.data(), GL_UNSIGNED_BYTE, width, height))
-    throw RenderError("OSMesa: cannot make the context current");
+  r.width = width, r.height = height;
+  r.make_current();
 
   mjv_defaultScene(&r.scn);
   mjv_makeScene(r.m, &r.scn, 2000);
@@ -127,6 +138,7 @@ int Renderer::nq() const { return impl_->m->nq; }
 
 void Renderer::render(const Frame& f, std::vector<unsigned char>& rgb) {
   Impl& r = *impl_;
+  r.make_current();
   for (size_t i = 0; i < f.qpos.size() && static_cast<int>(i) < r.m->nq; ++i) r.d->qpos[i] = f.qpos[i];
   mj_forward(r.m, r.d);
   mjv_updateScene(r.m, r.d, &r.opt, nullptr, &r.cam, mjCAT_ALL, &r.scn);

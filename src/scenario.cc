@@ -491,38 +491,51 @@ bool section_applies(const Scenario& s, const std::string& section) {
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source, const std::vector<Setting>& settings) {
-  Reader r(source);
-  // YAML is UTF-8 text: control characters other than tab and line breaks are not allowed in it,
-  // yaml-cpp takes minutes and gigabytes over some binary inputs, and its emitter cannot write
-  // back a name that is not UTF-8 as it was read (both found by tests/fuzz/).
-  for (size_t i = 0, line = 1; i < yaml_text.size();) {
-    const unsigned char c = static_cast<unsigned char>(yaml_text[i]);
+namespace {
+
+// YAML is UTF-8 text: control characters other than tab and line breaks are not allowed in it,
+// yaml-cpp takes minutes and gigabytes over some binary inputs, and its emitter cannot write back
+// a name that is not UTF-8 as it was read (both found by tests/fuzz/). One document only.
+YAML::Node load_one_document(const Reader& r, const std::string& key, const std::string& text, const std::string& expected) {
+  for (size_t i = 0, line = 1; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
     const std::string at = "byte " + std::to_string(i + 1) + " (line " + std::to_string(line) + ")";
     if (c == '\n') ++line;
     if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
       char b[16];
       std::snprintf(b, sizeof b, "0x%02x", c);
-      r.fail("", "not a text file: " + at + " is the control character " + b + "; expected a scenario YAML file");
+      r.fail(key, "not a text file: " + at + " is the control character " + b + "; expected " + expected);
     }
-    const size_t n = utf8_length(yaml_text, i);
-    if (n == 0) r.fail("", "not UTF-8 text: " + at + " starts no valid UTF-8 character; expected a scenario YAML file");
+    const size_t n = utf8_length(text, i);
+    if (n == 0) r.fail(key, "not UTF-8 text: " + at + " starts no valid UTF-8 character; expected " + expected);
     i += n;
   }
-  YAML::Node root;
   try {
     // Count the documents without building them, and stop at two: YAML::LoadAll loops forever
     // on some malformed input (found by tests/fuzz/).
-    std::istringstream in(yaml_text);
+    std::istringstream in(text);
     YAML::Parser parser(in);
     DocumentCounter counter;
     int docs = 0;
     while (docs < 2 && parser.HandleNextDocument(counter)) ++docs;
-    if (docs > 1) r.fail("", "holds more than one YAML document (separated by '---'); expected one");
-    root = YAML::Load(yaml_text);
+    if (docs > 1) r.fail(key, "holds more than one YAML document (separated by '---'); expected one");
+    return YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    r.fail("", "not valid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
+    r.fail(key, "not valid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + "); expected " + expected);
   }
+}
+
+std::string settings_text(const std::vector<Setting>& settings) {
+  std::string t;
+  for (const Setting& set : settings) t += (t.empty() ? "" : ", ") + set.key + "=" + set.yaml;
+  return t;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source, const std::vector<Setting>& settings) {
+  Reader r(source);
+  YAML::Node root = load_one_document(r, "", yaml_text, "a scenario YAML file");
   Scenario s;
   s.source = source;
   if (!root || root.IsNull()) r.fail("", "empty file; expected a mapping with finger, goal, problem, planner");
@@ -543,12 +556,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
         for (const std::string& sec : kSections) list += (list.empty() ? "" : ", ") + sec + ".…";
       by.fail(set.key, "unknown key; expected section.name, one of: " + list);
     }
-    YAML::Node value;
-    try {
-      value = YAML::Load(set.yaml);
-    } catch (const YAML::Exception& e) {
-      by.fail(set.key, "not a YAML value: " + e.msg);
-    }
+    const YAML::Node value = load_one_document(by, set.key, set.yaml, "a YAML value");
     if (root[section] && !root[section].IsMap()) r.check_map(root[section], section, {});
     root[section][name] = value;
   }
@@ -579,8 +587,11 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   try {
     validate(s);
   } catch (const ScenarioError& e) {
-    for (const Setting& set : settings)  // a bad value that a setting gave: name the setting
-      if (e.key().rfind(set.key, 0) == 0) throw ScenarioError(source + " with the setting " + set.key + "=" + set.yaml, e.key(), e.detail());
+    // A bad value that a setting gave: name the setting (the last of a key is the one read); a
+    // range that settings broke through another key: name them all.
+    for (auto it = settings.rbegin(); it != settings.rend(); ++it)
+      if (e.key().rfind(it->key, 0) == 0) throw ScenarioError(source + " with the setting " + it->key + "=" + it->yaml, e.key(), e.detail());
+    if (!settings.empty()) throw ScenarioError(source + " with the settings " + settings_text(settings), e.key(), e.detail());
     throw;
   }
   return s;

@@ -200,7 +200,15 @@ TEST(Scenario, SettingsOverrideAnyKeyAndNameThemselvesInErrors) {
             std::string::npos);
   EXPECT_NE(message({{"finger.tension_max_n", "lots"}}).find("with the setting finger.tension_max_n=lots: key 'finger.tension_max_n': expected a number"),
             std::string::npos);
-  EXPECT_NE(message({{"goal.angles_deg", "[1, 2"}}).find("not a YAML value"), std::string::npos);
+  EXPECT_NE(message({{"goal.angles_deg", "[1, 2"}}).find("not valid YAML"), std::string::npos);
+  EXPECT_NE(message({{"planner.iterations", "5\n---\n7"}}).find("more than one YAML document"), std::string::npos);
+  EXPECT_NE(message({{"goal.name", "a\x01" "b"}}).find("control character 0x01"), std::string::npos);
+  // The last setting of a key is the one read, and the one an error names.
+  EXPECT_NE(message({{"planner.iterations", "5"}, {"planner.iterations", "0"}}).find("with the setting planner.iterations=0:"),
+            std::string::npos);
+  // A range another key sets: every setting is named.
+  EXPECT_NE(message({{"finger.pressure_max_psi", "0.01"}}).find("with the settings finger.pressure_max_psi=0.01: key 'problem.pressure_step_psi'"),
+            std::string::npos);
   EXPECT_NE(message({{"nosection", "1"}}).find("expected section.name, one of: finger.…"), std::string::npos);
 }
 

@@ -41,19 +41,19 @@ int run_sim(char** argv) {
 }
 
 // Whether these arguments are for knuckle-sim: their first word (not a flag) names one of its
-// commands, or there is none and --version asks for the versions (MuJoCo's is knuckle-sim's).
+// commands, or --version asks for the versions (MuJoCo's is knuckle-sim's).
 bool for_sim(int argc, char** argv) {
-  bool version = false;
+  bool command_seen = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--") break;
-    if (a == "--version") version = true;
-    if (a.empty() || a[0] == '-') continue;
+    if (a == "--version") return true;  // wherever it stands, as knuckle-sim takes it
+    if (a.empty() || a[0] == '-' || command_seen) continue;
+    command_seen = true;
     for (const CommandInfo& c : kSimCommands)
       if (a == c.name) return true;
-    return false;
   }
-  return version;
+  return false;
 }
 
 // A command knuckle-sim runs: listed in --help here, handed over when chosen.

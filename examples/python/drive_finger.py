@@ -23,7 +23,10 @@ def main():
     env = knuckle.FingerEnv(scenario, world="mujoco", render_size=(320, 240))
     obs, info = env.reset(seed=scenario.seed)
     total = 0.0
+    terminated = False
     for action in plan.trace["action"][1:].astype(int):
+        if terminated:  # MuJoCo passed the goal test before the plan's last step
+            break
         obs, reward, terminated, truncated, info = env.step(action)
         total -= reward
     error = obs[:3] - plan.trace["theta_deg"][-1]

@@ -13,9 +13,7 @@
 #include <vector>
 
 #include "knuckle/cost.h"
-#include "knuckle/loop.h"
 #include "knuckle/planner.h"
-#include "knuckle/plant.h"
 #include "knuckle/scenario.h"
 
 namespace knuckle {
@@ -38,23 +36,6 @@ struct EpisodeResult : RunSummary {
 
   int steps() const { return static_cast<int>(rows.size()) - 1; }
   const StepCost& total() const { return rows.back().cumulative; }
-};
-
-// MuJoCo as the world of the loop (loop.h): an action settles in the plant; Eq. 2 charges the
-// knuckles' map K(P), what the knuckle is calibrated to (the plant's own error stays unseen).
-class MujocoWorld final : public World {
- public:
-  MujocoWorld(Plant& plant, const FingerParams& calibrated);
-  Sensed start() override;
-  Sensed execute(const Controls& c) override;
-  const FingerParams& finger() const override { return f_; }
-  const char* name() const override { return "MuJoCo"; }
-  const Observation& last() const { return last_; }
-
- private:
-  Plant& plant_;
-  const FingerParams& f_;
-  Observation last_;
 };
 
 EpisodeResult run_episode(const Scenario& s);

@@ -10,6 +10,7 @@
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "knuckle/finger_problem.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/loop.h"
+#include "knuckle/mujoco_world.h"
 #include "knuckle/planner.h"
 #include "knuckle/plant.h"
 #include "knuckle/render_episode.h"
@@ -34,6 +36,7 @@ namespace knuckle::python {
 namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
+constexpr long long kMaxFrameBytes = 4ll << 30;  // frames rendered into memory (4 GiB)
 
 // A trace as columns: name → values (rows × width, row-major). What Result.trace and Env.trace
 // show as NumPy arrays without copying.
@@ -227,6 +230,7 @@ class Env {
   }
 
   bool available(int a) const {
+    if (!world_) throw std::logic_error("Env: no run yet: call reset()");
     FingerState at;
     at.p = ls_.controls.p_idx;
     at.t = ls_.controls.t_idx;
@@ -235,7 +239,10 @@ class Env {
   bool terminated() const { return world_ && at_goal(*nominal_, ls_); }
   bool truncated() const { return steps() >= s_.planner.step_cap && !terminated(); }
   int steps() const { return static_cast<int>(rows_.size()) - 1; }
-  const TraceRow& last() const { return rows_.back(); }
+  const TraceRow& last() const {
+    if (rows_.empty()) throw std::logic_error("Env: no run yet: call reset()");
+    return rows_.back();
+  }
   const LoopState& state() const { return ls_; }
   const Scenario& scenario() const { return s_; }
   const std::string& unreachable() const { return unreachable_; }
@@ -279,6 +286,11 @@ class Env {
   Columns trace_;
   std::string unreachable_;
   std::unique_ptr<Renderer> renderer_;
+
+ public:
+  // Every binding holds this while it uses the environment: its long calls release the GIL, so
+  // two Python threads may reach one Env at once (a reset would free the world under a step).
+  mutable std::recursive_mutex mu;
 };
 
 py::array_t<double> vec(const Eigen::Vector3d& v, double scale = 1) {
@@ -376,6 +388,7 @@ PYBIND11_MODULE(_knuckle, m) {
 
   m.def("_render", [](const Scenario& s, const Result& r, int width, int height, int frames_per_step,
                       const std::string& mp4, const std::string& gif) {
+    refuse_gripper(s, "render");
     RenderOptions o = render_options(s);
     o.width = width, o.height = height, o.frames_per_step = frames_per_step;
     o.mp4 = mp4, o.gif = gif;
@@ -385,8 +398,16 @@ PYBIND11_MODULE(_knuckle, m) {
       render_episode(e, o);
       return py::object(py::none());
     }
-    // Into memory: the frames `knuckle render` would draw, without the hold at the end.
+    // Into memory: the frames `knuckle render` would draw, without the hold at the end; refused
+    // before drawing if they would not fit in a bound a machine can hold.
+    const double bytes = (1.0 + static_cast<double>(e.steps.size() - 1) * frames_per_step) * width * height * 3;
+    if (bytes > kMaxFrameBytes)
+      throw InputError("render", "frames",
+                       "the frames would take " + std::to_string(static_cast<long long>(bytes / (1 << 20))) +
+                           " MiB; expected at most " + std::to_string(kMaxFrameBytes >> 20) +
+                           " MiB in memory: render fewer or smaller frames, or to a video (mp4=...)");
     std::vector<unsigned char> all;
+    all.reserve(static_cast<size_t>(bytes));
     py::ssize_t n = 0;
     {
       py::gil_scoped_release free;
@@ -413,29 +434,37 @@ PYBIND11_MODULE(_knuckle, m) {
     return py::object(frames_array(std::move(all), n, width, height));
   });
 
+  // Each method locks the environment (Env::mu) after releasing the GIL where it does.
+  using Lock = std::lock_guard<std::recursive_mutex>;
   py::class_<Env>(m, "_Env")
       .def(py::init<const Scenario&, const std::string&>(), py::arg("scenario"), py::arg("world"))
       .def("reset", [](Env& e, std::optional<uint64_t> seed) {
         py::gil_scoped_release free;
+        Lock lock(e.mu);
         e.reset(seed);
       }, py::arg("seed") = py::none())
       .def("step", [](Env& e, int action) {
         py::gil_scoped_release free;
+        Lock lock(e.mu);
         e.step(action);
       }, py::arg("action"))
-      .def("available", &Env::available)
-      .def_property_readonly("terminated", &Env::terminated)
-      .def_property_readonly("truncated", &Env::truncated)
-      .def_property_readonly("steps", &Env::steps)
-      .def_property_readonly("unreachable", &Env::unreachable)
+      .def("available", [](const Env& e, int a) { Lock lock(e.mu); return e.available(a); })
+      .def_property_readonly("terminated", [](const Env& e) { Lock lock(e.mu); return e.terminated(); })
+      .def_property_readonly("truncated", [](const Env& e) { Lock lock(e.mu); return e.truncated(); })
+      .def_property_readonly("steps", [](const Env& e) { Lock lock(e.mu); return e.steps(); })
+      .def_property_readonly("unreachable", [](const Env& e) { Lock lock(e.mu); return e.unreachable(); })
       .def_property_readonly("mujoco", &Env::mujoco)
-      .def_property_readonly("scenario", &Env::scenario)
-      .def_property_readonly("seed", [](const Env& e) { return e.scenario().planner.seed; })
-      .def_property_readonly("reward", [](const Env& e) { return e.steps() > 0 ? e.reward_of(e.last()) : 0.0; })
-      .def_property_readonly("theta_deg", [](const Env& e) { return vec(e.state().seen.theta_rad, kDeg); })
-      .def_property_readonly("p_psi", [](const Env& e) { return vec(e.state().controls.p_psi); })
-      .def_property_readonly("t_n", [](const Env& e) { return e.state().controls.t_n; })
+      .def_property_readonly("scenario", [](const Env& e) { Lock lock(e.mu); return e.scenario(); })
+      .def_property_readonly("seed", [](const Env& e) { Lock lock(e.mu); return e.scenario().planner.seed; })
+      .def_property_readonly("reward", [](const Env& e) {
+        Lock lock(e.mu);
+        return e.steps() > 0 ? e.reward_of(e.last()) : 0.0;
+      })
+      .def_property_readonly("theta_deg", [](const Env& e) { Lock lock(e.mu); return vec(e.state().seen.theta_rad, kDeg); })
+      .def_property_readonly("p_psi", [](const Env& e) { Lock lock(e.mu); return vec(e.state().controls.p_psi); })
+      .def_property_readonly("t_n", [](const Env& e) { Lock lock(e.mu); return e.state().controls.t_n; })
       .def_property_readonly("last_row", [](const Env& e) {
+        Lock lock(e.mu);
         const TraceRow& w = e.last();
         py::dict d;
         d["step"] = w.step;
@@ -447,12 +476,13 @@ PYBIND11_MODULE(_knuckle, m) {
         d["cum_eq2_nmm"] = w.cumulative.eq2;
         return d;
       })
-      .def_property_readonly("trace", [](const Env& e) { return trace_dict(e.trace(), py::none()); },
+      .def_property_readonly("trace", [](const Env& e) { Lock lock(e.mu); return trace_dict(e.trace(), py::none()); },
                              "The run so far, copied (it grows with every step).")
       .def("render", [](Env& e, int width, int height) {
         std::vector<unsigned char> rgb;
         {
           py::gil_scoped_release free;
+          Lock lock(e.mu);
           rgb = e.render(width, height);
         }
         return frames_array(std::move(rgb), -1, width, height);

@@ -155,7 +155,58 @@ def test_environment_on_mujoco_replays_the_cli_episode_with_its_costs():
     assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
     assert frame.std() > 10  # a drawn scene, not a blank buffer
     env.reset(seed=2)
-    assert not np.array_equal(env.render(), frame)  # the finger moved back to its start
+    start = env.render()
+    assert start.std() > 10 and not np.array_equal(start, frame)  # the finger moved back to its start
+
+
+def test_renderers_side_by_side_each_draw_their_own_frames():
+    # Several OSMesa contexts in one process: each render makes its own current, and freeing one
+    # leaves the others drawing (review of issue 14: they had drawn black frames).
+    a, b = knuckle.FingerEnv(PINCH, render_size=(64, 48)), knuckle.FingerEnv(WRAP, render_size=(64, 48))
+    a.reset(seed=1)
+    b.reset(seed=1)
+    first = a.render()
+    knuckle.render(PINCH, knuckle.optimal(PINCH), width=32, height=24)
+    assert np.array_equal(a.render(), first) and b.render().std() > 10
+    del a
+    assert b.render().std() > 10
+    # From another thread too.
+    out = {}
+    t = threading.Thread(target=lambda: out.setdefault("frame", b.render()))
+    t.start()
+    t.join()
+    assert out["frame"].std() > 10
+
+
+def test_threads_sharing_an_environment_do_not_corrupt_it():
+    env = knuckle.FingerEnv(PINCH)
+    env.reset(seed=1)
+    errors = []
+
+    def stepper():
+        for _ in range(300):
+            try:
+                env.step(6 if env.action_mask()[6] else 7)
+            except (knuckle.InputError, RuntimeError) as e:  # a reset between the mask and the step
+                errors.append(e)
+
+    def resetter():
+        for _ in range(100):
+            env.reset(seed=1)
+
+    threads = [threading.Thread(target=stepper), threading.Thread(target=resetter)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    obs, info = env.reset(seed=1)
+    assert obs[0] == pytest.approx(50) and info["step"] == 0
+    with pytest.raises(RuntimeError, match="reset"):
+        knuckle._knuckle._Env(knuckle.load_scenario(PINCH), "quasi_static").last_row
+    with pytest.raises(knuckle.InputError, match="MiB"):
+        knuckle.render(PINCH, knuckle.optimal(PINCH), width=1920, height=1080, frames_per_step=240)
+    with pytest.raises(knuckle.InputError, match="gripper"):
+        knuckle.render(os.path.join(MODELS, "gripper_pinch.yaml"), knuckle.optimal(PINCH))
 
 
 def test_bad_actions_raise_and_the_interpreter_lives_on():
