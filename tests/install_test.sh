@@ -93,7 +93,13 @@ got=$("$prefix/bin/knuckle" episode "$prefix/share/knuckle/models/pinch.yaml" | 
 # The Python package, where the build made it: importable from the prefix alone, the same plan.
 if [ -d "$build/python/knuckle" ]; then
   pypath=$prefix/$libdir/python3/dist-packages
-  got=$(cd "$tmp" && PYTHONPATH=$pypath /usr/bin/python3 -c "
+  # A sanitized module needs the sanitizer's runtime (and the C++ one) before the interpreter's
+  # libraries, as ctest's Python.pytest gives it (CMakeLists.txt).
+  preload=
+  if [ "$(cache_value KNUCKLE_SANITIZE)" = ON ]; then
+    preload="$("$cxx" -print-file-name=libasan.so):$("$cxx" -print-file-name=libstdc++.so)"
+  fi
+  got=$(cd "$tmp" && PYTHONPATH=$pypath LD_PRELOAD=$preload ASAN_OPTIONS=detect_leaks=0 /usr/bin/python3 -c "
 import knuckle
 assert knuckle.__file__.startswith('$pypath'), knuckle.__file__
 r = knuckle.plan('$prefix/share/knuckle/models/pinch.yaml')
