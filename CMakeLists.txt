@@ -5,7 +5,15 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 # The static layers link into the Python module too (python/), so they are position-independent.
-set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# -fno-semantic-interposition: position-independent code still inlines and calls its own
+# functions directly (nothing here is meant to be interposed); without it the planner ran 10-20 %
+# slower than the same code built without -fPIC.
+if(NOT DEFINED CMAKE_POSITION_INDEPENDENT_CODE)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+if(CMAKE_POSITION_INDEPENDENT_CODE)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
