@@ -40,6 +40,9 @@ except ImportError:
 
 
 class FingerEnv(_Base):
+    """One finger on the lattice of the paper's 8 actions, in the Eq. 1 world or in MuJoCo; the
+    module's docstring (knuckle.env) says what its actions, observations and rewards are."""
+
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, scenario, world="quasi_static", render_mode="rgb_array", render_size=(320, 240)):
