@@ -90,6 +90,12 @@ got=$("$prefix/bin/knuckle" episode "$prefix/share/knuckle/models/pinch.yaml" | 
   fail "the installed knuckle episode printed no status or cost"
 [ "$got" = "$expected_episode" ] || fail "the installed knuckle episode printed '$got', the build's '$expected_episode'"
 
+# The installed sweep finds the installed models and plot script from any folder (no ./models).
+step "the installed knuckle sweep, from a folder without models/" \
+  sh -c "cd '$tmp' && '$prefix/bin/knuckle' sweep --table1-trials 1 --fig7-trials 1 --fig8-trials 1 --jobs 2 --quiet --out '$tmp/sweep'"
+[ -f "$tmp/sweep/table1.csv" ] || fail "the installed knuckle sweep wrote no table1.csv"
+[ -f "$tmp/sweep/table1.png" ] || fail "the installed knuckle sweep drew no table1.png (plot script not found?)"
+
 # The Python package, where the build made it: importable from the prefix alone, the same plan.
 if [ -d "$build/python/knuckle" ]; then
   pypath=$prefix/$libdir/python3/dist-packages

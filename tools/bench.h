@@ -7,7 +7,7 @@
 namespace knuckle {
 
 struct BenchOptions {
-  std::string models_dir = "models";
+  std::string models_dir;  // "": the CLI's default (./models, else the installed ones)
   int seeds = 10;
   std::string json_path;
   bool ablation = false;

@@ -23,6 +23,17 @@
 namespace knuckle::cli {
 namespace {
 
+// The folder of pinch.yaml and wrap.yaml when --models is not given: ./models where it exists (a
+// clone of the repository), else the install's (bin/knuckle-sim → share/knuckle/models), else the
+// source tree this was built from.
+std::string default_models_dir() {
+  if (::access("models/pinch.yaml", R_OK) == 0) return "models";
+  const std::string exe = executable_folder();
+  for (const std::string& p : {exe + "/../share/knuckle/models", std::string(KNUCKLE_SOURCE_DIR "/models")})
+    if (!exe.empty() && ::access((p + "/pinch.yaml").c_str(), R_OK) == 0) return p;
+  return "models";  // and the error names it
+}
+
 // The plot script: beside the executable in a build of the source tree (build/knuckle →
 // tools/plot_sweep.py), in an install (bin/knuckle → share/knuckle/), or the source tree this
 // was built from. Never looked up in the working folder.
@@ -165,7 +176,9 @@ struct SweepCommand : Command {
   const char* name() const override { return "sweep"; }
   const char* help() const override { return sim_command("sweep").help; }
   void add_flags(CLI::App& app) override {
-    app.add_option("--models", sw.models_dir, "folder holding pinch.yaml and wrap.yaml");
+    sw.models_dir.clear();  // default_models_dir() when not given
+    app.add_option("--models", sw.models_dir,
+                   "folder holding pinch.yaml and wrap.yaml (default: ./models, else the installed ones)");
     app.add_option("--out", sw.out_dir, "output folder (CSV, Markdown, PNG)");
     app.add_option("--jobs", sw.jobs, "threads (default: the machine's cores); results do not depend on it")
         ->check(CLI::Range(1, kMaxJobs));
@@ -182,6 +195,7 @@ struct SweepCommand : Command {
   }
   int run() override {
     set_quiet(sw.quiet);
+    if (sw.models_dir.empty()) sw.models_dir = default_models_dir();
     if (!shard.empty()) {
       int i = -1, n = -1;
       char tail = 0;
@@ -229,7 +243,8 @@ struct BenchCommand : Command {
   const char* name() const override { return "bench"; }
   const char* help() const override { return sim_command("bench").help; }
   void add_flags(CLI::App& app) override {
-    app.add_option("--models", o.models_dir, "folder holding pinch.yaml and wrap.yaml");
+    app.add_option("--models", o.models_dir,
+                   "folder holding pinch.yaml and wrap.yaml (default: ./models, else the installed ones)");
     app.add_option("--seeds", o.seeds, "seeds per configuration")->check(CLI::Range(1, 1000));
     app.add_option("--json", o.json_path, "also write the figures as JSON");
     app.add_flag("--ablation", o.ablation, "add the paper-faithful and other-rollout variants");
@@ -237,6 +252,7 @@ struct BenchCommand : Command {
   }
   int run() override {
     set_quiet(quiet);
+    if (o.models_dir.empty()) o.models_dir = default_models_dir();
     return run_bench(o);
   }
   bool quiet = false;
