@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "knuckle/finger_problem.h"
+#include "knuckle/loop.h"
+#include "knuckle/rng.h"
 
 namespace knuckle {
 
@@ -103,6 +105,16 @@ PlanResult plan_optimal(const Scenario& s) {
   }
   r.status = PlanStatus::reached;
   r.planning_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+PlanResult plan_oracle(const Scenario& s, Eigen::Vector3d* factors) {
+  const Eigen::Vector3d f = episode_stiffness_factors(s.finger.sigma, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld));
+  if (factors) *factors = f;
+  Scenario as_it_is = s;
+  as_it_is.finger = with_stiffness_factors(s.finger, f);
+  PlanResult r = plan_optimal(as_it_is);
+  r.method = "oracle";
   return r;
 }
 

@@ -57,18 +57,24 @@ std::string unreachable_reason(const FingerProblem& prob) {
   return "";
 }
 
-PlanResult plan_mcts(const Scenario& s) { return plan_mcts(nominal_belief(s), planner_belief(s, true), s.planner); }
+PlanResult plan_mcts(const Scenario& s) {
+  const bool per_action = s.plant.noise == PlantNoise::per_action;
+  return plan_mcts(nominal_belief(s), planner_belief(s, per_action), s.planner, s.plant.noise);
+}
 
-PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& pl) {
+PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& pl, PlantNoise noise) {
   Stop stop;
   stop.step_cap = pl.step_cap;
   stop.cutoff_s = pl.cutoff_s;
-  // The quasi-static world draws the stiffness noise of `truth` (Eq. 1 is the world here); the
-  // planner's belief never changes, so one tree serves the whole run.
-  QuasiStaticWorld world(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld));
-  NominalModel estimator;
-  MctsPlanner planner(pl.mcts, pl.seed, /*reuse_tree=*/true);
-  const LoopResult lr = run_loop(world, belief, estimator, planner, stop);
+  // The quasi-static world draws the stiffness noise of `truth` (Eq. 1 is the world here). Per
+  // action the planner's belief never changes, so one tree serves the whole run. Per episode the
+  // error is a bias: the estimator the planner settings pick follows it (as in an episode), and
+  // the tree is planted afresh on each corrected belief.
+  QuasiStaticWorld world(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld), noise);
+  const std::unique_ptr<Estimator> estimator =
+      noise == PlantNoise::per_action ? std::make_unique<NominalModel>() : make_estimator(pl, truth.finger, belief.finger.sigma);
+  MctsPlanner planner(pl.mcts, pl.seed, /*reuse_tree=*/!estimator->corrects());
+  const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
   PlanResult r;
   static_cast<RunSummary&>(r) = lr;
   r.method = "mcts";

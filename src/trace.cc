@@ -74,7 +74,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
   const std::string tree = tree_line;
   char b[2048];
   std::snprintf(b, sizeof b,
-                "method           %s (planner cost: %s, sigma %.3g, seed %llu)\n"
+                "method           %s (planner cost: %s, sigma %.3g%s, seed %llu)\n"
                 "goal             %s (%s) deg from neutral (%s) deg\n"
                 "status           %s%s%s\n"
                 "steps            %d (reversals %d, of which pressure %d)\n"
@@ -86,11 +86,12 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 "final T          %.2f N\n"
                 "final theta      %s deg\n",
                 r.method.c_str(), to_string(s.problem.cost), s.finger.sigma,
+                s.plant.noise == PlantNoise::per_episode && s.finger.sigma > 0 ? " per episode" : "",
                 static_cast<unsigned long long>(s.planner.seed), s.goal.name.c_str(), deg3(s.goal.angles_rad).c_str(),
                 deg3(s.finger.neutral_rad).c_str(), to_string(r.status), r.reason.empty() ? "" : ": ",
                 r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.total().eq2,
                 r.total().positive_work, r.planning_s, r.iterations,
-                r.method == "optimal" ? "states settled" : "iterations", tree.c_str(), f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
+                r.method != "mcts" ? "states settled" : "iterations", tree.c_str(), f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
                 deg3(f.theta_rad).c_str());
   return b;
 }

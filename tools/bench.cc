@@ -199,6 +199,61 @@ int run_bench(const BenchOptions& o) {
                           {"plan_s_median", r.plan_s.median}, {"iterations_per_s", r.iters_per_s}});
   }
 
+  // Per-episode stiffness error in the quasi-static world (plant.noise: per_episode; issue 11): each
+  // run's knuckles are stiffer or softer than calibrated by one draw, unknown to the planner, which
+  // follows it with its estimator. The reference is the oracle: the exact optimum for that draw.
+  // ratio: the planner's mean cost / the oracle's mean, over the seeds both reached.
+  std::printf("\nPer-episode stiffness error, Eq. 1 world (plan --plant-noise per_episode), %d seeds per row; "
+              "oracle: the exact optimum knowing the draw\n", o.seeds);
+  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s %9s\n", "grasp", "sigma", "adapt", "reached", "oracle",
+              "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.", "plan s");
+  Json pe = Json::array();
+  for (const char* grasp : {"pinch", "wrap"}) {
+    const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
+    for (const double sigma : {0.05, 0.10, 0.20})
+      for (const bool adapt : {false, true}) {
+        char what[96];
+        std::snprintf(what, sizeof what, "bench per-episode %s sigma=%.2f adapt=%d", grasp, sigma, adapt);
+        Progress progress(what, static_cast<size_t>(o.seeds));
+        int reached = 0, oracle_reached = 0;
+        std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev, plan;
+        for (int seed = 1; seed <= o.seeds; ++seed) {
+          Scenario s = base;
+          s.finger.sigma = sigma;
+          s.plant.noise = PlantNoise::per_episode;
+          s.planner.adapt_stiffness = adapt;
+          s.planner.seed = static_cast<uint64_t>(seed);
+          const PlanResult r = plan_mcts(s);
+          const PlanResult ref = plan_oracle(s);
+          const bool ok = r.status == PlanStatus::reached, ref_ok = ref.status == PlanStatus::reached;
+          reached += ok;
+          oracle_reached += ref_ok;
+          if (ok) cost.push_back(r.total().positive_work);
+          if (ref_ok) oracle_cost.push_back(ref.total().positive_work);
+          if (ok && ref_ok) both_cost.push_back(r.total().positive_work), both_oracle.push_back(ref.total().positive_work);
+          steps.push_back(r.steps());
+          rev.push_back(r.reversals);
+          plan.push_back(r.planning_s);
+          progress.advance();
+        }
+        const double ratio = both_cost.empty() ? NAN : stat(both_cost).mean / stat(both_oracle).mean;
+        char rr[16], orr[16];
+        std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
+        std::snprintf(orr, sizeof orr, "%d/%d", oracle_reached, o.seeds);
+        const Stat sc = stat(cost), so = stat(oracle_cost);
+        std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f %9.4f\n", grasp, sigma,
+                    adapt ? "on" : "off", rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
+                    stat(rev).mean, stat(plan).mean);
+        pe.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"runs", o.seeds},
+                      {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
+                      {"positive_work_sd", sc.sd}, {"oracle_mean", so.mean}, {"oracle_sd", so.sd},
+                      {"ratio_to_oracle", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
+                      {"steps_mean", stat(steps).mean}, {"reversals_mean", stat(rev).mean},
+                      {"plan_s_mean", stat(plan).mean}});
+      }
+  }
+  js["per_episode"] = pe;
+
   // The MuJoCo ground truth: each grasp's optimal plan executed open loop (every action run to
   // settled), 3 repetitions; medians of simulated seconds per wall second and wall time per action.
   std::printf("\nMuJoCo plant (models/finger.xml, gravity on, 1 ms steps; median of 3 replays of the optimal plan)\n");

@@ -35,6 +35,7 @@ struct CommonFlags {
   std::optional<int> iters;
   std::string cost;
   std::vector<std::string> settings;  // --set section.key=value
+  std::string plant_noise;            // --plant-noise per_action | per_episode
 
   void add(CLI::App* app, bool planner_flags);
   // The outputs are checked before any work, so a bad path costs nothing.

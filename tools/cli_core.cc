@@ -2,6 +2,7 @@
 #include "cli.h"
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -57,11 +58,13 @@ void CommonFlags::add(CLI::App* app, bool planner_flags) {
   app->add_option("--out", out, "per-step trace: .csv or .json");
   app->add_option("--summary-json", summary_json, "write the summary as JSON here");
   app->add_option("--neutral", neutral, "neutral angles in degrees, e.g. 50,0,0");
+  app->add_option("--plant-noise", plant_noise,
+                  "the world's stiffness error: per_action (redrawn every step) | per_episode (one bias a run)");
   app->add_option("--set", settings, "any scenario key, section.key=value (YAML), e.g. planner.iterations=200")
       ->allow_extra_args(false);
+  app->add_option("--seed", seed, "seed of the planner and of the world's draws");
+  app->add_option("--sigma", sigma, "stiffness uncertainty, fraction of ideal K");
   if (planner_flags) {
-    app->add_option("--seed", seed, "planner seed");
-    app->add_option("--sigma", sigma, "stiffness uncertainty, fraction of ideal K");
     app->add_option("--iters", iters, "MCTS iterations per step");
     app->add_option("--cost", cost, "cost the planner minimises: positive_work | eq2");
   }
@@ -80,6 +83,11 @@ Scenario CommonFlags::load() const {
   if (!neutral.empty()) o.neutral_deg = parse_triple(neutral, "--neutral");
   if (!cost.empty()) o.cost = cost;
   apply_overrides(s, o);
+  if (!plant_noise.empty()) {
+    if (plant_noise == "per_action") s.plant.noise = PlantNoise::per_action;
+    else if (plant_noise == "per_episode") s.plant.noise = PlantNoise::per_episode;
+    else throw ScenarioError("command line", "--plant-noise", "expected 'per_action' or 'per_episode', got '" + plant_noise + "'");
+  }
   return s;
 }
 
@@ -129,10 +137,21 @@ struct PlanCommand : Command {
 struct OptimalCommand : Command {
   CommonFlags f;
   const char* name() const override { return "optimal"; }
-  const char* help() const override { return "the exact lattice optimum (Dijkstra, positive_work)"; }
+  const char* help() const override {
+    return "the exact lattice optimum (Dijkstra, positive_work); with --plant-noise per_episode the oracle";
+  }
   void add_flags(CLI::App& app) override { f.add(&app, false); }
   int run() override {
     const Scenario s = f.load();
+    if (s.plant.noise == PlantNoise::per_episode && s.finger.sigma > 0) {
+      // The reference for a world with one stiffness error a run: the optimum knowing it.
+      Eigen::Vector3d factors;
+      const PlanResult r = plan_oracle(s, &factors);
+      const int code = report(s, r, f);
+      std::printf("stiffness        the world's error for seed %llu: K x %.4f, %.4f, %.4f (known to the oracle only)\n",
+                  static_cast<unsigned long long>(s.planner.seed), factors[0], factors[1], factors[2]);
+      return code;
+    }
     return report(s, plan_optimal(s), f);
   }
 };

@@ -47,7 +47,7 @@ std::string default_plot_script() {
 
 struct EpisodeCommand : Command {
   CommonFlags f;
-  std::string dir, plant_noise;
+  std::string dir;
   bool adapt = false, quiet = false;
   RenderOptions render;  // only the outputs are set by flags
   const char* name() const override { return "episode"; }
@@ -56,7 +56,6 @@ struct EpisodeCommand : Command {
     f.add(&app, true);
     app.add_option("--dir", dir, "run folder for trace.csv, summary.json, scenario.yaml");
     app.add_flag("--adapt-stiffness", adapt, "estimate each knuckle's stiffness from what was observed");
-    app.add_option("--plant-noise", plant_noise, "per_action | per_episode");
     app.add_option("--video", render.mp4, "also render the episode to this MP4");
     app.add_option("--still", render.still, "and its final pose to this PNG");
     app.add_flag("--quiet", quiet, "no progress on stderr");
@@ -65,11 +64,6 @@ struct EpisodeCommand : Command {
     set_quiet(quiet);
     Scenario s = f.load();
     if (adapt) s.planner.adapt_stiffness = true;
-    if (!plant_noise.empty()) {
-      if (plant_noise == "per_action") s.plant.noise = PlantNoise::per_action;
-      else if (plant_noise == "per_episode") s.plant.noise = PlantNoise::per_episode;
-      else throw ScenarioError("command line", "--plant-noise", "expected 'per_action' or 'per_episode', got '" + plant_noise + "'");
-    }
     RenderOptions ro = render_options(s);  // the scenario's render section, with the outputs from the flags
     ro.mp4 = render.mp4, ro.still = render.still;
     // Every output is checked before simulating.

@@ -12,4 +12,11 @@ namespace knuckle {
 // unreachable with the reason. `iterations` counts the states settled.
 PlanResult plan_optimal(const Scenario& s);
 
+// The oracle of the per-episode stiffness error (plant.noise: per_episode) in the quasi-static
+// world: the exact optimum for the stiffness that world draws for planner.seed (loop.h
+// episode_stiffness_factors), as if the planner knew it. The reference a planner that does not
+// know it is measured against; `factors` gets the draw. A draw whose lattice holds no goal is
+// unreachable (counted apart, never averaged in).
+PlanResult plan_oracle(const Scenario& s, Eigen::Vector3d* factors = nullptr);
+
 }  // namespace knuckle

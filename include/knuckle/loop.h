@@ -50,17 +50,31 @@ class World {
   virtual const char* name() const = 0;  // for messages: "MuJoCo", "Eq. 1"
 };
 
-// Eq. 1 as the world: the stiffness drawn afresh for every executed step (paper Fig. 4).
+// The per-episode stiffness error of the quasi-static world seeded `seed`: each knuckle's factor
+// (1 + σ ε), drawn once (the first draws of the world's stream). What the oracle plans on.
+Eigen::Vector3d episode_stiffness_factors(double sigma, uint64_t seed);
+// `finger` with its stiffness scaled by those factors and no noise left: the finger as it is.
+FingerParams with_stiffness_factors(FingerParams finger, const Eigen::Vector3d& factors);
+
+// Eq. 1 as the world. Per action (paper Fig. 4): the stiffness drawn afresh for every executed
+// step. Per episode: each knuckle's error drawn once at construction (episode_stiffness_factors),
+// the same for the whole run, and unknown to the planner (plant.noise, as in MuJoCo).
 class QuasiStaticWorld final : public World {
  public:
-  QuasiStaticWorld(const Belief& truth, uint64_t seed);
+  QuasiStaticWorld(const Belief& truth, uint64_t seed, PlantNoise noise = PlantNoise::per_action);
   Sensed start() override;
   Sensed execute(const Controls& c) override;
-  const FingerParams& finger() const override { return problem_.finger(); }
+  const FingerParams& finger() const override { return calibrated_; }
   const char* name() const override { return "Eq. 1"; }
+  const Eigen::Vector3d& stiffness_factors() const { return factors_; }  // per episode; else ones
 
  private:
-  FingerProblem problem_;
+  static Belief as_it_is(Belief truth, const Eigen::Vector3d& factors);
+
+  FingerParams calibrated_;
+  PlantNoise noise_;
+  Eigen::Vector3d factors_;
+  FingerProblem problem_;  // per action: the truth; per episode: the finger as it is, no noise
   Rng rng_;
   FingerState state_;
 };

@@ -62,7 +62,11 @@ std::string unreachable_reason(const FingerProblem& prob);
 // The quasi-static world: Eq. 1 executes each step with the stiffness noise of `truth` (the
 // scenario's finger), the planner plans on `belief` (planner_belief: finger.sigma unless the
 // scenario's belief section says otherwise).
+// plant.noise: per_episode makes the world's error a fixed bias (loop.h QuasiStaticWorld), which
+// the planner does not know: it plans on belief.sigma (else 0) and follows the bias with the
+// estimator of planner.offset_drift_deg / adapt_stiffness, as an episode does.
 PlanResult plan_mcts(const Scenario& s);
-PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& planner);
+PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& planner,
+                     PlantNoise noise = PlantNoise::per_action);
 
 }  // namespace knuckle
