@@ -75,7 +75,8 @@ def plan(scenario):
 
 
 def optimal(scenario):
-    """The exact lattice optimum (Dijkstra, positive work), as `knuckle optimal`."""
+    """The exact lattice optimum (Dijkstra, positive work), as `knuckle optimal`; for a scenario with
+    plant.noise "per_episode" (and sigma > 0), the oracle: the optimum knowing the world's draw."""
     return _knuckle.optimal(_scenario(scenario))
 
 

@@ -378,8 +378,10 @@ PYBIND11_MODULE(_knuckle, m) {
   m.def("optimal", [](const Scenario& s) {
     refuse_gripper(s, "optimal");
     py::gil_scoped_release free;
-    return from_plan(s, plan_optimal(s));
-  }, py::arg("scenario"), "The exact lattice optimum (`knuckle optimal`).");
+    const bool oracle = s.plant.noise == PlantNoise::per_episode && s.finger.sigma > 0;
+    return from_plan(s, oracle ? plan_oracle(s) : plan_optimal(s));
+  }, py::arg("scenario"),
+     "The exact lattice optimum (`knuckle optimal`); with plant.noise per_episode, the oracle of the draw.");
   m.def("episode", [](const Scenario& s) {
     refuse_gripper(s, "episode");
     py::gil_scoped_release free;

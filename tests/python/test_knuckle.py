@@ -64,6 +64,11 @@ def test_plan_and_optimal_give_the_cli_costs():
         assert r.cost_eq2_nmm == pytest.approx(float(rows[-1]["cum_eq2_nmm"]), abs=1e-6)
         assert r.status == summary["status"]
         assert [int(a) for a in r.trace["action"][1:]] == [knuckle.action_names.index(w["action"]) for w in rows[1:]]
+    summary, rows = cli_run("optimal", PINCH, "--plant-noise", "per_episode", "--sigma", "0.1", "--seed", "4")
+    oracle = knuckle.optimal(knuckle.load_scenario(PINCH, {"plant.noise": "per_episode", "finger.sigma": 0.1,
+                                                           "planner.seed": 4}))
+    assert oracle.method == "oracle" == summary["method"]
+    assert oracle.cost_positive_work_nmm == pytest.approx(float(rows[-1]["cum_positive_work_nmm"]), abs=1e-6)
     summary, rows = cli_run("optimal", PINCH)
     o = knuckle.optimal(PINCH)
     assert o.reached and o.method == "optimal"
