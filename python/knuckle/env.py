@@ -15,8 +15,9 @@
   planner's device and is not part of it.
 - terminated: the goal test passes (every joint within goal.tolerance_deg); truncated: the
   scenario's planner.step_cap steps without it.
-- World: "quasi_static" is Eq. 1 with the stiffness redrawn per step (knuckle plan's world);
-  "mujoco" is the MuJoCo plant (knuckle episode's). reset(seed=N) seeds the world's draws as
+- World: "quasi_static" is Eq. 1 (knuckle plan's world), "mujoco" the MuJoCo plant (knuckle
+  episode's); either with the scenario's plant.noise: the stiffness error redrawn per step, or
+  drawn once per run (per_episode). reset(seed=N) seeds the world's draws as
   planner.seed = N does in the CLI, so the CLI's actions replayed here give its costs exactly;
   reset() without a seed takes the scenario's planner.seed the first time and the next seed after
   the last one every further time (env.seed says which), so runs differ and stay reproducible.

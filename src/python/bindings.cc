@@ -187,7 +187,7 @@ class Env {
     if (world != "mujoco" && world != "quasi_static")
       throw InputError("Env", "world", "expected 'quasi_static' or 'mujoco', got '" + world + "'");
     refuse_gripper(s, "The environment");
-    nominal_ = std::make_unique<FingerProblem>(planner_belief(s_, !mujoco_ || s_.plant.noise == PlantNoise::per_action));
+    nominal_ = std::make_unique<FingerProblem>(planner_belief(s_, s_.plant.noise == PlantNoise::per_action));
   }
 
   // Starts a run: `seed` seeds the world's draws as planner.seed does in the CLI (the quasi-static
@@ -203,7 +203,8 @@ class Env {
       plant_ = std::make_unique<Plant>(plant_world(s_));
       world_ = std::make_unique<MujocoWorld>(*plant_, s_.finger);
     } else {
-      world_ = std::make_unique<QuasiStaticWorld>(nominal_belief(s_), Rng::derive(s_.planner.seed, streams::kQuasiStaticWorld));
+      world_ = std::make_unique<QuasiStaticWorld>(nominal_belief(s_), Rng::derive(s_.planner.seed, streams::kQuasiStaticWorld),
+                                                  s_.plant.noise);
     }
     rows_.clear();
     trace_ = Columns{};

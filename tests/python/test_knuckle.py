@@ -146,6 +146,15 @@ def test_environment_on_eq1_replays_the_cli_plan_with_its_costs():
     assert n > 10 and not np.allclose(first[:n], again[:n])
 
 
+def test_environment_on_eq1_with_a_per_episode_error_replays_the_cli_plan():
+    summary, rows = cli_run("plan", WRAP, "--seed", "3", "--sigma", "0.1", "--plant-noise", "per_episode")
+    actions = [knuckle.action_names.index(w["action"]) for w in rows[1:]]
+    env = knuckle.FingerEnv(knuckle.load_scenario(WRAP, {"finger.sigma": 0.1, "plant.noise": "per_episode"}))
+    obs, total, terminated, info = replay(env, 3, actions)
+    assert terminated == (summary["status"] == "reached")
+    assert -total == pytest.approx(float(rows[-1]["cum_positive_work_nmm"]), abs=1e-6)
+
+
 def test_environment_on_mujoco_replays_the_cli_episode_with_its_costs():
     summary, rows = cli_run("episode", PINCH, "--seed", "2", "--iters", "40", "--set", "plant.noise=per_episode",
                             "--sigma", "0.1")
