@@ -108,14 +108,18 @@ PlanResult plan_optimal(const Scenario& s) {
   return r;
 }
 
-PlanResult plan_oracle(const Scenario& s, Eigen::Vector3d* factors) {
-  const Eigen::Vector3d f = episode_stiffness_factors(s.finger.sigma, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld));
-  if (factors) *factors = f;
+PlanResult plan_optimal_for(const Scenario& s, const Eigen::Vector3d& factors) {
   Scenario as_it_is = s;
-  as_it_is.finger = with_stiffness_factors(s.finger, f);
+  as_it_is.finger = with_stiffness_factors(s.finger, factors);
   PlanResult r = plan_optimal(as_it_is);
   r.method = "oracle";
   return r;
+}
+
+PlanResult plan_oracle(const Scenario& s, Eigen::Vector3d* factors) {
+  const Eigen::Vector3d f = episode_stiffness_factors(s.finger.sigma, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld));
+  if (factors) *factors = f;
+  return plan_optimal_for(s, f);
 }
 
 }  // namespace knuckle

@@ -158,6 +158,14 @@ TEST(PerEpisode, TheWorldDrawsOneErrorARunAndTheOracleIsItsExactOptimum) {
   EXPECT_EQ(quiet.steps(), nominal.steps());
   EXPECT_DOUBLE_EQ(quiet.total().positive_work, nominal.total().positive_work);
   EXPECT_DOUBLE_EQ(plan_oracle(s).total().positive_work, plan_optimal(s).total().positive_work);
+  EXPECT_DOUBLE_EQ(plan_optimal_for(s, Eigen::Vector3d::Ones()).total().positive_work,
+                   plan_optimal(s).total().positive_work);
+  // A stiffer knuckle bends less for the same tension: the oracle for K × 1.1 on the distal knuckle
+  // is the optimum of the finger whose K0 says so.
+  Scenario stiff = s;
+  stiff.finger.k0_nmm_per_rad[2] *= 1.1;
+  EXPECT_DOUBLE_EQ(plan_optimal_for(s, Eigen::Vector3d(1, 1, 1.1)).total().positive_work,
+                   plan_optimal(stiff).total().positive_work);
 
   s.finger.sigma = 0.1;
   s.planner.seed = 4;

@@ -323,6 +323,57 @@ int run_bench(const BenchOptions& o) {
   }
   js["episodes"] = ej;
 
+  // The same per-episode error in MuJoCo with gravity off (where the closed loop matches Eq. 1), each
+  // run against its oracle: the exact Eq. 1 optimum for the plant's own draw (EpisodeResult::plant_factor).
+  std::printf("\nClosed-loop episodes in MuJoCo, gravity off, per-episode error, %d seeds per row, against the "
+              "oracle of each run's draw (ratio over the seeds both reached)\n", o.seeds);
+  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s\n", "grasp", "sigma", "adapt", "reached", "oracle",
+              "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.");
+  Json eo = Json::array();
+  for (const char* grasp : {"pinch", "wrap"}) {
+    const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
+    for (const double sigma : {0.05, 0.10, 0.20})
+      for (const bool adapt : {false, true}) {
+        char what[112];
+        std::snprintf(what, sizeof what, "bench MuJoCo per-episode %s sigma=%.2f adapt=%d", grasp, sigma, adapt);
+        Progress progress(what, static_cast<size_t>(o.seeds));
+        int reached = 0, oracle_reached = 0;
+        std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev;
+        for (int seed = 1; seed <= o.seeds; ++seed) {
+          Scenario s = base;
+          s.finger.sigma = sigma;
+          s.plant.noise = PlantNoise::per_episode;
+          s.plant.gravity = false;
+          s.planner.adapt_stiffness = adapt;
+          s.planner.seed = static_cast<uint64_t>(seed);
+          const EpisodeResult e = run_episode(s);
+          const PlanResult ref = plan_optimal_for(s, e.plant_factor);
+          const bool ok = e.status == PlanStatus::reached, ref_ok = ref.status == PlanStatus::reached;
+          reached += ok;
+          oracle_reached += ref_ok;
+          if (ok) cost.push_back(e.total().positive_work);
+          if (ref_ok) oracle_cost.push_back(ref.total().positive_work);
+          if (ok && ref_ok) both_cost.push_back(e.total().positive_work), both_oracle.push_back(ref.total().positive_work);
+          steps.push_back(e.steps());
+          rev.push_back(e.reversals);
+          progress.advance();
+        }
+        const double ratio = both_cost.empty() ? NAN : stat(both_cost).mean / stat(both_oracle).mean;
+        char rr[16], orr[16];
+        std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
+        std::snprintf(orr, sizeof orr, "%d/%d", oracle_reached, o.seeds);
+        const Stat sc = stat(cost), so = stat(oracle_cost);
+        std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f\n", grasp, sigma,
+                    adapt ? "on" : "off", rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
+                    stat(rev).mean);
+        eo.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"runs", o.seeds},
+                      {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
+                      {"oracle_mean", so.mean}, {"ratio_to_oracle", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
+                      {"steps_mean", stat(steps).mean}, {"reversals_mean", stat(rev).mean}});
+      }
+  }
+  js["episodes_per_episode_gravity_off"] = eo;
+
   // Rendering (OSMesa, software): frames per second, rendering and reading back only (no encoding),
   // 60 frames sweeping the pinch's pose with both ghosts; median of 3 runs.
   std::printf("\nHeadless rendering (OSMesa, models/finger.xml, both ghosts and the overlay; median of 3 x 60 frames)\n");

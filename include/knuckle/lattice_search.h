@@ -19,4 +19,8 @@ PlanResult plan_optimal(const Scenario& s);
 // unreachable (counted apart, never averaged in).
 PlanResult plan_oracle(const Scenario& s, Eigen::Vector3d* factors = nullptr);
 
+// The exact optimum for the finger with its knuckles' stiffness scaled by `factors` (a draw the
+// caller knows: e.g. the MuJoCo plant's, EpisodeResult::plant_factor). Method "oracle".
+PlanResult plan_optimal_for(const Scenario& s, const Eigen::Vector3d& factors);
+
 }  // namespace knuckle
