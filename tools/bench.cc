@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <sstream>
 #include <vector>
@@ -88,6 +89,69 @@ Json bench_start_up(const BenchOptions& o) {
   std::printf("%-40s %10.1f ms\n\n", "knuckle-sim --help (loads MuJoCo, OSMesa)", 1e3 * stat(help_sim).median);
   return {{"plan_process_s", stat(process).median}, {"plan_planning_s", stat(planning).median},
           {"plan_overhead_s", ov}, {"help_front_s", stat(help_front).median}, {"help_sim_s", stat(help_sim).median}};
+}
+
+// One run with a per-episode stiffness error, and the oracle of its draw.
+struct OracleRun {
+  RunSummary run;
+  double cost = 0;  // positive work, N·mm
+  int steps = 0;
+  PlanResult oracle;
+};
+
+// Rows of runs against their oracles: both grasps, σ = 0.05, 0.10, 0.20, the stiffness estimate off
+// and on, o.seeds each; `run` gets the scenario with those set (plant.noise per_episode). ratio:
+// the mean cost / the oracle's mean, over the seeds both reached. Prints the table, returns it.
+Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const std::function<OracleRun(Scenario)>& run) {
+  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s%s\n", "grasp", "sigma", "adapt", "reached", "oracle",
+              "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.", plan_time ? "    plan s" : "");
+  Json rows = Json::array();
+  for (const char* grasp : {"pinch", "wrap"}) {
+    const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
+    for (const double sigma : {0.05, 0.10, 0.20})
+      for (const bool adapt : {false, true}) {
+        char caption[112];
+        std::snprintf(caption, sizeof caption, "%s %s sigma=%.2f adapt=%d", what, grasp, sigma, adapt);
+        Progress progress(caption, static_cast<size_t>(o.seeds));
+        int reached = 0, oracle_reached = 0;
+        std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev, plan;
+        for (int seed = 1; seed <= o.seeds; ++seed) {
+          Scenario s = base;
+          s.finger.sigma = sigma;
+          s.plant.noise = PlantNoise::per_episode;
+          s.planner.adapt_stiffness = adapt;
+          s.planner.seed = static_cast<uint64_t>(seed);
+          const OracleRun r = run(s);
+          const bool ok = r.run.status == PlanStatus::reached, ref_ok = r.oracle.status == PlanStatus::reached;
+          const double ref = r.oracle.total().positive_work;
+          reached += ok;
+          oracle_reached += ref_ok;
+          if (ok) cost.push_back(r.cost);
+          if (ref_ok) oracle_cost.push_back(ref);
+          if (ok && ref_ok) both_cost.push_back(r.cost), both_oracle.push_back(ref);
+          steps.push_back(r.steps);
+          rev.push_back(r.run.reversals);
+          plan.push_back(r.run.planning_s);
+          progress.advance();
+        }
+        const double ratio = both_cost.empty() ? NAN : stat(both_cost).mean / stat(both_oracle).mean;
+        char rr[16], orr[16], pt[16] = "";
+        std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
+        std::snprintf(orr, sizeof orr, "%d/%d", oracle_reached, o.seeds);
+        if (plan_time) std::snprintf(pt, sizeof pt, " %9.4f", stat(plan).mean);
+        const Stat sc = stat(cost), so = stat(oracle_cost);
+        std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f%s\n", grasp, sigma,
+                    adapt ? "on" : "off", rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
+                    stat(rev).mean, pt);
+        rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"runs", o.seeds},
+                        {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
+                        {"positive_work_sd", sc.sd}, {"oracle_mean", so.mean}, {"oracle_sd", so.sd},
+                        {"ratio_to_oracle", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
+                        {"steps_mean", stat(steps).mean}, {"reversals_mean", stat(rev).mean},
+                        {"plan_s_mean", stat(plan).mean}});
+      }
+  }
+  return rows;
 }
 
 }  // namespace
@@ -202,57 +266,12 @@ int run_bench(const BenchOptions& o) {
   // Per-episode stiffness error in the quasi-static world (plant.noise: per_episode; issue 11): each
   // run's knuckles are stiffer or softer than calibrated by one draw, unknown to the planner, which
   // follows it with its estimator. The reference is the oracle: the exact optimum for that draw.
-  // ratio: the planner's mean cost / the oracle's mean, over the seeds both reached.
   std::printf("\nPer-episode stiffness error, Eq. 1 world (plan --plant-noise per_episode), %d seeds per row; "
               "oracle: the exact optimum knowing the draw\n", o.seeds);
-  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s %9s\n", "grasp", "sigma", "adapt", "reached", "oracle",
-              "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.", "plan s");
-  Json pe = Json::array();
-  for (const char* grasp : {"pinch", "wrap"}) {
-    const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
-    for (const double sigma : {0.05, 0.10, 0.20})
-      for (const bool adapt : {false, true}) {
-        char what[96];
-        std::snprintf(what, sizeof what, "bench per-episode %s sigma=%.2f adapt=%d", grasp, sigma, adapt);
-        Progress progress(what, static_cast<size_t>(o.seeds));
-        int reached = 0, oracle_reached = 0;
-        std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev, plan;
-        for (int seed = 1; seed <= o.seeds; ++seed) {
-          Scenario s = base;
-          s.finger.sigma = sigma;
-          s.plant.noise = PlantNoise::per_episode;
-          s.planner.adapt_stiffness = adapt;
-          s.planner.seed = static_cast<uint64_t>(seed);
-          const PlanResult r = plan_mcts(s);
-          const PlanResult ref = plan_oracle(s);
-          const bool ok = r.status == PlanStatus::reached, ref_ok = ref.status == PlanStatus::reached;
-          reached += ok;
-          oracle_reached += ref_ok;
-          if (ok) cost.push_back(r.total().positive_work);
-          if (ref_ok) oracle_cost.push_back(ref.total().positive_work);
-          if (ok && ref_ok) both_cost.push_back(r.total().positive_work), both_oracle.push_back(ref.total().positive_work);
-          steps.push_back(r.steps());
-          rev.push_back(r.reversals);
-          plan.push_back(r.planning_s);
-          progress.advance();
-        }
-        const double ratio = both_cost.empty() ? NAN : stat(both_cost).mean / stat(both_oracle).mean;
-        char rr[16], orr[16];
-        std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
-        std::snprintf(orr, sizeof orr, "%d/%d", oracle_reached, o.seeds);
-        const Stat sc = stat(cost), so = stat(oracle_cost);
-        std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f %9.4f\n", grasp, sigma,
-                    adapt ? "on" : "off", rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
-                    stat(rev).mean, stat(plan).mean);
-        pe.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"runs", o.seeds},
-                      {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
-                      {"positive_work_sd", sc.sd}, {"oracle_mean", so.mean}, {"oracle_sd", so.sd},
-                      {"ratio_to_oracle", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
-                      {"steps_mean", stat(steps).mean}, {"reversals_mean", stat(rev).mean},
-                      {"plan_s_mean", stat(plan).mean}});
-      }
-  }
-  js["per_episode"] = pe;
+  js["per_episode"] = oracle_rows(o, "bench per-episode", true, [](const Scenario& s) {
+    const PlanResult r = plan_mcts(s);
+    return OracleRun{r, r.total().positive_work, r.steps(), plan_oracle(s)};
+  });
 
   // The MuJoCo ground truth: each grasp's optimal plan executed open loop (every action run to
   // settled), 3 repetitions; medians of simulated seconds per wall second and wall time per action.
@@ -327,52 +346,11 @@ int run_bench(const BenchOptions& o) {
   // run against its oracle: the exact Eq. 1 optimum for the plant's own draw (EpisodeResult::plant_factor).
   std::printf("\nClosed-loop episodes in MuJoCo, gravity off, per-episode error, %d seeds per row, against the "
               "oracle of each run's draw (ratio over the seeds both reached)\n", o.seeds);
-  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s\n", "grasp", "sigma", "adapt", "reached", "oracle",
-              "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.");
-  Json eo = Json::array();
-  for (const char* grasp : {"pinch", "wrap"}) {
-    const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
-    for (const double sigma : {0.05, 0.10, 0.20})
-      for (const bool adapt : {false, true}) {
-        char what[112];
-        std::snprintf(what, sizeof what, "bench MuJoCo per-episode %s sigma=%.2f adapt=%d", grasp, sigma, adapt);
-        Progress progress(what, static_cast<size_t>(o.seeds));
-        int reached = 0, oracle_reached = 0;
-        std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev;
-        for (int seed = 1; seed <= o.seeds; ++seed) {
-          Scenario s = base;
-          s.finger.sigma = sigma;
-          s.plant.noise = PlantNoise::per_episode;
-          s.plant.gravity = false;
-          s.planner.adapt_stiffness = adapt;
-          s.planner.seed = static_cast<uint64_t>(seed);
-          const EpisodeResult e = run_episode(s);
-          const PlanResult ref = plan_optimal_for(s, e.plant_factor);
-          const bool ok = e.status == PlanStatus::reached, ref_ok = ref.status == PlanStatus::reached;
-          reached += ok;
-          oracle_reached += ref_ok;
-          if (ok) cost.push_back(e.total().positive_work);
-          if (ref_ok) oracle_cost.push_back(ref.total().positive_work);
-          if (ok && ref_ok) both_cost.push_back(e.total().positive_work), both_oracle.push_back(ref.total().positive_work);
-          steps.push_back(e.steps());
-          rev.push_back(e.reversals);
-          progress.advance();
-        }
-        const double ratio = both_cost.empty() ? NAN : stat(both_cost).mean / stat(both_oracle).mean;
-        char rr[16], orr[16];
-        std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
-        std::snprintf(orr, sizeof orr, "%d/%d", oracle_reached, o.seeds);
-        const Stat sc = stat(cost), so = stat(oracle_cost);
-        std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f\n", grasp, sigma,
-                    adapt ? "on" : "off", rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
-                    stat(rev).mean);
-        eo.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"runs", o.seeds},
-                      {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
-                      {"oracle_mean", so.mean}, {"ratio_to_oracle", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
-                      {"steps_mean", stat(steps).mean}, {"reversals_mean", stat(rev).mean}});
-      }
-  }
-  js["episodes_per_episode_gravity_off"] = eo;
+  js["episodes_per_episode_gravity_off"] = oracle_rows(o, "bench MuJoCo per-episode", false, [](Scenario s) {
+    s.plant.gravity = false;
+    const EpisodeResult e = run_episode(s);
+    return OracleRun{e, e.total().positive_work, e.steps(), plan_optimal_for(s, e.plant_factor)};
+  });
 
   // Rendering (OSMesa, software): frames per second, rendering and reading back only (no encoding),
   // 60 frames sweeping the pinch's pose with both ghosts; median of 3 runs.
