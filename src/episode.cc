@@ -103,7 +103,7 @@ std::string episode_summary_json(const Scenario& s, const EpisodeResult& r) {
       {"adapt_stiffness", s.planner.adapt_stiffness}, {"steps", r.steps()}, {"cost_eq2_nmm", r.total().eq2},
       {"cost_positive_work_nmm", r.total().positive_work}, {"planning_s", r.planning_s}, {"wall_s", r.wall_s},
       {"sim_s", r.sim_s}, {"iterations", r.iterations}, {"reversals", r.reversals},
-      {"pressure_reversals", r.pressure_reversals}, {"final_p_psi", json_vec3(f.p_psi)}, {"final_t_n", f.t_n},
+      {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals}, {"final_p_psi", json_vec3(f.p_psi)}, {"final_t_n", f.t_n},
       {"final_theta_deg", json_vec3(f.theta_rad * d)}, {"goal_deg", json_vec3(s.goal.angles_rad * d)},
       {"neutral_deg", json_vec3(s.finger.neutral_rad * d)}, {"plant_stiffness_factor", json_vec3(r.plant_factor)},
       {"estimated_stiffness_factor", json_vec3(f.stiffness_factor)}};
@@ -117,7 +117,7 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
   std::snprintf(b, sizeof b,
                 "episode          %s in MuJoCo (%s, gravity %s, sigma %.3g %s, seed %llu)\n"
                 "status           %s%s%s\n"
-                "steps            %d (reversals %d, of which pressure %d)\n"
+                "steps            %d (reversals %d, of which pressure %d, free %d)\n"
                 "cost eq2         %.3f N·mm (on the observed angles)\n"
                 "cost pos. work   %.3f N·mm\n"
                 "planning time    %.4f s (%ld iterations); wall %.3f s; simulated %.2f s\n"
@@ -126,7 +126,7 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
                 "final theta      %.2f, %.2f, %.2f deg (goal %.2f, %.2f, %.2f)\n",
                 s.goal.name.c_str(), s.plant.model_path.c_str(), s.plant.gravity ? "on" : "off", s.finger.sigma,
                 to_string(s.plant.noise), static_cast<unsigned long long>(s.planner.seed), to_string(r.status),
-                r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals,
+                r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.free_reversals,
                 r.total().eq2, r.total().positive_work, r.planning_s, r.iterations, r.wall_s, r.sim_s, f.p_psi[0],
                 f.p_psi[1], f.p_psi[2], f.t_n, f.theta_rad[0] * d, f.theta_rad[1] * d,
                 f.theta_rad[2] * d, s.goal.angles_rad[0] * d, s.goal.angles_rad[1] * d, s.goal.angles_rad[2] * d);

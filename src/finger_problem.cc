@@ -151,6 +151,15 @@ bool FingerProblem::ideal_is_goal(const std::array<int, 3>& p, int t) const {
   return is_goal(State{p, t, ideal_dtheta(p, t)});
 }
 
+bool FingerProblem::is_free_reversal(const State& back_at, int prev_action) const {
+  const State x{back_at.p, back_at.t, ideal_dtheta(back_at.p, back_at.t)};
+  if (!available(x, prev_action)) return false;
+  StepCost there, back;
+  const State y = step_ideal(x, prev_action, there);
+  step_ideal(y, reverse_of(prev_action), back);
+  return there.positive_work <= 0.0 && back.positive_work <= 0.0;
+}
+
 double FingerProblem::terminal_penalty(const State& s) const {
   const Eigen::Vector3d err = finger_.neutral_rad + s.dtheta - goal_.angles_rad;
   return penalty_per_rad_ * (err.cwiseAbs().array() - goal_.tolerance_rad).cwiseMax(0.0).sum();

@@ -54,14 +54,19 @@ MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse
     : settings_(settings), seed_(seed), reuse_(reuse_tree) {}
 
 SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step) {
+  const uint64_t key = prob.key(root);
+  if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
+    closed_.push_back(key);
   if (!reuse_) {
     Mcts<FingerProblem> mcts(prob, settings_, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
+    mcts.set_closed(closed_);
     return mcts.search(root);
   }
   if (!tree_ || tree_problem_ != &prob) {
     tree_ = std::make_unique<Mcts<FingerProblem>>(prob, settings_, Rng::derive(seed_, streams::kPlanner));
     tree_problem_ = &prob;
   }
+  tree_->set_closed(closed_);
   return tree_->search(root);
 }
 
@@ -199,6 +204,8 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     if (is_reversal(prev.action, st.action)) {
       ++r.reversals;
       if (st.action < T_up) ++r.pressure_reversals;
+      if (nominal.is_free_reversal(nominal.observed(ls.controls.p_idx, ls.controls.t_idx, ls.seen.theta_rad), prev.action))
+        ++r.free_reversals;
     }
     r.steps.push_back(row);
     if (record) record(row);

@@ -77,7 +77,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 "method           %s (planner cost: %s, sigma %.3g%s, seed %llu)\n"
                 "goal             %s (%s) deg from neutral (%s) deg\n"
                 "status           %s%s%s\n"
-                "steps            %d (reversals %d, of which pressure %d)\n"
+                "steps            %d (reversals %d, of which pressure %d, free %d)\n"
                 "cost eq2         %.3f N·mm\n"
                 "cost pos. work   %.3f N·mm\n"
                 "planning time    %.4f s (%ld %s)\n"
@@ -89,7 +89,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 s.plant.noise == PlantNoise::per_episode && s.finger.sigma > 0 ? " per episode" : "",
                 static_cast<unsigned long long>(s.planner.seed), s.goal.name.c_str(), deg3(s.goal.angles_rad).c_str(),
                 deg3(s.finger.neutral_rad).c_str(), to_string(r.status), r.reason.empty() ? "" : ": ",
-                r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.total().eq2,
+                r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.free_reversals, r.total().eq2,
                 r.total().positive_work, r.planning_s, r.iterations,
                 r.method != "mcts" ? "states settled" : "iterations", tree.c_str(), f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
                 deg3(f.theta_rad).c_str());
@@ -113,7 +113,7 @@ std::string summary_json(const Scenario& s, const PlanResult& r) {
                   {"nodes", r.nodes},
                   {"max_depth", r.max_depth},
                   {"reversals", r.reversals},
-                  {"pressure_reversals", r.pressure_reversals},
+                  {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals},
                   {"final_p_psi", json_vec3(f.p_psi)},
                   {"final_t_n", f.t_n},
                   {"final_theta_deg", json_vec3(f.theta_rad * (180 / M_PI))}};

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "fixture.h"
@@ -85,6 +86,24 @@ TEST_P(EpisodeGrasp, ReachesUnderTenPercentNoiseInBothNoiseModes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Grasps, EpisodeGrasp, ::testing::Values("pinch", "wrap"));
+
+TEST(Episode, GravityOffPinchUnderNoiseReachesWithoutFreeDithering) {
+  // Issue 11: from (45°, 0, 0) with gravity off at σ = 0.10 the planner used to flip P1 between 0
+  // and 0.25 psi at T = 0 (595 reversals, all free in Eq. 2) until the step cap.
+  Scenario s = grasp("pinch");
+  s.finger.neutral_rad[0] = 45 * M_PI / 180;
+  s.finger.sigma = 0.10;
+  s.plant.gravity = false;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    s.planner.seed = seed;
+    const EpisodeResult r = run_episode(s);
+    EXPECT_EQ(r.status, PlanStatus::reached) << "seed " << seed << ": " << r.reason;
+    EXPECT_EQ(r.free_reversals, 0) << "seed " << seed;
+    std::set<std::array<double, 3>> at_zero;  // no zero-tension point is stood on twice
+    for (const EpisodeRow& row : r.rows)
+      if (row.t_n == 0) EXPECT_TRUE(at_zero.insert({row.p_psi[0], row.p_psi[1], row.p_psi[2]}).second) << "seed " << seed;
+  }
+}
 
 TEST(Episode, UnreachableNeutralEndsAtOnceWithTheReason) {
   Scenario s = grasp("pinch");

@@ -115,6 +115,28 @@ TEST(MctsToy, FindsTheDijkstraOptimumAroundTheWall) {
   }
 }
 
+TEST(MctsToy, AClosedKeyIsNeverTheChosenSuccessor) {
+  // The caller closes keys its real run must not return to (the finger: zero-tension points it
+  // stood on); the choice moves to the best open action, and with every successor closed there
+  // is none.
+  const Grid g;
+  MctsSettings m;
+  m.iterations = 300;
+  const Grid::State from{3, 3};
+  const int best = Mcts<Grid>(g, m, 2).search(from).action;
+  ASSERT_GE(best, 0);
+  Mcts<Grid> closed_one(g, m, 2);
+  closed_one.set_closed({g.successor_key(from, best)});
+  const int other = closed_one.search(from).action;
+  EXPECT_GE(other, 0);
+  EXPECT_NE(other, best);
+  std::vector<uint64_t> all;
+  for (int a = 0; a < Grid::kNumActions; ++a) all.push_back(g.successor_key(from, a));
+  Mcts<Grid> closed_all(g, m, 2);
+  closed_all.set_closed(all);
+  EXPECT_EQ(closed_all.search(from).action, -1);
+}
+
 TEST(MctsToy, MinBackupRootValueIsTheOptimumOnceTheTreeCoversTheGrid) {
   // Even from random rollouts, the Bellman backup's estimate of the root's cost to go is the
   // exact optimum once the tree covers the grid.

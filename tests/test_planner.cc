@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <set>
 
 #include "fixture.h"
 #include "knuckle/estimator.h"
@@ -133,6 +134,47 @@ TEST(Planner, PrintedEq2MakesThePlannerFarmPressureCycles) {
   const PlanResult r = plan_mcts(s);
   EXPECT_GT(r.pressure_reversals, 10);
   EXPECT_LT(r.total().eq2, 0.0);
+}
+
+TEST(Planner, AFreeReversalIsOneWhoseStepsBothCostNothing) {
+  // Eq. 2 charges the pump γ P_{i−1} ΔP and the tendon Σ (Δθ_i − Δθ_{i−1}) K_i Δθ_{i−1}: at T = 0
+  // a pressure step up from 0 and its release are free, and so are T 0 → 1 and back; a step up
+  // from ΔP costs γ ΔP² = 1.25 N·mm, and a tension step under tension costs tendon work.
+  const FingerProblem prob(nominal_belief(grasp("pinch")));
+  FingerState at0;  // P = 0, T = 0
+  EXPECT_TRUE(prob.is_free_reversal(at0, P1_up));
+  EXPECT_TRUE(prob.is_free_reversal(at0, T_up));
+  FingerState p1 = at0;
+  p1.p[0] = 1;
+  EXPECT_FALSE(prob.is_free_reversal(p1, P1_up));
+  EXPECT_TRUE(prob.is_free_reversal(p1, P1_down));  // 0.25 → 0 → 0.25 psi: release and first step free
+  FingerState t5 = at0;
+  t5.t = 5;
+  EXPECT_FALSE(prob.is_free_reversal(t5, T_up));
+  EXPECT_FALSE(prob.is_free_reversal(t5, T_down));
+  EXPECT_FALSE(prob.is_free_reversal(at0, P1_down)) << "not available";
+}
+
+TEST(Planner, NeverReturnsToAZeroTensionPointItStoodOn) {
+  // Issue 11: nothing can be gained by coming back to a T = 0 lattice point (Δθ = 0 there whatever
+  // the stiffness), so the planner does not; with positive work a run has no free reversal.
+  for (const char* g : {"pinch", "wrap"})
+    for (const PlantNoise noise : {PlantNoise::per_action, PlantNoise::per_episode})
+      for (uint64_t seed = 1; seed <= 4; ++seed) {
+        Scenario s = grasp(g);
+        s.finger.sigma = 0.10;
+        s.finger.neutral_rad[0] = deg2rad(45);
+        s.plant.noise = noise;
+        s.planner.seed = seed;
+        const PlanResult r = plan_mcts(s);
+        // Per episode a run may end in a limit cycle under tension or on a draw that leaves no goal
+        // (the bench's per-episode block); neither is dithering at a free state.
+        if (noise == PlantNoise::per_action) EXPECT_EQ(r.status, PlanStatus::reached) << g << " seed " << seed;
+        EXPECT_EQ(r.free_reversals, 0) << g << " seed " << seed;
+        std::set<std::array<double, 3>> at_zero;
+        for (const TraceRow& row : r.trace)
+          if (row.t_n == 0) EXPECT_TRUE(at_zero.insert({row.p_psi[0], row.p_psi[1], row.p_psi[2]}).second) << g << " seed " << seed << " step " << row.step;
+      }
 }
 
 TEST(LatticeSearch, OptimalPathIsMonotoneForTheDefaultGrasps) {

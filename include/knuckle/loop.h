@@ -91,6 +91,8 @@ class Planner {
 // The MCTS. reuse_tree: one tree for the whole run (its transposition table carries over; only
 // valid while the belief stays the same), seeded from streams::kPlanner; otherwise a fresh tree
 // every step, seeded from streams::kEpisodePlannerBase + step (the belief changes every step).
+// It remembers the roots it was asked about where a return is useless
+// (FingerProblem::revisit_is_useless) and closes them to every later search of the run.
 class MctsPlanner final : public Planner {
  public:
   MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree);
@@ -102,6 +104,7 @@ class MctsPlanner final : public Planner {
   bool reuse_;
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
+  std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)
 };
 
 // A plan made beforehand, executed as it is (open loop: the gripper).

@@ -9,6 +9,10 @@
 // - No cycles inside a simulated path. An action leading to a key already on the path is not
 //   selectable: with non-negative costs no optimal path revisits a state, and it removes the
 //   "undo the last step" moves that a mean-cost UCT mistakes for progress.
+//   The real run's own cycles are the caller's: keys it closes (set_closed) are never the chosen
+//   action's successor. The finger's planner closes the zero-tension lattice points the run has
+//   stood on, where a return observes nothing new (FingerProblem::revisit_is_useless). Only the
+//   choice is constrained, not the search, so a run that never returns is unchanged.
 // - Bellman (min) backup by default. An edge's value is its mean immediate cost plus the best
 //   value of its child; a node's value is the min over its explored edges (or the mean of its
 //   rollouts while it has none). The mean of returns (`Backup::mean`, the paper's average) is kept
@@ -114,6 +118,13 @@ class Mcts {
     index_.clear();
   }
 
+  // Keys the chosen action may not lead to (best_action skips them), e.g. states of the real run
+  // that returning to cannot improve on. Kept sorted for the lookups.
+  void set_closed(std::vector<uint64_t> keys) {
+    std::sort(keys.begin(), keys.end());
+    closed_ = std::move(keys);
+  }
+
   // Inspection (tests, debugging): the node of a key, or nullptr.
   const Node* find(uint64_t key) const {
     auto it = index_.find(key);
@@ -175,6 +186,7 @@ class Mcts {
     return t;
   }
 
+  bool closed(uint64_t key) const { return std::binary_search(closed_.begin(), closed_.end(), key); }
   bool on_path(uint64_t key) const {
     return std::find(path_keys_.begin(), path_keys_.end(), key) != path_keys_.end();
   }
@@ -316,10 +328,19 @@ class Mcts {
     double best_q = std::numeric_limits<double>::infinity();
     for (int a = 0; a < A; ++a) {
       if (!problem_.available(root, a) || n.edges[a].n == 0) continue;
+      if (closed(problem_.successor_key(root, a))) continue;
       const double v = q(n, a);
       if (v < best_q || (v == best_q && n.edges[a].n > n.edges[best].n)) best_q = v, best = a;
     }
-    return best;
+    if (best >= 0 || closed_.empty()) return best;
+    // Every explored action leads to a closed key (a budget too small to try the others): the
+    // default policy's action if it is open, else the first open one.
+    const int preferred = problem_.greedy_action(root);
+    for (int k = -1; k < A; ++k) {
+      const int a = k < 0 ? preferred : k;
+      if (a >= 0 && a < A && problem_.available(root, a) && !closed(problem_.successor_key(root, a))) return a;
+    }
+    return -1;
   }
 
   const P& problem_;
@@ -330,6 +351,7 @@ class Mcts {
   std::unordered_map<uint64_t, int> index_;
   std::vector<PathStep> path_;
   std::vector<uint64_t> path_keys_;
+  std::vector<uint64_t> closed_;  // sorted
   double leaf_value_ = 0;
 };
 

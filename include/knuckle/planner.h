@@ -40,6 +40,7 @@ struct RunSummary {
   int max_depth = 0;            // deepest selection path
   int reversals = 0;            // steps that undo the previous step
   int pressure_reversals = 0;   // … of which on a knuckle pressure
+  int free_reversals = 0;       // … of which both steps cost nothing (FingerProblem::is_free_reversal)
 };
 
 struct PlanResult : RunSummary {
