@@ -55,19 +55,38 @@ MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse
 
 SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step) {
   const uint64_t key = prob.key(root);
+  if (step == 0) closed_.clear(), last_action_ = -1;
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
     closed_.push_back(key);
+  // Nor does it undo its last step where both steps are free (at T ≤ 1 N: tension 0 ↔ 1 N, or a
+  // first pressure step at zero tension) and the point it would return to has no chance at the
+  // goal: the cycle would change nothing but a redraw of a deflection under 0.25°.
+  std::vector<uint64_t> closed = closed_;
+  if (last_action_ >= 0 && prob.available(root, reverse_of(last_action_))) {
+    const FingerState back = prob.apply(root, reverse_of(last_action_));
+    if (prob.cost_mode() == CostMode::positive_work && prob.is_free_reversal(back, last_action_) &&
+        prob.goal_probability(back) == 0)
+      closed.push_back(prob.key(back));
+  }
+  // Values within one step penalty of each other are a tie: a detour that costs only penalties
+  // is what the tree cannot tell from progress (its estimates are not that exact).
+  MctsSettings settings = settings_;
+  settings.tie_tolerance = std::max(settings.tie_tolerance, prob.step_penalty());
+  SearchStats st;
   if (!reuse_) {
-    Mcts<FingerProblem> mcts(prob, settings_, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
-    mcts.set_closed(closed_);
-    return mcts.search(root);
+    Mcts<FingerProblem> mcts(prob, settings, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
+    mcts.set_closed(closed);
+    st = mcts.search(root);
+  } else {
+    if (!tree_ || tree_problem_ != &prob) {
+      tree_ = std::make_unique<Mcts<FingerProblem>>(prob, settings, Rng::derive(seed_, streams::kPlanner));
+      tree_problem_ = &prob;
+    }
+    tree_->set_closed(closed);
+    st = tree_->search(root);
   }
-  if (!tree_ || tree_problem_ != &prob) {
-    tree_ = std::make_unique<Mcts<FingerProblem>>(prob, settings_, Rng::derive(seed_, streams::kPlanner));
-    tree_problem_ = &prob;
-  }
-  tree_->set_closed(closed_);
-  return tree_->search(root);
+  last_action_ = st.action;
+  return st;
 }
 
 SearchStats ReplayPlanner::choose(const FingerProblem&, const FingerState&, int step) {

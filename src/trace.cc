@@ -71,6 +71,9 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
   if (r.method == "mcts")
     std::snprintf(tree_line, sizeof tree_line, "tree             %zu nodes at most, deepest selection path %d\n", r.nodes,
                   r.max_depth);
+  if (std::isfinite(r.expected_nmm))
+    std::snprintf(tree_line, sizeof tree_line, "expected cost    %.3f N·mm (the lattice MDP's, over the noise; %zu states, %ld policy iterations)\n",
+                  r.expected_nmm, r.nodes, r.iterations);
   const std::string tree = tree_line;
   char b[2048];
   std::snprintf(b, sizeof b,
@@ -91,7 +94,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 deg3(s.finger.neutral_rad).c_str(), to_string(r.status), r.reason.empty() ? "" : ": ",
                 r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.free_reversals, r.total().eq2,
                 r.total().positive_work, r.planning_s, r.iterations,
-                r.method != "mcts" ? "states settled" : "iterations", tree.c_str(), f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
+                r.method == "mcts" ? "iterations" : r.method == "lattice-mdp" ? "policy iterations" : "states settled", tree.c_str(), f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
                 deg3(f.theta_rad).c_str());
   return b;
 }
@@ -114,6 +117,7 @@ std::string summary_json(const Scenario& s, const PlanResult& r) {
                   {"max_depth", r.max_depth},
                   {"reversals", r.reversals},
                   {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals},
+                  {"expected_nmm", std::isfinite(r.expected_nmm) ? Json(r.expected_nmm) : Json(nullptr)},
                   {"final_p_psi", json_vec3(f.p_psi)},
                   {"final_t_n", f.t_n},
                   {"final_theta_deg", json_vec3(f.theta_rad * (180 / M_PI))}};

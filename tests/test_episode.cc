@@ -202,3 +202,19 @@ TEST_F(SweepTest, TablesMarkUnreachablePointsAndReportTheReachedOnes) {
   EXPECT_NE(t1.find("| pinch | 2/2 |"), std::string::npos) << t1;
   EXPECT_NE(t1.find("153.4"), std::string::npos);  // the paper's figure beside ours
 }
+
+TEST(Episode, WritesTheTraceAndSummaryItIsAskedFor) {
+  // `--out` and `--summary-json` were accepted and silently ignored by `episode` (found in issue 11).
+  const fs::path dir = fs::temp_directory_path() / ("knuckle-episode-out-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string csv = (dir / "trace.csv").string(), json = (dir / "summary.json").string();
+  const CliRun ok = cli("episode " + model("pinch.yaml") + " --quiet --out " + csv + " --summary-json " + json);
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_EQ(read(csv).rfind("step,action,p1_psi", 0), 0u);
+  EXPECT_NE(read(json).find("\"status\": \"reached\""), std::string::npos) << read(json);
+  const CliRun bad = cli("episode " + model("pinch.yaml") + " --quiet --out " + (dir / "trace.json").string());
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--out"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "trace.json"));
+  fs::remove_all(dir);
+}

@@ -12,6 +12,7 @@
 #include "knuckle/child_process.h"
 #include "knuckle/cleanup.h"
 #include "knuckle/episode.h"
+#include "knuckle/lattice_mdp.h"
 #include "knuckle/files.h"
 #include "knuckle/json.h"
 #include "knuckle/lattice_search.h"
@@ -52,7 +53,7 @@ struct Row {
   std::string grasp, variant, cost;
   double sigma;
   int runs = 0, reached = 0;
-  Stat pw, eq2, steps, reversals, pressure_reversals, plan_s;
+  Stat pw, eq2, steps, reversals, pressure_reversals, free_reversals, plan_s;
   double iters_per_s = 0, ratio = 0;
 };
 
@@ -103,8 +104,8 @@ struct OracleRun {
 // and on, o.seeds each; `run` gets the scenario with those set (plant.noise per_episode). ratio:
 // the mean cost / the oracle's mean, over the seeds both reached. Prints the table, returns it.
 Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const std::function<OracleRun(Scenario)>& run) {
-  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s%s\n", "grasp", "sigma", "adapt", "reached", "oracle",
-              "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.", plan_time ? "    plan s" : "");
+  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s %5s%s\n", "grasp", "sigma", "adapt", "reached", "oracle",
+              "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.", "free", plan_time ? "    plan s" : "");
   Json rows = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
@@ -114,7 +115,7 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
         std::snprintf(caption, sizeof caption, "%s %s sigma=%.2f adapt=%d", what, grasp, sigma, adapt);
         Progress progress(caption, static_cast<size_t>(o.seeds));
         int reached = 0, oracle_reached = 0;
-        std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev, plan;
+        std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev, free, plan;
         for (int seed = 1; seed <= o.seeds; ++seed) {
           Scenario s = base;
           s.finger.sigma = sigma;
@@ -131,6 +132,7 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
           if (ok && ref_ok) both_cost.push_back(r.cost), both_oracle.push_back(ref);
           steps.push_back(r.steps);
           rev.push_back(r.run.reversals);
+          free.push_back(r.run.free_reversals);
           plan.push_back(r.run.planning_s);
           progress.advance();
         }
@@ -140,16 +142,90 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
         std::snprintf(orr, sizeof orr, "%d/%d", oracle_reached, o.seeds);
         if (plan_time) std::snprintf(pt, sizeof pt, " %9.4f", stat(plan).mean);
         const Stat sc = stat(cost), so = stat(oracle_cost);
-        std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f%s\n", grasp, sigma,
+        std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f %5.1f%s\n", grasp, sigma,
                     adapt ? "on" : "off", rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
-                    stat(rev).mean, pt);
+                    stat(rev).mean, stat(free).mean, pt);
         rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"runs", o.seeds},
                         {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
                         {"positive_work_sd", sc.sd}, {"oracle_mean", so.mean}, {"oracle_sd", so.sd},
                         {"ratio_to_oracle", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
                         {"steps_mean", stat(steps).mean}, {"reversals_mean", stat(rev).mean},
-                        {"plan_s_mean", stat(plan).mean}});
+                        {"free_reversals_mean", stat(free).mean}, {"plan_s_mean", stat(plan).mean}});
       }
+  }
+  return rows;
+}
+
+// Per-action noise (the paper's model, issue 11) against its exact reference: the lattice MDP's
+// optimal policy (lattice_mdp.h), solved once per grasp and σ and executed with each seed's draws,
+// the same draws the planner meets while their actions agree. ratio: the planner's mean cost / the
+// reference's, over the seeds both reached. ms/step: the median over every step of every run.
+// At σ = 0.10 the paper's own variant (mean backup, sampled noise) is a row too.
+Json per_action_rows(const BenchOptions& o) {
+  std::printf("%-6s %5s %-10s %8s %8s %17s %17s %9s %7s %7s %5s %8s\n", "grasp", "sigma", "variant", "reached",
+              "ref.", "pos. work N·mm", "reference N·mm", "expected", "ratio", "steps", "free", "ms/step");
+  Json rows = Json::array();
+  for (const char* grasp : {"pinch", "wrap"}) {
+    const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
+    for (const double sigma : {0.05, 0.10, 0.20}) {
+      Scenario at = base;
+      at.finger.sigma = sigma;
+      at.plant.noise = PlantNoise::per_action;
+      const auto t0 = std::chrono::steady_clock::now();
+      const LatticeMdp mdp{FingerProblem(nominal_belief(at))};
+      const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const int seeds = sigma < 0.15 ? o.per_action_seeds : o.seeds;
+      std::vector<PlanResult> refs;
+      for (int seed = 1; seed <= seeds; ++seed) {
+        Scenario s = at;
+        s.planner.seed = static_cast<uint64_t>(seed);
+        refs.push_back(plan_lattice_mdp(s, mdp));
+      }
+      struct V { const char* name; void (*tweak)(Scenario&); };
+      std::vector<V> variants = {{"knuckle", nullptr}};
+      if (sigma == 0.10)
+        variants.push_back({"paper", [](Scenario& s) { s.planner.mcts.backup = Backup::mean; s.planner.mcts.noise = NoiseModel::sampled; }});
+      for (const V& v : variants) {
+        const int runs = v.tweak ? std::min(seeds, o.seeds) : seeds;  // the paper's variant stalls to the cap
+        char caption[112];
+        std::snprintf(caption, sizeof caption, "bench per-action %s sigma=%.2f %s", grasp, sigma, v.name);
+        Progress progress(caption, static_cast<size_t>(runs));
+        int reached = 0, ref_reached = 0;
+        std::vector<double> cost, ref_cost, both, both_ref, steps, free, step_ms;
+        for (int seed = 1; seed <= runs; ++seed) {
+          Scenario s = at;
+          s.planner.seed = static_cast<uint64_t>(seed);
+          if (v.tweak) v.tweak(s);
+          const PlanResult r = plan_mcts(s);
+          const PlanResult& ref = refs[static_cast<size_t>(seed - 1)];
+          const bool ok = r.status == PlanStatus::reached, ref_ok = ref.status == PlanStatus::reached;
+          reached += ok;
+          ref_reached += ref_ok;
+          if (ok) cost.push_back(r.total().positive_work);
+          if (ref_ok) ref_cost.push_back(ref.total().positive_work);
+          if (ok && ref_ok) both.push_back(r.total().positive_work), both_ref.push_back(ref.total().positive_work);
+          steps.push_back(r.steps());
+          free.push_back(r.free_reversals);
+          for (size_t i = 1; i < r.trace.size(); ++i) step_ms.push_back(1e3 * r.trace[i].plan_s);
+          progress.advance();
+        }
+        const double ratio = both.empty() ? NAN : stat(both).mean / stat(both_ref).mean;
+        const Stat sc = stat(cost), sr = stat(ref_cost);
+        char rr[16], ref_rr[16];
+        std::snprintf(rr, sizeof rr, "%d/%d", reached, runs);
+        std::snprintf(ref_rr, sizeof ref_rr, "%d/%d", ref_reached, runs);
+        std::printf("%-6s %5.2f %-10s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %9.2f %7.3f %7.1f %5.1f %8.3f\n", grasp, sigma,
+                    v.name, rr, ref_rr, sc.mean, sc.sd, sr.mean, sr.sd, mdp.start_value(), ratio, stat(steps).mean,
+                    stat(free).mean, stat(step_ms).median);
+        rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"variant", v.name}, {"runs", runs},
+                        {"reached", reached}, {"reference_reached", ref_reached}, {"positive_work_mean", sc.mean},
+                        {"positive_work_sd", sc.sd}, {"reference_mean", sr.mean}, {"reference_sd", sr.sd},
+                        {"reference_expected", mdp.start_value()}, {"reference_solve_s", solve_s},
+                        {"ratio_to_reference", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
+                        {"steps_mean", stat(steps).mean}, {"free_reversals_mean", stat(free).mean},
+                        {"plan_ms_per_step_median", stat(step_ms).median}});
+      }
+    }
   }
   return rows;
 }
@@ -199,7 +275,7 @@ int run_bench(const BenchOptions& o) {
       row.variant = v.name;
       row.sigma = v.sigma;
       row.cost = to_string(v.cost);
-      std::vector<double> pw, eq2, steps, rev, prev, ps, pw_reached;
+      std::vector<double> pw, eq2, steps, rev, prev, free, ps, pw_reached;
       long iters = 0;
       double plan_total = 0;
       char what[128];
@@ -220,6 +296,7 @@ int run_bench(const BenchOptions& o) {
         steps.push_back(r.steps());
         rev.push_back(r.reversals);
         prev.push_back(r.pressure_reversals);
+        free.push_back(r.free_reversals);
         ps.push_back(r.planning_s);
         iters += r.iterations;
         plan_total += r.planning_s;
@@ -230,6 +307,7 @@ int run_bench(const BenchOptions& o) {
       row.steps = stat(steps);
       row.reversals = stat(rev);
       row.pressure_reversals = stat(prev);
+      row.free_reversals = stat(free);
       row.plan_s = stat(ps);
       row.iters_per_s = plan_total > 0 ? iters / plan_total : 0;
       // Only runs that reached the goal are compared with the optimum (a run that farms or
@@ -242,26 +320,32 @@ int run_bench(const BenchOptions& o) {
   std::printf("\nMCTS, %d seeds per row (cost columns: mean ± sd of the executed path over all runs; ratio: "
               "mean positive-work cost of the runs that reached / exact optimum; time per whole trajectory)\n",
               o.seeds);
-  std::printf("%-6s %-14s %5s %-13s %7s %17s %17s %6s %6s %8s %8s %9s %9s %10s\n", "grasp", "variant", "sigma",
+  std::printf("%-6s %-14s %5s %-13s %7s %17s %17s %6s %6s %8s %8s %5s %9s %9s %10s\n", "grasp", "variant", "sigma",
               "planner cost", "reached", "pos. work N·mm", "eq2 N·mm", "ratio", "steps", "revers.", "p-revers.",
-              "mean s", "median s", "iter/s");
+              "free", "mean s", "median s", "iter/s");
   Json js = {{"seeds", o.seeds}, {"start_up", start_up}, {"optimum", opt_json}, {"rows", Json::array()}};
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     char reached[16];
     std::snprintf(reached, sizeof reached, "%d/%d", r.reached, r.runs);
-    std::printf("%-6s %-14s %5.2f %-13s %7s %8.2f ± %6.2f %8.2f ± %6.2f %6.3f %6.1f %8.1f %9.1f %9.4f %9.4f %10.0f\n",
+    std::printf("%-6s %-14s %5.2f %-13s %7s %8.2f ± %6.2f %8.2f ± %6.2f %6.3f %6.1f %8.1f %9.1f %5.1f %9.4f %9.4f %10.0f\n",
                 r.grasp.c_str(), r.variant.c_str(), r.sigma, r.cost.c_str(), reached, r.pw.mean, r.pw.sd, r.eq2.mean,
-                r.eq2.sd, r.ratio, r.steps.mean, r.reversals.mean, r.pressure_reversals.mean, r.plan_s.mean,
+                r.eq2.sd, r.ratio, r.steps.mean, r.reversals.mean, r.pressure_reversals.mean, r.free_reversals.mean, r.plan_s.mean,
                 r.plan_s.median, r.iters_per_s);
     js["rows"].push_back({{"grasp", r.grasp}, {"variant", r.variant}, {"sigma", r.sigma}, {"planner_cost", r.cost},
                           {"runs", r.runs}, {"reached", r.reached}, {"positive_work_mean", r.pw.mean},
                           {"positive_work_sd", r.pw.sd}, {"eq2_mean", r.eq2.mean}, {"eq2_sd", r.eq2.sd},
                           {"ratio_to_optimum", std::isnan(r.ratio) ? Json(nullptr) : Json(r.ratio)},
                           {"steps_mean", r.steps.mean}, {"reversals_mean", r.reversals.mean},
-                          {"pressure_reversals_mean", r.pressure_reversals.mean}, {"plan_s_mean", r.plan_s.mean},
+                          {"pressure_reversals_mean", r.pressure_reversals.mean},
+                          {"free_reversals_mean", r.free_reversals.mean}, {"plan_s_mean", r.plan_s.mean},
                           {"plan_s_median", r.plan_s.median}, {"iterations_per_s", r.iters_per_s}});
   }
+
+  std::printf("\nPer-action stiffness noise, Eq. 1 world (plan), %d seeds per row at sigma 0.05 and 0.10, %d at 0.20 "
+              "and for the paper's variant, against the lattice MDP's optimal policy run on the same draws (expected: "
+              "its value over the noise)\n", o.per_action_seeds, o.seeds);
+  js["per_action"] = per_action_rows(o);
 
   // Per-episode stiffness error in the quasi-static world (plant.noise: per_episode; issue 11): each
   // run's knuckles are stiffer or softer than calibrated by one draw, unknown to the planner, which
@@ -302,8 +386,8 @@ int run_bench(const BenchOptions& o) {
   // Closed-loop episodes in MuJoCo (gravity on): σ = 0, and σ = 0.10 in both noise modes, with and
   // without the online stiffness estimate.
   std::printf("\nClosed-loop episodes in MuJoCo (gravity on), %d seeds per row; cost on the observed angles\n", o.seeds);
-  std::printf("%-6s %5s %-12s %-6s %8s %22s %8s %10s %10s\n", "grasp", "sigma", "plant noise", "adapt", "reached",
-              "pos. work N·mm", "steps", "plan s", "wall s");
+  std::printf("%-6s %5s %-12s %-6s %8s %22s %8s %5s %10s %10s\n", "grasp", "sigma", "plant noise", "adapt", "reached",
+              "pos. work N·mm", "steps", "free", "plan s", "wall s");
   Json ej = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
@@ -311,7 +395,7 @@ int run_bench(const BenchOptions& o) {
     for (const Cfg c : {Cfg{0.0, PlantNoise::per_action, false}, Cfg{0.0, PlantNoise::per_action, true},
                         Cfg{0.1, PlantNoise::per_action, false}, Cfg{0.1, PlantNoise::per_action, true},
                         Cfg{0.1, PlantNoise::per_episode, false}, Cfg{0.1, PlantNoise::per_episode, true}}) {
-      std::vector<double> cost, steps, plan, wall;
+      std::vector<double> cost, steps, free, plan, wall;
       int reached = 0;
       char what[128];
       std::snprintf(what, sizeof what, "bench episodes %s sigma=%.2f %s adapt=%d", grasp, c.sigma, to_string(c.noise), c.adapt);
@@ -326,6 +410,7 @@ int run_bench(const BenchOptions& o) {
         reached += e.status == PlanStatus::reached;
         cost.push_back(e.total().positive_work);
         steps.push_back(e.steps());
+        free.push_back(e.free_reversals);
         plan.push_back(e.planning_s);
         wall.push_back(e.wall_s);
         progress.advance();
@@ -333,11 +418,12 @@ int run_bench(const BenchOptions& o) {
       const Stat sc = stat(cost), ss = stat(steps), sp = stat(plan), sw = stat(wall);
       char rr[16];
       std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
-      std::printf("%-6s %5.2f %-12s %-6s %8s %12.2f ± %7.2f %8.1f %10.4f %10.4f\n", grasp, c.sigma, to_string(c.noise),
-                  c.adapt ? "on" : "off", rr, sc.mean, sc.sd, ss.mean, sp.mean, sw.mean);
+      std::printf("%-6s %5.2f %-12s %-6s %8s %12.2f ± %7.2f %8.1f %5.1f %10.4f %10.4f\n", grasp, c.sigma, to_string(c.noise),
+                  c.adapt ? "on" : "off", rr, sc.mean, sc.sd, ss.mean, stat(free).mean, sp.mean, sw.mean);
       ej.push_back({{"grasp", grasp}, {"sigma", c.sigma}, {"plant_noise", to_string(c.noise)}, {"adapt_stiffness", c.adapt},
                     {"reached", reached}, {"runs", o.seeds}, {"positive_work_mean", sc.mean}, {"positive_work_sd", sc.sd},
-                    {"steps_mean", ss.mean}, {"plan_s_mean", sp.mean}, {"wall_s_mean", sw.mean}});
+                    {"steps_mean", ss.mean}, {"free_reversals_mean", stat(free).mean}, {"plan_s_mean", sp.mean},
+                    {"wall_s_mean", sw.mean}});
     }
   }
   js["episodes"] = ej;

@@ -9,6 +9,9 @@ namespace knuckle {
 struct BenchOptions {
   std::string models_dir;  // "": the CLI's default (./models, else the installed ones)
   int seeds = 10;
+  // The per-action block against the lattice MDP: at σ = 0.10 one run's cost has a spread of about
+  // 100 N·mm, so 10 seeds cannot tell 5 % apart; σ = 0.20's runs and the paper's variant take --seeds.
+  int per_action_seeds = 100;
   std::string json_path;
   bool ablation = false;
 };

@@ -9,6 +9,7 @@
 
 #include "knuckle/errors.h"
 #include "knuckle/files.h"
+#include "knuckle/lattice_mdp.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/trace.h"
 
@@ -138,21 +139,19 @@ struct OptimalCommand : Command {
   CommonFlags f;
   const char* name() const override { return "optimal"; }
   const char* help() const override {
-    return "the exact lattice optimum (Dijkstra, positive_work); with --plant-noise per_episode the oracle";
+    return "the exact reference: at sigma 0 the lattice optimum (Dijkstra, positive_work); with noise per action the "
+           "lattice MDP's optimal policy (value iteration), run on the seed's draws; per episode the oracle";
   }
   void add_flags(CLI::App& app) override { f.add(&app, false); }
   int run() override {
     const Scenario s = f.load();
-    if (s.plant.noise == PlantNoise::per_episode && s.finger.sigma > 0) {
-      // The reference for a world with one stiffness error a run: the optimum knowing it.
-      Eigen::Vector3d factors;
-      const PlanResult r = plan_oracle(s, &factors);
-      const int code = report(s, r, f);
+    Eigen::Vector3d factors;
+    const PlanResult r = plan_reference(s, &factors);
+    const int code = report(s, r, f);
+    if (r.method == "oracle")  // the reference for one stiffness error a run: the optimum knowing it
       std::printf("stiffness        the world's error for seed %llu: K x %.4f, %.4f, %.4f (known to the oracle only)\n",
                   static_cast<unsigned long long>(s.planner.seed), factors[0], factors[1], factors[2]);
-      return code;
-    }
-    return report(s, plan_optimal(s), f);
+    return code;
   }
 };
 

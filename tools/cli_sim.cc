@@ -75,6 +75,13 @@ struct EpisodeCommand : Command {
       if (!ro.still.empty()) std::cout << "still            " << ro.still << "\n";
     };
     const bool draw = !ro.mp4.empty() || !ro.still.empty();
+    // An episode's trace is CSV (the run folder's columns); a gripper run writes only its folder.
+    const bool csv = f.out.size() >= 4 && f.out.compare(f.out.size() - 4, 4, ".csv") == 0;
+    if (!f.out.empty() && (s.gripper.enabled || !csv))
+      throw InputError("command line", "--out", s.gripper.enabled ? "a gripper run writes its trace to --dir only"
+                                                : "an episode's trace is CSV (the run folder's columns): expected a *.csv file, got '" + f.out + "'");
+    if (!f.summary_json.empty() && s.gripper.enabled)
+      throw InputError("command line", "--summary-json", "a gripper run writes its summary to --dir only");
     if (s.gripper.enabled) {
       const GraspResult g = run_grasp(s);
       std::cout << grasp_summary_text(s, g);
@@ -87,6 +94,8 @@ struct EpisodeCommand : Command {
     }
     const EpisodeResult r = run_episode(s);
     std::cout << episode_summary_text(s, r);
+    if (!f.out.empty()) write_file_atomic(f.out, episode_csv(r));
+    if (!f.summary_json.empty()) write_file_atomic(f.summary_json, episode_summary_json(s, r));
     if (!dir.empty()) {
       write_run_folder(dir, s, r);
       std::cout << "run folder       " << dir << "\n";
@@ -242,6 +251,8 @@ struct BenchCommand : Command {
     app.add_option("--seeds", o.seeds, "seeds per configuration")->check(CLI::Range(1, 1000));
     app.add_option("--json", o.json_path, "also write the figures as JSON");
     app.add_flag("--ablation", o.ablation, "add the paper-faithful and other-rollout variants");
+    app.add_option("--per-action-seeds", o.per_action_seeds, "seeds per row of the per-action block at sigma 0.05 and 0.10")
+        ->check(CLI::Range(1, 10000));
     app.add_flag("--quiet", quiet, "no progress on stderr");
   }
   int run() override {

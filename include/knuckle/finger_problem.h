@@ -118,6 +118,7 @@ class FingerProblem {
   int tension_steps() const { return n_t_; }   // index range [0, n_t]
   CostMode cost_mode() const { return cost_mode_; }
   double gamma() const { return gamma_; }  // Eq. 2's γ, N·mm/psi²
+  double step_penalty() const { return step_penalty_; }  // planner.step_penalty_nmm
   const FingerParams& finger() const { return finger_; }
   const GoalParams& goal() const { return goal_; }
 

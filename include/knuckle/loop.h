@@ -92,7 +92,9 @@ class Planner {
 // valid while the belief stays the same), seeded from streams::kPlanner; otherwise a fresh tree
 // every step, seeded from streams::kEpisodePlannerBase + step (the belief changes every step).
 // It remembers the roots it was asked about where a return is useless
-// (FingerProblem::revisit_is_useless) and closes them to every later search of the run.
+// (FingerProblem::revisit_is_useless) and closes them to every later search of the run, and it
+// never undoes its last step by a free reversal (FingerProblem::is_free_reversal) to a point with
+// no chance at the goal. A run starts at step 0.
 class MctsPlanner final : public Planner {
  public:
   MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree);
@@ -105,6 +107,7 @@ class MctsPlanner final : public Planner {
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
   std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)
+  int last_action_ = -1;          // chosen at the previous step (executed by the loop)
 };
 
 // A plan made beforehand, executed as it is (open loop: the gripper).

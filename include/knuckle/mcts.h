@@ -9,10 +9,12 @@
 // - No cycles inside a simulated path. An action leading to a key already on the path is not
 //   selectable: with non-negative costs no optimal path revisits a state, and it removes the
 //   "undo the last step" moves that a mean-cost UCT mistakes for progress.
-//   The real run's own cycles are the caller's: keys it closes (set_closed) are never the chosen
-//   action's successor. The finger's planner closes the zero-tension lattice points the run has
-//   stood on, where a return observes nothing new (FingerProblem::revisit_is_useless). Only the
-//   choice is constrained, not the search, so a run that never returns is unchanged.
+//   The real run's own cycles are the caller's: keys it closes (set_closed) are on every path, so
+//   neither the chosen action nor any simulated path enters them. The finger's planner closes the
+//   zero-tension lattice points the run has stood on, where a return observes nothing new
+//   (FingerProblem::revisit_is_useless). (Closing them to the choice alone let the tree value
+//   routes back through them that the run could never take: it wandered at T = 1 N, valuing a
+//   return to T = 0 that was closed.)
 // - Bellman (min) backup by default. An edge's value is its mean immediate cost plus the best
 //   value of its child; a node's value is the min over its explored edges (or the mean of its
 //   rollouts while it has none). The mean of returns (`Backup::mean`, the paper's average) is kept
@@ -118,8 +120,8 @@ class Mcts {
     index_.clear();
   }
 
-  // Keys the chosen action may not lead to (best_action skips them), e.g. states of the real run
-  // that returning to cannot improve on. Kept sorted for the lookups.
+  // Keys no simulated path and no chosen action may enter (as if on every path), e.g. states of
+  // the real run that returning to cannot improve on. Kept sorted for the lookups.
   void set_closed(std::vector<uint64_t> keys) {
     std::sort(keys.begin(), keys.end());
     closed_ = std::move(keys);
@@ -188,7 +190,7 @@ class Mcts {
 
   bool closed(uint64_t key) const { return std::binary_search(closed_.begin(), closed_.end(), key); }
   bool on_path(uint64_t key) const {
-    return std::find(path_keys_.begin(), path_keys_.end(), key) != path_keys_.end();
+    return std::find(path_keys_.begin(), path_keys_.end(), key) != path_keys_.end() || closed(key);
   }
 
   // UCT for costs (paper's SELECTCHILD, argmin): untried actions first, the default policy's
@@ -252,8 +254,8 @@ class Mcts {
 
   void refresh_value(Node& n) {
     double best = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < A; ++a)
-      if (n.edges[a].n > 0) best = std::min(best, q(n, a));
+    for (int a = 0; a < A; ++a)  // a reused tree's edges into keys closed since are no route any more
+      if (n.edges[a].n > 0 && !closed(nodes_[n.edges[a].child].key)) best = std::min(best, q(n, a));
     if (std::isfinite(best)) n.value = best;
     else if (n.rollouts > 0) n.value = n.rollout_sum / n.rollouts;
   }
@@ -332,10 +334,16 @@ class Mcts {
       const double v = q(n, a);
       if (v < best_q || (v == best_q && n.edges[a].n > n.edges[best].n)) best_q = v, best = a;
     }
+    // A tie the estimates cannot break goes to the default policy (it heads for the goal; a
+    // detour the tree values the same is noise in its estimates, not a plan).
+    const int preferred = problem_.greedy_action(root);
+    if (best >= 0 && preferred >= 0 && preferred < A && preferred != best && problem_.available(root, preferred) &&
+        n.edges[preferred].n > 0 && !closed(problem_.successor_key(root, preferred)) &&
+        q(n, preferred) <= best_q + settings_.tie_tolerance)
+      return preferred;
     if (best >= 0 || closed_.empty()) return best;
     // Every explored action leads to a closed key (a budget too small to try the others): the
     // default policy's action if it is open, else the first open one.
-    const int preferred = problem_.greedy_action(root);
     for (int k = -1; k < A; ++k) {
       const int a = k < 0 ? preferred : k;
       if (a >= 0 && a < A && problem_.available(root, a) && !closed(problem_.successor_key(root, a))) return a;

@@ -24,6 +24,9 @@ struct MctsSettings {
   NoiseModel noise = NoiseModel::expected;
   Backup backup = Backup::min;
   size_t max_nodes = 4'000'000;  // the table is cleared before a search that would exceed it
+  // Root values this close to the best are a tie the search cannot break (its estimates are not
+  // that exact): the default policy's action wins it. 0: only exact ties.
+  double tie_tolerance = 0.0;
 };
 
 }  // namespace knuckle

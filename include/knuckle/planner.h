@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -44,7 +45,8 @@ struct RunSummary {
 };
 
 struct PlanResult : RunSummary {
-  std::string method;  // "mcts" or "optimal"
+  std::string method;  // "mcts", "optimal", "oracle" or "lattice-mdp"
+  double expected_nmm = std::nan("");  // lattice-mdp: the MDP's expected cost over the noise, N·mm
   std::vector<TraceRow> trace;  // row 0 is the start
 
   int steps() const { return static_cast<int>(trace.size()) - 1; }

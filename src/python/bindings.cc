@@ -19,6 +19,7 @@
 #include "knuckle/episode.h"
 #include "knuckle/errors.h"
 #include "knuckle/finger_problem.h"
+#include "knuckle/lattice_mdp.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/loop.h"
 #include "knuckle/mujoco_world.h"
@@ -380,10 +381,10 @@ PYBIND11_MODULE(_knuckle, m) {
   m.def("optimal", [](const Scenario& s) {
     refuse_gripper(s, "optimal");
     py::gil_scoped_release free;
-    const bool oracle = s.plant.noise == PlantNoise::per_episode && s.finger.sigma > 0;
-    return from_plan(s, oracle ? plan_oracle(s) : plan_optimal(s));
+    return from_plan(s, plan_reference(s));
   }, py::arg("scenario"),
-     "The exact lattice optimum (`knuckle optimal`); with plant.noise per_episode, the oracle of the draw.");
+     "The exact reference (`knuckle optimal`): the lattice optimum at sigma 0; with noise per action the lattice "
+     "MDP's policy run on the seed's draws; with plant.noise per_episode, the oracle of the draw.");
   m.def("episode", [](const Scenario& s) {
     refuse_gripper(s, "episode");
     py::gil_scoped_release free;

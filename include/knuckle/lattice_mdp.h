@@ -1,0 +1,98 @@
+// The exact reference for per-action stiffness noise (issue 11): the lattice MDP solved exactly (by
+// policy iteration; value iteration from zero crept up by the tie-breaking step cost per sweep
+// around Eq. 2's free cycles), its policy executed in the same world with the same seeds as the planner.
+//
+// The MDP. A policy picks one action per lattice point (the observed angles are not looked at:
+// with the stiffness redrawn on every step, they only change the cost of the next step). On
+// arriving at a point x the goal test passes with the closed-form probability p(x)
+// (FingerProblem::goal_probability); otherwise the run goes on. The cost of a step from x to x'
+// depends on the factor f drawn at x (through the observed Δθ = Δθ_ideal / f) and the factor f'
+// drawn at x' (through K'), both (1 + σ ε), independent per joint. With W(x) the expected cost to
+// go on arriving at x, before its goal test,
+//     W(x) = min_a  E[c(x, a) · 1{goal test failed at x}] + (1 − p(x)) W(x')
+// which is exact for this policy class: the cost after x' depends on f' only through the test at
+// x', whose event is the one W(x') conditions on. The expected cost from the start (P = 0, T = 0,
+// Δθ = 0 for sure) is min_a c(start, a) + W(x').
+//
+// The expected step cost, positive work (never negative, so the MDP is a stochastic shortest
+// path): the pumps' part is deterministic. The tendon's sum X = Σ_j (r_j T' g_j d_j − K'_j f'_j
+// d_j² g_j²) (g_j = 1 / f_j, d_j = r_j T / K_j the ideal deflection at x) is Gaussian given g, so
+// E[max(0, X) | g] = μ Φ(μ/s) + s φ(μ/s) in closed form; g is integrated by Gauss–Hermite
+// quadrature per joint, and the part where the goal test passed at x is subtracted by
+// Gauss–Legendre on each joint's band. f' is not floored at 0.05 (for σ ≤ 0.2 the floor carries
+// less than 1e-6 of the mass); f is, at the quadrature nodes.
+//
+// The lattice is cut to a box around the noise-free target (FingerProblem::target): each pressure
+// at most `pressure_margin` steps above the target's, the tension at most `tension_margin` above
+// its. Actions leaving the box are not allowed, so the value is exact for the boxed MDP, an upper
+// bound on the whole lattice's; the tests check that a larger box gives the same value. A tiny
+// cost per step (1e-6 N·mm) breaks the ties of Eq. 2's free steps, so the policy never cycles.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "knuckle/finger_problem.h"
+#include "knuckle/planner.h"
+#include "knuckle/scenario.h"
+
+namespace knuckle {
+
+struct LatticeMdpOptions {
+  // The box: at σ = 0.10 margins of 2 / 10 already give the value of 6 / 30 (tested at 3 / 15).
+  int pressure_margin = 3;   // pressure steps above the target's, per knuckle
+  int tension_margin = 15;   // tension steps above the target's
+  // Quadrature: at σ = 0.10, 6 and 10 nodes give the pinch's value within 0.002 N·mm of 189.49.
+  int nodes = 6;             // Gauss–Hermite nodes per joint
+  int band_nodes = 4;        // Gauss–Legendre nodes per joint on its goal band
+  int threads = 0;           // for the step costs (0: the machine's cores); the result is the same
+  double tolerance_nmm = 1e-9;  // a state's action changes only for a gain above this
+  int max_iterations = 1000;    // of policy iteration (it stops when no action changes)
+};
+
+// E[positive work of the step x → x' · 1{goal test failed at x}] (or unconditioned, E[c], if
+// `unconditioned`), N·mm, for the lattice point of x (its angles are ignored) and action a. Both
+// factors drawn as FingerProblem's noise model says (σ of its belief).
+double expected_step_cost(const FingerProblem& prob, const FingerState& x, int a, bool unconditioned = false,
+                          const LatticeMdpOptions& o = {});
+
+class LatticeMdp {
+ public:
+  // Solves the MDP of `prob` (its σ and goal). If the lattice holds no goal, solved() is false.
+  explicit LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o = {});
+
+  bool solved() const { return solved_; }
+  // The policy's action at a lattice point of the box (−1 outside the box or at none).
+  int action(const std::array<int, 3>& p, int t) const;
+  // Expected positive work from the start under the optimal policy, N·mm.
+  double start_value() const { return start_value_; }
+  int iterations() const { return iterations_; }  // policy iterations done
+  size_t states() const { return w_.size(); }
+
+ private:
+  int64_t index(const std::array<int, 3>& p, int t) const;
+
+  bool solved_ = false;
+  std::array<int, 3> np_{};  // box size per knuckle (indices 0 … np − 1)
+  int nt_ = 0;
+  std::vector<double> w_;        // W per box state
+  std::vector<int8_t> policy_;  // action per box state
+  double start_value_ = 0;
+  int iterations_ = 0;
+};
+
+// The reference run of a scenario with per-action noise: the lattice MDP of the nominal model
+// (σ = finger.sigma), its policy executed in the quasi-static world seeded as plan_mcts's is, so
+// both meet the same draws while their actions agree. Method "lattice-mdp"; expected_nmm is the
+// MDP's expected cost. Unreachable (with the reason) where the lattice holds no goal.
+PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o = {});
+// The same with the MDP solved beforehand (of nominal_belief(s): one solve serves every seed);
+// planning_s is then 0.
+PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdp& mdp);
+
+// The exact reference of a scenario, what `knuckle optimal` prints: without noise the lattice
+// optimum (plan_optimal), with a per-episode error the oracle of the seed's draw (plan_oracle;
+// `factors` gets the draw, else ones), with noise per action the lattice MDP (plan_lattice_mdp).
+PlanResult plan_reference(const Scenario& s, Eigen::Vector3d* factors = nullptr);
+
+}  // namespace knuckle

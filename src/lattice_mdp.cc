@@ -1,0 +1,304 @@
+#include "knuckle/lattice_mdp.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "knuckle/estimator.h"
+#include "knuckle/lattice_search.h"
+#include "knuckle/loop.h"
+#include "knuckle/quadrature.h"
+#include "knuckle/stiffness.h"
+
+namespace knuckle {
+
+namespace {
+
+// One joint's nodes over the factor f drawn at x: the tendon term's conditional mean and variance
+// given f, with the node's weight.
+struct JointNodes {
+  int n = 0;
+  double mu[64], var[64], w[64];
+};
+
+constexpr double kEdge = 8.0;  // ε beyond ±8 carries < 1e-15 of the mass
+
+}  // namespace
+
+double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, int a, bool unconditioned,
+                          const LatticeMdpOptions& o) {
+  const FingerState x{x_in.p, x_in.t, Eigen::Vector3d::Zero()};
+  const FingerState y = prob.apply(x, a);
+  const Eigen::Vector3d p0 = prob.pressures_psi(x), p1 = prob.pressures_psi(y);
+  const double goal_p = unconditioned ? 0.0 : prob.goal_probability(x);
+  const double pump = (prob.gamma() * p0.cwiseProduct(p1 - p0)).cwiseMax(0.0).sum();  // Eq. 2's knuckle term
+  const double t0 = prob.tension_n(x), t1 = prob.tension_n(y);
+  // A slack tendon before (Δθ = 0) or after (the release earns nothing) leaves the pumps alone.
+  if (t0 == 0 || t1 == 0) return pump * (1 - goal_p);
+
+  const FingerParams& f = prob.finger();
+  const double sigma = f.sigma;
+  const Eigen::Vector3d k0 = prob.stiffness(x), k1 = prob.stiffness(y);
+  const GoalParams& goal = prob.goal();
+  auto factor = [&](double eps) { return std::max(1.0 + sigma * eps, 0.05); };
+
+  // Per joint: X_j = a_j g − b_j g² f', g = 1 / f, f' ~ N(1, σ²): mean a_j g − b_j g², variance
+  // σ² b_j² g⁴.
+  auto fill = [&](int j, const std::vector<double>& eps, const std::vector<double>& w, JointNodes& out) {
+    const double d = f.moment_arm_mm[j] * t0 / k0[j];
+    const double aj = f.moment_arm_mm[j] * t1 * d, bj = k1[j] * d * d;
+    out.n = static_cast<int>(eps.size());
+    for (int k = 0; k < out.n; ++k) {
+      const double g = 1.0 / factor(eps[static_cast<size_t>(k)]);
+      out.mu[k] = aj * g - bj * g * g;
+      out.var[k] = sigma * sigma * bj * bj * g * g * g * g;
+      out.w[k] = w[static_cast<size_t>(k)];
+    }
+  };
+  auto integrate = [](const JointNodes (&j)[3]) {
+    double e = 0;
+    for (int a0 = 0; a0 < j[0].n; ++a0)
+      for (int a1 = 0; a1 < j[1].n; ++a1) {
+        const double mu01 = j[0].mu[a0] + j[1].mu[a1], v01 = j[0].var[a0] + j[1].var[a1];
+        const double w01 = j[0].w[a0] * j[1].w[a1];
+        double inner = 0;
+        for (int a2 = 0; a2 < j[2].n; ++a2)
+          inner += j[2].w[a2] * positive_part(mu01 + j[2].mu[a2], std::sqrt(v01 + j[2].var[a2]));
+        e += w01 * inner;
+      }
+    return e;
+  };
+
+  JointNodes nodes[3];
+  std::vector<double> eps{0.0}, w{1.0};
+  if (sigma > 0) {
+    const QuadratureRule& gh = gauss_hermite(std::clamp(o.nodes, 1, 63));
+    eps = gh.x;
+    w = gh.w;
+  }
+  for (int j = 0; j < 3; ++j) fill(j, eps, w, nodes[j]);
+  double tendon = integrate(nodes);
+
+  // Subtract the part where the goal test passed at x: each joint's f within its band.
+  if (goal_p > 1e-9) {  // below, the part is under 1e-9 of the cost
+    if (sigma == 0) {
+      tendon = 0;  // the test passed for sure (goal_p is 1)
+    } else {
+      const QuadratureRule& gl = gauss_legendre(std::clamp(o.band_nodes, 1, 63));
+      for (int j = 0; j < 3; ++j) {
+        const double d = f.moment_arm_mm[j] * t0 / k0[j];
+        const double lo = goal.angles_rad[j] - goal.tolerance_rad - f.neutral_rad[j];
+        const double hi = goal.angles_rad[j] + goal.tolerance_rad - f.neutral_rad[j];
+        // d / f ∈ [lo, hi], f > 0  ⇔  f ∈ [d / hi, d / lo] (no upper end if lo ≤ 0); goal_p > 0 so hi > 0.
+        const double e_lo = std::max(-kEdge, (d / hi - 1.0) / sigma);
+        const double e_hi = lo > 0 ? std::min(kEdge, (d / lo - 1.0) / sigma) : kEdge;
+        std::vector<double> be, bw;
+        const double mid = 0.5 * (e_lo + e_hi), half = 0.5 * (e_hi - e_lo);
+        for (size_t k = 0; k < gl.x.size(); ++k) {
+          be.push_back(mid + half * gl.x[k]);
+          bw.push_back(half * gl.w[k] * normal_pdf(be.back()));
+        }
+        fill(j, be, bw, nodes[j]);
+      }
+      tendon -= integrate(nodes);
+    }
+  }
+  return std::max(0.0, tendon) + pump * (1 - goal_p);
+}
+
+LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
+  const FingerProblem::Target& target = prob.target();
+  if (!target.exists) return;
+  for (int j = 0; j < 3; ++j) np_[j] = std::min(prob.pressure_steps(), target.p[j] + o.pressure_margin) + 1;
+  nt_ = std::min(prob.tension_steps(), target.t + o.tension_margin) + 1;
+  const size_t n = static_cast<size_t>(np_[0]) * np_[1] * np_[2] * nt_;
+  constexpr int A = FingerProblem::kNumActions;
+  constexpr double kStep = 1e-6;  // N·mm per step: breaks the ties of free steps
+  std::vector<double> cost(n * A, std::numeric_limits<double>::infinity());
+  std::vector<int32_t> next(n * A, -1);
+  std::vector<double> go_on(n);  // 1 − p(x)
+  auto decode = [this](size_t s, FingerState& x) {
+    x.t = static_cast<int>(s % static_cast<size_t>(nt_));
+    s /= static_cast<size_t>(nt_);
+    x.p[2] = static_cast<int>(s % static_cast<size_t>(np_[2]));
+    s /= static_cast<size_t>(np_[2]);
+    x.p[1] = static_cast<int>(s % static_cast<size_t>(np_[1]));
+    x.p[0] = static_cast<int>(s / static_cast<size_t>(np_[1]));
+  };
+  // The expected step costs (the quadratures: nearly all the time), in slices over the threads;
+  // each entry is a pure function of its state, so the result does not depend on the thread count.
+  auto fill_costs = [&](size_t from, size_t to) {
+    for (size_t s = from; s < to; ++s) {
+      FingerState x;
+      decode(s, x);
+      go_on[s] = 1.0 - prob.goal_probability(x);
+      if (go_on[s] <= 0) continue;  // a sure goal: nothing to go
+      for (int a = 0; a < A; ++a) {
+        if (!prob.available(x, a)) continue;
+        const FingerState y = prob.apply(x, a);
+        const int64_t yi = index(y.p, y.t);
+        if (yi < 0) continue;  // leaves the box
+        next[s * A + a] = static_cast<int32_t>(yi);
+        cost[s * A + a] = expected_step_cost(prob, x, a, false, o) + kStep * go_on[s];
+      }
+    }
+  };
+  const size_t threads = std::clamp<size_t>(o.threads > 0 ? static_cast<size_t>(o.threads) : std::thread::hardware_concurrency(), 1, 16);
+  std::vector<std::thread> pool;
+  for (size_t k = 0; k < threads; ++k) pool.emplace_back(fill_costs, n * k / threads, n * (k + 1) / threads);
+  for (std::thread& t : pool) t.join();
+  // Policy iteration from the default policy (FingerProblem::greedy_action: to the noise-free
+  // target, then tension steps off and back), which is proper: it ends at the target's goal test
+  // with a probability p > 0 per visit. (Value iteration from W = 0 crept up by the 1e-6 step cost
+  // per sweep around Eq. 2's free cycles.) Transitions are deterministic but for the end, so a
+  // policy's graph is a set of chains into cycles, evaluated exactly: on a cycle, W = (its cost to
+  // go around, discounted by the chance of going on) / (1 − the chance of going round unended).
+  w_.assign(n, 0.0);
+  policy_.assign(n, -1);
+  for (size_t s = 0; s < n; ++s) {
+    if (go_on[s] <= 0) continue;
+    FingerState x;
+    decode(s, x);
+    int a = prob.greedy_action(x);
+    if (a < 0 || next[s * A + a] < 0) {  // the default policy would leave the box: any move inside
+      for (a = 0; a < A && next[s * A + a] < 0; ++a) {
+      }
+    }
+    policy_[s] = static_cast<int8_t>(a < A ? a : -1);
+  }
+  std::vector<int> mark(n);
+  std::vector<size_t> chain;
+  for (iterations_ = 1; iterations_ <= o.max_iterations; ++iterations_) {
+    // Evaluate: 0 unvisited, 1 on the current chain, 2 done.
+    std::fill(mark.begin(), mark.end(), 0);
+    for (size_t s0 = 0; s0 < n; ++s0) {
+      chain.clear();
+      size_t s = s0;
+      while (mark[s] == 0) {
+        if (go_on[s] <= 0 || policy_[s] < 0) {  // a sure goal (or a dead end, never chosen)
+          w_[s] = go_on[s] <= 0 ? 0.0 : std::numeric_limits<double>::infinity();
+          mark[s] = 2;
+          break;
+        }
+        mark[s] = 1;
+        chain.push_back(s);
+        s = static_cast<size_t>(next[s * A + policy_[s]]);
+      }
+      if (mark[s] == 1) {  // the chain closed a cycle at s
+        double c = 0, keep = 1;
+        size_t u = s;
+        do {
+          c += keep * cost[u * A + policy_[u]];
+          keep *= go_on[u];
+          u = static_cast<size_t>(next[u * A + policy_[u]]);
+        } while (u != s);
+        w_[s] = keep < 1 ? c / (1 - keep) : std::numeric_limits<double>::infinity();
+        mark[s] = 2;
+      }
+      for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+        if (mark[*it] == 2) continue;
+        const size_t y = static_cast<size_t>(next[*it * A + policy_[*it]]);
+        w_[*it] = cost[*it * A + policy_[*it]] + go_on[*it] * w_[y];
+        mark[*it] = 2;
+      }
+    }
+    // Improve: switch only where another action is better by more than the tolerance.
+    bool changed = false;
+    for (size_t s = 0; s < n; ++s) {
+      if (go_on[s] <= 0) continue;
+      const double current = policy_[s] >= 0 ? w_[s] : std::numeric_limits<double>::infinity();
+      double best = current;
+      int8_t arg = policy_[s];
+      for (int a = 0; a < A; ++a) {
+        const int32_t y = next[s * A + a];
+        if (y < 0) continue;
+        const double v = cost[s * A + a] + go_on[s] * w_[static_cast<size_t>(y)];
+        if (v < best - o.tolerance_nmm) best = v, arg = static_cast<int8_t>(a);
+      }
+      if (arg != policy_[s]) policy_[s] = arg, changed = true;
+    }
+    if (!changed) break;
+  }
+  // The start: Δθ = 0 for sure, so its goal test is certain and its first step unconditioned.
+  const int64_t s0 = index(prob.start().p, prob.start().t);
+  start_value_ = go_on[static_cast<size_t>(s0)] > 0 ? w_[static_cast<size_t>(s0)] : 0.0;
+  solved_ = true;
+}
+
+int64_t LatticeMdp::index(const std::array<int, 3>& p, int t) const {
+  for (int j = 0; j < 3; ++j)
+    if (p[j] < 0 || p[j] >= np_[j]) return -1;
+  if (t < 0 || t >= nt_) return -1;
+  return ((static_cast<int64_t>(p[0]) * np_[1] + p[1]) * np_[2] + p[2]) * nt_ + t;
+}
+
+int LatticeMdp::action(const std::array<int, 3>& p, int t) const {
+  const int64_t i = solved_ ? index(p, t) : -1;
+  return i < 0 ? -1 : policy_[static_cast<size_t>(i)];
+}
+
+namespace {
+
+// The MDP's policy as a planner: a table lookup.
+class PolicyPlanner final : public Planner {
+ public:
+  explicit PolicyPlanner(const LatticeMdp& mdp) : mdp_(mdp) {}
+  SearchStats choose(const FingerProblem&, const FingerState& root, int) override {
+    SearchStats st;
+    st.action = mdp_.action(root.p, root.t);
+    return st;
+  }
+
+ private:
+  const LatticeMdp& mdp_;
+};
+
+}  // namespace
+
+PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdp& mdp) {
+  const Belief truth = nominal_belief(s);
+  const FingerProblem prob(truth);
+  PlanResult r = begin_result("lattice-mdp", prob, prob.start());
+  r.reason = unreachable_reason(prob);
+  if (!r.reason.empty() || !mdp.solved()) {
+    r.status = PlanStatus::unreachable;
+    if (r.reason.empty()) r.reason = "no goal state on the lattice";
+    return r;
+  }
+  Stop stop;
+  stop.step_cap = s.planner.step_cap;
+  stop.cutoff_s = std::numeric_limits<double>::infinity();  // a table lookup per step
+  QuasiStaticWorld world(truth, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld), PlantNoise::per_action);
+  NominalModel estimator;
+  PolicyPlanner planner(mdp);
+  const LoopResult lr = run_loop(world, truth, estimator, planner, stop);
+  static_cast<RunSummary&>(r) = lr;
+  r.method = "lattice-mdp";
+  r.trace = lr.steps;
+  r.iterations = mdp.iterations();
+  r.nodes = mdp.states();
+  r.expected_nmm = mdp.start_value();
+  return r;
+}
+
+PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const FingerProblem prob(nominal_belief(s));
+  if (!prob.target().exists) return plan_lattice_mdp(s, LatticeMdp(prob, o));  // unsolved: the verdict
+  const LatticeMdp mdp(prob, o);
+  const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  PlanResult r = plan_lattice_mdp(s, mdp);
+  r.planning_s = solve_s;
+  return r;
+}
+
+PlanResult plan_reference(const Scenario& s, Eigen::Vector3d* factors) {
+  if (factors) *factors = Eigen::Vector3d::Ones();
+  if (s.finger.sigma == 0) return plan_optimal(s);
+  if (s.plant.noise == PlantNoise::per_episode) return plan_oracle(s, factors);
+  return plan_lattice_mdp(s);
+}
+
+}  // namespace knuckle
