@@ -59,13 +59,12 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
     closed_.push_back(key);
   // Nor does it undo its last step where both steps are free (at T ≤ 1 N: tension 0 ↔ 1 N, or a
-  // first pressure step at zero tension) and the point it would return to has no chance at the
-  // goal: the cycle would change nothing but a redraw of a deflection under 0.25°.
+  // first pressure step at zero tension): the cycle would change nothing but a redraw of a
+  // deflection under r ΔT / K0 (0.6° with the defaults), no chance at a goal that far from neutral.
   std::vector<uint64_t> closed = closed_;
   if (last_action_ >= 0 && prob.available(root, reverse_of(last_action_))) {
     const FingerState back = prob.apply(root, reverse_of(last_action_));
-    if (prob.cost_mode() == CostMode::positive_work && prob.is_free_reversal(back, last_action_) &&
-        prob.goal_probability(back) == 0)
+    if (prob.cost_mode() == CostMode::positive_work && prob.is_free_reversal(back, last_action_))
       closed.push_back(prob.key(back));
   }
   // Values within one step penalty of each other are a tie: a detour that costs only penalties

@@ -93,8 +93,8 @@ class Planner {
 // every step, seeded from streams::kEpisodePlannerBase + step (the belief changes every step).
 // It remembers the roots it was asked about where a return is useless
 // (FingerProblem::revisit_is_useless) and closes them to every later search of the run, and it
-// never undoes its last step by a free reversal (FingerProblem::is_free_reversal) to a point with
-// no chance at the goal. A run starts at step 0.
+// never undoes its last step by a free reversal (FingerProblem::is_free_reversal). A run starts
+// at step 0.
 class MctsPlanner final : public Planner {
  public:
   MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree);

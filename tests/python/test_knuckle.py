@@ -69,6 +69,11 @@ def test_plan_and_optimal_give_the_cli_costs():
                                                            "planner.seed": 4}))
     assert oracle.method == "oracle" == summary["method"]
     assert oracle.cost_positive_work_nmm == pytest.approx(float(rows[-1]["cum_positive_work_nmm"]), abs=1e-6)
+    summary, rows = cli_run("optimal", PINCH, "--sigma", "0.05", "--seed", "2")
+    mdp = knuckle.optimal(knuckle.load_scenario(PINCH, {"finger.sigma": 0.05, "planner.seed": 2}))
+    assert mdp.method == "lattice-mdp" == summary["method"]
+    assert mdp.cost_positive_work_nmm == pytest.approx(float(rows[-1]["cum_positive_work_nmm"]), abs=1e-6)
+    assert summary["expected_nmm"] > 0
     summary, rows = cli_run("optimal", PINCH)
     o = knuckle.optimal(PINCH)
     assert o.reached and o.method == "optimal"
