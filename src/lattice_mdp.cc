@@ -4,8 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
+#include "knuckle/errors.h"
 #include "knuckle/estimator.h"
 #include "knuckle/lattice_search.h"
 #include "knuckle/loop.h"
@@ -30,6 +33,8 @@ constexpr double kEdge = 8.0;  // ε beyond ±8 carries < 1e-15 of the mass
 double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, int a, bool unconditioned,
                           const LatticeMdpOptions& o) {
   const FingerState x{x_in.p, x_in.t, Eigen::Vector3d::Zero()};
+  if (a < 0 || a >= FingerProblem::kNumActions || !prob.available(x, a))
+    throw std::invalid_argument("expected_step_cost: action " + std::to_string(a) + " is not available there");
   const FingerState y = prob.apply(x, a);
   const Eigen::Vector3d p0 = prob.pressures_psi(x), p1 = prob.pressures_psi(y);
   const double goal_p = unconditioned ? 0.0 : prob.goal_probability(x);
@@ -221,10 +226,21 @@ LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
     }
     if (!changed) break;
   }
+  if (iterations_ > o.max_iterations)
+    throw std::runtime_error("lattice MDP: policy iteration did not converge in " + std::to_string(o.max_iterations) +
+                             " iterations");
   // The start: Δθ = 0 for sure, so its goal test is certain and its first step unconditioned.
   const int64_t s0 = index(prob.start().p, prob.start().t);
   start_value_ = go_on[static_cast<size_t>(s0)] > 0 ? w_[static_cast<size_t>(s0)] : 0.0;
   solved_ = true;
+}
+
+size_t LatticeMdp::box_states(const FingerProblem& prob, const LatticeMdpOptions& o) {
+  const FingerProblem::Target& target = prob.target();
+  if (!target.exists) return 0;
+  size_t n = static_cast<size_t>(std::min(prob.tension_steps(), target.t + o.tension_margin) + 1);
+  for (int j = 0; j < 3; ++j) n *= static_cast<size_t>(std::min(prob.pressure_steps(), target.p[j] + o.pressure_margin) + 1);
+  return n;
 }
 
 int64_t LatticeMdp::index(const std::array<int, 3>& p, int t) const {
@@ -285,7 +301,19 @@ PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdp& mdp) {
 
 PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (s.finger.sigma > kMaxSigma) {
+    char b[200];
+    std::snprintf(b, sizeof b, "the lattice MDP reference holds for sigma <= %.2f (its quadrature leaves out the "
+                  "0.05 floor of the stiffness factor); got %g", kMaxSigma, s.finger.sigma);
+    throw ScenarioError(s.source, "finger.sigma", b);
+  }
   const FingerProblem prob(nominal_belief(s));
+  if (const size_t n = LatticeMdp::box_states(prob, o); n > kMaxBoxStates) {
+    char b[240];
+    std::snprintf(b, sizeof b, "the lattice MDP reference would solve %zu states (at most %zu: about 45 us and 120 "
+                  "bytes each); take larger steps", n, kMaxBoxStates);
+    throw ScenarioError(s.source, "problem.tension_step_n", b);
+  }
   if (!prob.target().exists) return plan_lattice_mdp(s, LatticeMdp(prob, o));  // unsolved: the verdict
   const LatticeMdp mdp(prob, o);
   const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

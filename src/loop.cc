@@ -70,7 +70,8 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
   // Values within one step penalty of each other are a tie: a detour that costs only penalties
   // is what the tree cannot tell from progress (its estimates are not that exact).
   MctsSettings settings = settings_;
-  settings.tie_tolerance = std::max(settings.tie_tolerance, prob.step_penalty());
+  if (prob.cost_mode() == CostMode::positive_work)  // the signed eq2 is left to farm, as documented
+    settings.tie_tolerance = std::max(settings.tie_tolerance, prob.step_penalty());
   SearchStats st;
   if (!reuse_) {
     Mcts<FingerProblem> mcts(prob, settings, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));

@@ -160,3 +160,17 @@ TEST(LatticeMdp, OptimalPrintsTheReferenceOfEachNoiseModel) {
   EXPECT_NE(exact.output.find("method           optimal"), std::string::npos) << exact.output;
   EXPECT_EQ(exact.output.find("expected cost"), std::string::npos) << exact.output;
 }
+
+TEST(LatticeMdp, RefusesWhatItCannotAnswer) {
+  // Above σ = 0.2 its quadrature's model (no floor on the next factor) does not hold; a box above
+  // 2·10⁶ states would take minutes and gigabytes; both exit 2 naming the key. An unavailable
+  // action has no expected cost.
+  const CliRun wide = cli("optimal " + model("pinch.yaml") + " --sigma 0.3");
+  EXPECT_EQ(wide.status, 2) << wide.output;
+  EXPECT_NE(wide.output.find("finger.sigma"), std::string::npos) << wide.output;
+  const CliRun fine = cli("optimal " + model("pinch.yaml") + " --sigma 0.1 --set problem.tension_step_n=0.01");
+  EXPECT_EQ(fine.status, 2) << fine.output;
+  EXPECT_NE(fine.output.find("problem.tension_step_n"), std::string::npos) << fine.output;
+  const FingerProblem prob(nominal_belief(grasp("pinch", 0.1)));
+  EXPECT_THROW(expected_step_cost(prob, FingerState{}, P1_down), std::invalid_argument);
+}

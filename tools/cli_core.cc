@@ -140,7 +140,7 @@ struct OptimalCommand : Command {
   const char* name() const override { return "optimal"; }
   const char* help() const override {
     return "the exact reference: at sigma 0 the lattice optimum (Dijkstra, positive_work); with noise per action the "
-           "lattice MDP's optimal policy (value iteration), run on the seed's draws; per episode the oracle";
+           "lattice MDP's best angle-blind policy (policy iteration), run on the seed's draws; per episode the oracle";
   }
   void add_flags(CLI::App& app) override { f.add(&app, false); }
   int run() override {

@@ -83,8 +83,8 @@ class FingerProblem {
   // Can a real run that stood on this lattice point gain by coming back to it? Not at zero
   // tension when costs are never negative (positive_work): Eq. 1 gives Δθ = 0 there whatever the
   // stiffness, so a return observes nothing new, and cutting the cycle out of any plan through it
-  // costs no more (less, by the step penalty). Pressure changes at T = 0 are free both ways (the
-  // pump is charged γ P_{i−1} ΔP), so without this rule a tie the planner's estimates cannot break
+  // costs no more (less, by the step penalty). At T = 0 the first pressure step up from 0 and
+  // every release are free (the pump is charged γ P_{i−1} ΔP, clamped at zero), so without this rule a tie the planner's estimates cannot break
   // (progress against a free detour, 0.02 N·mm apart) made it dither there (issue 11). Elsewhere a
   // return redraws the stiffness (a new chance at the goal test); and the signed eq2 is left free
   // to farm its cycles, as documented.

@@ -1,9 +1,12 @@
-// The exact reference for per-action stiffness noise (issue 11): the lattice MDP solved exactly (by
+// The reference for per-action stiffness noise (issue 11): the lattice MDP solved exactly (by
 // policy iteration; value iteration from zero crept up by the tie-breaking step cost per sweep
 // around Eq. 2's free cycles), its policy executed in the same world with the same seeds as the planner.
 //
-// The MDP. A policy picks one action per lattice point (the observed angles are not looked at:
-// with the stiffness redrawn on every step, they only change the cost of the next step). On
+// The MDP. A policy picks one action per lattice point: it is the best *angle-blind* policy, not
+// the optimum of the noisy problem. With the stiffness redrawn on every step the observed angles
+// only change the cost of the next step, but they do change it (through Δθ at x), and a policy that
+// looks at them (the MCTS does: its root is the observed state) can do better; an angle-aware
+// reference would take the min over actions per quadrature node of g (W(x') does not depend on g). On
 // arriving at a point x the goal test passes with the closed-form probability p(x)
 // (FingerProblem::goal_probability); otherwise the run goes on. The cost of a step from x to x'
 // depends on the factor f drawn at x (through the observed Δθ = Δθ_ideal / f) and the factor f'
@@ -20,7 +23,8 @@
 // E[max(0, X) | g] = μ Φ(μ/s) + s φ(μ/s) in closed form; g is integrated by Gauss–Hermite
 // quadrature per joint, and the part where the goal test passed at x is subtracted by
 // Gauss–Legendre on each joint's band. f' is not floored at 0.05 (for σ ≤ 0.2 the floor carries
-// less than 1e-6 of the mass); f is, at the quadrature nodes.
+// less than 1e-6 of the mass); f is, at the quadrature nodes. So σ ≤ 0.2 (refused above).
+// Size: about 120 bytes and, here, 45 µs per box state; more than kMaxBoxStates are refused.
 //
 // The lattice is cut to a box around the noise-free target (FingerProblem::target): each pressure
 // at most `pressure_margin` steps above the target's, the tension at most `tension_margin` above
@@ -37,6 +41,9 @@
 #include "knuckle/scenario.h"
 
 namespace knuckle {
+
+constexpr size_t kMaxBoxStates = 2'000'000;  // about 0.25 GiB and 1.5 min on this machine
+constexpr double kMaxSigma = 0.2;            // where the quadrature's model holds (above)
 
 struct LatticeMdpOptions {
   // The box: at σ = 0.10 margins of 2 / 10 already give the value of 6 / 30 (tested at 3 / 15).
@@ -59,7 +66,10 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x, int a
 class LatticeMdp {
  public:
   // Solves the MDP of `prob` (its σ and goal). If the lattice holds no goal, solved() is false.
+  // Throws std::runtime_error if policy iteration has not converged in o.max_iterations.
   explicit LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o = {});
+  // The number of states of the box the MDP of `prob` would be solved on (0: no goal).
+  static size_t box_states(const FingerProblem& prob, const LatticeMdpOptions& o = {});
 
   bool solved() const { return solved_; }
   // The policy's action at a lattice point of the box (−1 outside the box or at none).
@@ -84,7 +94,8 @@ class LatticeMdp {
 // The reference run of a scenario with per-action noise: the lattice MDP of the nominal model
 // (σ = finger.sigma), its policy executed in the quasi-static world seeded as plan_mcts's is, so
 // both meet the same draws while their actions agree. Method "lattice-mdp"; expected_nmm is the
-// MDP's expected cost. Unreachable (with the reason) where the lattice holds no goal.
+// MDP's expected cost. Unreachable (with the reason) where the lattice holds no goal. Throws
+// ScenarioError for σ > kMaxSigma (finger.sigma) or a box above kMaxBoxStates (the step keys).
 PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o = {});
 // The same with the MDP solved beforehand (of nominal_belief(s): one solve serves every seed);
 // planning_s is then 0.

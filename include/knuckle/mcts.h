@@ -10,7 +10,9 @@
 //   selectable: with non-negative costs no optimal path revisits a state, and it removes the
 //   "undo the last step" moves that a mean-cost UCT mistakes for progress.
 //   The real run's own cycles are the caller's: keys it closes (set_closed) are on every path, so
-//   neither the chosen action nor any simulated path enters them. The finger's planner closes the
+//   neither the chosen action nor the tree's selection enters them (the default-policy rollouts
+//   are not checked: they head for the goal and do not return; a reused tree's values through a
+//   key closed since are dropped when its node is backed up again). The finger's planner closes the
 //   zero-tension lattice points the run has stood on, where a return observes nothing new
 //   (FingerProblem::revisit_is_useless). (Closing them to the choice alone let the tree value
 //   routes back through them that the run could never take: it wandered at T = 1 N, valuing a
@@ -341,7 +343,7 @@ class Mcts {
         n.edges[preferred].n > 0 && !closed(problem_.successor_key(root, preferred)) &&
         q(n, preferred) <= best_q + settings_.tie_tolerance)
       return preferred;
-    if (best >= 0 || closed_.empty()) return best;
+    if (best >= 0 || closed_.empty() || n.visits == 0) return best;  // no budget: no choice
     // Every explored action leads to a closed key (a budget too small to try the others): the
     // default policy's action if it is open, else the first open one.
     for (int k = -1; k < A; ++k) {
