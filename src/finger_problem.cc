@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "knuckle/quadrature.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/stiffness.h"
 
@@ -38,22 +39,30 @@ FingerProblem::FingerProblem(const Belief& b)
     const double lo = goal_.angles_rad[j] - goal_.tolerance_rad - finger_.neutral_rad[j];
     const double hi = goal_.angles_rad[j] + goal_.tolerance_rad - finger_.neutral_rad[j];
     const double sigma = finger_.sigma;
-    auto phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
     for (int i = 0; i <= n_p_; ++i)
       for (int t = 0; t <= n_t_; ++t) {
         const double d = finger_.moment_arm_mm[j] * t * tension_step_ / k_ideal_[j][i];
-        double p;
+        double p, f_lo, f_hi;
         if (sigma == 0.0 || d == 0.0) p = (d >= lo && d <= hi) ? 1.0 : 0.0;
-        else if (hi <= 0.0) p = 0.0;
+        else if (!factor_band(j, d, f_lo, f_hi)) p = 0.0;
         else {
-          // d / f ∈ [lo, hi], f = 1 + σ ε > 0  ⇔  f ∈ [d / hi, d / lo] (no upper end if lo ≤ 0).
-          const double a = (d / hi - 1.0) / sigma;
-          p = lo > 0.0 ? phi((d / lo - 1.0) / sigma) - phi(a) : 1.0 - phi(a);
+          const double a = (f_lo - 1.0) / sigma;  // f = 1 + σ ε
+          p = std::isfinite(f_hi) ? normal_cdf((f_hi - 1.0) / sigma) - normal_cdf(a) : 1.0 - normal_cdf(a);
         }
         p_goal_[j][static_cast<size_t>(i) * (n_t_ + 1) + t] = p;
       }
   }
   find_target();
+}
+
+bool FingerProblem::factor_band(int j, double d, double& f_lo, double& f_hi) const {
+  const double lo = goal_.angles_rad[j] - goal_.tolerance_rad - finger_.neutral_rad[j];
+  const double hi = goal_.angles_rad[j] + goal_.tolerance_rad - finger_.neutral_rad[j];
+  if (hi <= 0.0) return false;
+  // d / f ∈ [lo, hi], f > 0  ⇔  f ∈ [d / hi, d / lo] (no upper end if lo ≤ 0).
+  f_lo = d / hi;
+  f_hi = lo > 0.0 ? d / lo : std::numeric_limits<double>::infinity();
+  return true;
 }
 
 double FingerProblem::goal_probability(const State& s) const {

@@ -46,20 +46,19 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
   const FingerParams& f = prob.finger();
   const double sigma = f.sigma;
   const Eigen::Vector3d k0 = prob.stiffness(x), k1 = prob.stiffness(y);
-  const GoalParams& goal = prob.goal();
   auto factor = [&](double eps) { return std::max(1.0 + sigma * eps, 0.05); };
 
   // Per joint: X_j = a_j g − b_j g² f', g = 1 / f, f' ~ N(1, σ²): mean a_j g − b_j g², variance
   // σ² b_j² g⁴.
-  auto fill = [&](int j, const std::vector<double>& eps, const std::vector<double>& w, JointNodes& out) {
+  // The nodes of each joint are written (ε, weight) into out.mu / out.w first, then turned into the
+  // conditional mean and variance in place (no allocation: this runs for every edge of the box).
+  auto fill = [&](int j, JointNodes& out) {
     const double d = f.moment_arm_mm[j] * t0 / k0[j];
     const double aj = f.moment_arm_mm[j] * t1 * d, bj = k1[j] * d * d;
-    out.n = static_cast<int>(eps.size());
     for (int k = 0; k < out.n; ++k) {
-      const double g = 1.0 / factor(eps[static_cast<size_t>(k)]);
+      const double g = 1.0 / factor(out.mu[k]);
       out.mu[k] = aj * g - bj * g * g;
       out.var[k] = sigma * sigma * bj * bj * g * g * g * g;
-      out.w[k] = w[static_cast<size_t>(k)];
     }
   };
   auto integrate = [](const JointNodes (&j)[3]) {
@@ -77,13 +76,13 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
   };
 
   JointNodes nodes[3];
-  std::vector<double> eps{0.0}, w{1.0};
-  if (sigma > 0) {
-    const QuadratureRule& gh = gauss_hermite(std::clamp(o.nodes, 1, 63));
-    eps = gh.x;
-    w = gh.w;
+  const QuadratureRule& gh = gauss_hermite(sigma > 0 ? std::clamp(o.nodes, 1, 63) : 1);  // 1 node: ε = 0
+  for (int j = 0; j < 3; ++j) {
+    nodes[j].n = static_cast<int>(gh.x.size());
+    std::copy(gh.x.begin(), gh.x.end(), nodes[j].mu);
+    std::copy(gh.w.begin(), gh.w.end(), nodes[j].w);
+    fill(j, nodes[j]);
   }
-  for (int j = 0; j < 3; ++j) fill(j, eps, w, nodes[j]);
   double tendon = integrate(nodes);
 
   // Subtract the part where the goal test passed at x: each joint's f within its band.
@@ -93,19 +92,17 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
     } else {
       const QuadratureRule& gl = gauss_legendre(std::clamp(o.band_nodes, 1, 63));
       for (int j = 0; j < 3; ++j) {
-        const double d = f.moment_arm_mm[j] * t0 / k0[j];
-        const double lo = goal.angles_rad[j] - goal.tolerance_rad - f.neutral_rad[j];
-        const double hi = goal.angles_rad[j] + goal.tolerance_rad - f.neutral_rad[j];
-        // d / f ∈ [lo, hi], f > 0  ⇔  f ∈ [d / hi, d / lo] (no upper end if lo ≤ 0); goal_p > 0 so hi > 0.
-        const double e_lo = std::max(-kEdge, (d / hi - 1.0) / sigma);
-        const double e_hi = lo > 0 ? std::min(kEdge, (d / lo - 1.0) / sigma) : kEdge;
-        std::vector<double> be, bw;
+        double f_lo, f_hi;  // goal_p > 0, so every joint has a band
+        prob.factor_band(j, f.moment_arm_mm[j] * t0 / k0[j], f_lo, f_hi);
+        const double e_lo = std::max(-kEdge, (f_lo - 1.0) / sigma);
+        const double e_hi = std::isfinite(f_hi) ? std::min(kEdge, (f_hi - 1.0) / sigma) : kEdge;
         const double mid = 0.5 * (e_lo + e_hi), half = 0.5 * (e_hi - e_lo);
-        for (size_t k = 0; k < gl.x.size(); ++k) {
-          be.push_back(mid + half * gl.x[k]);
-          bw.push_back(half * gl.w[k] * normal_pdf(be.back()));
+        nodes[j].n = static_cast<int>(gl.x.size());
+        for (int k = 0; k < nodes[j].n; ++k) {
+          nodes[j].mu[k] = mid + half * gl.x[static_cast<size_t>(k)];
+          nodes[j].w[k] = half * gl.w[static_cast<size_t>(k)] * normal_pdf(nodes[j].mu[k]);
         }
-        fill(j, be, bw, nodes[j]);
+        fill(j, nodes[j]);
       }
       tendon -= integrate(nodes);
     }
@@ -114,11 +111,8 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
 }
 
 LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
-  const FingerProblem::Target& target = prob.target();
-  if (!target.exists) return;
-  for (int j = 0; j < 3; ++j) np_[j] = std::min(prob.pressure_steps(), target.p[j] + o.pressure_margin) + 1;
-  nt_ = std::min(prob.tension_steps(), target.t + o.tension_margin) + 1;
-  const size_t n = static_cast<size_t>(np_[0]) * np_[1] * np_[2] * nt_;
+  const size_t n = box(prob, o, np_, nt_);
+  if (n == 0) return;
   constexpr int A = FingerProblem::kNumActions;
   constexpr double kStep = 1e-6;  // N·mm per step: breaks the ties of free steps
   std::vector<double> cost(n * A, std::numeric_limits<double>::infinity());
@@ -235,12 +229,18 @@ LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
   solved_ = true;
 }
 
-size_t LatticeMdp::box_states(const FingerProblem& prob, const LatticeMdpOptions& o) {
+size_t LatticeMdp::box(const FingerProblem& prob, const LatticeMdpOptions& o, std::array<int, 3>& np, int& nt) {
   const FingerProblem::Target& target = prob.target();
   if (!target.exists) return 0;
-  size_t n = static_cast<size_t>(std::min(prob.tension_steps(), target.t + o.tension_margin) + 1);
-  for (int j = 0; j < 3; ++j) n *= static_cast<size_t>(std::min(prob.pressure_steps(), target.p[j] + o.pressure_margin) + 1);
-  return n;
+  for (int j = 0; j < 3; ++j) np[j] = std::min(prob.pressure_steps(), target.p[j] + o.pressure_margin) + 1;
+  nt = std::min(prob.tension_steps(), target.t + o.tension_margin) + 1;
+  return static_cast<size_t>(np[0]) * np[1] * np[2] * nt;
+}
+
+size_t LatticeMdp::box_states(const FingerProblem& prob, const LatticeMdpOptions& o) {
+  std::array<int, 3> np;
+  int nt;
+  return box(prob, o, np, nt);
 }
 
 int64_t LatticeMdp::index(const std::array<int, 3>& p, int t) const {
@@ -314,8 +314,7 @@ PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o) {
                   "bytes each); take larger steps", n, kMaxBoxStates);
     throw ScenarioError(s.source, "problem.tension_step_n", b);
   }
-  if (!prob.target().exists) return plan_lattice_mdp(s, LatticeMdp(prob, o));  // unsolved: the verdict
-  const LatticeMdp mdp(prob, o);
+  const LatticeMdp mdp(prob, o);  // unsolved where the lattice holds no goal: the run gives the verdict
   const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   PlanResult r = plan_lattice_mdp(s, mdp);
   r.planning_s = solve_s;

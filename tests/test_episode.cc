@@ -101,7 +101,9 @@ TEST(Episode, GravityOffPinchUnderNoiseReachesWithoutFreeDithering) {
     EXPECT_EQ(r.free_reversals, 0) << "seed " << seed;
     std::set<std::array<double, 3>> at_zero;  // no zero-tension point is stood on twice
     for (const EpisodeRow& row : r.rows)
-      if (row.t_n == 0) EXPECT_TRUE(at_zero.insert({row.p_psi[0], row.p_psi[1], row.p_psi[2]}).second) << "seed " << seed;
+      if (row.t_n == 0) {
+        EXPECT_TRUE(at_zero.insert({row.p_psi[0], row.p_psi[1], row.p_psi[2]}).second) << "seed " << seed;
+      }
   }
 }
 

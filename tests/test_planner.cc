@@ -169,11 +169,16 @@ TEST(Planner, NeverReturnsToAZeroTensionPointItStoodOn) {
         const PlanResult r = plan_mcts(s);
         // Per episode a run may end in a limit cycle under tension or on a draw that leaves no goal
         // (the bench's per-episode block); neither is dithering at a free state.
-        if (noise == PlantNoise::per_action) EXPECT_EQ(r.status, PlanStatus::reached) << g << " seed " << seed;
+        if (noise == PlantNoise::per_action) {
+          EXPECT_EQ(r.status, PlanStatus::reached) << g << " seed " << seed;
+        }
         EXPECT_EQ(r.free_reversals, 0) << g << " seed " << seed;
         std::set<std::array<double, 3>> at_zero;
         for (const TraceRow& row : r.trace)
-          if (row.t_n == 0) EXPECT_TRUE(at_zero.insert({row.p_psi[0], row.p_psi[1], row.p_psi[2]}).second) << g << " seed " << seed << " step " << row.step;
+          if (row.t_n == 0) {
+            EXPECT_TRUE(at_zero.insert({row.p_psi[0], row.p_psi[1], row.p_psi[2]}).second)
+                << g << " seed " << seed << " step " << row.step;
+          }
       }
 }
 

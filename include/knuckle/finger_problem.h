@@ -68,6 +68,10 @@ class FingerProblem {
   // on ε_j, and the joints' draws are independent. 0 or 1 when σ = 0. (The 0.05 floor on the
   // stiffness factor is ignored; it matters only for σ near the validated maximum.)
   double goal_probability(const State& s) const;
+  // Joint j's goal band as a band on its stiffness factor f: with the ideal deflection d > 0 (rad),
+  // Δθ_j = d / f is within the tolerance iff f ∈ [f_lo, f_hi] (f_hi = +∞ where the band reaches
+  // the neutral pose). False if no f > 0 gives it (the band lies below neutral).
+  bool factor_band(int j, double d, double& f_lo, double& f_hi) const;
 
   // Tree key: the lattice point, which the action determines exactly.
   uint64_t key(const State& s) const { return key_of(s.p, s.t); }

@@ -81,6 +81,8 @@ class LatticeMdp {
 
  private:
   int64_t index(const std::array<int, 3>& p, int t) const;
+  // The box's size per knuckle and in tension, and its states (0: no goal on the lattice).
+  static size_t box(const FingerProblem& prob, const LatticeMdpOptions& o, std::array<int, 3>& np, int& nt);
 
   bool solved_ = false;
   std::array<int, 3> np_{};  // box size per knuckle (indices 0 … np − 1)

@@ -75,8 +75,9 @@ def plan(scenario):
 
 
 def optimal(scenario):
-    """The exact lattice optimum (Dijkstra, positive work), as `knuckle optimal`; for a scenario with
-    plant.noise "per_episode" (and sigma > 0), the oracle: the optimum knowing the world's draw."""
+    """The exact reference, as `knuckle optimal`: the lattice optimum (Dijkstra, positive work) at
+    sigma 0; with plant.noise "per_episode" (and sigma > 0) the oracle, the optimum knowing the world's
+    draw; with noise per action the lattice MDP's best angle-blind policy, run on the seed's draws."""
     return _knuckle.optimal(_scenario(scenario))
 
 
