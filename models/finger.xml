@@ -23,9 +23,12 @@
          without it the explicit spring forces ring at ~300 rad/s and a 1 ms step is marginal.
          Ranges: a finger bends a little backwards and up to 110-120°, like a human finger. -->
     <joint type="hinge" axis="0 1 0" damping="0.005" armature="1e-5" limited="true"/>
-    <!-- Silicone-and-plastic density (Dragonskin 10 is 1070 kg/m³); the finger's own geoms never
-         collide with each other. -->
-    <geom type="capsule" density="1100" contype="0" conaffinity="0" rgba="0.93 0.78 0.62 1"/>
+    <!-- Silicone-and-plastic density (Dragonskin 10 is 1070 kg/m³, printed PLA 1240; the paper gives
+         neither its links' material nor their sizes, so 1100 and DESIGN's 50/35/25 mm are assumptions).
+         Under water (plant.medium) a link weighs (1100 − 1000)/1100 = 9 % of its weight in air.
+         fluidshape="ellipsoid": the geom meets the medium (MuJoCo's drag and added mass; the plant
+         adds its buoyancy, which 2.2.2's fluid model lacks). The finger's geoms never collide. -->
+    <geom type="capsule" density="1100" contype="0" conaffinity="0" rgba="0.93 0.78 0.62 1" fluidshape="ellipsoid"/>
     <site size="0.0015" rgba="0.9 0.2 0.2 1"/>
   </default>
   <asset>

@@ -22,10 +22,10 @@
     <joint type="hinge" axis="0 1 0" damping="0.005" armature="1e-5" limited="true"/>
     <default class="link">
       <geom type="capsule" density="1100" contype="2" conaffinity="0" condim="4" friction="1 0.005 0.0001"
-            rgba="0.93 0.78 0.62 1"/>
+            rgba="0.93 0.78 0.62 1" fluidshape="ellipsoid"/>
     </default>
     <default class="object">
-      <geom contype="1" conaffinity="3" condim="4" friction="1 0.005 0.0001" density="100" rgba="0.85 0.35 0.2 1"/>
+      <geom contype="1" conaffinity="3" condim="4" friction="1 0.005 0.0001" density="100" rgba="0.85 0.35 0.2 1" fluidshape="ellipsoid"/>
     </default>
   </default>
   <asset>

@@ -41,6 +41,8 @@ plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   settle_speed_rad_s: 1.0e-6     # settled: every joint slower than this ...
   settle_hold_s: 0.05            # ... for this long
   noise: per_episode             # each knuckle of each finger its own error (a grasp is short)
+  medium: air                    # in air: the objects are light foam (100 kg/m³) that would float in water,
+                                 # and their full weight is the harder test of a hold (README, issue 13)
 gripper:
   gap_mm: 75                     # between the finger bases on the palm
   object: can                   # ball (sphere) | can (cylinder lying across the fingers' plane) | none

@@ -35,12 +35,15 @@ planner:
   adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   model: finger.xml              # relative to this file; finger_spatial.xml routes the tendon over pulleys
-  gravity: true                  # along -z; the finger's plane is vertical
+  gravity: true                  # along -z; the finger's plane is vertical, its zero pose horizontal
   fill_time_s: 0.05              # hydraulic fill time constant of a knuckle
   dwell_s: 2.0                   # cap on simulated time per executed action
   settle_speed_rad_s: 1.0e-6     # settled: every joint slower than this ...
   settle_hold_s: 0.05            # ... for this long
   noise: per_action              # stiffness error drawn per action (paper) or per_episode
+  medium: water                  # the paper's finger works underwater (air: the dry variant)
+  stiffening_at_90deg: 0         # knuckle beyond Eq. 1: K rises by this fraction at 90° of deflection
+  sealed_psi_per_deg: 0          # a sealed knuckle's pressure rise per degree of flexion (0: pump-held)
 render:                          # how episodes are drawn (flags of knuckle render override these)
   width: 1280
   height: 720

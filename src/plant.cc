@@ -26,6 +26,22 @@ const char* const kWarnings[] = {"near-singular inertia", "contact list full", "
                                  "visual geom list full", "bad qpos", "bad qvel", "bad qacc (unstable)",
                                  "bad ctrl"};
 
+constexpr double kGravity = 9.81;           // m/s²
+constexpr double kWaterDensity = 1000;      // kg/m³, fresh water
+constexpr double kWaterViscosity = 0.0009;  // Pa·s, water at 25 °C
+
+// The volume a geom displaces; 0 for shapes with none (planes, meshes: not used on moving bodies here).
+double geom_volume_m3(int type, const mjtNum* size) {
+  switch (type) {
+    case mjGEOM_SPHERE: return 4.0 / 3.0 * M_PI * size[0] * size[0] * size[0];
+    case mjGEOM_CAPSULE: return M_PI * size[0] * size[0] * (2 * size[1] + 4.0 / 3.0 * size[0]);
+    case mjGEOM_CYLINDER: return M_PI * size[0] * size[0] * 2 * size[1];
+    case mjGEOM_ELLIPSOID: return 4.0 / 3.0 * M_PI * size[0] * size[1] * size[2];
+    case mjGEOM_BOX: return 8 * size[0] * size[1] * size[2];
+    default: return 0;
+  }
+}
+
 }  // namespace
 
 void install_mujoco_handlers() {
@@ -88,7 +104,13 @@ Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPl
 
     // The scenario onto the loaded model (docs/DESIGN.md §3: no XML text editing).
     m_->opt.gravity[0] = m_->opt.gravity[1] = 0;
-    m_->opt.gravity[2] = s_.plant.gravity ? -9.81 : 0.0;
+    m_->opt.gravity[2] = s_.plant.gravity ? -kGravity : 0.0;
+    // The medium: MuJoCo's fluid model gives drag and added mass (the links' geoms use the
+    // ellipsoid model, fluidshape="ellipsoid"); buoyancy is the plant's own (buoyant_).
+    const bool water = s_.plant.medium == Medium::water;
+    m_->opt.density = water ? kWaterDensity : 0.0;
+    m_->opt.viscosity = water ? kWaterViscosity : 0.0;
+    knuckle_beyond_eq1_ = s_.plant.stiffening_at_90deg > 0 || s_.plant.sealed_psi_per_deg > 0;
     for (Finger& f : fingers_) {
       m_->actuator_ctrlrange[2 * f.tension + 1] = s_.finger.tension_max_n;
       for (int j = 0; j < 3; ++j) {
@@ -103,6 +125,15 @@ Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPl
             m_->wrap_prm[w] = -s_.finger.moment_arm_mm[j] * 1e-3;
     }
     if (s_.gripper.enabled || mj_name2id(m_, mjOBJ_ACTUATOR, "lift") >= 0) setup_gripper(path);
+    if (water && s_.plant.gravity)  // after the gripper has sized its object
+      for (int g = 0; g < m_->ngeom; ++g) {
+        const int b = m_->geom_bodyid[g];
+        // A geom meets the medium if its MJCF says so (fluidshape="ellipsoid"); one fixed to the
+        // world has nothing to lift.
+        if (m_->geom_fluid[mjNFLUID * g] <= 0 || b == 0 || m_->body_weldid[b] == 0) continue;
+        const double v = geom_volume_m3(m_->geom_type[g], m_->geom_size + 3 * g);
+        if (v > 0) buoyant_.push_back({g, kWaterDensity * v * kGravity});
+      }
   } catch (...) {
     mj_deleteModel(m_);
     m_ = nullptr;
@@ -266,7 +297,7 @@ void Plant::settle(double dwell_s, Observation& o) {
   // Bounded in steps as well as in simulated time (the constructor bounds the count).
   const long max_steps = static_cast<long>(std::ceil(dwell_s / dt)) + 1;
   for (long k = 0; k < max_steps && d_->time - t0 < dwell_s - 0.5 * dt; ++k) {
-    mj_step(m_, d_);
+    step();
     check_warnings();
     double vmax = 0;
     for (const Finger& f : fingers_)
@@ -278,6 +309,44 @@ void Plant::settle(double dwell_s, Observation& o) {
     }
   }
   o.step_s = d_->time - t0;
+}
+
+void Plant::step() {
+  if (buoyant_.empty() && !knuckle_beyond_eq1_) {
+    mj_step(m_, d_);
+    return;
+  }
+  // Euler: step1 computes the positions and velocities, step2 the forces and the integration, so
+  // the applied forces below are those of the present state (no one-step lag).
+  mj_step1(m_, d_);
+  mju_zero(d_->qfrc_applied, m_->nv);
+  add_applied_forces(d_->qfrc_applied, true, true);
+  mj_step2(m_, d_);
+}
+
+void Plant::add_applied_forces(double* qfrc, bool buoyancy, bool knuckles, Eigen::Vector3d* pressure_psi) const {
+  if (buoyancy)
+    for (const auto& [g, f] : buoyant_) {
+      mjtNum force[3] = {0, 0, f}, torque[3] = {0, 0, 0};
+      mj_applyFT(m_, d_, force, torque, d_->geom_xpos + 3 * g, m_->geom_bodyid[g], qfrc);
+    }
+  if (!knuckles) return;
+  const double a = s_.finger.alpha_per_psi, per_rad = s_.plant.sealed_psi_per_deg * 180 / M_PI;
+  const double stiffening_per_rad = s_.plant.stiffening_at_90deg / (M_PI / 2);
+  for (size_t k = 0; k < fingers_.size(); ++k) {
+    const Finger& f = fingers_[k];
+    for (int j = 0; j < 3; ++j) {
+      const double dth = d_->qpos[f.qadr[j]] - s_.finger.neutral_rad[j];
+      const double act = d_->act[f.knuckle[j] - (m_->nu - m_->na)];
+      const double pk = std::max(0.0, act + per_rad * dth);
+      if (k == 0 && pressure_psi) (*pressure_psi)[j] = pk;
+      if (!knuckle_beyond_eq1_) continue;
+      const double k0 = s_.finger.k0_nmm_per_rad[j] * 1e-3 * f.factor[j];  // N·m/rad
+      const double k_eq1 = k0 * (1 + a * act);                              // what the actuator applies
+      const double k_true = k0 * (1 + a * pk) * (1 + stiffening_per_rad * std::fabs(dth));
+      qfrc[f.dadr[j]] -= (k_true - k_eq1) * dth;
+    }
+  }
 }
 
 Observation Plant::execute(const Eigen::Vector3d& p_psi, double t_n, double dwell_s) {
@@ -347,7 +416,7 @@ Observation Plant::lift(double dz, double ramp_s, double hold_s, std::vector<std
   for (long k = 0; k < max_steps && d_->time - t0 < ramp_s + hold_s - 0.5 * dt; ++k) {
     const double a = std::min(1.0, (d_->time - t0) / ramp_s);
     d_->ctrl[lift_] = start + a * dz;
-    mj_step(m_, d_);
+    step();
     check_warnings();
     if (states && d_->time >= next_sample) {
       states->push_back(state());
@@ -362,6 +431,10 @@ Observation Plant::lift(double dz, double ramp_s, double hold_s, std::vector<std
 Observation Plant::observe() const {
   Observation o;
   const int nv = m_->nv;
+  // The plant's own forces, apart: buoyancy, and the knuckles' torque beyond the actuator's.
+  std::vector<mjtNum> lift(nv, 0.0), beyond(nv, 0.0);
+  add_applied_forces(lift.data(), true, false);
+  add_applied_forces(beyond.data(), false, true, &o.knuckle_pressure_psi);
   for (size_t k = 0; k < fingers_.size(); ++k) {
     const Finger& f = fingers_[k];
     Eigen::Vector3d th;
@@ -373,7 +446,8 @@ Observation Plant::observe() const {
       const double tendon = d_->actuator_moment[f.tension * nv + v] * d_->actuator_force[f.tension];
       o.theta_rad[j] = th[j];
       o.qvel_rad_s[j] = d_->qvel[v];
-      o.knuckle_torque_nm[j] = d_->actuator_force[f.knuckle[j]];
+      o.knuckle_torque_nm[j] = d_->actuator_force[f.knuckle[j]] + beyond[v];
+      o.buoyancy_torque_nm[j] = lift[v];
       o.tendon_torque_nm[j] = tendon;
       o.gravity_torque_nm[j] = -d_->qfrc_bias[v];
       o.limit_torque_nm[j] = d_->qfrc_constraint[v];

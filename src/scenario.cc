@@ -35,6 +35,7 @@ const Names<RolloutPolicy> kRollouts = {
 const Names<Backup> kBackups = {{Backup::min, "min"}, {Backup::mean, "mean"}};
 const Names<NoiseModel> kNoiseModels = {{NoiseModel::expected, "expected"}, {NoiseModel::sampled, "sampled"}};
 const Names<PlantNoise> kPlantNoises = {{PlantNoise::per_action, "per_action"}, {PlantNoise::per_episode, "per_episode"}};
+const Names<Medium> kMedia = {{Medium::water, "water"}, {Medium::air, "air"}};
 const Names<std::string> kObjects = {{"ball", "ball"}, {"can", "can"}, {"none", "none"}};
 
 template <class E>
@@ -67,6 +68,7 @@ const char* to_string(RolloutPolicy p) { return name_of(kRollouts, p); }
 const char* to_string(Backup b) { return name_of(kBackups, b); }
 const char* to_string(NoiseModel m) { return name_of(kNoiseModels, m); }
 const char* to_string(PlantNoise m) { return name_of(kPlantNoises, m); }
+const char* to_string(Medium m) { return name_of(kMedia, m); }
 
 CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key) {
   return parse_name(kCostModes, text, file, key);
@@ -429,6 +431,12 @@ const std::vector<Key>& schema() {
     v.push_back(number("plant", "settle_speed_rad_s", KREF(double, plant.settle_speed_rad_s), above(0, "a speed", "rad/s")));
     v.push_back(number("plant", "settle_hold_s", KREF(double, plant.settle_hold_s), any()));  // < dwell_s: validate()
     v.push_back(choice("plant", "noise", KREF(PlantNoise, plant.noise), kPlantNoises));
+    v.push_back(choice("plant", "medium", KREF(Medium, plant.medium), kMedia));
+    // Beyond these the explicit 1 ms step would no longer be far inside stability (DESIGN §3).
+    v.push_back(number("plant", "stiffening_at_90deg", KREF(double, plant.stiffening_at_90deg),
+                       within(0, 2, "a fractional stiffness rise", "")));
+    v.push_back(number("plant", "sealed_psi_per_deg", KREF(double, plant.sealed_psi_per_deg),
+                       within(0, 0.1, "a pressure rise", "psi/deg")));
     // render: how episodes are drawn; a camera key leaves the model's default view.
     v.push_back(whole<int>("render", "width", KREF(int, render.width), kMinPixels, kMaxPixels));
     v.push_back(whole<int>("render", "height", KREF(int, render.height), kMinPixels, kMaxPixels));

@@ -117,15 +117,20 @@ TEST(Episode, UnreachableNeutralEndsAtOnceWithTheReason) {
   EXPECT_LT(r.wall_s, 5.0);
 }
 
-TEST(Episode, GravityTakesWrapFromFortyFiveDegreesOutOfReachAndItSaysSo) {
+TEST(Episode, GravityInAirTakesWrapFromFortyFiveDegreesOutOfReachAndItSaysSo) {
   Scenario s = grasp("wrap");
   s.finger.neutral_rad = Eigen::Vector3d(deg2rad(45), 0, 0);
+  s.plant.medium = Medium::air;
   ASSERT_TRUE(check_reachability(s.finger, s.goal).reachable);  // Eq. 1 reaches it …
   const EpisodeResult r = run_episode(s);
-  EXPECT_EQ(r.status, PlanStatus::unreachable);               // … MuJoCo with gravity does not
+  EXPECT_EQ(r.status, PlanStatus::unreachable);               // … MuJoCo with gravity in air does not
   EXPECT_NE(r.reason.find("in the plant"), std::string::npos) << r.reason;
   EXPECT_LT(r.steps(), 150);
   s.plant.gravity = false;
+  EXPECT_EQ(run_episode(s).status, PlanStatus::reached);
+  // Under water (the default) the links weigh 9 % of that: it reaches, as Eq. 1 says.
+  s.plant.gravity = true;
+  s.plant.medium = Medium::water;
   EXPECT_EQ(run_episode(s).status, PlanStatus::reached);
 }
 

@@ -22,9 +22,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Scenario pinch(bool gravity, const std::string& model = "finger.xml") {
+Scenario pinch(bool gravity, const std::string& model = "finger.xml", Medium medium = Medium::water) {
   Scenario s = shipped("pinch.yaml");
   s.plant.gravity = gravity;
+  s.plant.medium = medium;
   s.plant.model_path = std::string(KNUCKLE_MODELS "/") + model;
   return s;
 }
@@ -66,25 +67,147 @@ TEST(Plant, GravityOffSettledAnglesEqualEq1OnAGridIncludingTheCorners) {
   EXPECT_LT(deg(worst), 0.05);
 }
 
-TEST(Plant, GravityOnTorquesBalanceAndTheOffsetIsGravityOverStiffness) {
-  const Scenario s = pinch(true);
+TEST(Plant, GravityOnTorquesBalanceAndTheOffsetIsNetWeightOverStiffness) {
+  for (const Medium medium : {Medium::air, Medium::water}) {
+    const Scenario s = pinch(true, "finger.xml", medium);
+    Plant plant(plant_world(s));
+    double largest_deg = 0;
+    for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 0.0}, std::pair{Eigen::Vector3d(1, 2, 3), 40.0},
+                               std::pair{Eigen::Vector3d(0, 1.25, 2.25), 60.0}}) {
+      const Observation o = plant.execute(p, t);
+      ASSERT_TRUE(o.settled);
+      const Eigen::Vector3d sum = o.knuckle_torque_nm + o.tendon_torque_nm + o.gravity_torque_nm + o.limit_torque_nm +
+                                  o.damping_torque_nm + o.buoyancy_torque_nm;
+      EXPECT_LT(sum.cwiseAbs().maxCoeff(), 1e-7) << "N·m, at P " << p.transpose() << " T " << t;
+      EXPECT_LT(o.limit_torque_nm.cwiseAbs().maxCoeff(), 1e-12);  // no joint at its limit here
+      EXPECT_NEAR(o.tendon_torque_nm[0], 1e-3 * t, 1e-12);       // r T
+      // Archimedes on links of one density: the buoyancy is ρ_water / ρ_link of the weight, opposed.
+      const double ratio = medium == Medium::water ? 1000.0 / 1100.0 : 0.0;
+      for (int j = 0; j < 3; ++j) EXPECT_NEAR(o.buoyancy_torque_nm[j], -ratio * o.gravity_torque_nm[j], 1e-12);
+      // −K (θ − θ0) + r T + g(θ) + b(θ) = 0  ⇒  θ − θ_Eq1 = (g(θ) + b(θ)) / K.
+      const Eigen::Vector3d k_nm = ideal_stiffness(s.finger, p) * 1e-3;
+      const Eigen::Vector3d predicted = (o.gravity_torque_nm + o.buoyancy_torque_nm).cwiseQuotient(k_nm);
+      const Eigen::Vector3d offset = o.theta_rad - joint_angles(s.finger, p, t);
+      for (int j = 0; j < 3; ++j) EXPECT_NEAR(deg(offset[j]), deg(predicted[j]), 1e-4) << "joint " << j + 1;
+      largest_deg = std::max(largest_deg, deg(offset.cwiseAbs().maxCoeff()));
+    }
+    // In air the sag is not negligible on this finger (4° at the pinch's start); under water the
+    // links weigh 9 % of that.
+    if (medium == Medium::air) EXPECT_GT(largest_deg, 1.0);
+    if (medium == Medium::water) EXPECT_LT(largest_deg, 0.5);
+  }
+}
+
+// A model copy with every link of the given density.
+static Scenario with_link_density(const std::string& dir, double density) {
+  std::ifstream in(KNUCKLE_MODELS "/finger.xml");
+  std::string xml(std::istreambuf_iterator<char>(in), {});
+  const std::string from = "density=\"1100\"";
+  const size_t at = xml.find(from);
+  EXPECT_NE(at, std::string::npos);
+  xml.replace(at, from.size(), "density=\"" + std::to_string(density) + "\"");
+  fs::create_directories(dir);
+  const std::string path = dir + "/finger.xml";
+  std::ofstream(path) << xml;
+  Scenario s = pinch(true);
+  s.plant.model_path = path;
+  return s;
+}
+
+TEST(Plant, ALinkAsDenseAsWaterFloatsNeutrallyAndEq1HoldsUnderGravity) {
+  const std::string dir = (fs::temp_directory_path() / ("knuckle_float_" + std::to_string(::getpid()))).string();
+  const Scenario s = with_link_density(dir, 1000);
   Plant plant(plant_world(s));
-  for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 0.0}, std::pair{Eigen::Vector3d(1, 2, 3), 40.0},
-                             std::pair{Eigen::Vector3d(0, 1.25, 2.25), 60.0}}) {
+  // At rest at the neutral pose: gravity and buoyancy cancel on every joint (closed form: the same
+  // volume, ρ V g both ways), so the start does not sag and every settled angle is Eq. 1's.
+  EXPECT_LT(deg((plant.observe().theta_rad - s.finger.neutral_rad).cwiseAbs().maxCoeff()), 1e-6);
+  for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 30.0}, std::pair{Eigen::Vector3d(1, 2, 3), 60.0},
+                             std::pair{Eigen::Vector3d(5, 0, 2.5), 90.0}}) {
     const Observation o = plant.execute(p, t);
     ASSERT_TRUE(o.settled);
-    const Eigen::Vector3d sum =
-        o.knuckle_torque_nm + o.tendon_torque_nm + o.gravity_torque_nm + o.limit_torque_nm + o.damping_torque_nm;
-    EXPECT_LT(sum.cwiseAbs().maxCoeff(), 1e-7) << "N·m, at P " << p.transpose() << " T " << t;
-    EXPECT_LT(o.limit_torque_nm.cwiseAbs().maxCoeff(), 1e-12);  // no joint at its limit here
-    EXPECT_NEAR(o.tendon_torque_nm[0], 1e-3 * t, 1e-12);       // r T
-    // −K (θ − θ0) + r T + g(θ) = 0  ⇒  θ − θ_Eq1 = g(θ) / K.
-    const Eigen::Vector3d k_nm = ideal_stiffness(s.finger, p) * 1e-3;
-    const Eigen::Vector3d predicted = o.gravity_torque_nm.cwiseQuotient(k_nm);
-    const Eigen::Vector3d offset = o.theta_rad - joint_angles(s.finger, p, t);
-    for (int j = 0; j < 3; ++j) EXPECT_NEAR(deg(offset[j]), deg(predicted[j]), 1e-4) << "joint " << j + 1;
-    EXPECT_GT(deg(offset.cwiseAbs().maxCoeff()), 0.1);  // gravity is not negligible on this finger
+    EXPECT_LT((o.gravity_torque_nm + o.buoyancy_torque_nm).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_GT(o.gravity_torque_nm.cwiseAbs().maxCoeff(), 1e-4);  // there is weight to balance
+    EXPECT_LT(deg((o.theta_rad - joint_angles(s.finger, p, t)).cwiseAbs().maxCoeff()), 0.05);
   }
+  // In air the same finger sags by its full weight.
+  Scenario dry = s;
+  dry.plant.medium = Medium::air;
+  Plant air(plant_world(dry));
+  EXPECT_GT(deg(air.observe().theta_rad[0] - s.finger.neutral_rad[0]), 1.0);
+  fs::remove_all(dir);
+}
+
+TEST(Plant, WaterDampsAMovingLinkAndChangesNoSettledAngle) {
+  // Drag and added mass act only on motion: with gravity off, water and air settle to the same
+  // Eq. 1 angles; the fluid's drag shows in the passive torque while the finger moves.
+  const Eigen::Vector3d p(0, 1.25, 2.25);
+  Scenario wet = pinch(false), dry = pinch(false, "finger.xml", Medium::air);
+  Plant a(plant_world(wet)), b(plant_world(dry));
+  const Observation ow = a.execute(p, 60.0), od = b.execute(p, 60.0);
+  EXPECT_LT(deg((ow.theta_rad - joint_angles(wet.finger, p, 60.0)).cwiseAbs().maxCoeff()), 0.05);
+  EXPECT_LT(deg((ow.theta_rad - od.theta_rad).cwiseAbs().maxCoeff()), 0.01);
+  EXPECT_EQ(a.model()->opt.density, 1000);
+  EXPECT_EQ(b.model()->opt.density, 0);
+  // 20 ms into a 60 N step the water's drag and added mass have held the finger back.
+  Plant c(plant_world(wet)), d(plant_world(dry));
+  c.execute(p, 0.0);
+  d.execute(p, 0.0);
+  const double start = c.observe().theta_rad[0];
+  const Observation mw = c.execute(p, 60.0, 0.02), md = d.execute(p, 60.0, 0.02);
+  EXPECT_LT(mw.theta_rad[0] - start, 0.98 * (md.theta_rad[0] - start));
+  EXPECT_GT(mw.theta_rad[0] - start, 0.1 * (md.theta_rad[0] - start));
+}
+
+// The knuckle beyond Eq. 1: K(P, θ) = K0 (1 + α P_k)(1 + s |Δθ| / 90°), P_k = P + c Δθ.
+// At rest r T = K(P, θ) Δθ, a quadratic in Δθ when one of s, c is set.
+static double stiffening_deflection(double k, double s_per_rad, double torque) {
+  const double a = k * s_per_rad;  // a Δθ² + k Δθ − τ = 0
+  return (-k + std::sqrt(k * k + 4 * a * torque)) / (2 * a);
+}
+
+TEST(Plant, AStiffeningKnuckleSettlesWhereItsClosedFormSays) {
+  Scenario s = pinch(false);
+  s.plant.stiffening_at_90deg = 0.5;
+  Plant plant(plant_world(s));
+  const double s_per_rad = 0.5 / (M_PI / 2);
+  for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 30.0}, std::pair{Eigen::Vector3d(1, 2, 3), 60.0},
+                             std::pair{Eigen::Vector3d(5, 0, 2.5), 90.0}}) {
+    const Observation o = plant.execute(p, t);
+    ASSERT_TRUE(o.settled);
+    const Eigen::Vector3d k = ideal_stiffness(s.finger, p) * 1e-3;  // N·m/rad
+    const Eigen::Vector3d eq1 = joint_angles(s.finger, p, t);
+    for (int j = 0; j < 3; ++j) {
+      const double expected = s.finger.neutral_rad[j] + stiffening_deflection(k[j], s_per_rad, 1e-3 * t);
+      EXPECT_NEAR(deg(o.theta_rad[j]), deg(expected), 0.05) << "joint " << j + 1 << " at T " << t;
+      EXPECT_GT(deg(eq1[j] - o.theta_rad[j]), 1.0);  // stiffer than Eq. 1: it bends less
+    }
+    // The torques still balance, with the knuckle's torque the stiffened one.
+    EXPECT_LT((o.knuckle_torque_nm + o.tendon_torque_nm + o.damping_torque_nm).cwiseAbs().maxCoeff(), 1e-7);
+  }
+}
+
+TEST(Plant, ASealedKnuckleGainsPressureAsItBendsAndReportsIt) {
+  Scenario s = pinch(false);
+  s.plant.sealed_psi_per_deg = 0.02;
+  Plant plant(plant_world(s));
+  const double c_per_rad = 0.02 * 180 / M_PI, a = s.finger.alpha_per_psi;
+  for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 30.0}, std::pair{Eigen::Vector3d(1, 2, 3), 60.0}}) {
+    const Observation o = plant.execute(p, t);
+    ASSERT_TRUE(o.settled);
+    for (int j = 0; j < 3; ++j) {
+      // r T = K0 (1 + α (P + c Δθ)) Δθ: K0 α c Δθ² + K0 (1 + α P) Δθ − r T = 0.
+      const double k0 = s.finger.k0_nmm_per_rad[j] * 1e-3, kp = k0 * (1 + a * p[j]), q = k0 * a * c_per_rad;
+      const double dth = (-kp + std::sqrt(kp * kp + 4 * q * 1e-3 * t)) / (2 * q);
+      EXPECT_NEAR(deg(o.theta_rad[j]), deg(s.finger.neutral_rad[j] + dth), 0.05) << "joint " << j + 1;
+      // The knuckle's pressure sensor reads the fill pressure plus the squeeze.
+      EXPECT_NEAR(o.knuckle_pressure_psi[j], p[j] + c_per_rad * (o.theta_rad[j] - s.finger.neutral_rad[j]), 1e-6);
+      EXPECT_GT(o.knuckle_pressure_psi[j] - p[j], 0.2);
+    }
+  }
+  // Pump-held (the default): the sensor reads the filtered control.
+  Plant held(plant_world(pinch(false)));
+  const Observation o = held.execute(Eigen::Vector3d(1, 2, 3), 60.0);
+  EXPECT_LT((o.knuckle_pressure_psi - Eigen::Vector3d(1, 2, 3)).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 TEST(Plant, TooShortADwellLeavesTheFingerShortOfTheQuasiStaticAngle) {
@@ -313,8 +436,12 @@ TEST(Replay, PlannedPinchHoldsWithoutGravityAndPartsWithIt) {
   const ReplayResult a = replay(off, rows);
   EXPECT_EQ(a.unsettled, 0);
   EXPECT_LT(deg(a.max_abs_diff_rad.maxCoeff()), 0.05);
-  Plant on(plant_world(pinch(true)));
+  Plant on(plant_world(pinch(true, "finger.xml", Medium::air)));
   const ReplayResult b = replay(on, rows);
-  EXPECT_GT(deg(b.max_abs_diff_rad[0]), 1.0);  // gravity: the quasi-static model's main error here
+  EXPECT_GT(deg(b.max_abs_diff_rad[0]), 1.0);  // gravity in air: the quasi-static model's main error here
+  Plant wet(plant_world(pinch(true)));
+  const ReplayResult c = replay(wet, rows);
+  EXPECT_LT(deg(c.max_abs_diff_rad.maxCoeff()), 0.5);  // under water the net weight is 9 % of it
+  EXPECT_GT(deg(c.max_abs_diff_rad.maxCoeff()), 0.05);  // … and not nothing
   fs::remove(trace);
 }

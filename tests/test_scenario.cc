@@ -121,6 +121,15 @@ TEST_F(ScenarioFiles, BadEnumAndNotYaml) {
   expect_bad(cli("plan " + g), g, "", "not valid YAML");
 }
 
+TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
+  const std::string f = variant("  medium:", "  medium: oil");
+  expect_bad(cli("plan " + f), f, "plant.medium", "expected 'water' or 'air', got 'oil'");
+  const std::string g = variant("  stiffening_at_90deg:", "  stiffening_at_90deg: -0.5");
+  expect_bad(cli("plan " + g), g, "plant.stiffening_at_90deg", "expected a fractional stiffness rise in [0, 2]");
+  const std::string h = variant("  sealed_psi_per_deg:", "  sealed_psi_per_deg: 1");
+  expect_bad(cli("plan " + h), h, "plant.sealed_psi_per_deg", "expected a pressure rise in [0, 0.1] psi/deg");
+}
+
 TEST_F(ScenarioFiles, RenderAndGripperSectionsAreCheckedToo) {
   const std::string f = variant("  width: 1280", "  width: 0");
   expect_bad(cli("plan " + f), f, "render.width", "expected a whole number in [16, 8192], got 0");

@@ -47,8 +47,11 @@ struct Observation {
   Eigen::Vector3d tendon_torque_nm = Eigen::Vector3d::Zero();   // the tendon's r_j T
   Eigen::Vector3d gravity_torque_nm = Eigen::Vector3d::Zero();  // −qfrc_bias (gravity when at rest)
   Eigen::Vector3d limit_torque_nm = Eigen::Vector3d::Zero();    // joint-limit constraint forces
-  Eigen::Vector3d damping_torque_nm = Eigen::Vector3d::Zero();  // joint damping (−c θ̇)
+  Eigen::Vector3d damping_torque_nm = Eigen::Vector3d::Zero();  // joint damping (−c θ̇) and fluid drag
+  Eigen::Vector3d buoyancy_torque_nm = Eigen::Vector3d::Zero(); // the medium's buoyancy on the links
   Eigen::Vector3d act_psi = Eigen::Vector3d::Zero();            // the knuckles' filtered pressure
+  // What a pressure sensor in each knuckle reads: act_psi, plus the squeeze of a sealed knuckle.
+  Eigen::Vector3d knuckle_pressure_psi = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> finger_theta_rad;  // every finger's angles (the gripper has two)
   double time_s = 0;      // simulated time since reset
   double step_s = 0;      // simulated time the last execute took
@@ -132,11 +135,21 @@ class Plant {
   void write_knuckles();
   void check_warnings() const;
   void settle(double dwell_s, Observation& o);
+  // One simulation step with the forces MuJoCo 2.2.2 cannot express itself (below).
+  void step();
+  // Adds to qfrc (length nv) the buoyancy on every moving geom and, per knuckle, what the scenario's
+  // K(P, θ) and sealed pressure add to the actuator's Eq. 1 torque. Needs positions computed.
+  // `pressure_psi`, if given, receives the first finger's knuckle pressures.
+  void add_applied_forces(double* qfrc, bool buoyancy, bool knuckles, Eigen::Vector3d* pressure_psi = nullptr) const;
 
   PlantWorld s_;
   mjModel_* m_ = nullptr;
   mjData_* d_ = nullptr;
   std::vector<Finger> fingers_;
+  // Archimedes: MuJoCo 2.2.2's fluid models have drag and added mass but no buoyancy, so the plant
+  // applies ρ_medium V g upwards at each moving geom's centre (geom id, force in N).
+  std::vector<std::pair<int, double>> buoyant_;
+  bool knuckle_beyond_eq1_ = false;
   int lift_ = -1, lift_jnt_ = -1, object_body_ = -1, object_geom_ = -1, object_jnt_ = -1, parked_jnt_ = -1;
   Rng rng_;
 };

@@ -78,6 +78,12 @@ struct PlannerParams {
 // How the MuJoCo ground truth draws the knuckles' stiffness error (docs/DESIGN.md §1, issue 3).
 enum class PlantNoise { per_action, per_episode };
 
+// What the finger is immersed in (issue 13). Water is the paper's setting (its knuckles are filled
+// from the surrounding water): buoyancy, drag and added mass act on the links. Air is the dry
+// variant, modelled as no medium at all (air's buoyancy is 0.1 % of the links' weight and its drag
+// negligible at these speeds), so the in-air figures are the earlier vacuum ones.
+enum class Medium { water, air };
+
 // The MuJoCo ground truth (docs/DESIGN.md §3). Read by the plant module only.
 struct PlantParams {
   std::string model = "finger.xml";  // as written in the file: relative to the scenario's folder
@@ -88,6 +94,13 @@ struct PlantParams {
   double settle_speed_rad_s = 1e-6;   // settled: every |joint speed| below this …
   double settle_hold_s = 0.05;        // … for this long
   PlantNoise noise = PlantNoise::per_action;  // the paper's model; per_episode: a miscalibrated knuckle
+  Medium medium = Medium::water;      // the paper's finger works underwater
+  // The knuckle beyond Eq. 1 (issue 13; the planner keeps Eq. 1, so these are model mismatch):
+  // K(P, θ) = K0 (1 + α P_k) (1 + stiffening_at_90deg · |θ − θ0| / 90°), with the knuckle's own
+  // pressure P_k = P + sealed_psi_per_deg · (θ − θ0) (floored at 0) when the knuckle is sealed:
+  // the control sets the fill pressure at the rest angle, and flexion squeezes the bulb.
+  double stiffening_at_90deg = 0;     // fraction by which K has risen at 90° of deflection
+  double sealed_psi_per_deg = 0;      // psi of pressure rise per degree of flexion; 0: pump-held (Eq. 1)
 };
 
 // The paper's gripper (issue 6): two fingers on a palm, an object on a table.
@@ -162,6 +175,7 @@ const char* to_string(RolloutPolicy p);
 const char* to_string(Backup b);
 const char* to_string(NoiseModel m);
 const char* to_string(PlantNoise m);
+const char* to_string(Medium m);
 CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key);
 
 // The scenario as YAML in the file format (what was run, overrides included).
