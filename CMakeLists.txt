@@ -94,8 +94,6 @@ add_library(knuckle_sim STATIC src/plant.cc src/replay.cc)
 target_link_libraries(knuckle_sim PUBLIC knuckle_core knuckle::mujoco)
 add_library(knuckle_episodes STATIC src/episode.cc src/grasp.cc)
 target_link_libraries(knuckle_episodes PUBLIC knuckle_sim)
-add_library(knuckle_experiments STATIC src/sweep.cc)
-target_link_libraries(knuckle_experiments PUBLIC knuckle_episodes)
 
 # Headless rendering: OSMesa only (not EGL or GLX), so that MuJoCo's GL loader picks it; zlib
 # for PNG stills; ffmpeg (a program, found at run time) for video.
@@ -104,6 +102,10 @@ find_package(ZLIB REQUIRED)
 add_library(knuckle_render STATIC src/renderer.cc src/video.cc src/render_episode.cc)
 target_include_directories(knuckle_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIR})
 target_link_libraries(knuckle_render PUBLIC knuckle_episodes knuckle::osmesa ZLIB::ZLIB)
+
+# The experiments draw the paper's Fig. 5 (the goal poses) with the renderer.
+add_library(knuckle_experiments STATIC src/sweep.cc)
+target_link_libraries(knuckle_experiments PUBLIC knuckle_episodes knuckle_render)
 
 # Installed as knuckle::core … knuckle::render (find_package(knuckle)); the same names work in a
 # project that adds this one as a subfolder.

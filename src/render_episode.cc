@@ -146,6 +146,32 @@ RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
   return sink.finish();
 }
 
+void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& png, int width, int height) {
+  const size_t n = grasps.size();
+  std::vector<unsigned char> panel, all(static_cast<size_t>(width) * n * height * 3);
+  for (size_t k = 0; k < n; ++k) {
+    const Scenario& s = grasps[k];
+    Renderer renderer(s.plant.model_path, width, height, render_options(s).view(false));
+    if (renderer.nq() != 3) throw RenderError(s.plant.model_path, "", "expected the one-finger model (3 joints)");
+    Frame f;
+    f.qpos.assign(s.goal.angles_rad.data(), s.goal.angles_rad.data() + 3);
+    f.predicted_rad = s.finger.neutral_rad;  // drawn as the blue ghost
+    char v[256];
+    std::snprintf(v, sizeof v, "%s\n%.0f  %.0f  %.0f deg\n%.0f  %.0f  %.0f deg", s.goal.name.c_str(),
+                  s.goal.angles_rad[0] * 180 / M_PI, s.goal.angles_rad[1] * 180 / M_PI, s.goal.angles_rad[2] * 180 / M_PI,
+                  s.finger.neutral_rad[0] * 180 / M_PI, s.finger.neutral_rad[1] * 180 / M_PI,
+                  s.finger.neutral_rad[2] * 180 / M_PI);
+    f.overlay_labels = std::string("(") + static_cast<char>('a' + k) + ") goal\nproximal middle distal\nneutral (ghost)";
+    f.overlay_values = v;
+    f.legend = "Fig. 5: the goal pose; blue ghost: the neutral pose it starts from";
+    renderer.render(f, panel);
+    for (int y = 0; y < height; ++y)
+      std::copy(panel.begin() + static_cast<long>(y) * width * 3, panel.begin() + static_cast<long>(y + 1) * width * 3,
+                all.begin() + (static_cast<long>(y) * width * n + k * width) * 3);
+  }
+  write_png(png, all, width * static_cast<int>(n), height);
+}
+
 RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOptions& o) {
   FrameSink sink(o);
   Renderer renderer(s.plant.model_path, o.width, o.height, o.view(s.gripper.enabled));

@@ -17,17 +17,19 @@
 #include "knuckle/files.h"
 #include "knuckle/grasp.h"
 #include "knuckle/progress.h"
+#include "knuckle/render_episode.h"
+#include "knuckle/stiffness.h"
 
 namespace knuckle {
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string fig6_csv(const std::vector<EpisodeRow>& path) {
+std::string fig6_csv(const std::vector<TraceRow>& path) {
   std::ostringstream o;
   o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg\n";
   char b[256];
-  for (const EpisodeRow& w : path) {
+  for (const TraceRow& w : path) {
     std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", w.step, action_name(w.action), w.p_psi[0],
                   w.p_psi[1], w.p_psi[2], w.t_n, w.theta_rad[0] * 180 / M_PI, w.theta_rad[1] * 180 / M_PI,
                   w.theta_rad[2] * 180 / M_PI);
@@ -43,18 +45,44 @@ TrialResult run_trial(const Trial& t, const SweepOptions& o) {
   s.finger.sigma = t.sigma;
   s.planner.seed = t.seed;
   validate(s);
-  const EpisodeResult e = run_episode(s);
   TrialResult r;
   r.trial = t;
-  r.status = to_string(e.status);
-  r.reason = e.reason;
-  r.steps = e.steps();
-  r.cost_pw = e.total().positive_work;
-  r.cost_eq2 = e.total().eq2;
-  r.planning_s = e.planning_s;
-  r.wall_s = e.wall_s;
-  if (t.experiment == "table1" && t.trial == 0) r.path = e.rows;
+  const bool keep_path = t.experiment == "table1" && t.trial == 0;
+  auto fill = [&](const RunSummary& run, int steps, const StepCost& total, double wall_s) {
+    r.status = to_string(run.status);
+    r.reason = run.reason;
+    r.steps = steps;
+    r.cost_pw = total.positive_work;
+    r.cost_eq2 = total.eq2;
+    r.planning_s = run.planning_s;
+    r.wall_s = wall_s;
+  };
+  if (o.world == SweepWorld::quasi_static) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlanResult p = plan_mcts(s);
+    fill(p, p.steps(), p.total(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (keep_path) r.path = p.trace;
+    return r;
+  }
+  const EpisodeResult e = run_episode(s);
+  fill(e, e.steps(), e.total(), e.wall_s);
+  if (keep_path) r.path.assign(e.rows.begin(), e.rows.end());
   return r;
+}
+
+// Fig. 4: the ideal stiffness map of knuckle 1 and its Gaussian error band, K (1 ± k σ).
+std::string fig4_csv(const FingerParams& f) {
+  std::ostringstream o;
+  o << "pressure_psi,k_ideal_nmm_per_rad,sigma,k_minus_2sd,k_minus_1sd,k_plus_1sd,k_plus_2sd\n";
+  char b[256];
+  for (double sigma : {0.05, 0.10})
+    for (int i = 0; i * 0.25 <= f.pressure_max_psi + 1e-9; ++i) {
+      const double p = i * 0.25, k = ideal_stiffness(f, Eigen::Vector3d(p, p, p))[0];
+      std::snprintf(b, sizeof b, "%.2f,%.4f,%.2f,%.4f,%.4f,%.4f,%.4f\n", p, k, sigma, k * (1 - 2 * sigma),
+                    k * (1 - sigma), k * (1 + sigma), k * (1 + 2 * sigma));
+      o << b;
+    }
+  return o.str();
 }
 
 struct Agg {
@@ -125,9 +153,13 @@ const char* sweep_kind(const SweepOptions& o) { return o.shards > 1 ? "shard of 
 
 // Draws the plots into the folder being built, so they appear with it or not at all.
 // Returns "" or why the plots were not drawn.
-std::string draw_plots(const OutputFolder& out, const SweepOptions& o) {
+std::string draw_plots(const OutputFolder& out, const SweepOptions& o, bool goal_poses) {
   if (o.plot_script.empty()) return "";
   try {
+    // Fig. 5 is a rendering of the MJCF model in the two goal poses (OSMesa), whatever the world.
+    if (goal_poses)
+      render_goal_poses({load_scenario(o.models_dir + "/pinch.yaml"), load_scenario(o.models_dir + "/wrap.yaml")},
+                      out.path() + "/fig5.png", 640, 480);
     const ChildStatus st = run_child({o.python, o.plot_script, out.path()});
     return st.ok() ? "" : o.python + " " + o.plot_script + ": " + st.describe();
   } catch (const std::exception& e) {
@@ -136,12 +168,64 @@ std::string draw_plots(const OutputFolder& out, const SweepOptions& o) {
 }
 
 // Commits the folder (the tables are complete either way), then reports a plot that failed.
-void finish_folder(OutputFolder& out, const SweepOptions& o) {
-  const std::string plot_error = draw_plots(out, o);
+void finish_folder(OutputFolder& out, const SweepOptions& o, bool goal_poses = false) {
+  const std::string plot_error = draw_plots(out, o, goal_poses);
   out.commit();
   if (!plot_error.empty())
     throw std::runtime_error("the plots were not drawn (" + plot_error + "); the CSV and Markdown are complete in " +
                              out.target() + " (--no-plot skips the plots)");
+}
+
+// How far Eq. 1 is from each plant variant (issue 13): both grasps from Table I's neutral pose at
+// σ = 0, the closed loop in MuJoCo against the quasi-static plan of the same scenario.
+std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptions& o) {
+  struct V {
+    const char* name;
+    std::function<void(PlantParams&)> set;
+  };
+  const std::vector<V> variants = {
+      {"water (default)", [](PlantParams&) {}},
+      {"air", [](PlantParams& p) { p.medium = Medium::air; }},
+      {"no gravity", [](PlantParams& p) { p.gravity = false; }},
+      {"stiffening: K +50 % at 90 deg", [](PlantParams& p) { p.stiffening_at_90deg = 0.5; }},
+      {"sealed knuckle: 0.02 psi/deg", [](PlantParams& p) { p.sealed_psi_per_deg = 0.02; }},
+  };
+  struct Row {
+    std::string grasp, variant, status;
+    double cost = NAN, eq2 = NAN, plan_cost = NAN, worst_deg = 0;
+    int steps = 0;
+  };
+  std::vector<Row> rows;
+  for (const char* g : {"pinch", "wrap"})
+    for (const V& v : variants) rows.push_back({g, v.name, ""});
+  parallel_for(rows.size(), o, "plant variants", [&](size_t i) {
+    Row& r = rows[i];
+    Scenario s = load_scenario(o.models_dir + "/" + r.grasp + ".yaml");
+    variants[i % variants.size()].set(s.plant);
+    validate(s);
+    const EpisodeResult e = run_episode(s);
+    r.status = to_string(e.status);
+    r.steps = e.steps();
+    r.cost = e.total().positive_work;
+    r.eq2 = e.total().eq2;
+    for (const EpisodeRow& w : e.rows)  // the settled angles against plain Eq. 1 at the same controls
+      r.worst_deg = std::max(r.worst_deg, (w.theta_rad - w.theta_eq1_rad).cwiseAbs().maxCoeff() * 180 / M_PI);
+    r.plan_cost = plan_mcts(s).total().positive_work;
+  });
+  std::ostringstream csv, md;
+  csv << "grasp,variant,status,steps,cost_positive_work_nmm,cost_eq2_nmm,quasi_static_plan_nmm,ratio,"
+         "max_angle_error_deg\n";
+  md << "| grasp | plant | closed loop | steps | cost, positive work (N·mm) | cost, Eq. 2 (N·mm) | Eq. 1 plan (N·mm) | "
+        "ratio | largest settled angle − Eq. 1's (deg) |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const Row& r : rows) {
+    const double ratio = r.status == "reached" ? r.cost / r.plan_cost : NAN;
+    csv << r.grasp << ',' << r.variant << ',' << r.status << ',' << r.steps << ',' << f2(r.cost, 4) << ','
+        << f2(r.eq2, 4) << ',' << f2(r.plan_cost, 4) << ',' << f2(ratio, 4) << ',' << f2(r.worst_deg, 3) << "\n";
+    md << "| " << r.grasp << " | " << r.variant << " | " << r.status << " | " << r.steps << " | " << f2(r.cost, 1)
+       << " | " << f2(r.eq2, 1) << " | " << f2(r.plan_cost, 1) << " | " << f2(ratio, 3) << " | " << f2(r.worst_deg, 2)
+       << " |\n";
+  }
+  return {{"plant_variants.csv", csv.str()}, {"plant_variants.md", md.str()}};
 }
 
 void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& rs,
@@ -151,7 +235,10 @@ void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& r
   for (const auto& [name, text] : fig6) out.write(name, text);
   if (o.shards == 1) {
     for (const auto& [name, text] : aggregate_sweep(rs)) out.write(name, text);
-    finish_folder(out, o);
+    out.write("fig4.csv", fig4_csv(load_scenario(o.models_dir + "/pinch.yaml").finger));
+    if (o.world == SweepWorld::mujoco && o.plant_variants)
+      for (const auto& [name, text] : plant_variants(o)) out.write(name, text);
+    finish_folder(out, o, true);
   } else {
     out.commit();
   }
@@ -232,6 +319,9 @@ std::vector<std::pair<std::string, std::string>> aggregate_sweep(const std::vect
         << f2(sd(a.eq2), 1) << ") | " << f2(mean(a.steps), 1) << " | " << p[0] << " (σ " << p[1] << ") | " << p[2]
         << " (σ " << p[3] << ") |\n";
   }
+  if (!rs.empty())
+    md1 << "\nWorld: " << (rs[0].trial.world == "mujoco" ? "MuJoCo closed loop (the scenario's plant)" : "quasi-static Eq. 1")
+        << "; the paper's cost is Eq. 2 as printed.\n";
   files.push_back({"table1.csv", csv1.str()});
   files.push_back({"table1.md", md1.str()});
 
@@ -239,18 +329,18 @@ std::vector<std::pair<std::string, std::string>> aggregate_sweep(const std::vect
   auto figure = [&](const std::string& exp, const std::string& var) {
     std::ostringstream csv, md;
     csv << "grasp," << var << ",trials,reached,unreachable,cost_positive_work_mean,cost_positive_work_sd,"
-        << "cost_eq2_mean,planning_s_mean,planning_s_sd,steps_mean\n";
-    md << "| grasp | " << var << " | reached | cost, positive work (N·mm) | planning time (s) | steps |\n"
-       << "|---|---|---|---|---|---|\n";
+        << "cost_eq2_mean,planning_s_mean,planning_s_sd,steps_mean,cost_eq2_sd\n";
+    md << "| grasp | " << var << " | reached | cost, positive work (N·mm) | cost, Eq. 2 (N·mm) | planning time (s) | steps |\n"
+       << "|---|---|---|---|---|---|---|\n";
     for (const auto& [key, a] : groups) {
       const auto& [e, g, n1, sigma] = key;
       if (e != exp) continue;
       const double x = exp == "fig7" ? n1 : sigma;
       csv << g << ',' << x << ',' << a.n << ',' << a.reached << ',' << a.unreachable << ',' << f2(mean(a.cost), 4) << ','
           << f2(sd(a.cost), 4) << ',' << f2(mean(a.eq2), 4) << ',' << f2(mean(a.time), 6) << ',' << f2(sd(a.time), 6)
-          << ',' << f2(mean(a.steps), 1) << "\n";
+          << ',' << f2(mean(a.steps), 1) << ',' << f2(sd(a.eq2), 4) << "\n";
       md << "| " << g << " | " << x << " | " << reached(a) << " | " << f2(mean(a.cost), 1) << " ± " << f2(sd(a.cost), 1)
-         << " | " << f2(mean(a.time), 3) << " ± " << f2(sd(a.time), 3) << " | " << f2(mean(a.steps), 1) << " |\n";
+         << " | " << f2(mean(a.eq2), 1) << " ± " << f2(sd(a.eq2), 1) << " | " << f2(mean(a.time), 3) << " ± " << f2(sd(a.time), 3) << " | " << f2(mean(a.steps), 1) << " |\n";
     }
     files.push_back({exp + ".csv", csv.str()});
     files.push_back({exp + ".md", md.str()});

@@ -10,6 +10,8 @@
 
 namespace knuckle {
 
+const char* to_string(SweepWorld w) { return w == SweepWorld::mujoco ? "mujoco" : "quasi_static"; }
+
 std::vector<Trial> sweep_trials(const SweepOptions& o) {
   std::vector<Trial> v;
   auto add = [&](const char* exp, const char* grasp, double n1, double sigma, int k) {
@@ -21,6 +23,7 @@ std::vector<Trial> sweep_trials(const SweepOptions& o) {
     t.sigma = sigma;
     t.trial = k;
     t.seed = Rng::derive(o.seed, static_cast<uint64_t>(t.index)) >> 33;  // small enough to print
+    t.world = to_string(o.world);
     v.push_back(t);
   };
   for (const char* g : {"pinch", "wrap"})
@@ -37,17 +40,17 @@ std::vector<Trial> sweep_trials(const SweepOptions& o) {
 namespace {
 const char* kTrialHeader =
     "index,experiment,grasp,neutral1_deg,sigma,trial,seed,status,steps,cost_positive_work_nmm,cost_eq2_nmm,"
-    "planning_s,wall_s";
+    "planning_s,wall_s,world";
 }  // namespace
 
 std::string trials_csv(const std::vector<TrialResult>& rs) {
   std::string text = std::string(kTrialHeader) + "\n";
   char b[512];
   for (const TrialResult& r : rs) {
-    std::snprintf(b, sizeof b, "%d,%s,%s,%.1f,%.2f,%d,%llu,%s,%d,%.6f,%.6f,%.6f,%.6f\n", r.trial.index,
+    std::snprintf(b, sizeof b, "%d,%s,%s,%.1f,%.2f,%d,%llu,%s,%d,%.6f,%.6f,%.6f,%.6f,%s\n", r.trial.index,
                   r.trial.experiment.c_str(), r.trial.grasp.c_str(), r.trial.neutral1_deg, r.trial.sigma, r.trial.trial,
                   static_cast<unsigned long long>(r.trial.seed), r.status.c_str(), r.steps, r.cost_pw, r.cost_eq2,
-                  r.planning_s, r.wall_s);
+                  r.planning_s, r.wall_s, r.trial.world.c_str());
     text += b;
   }
   return text;
@@ -78,6 +81,9 @@ std::vector<TrialResult> parse_trials(const std::string& text, const std::string
     r.cost_eq2 = t.number(i, 10);
     r.planning_s = t.number_in(i, 11, 0, 1e9, "s");
     r.wall_s = t.number_in(i, 12, 0, 1e9, "s");
+    r.trial.world = t.text(i, 13);
+    if (r.trial.world != "mujoco" && r.trial.world != "quasi_static")
+      t.fail(i, 13, "expected mujoco or quasi_static, got '" + r.trial.world + "'");
     v.push_back(r);
   }
   return v;
@@ -95,6 +101,8 @@ std::vector<TrialResult> merge_trials(const std::vector<std::vector<TrialResult>
                                          " (different trial counts or --seed?)");
       const Trial& want = all[static_cast<size_t>(r.trial.index)];
       // The printed values are rounded (%.1f, %.2f): compare as printed.
+      if (r.trial.world != want.world)
+        throw InputError(src, where, "ran in the " + r.trial.world + " world, this sweep's is " + want.world + " (--world?)");
       if (r.trial.experiment != want.experiment || r.trial.grasp != want.grasp || r.trial.trial != want.trial ||
           r.trial.seed != want.seed || std::fabs(r.trial.neutral1_deg - want.neutral1_deg) > 0.051 ||
           std::fabs(r.trial.sigma - want.sigma) > 0.0051)

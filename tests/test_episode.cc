@@ -8,6 +8,7 @@
 
 #include "fixture.h"
 #include "knuckle/episode.h"
+#include "knuckle/planner.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/sweep.h"
 
@@ -165,6 +166,7 @@ class SweepTest : public ::testing::Test {
     o.fig7_trials = 1;
     o.fig8_trials = 1;
     o.quiet = true;
+    o.plant_variants = false;
     return o;
   }
   void SetUp() override { base_ = fs::temp_directory_path() / ("knuckle_sweep_" + std::to_string(::getpid())); }
@@ -200,7 +202,14 @@ TEST_F(SweepTest, ThreadCountDoesNotChangeResultsAndShardsMergedEqualTheWhole) {
 
 TEST_F(SweepTest, TablesMarkUnreachablePointsAndReportTheReachedOnes) {
   SweepOptions o = opts("marks");
+  o.plant_variants = true;
   run_sweep(o);
+  // Every plant variant reaches both grasps; without gravity MuJoCo settles on Eq. 1 (< 0.05°), and the
+  // stiffening knuckle is where Eq. 1 is furthest off.
+  const std::string variants = read(o.out_dir + "/plant_variants.csv");
+  EXPECT_EQ(std::count(variants.begin(), variants.end(), '\n'), 11) << variants;
+  EXPECT_EQ(variants.find("unreachable"), std::string::npos) << variants;
+  EXPECT_NE(variants.find("pinch,no gravity,reached,74,98.6"), std::string::npos) << variants;
   const std::string fig7 = read(o.out_dir + "/fig7.md");
   EXPECT_NE(fig7.find("| pinch | 25 | unreachable |"), std::string::npos) << fig7;
   EXPECT_NE(fig7.find("| wrap | 60 | unreachable |"), std::string::npos) << fig7;
@@ -208,6 +217,39 @@ TEST_F(SweepTest, TablesMarkUnreachablePointsAndReportTheReachedOnes) {
   const std::string t1 = read(o.out_dir + "/table1.md");
   EXPECT_NE(t1.find("| pinch | 2/2 |"), std::string::npos) << t1;
   EXPECT_NE(t1.find("153.4"), std::string::npos);  // the paper's figure beside ours
+}
+
+TEST_F(SweepTest, TheQuasiStaticWorldIsThePlanAndItsShardsDoNotMixWithMuJoCos) {
+  SweepOptions q = opts("qs");
+  q.world = SweepWorld::quasi_static;
+  const std::vector<TrialResult> rs = run_sweep(q);
+  // Each trial is `knuckle plan` of its scenario: Table I's first pinch trial costs what plan_mcts does.
+  Scenario s = load_scenario(std::string(KNUCKLE_MODELS) + "/pinch.yaml");
+  const TrialResult& first = rs[0];
+  ASSERT_EQ(first.trial.experiment, "table1");
+  ASSERT_EQ(first.trial.grasp, "pinch");
+  s.planner.seed = first.trial.seed;
+  EXPECT_DOUBLE_EQ(first.cost_pw, plan_mcts(s).total().positive_work);
+  EXPECT_EQ(first.trial.world, "quasi_static");
+  EXPECT_NE(read(q.out_dir + "/trials.csv").find(",quasi_static\n"), std::string::npos);
+  EXPECT_NE(read(q.out_dir + "/table1.md").find("World: quasi-static Eq. 1"), std::string::npos);
+  // Fig. 4's stiffness band: K0 (1 + α P)(1 ± σ) at 5 psi, σ 0.10: 250 × 1.1.
+  EXPECT_NE(read(q.out_dir + "/fig4.csv").find("5.00,250.0000,0.10,200.0000,225.0000,275.0000,300.0000"),
+            std::string::npos);
+  // A quasi-static shard cannot be merged into a MuJoCo sweep.
+  SweepOptions s0 = opts("q0");
+  s0.world = SweepWorld::quasi_static;
+  s0.shard = 0, s0.shards = 2;
+  run_sweep(s0);
+  SweepOptions s1 = opts("m1");
+  s1.shard = 1, s1.shards = 2;
+  run_sweep(s1);
+  try {
+    merge_sweep({s0.out_dir, s1.out_dir}, opts("mixed"));
+    ADD_FAILURE() << "mixed worlds merged";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("quasi_static world"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Episode, WritesTheTraceAndSummaryItIsAskedFor) {

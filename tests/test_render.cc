@@ -246,3 +246,24 @@ TEST_F(RenderedEpisode, RenderCommandDrawsARunFolderAndFailsWithTwoWithoutFfmpeg
   EXPECT_NE(msg.find("ffmpeg was not found"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(dir_ / "z.mp4"));
 }
+
+// The paper's Fig. 5 (issue 13): both goal poses side by side in one PNG, decoded by ffmpeg.
+TEST_F(RenderedEpisode, GoalPosesPanelHoldsBothGraspsSideBySide) {
+  const std::string png = (dir_ / "fig5.png").string(), raw = (dir_ / "fig5.rgb").string();
+  render_goal_poses({shipped("pinch.yaml"), shipped("wrap.yaml")}, png, 160, 120);
+  run("ffmpeg -v error -y -i " + png + " -f rawvideo -pix_fmt rgb24 " + raw);
+  std::ifstream in(raw, std::ios::binary);
+  const std::vector<unsigned char> rgb((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_EQ(rgb.size(), 320u * 120 * 3);
+  std::vector<unsigned char> left, right;
+  for (int y = 0; y < 120; ++y) {
+    const auto row = rgb.begin() + y * 320 * 3;
+    left.insert(left.end(), row, row + 160 * 3);
+    right.insert(right.end(), row + 160 * 3, row + 320 * 3);
+  }
+  EXPECT_GT(variance(left), 100.0);
+  EXPECT_GT(variance(right), 100.0);
+  EXPECT_GT(diff(left, right, 160, 120).count, 100);  // two different poses
+  // A gripper model is refused: the panel draws one finger.
+  EXPECT_THROW(render_goal_poses({shipped("gripper_pinch.yaml")}, png, 160, 120), RenderError);
+}

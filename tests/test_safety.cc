@@ -225,7 +225,7 @@ TEST_F(Safety, MergeOfAShardWithANonNumberNamesTheFileAndLine) {
   fs::create_directories(dir_ / "s0");
   write_file(dir_ / "s0" / "trials.csv",
              "index,experiment,grasp,neutral1_deg,sigma,trial,seed,status,steps,cost_positive_work_nmm,cost_eq2_nmm,"
-             "planning_s,wall_s\nzero,table1,pinch,50.0,0.00,0,1,reached,74,1,1,0,0\n");
+             "planning_s,wall_s,world\nzero,table1,pinch,50.0,0.00,0,1,reached,74,1,1,0,0,mujoco\n");
   const CliRun r = run_cli({"sweep", "--merge", (dir_ / "s0").string(), "--out", (dir_ / "m").string(), "--no-plot"});
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("trials.csv: line 2, column 'index'"), std::string::npos) << r.output;

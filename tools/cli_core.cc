@@ -112,7 +112,7 @@ const std::vector<CommandInfo> kSimCommands = {
     {"episode", "closed loop: plan on Eq. 1, execute in MuJoCo, observe, replan"},
     {"render", "draw a recorded episode (no re-simulation), headless"},
     {"replay", "execute a planned trace open loop in MuJoCo beside Eq. 1"},
-    {"sweep", "the paper's Table I and Figs. 6-8 on the closed loop, with plots"},
+    {"sweep", "the paper's Table I and Figs. 4-8 on the closed loop (or --world quasi_static), with plots"},
     {"bench", "planner benchmark: reach rate, cost vs optimum, time"},
 };
 

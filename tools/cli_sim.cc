@@ -173,7 +173,7 @@ struct ReplayCommand : Command {
 
 struct SweepCommand : Command {
   SweepOptions sw;
-  std::string shard, seed, plot_script;
+  std::string shard, seed, plot_script, world = "mujoco";
   std::vector<std::string> merge;
   bool no_plot = false, grasp_test = false;
   const char* name() const override { return "sweep"; }
@@ -183,6 +183,8 @@ struct SweepCommand : Command {
     app.add_option("--models", sw.models_dir,
                    "folder holding pinch.yaml and wrap.yaml (default: ./models, else the installed ones)");
     app.add_option("--out", sw.out_dir, "output folder (CSV, Markdown, PNG)");
+    app.add_option("--world", world, "where the trials execute: mujoco (the closed loop, default) or quasi_static "
+                                     "(Eq. 1, as knuckle plan)");
     app.add_option("--jobs", sw.jobs, "threads (default: the machine's cores); results do not depend on it")
         ->check(CLI::Range(1, kMaxJobs));
     app.add_option("--shard", shard, "run only slice i of N (i/N, 0-based), for array jobs; then --merge");
@@ -208,6 +210,11 @@ struct SweepCommand : Command {
       sw.shards = n;
     }
     if (!seed.empty()) sw.seed = parse_seed(seed, "--seed");
+    if (world != "mujoco" && world != "quasi_static")
+      throw InputError("command line", "--world", "expected mujoco or quasi_static, got '" + world + "'");
+    sw.world = world == "mujoco" ? SweepWorld::mujoco : SweepWorld::quasi_static;
+    if (grasp_test && sw.world != SweepWorld::mujoco)
+      throw InputError("command line", "--world", "the grasp test runs the gripper in MuJoCo only");
     if (!no_plot && sw.shards == 1) {
       sw.plot_script = plot_script.empty() ? default_plot_script() : plot_script;
       if (sw.plot_script.empty())

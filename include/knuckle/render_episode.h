@@ -31,6 +31,9 @@ struct RenderStats {
 int frame_count(int n_steps, const RenderOptions& o);
 RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o);
 
+// The paper's Fig. 5: each scenario's finger drawn in its goal pose (the neutral pose as a ghost),
+// side by side in one PNG of (width × n) × height. Throws RenderError / VideoError.
+void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& png, int width, int height);
 // A gripper episode: the closing (steps), then the lift as sampled, then the final hold.
 RenderStats render_grasp(const Scenario& s, const struct GraspResult& g, const RenderOptions& o);
 

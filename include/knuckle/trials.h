@@ -13,13 +13,20 @@ namespace knuckle {
 // The most threads a sweep may use (a thread each costs a MuJoCo model and data).
 constexpr int kMaxJobs = 256;
 
+// The world a sweep's trials execute in: the MuJoCo closed loop (episodes) or the quasi-static
+// Eq. 1 world of `knuckle plan`.
+enum class SweepWorld { mujoco, quasi_static };
+const char* to_string(SweepWorld w);
+
 struct SweepOptions {
   std::string models_dir = "models";
+  SweepWorld world = SweepWorld::mujoco;
   std::string out_dir = "out/sweep";
   int jobs = 0;            // threads; 0 = the machine's cores; at most kMaxJobs
   int shard = 0, shards = 1;  // run trials with index % shards == shard
   uint64_t seed = 1;
   int table1_trials = 10, fig7_trials = 3, fig8_trials = 10;
+  bool plant_variants = true;  // plant_variants.csv/.md: Eq. 1 against each plant option (MuJoCo world)
   bool quiet = false;      // no progress on stderr
   int grasp_sigma_trials = 10, grasp_size_trials = 5;  // --grasp-test
   // The matplotlib script that draws the PNGs into the output folder before it is renamed into
@@ -35,6 +42,7 @@ struct Trial {
   double sigma = 0;
   int trial = 0;
   uint64_t seed = 0;
+  std::string world = "mujoco";  // to_string(SweepWorld)
 };
 
 struct TrialResult {
@@ -42,7 +50,7 @@ struct TrialResult {
   std::string status, reason;
   int steps = 0;
   double cost_pw = 0, cost_eq2 = 0, planning_s = 0, wall_s = 0;
-  std::vector<EpisodeRow> path;  // kept for Fig. 6 trials only
+  std::vector<TraceRow> path;  // kept for Fig. 6 trials only
 };
 
 std::vector<Trial> sweep_trials(const SweepOptions& o);
