@@ -51,6 +51,7 @@ add_library(knuckle_core STATIC
   src/estimators/estimator.cc
   src/estimators/offset_filter.cc
   src/estimators/stiffness_fit.cc
+  src/estimators/stiffness_posterior.cc
   src/run_folder.cc
   src/trials.cc
   src/quasi_static.cc

@@ -42,17 +42,20 @@ EpisodeResult run_episode(const Scenario& s) {
   EpisodeResult r;
   Plant plant(plant_world(s));
   r.plant_factor = plant.stiffness_factor();
-  MujocoWorld world(plant, s.finger);
+  MujocoWorld mujoco(plant, s.finger);
+  NoisySensorWorld sensed(mujoco, s.plant.sensor_noise_deg, Rng::derive(s.planner.seed, streams::kSensor));
+  World& world = s.plant.sensor_noise_deg > 0 ? static_cast<World&>(sensed) : mujoco;
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
-  const std::unique_ptr<Estimator> estimator = make_estimator(s.planner, s.finger, believed.finger.sigma);
+  const std::unique_ptr<Estimator> estimator =
+      make_estimator(s.planner, s.finger, believed.finger.sigma, s.finger.sigma, s.plant.sensor_noise_deg);
   MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false);  // the belief moves
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;
     static_cast<TraceRow&>(row) = w;  // what the loop recorded, then what only MuJoCo knows
     row.theta_eq1_rad = joint_angles(s.finger, w.p_psi, w.t_n);
     if (w.step > 0) {  // the start row keeps time 0 and "settled"
-      row.sim_time_s = world.last().time_s;
-      row.settled = world.last().settled;
+      row.sim_time_s = mujoco.last().time_s;
+      row.settled = mujoco.last().settled;
     }
     row.offset_rad = estimator->offset_rad();
     row.stiffness_factor = estimator->stiffness_factor();
@@ -60,7 +63,7 @@ EpisodeResult run_episode(const Scenario& s) {
     r.rows.push_back(row);
   });
   static_cast<RunSummary&>(r) = lr;
-  r.sim_s = world.last().time_s;
+  r.sim_s = mujoco.last().time_s;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stop.started).count();
   return r;
 }
@@ -130,6 +133,12 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
                 r.total().eq2, r.total().positive_work, r.planning_s, r.iterations, r.wall_s, r.sim_s, f.p_psi[0],
                 f.p_psi[1], f.p_psi[2], f.t_n, f.theta_rad[0] * d, f.theta_rad[1] * d,
                 f.theta_rad[2] * d, s.goal.angles_rad[0] * d, s.goal.angles_rad[1] * d, s.goal.angles_rad[2] * d);
+  if (s.plant.sensor_noise_deg > 0) {  // the readings above; what the finger really did
+    char t[160];
+    std::snprintf(t, sizeof t, "true theta       %.2f, %.2f, %.2f deg (the sensor's noise %.3g deg)\n",
+                  f.theta_true_rad[0] * d, f.theta_true_rad[1] * d, f.theta_true_rad[2] * d, s.plant.sensor_noise_deg);
+    return std::string(b) + t;
+  }
   return b;
 }
 

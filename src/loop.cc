@@ -50,6 +50,16 @@ Sensed QuasiStaticWorld::execute(const Controls& c) {
   return {problem_.angles_rad(state_), k};
 }
 
+NoisySensorWorld::NoisySensorWorld(World& inner, double sigma_deg, uint64_t seed)
+    : inner_(inner), sigma_rad_(sigma_deg * M_PI / 180), rng_(seed) {}
+
+Sensed NoisySensorWorld::read(Sensed s) {
+  s.theta_true_rad = s.true_theta();
+  for (int j = 0; j < 3; ++j) s.theta_rad[j] = s.theta_true_rad[j] + sigma_rad_ * rng_.normal();
+  s.noisy = true;
+  return s;
+}
+
 MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree)
     : settings_(settings), seed_(seed), reuse_(reuse_tree) {}
 
@@ -108,6 +118,7 @@ TraceRow start_world(World& world, const FingerProblem& nominal, LoopState& st) 
   st.controls = controls_of(nominal, nominal.start(), -1);
   TraceRow start;
   start.theta_rad = start.theta_pred_rad = st.seen.theta_rad;
+  start.theta_true_rad = st.seen.true_theta();
   return start;
 }
 
@@ -132,8 +143,10 @@ TraceRow execute_action(World& world, const FingerProblem& nominal, const Finger
   row.theta_pred_rad = joint_angles(predicted_by, st.controls.p_psi, st.controls.t_n);
   st.seen = world.execute(st.controls);
   row.theta_rad = st.seen.theta_rad;
-  // Eq. 2 on what was observed: deflections from the calibrated neutral pose.
-  row.cost = step_cost(before.theta_rad - calibrated.neutral_rad, st.seen.theta_rad - calibrated.neutral_rad,
+  row.theta_true_rad = st.seen.true_theta();
+  // Eq. 2 on the angles the finger really took (a sensor's noise is no work): deflections from the
+  // calibrated neutral pose.
+  row.cost = step_cost(before.true_theta() - calibrated.neutral_rad, st.seen.true_theta() - calibrated.neutral_rad,
                        st.seen.k_cost_nmm_per_rad, prev.p_psi, st.controls.p_psi, nominal.gamma());
   row.cumulative = {prev.cumulative.eq2 + row.cost.eq2, prev.cumulative.positive_work + row.cost.positive_work};
   return row;

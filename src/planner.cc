@@ -24,7 +24,7 @@ PlanResult begin_result(const std::string& method, const FingerProblem& prob, co
   TraceRow row;
   row.p_psi = prob.pressures_psi(start);
   row.t_n = prob.tension_n(start);
-  row.theta_rad = prob.angles_rad(start);
+  row.theta_rad = row.theta_true_rad = prob.angles_rad(start);
   r.trace.push_back(row);
   return r;
 }
@@ -37,7 +37,7 @@ void record_step(PlanResult& r, const FingerProblem& prob, const FingerState& ne
   row.action = action;
   row.p_psi = prob.pressures_psi(next);
   row.t_n = prob.tension_n(next);
-  row.theta_rad = prob.angles_rad(next);
+  row.theta_rad = row.theta_true_rad = prob.angles_rad(next);
   row.cost = cost;
   row.cumulative = {prev.cumulative.eq2 + cost.eq2, prev.cumulative.positive_work + cost.positive_work};
   row.plan_s = plan_s;
@@ -60,10 +60,11 @@ std::string unreachable_reason(const FingerProblem& prob) {
 
 PlanResult plan_mcts(const Scenario& s) {
   const bool per_action = s.plant.noise == PlantNoise::per_action;
-  return plan_mcts(nominal_belief(s), planner_belief(s, per_action), s.planner, s.plant.noise);
+  return plan_mcts(nominal_belief(s), planner_belief(s, per_action), s.planner, s.plant.noise, s.plant.sensor_noise_deg);
 }
 
-PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& pl, PlantNoise noise) {
+PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& pl, PlantNoise noise,
+                     double sensor_noise_deg) {
   Stop stop;
   stop.step_cap = pl.step_cap;
   stop.cutoff_s = pl.cutoff_s;
@@ -71,9 +72,15 @@ PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerPar
   // action the planner's belief never changes, so one tree serves the whole run. Per episode the
   // error is a bias: the estimator the planner settings pick follows it (as in an episode), and
   // the tree is planted afresh on each corrected belief.
-  QuasiStaticWorld world(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld), noise);
+  QuasiStaticWorld eq1(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld), noise);
+  NoisySensorWorld sensed(eq1, sensor_noise_deg, Rng::derive(pl.seed, streams::kSensor));
+  World& world = sensor_noise_deg > 0 ? static_cast<World&>(sensed) : eq1;
+  // Per episode the prior of a stiffness posterior is the finger's σ (the world's), whatever the
+  // planner's belief assumes for its transitions.
   const std::unique_ptr<Estimator> estimator =
-      noise == PlantNoise::per_action ? std::make_unique<NominalModel>() : make_estimator(pl, truth.finger, belief.finger.sigma);
+      noise == PlantNoise::per_action ? std::make_unique<NominalModel>()
+                                      : make_estimator(pl, truth.finger, belief.finger.sigma, truth.finger.sigma,
+                                                       sensor_noise_deg);
   MctsPlanner planner(pl.mcts, pl.seed, /*reuse_tree=*/!estimator->corrects());
   const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
   PlanResult r;

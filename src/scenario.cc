@@ -415,6 +415,7 @@ const std::vector<Key>& schema() {
     v.push_back(whole<uint64_t>("planner", "seed", KREF(uint64_t, planner.seed), 0, 9000000000000000ll));
     v.push_back(number("planner", "offset_drift_deg", KREF(double, planner.offset_drift_deg), within(0, 90, "a drift", "deg per step")));
     v.push_back(flag("planner", "adapt_stiffness", KREF(bool, planner.adapt_stiffness)));
+    v.push_back(flag("planner", "stiffness_posterior", KREF(bool, planner.stiffness_posterior)));
     // plant: §3. The model is written back absolute, so that a run folder's scenario loads from
     // wherever it is.
     Key model = text("plant", "model", KREF(std::string, plant.model));
@@ -437,6 +438,8 @@ const std::vector<Key>& schema() {
                        within(0, 2, "a fractional stiffness rise", "")));
     v.push_back(number("plant", "sealed_psi_per_deg", KREF(double, plant.sealed_psi_per_deg),
                        within(0, 0.1, "a pressure rise", "psi/deg")));
+    v.push_back(number("plant", "sensor_noise_deg", KREF(double, plant.sensor_noise_deg),
+                       within(0, 10, "an encoder noise (standard deviation)", "deg")));
     // render: how episodes are drawn; a camera key leaves the model's default view.
     v.push_back(whole<int>("render", "width", KREF(int, render.width), kMinPixels, kMaxPixels));
     v.push_back(whole<int>("render", "height", KREF(int, render.height), kMinPixels, kMaxPixels));

@@ -6,6 +6,9 @@
 #include "knuckle/estimator.h"
 #include "knuckle/estimators/offset_filter.h"
 #include "knuckle/estimators/stiffness_fit.h"
+#include "knuckle/estimators/stiffness_posterior.h"
+#include "knuckle/planner.h"
+#include "knuckle/cost.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/rng.h"
 #include "knuckle/stiffness.h"
@@ -79,9 +82,82 @@ TEST(Estimators, ThePlannerSettingsPickTheEstimator) {
   EXPECT_NE(dynamic_cast<OffsetFilter*>(make_estimator(s.planner, s.finger, 0).get()), nullptr);
   s.planner.adapt_stiffness = true;
   EXPECT_NE(dynamic_cast<StiffnessFit*>(make_estimator(s.planner, s.finger, 0).get()), nullptr);
+  s.planner.stiffness_posterior = true;  // before the fit
+  EXPECT_NE(dynamic_cast<StiffnessPosterior*>(make_estimator(s.planner, s.finger, 0, 0.1).get()), nullptr);
+  s.planner.stiffness_posterior = false;
   s.planner.adapt_stiffness = false;
   s.planner.offset_drift_deg = 0;
   EXPECT_NE(dynamic_cast<NominalModel*>(make_estimator(s.planner, s.finger, 0).get()), nullptr);
+}
+
+// Issue 11's belief: fed readings of a drawn stiffness through a noisy sensor, the posterior's mean
+// converges to it after a few tensioned steps and its spread shrinks from the prior's σ.
+TEST(StiffnessPosterior, ItConvergesToADrawnStiffnessAndItsVarianceShrinks) {
+  const FingerParams f = shipped("pinch.yaml").finger;
+  const Eigen::Vector3d factor(0.88, 1.12, 1.05), offset(0.008, -0.005, 0.003);  // rad: 0.46°, −0.29°, 0.17°
+  const double sensor_deg = 0.2, prior = 0.10;
+  StiffnessPosterior est(f, prior, sensor_deg, 0.0);  // a fixed offset here (no drift)
+  Rng rng(5);
+  auto read = [&](const Eigen::Vector3d& p, double t) {
+    Eigen::Vector3d th = truth(f, p, t, factor, offset, 0, rng);
+    for (int j = 0; j < 3; ++j) th[j] += sensor_deg * M_PI / 180 * rng.normal();
+    return th;
+  };
+  est.observe(Eigen::Vector3d::Zero(), 0, read(Eigen::Vector3d::Zero(), 0), true);
+  // At T = 0 nothing is learnt of the stiffness (Δθ = 0 whatever K): the prior stands.
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(est.factor_sd()[j], prior, 0.01) << j;
+  const Eigen::Vector3d p(0, 1.25, 2.25);
+  Eigen::Vector3d sd_after2;
+  for (int t = 5, n = 1; t <= 60; t += 5, ++n) {
+    est.observe(p, t, read(p, t), false);
+    if (n == 2) sd_after2 = est.factor_sd();
+  }
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_LT(sd_after2[j], 0.75 * prior) << j;  // two small steps (5, 10 N) already tell
+    EXPECT_LT(est.factor_sd()[j], sd_after2[j]) << j;
+    EXPECT_LT(est.factor_sd()[j], 0.02) << j;
+    EXPECT_NEAR(est.stiffness_factor()[j], factor[j], std::max(0.02, 3 * est.factor_sd()[j])) << j;
+    EXPECT_NEAR(est.offset_rad()[j], offset[j], 0.3 * M_PI / 180) << j;
+  }
+  // σ = 0: no belief to move, the factor stays 1 and the offset is still followed.
+  StiffnessPosterior none(f, 0.0, sensor_deg);
+  none.observe(Eigen::Vector3d::Zero(), 0, read(Eigen::Vector3d::Zero(), 0), true);
+  EXPECT_EQ(none.stiffness_factor(), Eigen::Vector3d::Ones());
+  EXPECT_NEAR(none.offset_rad()[0], offset[0], 0.5 * M_PI / 180);
+}
+
+// Sensor noise (plant.sensor_noise_deg): the readings scatter by the sensor's σ around the true
+// angles, the costs are charged on the true angles, the goal test on the readings.
+TEST(SensorNoise, ReadingsScatterCostsAreOnTheTruthAndTheGoalOnTheReadings) {
+  Scenario s = shipped("pinch.yaml");
+  s.plant.sensor_noise_deg = 0.5;
+  const PlanResult r = plan_mcts(s);  // σ = 0: the true angles are Eq. 1's exactly
+  ASSERT_EQ(r.status, PlanStatus::reached);
+  double sum = 0, sum2 = 0, pw = 0;
+  int n = 0;
+  for (size_t i = 0; i < r.trace.size(); ++i) {
+    const TraceRow& w = r.trace[i];
+    EXPECT_LT((w.theta_true_rad - joint_angles(s.finger, w.p_psi, w.t_n)).cwiseAbs().maxCoeff(), 1e-12) << i;
+    for (int j = 0; j < 3; ++j) {
+      const double e = (w.theta_rad[j] - w.theta_true_rad[j]) * 180 / M_PI;
+      sum += e, sum2 += e * e, ++n;
+    }
+    if (i > 0) {
+      const TraceRow& v = r.trace[i - 1];
+      pw += step_cost(v.theta_true_rad - s.finger.neutral_rad, w.theta_true_rad - s.finger.neutral_rad,
+                      ideal_stiffness(s.finger, w.p_psi), v.p_psi, w.p_psi, s.problem.gamma)
+                .positive_work;
+    }
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(sd, 0.5, 0.1);
+  EXPECT_LT(std::fabs(mean), 0.15);
+  EXPECT_NEAR(r.total().positive_work, pw, 1e-9);
+  const TraceRow& end = r.trace.back();
+  const double tol = s.goal.tolerance_rad;
+  EXPECT_LE((end.theta_rad - s.goal.angles_rad).cwiseAbs().maxCoeff(), tol + 1e-12);  // the readings pass
+  // The same seed reads the same noise.
+  EXPECT_EQ(plan_mcts(s).trace.back().theta_rad, end.theta_rad);
 }
 
 }  // namespace

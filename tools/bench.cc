@@ -103,16 +103,23 @@ struct OracleRun {
 // Rows of runs against their oracles: both grasps, σ = 0.05, 0.10, 0.20, the stiffness estimate off
 // and on, o.seeds each; `run` gets the scenario with those set (plant.noise per_episode). ratio:
 // the mean cost / the oracle's mean, over the seeds both reached. Prints the table, returns it.
-Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const std::function<OracleRun(Scenario)>& run) {
-  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s %5s%s\n", "grasp", "sigma", "adapt", "reached", "oracle",
+// The estimators a per-episode row compares: none beyond the offset filter, the stiffness fit
+// (planner.adapt_stiffness), the stiffness posterior (planner.stiffness_posterior, issue 11).
+enum class Est { off, fit, posterior };
+const char* est_name(Est e) { return e == Est::off ? "off" : e == Est::fit ? "fit" : "post"; }
+
+Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const std::function<OracleRun(Scenario)>& run,
+                 const std::vector<double>& sigmas = {0.05, 0.10, 0.20}, double sensor_deg = 0) {
+  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s %5s%s\n", "grasp", "sigma", "belief", "reached", "oracle",
               "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.", "free", plan_time ? "    plan s" : "");
   Json rows = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
-    for (const double sigma : {0.05, 0.10, 0.20})
-      for (const bool adapt : {false, true}) {
+    for (const double sigma : sigmas)
+      for (const Est est : {Est::off, Est::fit, Est::posterior}) {
+        const bool adapt = est == Est::fit;
         char caption[112];
-        std::snprintf(caption, sizeof caption, "%s %s sigma=%.2f adapt=%d", what, grasp, sigma, adapt);
+        std::snprintf(caption, sizeof caption, "%s %s sigma=%.2f %s", what, grasp, sigma, est_name(est));
         Progress progress(caption, static_cast<size_t>(o.seeds));
         int reached = 0, oracle_reached = 0;
         std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev, free, plan;
@@ -121,6 +128,8 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
           s.finger.sigma = sigma;
           s.plant.noise = PlantNoise::per_episode;
           s.planner.adapt_stiffness = adapt;
+          s.planner.stiffness_posterior = est == Est::posterior;
+          s.plant.sensor_noise_deg = sensor_deg;
           s.planner.seed = static_cast<uint64_t>(seed);
           const OracleRun r = run(s);
           const bool ok = r.run.status == PlanStatus::reached, ref_ok = r.oracle.status == PlanStatus::reached;
@@ -143,9 +152,10 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
         if (plan_time) std::snprintf(pt, sizeof pt, " %9.4f", stat(plan).mean);
         const Stat sc = stat(cost), so = stat(oracle_cost);
         std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f %5.1f%s\n", grasp, sigma,
-                    adapt ? "on" : "off", rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
+                    est_name(est), rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
                     stat(rev).mean, stat(free).mean, pt);
-        rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"runs", o.seeds},
+        rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"estimator", est_name(est)},
+                        {"sensor_noise_deg", sensor_deg}, {"runs", o.seeds},
                         {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
                         {"positive_work_sd", sc.sd}, {"oracle_mean", so.mean}, {"oracle_sd", so.sd},
                         {"ratio_to_oracle", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
@@ -352,10 +362,16 @@ int run_bench(const BenchOptions& o) {
   // follows it with its estimator. The reference is the oracle: the exact optimum for that draw.
   std::printf("\nPer-episode stiffness error, Eq. 1 world (plan --plant-noise per_episode), %d seeds per row; "
               "oracle: the exact optimum knowing the draw\n", o.seeds);
-  js["per_episode"] = oracle_rows(o, "bench per-episode", true, [](const Scenario& s) {
+  auto eq1_run = [](const Scenario& s) {
     const PlanResult r = plan_mcts(s);
     return OracleRun{r, r.total().positive_work, r.steps(), plan_oracle(s)};
-  });
+  };
+  js["per_episode"] = oracle_rows(o, "bench per-episode", true, eq1_run);
+  // The same with a noisy joint-angle sensor (issue 11): costs on the true angles, the goal test on
+  // the readings; belief: off = the offset filter, fit = StiffnessFit, post = StiffnessPosterior.
+  std::printf("\nPer-episode stiffness error with joint-angle sensor noise 0.5 deg, Eq. 1 world, %d seeds per row\n",
+              o.seeds);
+  js["per_episode_sensor_noise"] = oracle_rows(o, "bench sensor noise", true, eq1_run, {0.05, 0.10}, 0.5);
 
   // The MuJoCo ground truth: each grasp's optimal plan executed open loop (every action run to
   // settled), 3 repetitions; medians of simulated seconds per wall second and wall time per action.

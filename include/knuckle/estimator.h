@@ -35,9 +35,12 @@ class NominalModel final : public Estimator {
   bool corrects() const override { return false; }
 };
 
-// The estimator the planner settings ask for: planner.adapt_stiffness → StiffnessFit, else
-// planner.offset_drift_deg > 0 → OffsetFilter, else NominalModel. `nominal` is the finger the
-// estimate is relative to; `sigma` the measurement noise the filter assumes (fraction of K).
-std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerParams& nominal, double sigma);
+// The estimator the planner settings ask for: planner.stiffness_posterior → StiffnessPosterior
+// (prior σ `prior_sigma`, the sensor's `sensor_noise_deg`), else planner.adapt_stiffness →
+// StiffnessFit, else planner.offset_drift_deg > 0 → OffsetFilter, else NominalModel. `nominal` is
+// the finger the estimate is relative to; `sigma` the measurement noise the filter assumes
+// (fraction of K).
+std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerParams& nominal, double sigma,
+                                          double prior_sigma = 0, double sensor_noise_deg = 0);
 
 }  // namespace knuckle

@@ -37,6 +37,10 @@ struct Sensed {
   // The stiffness Eq. 2 charges this step with (N·mm/rad): the quasi-static world's drawn K, the
   // MuJoCo world's map K(P) (what the knuckle is calibrated to; the plant's error is unseen).
   Eigen::Vector3d k_cost_nmm_per_rad = Eigen::Vector3d::Zero();
+  // With sensor noise, theta_rad is the reading and this the true angle (costs are charged on it).
+  Eigen::Vector3d theta_true_rad = Eigen::Vector3d::Zero();
+  bool noisy = false;
+  const Eigen::Vector3d& true_theta() const { return noisy ? theta_true_rad : theta_rad; }
 };
 
 // What really executes an action. Its own randomness is its own (seeded) stream.
@@ -77,6 +81,23 @@ class QuasiStaticWorld final : public World {
   FingerProblem problem_;  // per action: the truth; per episode: the finger as it is, no noise
   Rng rng_;
   FingerState state_;
+};
+
+// A world read through a noisy joint-angle sensor (plant.sensor_noise_deg): every reading is the
+// inner world's angle plus N(0, σ²) per joint, from its own seeded stream; the truth rides along.
+class NoisySensorWorld final : public World {
+ public:
+  NoisySensorWorld(World& inner, double sigma_deg, uint64_t seed);
+  Sensed start() override { return read(inner_.start()); }
+  Sensed execute(const Controls& c) override { return read(inner_.execute(c)); }
+  const FingerParams& finger() const override { return inner_.finger(); }
+  const char* name() const override { return inner_.name(); }
+
+ private:
+  Sensed read(Sensed s);
+  World& inner_;
+  double sigma_rad_;
+  Rng rng_;
 };
 
 // Chooses the action for one step.

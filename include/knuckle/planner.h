@@ -24,7 +24,8 @@ struct TraceRow {
   int action = -1;  // −1 for the start row
   Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
   double t_n = 0;
-  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();       // observed (settled)
+  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();       // observed (settled; a sensor's reading)
+  Eigen::Vector3d theta_true_rad = Eigen::Vector3d::Zero();  // the true angles (= theta_rad without sensor noise)
   Eigen::Vector3d theta_pred_rad = Eigen::Vector3d::Zero();  // the planner's model before the step
   StepCost cost;        // of this step, Eq. 2 on the observed angles
   StepCost cumulative;  // up to and including this step
@@ -69,7 +70,8 @@ std::string unreachable_reason(const FingerProblem& prob);
 // the planner does not know: it plans on belief.sigma (else 0) and follows the bias with the
 // estimator of planner.offset_drift_deg / adapt_stiffness, as an episode does.
 PlanResult plan_mcts(const Scenario& s);
+// sensor_noise_deg: the world is read through a noisy sensor (NoisySensorWorld, streams::kSensor).
 PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& planner,
-                     PlantNoise noise = PlantNoise::per_action);
+                     PlantNoise noise = PlantNoise::per_action, double sensor_noise_deg = 0);
 
 }  // namespace knuckle

@@ -71,6 +71,9 @@ struct PlannerParams {
   // adapt_stiffness picks the StiffnessFit, Eq. 1 solved for K.
   double offset_drift_deg = 0.2;
   bool adapt_stiffness = false;
+  // stiffness_posterior picks the StiffnessPosterior (issue 11): a Bayesian belief over each
+  // knuckle's factor, its prior the scenario's finger.sigma; the planner plans on its mean.
+  bool stiffness_posterior = false;
   double cutoff_s = 100.0;       // the paper's overall cut-off, wall seconds
   uint64_t seed = 1;
 };
@@ -101,6 +104,10 @@ struct PlantParams {
   // the control sets the fill pressure at the rest angle, and flexion squeezes the bulb.
   double stiffening_at_90deg = 0;     // fraction by which K has risen at 90° of deflection
   double sealed_psi_per_deg = 0;      // psi of pressure rise per degree of flexion; 0: pump-held (Eq. 1)
+  // Joint-angle sensor (encoder) noise, degrees (issue 11): every reading the planner gets is the
+  // true angle plus N(0, this²), drawn from its own stream. Costs are charged on the true angles,
+  // the goal test on the readings. Here for the MuJoCo world and the quasi-static one alike.
+  double sensor_noise_deg = 0;
 };
 
 // The paper's gripper (issue 6): two fingers on a palm, an object on a table.

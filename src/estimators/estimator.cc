@@ -2,6 +2,7 @@
 
 #include "knuckle/estimators/offset_filter.h"
 #include "knuckle/estimators/stiffness_fit.h"
+#include "knuckle/estimators/stiffness_posterior.h"
 
 namespace knuckle {
 
@@ -12,7 +13,9 @@ Belief Estimator::corrected(const Belief& nominal) const {
   return b;
 }
 
-std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerParams& nominal, double sigma) {
+std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerParams& nominal, double sigma,
+                                          double prior_sigma, double sensor_noise_deg) {
+  if (p.stiffness_posterior) return std::make_unique<StiffnessPosterior>(nominal, prior_sigma, sensor_noise_deg, p.offset_drift_deg);
   if (p.adapt_stiffness) return std::make_unique<StiffnessFit>(nominal);
   if (p.offset_drift_deg > 0) return std::make_unique<OffsetFilter>(nominal, p.offset_drift_deg, sigma);
   return std::make_unique<NominalModel>();

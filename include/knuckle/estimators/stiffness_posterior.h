@@ -1,0 +1,42 @@
+// A belief over each knuckle's stiffness (issue 11): per joint, the posterior over its factor f
+// (K = K0 f (1 + α P)) given every reading so far, on a grid of factors, with the angle offset b
+// (what Eq. 1 leaves out: gravity) integrated out exactly for each grid point.
+//
+// Per joint j and reading k: y_k = Δθ_k = b + x_k / f + ε_k, x_k = r T / K(P) the ideal deflection,
+// ε_k ~ N(0, σ_y²) with σ_y the sensor's noise (floored at kFloorDeg: Eq. 1 is never exact), b a
+// random walk (drift `drift_deg` a step, prior N(0, (5°)²)). Given f this is linear and Gaussian, so
+// each grid point carries a scalar Kalman filter on b and its predictive likelihood reweights the
+// point: a Rao-Blackwellised grid filter, exact for the model up to the grid. The prior over f is the
+// plant's: N(1, σ²), floored at 0.05, on 1 ± 5σ (401 points). σ = 0 leaves f = 1.
+//
+// The planner plans on the posterior mean (certainty equivalence: the error is a bias, not redrawn).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "knuckle/estimator.h"
+
+namespace knuckle {
+
+class StiffnessPosterior final : public Estimator {
+ public:
+  static constexpr double kFloorDeg = 0.05;
+  static constexpr int kGrid = 401;
+  StiffnessPosterior(const FingerParams& nominal, double prior_sigma, double sensor_noise_deg, double drift_deg = 0.2);
+  void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) override;
+  Eigen::Vector3d offset_rad() const override { return offset_; }
+  Eigen::Vector3d stiffness_factor() const override { return mean_; }
+  // The posterior's standard deviation of each factor.
+  const Eigen::Vector3d& factor_sd() const { return sd_; }
+
+ private:
+  void summarise();
+  FingerParams f_;
+  double var_y_, drift_var_;
+  std::vector<double> grid_;                  // factor values
+  std::array<std::vector<double>, 3> logw_, m_, p_;  // per joint and grid point: log weight, b's mean, b's variance
+  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero(), mean_ = Eigen::Vector3d::Ones(), sd_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace knuckle

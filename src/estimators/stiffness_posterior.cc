@@ -1,0 +1,72 @@
+#include "knuckle/estimators/stiffness_posterior.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "knuckle/quasi_static.h"
+#include "knuckle/stiffness.h"
+
+namespace knuckle {
+namespace {
+constexpr double kDeg = M_PI / 180;
+constexpr double kFactorFloor = 0.05;  // the plant's floor on a drawn factor (stiffness.h)
+constexpr double kOffsetPriorDeg = 5;
+}  // namespace
+
+StiffnessPosterior::StiffnessPosterior(const FingerParams& nominal, double prior_sigma, double sensor_noise_deg,
+                                       double drift_deg)
+    : f_(nominal) {
+  const double sy = std::max(sensor_noise_deg, kFloorDeg) * kDeg;
+  var_y_ = sy * sy;
+  drift_var_ = drift_deg * kDeg * drift_deg * kDeg;
+  if (prior_sigma > 0) {
+    const double lo = std::max(kFactorFloor, 1 - 5 * prior_sigma), hi = 1 + 5 * prior_sigma;
+    for (int i = 0; i < kGrid; ++i) grid_.push_back(lo + (hi - lo) * i / (kGrid - 1));
+  } else {
+    grid_.push_back(1.0);
+  }
+  for (int j = 0; j < 3; ++j) {
+    logw_[j].resize(grid_.size());
+    for (size_t i = 0; i < grid_.size(); ++i) {
+      const double z = prior_sigma > 0 ? (grid_[i] - 1) / prior_sigma : 0;
+      logw_[j][i] = -0.5 * z * z;
+    }
+    m_[j].assign(grid_.size(), 0.0);
+    p_[j].assign(grid_.size(), kOffsetPriorDeg * kDeg * kOffsetPriorDeg * kDeg);
+  }
+  summarise();
+}
+
+void StiffnessPosterior::observe(const Eigen::Vector3d& p, double t, const Eigen::Vector3d& theta, bool first) {
+  const Eigen::Vector3d x = deflection(ideal_stiffness(f_, p), f_.moment_arm_mm, t);
+  const Eigen::Vector3d y = theta - f_.neutral_rad;
+  for (int j = 0; j < 3; ++j)
+    for (size_t i = 0; i < grid_.size(); ++i) {
+      double& m = m_[j][i];
+      double& v = p_[j][i];
+      if (!first) v += drift_var_;  // b drifts between steps
+      const double s = v + var_y_, r = y[j] - m - x[j] / grid_[i];
+      logw_[j][i] += -0.5 * (r * r / s + std::log(s));
+      const double gain = v / s;  // the Kalman update of b given this f
+      m += gain * r;
+      v *= 1 - gain;
+    }
+  summarise();
+}
+
+void StiffnessPosterior::summarise() {
+  for (int j = 0; j < 3; ++j) {
+    const double top = *std::max_element(logw_[j].begin(), logw_[j].end());
+    double w = 0, fm = 0, f2 = 0, bm = 0;
+    for (size_t i = 0; i < grid_.size(); ++i) {
+      logw_[j][i] -= top;  // keeps the weights finite however many readings
+      const double wi = std::exp(logw_[j][i]);
+      w += wi, fm += wi * grid_[i], f2 += wi * grid_[i] * grid_[i], bm += wi * m_[j][i];
+    }
+    mean_[j] = fm / w;
+    sd_[j] = std::sqrt(std::max(0.0, f2 / w - mean_[j] * mean_[j]));
+    offset_[j] = bm / w;
+  }
+}
+
+}  // namespace knuckle
