@@ -33,6 +33,7 @@ planner:
   seed: 1
   offset_drift_deg: 0.2          # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step
   adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
+  stiffness_posterior: false     # closed loop: a Bayesian belief over each knuckle's stiffness (prior: finger.sigma)
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   model: finger.xml              # relative to this file; finger_spatial.xml routes the tendon over pulleys
   gravity: true                  # along -z; the finger's plane is vertical, its zero pose horizontal
@@ -44,6 +45,7 @@ plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   medium: water                  # the paper's finger works underwater (air: the dry variant)
   stiffening_at_90deg: 0         # knuckle beyond Eq. 1: K rises by this fraction at 90° of deflection
   sealed_psi_per_deg: 0          # a sealed knuckle's pressure rise per degree of flexion (0: pump-held)
+  sensor_noise_deg: 0            # joint-angle encoder noise (sd); costs on the true angles, the goal on the readings
 render:                          # how episodes are drawn (flags of knuckle render override these)
   width: 1280
   height: 720

@@ -128,7 +128,7 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
   expect_bad(cli("plan " + g), g, "plant.stiffening_at_90deg", "expected a fractional stiffness rise in [0, 2]");
   const std::string h = variant("  sealed_psi_per_deg:", "  sealed_psi_per_deg: 1");
   expect_bad(cli("plan " + h), h, "plant.sealed_psi_per_deg", "expected a pressure rise in [0, 0.1] psi/deg");
-  const std::string k = variant("  sealed_psi_per_deg:", "  sealed_psi_per_deg: 0\n  sensor_noise_deg: -0.5");
+  const std::string k = variant("  sensor_noise_deg:", "  sensor_noise_deg: -0.5");
   expect_bad(cli("plan " + k), k, "plant.sensor_noise_deg", "expected an encoder noise (standard deviation) in [0, 10] deg");
 }
 

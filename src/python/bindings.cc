@@ -199,14 +199,20 @@ class Env {
     if (seed) s_.planner.seed = *seed;
     else if (world_) ++s_.planner.seed;
     world_.reset();
+    inner_.reset();
     plant_.reset();
     if (mujoco_) {
       plant_ = std::make_unique<Plant>(plant_world(s_));
-      world_ = std::make_unique<MujocoWorld>(*plant_, s_.finger);
+      inner_ = std::make_unique<MujocoWorld>(*plant_, s_.finger);
     } else {
-      world_ = std::make_unique<QuasiStaticWorld>(nominal_belief(s_), Rng::derive(s_.planner.seed, streams::kQuasiStaticWorld),
+      inner_ = std::make_unique<QuasiStaticWorld>(nominal_belief(s_), Rng::derive(s_.planner.seed, streams::kQuasiStaticWorld),
                                                   s_.plant.noise);
     }
+    if (s_.plant.sensor_noise_deg > 0)  // read through the noisy encoder, as plan and episode do
+      world_ = std::make_unique<NoisySensorWorld>(*inner_, s_.plant.sensor_noise_deg,
+                                                  Rng::derive(s_.planner.seed, streams::kSensor));
+    else
+      world_ = std::move(inner_);
     rows_.clear();
     trace_ = Columns{};
     rows_.push_back(start_world(*world_, *nominal_, ls_));
@@ -282,6 +288,7 @@ class Env {
   bool mujoco_;
   std::unique_ptr<FingerProblem> nominal_;
   std::unique_ptr<Plant> plant_;
+  std::unique_ptr<World> inner_;  // the world itself when read through a noisy sensor (world_)
   std::unique_ptr<World> world_;
   LoopState ls_;
   std::vector<TraceRow> rows_;

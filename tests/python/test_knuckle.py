@@ -160,6 +160,20 @@ def test_environment_on_eq1_with_a_per_episode_error_replays_the_cli_plan():
     assert -total == pytest.approx(float(rows[-1]["cum_positive_work_nmm"]), abs=1e-6)
 
 
+def test_environment_reads_through_the_sensor_noise_and_charges_the_true_angles():
+    # plant.sensor_noise_deg (issue 11): the environment reads the world as knuckle plan does.
+    summary, rows = cli_run("plan", PINCH, "--seed", "5", "--set", "plant.sensor_noise_deg=0.5")
+    actions = [knuckle.action_names.index(w["action"]) for w in rows[1:]]
+    env = knuckle.FingerEnv(knuckle.load_scenario(PINCH, {"plant.sensor_noise_deg": 0.5}))
+    obs, total, terminated, info = replay(env, 5, actions)
+    assert terminated == (summary["status"] == "reached")
+    assert -total == pytest.approx(float(rows[-1]["cum_positive_work_nmm"]), abs=1e-6)
+    # The readings are not the noise-free Eq. 1 angles the same controls give.
+    clean = knuckle.FingerEnv(PINCH)
+    obs_clean, _, _, _ = replay(clean, 5, actions)
+    assert not np.allclose(obs, obs_clean)
+
+
 def test_environment_on_mujoco_replays_the_cli_episode_with_its_costs():
     summary, rows = cli_run("episode", PINCH, "--seed", "2", "--iters", "40", "--set", "plant.noise=per_episode",
                             "--sigma", "0.1")

@@ -4,7 +4,7 @@
 //
 // Per joint j and reading k: y_k = Δθ_k = b + x_k / f + ε_k, x_k = r T / K(P) the ideal deflection,
 // ε_k ~ N(0, σ_y²) with σ_y the sensor's noise (floored at kFloorDeg: Eq. 1 is never exact), b a
-// random walk (drift `drift_deg` a step, prior N(0, (5°)²)). Given f this is linear and Gaussian, so
+// random walk (drift `drift_deg` a step, at most kMaxDriftDeg from make_estimator; prior N(0, (5°)²)). Given f this is linear and Gaussian, so
 // each grid point carries a scalar Kalman filter on b and its predictive likelihood reweights the
 // point: a Rao-Blackwellised grid filter, exact for the model up to the grid. The prior over f is the
 // plant's: N(1, σ²), floored at 0.05, on 1 ± 5σ (401 points). σ = 0 leaves f = 1.
@@ -23,6 +23,7 @@ class StiffnessPosterior final : public Estimator {
  public:
   static constexpr double kFloorDeg = 0.05;
   static constexpr int kGrid = 401;
+  static constexpr double kMaxDriftDeg = 0.05;  // make_estimator caps planner.offset_drift_deg at this
   StiffnessPosterior(const FingerParams& nominal, double prior_sigma, double sensor_noise_deg, double drift_deg = 0.2);
   void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) override;
   Eigen::Vector3d offset_rad() const override { return offset_; }
