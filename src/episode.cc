@@ -47,7 +47,10 @@ EpisodeResult run_episode(const Scenario& s) {
   World& world = s.plant.sensor_noise_deg > 0 ? static_cast<World&>(sensed) : mujoco;
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
   const std::unique_ptr<Estimator> estimator =
-      make_estimator(s.planner, s.finger, believed.finger.sigma, s.finger.sigma, s.plant.sensor_noise_deg);
+      // Per action the plant redraws the stiffness every step: no fixed factor for a posterior to
+      // learn, so its prior is σ = 0 there (f stays 1; it follows the offset).
+      make_estimator(s.planner, s.finger, believed.finger.sigma,
+                     s.plant.noise == PlantNoise::per_episode ? s.finger.sigma : 0.0, s.plant.sensor_noise_deg);
   MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false);  // the belief moves
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;
@@ -133,7 +136,7 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
                 r.total().eq2, r.total().positive_work, r.planning_s, r.iterations, r.wall_s, r.sim_s, f.p_psi[0],
                 f.p_psi[1], f.p_psi[2], f.t_n, f.theta_rad[0] * d, f.theta_rad[1] * d,
                 f.theta_rad[2] * d, s.goal.angles_rad[0] * d, s.goal.angles_rad[1] * d, s.goal.angles_rad[2] * d);
-  if (s.plant.sensor_noise_deg > 0) {  // the readings above; what the finger really did
+  if (f.theta_true_rad != f.theta_rad) {  // the readings above (a noisy sensor); what the finger really did
     char t[160];
     std::snprintf(t, sizeof t, "true theta       %.2f, %.2f, %.2f deg (the sensor's noise %.3g deg)\n",
                   f.theta_true_rad[0] * d, f.theta_true_rad[1] * d, f.theta_true_rad[2] * d, s.plant.sensor_noise_deg);

@@ -178,7 +178,7 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
   // so, instead of dithering to the step cap, when the finger stands on a goal point of the
   // nominal model (so the estimate is measured at the goal pose itself) and the corrected model has
   // no goal on the lattice, for this many steps in a row. Only when the belief has no noise: under
-  // noise a lucky draw can still pass the goal test, and the step cap decides.
+  // noise (or a noisy sensor) a lucky draw can still pass the goal test, and the step cap decides.
   constexpr int kUnreachableSteps = 3;
   int without_goal = 0;
   for (int step = 0;; ++step) {
@@ -200,7 +200,8 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     // the nominal one (the correction is an estimate, the nominal verdict said reachable).
     const Belief believed = estimator.corrected(nominal_belief);
     const FingerProblem corrected(believed);
-    const bool judged = believed.finger.sigma == 0 && nominal.ideal_is_goal(ls.controls.p_idx, ls.controls.t_idx);
+    const bool judged = believed.finger.sigma == 0 && !world.noisy() &&
+                        nominal.ideal_is_goal(ls.controls.p_idx, ls.controls.t_idx);
     without_goal = judged && !corrected.target().exists ? without_goal + 1 : 0;
     if (without_goal >= kUnreachableSteps) {
       const Eigen::Vector3d b = estimator.offset_rad() * (180 / M_PI);

@@ -155,16 +155,22 @@ const char* sweep_kind(const SweepOptions& o) { return o.shards > 1 ? "shard of 
 // Returns "" or why the plots were not drawn.
 std::string draw_plots(const OutputFolder& out, const SweepOptions& o, bool goal_poses) {
   if (o.plot_script.empty()) return "";
+  std::string error;
   try {
-    // Fig. 5 is a rendering of the MJCF model in the two goal poses (OSMesa), whatever the world.
-    if (goal_poses)
-      render_goal_poses({load_scenario(o.models_dir + "/pinch.yaml"), load_scenario(o.models_dir + "/wrap.yaml")},
-                      out.path() + "/fig5.png", 640, 480);
     const ChildStatus st = run_child({o.python, o.plot_script, out.path()});
-    return st.ok() ? "" : o.python + " " + o.plot_script + ": " + st.describe();
+    if (!st.ok()) error = o.python + " " + o.plot_script + ": " + st.describe();
   } catch (const std::exception& e) {
-    return e.what();
+    error = e.what();
   }
+  // Fig. 5 is a rendering of the MJCF model in the two goal poses (OSMesa), whatever the world; a
+  // failed render does not cost the plots.
+  if (goal_poses) try {
+      render_goal_poses({load_scenario(o.models_dir + "/pinch.yaml"), load_scenario(o.models_dir + "/wrap.yaml")},
+                        out.path() + "/fig5.png", 640, 480);
+    } catch (const std::exception& e) {
+      error += (error.empty() ? "" : "; ") + std::string("Fig. 5: ") + e.what();
+    }
+  return error;
 }
 
 // Commits the folder (the tables are complete either way), then reports a plot that failed.
@@ -193,6 +199,7 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
   struct Row {
     std::string grasp, variant, status;
     double cost = NAN, eq2 = NAN, plan_cost = NAN, worst_deg = 0;
+    bool plan_reached = false;
     int steps = 0;
   };
   std::vector<Row> rows;
@@ -210,7 +217,9 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
     r.eq2 = e.total().eq2;
     for (const EpisodeRow& w : e.rows)  // the settled angles against plain Eq. 1 at the same controls
       r.worst_deg = std::max(r.worst_deg, (w.theta_rad - w.theta_eq1_rad).cwiseAbs().maxCoeff() * 180 / M_PI);
-    r.plan_cost = plan_mcts(s).total().positive_work;
+    const PlanResult plan = plan_mcts(s);
+    r.plan_cost = plan.total().positive_work;
+    r.plan_reached = plan.status == PlanStatus::reached;
   });
   std::ostringstream csv, md;
   csv << "grasp,variant,status,steps,cost_positive_work_nmm,cost_eq2_nmm,quasi_static_plan_nmm,ratio,"
@@ -218,7 +227,7 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
   md << "| grasp | plant | closed loop | steps | cost, positive work (N·mm) | cost, Eq. 2 (N·mm) | Eq. 1 plan (N·mm) | "
         "ratio | largest settled angle − Eq. 1's (deg) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
-    const double ratio = r.status == "reached" ? r.cost / r.plan_cost : NAN;
+    const double ratio = r.status == "reached" && r.plan_reached ? r.cost / r.plan_cost : NAN;
     csv << r.grasp << ',' << r.variant << ',' << r.status << ',' << r.steps << ',' << f2(r.cost, 4) << ','
         << f2(r.eq2, 4) << ',' << f2(r.plan_cost, 4) << ',' << f2(ratio, 4) << ',' << f2(r.worst_deg, 3) << "\n";
     md << "| " << r.grasp << " | " << r.variant << " | " << r.status << " | " << r.steps << " | " << f2(r.cost, 1)

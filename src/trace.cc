@@ -96,7 +96,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 r.total().positive_work, r.planning_s, r.iterations,
                 r.method == "mcts" ? "iterations" : r.method == "lattice-mdp" ? "policy iterations" : "states settled", tree.c_str(), f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
                 deg3(f.theta_rad).c_str());
-  if (s.plant.sensor_noise_deg > 0)  // the readings above; what the finger really did
+  if (f.theta_true_rad != f.theta_rad)  // the readings above (a noisy sensor); what the finger really did
     return std::string(b) + "true theta       " + deg3(f.theta_true_rad) + " deg (the sensor's noise " +
            std::to_string(s.plant.sensor_noise_deg).substr(0, 5) + " deg)\n";
   return b;

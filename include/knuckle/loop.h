@@ -52,6 +52,9 @@ class World {
   // The finger as calibrated: costs are deflections from its neutral pose.
   virtual const FingerParams& finger() const = 0;
   virtual const char* name() const = 0;  // for messages: "MuJoCo", "Eq. 1"
+  // Its readings are noisy (a sensor's noise): a goal point's reading can still pass, so the loop
+  // gives no "unreachable in the plant" verdict.
+  virtual bool noisy() const { return false; }
 };
 
 // The per-episode stiffness error of the quasi-static world seeded `seed`: each knuckle's factor
@@ -92,6 +95,7 @@ class NoisySensorWorld final : public World {
   Sensed execute(const Controls& c) override { return read(inner_.execute(c)); }
   const FingerParams& finger() const override { return inner_.finger(); }
   const char* name() const override { return inner_.name(); }
+  bool noisy() const override { return sigma_rad_ > 0; }
 
  private:
   Sensed read(Sensed s);

@@ -269,7 +269,7 @@ class Env {
       const std::vector<double> st = plant_->state();
       f.qpos.assign(st.begin() + 1, st.begin() + 1 + renderer_->nq());
     } else {
-      f.qpos = {ls_.seen.theta_rad[0], ls_.seen.theta_rad[1], ls_.seen.theta_rad[2]};
+      f.qpos = {ls_.seen.true_theta()[0], ls_.seen.true_theta()[1], ls_.seen.true_theta()[2]};
     }
     f.goal_rad = s_.goal.angles_rad;
     f.predicted_rad = last().theta_pred_rad;
