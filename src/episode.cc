@@ -43,8 +43,7 @@ EpisodeResult run_episode(const Scenario& s) {
   Plant plant(plant_world(s));
   r.plant_factor = plant.stiffness_factor();
   MujocoWorld mujoco(plant, s.finger);
-  NoisySensorWorld sensed(mujoco, s.plant.sensor_noise_deg, Rng::derive(s.planner.seed, streams::kSensor));
-  World& world = s.plant.sensor_noise_deg > 0 ? static_cast<World&>(sensed) : mujoco;
+  NoisySensorWorld world(mujoco, s.plant.sensor_noise_deg, Rng::derive(s.planner.seed, streams::kSensor));
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
   const std::unique_ptr<Estimator> estimator =
       // Per action the plant redraws the stiffness every step: no fixed factor for a posterior to

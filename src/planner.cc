@@ -73,8 +73,7 @@ PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerPar
   // error is a bias: the estimator the planner settings pick follows it (as in an episode), and
   // the tree is planted afresh on each corrected belief.
   QuasiStaticWorld eq1(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld), noise);
-  NoisySensorWorld sensed(eq1, sensor_noise_deg, Rng::derive(pl.seed, streams::kSensor));
-  World& world = sensor_noise_deg > 0 ? static_cast<World&>(sensed) : eq1;
+  NoisySensorWorld world(eq1, sensor_noise_deg, Rng::derive(pl.seed, streams::kSensor));
   // Per episode the prior of a stiffness posterior is the finger's σ (the world's), whatever the
   // planner's belief assumes for its transitions.
   const std::unique_ptr<Estimator> estimator =

@@ -320,7 +320,7 @@ void Plant::step() {
   // the applied forces below are those of the present state (no one-step lag).
   mj_step1(m_, d_);
   mju_zero(d_->qfrc_applied, m_->nv);
-  add_applied_forces(d_->qfrc_applied, true, true);
+  add_applied_forces(d_->qfrc_applied, true, knuckle_beyond_eq1_);
   mj_step2(m_, d_);
 }
 

@@ -198,8 +198,7 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
   };
   struct Row {
     std::string grasp, variant, status;
-    double cost = NAN, eq2 = NAN, plan_cost = NAN, worst_deg = 0;
-    bool plan_reached = false;
+    double cost = NAN, eq2 = NAN, worst_deg = 0;
     int steps = 0;
   };
   std::vector<Row> rows;
@@ -217,21 +216,23 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
     r.eq2 = e.total().eq2;
     for (const EpisodeRow& w : e.rows)  // the settled angles against plain Eq. 1 at the same controls
       r.worst_deg = std::max(r.worst_deg, (w.theta_rad - w.theta_eq1_rad).cwiseAbs().maxCoeff() * 180 / M_PI);
-    const PlanResult plan = plan_mcts(s);
-    r.plan_cost = plan.total().positive_work;
-    r.plan_reached = plan.status == PlanStatus::reached;
   });
+  // The Eq. 1 plan does not depend on the plant: once per grasp.
+  std::map<std::string, PlanResult> plans;
+  for (const char* g : {"pinch", "wrap"}) plans[g] = plan_mcts(load_scenario(o.models_dir + "/" + g + ".yaml"));
   std::ostringstream csv, md;
   csv << "grasp,variant,status,steps,cost_positive_work_nmm,cost_eq2_nmm,quasi_static_plan_nmm,ratio,"
          "max_angle_error_deg\n";
   md << "| grasp | plant | closed loop | steps | cost, positive work (N·mm) | cost, Eq. 2 (N·mm) | Eq. 1 plan (N·mm) | "
         "ratio | largest settled angle − Eq. 1's (deg) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
-    const double ratio = r.status == "reached" && r.plan_reached ? r.cost / r.plan_cost : NAN;
+    const PlanResult& plan = plans.at(r.grasp);
+    const double plan_cost = plan.total().positive_work;
+    const double ratio = r.status == "reached" && plan.status == PlanStatus::reached ? r.cost / plan_cost : NAN;
     csv << r.grasp << ',' << r.variant << ',' << r.status << ',' << r.steps << ',' << f2(r.cost, 4) << ','
-        << f2(r.eq2, 4) << ',' << f2(r.plan_cost, 4) << ',' << f2(ratio, 4) << ',' << f2(r.worst_deg, 3) << "\n";
+        << f2(r.eq2, 4) << ',' << f2(plan_cost, 4) << ',' << f2(ratio, 4) << ',' << f2(r.worst_deg, 3) << "\n";
     md << "| " << r.grasp << " | " << r.variant << " | " << r.status << " | " << r.steps << " | " << f2(r.cost, 1)
-       << " | " << f2(r.eq2, 1) << " | " << f2(r.plan_cost, 1) << " | " << f2(ratio, 3) << " | " << f2(r.worst_deg, 2)
+       << " | " << f2(r.eq2, 1) << " | " << f2(plan_cost, 1) << " | " << f2(ratio, 3) << " | " << f2(r.worst_deg, 2)
        << " |\n";
   }
   return {{"plant_variants.csv", csv.str()}, {"plant_variants.md", md.str()}};

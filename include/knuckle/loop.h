@@ -88,6 +88,7 @@ class QuasiStaticWorld final : public World {
 
 // A world read through a noisy joint-angle sensor (plant.sensor_noise_deg): every reading is the
 // inner world's angle plus N(0, σ²) per joint, from its own seeded stream; the truth rides along.
+// At σ = 0 it is the inner world exactly (nothing drawn), so every run goes through one.
 class NoisySensorWorld final : public World {
  public:
   NoisySensorWorld(World& inner, double sigma_deg, uint64_t seed);

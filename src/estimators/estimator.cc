@@ -17,11 +17,12 @@ Belief Estimator::corrected(const Belief& nominal) const {
 
 std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerParams& nominal, double sigma,
                                           double prior_sigma, double sensor_noise_deg) {
-  if (p.stiffness_posterior) // The posterior's offset drifts at most 0.05° a step: with the stiffness in its model, the
-  // offset is only what is left (gravity's remainder). At the offset filter's 0.2° it absorbed the
+  // The posterior's offset drifts at most 0.05° a step: with the stiffness in its model, the offset
+  // is only what is left (gravity's remainder). At the offset filter's 0.2° it absorbed the
   // stiffness instead, and one gravity-off pinch in ten at σ = 0.05 cycled P2 to the step cap.
-  return std::make_unique<StiffnessPosterior>(nominal, prior_sigma, sensor_noise_deg,
-                                              std::min(p.offset_drift_deg, StiffnessPosterior::kMaxDriftDeg));
+  if (p.stiffness_posterior)
+    return std::make_unique<StiffnessPosterior>(nominal, prior_sigma, sensor_noise_deg,
+                                                std::min(p.offset_drift_deg, StiffnessPosterior::kMaxDriftDeg));
   if (p.adapt_stiffness) return std::make_unique<StiffnessFit>(nominal);
   if (p.offset_drift_deg > 0) return std::make_unique<OffsetFilter>(nominal, p.offset_drift_deg, sigma);
   return std::make_unique<NominalModel>();

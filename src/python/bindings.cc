@@ -208,11 +208,8 @@ class Env {
       inner_ = std::make_unique<QuasiStaticWorld>(nominal_belief(s_), Rng::derive(s_.planner.seed, streams::kQuasiStaticWorld),
                                                   s_.plant.noise);
     }
-    if (s_.plant.sensor_noise_deg > 0)  // read through the noisy encoder, as plan and episode do
-      world_ = std::make_unique<NoisySensorWorld>(*inner_, s_.plant.sensor_noise_deg,
-                                                  Rng::derive(s_.planner.seed, streams::kSensor));
-    else
-      world_ = std::move(inner_);
+    // Read through the (possibly noisy) encoder, as plan and episode do.
+    world_ = std::make_unique<NoisySensorWorld>(*inner_, s_.plant.sensor_noise_deg, Rng::derive(s_.planner.seed, streams::kSensor));
     rows_.clear();
     trace_ = Columns{};
     rows_.push_back(start_world(*world_, *nominal_, ls_));
@@ -288,7 +285,7 @@ class Env {
   bool mujoco_;
   std::unique_ptr<FingerProblem> nominal_;
   std::unique_ptr<Plant> plant_;
-  std::unique_ptr<World> inner_;  // the world itself when read through a noisy sensor (world_)
+  std::unique_ptr<World> inner_;  // the world itself, read through the sensor world_
   std::unique_ptr<World> world_;
   LoopState ls_;
   std::vector<TraceRow> rows_;
