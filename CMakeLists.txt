@@ -55,6 +55,7 @@ add_library(knuckle_core STATIC
   src/run_folder.cc
   src/trials.cc
   src/quasi_static.cc
+  src/contact_model.cc
   src/finger_problem.cc
   src/planner.cc
   src/lattice_search.cc

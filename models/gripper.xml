@@ -6,8 +6,11 @@
      finger is the single finger: without an object both reach finger.xml's angles (tested). The
      left finger is finger.xml turned 180° about z.
      The plant writes from the scenario: the gap between the finger bases (body_pos of left_base and
-     right_base), the object (which of ball/can is used, its size and mass), the palm's height.
-     Contact (docs/DESIGN.md §3, what held objects in 2.2.2): elliptic cones, impratio 10, condim 4.
+     right_base), the object (which of ball/can/box is used, its size, mass and offset, the friction
+     of links and object), the palm's height.
+     Contact (docs/DESIGN.md §3, what held objects in 2.2.2): elliptic cones, impratio 10, condim 4;
+     the objects' contacts stiffer than the default (solref 0.004 s, issue 12: at 0.02 s a light link
+     sank 1.6 mm into the object). Each link has a touch sensor on an invisible site.
      Collision bits: links contype 2 / conaffinity 0 (never each other, never the palm), objects
      contype 1 / conaffinity 2|1 (the links and the table), table 1/1, palm none.
 -->
@@ -24,8 +27,14 @@
       <geom type="capsule" density="1100" contype="2" conaffinity="0" condim="4" friction="1 0.005 0.0001"
             rgba="0.93 0.78 0.62 1" fluidshape="ellipsoid"/>
     </default>
+    <!-- A touch sensor's volume: the link's capsule grown by 2 mm (a contact point lies half-way into
+         the penetration, inside it). Invisible. -->
+    <default class="touch">
+      <site type="capsule" rgba="0 0 0 0" group="4"/>
+    </default>
     <default class="object">
-      <geom contype="1" conaffinity="3" condim="4" friction="1 0.005 0.0001" density="100" rgba="0.85 0.35 0.2 1" fluidshape="ellipsoid"/>
+      <geom contype="1" conaffinity="3" condim="4" friction="1 0.005 0.0001" density="100" rgba="0.85 0.35 0.2 1" fluidshape="ellipsoid"
+            solref="0.004 1" priority="1"/>
     </default>
   </default>
   <asset>
@@ -46,12 +55,15 @@
         <body name="left_proximal">
           <joint name="left_proximal" range="-20 120"/>
           <geom name="left_proximal" class="link" fromto="0 0 0 0.05 0 0" size="0.008"/>
+          <site name="left_proximal_touch" class="touch" fromto="0 0 0 0.05 0 0" size="0.010"/>
           <body name="left_middle" pos="0.05 0 0">
             <joint name="left_middle" range="-20 115"/>
             <geom name="left_middle" class="link" fromto="0 0 0 0.035 0 0" size="0.007"/>
+            <site name="left_middle_touch" class="touch" fromto="0 0 0 0.035 0 0" size="0.009"/>
             <body name="left_distal" pos="0.035 0 0">
               <joint name="left_distal" range="-20 100"/>
               <geom name="left_distal" class="link" fromto="0 0 0 0.025 0 0" size="0.006"/>
+              <site name="left_distal_touch" class="touch" fromto="0 0 0 0.025 0 0" size="0.008"/>
             </body>
           </body>
         </body>
@@ -60,18 +72,21 @@
         <body name="right_proximal">
           <joint name="right_proximal" range="-20 120"/>
           <geom name="right_proximal" class="link" fromto="0 0 0 0.05 0 0" size="0.008"/>
+          <site name="right_proximal_touch" class="touch" fromto="0 0 0 0.05 0 0" size="0.010"/>
           <body name="right_middle" pos="0.05 0 0">
             <joint name="right_middle" range="-20 115"/>
             <geom name="right_middle" class="link" fromto="0 0 0 0.035 0 0" size="0.007"/>
+            <site name="right_middle_touch" class="touch" fromto="0 0 0 0.035 0 0" size="0.009"/>
             <body name="right_distal" pos="0.035 0 0">
               <joint name="right_distal" range="-20 100"/>
               <geom name="right_distal" class="link" fromto="0 0 0 0.025 0 0" size="0.006"/>
+              <site name="right_distal_touch" class="touch" fromto="0 0 0 0.025 0 0" size="0.008"/>
             </body>
           </body>
         </body>
       </body>
     </body>
-    <!-- The objects: the plant uses one and parks the other off the table's far end. -->
+    <!-- The objects: the plant uses one and parks the others off the table's far end. -->
     <body name="ball" pos="0 0 0.11">
       <freejoint name="ball"/>
       <geom name="ball" class="object" type="sphere" size="0.01"/>
@@ -80,6 +95,10 @@
       <freejoint name="can"/>
       <geom name="can" class="object" type="cylinder" size="0.045 0.02" quat="0.7071068 0.7071068 0 0"
             rgba="0.25 0.45 0.8 1"/>
+    </body>
+    <body name="box" pos="0.5 0.2 0.145">
+      <freejoint name="box"/>
+      <geom name="box" class="object" type="box" size="0.02 0.02 0.02" rgba="0.3 0.65 0.35 1"/>
     </body>
   </worldbody>
   <tendon>
@@ -94,6 +113,16 @@
       <joint joint="right_distal" coef="-0.001"/>
     </fixed>
   </tendon>
+  <sensor>
+    <!-- Per-link contact sensors (issue 12): the summed normal force of the contacts inside each
+         link's touch site, N. Order: left proximal, middle, distal, then right. -->
+    <touch name="left_proximal_touch" site="left_proximal_touch"/>
+    <touch name="left_middle_touch" site="left_middle_touch"/>
+    <touch name="left_distal_touch" site="left_distal_touch"/>
+    <touch name="right_proximal_touch" site="right_proximal_touch"/>
+    <touch name="right_middle_touch" site="right_middle_touch"/>
+    <touch name="right_distal_touch" site="right_distal_touch"/>
+  </sensor>
   <actuator>
     <!-- Stateless first: tensions and the lift; then the six filtered knuckles. Address by name. -->
     <motor name="left_tension" tendon="left_flexor" gear="-1" ctrllimited="true" ctrlrange="0 150"/>

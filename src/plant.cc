@@ -175,15 +175,32 @@ void Plant::setup_gripper(const std::string& path) {
   lift_jnt_ = mj_name2id(m_, mjOBJ_JOINT, "lift");
   const GripperParams& g = s_.gripper;
   // With no object, the ball is "used" but parked too (see place_object).
-  const std::string used = g.object == "can" ? "can" : "ball", parked = used == "ball" ? "can" : "ball";
+  const std::string used = g.object == "none" ? "ball" : g.object;
   object_body_ = mj_name2id(m_, mjOBJ_BODY, used.c_str());
   object_geom_ = mj_name2id(m_, mjOBJ_GEOM, used.c_str());
   object_jnt_ = mj_name2id(m_, mjOBJ_JOINT, used.c_str());
-  parked_jnt_ = mj_name2id(m_, mjOBJ_JOINT, parked.c_str());
+  parked_jnts_.clear();
+  for (const char* other : {"ball", "can", "box"})
+    if (used != other) parked_jnts_.push_back(mj_name2id(m_, mjOBJ_JOINT, other));
+  bool parked_ok = true;
+  for (int j : parked_jnts_) parked_ok &= j >= 0;
   if (lift_ < 0 || lift_jnt_ < 0 || fingers_.size() != 2 || object_body_ < 0 || object_geom_ < 0 || object_jnt_ < 0 ||
-      parked_jnt_ < 0)
+      !parked_ok)
     throw PlantError(path, "expected a gripper: a 'lift' slide and actuator, fingers 'left_' and 'right_', free "
-                           "bodies 'ball' and 'can' with geoms of those names");
+                           "bodies 'ball', 'can' and 'box' with geoms of those names");
+  // Per-link contact sensors (optional: a model without them reads zero force).
+  for (Finger& f : fingers_)
+    for (int j = 0; j < 3; ++j) {
+      const int id = mj_name2id(m_, mjOBJ_SENSOR, (f.prefix + kJoints[j] + "_touch").c_str());
+      f.touch_adr[j] = id >= 0 && m_->sensor_type[id] == mjSENS_TOUCH ? m_->sensor_adr[id] : -1;
+    }
+  // The scenario's friction (sliding coefficient) on the links and the object; MuJoCo takes the
+  // larger of a pair's two.
+  for (const Finger& f : fingers_)
+    for (int j = 0; j < 3; ++j)
+      for (int geom = 0; geom < m_->ngeom; ++geom)
+        if (m_->geom_bodyid[geom] == f.body[j]) m_->geom_friction[3 * geom] = g.friction;
+  m_->geom_friction[3 * object_geom_] = g.friction;
   // The gap: the finger bases sit at ±gap/2 on the palm.
   for (const char* base : {"left_base", "right_base"}) {
     const int b = mj_name2id(m_, mjOBJ_BODY, base);
@@ -194,7 +211,16 @@ void Plant::setup_gripper(const std::string& path) {
   const double r = g.object_radius_mm * 1e-3, half = 0.5 * g.object_length_mm * 1e-3;
   mjtNum* size = m_->geom_size + 3 * object_geom_;
   mjtNum* inertia = m_->body_inertia + 3 * object_body_;
-  if (g.object == "ball") {
+  if (g.object == "box") {
+    // A box of half-width r in the fingers' plane (x and z), its length along y.
+    size[0] = size[2] = r;
+    size[1] = half;
+    m_->geom_rbound[object_geom_] = std::sqrt(2 * r * r + half * half);
+    const double mass = g.object_density * 8 * r * r * half;
+    m_->body_mass[object_body_] = mass;
+    inertia[0] = inertia[2] = mass * (4 * r * r + 4 * half * half) / 12.0;
+    inertia[1] = mass * 8 * r * r / 12.0;
+  } else if (g.object != "can") {
     size[0] = r;
     m_->geom_rbound[object_geom_] = r;
     const double mass = g.object_density * 4.0 / 3.0 * M_PI * r * r * r;
@@ -222,9 +248,11 @@ void Plant::place_object() {
   const int palm = m_->jnt_bodyid[lift_jnt_];
   m_->body_pos[3 * palm + 2] = table_top + r + g.object_depth_mm * 1e-3;
   mjtNum* q = d_->qpos + m_->jnt_qposadr[object_jnt_];
-  q[0] = g.object == "none" ? -0.5 : 0.0, q[1] = 0, q[2] = table_top + r;
-  mjtNum* qp = d_->qpos + m_->jnt_qposadr[parked_jnt_];
-  qp[0] = 0.5, qp[1] = 0, qp[2] = table_top + 0.05;
+  q[0] = g.object == "none" ? -0.5 : g.object_offset_mm * 1e-3, q[1] = 0, q[2] = table_top + r;
+  for (size_t k = 0; k < parked_jnts_.size(); ++k) {
+    mjtNum* qp = d_->qpos + m_->jnt_qposadr[parked_jnts_[k]];
+    qp[0] = 0.5, qp[1] = 0.2 * static_cast<double>(k), qp[2] = table_top + 0.05;
+  }
   // Upright bodies: the can's geom is already turned to lie along y (across the fingers' plane).
   q[3] = 1, q[4] = q[5] = q[6] = 0;
 }
@@ -311,7 +339,18 @@ void Plant::settle(double dwell_s, Observation& o) {
   o.step_s = d_->time - t0;
 }
 
+void Plant::pin_object(bool on) {
+  pinned_ = on && is_gripper();
+  if (!pinned_) return;
+  const int a = m_->jnt_qposadr[object_jnt_];
+  pinned_qpos_.assign(d_->qpos + a, d_->qpos + a + 7);
+}
+
 void Plant::step() {
+  if (pinned_) {
+    for (int k = 0; k < 7; ++k) d_->qpos[m_->jnt_qposadr[object_jnt_] + k] = pinned_qpos_[k];
+    for (int k = 0; k < 6; ++k) d_->qvel[m_->jnt_dofadr[object_jnt_] + k] = 0;
+  }
   if (buoyant_.empty() && !knuckle_beyond_eq1_) {
     mj_step(m_, d_);
     return;
@@ -350,13 +389,21 @@ void Plant::add_applied_forces(double* qfrc, bool buoyancy, bool knuckles, Eigen
 }
 
 Observation Plant::execute(const Eigen::Vector3d& p_psi, double t_n, double dwell_s) {
+  return execute_fingers(std::vector<Eigen::Vector3d>(fingers_.size(), p_psi), std::vector<double>(fingers_.size(), t_n),
+                         dwell_s);
+}
+
+Observation Plant::execute_fingers(const std::vector<Eigen::Vector3d>& p_psi, const std::vector<double>& t_n,
+                                   double dwell_s) {
+  if (p_psi.size() != fingers_.size() || t_n.size() != fingers_.size())
+    throw SimulationError("execute_fingers: expected the controls of " + std::to_string(fingers_.size()) + " fingers");
   if (s_.plant.noise == PlantNoise::per_action) {
     draw_noise();
     write_knuckles();
   }
-  for (const Finger& f : fingers_) {
-    d_->ctrl[f.tension] = t_n;
-    for (int j = 0; j < 3; ++j) d_->ctrl[f.knuckle[j]] = p_psi[j];
+  for (size_t k = 0; k < fingers_.size(); ++k) {
+    d_->ctrl[fingers_[k].tension] = t_n[k];
+    for (int j = 0; j < 3; ++j) d_->ctrl[fingers_[k].knuckle[j]] = p_psi[k][j];
   }
   Observation o;
   settle(dwell_s > 0 ? dwell_s : s_.plant.dwell_s, o);
@@ -379,6 +426,32 @@ std::vector<Plant::Contact> Plant::object_contacts() const {
     for (int k = 0; k < finger_count(); ++k)
       for (int j = 0; j < 3; ++j)
         if (fingers_[k].body[j] == other) out.push_back({k, j});
+  }
+  return out;
+}
+
+std::vector<Plant::LinkContact> Plant::link_contacts() const {
+  std::vector<LinkContact> out;
+  if (!is_gripper()) return out;
+  for (int i = 0; i < d_->ncon; ++i) {
+    const mjContact& c = d_->contact[i];
+    const int b1 = m_->geom_bodyid[c.geom1], b2 = m_->geom_bodyid[c.geom2];
+    const bool object_first = b1 == object_body_;
+    const int other = object_first ? b2 : b2 == object_body_ ? b1 : -1;
+    if (other < 0) continue;
+    for (int k = 0; k < finger_count(); ++k)
+      for (int j = 0; j < 3; ++j)
+        if (fingers_[k].body[j] == other) {
+          mjtNum f[6];
+          mj_contactForce(m_, d_, i, f);
+          LinkContact lc;
+          lc.finger = k, lc.link = j, lc.normal_n = f[0];
+          // The frame's first row points from geom1 to geom2: turned to point from the link into
+          // the object.
+          const double sign = object_first ? -1.0 : 1.0;
+          for (int a = 0; a < 3; ++a) lc.pos_m[a] = c.pos[a], lc.normal[a] = sign * c.frame[a];
+          out.push_back(lc);
+        }
   }
   return out;
 }
@@ -440,6 +513,10 @@ Observation Plant::observe() const {
     Eigen::Vector3d th;
     for (int j = 0; j < 3; ++j) th[j] = d_->qpos[f.qadr[j]];
     o.finger_theta_rad.push_back(th);
+    Eigen::Vector3d touch = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 3; ++j)
+      if (f.touch_adr[j] >= 0) touch[j] = d_->sensordata[f.touch_adr[j]];
+    o.finger_touch_n.push_back(touch);
     if (k > 0) continue;
     for (int j = 0; j < 3; ++j) {
       const int v = f.dadr[j];

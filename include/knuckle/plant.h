@@ -53,6 +53,9 @@ struct Observation {
   // What a pressure sensor in each knuckle reads: act_psi, plus the squeeze of a sealed knuckle.
   Eigen::Vector3d knuckle_pressure_psi = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> finger_theta_rad;  // every finger's angles (the gripper has two)
+  // Every finger's per-link contact sensors (MuJoCo touch: the summed normal force on the link's
+  // touch site, N; proximal, middle, distal). Zero where the model has none.
+  std::vector<Eigen::Vector3d> finger_touch_n;
   double time_s = 0;      // simulated time since reset
   double step_s = 0;      // simulated time the last execute took
   bool settled = false;   // the last execute ended settled (else at the dwell cap)
@@ -91,6 +94,9 @@ class Plant {
   // Applies the controls and simulates until settled or for at most `dwell_s` (default: the
   // scenario's). Draws the per-action stiffness error first. Throws SimulationError.
   Observation execute(const Eigen::Vector3d& p_psi, double t_n, double dwell_s = -1);
+  // The gripper: each finger its own controls (`p_psi[k]`, `t_n[k]` for finger k).
+  Observation execute_fingers(const std::vector<Eigen::Vector3d>& p_psi, const std::vector<double>& t_n,
+                              double dwell_s = -1);
   Observation observe() const;
 
   // The knuckles' true stiffness factors (1 + σ ε_j) now in force (the first finger's; each finger
@@ -107,6 +113,17 @@ class Plant {
   };
   std::vector<Contact> object_contacts() const;  // links touching the object now
   bool fingers_touch() const;                    // any contact between the two fingers' links
+  // Every contact between a link and the object: its normal force (N), point (m, world) and the
+  // unit normal from the link into the object (world).
+  struct LinkContact {
+    int finger = 0, link = 0;
+    double normal_n = 0;
+    Eigen::Vector3d pos_m = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+  };
+  std::vector<LinkContact> link_contacts() const;
+  // A fixture for tests of the contact model: the object held where it was placed (its free joint
+  // reset to the placed pose, at rest, before every step), so a finger presses on a fixed body.
+  void pin_object(bool on);
   double palm_z() const;                         // m
   Eigen::Vector3d object_pos() const;            // m
   // Raises the palm by dz (m) along a ramp of `ramp_s`, then holds `hold_s`; samples states every
@@ -126,6 +143,7 @@ class Plant {
   struct Finger {
     std::string prefix;  // "" for finger.xml, "left_" / "right_" for the gripper
     int jnt[3], qadr[3], dadr[3], body[3], knuckle[3], tension = -1, tendon = -1;
+    int touch_adr[3] = {-1, -1, -1};  // sensordata address of each link's touch sensor
     Eigen::Vector3d factor = Eigen::Vector3d::Ones();
   };
   void find_finger(const std::string& prefix, const std::string& path);
@@ -150,7 +168,10 @@ class Plant {
   // applies ρ_medium V g upwards at each moving geom's centre (geom id, force in N).
   std::vector<std::pair<int, double>> buoyant_;
   bool knuckle_beyond_eq1_ = false;
-  int lift_ = -1, lift_jnt_ = -1, object_body_ = -1, object_geom_ = -1, object_jnt_ = -1, parked_jnt_ = -1;
+  int lift_ = -1, lift_jnt_ = -1, object_body_ = -1, object_geom_ = -1, object_jnt_ = -1;
+  std::vector<int> parked_jnts_;  // the objects not used, parked off the table
+  bool pinned_ = false;
+  std::vector<double> pinned_qpos_;
   Rng rng_;
 };
 

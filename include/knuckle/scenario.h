@@ -114,9 +114,19 @@ struct PlantParams {
 struct GripperParams {
   bool enabled = false;         // a `gripper:` section turns episodes into grasps
   double gap_mm = 75;           // between the two finger bases
-  std::string object = "ball";  // ball (a sphere, for pinch) | can (a cylinder lying across, for wrap) | none
+  // ball (a sphere, for pinch) | can (a cylinder lying across, for wrap) | box (a square prism lying
+  // across, half-width object_radius_mm in the fingers' plane) | none
+  std::string object = "ball";
   double object_radius_mm = 10;
-  double object_length_mm = 40;  // the can's length along y
+  double object_length_mm = 40;  // the can's and the box's length along y
+  double object_offset_mm = 0;   // the object's centre off the centre line, towards the right finger
+  double friction = 1.0;         // sliding friction of the links and the object (MuJoCo's geom friction)
+  // closed_loop (issue 12): each finger replans on its own observations (angles, and touch where
+  // touch_sensors), then squeezes until the grasp holds; open_loop: the one-finger plan as it is
+  // (the baseline of issue 6).
+  std::string control = "closed_loop";
+  bool touch_sensors = true;     // the closed loop reads each link's contact sensor
+  double hold_margin = 3;        // holding: friction must carry this many times the object's weight
   double object_depth_mm = 100;  // the object's centre below the finger bases
   double object_density = 100;   // kg/m³ (foam)
   double lift_mm = 50;           // the palm's lift after the last step
