@@ -45,11 +45,17 @@ plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
                                  # and their full weight is the harder test of a hold (README, issue 13)
 gripper:
   gap_mm: 75                     # between the finger bases on the palm
-  object: ball                   # ball (sphere) | can (cylinder lying across the fingers' plane) | none
+  object: ball                   # ball (sphere) | can (cylinder lying across the fingers' plane) | box | none
   object_radius_mm: 10
-  object_length_mm: 40           # the can's length
+  object_length_mm: 40           # the can's and the box's length
   object_depth_mm: 100              # object centre below the finger bases
+  object_offset_mm: 0            # the object's centre off the centre line, towards the right finger
   object_density: 100            # kg/m^3, foam
+  friction: 1.0                  # sliding friction of the links and the object
+  control: closed_loop           # closed_loop: each finger replans on its angles and touch, then squeezes
+                                 # until friction carries hold_margin x the weight | open_loop: the plan as is
+  touch_sensors: true            # the closed loop reads each link's contact sensor (else angles only)
+  hold_margin: 3                 # how many times the object's weight friction must carry
   lift_mm: 50                    # the palm's lift after the last step
   lift_time_s: 1.0
   hold_s: 0.5                    # held still after the lift before judging

@@ -187,9 +187,11 @@ RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOp
     for (int k = 0; k < 6; ++k)
       if (row.touching[k]) touching += std::string(touching.empty() ? "" : " ") + (k < 3 ? "L" : "R") + std::to_string(k % 3 + 1);
     char v[512];
-    std::snprintf(v, sizeof v, "%s\n%d / %d\n%.2f  %.2f  %.2f psi\n%.1f N\n%s", phase.c_str(), row.step, n, row.p_psi[0],
-                  row.p_psi[1], row.p_psi[2], row.t_n, touching.empty() ? "-" : touching.c_str());
-    f.overlay_labels = s.goal.name + " grasp\nstep\nP1  P2  P3\nT\ncontact";
+    // The closed loop's fingers have controls of their own: left, then right.
+    std::snprintf(v, sizeof v, "%s\n%d / %d\n%.2f  %.2f  %.2f psi\n%.2f  %.2f  %.2f psi\n%.1f / %.1f N\n%s", phase.c_str(),
+                  row.step, n, row.p_psi[0], row.p_psi[1], row.p_psi[2], row.p_right_psi[0], row.p_right_psi[1],
+                  row.p_right_psi[2], row.t_n, row.t_right_n, touching.empty() ? "-" : touching.c_str());
+    f.overlay_labels = s.goal.name + " grasp\nstep\nleft P1 P2 P3\nright P1 P2 P3\nT left / right\ncontact";
     f.overlay_values = v;
     f.legend = std::string("green ghost: the goal pose   verdict: ") + (g.held ? "held" : "dropped");
     sink.render(renderer, f);

@@ -1,8 +1,11 @@
 #include "knuckle/scenario.h"
 
+#include "knuckle/contact_model.h"
+
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -36,7 +39,8 @@ const Names<Backup> kBackups = {{Backup::min, "min"}, {Backup::mean, "mean"}};
 const Names<NoiseModel> kNoiseModels = {{NoiseModel::expected, "expected"}, {NoiseModel::sampled, "sampled"}};
 const Names<PlantNoise> kPlantNoises = {{PlantNoise::per_action, "per_action"}, {PlantNoise::per_episode, "per_episode"}};
 const Names<Medium> kMedia = {{Medium::water, "water"}, {Medium::air, "air"}};
-const Names<std::string> kObjects = {{"ball", "ball"}, {"can", "can"}, {"none", "none"}};
+const Names<std::string> kGraspControls = {{"closed_loop", "closed_loop"}, {"open_loop", "open_loop"}};
+const Names<std::string> kObjects = {{"ball", "ball"}, {"can", "can"}, {"box", "box"}, {"none", "none"}};
 
 template <class E>
 const char* name_of(const Names<E>& names, const E& e) {
@@ -473,6 +477,11 @@ const std::vector<Key>& schema() {
     v.push_back(choice("gripper", "object", KREF(std::string, gripper.object), kObjects));
     v.push_back(number("gripper", "object_radius_mm", KREF(double, gripper.object_radius_mm), within(2, 80, "a radius", "mm")));
     v.push_back(number("gripper", "object_length_mm", KREF(double, gripper.object_length_mm), within(5, 200, "a length", "mm")));
+    v.push_back(choice("gripper", "control", KREF(std::string, gripper.control), kGraspControls));
+    v.push_back(flag("gripper", "touch_sensors", KREF(bool, gripper.touch_sensors)));
+    v.push_back(number("gripper", "hold_margin", KREF(double, gripper.hold_margin), within(1, 100, "a safety factor on the weight")));
+    v.push_back(number("gripper", "object_offset_mm", KREF(double, gripper.object_offset_mm), within(-60, 60, "an offset", "mm")));
+    v.push_back(number("gripper", "friction", KREF(double, gripper.friction), within(0, 5, "a friction coefficient", "")));
     v.push_back(number("gripper", "object_depth_mm", KREF(double, gripper.object_depth_mm), within(0, 200, "a depth", "mm")));
     v.push_back(number("gripper", "object_density", KREF(double, gripper.object_density), left_open(0, 20000, "a density", "kg/m³")));
     v.push_back(number("gripper", "lift_mm", KREF(double, gripper.lift_mm), within(0, 140, "a lift", "mm")));
@@ -643,6 +652,23 @@ void validate(const Scenario& s) {
   const PlannerParams& pl = s.planner;
   need(pl.mcts.iterations > 0 || pl.mcts.time_budget_s > 0, f, "planner.iterations",
        "expected iterations ≥ 1 (or a time_per_step_s > 0), got " + std::to_string(pl.mcts.iterations));
+  if (s.gripper.enabled && s.gripper.object != "none") {
+    // The object must fit between the open fingers: clear of every link at the neutral pose, and
+    // below the finger bases (the palm).
+    const GripperParams& g = s.gripper;
+    need(g.object_depth_mm > g.object_radius_mm, f, "gripper.object_depth_mm",
+         "expected the object's centre deeper below the finger bases than its radius (" + num(g.object_radius_mm) +
+             " mm): it would be in the palm, got " + num(g.object_depth_mm) + " mm");
+    for (int finger = 0; finger < 2; ++finger)
+      for (int j = 0; j < 3; ++j) {
+        const double gap = link_gap_mm(fp.neutral_rad, FingerGeometry{}, object_for_finger(g, finger), j);
+        need(gap > 0, f, "gripper.object_radius_mm",
+             "expected an object that fits between the open fingers: the " + g.object + " (radius " +
+                 num(g.object_radius_mm) + " mm, " + num(g.object_offset_mm) + " mm off the centre line) overlaps the " +
+                 (finger ? "right" : "left") + " finger's " + std::array<const char*, 3>{"proximal", "middle", "distal"}[j] +
+                 " link by " + num(-gap) + " mm at the neutral pose (gap_mm " + num(g.gap_mm) + ")");
+      }
+  }
   need(s.plant.settle_hold_s >= 0 && s.plant.settle_hold_s < s.plant.dwell_s, f, "plant.settle_hold_s",
        "expected a hold time in [0, dwell_s) s, got " + num(s.plant.settle_hold_s));
 }

@@ -132,6 +132,28 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
   expect_bad(cli("plan " + k), k, "plant.sensor_noise_deg", "expected an encoder noise (standard deviation) in [0, 10] deg");
 }
 
+TEST_F(ScenarioFiles, BadGripperSettingsNameTheKey) {
+  base_ = read_file(KNUCKLE_MODELS "/gripper_pinch.yaml");
+  // A ball twice as wide as the gap (r 75 mm, 80 mm under the palm): the open fingers are in it.
+  const std::string big_path = variant("  object_radius_mm:", "  object_radius_mm: 75");
+  base_ = read_file(big_path);
+  const std::string big = variant("  object_depth_mm:", "  object_depth_mm: 80");
+  base_ = read_file(KNUCKLE_MODELS "/gripper_pinch.yaml");
+  expect_bad(cli("episode " + big + " --dir " + (dir_ / "run").string()), big, "gripper.object_radius_mm",
+             "expected an object that fits between the open fingers");
+  const std::string shape = variant("  object:", "  object: cone");
+  expect_bad(cli("episode " + shape + " --dir " + (dir_ / "run").string()), shape, "gripper.object", "got 'cone'");
+  const std::string mu = variant("  friction:", "  friction: -0.2");
+  expect_bad(cli("episode " + mu + " --dir " + (dir_ / "run").string()), mu, "gripper.friction",
+             "expected a friction coefficient in [0, 5]");
+  const std::string ctl = variant("  control:", "  control: sometimes");
+  expect_bad(cli("episode " + ctl + " --dir " + (dir_ / "run").string()), ctl, "gripper.control",
+             "expected 'closed_loop' or 'open_loop'");
+  const std::string palm = variant("  object_depth_mm:", "  object_depth_mm: 5");
+  expect_bad(cli("episode " + palm + " --dir " + (dir_ / "run").string()), palm, "gripper.object_depth_mm", "it would be in the palm");
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+}
+
 TEST_F(ScenarioFiles, RenderAndGripperSectionsAreCheckedToo) {
   const std::string f = variant("  width: 1280", "  width: 0");
   expect_bad(cli("plan " + f), f, "render.width", "expected a whole number in [16, 8192], got 0");

@@ -19,6 +19,13 @@ for grasp in pinch wrap; do
   build/knuckle episode "models/gripper_$grasp.yaml" --dir "out/gripper_$grasp" \
     --video "renders/gripper_$grasp.mp4" --still "renders/gripper_$grasp.png"
 done
+# One held and one dropped grasp of the same draw (σ = 0.10 per episode, seed 2): the closed loop
+# on angles and touch holds the ball; today's open-loop plan stops short of it and drops it.
+echo "=== gripper pinch at sigma 0.10, seed 2: closed loop (held) and open loop (dropped)"
+build/knuckle episode models/gripper_pinch.yaml --sigma 0.1 --seed 2 --dir out/gripper_pinch_held \
+  --video renders/gripper_pinch_held.mp4 --still renders/gripper_pinch_held.png
+build/knuckle episode models/gripper_pinch.yaml --sigma 0.1 --seed 2 --set gripper.control=open_loop \
+  --dir out/gripper_pinch_dropped --video renders/gripper_pinch_dropped.mp4 --still renders/gripper_pinch_dropped.png
 echo
-echo "videos: $(pwd)/renders/{pinch,wrap,gripper_pinch,gripper_wrap}.mp4"
-echo "stills: $(pwd)/renders/{pinch,wrap,gripper_pinch,gripper_wrap}.png"
+echo "videos: $(pwd)/renders/{pinch,wrap,gripper_pinch,gripper_wrap,gripper_pinch_held,gripper_pinch_dropped}.mp4"
+echo "stills: $(pwd)/renders/{pinch,wrap,gripper_pinch,gripper_wrap,gripper_pinch_held,gripper_pinch_dropped}.png"

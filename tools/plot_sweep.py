@@ -323,28 +323,37 @@ def grasp_test(out):
     if not os.path.exists(path):
         return
     r = rows(path)
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
-    fig.subplots_adjust(wspace=0.25)
-    size_sigmas = set()
-    for grasp, marker, color in GRASPS:
-        s = sorted((x for x in r if x["grasp"] == grasp and x["varied"] == "sigma"), key=lambda x: num(x["sigma"]))
-        a1.plot([num(x["sigma"]) * 100 for x in s], [num(x["hold_rate"]) for x in s], marker=marker,
-                color=color, label=grasp)
-        z = sorted((x for x in r if x["grasp"] == grasp and x["varied"] == "size"), key=lambda x: num(x["object_radius_mm"]))
-        size_sigmas |= {num(x["sigma"]) for x in z}
-        a2.plot([num(x["object_radius_mm"]) for x in z], [num(x["hold_rate"]) for x in z], marker=marker,
-                color=color, label=f"{grasp} (nominal {'10' if grasp == 'pinch' else '45'} mm)")
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(15, 3.9))
+    fig.subplots_adjust(wspace=0.28)
+    objects = (("ball", "o", "tab:blue"), ("can", "s", "tab:orange"), ("box", "^", "tab:green"))
+    for obj, marker, color in objects:
+        for control, style in (("closed_loop", "-"), ("open_loop", ":")):
+            s = sorted((x for x in r if x["object"] == obj and x["varied"] == "sigma" and x["control"] == control),
+                       key=lambda x: num(x["sigma"]))
+            if s:
+                a1.plot([num(x["sigma"]) * 100 for x in s], [num(x["hold_rate"]) for x in s], marker=marker,
+                        linestyle=style, color=color, label=f"{obj}, {control.replace('_', ' ')}")
+        z = sorted((x for x in r if x["object"] == obj and x["varied"] == "size"), key=lambda x: num(x["object_radius_mm"]))
+        if z:
+            a2.plot([num(x["object_radius_mm"]) for x in z], [num(x["hold_rate"]) for x in z], marker=marker,
+                    color=color, label=obj)
+        f = sorted((x for x in r if x["object"] == obj and x["varied"] in ("offset", "sigma") and x["control"] == "closed_loop"
+                    and (x["varied"] == "offset" or abs(num(x["sigma"]) - 0.05) < 1e-9)),
+                   key=lambda x: num(x["object_offset_mm"]))
+        if f:
+            a3.plot([num(x["object_offset_mm"]) for x in f], [num(x["hold_rate"]) for x in f], marker=marker,
+                    color=color, label=obj)
     a1.set_xlabel("stiffness error σ (% of ideal stiffness)\ndrawn per episode, each knuckle of each finger")
-    sig = ", ".join(f"{v * 100:g} %" for v in sorted(size_sigmas) if not math.isnan(v))
-    a2.set_xlabel(f"object radius (mm), σ = {sig}" if sig else "object radius (mm)")
-    for a in (a1, a2):
+    a2.set_xlabel("object radius / half-width (mm), closed loop, σ = 5 %")
+    a3.set_xlabel("object offset from the centre line (mm), closed loop, σ = 5 %")
+    for a in (a1, a2, a3):
         a.set_ylabel("hold rate through the lift")
         a.set_ylim(-0.05, 1.05)
         a.grid(alpha=0.3)
-    fig.suptitle("Gripper: does the open-loop quasi-static plan hold the object?")
-    for a in (a1, a2):
+    fig.suptitle("Gripper: does the grasp hold the object? (closed loop on angles and touch vs the open-loop plan)")
+    for a, n in ((a1, 2), (a2, 1), (a3, 1)):
         h, lab = a.get_legend_handles_labels()
-        legend_below(fig, [a], h, lab, ncol=2)
+        legend_below(fig, [a], h, lab, ncol=n)
     save(fig, os.path.join(out, "grasp_test.png"))
 
 

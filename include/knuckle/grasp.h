@@ -1,10 +1,13 @@
-// Gripper episodes (issue 6): the planner plans one finger's sequence on the quasi-static model
-// (the object is not in it); both fingers of models/gripper.xml execute it in MuJoCo, each with its
-// own stiffness error when σ > 0; then the palm lifts and the grasp is judged.
+// Gripper episodes (issues 6 and 12). The pose plan: one finger's sequence on the quasi-static
+// model; the hold plan: the squeeze the contact model (contact_model.h) says holds the object, or
+// "cannot hold" before anything executes. Then either both fingers execute the pose plan as it is
+// (gripper.control: open_loop, issue 6's baseline), or each finger runs its own closed loop on its
+// angles and touch sensors (closed_loop): MCTS toward the pose until a grasp link touches, a wait
+// for the other finger, the squeeze until friction carries hold_margin × the weight. Then the palm
+// lifts and the grasp is judged.
 //
-// Contact is where the quasi-static model ends. A free single finger (finger.xml, the left
-// finger's stiffness) runs the same controls in lockstep, so the angle error that contact causes is
-// measured, not guessed: θ_left − θ_free.
+// A free single finger (finger.xml, the left finger's stiffness) runs the left finger's controls in
+// lockstep, so the angle error that contact causes is measured, not guessed: θ_left − θ_free.
 #pragma once
 
 #include <Eigen/Core>
@@ -12,10 +15,26 @@
 #include <string>
 #include <vector>
 
+#include "knuckle/cost.h"
 #include "knuckle/planner.h"
 #include "knuckle/scenario.h"
 
 namespace knuckle {
+
+// The grasp as planned before execution (issue 12): the one-finger pose plan's last controls, then
+// the contact model's squeeze: the least tension at those pressures where both fingers' predicted
+// contacts carry hold_margin × the object's weight by friction. `holds` false: the reason says why
+// (the links never reach the object, or never press hard enough before the tension limit).
+struct HoldPlan {
+  bool holds = false;
+  std::string reason;
+  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  double t_pose_n = 0, t_hold_n = 0;  // at the end of the pose plan; with the squeeze
+  std::array<Eigen::Vector3d, 2> theta_rad{};    // each finger's predicted rest pose at t_hold_n
+  std::array<Eigen::Vector3d, 2> force_n{};      // each link's predicted contact force there
+  double support_n = 0, weight_n = 0;            // Σ N (n_z + μ|t_z|) over both fingers; m g
+};
+HoldPlan plan_hold(const Scenario& s, const Eigen::Vector3d& p_psi, double t_pose_n);
 
 struct GraspRow {
   int step = 0;
@@ -26,6 +45,9 @@ struct GraspRow {
   Eigen::Vector3d theta_free_rad = Eigen::Vector3d::Zero();  // the same controls, no object
   Eigen::Vector3d theta_eq1_rad = Eigen::Vector3d::Zero();
   std::array<bool, 6> touching{};  // [finger * 3 + link], links: proximal, middle, distal
+  std::array<double, 6> touch_n{};  // the links' touch sensors, N (zero without touch_sensors)
+  Eigen::Vector3d p_right_psi = Eigen::Vector3d::Zero();  // the right finger's controls (closed loop:
+  double t_right_n = 0;                                    // its own; p_psi/t_n are the left's)
   bool fingers_touch = false;
   double sim_time_s = 0;
   std::vector<double> mj_state;  // time, qpos, qvel, act
@@ -38,9 +60,18 @@ struct GraspResult {
   std::array<int, 6> first_contact_step{-1, -1, -1, -1, -1, -1};
   double palm_rise_m = 0, object_rise_m = 0, slip_m = 0;
   bool held = false;
+  bool object_lost = false;  // it sank more than 10 mm in the lift: pushed off the table, falling
   bool fingers_ever_touch = false;
   std::vector<std::vector<double>> lift_states;  // sampled during the lift (for video)
   double wall_s = 0;
+  HoldPlan hold_plan;
+  std::string control;              // closed_loop | open_loop
+  // Eq. 2 on each finger's observed angles with the calibrated K(P), as the episodes charge it.
+  std::array<StepCost, 2> energy{};
+  double grasp_time_s = 0;          // simulated time until the last control step settled
+  double energy_pw_mean() const { return 0.5 * (energy[0].positive_work + energy[1].positive_work); }
+  // Each finger's final angles minus the hold plan's prediction (where the plan says they touch).
+  std::array<Eigen::Vector3d, 2> plan_error_rad{};
 
   int steps() const { return static_cast<int>(rows.size()) - 1; }
   // θ_left − θ_free at the last step, and its largest magnitude over the steps.
