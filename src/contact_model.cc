@@ -158,9 +158,20 @@ ContactEquilibrium contact_equilibrium(const FingerParams& f, const Eigen::Vecto
       const double m0 = merit(th, t);
       double a = 1;
       Eigen::Vector3d next = th + step;
-      while (merit(next, t) > m0 + 1e-4 * a * g.dot(step) && a > 1e-8) {
+      bool descended = false;
+      while (a > 1e-8) {
+        if (merit(next, t) <= m0 + 1e-4 * a * g.dot(step)) {
+          descended = true;
+          break;
+        }
         a *= 0.5;
         next = th + a * step;
+      }
+      // A line search that finds no descent is a stalled solve (not converged, the step not taken)
+      // unless the step is below what the merit's rounding can resolve.
+      if (!descended) {
+        stage_ok = step.cwiseAbs().maxCoeff() < 1e-8;
+        break;
       }
       th = next;
       if ((a * step).cwiseAbs().maxCoeff() < 1e-11) {

@@ -41,26 +41,29 @@ HoldPlan plan_hold(const Scenario& s, const Eigen::Vector3d& p_psi, double t_pos
   const Eigen::Vector3d k = ideal_stiffness(s.finger, p_psi);
   const double need = g.hold_margin * h.weight_n;
   std::array<ContactEquilibrium, 2> eq;
-  double most_support = 0, least_gap = std::numeric_limits<double>::infinity(), t_prev = 0;
+  double most_support = 0, t_prev = 0;
+  std::array<double, 2> least_gap{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   bool ever_both = false;
   // Up the tension from the pose plan's last controls, one tension step at a time (each solve
   // continues from the last): the first tension that holds.
   for (double t = t_pose_n; t <= s.finger.tension_max_n + 1e-9; t += s.problem.tension_step_n) {
-    double support = 0;
+    std::array<double, 2> each{0, 0};
     bool both = true;
     for (int f = 0; f < 2; ++f) {
       eq[f] = contact_equilibrium(s.finger, k, t, FingerGeometry{}, object_for_finger(g, f),
                                   t == t_pose_n ? nullptr : &eq[f], t_prev);
       bool touching = false;
       for (int j = 0; j < 3; ++j) {
-        support += contact_support_n(eq[f].link[j], g.friction);
+        each[f] += contact_support_n(eq[f].link[j], g.friction);
         touching |= eq[f].link[j].touching;
-        least_gap = std::min(least_gap, eq[f].link[j].gap_mm);
+        least_gap[f] = std::min(least_gap[f], eq[f].link[j].gap_mm);
       }
       both &= touching;
     }
     t_prev = t;
     ever_both |= both;
+    // Each finger carries its half (the closed loop asks the same of each finger's touch forces).
+    const double support = 2 * std::min(each[0], each[1]);
     most_support = std::max(most_support, support);
     h.t_hold_n = t;
     h.support_n = support;
@@ -78,10 +81,11 @@ HoldPlan plan_hold(const Scenario& s, const Eigen::Vector3d& p_psi, double t_pos
     std::snprintf(b, sizeof b,
                   "cannot hold: at the plan's pressures no tension up to %.0f N brings both fingers onto the %s "
                   "(closest gap %.1f mm)",
-                  s.finger.tension_max_n, g.object.c_str(), std::max(0.0, least_gap));
+                  s.finger.tension_max_n, g.object.c_str(), std::max(0.0, std::max(least_gap[0], least_gap[1])));
   else
     std::snprintf(b, sizeof b,
-                  "cannot hold: friction %.2f carries at most %.3g N up to the tension limit of %.0f N, against %.3g N "
+                  "cannot hold: friction %.2f carries at most %.3g N (twice the weaker finger's share) up to the "
+                  "tension limit of %.0f N, against %.3g N "
                   "(%.3g x the %s's weight of %.3g N)",
                   g.friction, most_support, s.finger.tension_max_n, need, g.hold_margin, g.object.c_str(), h.weight_n);
   h.reason = b;
@@ -146,6 +150,9 @@ GraspResult run_grasp(const Scenario& s) {
       r.reason = r.hold_plan.reason;
     }
   }
+  // The closed loop needs the pose plan's end for its hold plan: without one it does not start.
+  const bool refused = r.plan_status == PlanStatus::unreachable ||
+                       (s.gripper.control == "closed_loop" && r.plan_status != PlanStatus::reached);
 
   Plant gripper(plant_world(s));
   PlantWorld free_world = plant_world(s);  // a lone finger (finger.xml) in the same world
@@ -168,10 +175,11 @@ GraspResult run_grasp(const Scenario& s) {
         for (int j = 0; j < 3; ++j) fr[k].reading[j] += sensor_rad * sensor.normal();
     }
   };
-  auto record = [&](int step, int action) {
+  auto record = [&](int step, int action, int right_action) {
     GraspRow row;
     row.step = step;
     row.action = action;
+    row.right_action = right_action;
     row.p_psi = fr[0].p_psi;
     row.t_n = fr[0].t_n;
     row.p_right_psi = fr[1].p_psi;
@@ -194,8 +202,8 @@ GraspResult run_grasp(const Scenario& s) {
     r.rows.push_back(row);
   };
   read(o);
-  record(0, -1);
-  if (r.plan_status == PlanStatus::unreachable) {
+  record(0, -1, -1);
+  if (refused) {
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }
@@ -238,9 +246,12 @@ GraspResult run_grasp(const Scenario& s) {
             f.reversals_in_a_row >= 4)
           f.phase = FingerRun::squeeze;
       }
-      if (touched && f.t_contact_n < 0) f.t_contact_n = f.t_n;
+      // The squeeze's cap counts from the first touch of any link (one that touches with another
+      // link than planned presses on the object all the same).
+      if (f.t_contact_n < 0 && o.finger_touch_n[k].maxCoeff() > kTouchN) f.t_contact_n = f.t_n;
       // A finger that touches waits for the other: pressing alone would push the object away.
       if (f.phase == FingerRun::squeeze && touched && !other_touched && fr[1 - k].phase != FingerRun::done) continue;
+      if (f.phase == FingerRun::squeeze && s.gripper.object == "none") f.phase = FingerRun::done;  // nothing to hold
       if (f.phase == FingerRun::squeeze) {
         // Without touch sensors the squeeze is the plan's, from where the approach ended.
         if (!s.gripper.touch_sensors && f.t_contact_n < 0) f.t_contact_n = f.t_n;
@@ -295,13 +306,15 @@ GraspResult run_grasp(const Scenario& s) {
     read(o);
     for (int k = 0; k < 2; ++k) {
       FingerRun& f = fr[k];
+      // Charged to a waiting finger too: if the other finger's push moves its joints, its tendon
+      // (held at its tension) does work as they flex.
       const StepCost c = step_cost(before[k] - s.finger.neutral_rad, f.truth - s.finger.neutral_rad,
                                    ideal_stiffness(s.finger, f.p_psi), p_before[k], f.p_psi, s.problem.gamma);
       r.energy[k].eq2 += c.eq2;
       r.energy[k].positive_work += c.positive_work;
       if (act[k] >= 0) f.estimator->observe(f.p_psi, f.t_n, f.reading, false);
     }
-    record(step + 1, act[0]);
+    record(step + 1, act[0], act[1]);
   }
   r.grasp_time_s = o.time_s;
   for (int k = 0; k < 2; ++k) {
@@ -404,11 +417,16 @@ std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
   return json_text(j);
 }
 
+namespace {
+// A row's action: "start" on row 0, "none" for a finger that did not act (waiting, or done).
+const char* row_action(int step, int action) { return step == 0 ? "start" : action < 0 ? "none" : action_name(action); }
+}  // namespace
+
 std::string grasp_csv(const GraspResult& r) {
   std::ostringstream o;
   o << "step,action,p1_psi,p2_psi,p3_psi,t_n,left1_deg,left2_deg,left3_deg,right1_deg,right2_deg,right3_deg,"
        "free1_deg,free2_deg,free3_deg,eq1_1_deg,eq1_2_deg,eq1_3_deg,contacts,fingers_touch,sim_time_s,"
-       "right_p1_psi,right_p2_psi,right_p3_psi,right_t_n,touch_left1_n,touch_left2_n,touch_left3_n,touch_right1_n,"
+       "right_action,right_p1_psi,right_p2_psi,right_p3_psi,right_t_n,touch_left1_n,touch_left2_n,touch_left3_n,touch_right1_n,"
        "touch_right2_n,touch_right3_n,mj_state\n";
   char b[512];
   const double d = 180 / M_PI;
@@ -417,13 +435,14 @@ std::string grasp_csv(const GraspResult& r) {
     for (int k = 0; k < 6; ++k)
       if (w.touching[k]) contacts += std::string(contacts.empty() ? "" : " ") + kFingers[k / 3] + "_" + kLinks[k % 3];
     std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d,%.4f,",
-                  w.step, action_name(w.action), w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n, w.theta_left_rad[0] * d,
+                  w.step, row_action(w.step, w.action), w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n, w.theta_left_rad[0] * d,
                   w.theta_left_rad[1] * d, w.theta_left_rad[2] * d, w.theta_right_rad[0] * d, w.theta_right_rad[1] * d,
                   w.theta_right_rad[2] * d, w.theta_free_rad[0] * d, w.theta_free_rad[1] * d, w.theta_free_rad[2] * d,
                   w.theta_eq1_rad[0] * d, w.theta_eq1_rad[1] * d, w.theta_eq1_rad[2] * d, contacts.c_str(),
                   w.fingers_touch ? 1 : 0, w.sim_time_s);
     o << b;
-    std::snprintf(b, sizeof b, "%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,", w.p_right_psi[0], w.p_right_psi[1],
+    std::snprintf(b, sizeof b, "%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,", row_action(w.step, w.right_action),
+                  w.p_right_psi[0], w.p_right_psi[1],
                   w.p_right_psi[2], w.t_right_n, w.touch_n[0], w.touch_n[1], w.touch_n[2], w.touch_n[3], w.touch_n[4],
                   w.touch_n[5]);
     o << b;

@@ -188,14 +188,22 @@ void Plant::setup_gripper(const std::string& path) {
       !parked_ok)
     throw PlantError(path, "expected a gripper: a 'lift' slide and actuator, fingers 'left_' and 'right_', free "
                            "bodies 'ball', 'can' and 'box' with geoms of those names");
-  // Per-link contact sensors (optional: a model without them reads zero force).
+  // Per-link contact sensors. A model without them reads zero force, which only a closed loop that
+  // reads them (gripper.touch_sensors) cannot take.
+  std::string missing;
   for (Finger& f : fingers_)
     for (int j = 0; j < 3; ++j) {
-      const int id = mj_name2id(m_, mjOBJ_SENSOR, (f.prefix + kJoints[j] + "_touch").c_str());
+      const std::string name = f.prefix + kJoints[j] + "_touch";
+      const int id = mj_name2id(m_, mjOBJ_SENSOR, name.c_str());
       f.touch_adr[j] = id >= 0 && m_->sensor_type[id] == mjSENS_TOUCH ? m_->sensor_adr[id] : -1;
+      if (f.touch_adr[j] < 0) missing += (missing.empty() ? "'" : ", '") + name + "'";
     }
-  // The scenario's friction (sliding coefficient) on the links and the object; MuJoCo takes the
-  // larger of a pair's two.
+  if (!missing.empty() && g.touch_sensors && g.control == "closed_loop")
+    throw PlantError(path, "gripper.touch_sensors is true but the model has no touch sensor " + missing +
+                               ": expected a <touch> sensor per link, or gripper.touch_sensors: false");
+  // The scenario's friction (sliding coefficient) on the links and the object. The object's geoms
+  // have priority 1, so its value is what every contact of the object uses: with the links and with
+  // the table.
   for (const Finger& f : fingers_)
     for (int j = 0; j < 3; ++j)
       for (int geom = 0; geom < m_->ngeom; ++geom)

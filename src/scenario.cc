@@ -662,9 +662,10 @@ void validate(const Scenario& s) {
     for (int finger = 0; finger < 2; ++finger)
       for (int j = 0; j < 3; ++j) {
         const double gap = link_gap_mm(fp.neutral_rad, FingerGeometry{}, object_for_finger(g, finger), j);
-        need(gap > 0, f, "gripper.object_radius_mm",
+        need(gap > 0, f, g.object_offset_mm != 0 ? "gripper.object_offset_mm" : "gripper.object_radius_mm",
              "expected an object that fits between the open fingers: the " + g.object + " (radius " +
-                 num(g.object_radius_mm) + " mm, " + num(g.object_offset_mm) + " mm off the centre line) overlaps the " +
+                 num(g.object_radius_mm) + " mm, " + num(g.object_depth_mm) + " mm below the finger bases, " +
+                 num(g.object_offset_mm) + " mm off the centre line) overlaps the " +
                  (finger ? "right" : "left") + " finger's " + std::array<const char*, 3>{"proximal", "middle", "distal"}[j] +
                  " link by " + num(-gap) + " mm at the neutral pose (gap_mm " + num(g.gap_mm) + ")");
       }

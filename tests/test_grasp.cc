@@ -170,7 +170,36 @@ TEST(ContactModel, TheGeometryIsTheModelFile) {
     ASSERT_GE(id, 0);
     EXPECT_NEAR(g.model()->geom_size[3 * id] * 1e3, geo.radius_mm[j], 1e-9);
     EXPECT_NEAR(2 * g.model()->geom_size[3 * id + 1] * 1e3, geo.length_mm[j], 1e-9);
+    // The next link's joint sits at this link's end (the chain the model walks).
+    if (j < 2) {
+      const int body = mj_name2id(g.model(), mjOBJ_BODY, names[j + 1]);
+      ASSERT_GE(body, 0);
+      EXPECT_NEAR(g.model()->body_pos[3 * body] * 1e3, geo.length_mm[j], 1e-9);
+    }
   }
+  // And the contact model's link tip where MuJoCo puts it: the right finger at a pose, in the
+  // finger's frame (base origin, x outward, z up).
+  const Eigen::Vector3d th(1.2, 0.4, 0.3);
+  Scenario posed = s;
+  posed.gripper.object = "none";
+  Plant p(plant_world(posed));
+  mjData* d = const_cast<mjData*>(p.data());
+  for (int j = 0; j < 3; ++j) d->qpos[p.model()->jnt_qposadr[mj_name2id(p.model(), mjOBJ_JOINT, names[j])]] = th[j];
+  mj_forward(p.model(), d);
+  const int distal = mj_name2id(p.model(), mjOBJ_BODY, "right_distal"), base = mj_name2id(p.model(), mjOBJ_BODY, "right_base");
+  PlanarObject far;
+  far.centre_mm = Eigen::Vector2d(1e4, 0);  // the closest point of the distal link to a far +x point: its tip or root
+  Eigen::Vector2d point;
+  link_gap_mm(th, geo, far, 2, &point);
+  const double phi = th.sum();
+  const Eigen::Vector2d root_mm((d->xpos[3 * distal] - d->xpos[3 * base]) * 1e3, (d->xpos[3 * distal + 2] - d->xpos[3 * base + 2]) * 1e3);
+  const Eigen::Vector2d tip_mm = root_mm + geo.length_mm[2] * Eigen::Vector2d(std::cos(phi), -std::sin(phi));
+  // The closest point to a far +x point lies on the surface of the root or the tip, whichever is
+  // further out, towards that point.
+  const Eigen::Vector2d end = tip_mm[0] > root_mm[0] ? tip_mm : root_mm;
+  const Eigen::Vector2d expected = end + geo.radius_mm[2] * (far.centre_mm - end).normalized();
+  EXPECT_NEAR(point[0], expected[0], 1e-6);
+  EXPECT_NEAR(point[1], expected[1], 1e-6);
 }
 
 // ---- The closed loop on the gripper and the hold plan (issue 12) ----
@@ -210,6 +239,29 @@ TEST(GripperClosedLoop, EachFingerClosesOnItsOwnAndWaitsForTheOther) {
   const GraspResult open = run_grasp(s);
   EXPECT_FALSE(open.held);
   EXPECT_LT(open.first_contact_step[2] + open.first_contact_step[5], 0);
+  // Where one finger's distal link touched and the other's did not, the one touching did not act
+  // in the next step (it waited). A box 5 mm towards the right finger (a ball rolls over to the
+  // other finger within the step that touches it): the right finger touches 7 steps early.
+  s.gripper.control = "closed_loop";
+  s.finger.sigma = 0;
+  s.gripper.object = "box";
+  s.gripper.object_offset_mm = 5;
+  const GraspResult early = run_grasp(s);
+  EXPECT_TRUE(early.held) << grasp_summary_text(s, early);
+  int waits = 0;
+  for (size_t i = 0; i + 1 < early.rows.size(); ++i) {
+    const GraspRow &w = early.rows[i], &next = early.rows[i + 1];
+    const bool left = w.touch_n[2] > 1e-3, right = w.touch_n[5] > 1e-3;
+    if (left && !right) {
+      EXPECT_EQ(next.action, -1) << "step " << next.step;
+      ++waits;
+    }
+    if (right && !left) {
+      EXPECT_EQ(next.right_action, -1) << "step " << next.step;
+      ++waits;
+    }
+  }
+  EXPECT_GT(waits, 0) << grasp_summary_text(s, early);
 }
 
 TEST(GripperClosedLoop, AGraspThatCannotHoldIsReportedBeforeExecution) {

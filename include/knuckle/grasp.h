@@ -30,15 +30,17 @@ struct HoldPlan {
   std::string reason;
   Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
   double t_pose_n = 0, t_hold_n = 0;  // at the end of the pose plan; with the squeeze
-  std::array<Eigen::Vector3d, 2> theta_rad{};    // each finger's predicted rest pose at t_hold_n
-  std::array<Eigen::Vector3d, 2> force_n{};      // each link's predicted contact force there
+  // Each finger's predicted rest pose at t_hold_n, and each link's predicted contact force there.
+  std::array<Eigen::Vector3d, 2> theta_rad{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> force_n{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   double support_n = 0, weight_n = 0;            // Σ N (n_z + μ|t_z|) over both fingers; m g
 };
 HoldPlan plan_hold(const Scenario& s, const Eigen::Vector3d& p_psi, double t_pose_n);
 
 struct GraspRow {
   int step = 0;
-  int action = -1;
+  int action = -1;        // the left finger's (−1: none this step, or the start)
+  int right_action = -1;  // the right finger's (the closed loop: each finger its own)
   Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
   double t_n = 0;
   Eigen::Vector3d theta_left_rad = Eigen::Vector3d::Zero(), theta_right_rad = Eigen::Vector3d::Zero();
@@ -71,7 +73,7 @@ struct GraspResult {
   double grasp_time_s = 0;          // simulated time until the last control step settled
   double energy_pw_mean() const { return 0.5 * (energy[0].positive_work + energy[1].positive_work); }
   // Each finger's final angles minus the hold plan's prediction (where the plan says they touch).
-  std::array<Eigen::Vector3d, 2> plan_error_rad{};
+  std::array<Eigen::Vector3d, 2> plan_error_rad{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
 
   int steps() const { return static_cast<int>(rows.size()) - 1; }
   // θ_left − θ_free at the last step, and its largest magnitude over the steps.
