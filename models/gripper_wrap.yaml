@@ -31,7 +31,9 @@ planner:
   step_cap: 600
   cutoff_s: 100                  # the paper's overall cut-off
   seed: 1
-  offset_drift_deg: 0.2          # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step
+  offset_drift_deg: 0            # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step;
+                                 # 0 on the gripper: contact, not the pose, ends its approach, and correcting
+                                 # the links' sag toward the pose band cost the wrap 15 % more (README)
   adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   model: gripper.xml             # two fingers on a palm, an object on a table

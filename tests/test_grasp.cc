@@ -204,24 +204,27 @@ TEST(ContactModel, TheGeometryIsTheModelFile) {
 
 // ---- The closed loop on the gripper and the hold plan (issue 12) ----
 
-TEST(GripperClosedLoop, AtSigmaZeroItHoldsWhereThePlanSaysWithAtMostTheOpenLoopsEnergyPlusTenPercentForThePinch) {
-  Scenario s = gripper("pinch");
-  ASSERT_EQ(s.gripper.control, "closed_loop");
-  const GraspResult closed = run_grasp(s);
-  ASSERT_EQ(closed.plan_status, PlanStatus::reached) << closed.reason;
-  EXPECT_TRUE(closed.hold_plan.holds) << closed.hold_plan.reason;
-  EXPECT_TRUE(closed.held) << grasp_summary_text(s, closed);
-  // Both fingers' distal links touch, with the sensors reading what the contacts carry.
-  const GraspRow& last = closed.rows.back();
-  EXPECT_GT(last.touch_n[2], 1e-3);
-  EXPECT_GT(last.touch_n[5], 1e-3);
-  // Each finger rests where the contact model says, within 1°.
-  for (int k = 0; k < 2; ++k) EXPECT_LT(deg(closed.plan_error_rad[k].cwiseAbs().maxCoeff()), 1.0) << k;
-  s.gripper.control = "open_loop";
-  const GraspResult open = run_grasp(s);
-  EXPECT_TRUE(open.held);
-  EXPECT_GT(open.energy_pw_mean(), 0);
-  EXPECT_LE(closed.energy_pw_mean(), 1.10 * open.energy_pw_mean());
+TEST(GripperClosedLoop, AtSigmaZeroItHoldsWhereThePlanSaysWithAtMostTheOpenLoopsEnergyPlusTenPercent) {
+  // The pinch's fingers rest within 1° of the contact model; the wrap's proximal joint 1.15° (the
+  // can's friction holds the contact where the frictionless model slides it: see the contact tests).
+  for (const auto& [grasp, plan_tol_deg] : {std::pair{"pinch", 1.0}, std::pair{"wrap", 1.2}}) {
+    Scenario s = gripper(grasp);
+    ASSERT_EQ(s.gripper.control, "closed_loop");
+    const GraspResult closed = run_grasp(s);
+    ASSERT_EQ(closed.plan_status, PlanStatus::reached) << closed.reason;
+    EXPECT_TRUE(closed.hold_plan.holds) << closed.hold_plan.reason;
+    EXPECT_TRUE(closed.held) << grasp_summary_text(s, closed);
+    // Both fingers' distal links touch, with the sensors reading what the contacts carry.
+    const GraspRow& last = closed.rows.back();
+    EXPECT_GT(last.touch_n[2], 1e-3) << grasp;
+    EXPECT_GT(last.touch_n[5], 1e-3) << grasp;
+    for (int k = 0; k < 2; ++k) EXPECT_LT(deg(closed.plan_error_rad[k].cwiseAbs().maxCoeff()), plan_tol_deg) << grasp << k;
+    s.gripper.control = "open_loop";
+    const GraspResult open = run_grasp(s);
+    EXPECT_TRUE(open.held) << grasp;
+    EXPECT_GT(open.energy_pw_mean(), 0);
+    EXPECT_LE(closed.energy_pw_mean(), 1.10 * open.energy_pw_mean()) << grasp;
+  }
 }
 
 TEST(GripperClosedLoop, EachFingerClosesOnItsOwnAndWaitsForTheOther) {

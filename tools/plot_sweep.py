@@ -327,7 +327,7 @@ def grasp_test(out):
     fig.subplots_adjust(wspace=0.28)
     objects = (("ball", "o", "tab:blue"), ("can", "s", "tab:orange"), ("box", "^", "tab:green"))
     for obj, marker, color in objects:
-        for control, style in (("closed_loop", "-"), ("open_loop", ":")):
+        for control, style in (("closed_loop", "-"), ("closed_loop_offset_filter", "--"), ("open_loop", ":")):
             s = sorted((x for x in r if x["object"] == obj and x["varied"] == "sigma" and x["control"] == control),
                        key=lambda x: num(x["sigma"]))
             if s:
@@ -344,14 +344,14 @@ def grasp_test(out):
             a3.plot([num(x["object_offset_mm"]) for x in f], [num(x["hold_rate"]) for x in f], marker=marker,
                     color=color, label=obj)
     a1.set_xlabel("stiffness error σ (% of ideal stiffness)\ndrawn per episode, each knuckle of each finger")
-    a2.set_xlabel("object radius / half-width (mm), closed loop, σ = 5 %")
-    a3.set_xlabel("object offset from the centre line (mm), closed loop, σ = 5 %")
+    a2.set_xlabel("object radius or half-width (mm)\nclosed loop, σ = 5 %")
+    a3.set_xlabel("object offset from the centre line (mm)\nclosed loop, σ = 5 %")
     for a in (a1, a2, a3):
         a.set_ylabel("hold rate through the lift")
         a.set_ylim(-0.05, 1.05)
         a.grid(alpha=0.3)
     fig.suptitle("Gripper: does the grasp hold the object? (closed loop on angles and touch vs the open-loop plan)")
-    for a, n in ((a1, 2), (a2, 1), (a3, 1)):
+    for a, n in ((a1, 3), (a2, 1), (a3, 1)):
         h, lab = a.get_legend_handles_labels()
         legend_below(fig, [a], h, lab, ncol=n)
     save(fig, os.path.join(out, "grasp_test.png"))
