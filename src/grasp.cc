@@ -210,7 +210,8 @@ GraspResult run_grasp(const Scenario& s) {
   for (int k = 0; k < 2; ++k) {
     fr[k].estimator = make_estimator(s.planner, s.finger, 0.0, s.finger.sigma, s.plant.sensor_noise_deg);
     fr[k].estimator->observe(fr[k].p_psi, 0, fr[k].reading, true);
-    fr[k].planner = std::make_unique<MctsPlanner>(s.planner.mcts, Rng::derive(s.planner.seed, 100 + k), false);
+    fr[k].planner = std::make_unique<MctsPlanner>(
+        s.planner.mcts, Rng::derive(s.planner.seed, streams::kGripperFingerPlanner + static_cast<uint64_t>(k)), false);
   }
   std::vector<int> open_loop;
   for (size_t i = 1; i < plan.trace.size(); ++i) open_loop.push_back(plan.trace[i].action);
@@ -248,7 +249,7 @@ GraspResult run_grasp(const Scenario& s) {
       }
       // The squeeze's cap counts from the first touch of any link (one that touches with another
       // link than planned presses on the object all the same).
-      if (f.t_contact_n < 0 && o.finger_touch_n[k].maxCoeff() > kTouchN) f.t_contact_n = f.t_n;
+      if (s.gripper.touch_sensors && f.t_contact_n < 0 && o.finger_touch_n[k].maxCoeff() > kTouchN) f.t_contact_n = f.t_n;
       // A finger that touches waits for the other: pressing alone would push the object away.
       if (f.phase == FingerRun::squeeze && touched && !other_touched && fr[1 - k].phase != FingerRun::done) continue;
       if (f.phase == FingerRun::squeeze && s.gripper.object == "none") f.phase = FingerRun::done;  // nothing to hold

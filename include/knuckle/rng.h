@@ -17,6 +17,8 @@ constexpr uint64_t kPlanner = 1;                 // `plan`: what the MCTS imagin
 constexpr uint64_t kQuasiStaticWorld = 2;        // `plan`: the executed steps' stiffness draws
 constexpr uint64_t kPlant = 3;                   // the MuJoCo plant's stiffness errors
 constexpr uint64_t kSensor = 4;                  // the joint-angle sensor's noise (either world)
+constexpr uint64_t kGripperFingerPlanner = 5;    // the gripper's closed loop: finger k's MCTS seed is derived
+                                                 // from seed with 5 + k (then 1000 + step as an episode's)
 constexpr uint64_t kEpisodePlannerBase = 1000;   // `episode`: the MCTS of step k uses 1000 + k
 constexpr uint64_t kRolloutCommonNumbers = 0xC0FFEE;  // inside the MCTS: the rollouts' common random numbers
 constexpr uint64_t kGraspTestSeedSalt = 0x6A5B;  // `sweep --grasp-test`: XORed into the base seed
