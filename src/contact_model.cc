@@ -7,7 +7,6 @@
 namespace knuckle {
 namespace {
 
-constexpr double kGravity = 9.81;  // m/s², as the plant's
 constexpr double kMaxStepRad = 0.5 * M_PI / 180;
 
 // Signed distance (mm) from point p to the object, and its gradient (unit, pointing out).
@@ -212,7 +211,7 @@ double object_weight_n(const GripperParams& g) {
   if (g.object == "ball") v = 4.0 / 3.0 * M_PI * r * r * r;
   if (g.object == "can") v = M_PI * r * r * len;
   if (g.object == "box") v = 4 * r * r * len;
-  return g.object_density * v * kGravity;
+  return g.object_density * v * kGravityM_S2;
 }
 
 }  // namespace knuckle

@@ -222,21 +222,18 @@ GraspResult run_grasp(const Scenario& s) {
   const int approach_budget = 2 * static_cast<int>(open_loop.size());
   for (int step = 0; step < cap; ++step) {
     std::array<int, 2> act{-1, -1};
+    // Touch on the links the hold plan grasps with (another link's contact, say a proximal link
+    // grazing an off-centre can, is no grasp: the approach goes on).
+    std::array<bool, 2> grasp_touch{false, false};
+    for (int k = 0; k < 2 && s.gripper.touch_sensors; ++k)
+      for (int j = 0; j < 3; ++j) grasp_touch[k] |= r.hold_plan.force_n[k][j] > 0 && o.finger_touch_n[k][j] > kTouchN;
     for (int k = 0; k < 2; ++k) {
       FingerRun& f = fr[k];
       if (!closed) {
         act[k] = open_loop[static_cast<size_t>(step)];
         continue;
       }
-      // Touch on the links the hold plan grasps with (another link's contact, say a proximal link
-      // grazing an off-centre can, is no grasp: the approach goes on).
-      auto touches = [&](int finger) {
-        if (!s.gripper.touch_sensors) return false;
-        for (int j = 0; j < 3; ++j)
-          if (r.hold_plan.force_n[finger][j] > 0 && o.finger_touch_n[finger][j] > kTouchN) return true;
-        return false;
-      };
-      const bool touched = touches(k), other_touched = touches(1 - k);
+      const bool touched = grasp_touch[k], other_touched = grasp_touch[1 - k];
       if (f.phase == FingerRun::approach) {
         // The approach ends on touch, at the pose goal, or when it has taken twice the pose plan's
         // steps (a stiffness far off its calibration can keep the band out of reach): then the

@@ -26,7 +26,6 @@ const char* const kWarnings[] = {"near-singular inertia", "contact list full", "
                                  "visual geom list full", "bad qpos", "bad qvel", "bad qacc (unstable)",
                                  "bad ctrl"};
 
-constexpr double kGravity = 9.81;           // m/s²
 constexpr double kWaterDensity = 1000;      // kg/m³, fresh water
 constexpr double kWaterViscosity = 0.0009;  // Pa·s, water at 25 °C
 
@@ -104,7 +103,7 @@ Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPl
 
     // The scenario onto the loaded model (docs/DESIGN.md §3: no XML text editing).
     m_->opt.gravity[0] = m_->opt.gravity[1] = 0;
-    m_->opt.gravity[2] = s_.plant.gravity ? -kGravity : 0.0;
+    m_->opt.gravity[2] = s_.plant.gravity ? -kGravityM_S2 : 0.0;
     // The medium: MuJoCo's fluid model gives drag and added mass (the links' geoms use the
     // ellipsoid model, fluidshape="ellipsoid"); buoyancy is the plant's own (buoyant_).
     const bool water = s_.plant.medium == Medium::water;
@@ -132,7 +131,7 @@ Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPl
         // world has nothing to lift.
         if (m_->geom_fluid[mjNFLUID * g] <= 0 || b == 0 || m_->body_weldid[b] == 0) continue;
         const double v = geom_volume_m3(m_->geom_type[g], m_->geom_size + 3 * g);
-        if (v > 0) buoyant_.push_back({g, kWaterDensity * v * kGravity});
+        if (v > 0) buoyant_.push_back({g, kWaterDensity * v * kGravityM_S2});
       }
   } catch (...) {
     mj_deleteModel(m_);
@@ -423,21 +422,6 @@ Observation Plant::execute_fingers(const std::vector<Eigen::Vector3d>& p_psi, co
   return o;
 }
 
-std::vector<Plant::Contact> Plant::object_contacts() const {
-  std::vector<Contact> out;
-  if (!is_gripper()) return out;
-  for (int i = 0; i < d_->ncon; ++i) {
-    const mjContact& c = d_->contact[i];
-    const int b1 = m_->geom_bodyid[c.geom1], b2 = m_->geom_bodyid[c.geom2];
-    const int other = b1 == object_body_ ? b2 : b2 == object_body_ ? b1 : -1;
-    if (other < 0) continue;
-    for (int k = 0; k < finger_count(); ++k)
-      for (int j = 0; j < 3; ++j)
-        if (fingers_[k].body[j] == other) out.push_back({k, j});
-  }
-  return out;
-}
-
 std::vector<Plant::LinkContact> Plant::link_contacts() const {
   std::vector<LinkContact> out;
   if (!is_gripper()) return out;
@@ -461,6 +445,12 @@ std::vector<Plant::LinkContact> Plant::link_contacts() const {
           out.push_back(lc);
         }
   }
+  return out;
+}
+
+std::vector<Plant::Contact> Plant::object_contacts() const {
+  std::vector<Contact> out;
+  for (const LinkContact& c : link_contacts()) out.push_back({c.finger, c.link});
   return out;
 }
 

@@ -110,6 +110,10 @@ struct PlantParams {
   double sensor_noise_deg = 0;
 };
 
+// Gravity along −z when plant.gravity is on (the plant), and the weight of the gripper's object
+// (the contact model), m/s².
+constexpr double kGravityM_S2 = 9.81;
+
 // The paper's gripper (issue 6): two fingers on a palm, an object on a table.
 struct GripperParams {
   bool enabled = false;         // a `gripper:` section turns episodes into grasps
