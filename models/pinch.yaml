@@ -34,6 +34,8 @@ planner:
   offset_drift_deg: 0.2          # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step
   adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
   stiffness_posterior: false     # closed loop: a Bayesian belief over each knuckle's stiffness (prior: finger.sigma)
+  probe_sd: 0.02                 # with the posterior: T+ before any pressure while a knuckle's factor sd is above this
+  probe_tension_n: 10            # ... up to this tension (N)
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   model: finger.xml              # relative to this file; finger_spatial.xml routes the tendon over pulleys
   gravity: true                  # along -z; the finger's plane is vertical, its zero pose horizontal

@@ -10,6 +10,7 @@
 #include "knuckle/finger_problem.h"
 #include "knuckle/loop.h"
 #include "knuckle/mujoco_world.h"
+#include "knuckle/trace.h"
 #include "knuckle/mcts.h"
 #include "knuckle/plant.h"
 #include "knuckle/quasi_static.h"
@@ -50,7 +51,8 @@ EpisodeResult run_episode(const Scenario& s) {
       // learn, so its prior is σ = 0 there (f stays 1; it follows the offset).
       make_estimator(s.planner, s.finger, believed.finger.sigma,
                      s.plant.noise == PlantNoise::per_episode ? s.finger.sigma : 0.0, s.plant.sensor_noise_deg);
-  MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false);  // the belief moves
+  MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false,  // the belief moves
+                      {s.planner.probe_sd, s.planner.probe_tension_n});
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;
     static_cast<TraceRow&>(row) = w;  // what the loop recorded, then what only MuJoCo knows
@@ -108,7 +110,7 @@ std::string episode_summary_json(const Scenario& s, const EpisodeResult& r) {
       {"adapt_stiffness", s.planner.adapt_stiffness}, {"steps", r.steps()}, {"cost_eq2_nmm", r.total().eq2},
       {"cost_positive_work_nmm", r.total().positive_work}, {"planning_s", r.planning_s}, {"wall_s", r.wall_s},
       {"sim_s", r.sim_s}, {"iterations", r.iterations}, {"reversals", r.reversals},
-      {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals}, {"final_p_psi", json_vec3(f.p_psi)}, {"final_t_n", f.t_n},
+      {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals}, {"probe_steps", r.probe_steps}, {"final_p_psi", json_vec3(f.p_psi)}, {"final_t_n", f.t_n},
       {"final_theta_deg", json_vec3(f.theta_rad * d)}, {"goal_deg", json_vec3(s.goal.angles_rad * d)},
       {"neutral_deg", json_vec3(s.finger.neutral_rad * d)}, {"plant_stiffness_factor", json_vec3(r.plant_factor)},
       {"estimated_stiffness_factor", json_vec3(f.stiffness_factor)}};
@@ -139,9 +141,9 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
     char t[160];
     std::snprintf(t, sizeof t, "true theta       %.2f, %.2f, %.2f deg (the sensor's noise %.3g deg)\n",
                   f.theta_true_rad[0] * d, f.theta_true_rad[1] * d, f.theta_true_rad[2] * d, s.plant.sensor_noise_deg);
-    return std::string(b) + t;
+    return std::string(b) + probe_line(r) + t;
   }
-  return b;
+  return std::string(b) + probe_line(r);
 }
 
 void write_run_folder(const std::string& dir, const Scenario& s, const EpisodeResult& r) {

@@ -26,7 +26,8 @@ FingerProblem::FingerProblem(const Belief& b)
       n_p_(static_cast<int>(std::floor(b.finger.pressure_max_psi / b.problem.pressure_step_psi + 1e-9))),
       n_t_(static_cast<int>(std::floor(b.finger.tension_max_n / b.problem.tension_step_n + 1e-9))),
       penalty_per_rad_(b.terminal_penalty_per_deg * 180.0 / M_PI),
-      step_penalty_(b.step_penalty_nmm) {
+      step_penalty_(b.step_penalty_nmm),
+      stiffness_sd_(b.stiffness_sd) {
   for (int j = 0; j < 3; ++j) {
     k_ideal_[j].resize(n_p_ + 1);
     for (int i = 0; i <= n_p_; ++i)

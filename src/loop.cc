@@ -61,14 +61,23 @@ Sensed NoisySensorWorld::read(Sensed s) {
   return s;
 }
 
-MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree)
-    : settings_(settings), seed_(seed), reuse_(reuse_tree) {}
+MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe)
+    : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe) {}
 
 SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step) {
   const uint64_t key = prob.key(root);
   if (step == 0) closed_.clear(), last_action_ = -1;
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
     closed_.push_back(key);
+  // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain.
+  const bool unpressurised = root.p[0] == 0 && root.p[1] == 0 && root.p[2] == 0;
+  if (probe_.sd > 0 && unpressurised && prob.stiffness_sd().maxCoeff() > probe_.sd && prob.available(root, T_up) &&
+      prob.tension_n(prob.apply(root, T_up)) <= probe_.tension_n + 1e-9) {
+    SearchStats st;
+    st.action = last_action_ = T_up;
+    st.probe = true;
+    return st;
+  }
   // Nor does it undo its last step where both steps are free (at T ≤ 1 N: tension 0 ↔ 1 N, or a
   // first pressure step at zero tension): the cycle would change nothing but a redraw of a
   // deflection under r ΔT / K0 (0.6° with the defaults), no chance at a goal that far from neutral.
@@ -219,8 +228,13 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     const bool use_corrected = estimator.corrects() && corrected.target().exists;
     const FingerProblem& prob = use_corrected ? corrected : nominal;
     const FingerParams& prob_f = use_corrected ? believed.finger : nominal_belief.finger;
+    // The reading mapped from the world's calibrated neutral pose to the belief's: observed() takes
+    // the belief's neutral (θ0 + the estimated offset b) off it. In the model's frame the root's
+    // deflection is the model's (the reading less θ0 + b); otherwise the world's (b included), as
+    // Estimator::root_in_model_frame says why.
+    const Eigen::Vector3d& frame = estimator.root_in_model_frame() ? nominal_belief.finger.neutral_rad : prob_f.neutral_rad;
     const FingerState root = prob.observed(ls.controls.p_idx, ls.controls.t_idx,
-                                           ls.seen.theta_rad - calibrated.neutral_rad + prob_f.neutral_rad);
+                                           ls.seen.theta_rad - calibrated.neutral_rad + frame);
     const SearchStats st = planner.choose(prob, root, step);
     r.planning_s += st.seconds;
     r.iterations += st.iterations;
@@ -235,6 +249,7 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     TraceRow row = execute_action(world, nominal, prob_f, prev, st.action, ls);
     estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, false);
     row.plan_s = st.seconds;
+    r.probe_steps += st.probe;
     if (is_reversal(prev.action, st.action)) {
       ++r.reversals;
       if (st.action < T_up) ++r.pressure_reversals;

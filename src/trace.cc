@@ -97,9 +97,15 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 r.method == "mcts" ? "iterations" : r.method == "lattice-mdp" ? "policy iterations" : "states settled", tree.c_str(), f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
                 deg3(f.theta_rad).c_str());
   if (f.theta_true_rad != f.theta_rad)  // the readings above (a noisy sensor); what the finger really did
-    return std::string(b) + "true theta       " + deg3(f.theta_true_rad) + " deg (the sensor's noise " +
+    return std::string(b) + probe_line(r) + "true theta       " + deg3(f.theta_true_rad) + " deg (the sensor's noise " +
            std::to_string(s.plant.sensor_noise_deg).substr(0, 5) + " deg)\n";
-  return b;
+  return std::string(b) + probe_line(r);
+}
+
+std::string probe_line(const RunSummary& r) {
+  if (r.probe_steps == 0) return "";
+  return "probe            " + std::to_string(r.probe_steps) +
+         " steps of T+ before any pressure, while the stiffness was uncertain (planner.probe_sd)\n";
 }
 
 std::string summary_json(const Scenario& s, const PlanResult& r) {
@@ -120,6 +126,7 @@ std::string summary_json(const Scenario& s, const PlanResult& r) {
                   {"max_depth", r.max_depth},
                   {"reversals", r.reversals},
                   {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals},
+                  {"probe_steps", r.probe_steps},
                   {"expected_nmm", std::isfinite(r.expected_nmm) ? Json(r.expected_nmm) : Json(nullptr)},
                   {"final_p_psi", json_vec3(f.p_psi)},
                   {"final_t_n", f.t_n},

@@ -273,3 +273,122 @@ TEST(PerEpisode, OptimalNamesTheOracleAndTheDraw) {
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_NE(bad.output.find("--plant-noise"), std::string::npos) << bad.output;
 }
+
+// The probe (planner.probe_sd, loop.h ProbeRule; issue 11): with a per-episode error and the
+// stiffness posterior, the planner pulls the tendon before it sets any pressure, until the belief is
+// sure of every knuckle (or the probe's tension cap), and then plans knowing the stiffness.
+TEST(Probe, TheUnsureBeliefProbesFirstAndComesWithinFivePercentOfTheOracle) {
+  for (const char* g : {"pinch", "wrap"}) {
+    double probed = 0, unprobed = 0, oracle = 0;
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+      Scenario s = grasp(g);
+      s.plant.noise = PlantNoise::per_episode;
+      s.finger.sigma = 0.1;
+      s.planner.seed = seed;
+      s.planner.stiffness_posterior = true;
+      const PlanResult r = plan_mcts(s), ref = plan_oracle(s);
+      ASSERT_EQ(r.status, PlanStatus::reached) << g << " seed " << seed;
+      ASSERT_EQ(ref.status, PlanStatus::reached) << g << " seed " << seed;
+      // T+ from the start, no pressure while probing, at most to the cap, and then pressures.
+      ASSERT_GT(r.probe_steps, 0) << g << " seed " << seed;
+      for (int i = 1; i <= r.probe_steps; ++i) {
+        EXPECT_EQ(r.trace[i].action, T_up) << g << " seed " << seed << " step " << i;
+        EXPECT_EQ(r.trace[i].p_psi, Eigen::Vector3d::Zero());
+      }
+      EXPECT_LE(r.trace[r.probe_steps].t_n, s.planner.probe_tension_n);
+      // The probe costs next to nothing: the tendon work of the soft finger up to its tension.
+      EXPECT_LT(r.trace[r.probe_steps].cumulative.positive_work, 3.0) << g << " seed " << seed;
+      s.planner.probe_sd = 0;
+      const PlanResult plain = plan_mcts(s);
+      EXPECT_EQ(plain.probe_steps, 0);
+      ASSERT_EQ(plain.status, PlanStatus::reached) << g << " seed " << seed;
+      probed += r.total().positive_work;
+      unprobed += plain.total().positive_work;
+      oracle += ref.total().positive_work;
+    }
+    EXPECT_LE(probed, 1.05 * oracle) << g;
+    EXPECT_LT(probed, unprobed) << g;  // committing pressures at T = 0 is what it saves
+  }
+}
+
+TEST(Probe, NoBeliefOverTheStiffnessNoProbe) {
+  for (const bool fit : {false, true}) {
+    Scenario s = grasp("pinch");
+    s.plant.noise = PlantNoise::per_episode;
+    s.finger.sigma = 0.1;
+    s.planner.seed = 2;
+    s.planner.adapt_stiffness = fit;  // a point estimate (or the offset filter): sd 0, nothing to probe for
+    const PlanResult with = plan_mcts(s);
+    s.planner.probe_sd = 0;
+    const PlanResult without = plan_mcts(s);
+    EXPECT_EQ(with.probe_steps, 0);
+    ASSERT_EQ(with.steps(), without.steps()) << "fit " << fit;
+    for (int i = 1; i <= with.steps(); ++i) EXPECT_EQ(with.trace[i].action, without.trace[i].action) << i;
+    EXPECT_EQ(with.total().positive_work, without.total().positive_work) << "fit " << fit;
+  }
+  // σ = 0: the posterior is sure from the start, the plan is the exact optimum's.
+  Scenario s = grasp("pinch");
+  s.planner.stiffness_posterior = true;
+  s.plant.noise = PlantNoise::per_episode;
+  const PlanResult quiet = plan_mcts(s);
+  EXPECT_EQ(quiet.probe_steps, 0);
+  EXPECT_NEAR(quiet.total().positive_work, plan_optimal(s).total().positive_work, 1e-9);
+  // The cap: a probe never pulls past planner.probe_tension_n.
+  s.finger.sigma = 0.1;
+  s.planner.probe_tension_n = 3;
+  const PlanResult capped = plan_mcts(s);
+  EXPECT_EQ(capped.probe_steps, 3);
+  EXPECT_DOUBLE_EQ(capped.trace[3].t_n, 3.0);
+  EXPECT_NE(capped.trace[4].action, T_up);
+}
+
+namespace {
+// An estimate that says the finger sits `b` off Eq. 1 (a sag), and a planner that records its roots.
+class FixedOffset final : public Estimator {
+ public:
+  FixedOffset(Eigen::Vector3d b, bool model_frame) : b_(std::move(b)), model_frame_(model_frame) {}
+  void observe(const Eigen::Vector3d&, double, const Eigen::Vector3d&, bool) override {}
+  Eigen::Vector3d offset_rad() const override { return b_; }
+  Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
+  bool root_in_model_frame() const override { return model_frame_; }
+
+ private:
+  Eigen::Vector3d b_;
+  bool model_frame_;
+};
+class RootSpy final : public Planner {
+ public:
+  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override {
+    seen.push_back(prob.angles_rad(root));
+    deflection.push_back(root.dtheta);
+    SearchStats st;
+    st.action = step < 3 ? int(T_up) : -1;
+    return st;
+  }
+  std::vector<Eigen::Vector3d> seen, deflection;
+};
+}  // namespace
+
+// Where the planner's root stands (Estimator::root_in_model_frame): in the model's frame its angles
+// are what the world showed and its deflection is taken from the corrected neutral pose (θ0 + the
+// offset), as the model's are; in the world's frame its deflection is the world's, the offset in it.
+TEST(Loop, TheRootIsTheReadingInTheFrameTheEstimatorAsksFor) {
+  const Scenario s = grasp("pinch");
+  const Belief nominal = nominal_belief(s);
+  const Eigen::Vector3d b(0.01, -0.02, 0.005);  // rad
+  for (const bool model_frame : {true, false}) {
+    QuasiStaticWorld world(nominal, 1, PlantNoise::per_episode);
+    FixedOffset est(b, model_frame);
+    RootSpy spy;
+    Stop stop;
+    stop.at_goal = false;
+    const LoopResult r = run_loop(world, nominal, est, spy, stop);
+    ASSERT_EQ(spy.seen.size(), 4u);
+    for (size_t i = 0; i < spy.seen.size(); ++i) {
+      const Eigen::Vector3d reading = r.steps[i].theta_rad, world_deflection = reading - s.finger.neutral_rad;
+      const Eigen::Vector3d expected = model_frame ? Eigen::Vector3d(world_deflection - b) : world_deflection;
+      EXPECT_LT((spy.deflection[i] - expected).cwiseAbs().maxCoeff(), 1e-12) << i << " model frame " << model_frame;
+      EXPECT_LT((spy.seen[i] - (model_frame ? reading : Eigen::Vector3d(reading + b))).cwiseAbs().maxCoeff(), 1e-12) << i;
+    }
+  }
+}

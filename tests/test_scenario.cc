@@ -130,6 +130,10 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
   expect_bad(cli("plan " + h), h, "plant.sealed_psi_per_deg", "expected a pressure rise in [0, 0.1] psi/deg");
   const std::string k = variant("  sensor_noise_deg:", "  sensor_noise_deg: -0.5");
   expect_bad(cli("plan " + k), k, "plant.sensor_noise_deg", "expected an encoder noise (standard deviation) in [0, 10] deg");
+  const std::string m = variant("  probe_sd:", "  probe_sd: -0.1");
+  expect_bad(cli("plan " + m), m, "planner.probe_sd", "expected a standard deviation of the stiffness factor in [0, 1]");
+  const std::string n = variant("  probe_tension_n:", "  probe_tension_n: -1");
+  expect_bad(cli("plan " + n), n, "planner.probe_tension_n", "expected a tension");
 }
 
 TEST_F(ScenarioFiles, BadGripperSettingsNameTheKey) {

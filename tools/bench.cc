@@ -104,31 +104,36 @@ struct OracleRun {
 // and on, o.seeds each; `run` gets the scenario with those set (plant.noise per_episode). ratio:
 // the mean cost / the oracle's mean, over the seeds both reached. Prints the table, returns it.
 // The estimators a per-episode row compares: none beyond the offset filter, the stiffness fit
-// (planner.adapt_stiffness), the stiffness posterior (planner.stiffness_posterior, issue 11).
-enum class Est { off, fit, posterior };
-const char* est_name(Est e) { return e == Est::off ? "off" : e == Est::fit ? "fit" : "post"; }
+// (planner.adapt_stiffness), the stiffness posterior (planner.stiffness_posterior, issue 11) planning
+// at once, and the posterior with the probe (planner.probe_sd, the default with it: T+ before any
+// pressure while the belief is unsure of the stiffness).
+enum class Est { off, fit, posterior, probe };
+const char* est_name(Est e) {
+  return e == Est::off ? "off" : e == Est::fit ? "fit" : e == Est::posterior ? "post" : "probe";
+}
 
 Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const std::function<OracleRun(Scenario)>& run,
                  const std::vector<double>& sigmas = {0.05, 0.10, 0.20}, double sensor_deg = 0) {
-  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s %5s%s\n", "grasp", "sigma", "belief", "reached", "oracle",
-              "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.", "free", plan_time ? "    plan s" : "");
+  std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s %5s %6s%s\n", "grasp", "sigma", "belief", "reached", "oracle",
+              "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.", "free", "probe", plan_time ? "    plan s" : "");
   Json rows = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
     for (const double sigma : sigmas)
-      for (const Est est : {Est::off, Est::fit, Est::posterior}) {
+      for (const Est est : {Est::off, Est::fit, Est::posterior, Est::probe}) {
         const bool adapt = est == Est::fit;
         char caption[112];
         std::snprintf(caption, sizeof caption, "%s %s sigma=%.2f %s", what, grasp, sigma, est_name(est));
         Progress progress(caption, static_cast<size_t>(o.seeds));
         int reached = 0, oracle_reached = 0;
-        std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev, free, plan;
+        std::vector<double> cost, oracle_cost, both_cost, both_oracle, steps, rev, free, plan, probe;
         for (int seed = 1; seed <= o.seeds; ++seed) {
           Scenario s = base;
           s.finger.sigma = sigma;
           s.plant.noise = PlantNoise::per_episode;
           s.planner.adapt_stiffness = adapt;
-          s.planner.stiffness_posterior = est == Est::posterior;
+          s.planner.stiffness_posterior = est == Est::posterior || est == Est::probe;
+          if (est != Est::probe) s.planner.probe_sd = 0;
           s.plant.sensor_noise_deg = sensor_deg;
           s.planner.seed = static_cast<uint64_t>(seed);
           const OracleRun r = run(s);
@@ -143,6 +148,7 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
           rev.push_back(r.run.reversals);
           free.push_back(r.run.free_reversals);
           plan.push_back(r.run.planning_s);
+          probe.push_back(r.run.probe_steps);
           progress.advance();
         }
         const double ratio = both_cost.empty() ? NAN : stat(both_cost).mean / stat(both_oracle).mean;
@@ -151,16 +157,17 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
         std::snprintf(orr, sizeof orr, "%d/%d", oracle_reached, o.seeds);
         if (plan_time) std::snprintf(pt, sizeof pt, " %9.4f", stat(plan).mean);
         const Stat sc = stat(cost), so = stat(oracle_cost);
-        std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f %5.1f%s\n", grasp, sigma,
+        std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f %5.1f %6.1f%s\n", grasp, sigma,
                     est_name(est), rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
-                    stat(rev).mean, stat(free).mean, pt);
+                    stat(rev).mean, stat(free).mean, stat(probe).mean, pt);
         rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"estimator", est_name(est)},
                         {"sensor_noise_deg", sensor_deg}, {"runs", o.seeds},
                         {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
                         {"positive_work_sd", sc.sd}, {"oracle_mean", so.mean}, {"oracle_sd", so.sd},
                         {"ratio_to_oracle", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
                         {"steps_mean", stat(steps).mean}, {"reversals_mean", stat(rev).mean},
-                        {"free_reversals_mean", stat(free).mean}, {"plan_s_mean", stat(plan).mean}});
+                        {"free_reversals_mean", stat(free).mean}, {"plan_s_mean", stat(plan).mean},
+                        {"probe_steps_mean", stat(probe).mean}});
       }
   }
   return rows;
@@ -453,6 +460,24 @@ int run_bench(const BenchOptions& o) {
     const EpisodeResult e = run_episode(s);
     return OracleRun{e, e.total().positive_work, e.steps(), plan_optimal_for(s, e.plant_factor)};
   });
+  // With gravity, under water (the scenarios' plant): the Eq. 1 oracle of the draw is the reference
+  // only as far as the closed loop meets Eq. 1 there; the σ = 0 episodes above measure that (the
+  // ratio of the closed loop at σ = 0 to the exact optimum is printed first).
+  std::printf("\nClosed-loop episodes in MuJoCo, gravity on (under water), per-episode error, %d seeds per row, "
+              "against the Eq. 1 oracle of each run's draw\n", o.seeds);
+  Json gravity_on = Json::object();
+  for (const char* grasp : {"pinch", "wrap"}) {
+    const Scenario s = load_scenario(o.models_dir + "/" + grasp + ".yaml");
+    const double closed = run_episode(s).total().positive_work, exact = plan_optimal(s).total().positive_work;
+    std::printf("%-6s sigma 0: closed loop %.2f N·mm, Eq. 1 optimum %.2f N·mm, ratio %.3f (the reference's own error)\n",
+                grasp, closed, exact, closed / exact);
+    gravity_on[std::string(grasp) + "_sigma0_ratio"] = closed / exact;
+  }
+  gravity_on["rows"] = oracle_rows(o, "bench MuJoCo gravity per-episode", false, [](Scenario s) {
+    const EpisodeResult e = run_episode(s);
+    return OracleRun{e, e.total().positive_work, e.steps(), plan_optimal_for(s, e.plant_factor)};
+  });
+  js["episodes_per_episode_gravity_on"] = gravity_on;
 
   // Rendering (OSMesa, software): frames per second, rendering and reading back only (no encoding),
   // 60 frames sweeping the pinch's pose with both ghosts; median of 3 runs.

@@ -19,10 +19,25 @@ class Estimator {
   virtual Eigen::Vector3d offset_rad() const = 0;
   // Each knuckle's stiffness as a factor of the nominal K(P).
   virtual Eigen::Vector3d stiffness_factor() const = 0;
+  // How uncertain each knuckle's stiffness factor still is (the belief's standard deviation); 0 for
+  // an estimator that keeps no belief over it (the fit's point estimate, the offset filter).
+  virtual Eigen::Vector3d factor_sd() const { return Eigen::Vector3d::Zero(); }
+  // Where the planner's root stands (run_loop). True: in the corrected model's own frame, its
+  // deflection the reading less θ0 + b, like every state the model predicts after it. False: its
+  // deflection is the world's, the reading less θ0 (b included), while the states after it are the
+  // model's: the root's first step then sees a jump of −b. Only the stiffness posterior says true,
+  // whose offset is the small remainder it keeps apart from the stiffness (≤ 0.05° a step). For the
+  // offset filter, whose b carries the whole stiffness error, the model's frame was measured to
+  // limit-cycle (per-episode σ 0.10 in MuJoCo: 8 of 10 pinches cut off, a pressure flipped at a
+  // point where its b moves the corrected target across it); the world's frame damps that. With the
+  // posterior the world's frame made every root's T+ look cheaper by b's work, and after a probe
+  // under gravity the planner pulled the tendon to 64 N before it set a pressure.
+  virtual bool root_in_model_frame() const { return false; }
   // False if the estimate is always the nominal model (then the planner may keep its tree).
   virtual bool corrects() const { return true; }
 
-  // The nominal belief corrected by the estimate: θ_model = θ0 + b + r T / (K0 f (1 + α P)).
+  // The nominal belief corrected by the estimate: θ_model = θ0 + b + r T / (K0 f (1 + α P)), and
+  // the factors' uncertainty (Belief::stiffness_sd).
   Belief corrected(const Belief& nominal) const;
 };
 

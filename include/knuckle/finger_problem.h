@@ -125,6 +125,8 @@ class FingerProblem {
   double step_penalty() const { return step_penalty_; }  // planner.step_penalty_nmm
   const FingerParams& finger() const { return finger_; }
   const GoalParams& goal() const { return goal_; }
+  // The belief's uncertainty over each knuckle's stiffness factor (Belief::stiffness_sd).
+  const Eigen::Vector3d& stiffness_sd() const { return stiffness_sd_; }
 
   uint64_t key_of(const std::array<int, 3>& p, int t) const {
     return ((static_cast<uint64_t>(p[0]) * (n_p_ + 1) + p[1]) * (n_p_ + 1) + p[2]) * (n_t_ + 1) + t;
@@ -141,6 +143,7 @@ class FingerProblem {
   int n_p_, n_t_;
   double penalty_per_rad_;
   double step_penalty_;
+  Eigen::Vector3d stiffness_sd_;
   std::array<std::vector<double>, 3> k_ideal_;  // K_j at each pressure index, N·mm/rad
   std::array<std::vector<double>, 3> p_goal_;   // per joint, at [pressure index][tension index]
   Target target_;

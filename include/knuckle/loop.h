@@ -121,15 +121,29 @@ class Planner {
 // (FingerProblem::revisit_is_useless) and closes them to every later search of the run, and it
 // never undoes its last step by a free reversal (FingerProblem::is_free_reversal). A run starts
 // at step 0.
+// Probe (planner.probe_sd, probe_tension_n): while no knuckle is pressurised, the tension is below
+// probe_tension_n and the belief is unsure of a knuckle's stiffness (FingerProblem::stiffness_sd
+// above probe_sd), the step is T+ without a search. Why this is no loss: the certainty-equivalent
+// search commits pressures at T = 0, where no reading says anything about the stiffness, and a
+// wrong guess is paid for twice (pumped up, then changed under tension). T+ from T = 0 costs
+// nothing (Eq. 2's tendon term is T Δθ on the previous deflection, 0), a pressure step under a
+// small tension stiffens the finger, which positive work does not charge, so the probe defers the
+// pressures to where they are chosen knowing the stiffness; its price is the tendon work of the
+// soft finger from 1 N to where the belief is sure (docs/DESIGN.md §6).
+struct ProbeRule {
+  double sd = 0;         // 0: never probe
+  double tension_n = 0;  // the highest tension a probe goes to
+};
 class MctsPlanner final : public Planner {
  public:
-  MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree);
+  MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe = {});
   SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
 
  private:
   MctsSettings settings_;
   uint64_t seed_;
   bool reuse_;
+  ProbeRule probe_;
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
   std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)

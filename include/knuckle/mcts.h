@@ -67,6 +67,7 @@ struct SearchStats {
   size_t nodes = 0;      // nodes in the table after the search
   double seconds = 0;
   double root_value = 0; // estimated cost to go from the root
+  bool probe = false;    // chosen by the loop's probe rule (loop.h MctsPlanner), no search ran
 };
 
 template <MctsProblem P>

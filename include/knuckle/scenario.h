@@ -74,6 +74,14 @@ struct PlannerParams {
   // stiffness_posterior picks the StiffnessPosterior (issue 11): a Bayesian belief over each
   // knuckle's factor, its prior the scenario's finger.sigma; the planner plans on its mean.
   bool stiffness_posterior = false;
+  // Probe before committing a pressure (issue 11): while no knuckle is pressurised, the tension is
+  // below probe_tension_n and the belief's stiffness sd (Belief::stiffness_sd, the posterior's) is
+  // above probe_sd on some knuckle, the planner's step is T+. From zero tension that step is free
+  // (Eq. 2 charges T Δθ on the previous deflection, 0), and every pressure it defers is chosen
+  // knowing the stiffness better; a pressure step under tension stiffens, which positive work does
+  // not charge. 0 turns it off; without a posterior the sd is 0 and it never acts.
+  double probe_sd = 0.02;
+  double probe_tension_n = 10.0;
   double cutoff_s = 100.0;       // the paper's overall cut-off, wall seconds
   uint64_t seed = 1;
 };

@@ -19,5 +19,7 @@ void write_trace(const std::string& path, const PlanResult& r);
 // The human summary: status, steps, both costs, planning time, final P, T, θ (deg).
 std::string summary_text(const Scenario& s, const PlanResult& r);
 std::string summary_json(const Scenario& s, const PlanResult& r);
+// The summaries' "probe" line (a run whose planner probed first: planner.probe_sd), else "".
+std::string probe_line(const RunSummary& r);
 
 }  // namespace knuckle

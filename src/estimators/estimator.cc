@@ -12,6 +12,7 @@ Belief Estimator::corrected(const Belief& nominal) const {
   Belief b = nominal;
   b.finger.neutral_rad += offset_rad();
   b.finger.k0_nmm_per_rad = b.finger.k0_nmm_per_rad.cwiseProduct(stiffness_factor());
+  b.stiffness_sd = factor_sd();
   return b;
 }
 

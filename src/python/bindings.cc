@@ -365,6 +365,7 @@ PYBIND11_MODULE(_knuckle, m) {
       .def_property_readonly("reversals", [](const Result& r) { return r.summary.reversals; })
       .def_property_readonly("pressure_reversals", [](const Result& r) { return r.summary.pressure_reversals; })
       .def_property_readonly("free_reversals", [](const Result& r) { return r.summary.free_reversals; })
+      .def_property_readonly("probe_steps", [](const Result& r) { return r.summary.probe_steps; })
       .def_readonly("wall_s", &Result::wall_s)
       .def_readonly("sim_s", &Result::sim_s)
       .def_readonly("summary", &Result::summary_text, "The summary the CLI prints.")

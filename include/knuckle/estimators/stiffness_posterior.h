@@ -29,7 +29,8 @@ class StiffnessPosterior final : public Estimator {
   Eigen::Vector3d offset_rad() const override { return offset_; }
   Eigen::Vector3d stiffness_factor() const override { return mean_; }
   // The posterior's standard deviation of each factor.
-  const Eigen::Vector3d& factor_sd() const { return sd_; }
+  Eigen::Vector3d factor_sd() const override { return sd_; }
+  bool root_in_model_frame() const override { return true; }
 
  private:
   void summarise();
