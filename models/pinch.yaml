@@ -36,6 +36,7 @@ planner:
   stiffness_posterior: false     # closed loop: a Bayesian belief over each knuckle's stiffness (prior: finger.sigma)
   probe_sd: 0.02                 # with the posterior: T+ before any pressure while a knuckle's factor sd is above this
   probe_tension_n: 10            # ... up to this tension (N)
+  undo_surprise_deg: 0.1         # a step that went as predicted (noise-free belief) is not undone next
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   model: finger.xml              # relative to this file; finger_spatial.xml routes the tendon over pulleys
   gravity: true                  # along -z; the finger's plane is vertical, its zero pose horizontal

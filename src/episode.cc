@@ -52,7 +52,7 @@ EpisodeResult run_episode(const Scenario& s) {
       make_estimator(s.planner, s.finger, believed.finger.sigma,
                      s.plant.noise == PlantNoise::per_episode ? s.finger.sigma : 0.0, s.plant.sensor_noise_deg);
   MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false,  // the belief moves
-                      {s.planner.probe_sd, s.planner.probe_tension_n});
+                      {s.planner.probe_sd, s.planner.probe_tension_n}, {s.planner.undo_surprise_deg * M_PI / 180});
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;
     static_cast<TraceRow&>(row) = w;  // what the loop recorded, then what only MuJoCo knows

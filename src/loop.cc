@@ -61,12 +61,17 @@ Sensed NoisySensorWorld::read(Sensed s) {
   return s;
 }
 
-MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe)
-    : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe) {}
+MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe,
+                         ConsistencyRule consistency)
+    : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe), consistency_(consistency) {}
+
+void MctsPlanner::outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) {
+  surprise_rad_ = (seen_rad - predicted_rad).cwiseAbs().maxCoeff();
+}
 
 SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step) {
   const uint64_t key = prob.key(root);
-  if (step == 0) closed_.clear(), last_action_ = -1;
+  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY;
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
     closed_.push_back(key);
   // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain.
@@ -84,7 +89,10 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
   std::vector<uint64_t> closed = closed_;
   if (last_action_ >= 0 && prob.available(root, reverse_of(last_action_))) {
     const FingerState back = prob.apply(root, reverse_of(last_action_));
-    if (prob.cost_mode() == CostMode::positive_work && prob.is_free_reversal(back, last_action_))
+    // Nor where the step went as its deterministic belief predicted (ConsistencyRule).
+    const bool predicted = consistency_.surprise_rad > 0 && prob.finger().sigma == 0 &&
+                           surprise_rad_ <= consistency_.surprise_rad;
+    if (prob.cost_mode() == CostMode::positive_work && (predicted || prob.is_free_reversal(back, last_action_)))
       closed.push_back(prob.key(back));
   }
   // Values within one step penalty of each other are a tie: a detour that costs only penalties
@@ -248,6 +256,7 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     const TraceRow& prev = r.steps.back();
     TraceRow row = execute_action(world, nominal, prob_f, prev, st.action, ls);
     estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, false);
+    planner.outcome(row.theta_pred_rad, ls.seen.theta_rad);
     row.plan_s = st.seconds;
     r.probe_steps += st.probe;
     if (is_reversal(prev.action, st.action)) {

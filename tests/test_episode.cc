@@ -108,6 +108,37 @@ TEST(Episode, GravityOffPinchUnderNoiseReachesWithoutFreeDithering) {
   }
 }
 
+// Issue 11: under water with a per-episode error and the stiffness posterior, the wrap (σ 0.05, seed
+// 9) flipped P1 between 0.5 and 0.75 psi sixteen times on the way up, each step exactly as the belief
+// predicted (within 0.02°): two near-equal routes told apart by the search's noise. Holding the
+// course (planner.undo_surprise_deg) ends that; a noisy belief is left alone (its reversals redraw).
+TEST(Episode, AStepThatWentAsPredictedIsNotUndone) {
+  Scenario s = grasp("wrap");
+  s.plant.noise = PlantNoise::per_episode;
+  s.finger.sigma = 0.05;
+  s.planner.seed = 9;
+  s.planner.stiffness_posterior = true;
+  const EpisodeResult held = run_episode(s);
+  s.planner.undo_surprise_deg = 0;
+  const EpisodeResult flipped = run_episode(s);
+  ASSERT_EQ(held.status, PlanStatus::reached);
+  ASSERT_EQ(flipped.status, PlanStatus::reached);
+  EXPECT_GE(flipped.pressure_reversals, 8);
+  EXPECT_EQ(held.reversals, 0);
+  EXPECT_LT(held.total().positive_work, 0.9 * flipped.total().positive_work);
+  // No reversal of held's was made after a predicted step, by construction; and under per-action
+  // noise (the belief's σ > 0) the rule never acts: the same episode either way.
+  Scenario noisy = grasp("pinch");
+  noisy.finger.sigma = 0.10;
+  noisy.planner.seed = 2;
+  const EpisodeResult a = run_episode(noisy);
+  noisy.planner.undo_surprise_deg = 0;
+  const EpisodeResult b = run_episode(noisy);
+  ASSERT_EQ(a.steps(), b.steps());
+  EXPECT_GT(a.reversals, 0);
+  EXPECT_EQ(a.total().positive_work, b.total().positive_work);
+}
+
 TEST(Episode, UnreachableNeutralEndsAtOnceWithTheReason) {
   Scenario s = grasp("pinch");
   s.finger.neutral_rad = Eigen::Vector3d(deg2rad(25), 0, 0);

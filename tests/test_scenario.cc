@@ -134,6 +134,8 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
   expect_bad(cli("plan " + m), m, "planner.probe_sd", "expected a standard deviation of the stiffness factor in [0, 1]");
   const std::string n = variant("  probe_tension_n:", "  probe_tension_n: -1");
   expect_bad(cli("plan " + n), n, "planner.probe_tension_n", "expected a tension");
+  const std::string u = variant("  undo_surprise_deg:", "  undo_surprise_deg: -0.1");
+  expect_bad(cli("plan " + u), u, "planner.undo_surprise_deg", "expected an angle in [0, 90] deg");
 }
 
 TEST_F(ScenarioFiles, BadGripperSettingsNameTheKey) {

@@ -112,6 +112,9 @@ class Planner {
   // `prob` is the belief at this step, `root` the observed state in its frame; `step` counts from 0.
   // SearchStats::action is −1 if there is none.
   virtual SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) = 0;
+  // After the chosen step was executed: the angles the belief's Eq. 1 predicted for it and those the
+  // world showed (rad). run_loop tells every planner; the default ignores it.
+  virtual void outcome(const Eigen::Vector3d& /*predicted_rad*/, const Eigen::Vector3d& /*seen_rad*/) {}
 };
 
 // The MCTS. reuse_tree: one tree for the whole run (its transposition table carries over; only
@@ -134,16 +137,30 @@ struct ProbeRule {
   double sd = 0;         // 0: never probe
   double tension_n = 0;  // the highest tension a probe goes to
 };
+// Hold the course (planner.undo_surprise_deg): under a belief without transition noise, a step
+// whose outcome the belief predicted (every joint within undo_surprise_deg) is not undone at the
+// next step. Nothing new was learnt, so by the principle of optimality the plan that chose it still
+// stands from where it led; a search that now picks its reverse is telling two near-equal routes
+// apart by its own noise, and each such flip costs a pump stroke (the wrap under water at σ 0.05
+// per episode flipped P1 0.5 ↔ 0.75 psi nine times on the way up, 1.15 × the oracle). A noisy belief
+// is left alone: there a reversal redraws the goal test on purpose.
+struct ConsistencyRule {
+  double surprise_rad = 0;  // 0: off
+};
 class MctsPlanner final : public Planner {
  public:
-  MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe = {});
+  MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe = {},
+              ConsistencyRule consistency = {});
   SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
+  void outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) override;
 
  private:
   MctsSettings settings_;
   uint64_t seed_;
   bool reuse_;
   ProbeRule probe_;
+  ConsistencyRule consistency_;
+  double surprise_rad_ = INFINITY;  // the last executed step's largest |seen − predicted|
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
   std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)

@@ -82,6 +82,9 @@ struct PlannerParams {
   // not charge. 0 turns it off; without a posterior the sd is 0 and it never acts.
   double probe_sd = 0.02;
   double probe_tension_n = 10.0;
+  // Hold the course (loop.h ConsistencyRule): a step whose outcome the (noise-free) belief predicted
+  // within this, on every joint, is not undone at the next step. 0 turns it off.
+  double undo_surprise_deg = 0.1;
   double cutoff_s = 100.0;       // the paper's overall cut-off, wall seconds
   uint64_t seed = 1;
 };
