@@ -71,16 +71,18 @@ void MctsPlanner::outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vec
 
 SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step) {
   const uint64_t key = prob.key(root);
-  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY;
+  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true, probed_last_ = false;
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
     closed_.push_back(key);
-  // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain.
+  // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain. It opens the run
+  // and ends for good at the first step a search chooses (a later return to P = 0 is no probe).
   const bool unpressurised = root.p[0] == 0 && root.p[1] == 0 && root.p[2] == 0;
-  if (probe_.sd > 0 && unpressurised && prob.stiffness_sd().maxCoeff() > probe_.sd && prob.available(root, T_up) &&
-      prob.tension_n(prob.apply(root, T_up)) <= probe_.tension_n + 1e-9) {
+  probing_ = probing_ && probe_.sd > 0 && unpressurised && prob.stiffness_sd().maxCoeff() > probe_.sd &&
+             prob.available(root, T_up) && prob.tension_n(prob.apply(root, T_up)) <= probe_.tension_n + 1e-9;
+  if (probing_) {
     SearchStats st;
     st.action = last_action_ = T_up;
-    st.probe = true;
+    st.probe = probed_last_ = true;
     return st;
   }
   // Nor does it undo its last step where both steps are free (at T ≤ 1 N: tension 0 ↔ 1 N, or a
@@ -89,8 +91,9 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
   std::vector<uint64_t> closed = closed_;
   if (last_action_ >= 0 && prob.available(root, reverse_of(last_action_))) {
     const FingerState back = prob.apply(root, reverse_of(last_action_));
-    // Nor where the step went as its deterministic belief predicted (ConsistencyRule).
-    const bool predicted = consistency_.surprise_rad > 0 && prob.finger().sigma == 0 &&
+    // Nor where the step went as its deterministic belief predicted (ConsistencyRule); a probe step
+    // was chosen by no plan, so the first search after the probe may undo it.
+    const bool predicted = consistency_.surprise_rad > 0 && prob.finger().sigma == 0 && !probed_last_ &&
                            surprise_rad_ <= consistency_.surprise_rad;
     if (prob.cost_mode() == CostMode::positive_work && (predicted || prob.is_free_reversal(back, last_action_)))
       closed.push_back(prob.key(back));
@@ -114,6 +117,7 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     st = tree_->search(root);
   }
   last_action_ = st.action;
+  probed_last_ = false;
   return st;
 }
 

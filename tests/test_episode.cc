@@ -111,7 +111,7 @@ TEST(Episode, GravityOffPinchUnderNoiseReachesWithoutFreeDithering) {
 // Issue 11: under water with a per-episode error and the stiffness posterior, the wrap (σ 0.05, seed
 // 9) flipped P1 between 0.5 and 0.75 psi sixteen times on the way up, each step exactly as the belief
 // predicted (within 0.02°): two near-equal routes told apart by the search's noise. Holding the
-// course (planner.undo_surprise_deg) ends that; a noisy belief is left alone (its reversals redraw).
+// course (planner.undo_surprise_deg) ends that.
 TEST(Episode, AStepThatWentAsPredictedIsNotUndone) {
   Scenario s = grasp("wrap");
   s.plant.noise = PlantNoise::per_episode;
@@ -126,17 +126,7 @@ TEST(Episode, AStepThatWentAsPredictedIsNotUndone) {
   EXPECT_GE(flipped.pressure_reversals, 8);
   EXPECT_EQ(held.reversals, 0);
   EXPECT_LT(held.total().positive_work, 0.9 * flipped.total().positive_work);
-  // No reversal of held's was made after a predicted step, by construction; and under per-action
-  // noise (the belief's σ > 0) the rule never acts: the same episode either way.
-  Scenario noisy = grasp("pinch");
-  noisy.finger.sigma = 0.10;
-  noisy.planner.seed = 2;
-  const EpisodeResult a = run_episode(noisy);
-  noisy.planner.undo_surprise_deg = 0;
-  const EpisodeResult b = run_episode(noisy);
-  ASSERT_EQ(a.steps(), b.steps());
-  EXPECT_GT(a.reversals, 0);
-  EXPECT_EQ(a.total().positive_work, b.total().positive_work);
+  // (A noisy belief is left alone: Loop.HoldingTheCourseLeavesANoisyBeliefAlone.)
 }
 
 TEST(Episode, UnreachableNeutralEndsAtOnceWithTheReason) {

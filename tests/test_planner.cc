@@ -339,7 +339,51 @@ TEST(Probe, NoBeliefOverTheStiffnessNoProbe) {
   const PlanResult capped = plan_mcts(s);
   EXPECT_EQ(capped.probe_steps, 3);
   EXPECT_DOUBLE_EQ(capped.trace[3].t_n, 3.0);
-  EXPECT_NE(capped.trace[4].action, T_up);
+}
+
+// The probe opens a run and ends for good at the first step a search chooses: a later return to
+// P = 0 under the cap, the belief still unsure, is searched like any other root.
+TEST(Probe, ItEndsForTheRunAtTheFirstSearchedStep) {
+  Belief b = nominal_belief(grasp("pinch"));
+  b.stiffness_sd = Eigen::Vector3d(0.1, 0.1, 0.1);
+  const FingerProblem prob(b);
+  MctsPlanner planner(grasp("pinch").planner.mcts, 1, /*reuse_tree=*/false, {0.02, 10.0}, {0.1 * M_PI / 180});
+  FingerState root = prob.start();
+  for (int step = 0; step < 3; ++step) {
+    const SearchStats st = planner.choose(prob, root, step);
+    EXPECT_TRUE(st.probe) << step;
+    EXPECT_EQ(st.action, T_up) << step;
+    EXPECT_EQ(st.iterations, 0) << step;
+    root = prob.apply(root, T_up);
+  }
+  FingerState pressed = root;
+  pressed.p[2] = 1;
+  EXPECT_FALSE(planner.choose(prob, pressed, 3).probe);  // a pressurised root: the search
+  const SearchStats back = planner.choose(prob, root, 4);  // P = 0 again, T = 3 N, sd 0.1
+  EXPECT_FALSE(back.probe);
+  EXPECT_GT(back.iterations, 0);
+  // A new run (step 0) probes again; a sure belief never does.
+  EXPECT_TRUE(planner.choose(prob, prob.start(), 0).probe);
+  b.stiffness_sd.setZero();
+  const FingerProblem sure(b);
+  EXPECT_FALSE(planner.choose(sure, sure.start(), 0).probe);
+}
+
+// Holding the course acts only under a belief without transition noise: a belief that assumes
+// per-action noise (belief.sigma 0.05) in a world that has none (every step exactly as predicted)
+// reverses on purpose to redraw its goal test, hundreds of times here, with the rule on or off.
+TEST(Loop, HoldingTheCourseLeavesANoisyBeliefAlone) {
+  Scenario s = grasp("wrap");
+  s.plant.noise = PlantNoise::per_episode;  // finger.sigma 0: the world is Eq. 1 exactly
+  s.belief.sigma = 0.05;
+  const PlanResult on = plan_mcts(s);
+  s.planner.undo_surprise_deg = 0;
+  const PlanResult off = plan_mcts(s);
+  EXPECT_GT(on.reversals, 100);
+  ASSERT_EQ(on.steps(), off.steps());
+  for (int i = 1; i <= on.steps(); ++i) ASSERT_EQ(on.trace[i].action, off.trace[i].action) << i;
+  for (int i = 1; i <= on.steps(); ++i)  // the world did what the belief's Eq. 1 said
+    ASSERT_LT((on.trace[i].theta_rad - on.trace[i].theta_pred_rad).cwiseAbs().maxCoeff(), 1e-9) << i;
 }
 
 namespace {

@@ -22,16 +22,10 @@ class Estimator {
   // How uncertain each knuckle's stiffness factor still is (the belief's standard deviation); 0 for
   // an estimator that keeps no belief over it (the fit's point estimate, the offset filter).
   virtual Eigen::Vector3d factor_sd() const { return Eigen::Vector3d::Zero(); }
-  // Where the planner's root stands (run_loop). True: in the corrected model's own frame, its
-  // deflection the reading less θ0 + b, like every state the model predicts after it. False: its
-  // deflection is the world's, the reading less θ0 (b included), while the states after it are the
-  // model's: the root's first step then sees a jump of −b. Only the stiffness posterior says true,
-  // whose offset is the small remainder it keeps apart from the stiffness (≤ 0.05° a step). For the
-  // offset filter, whose b carries the whole stiffness error, the model's frame was measured to
-  // limit-cycle (per-episode σ 0.10 in MuJoCo: 8 of 10 pinches cut off, a pressure flipped at a
-  // point where its b moves the corrected target across it); the world's frame damps that. With the
-  // posterior the world's frame made every root's T+ look cheaper by b's work, and after a probe
-  // under gravity the planner pulled the tendon to 64 N before it set a pressure.
+  // Where the planner's root stands (run_loop, run_grasp; why: docs/DESIGN.md §6). True: in the
+  // corrected model's frame, its deflection the reading less θ0 + b, like every state the model
+  // predicts after it (the posterior). False: its deflection is the world's, b included, so the
+  // root's first step sees a jump of −b (the offset filter and the fit, measured to need it).
   virtual bool root_in_model_frame() const { return false; }
   // False if the estimate is always the nominal model (then the planner may keep its tree).
   virtual bool corrects() const { return true; }

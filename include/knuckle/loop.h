@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -124,26 +125,17 @@ class Planner {
 // (FingerProblem::revisit_is_useless) and closes them to every later search of the run, and it
 // never undoes its last step by a free reversal (FingerProblem::is_free_reversal). A run starts
 // at step 0.
-// Probe (planner.probe_sd, probe_tension_n): while no knuckle is pressurised, the tension is below
+// Probe (planner.probe_sd, probe_tension_n; why: docs/DESIGN.md §6): the run opens with T+ steps,
+// chosen without a search, while no knuckle is pressurised, the next tension is within
 // probe_tension_n and the belief is unsure of a knuckle's stiffness (FingerProblem::stiffness_sd
-// above probe_sd), the step is T+ without a search. Why this is no loss: the certainty-equivalent
-// search commits pressures at T = 0, where no reading says anything about the stiffness, and a
-// wrong guess is paid for twice (pumped up, then changed under tension). T+ from T = 0 costs
-// nothing (Eq. 2's tendon term is T Δθ on the previous deflection, 0), a pressure step under a
-// small tension stiffens the finger, which positive work does not charge, so the probe defers the
-// pressures to where they are chosen knowing the stiffness; its price is the tendon work of the
-// soft finger from 1 N to where the belief is sure (docs/DESIGN.md §6).
+// above probe_sd); the first step a search chooses ends it for the run.
 struct ProbeRule {
   double sd = 0;         // 0: never probe
   double tension_n = 0;  // the highest tension a probe goes to
 };
-// Hold the course (planner.undo_surprise_deg): under a belief without transition noise, a step
-// whose outcome the belief predicted (every joint within undo_surprise_deg) is not undone at the
-// next step. Nothing new was learnt, so by the principle of optimality the plan that chose it still
-// stands from where it led; a search that now picks its reverse is telling two near-equal routes
-// apart by its own noise, and each such flip costs a pump stroke (the wrap under water at σ 0.05
-// per episode flipped P1 0.5 ↔ 0.75 psi nine times on the way up, 1.15 × the oracle). A noisy belief
-// is left alone: there a reversal redraws the goal test on purpose.
+// Hold the course (planner.undo_surprise_deg; why: docs/DESIGN.md §6): under positive work and a
+// belief without transition noise (its finger.sigma 0), a step chosen by a search whose outcome
+// (Planner::outcome) was predicted within surprise_rad on every joint is not undone at the next step.
 struct ConsistencyRule {
   double surprise_rad = 0;  // 0: off
 };
@@ -161,6 +153,8 @@ class MctsPlanner final : public Planner {
   ProbeRule probe_;
   ConsistencyRule consistency_;
   double surprise_rad_ = INFINITY;  // the last executed step's largest |seen − predicted|
+  bool probing_ = true;              // the run has not yet left its probe (ProbeRule)
+  bool probed_last_ = false;         // the last step was the probe's
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
   std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)

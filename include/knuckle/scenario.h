@@ -74,16 +74,15 @@ struct PlannerParams {
   // stiffness_posterior picks the StiffnessPosterior (issue 11): a Bayesian belief over each
   // knuckle's factor, its prior the scenario's finger.sigma; the planner plans on its mean.
   bool stiffness_posterior = false;
-  // Probe before committing a pressure (issue 11): while no knuckle is pressurised, the tension is
-  // below probe_tension_n and the belief's stiffness sd (Belief::stiffness_sd, the posterior's) is
-  // above probe_sd on some knuckle, the planner's step is T+. From zero tension that step is free
-  // (Eq. 2 charges T Δθ on the previous deflection, 0), and every pressure it defers is chosen
-  // knowing the stiffness better; a pressure step under tension stiffens, which positive work does
-  // not charge. 0 turns it off; without a posterior the sd is 0 and it never acts.
+  // Probe before committing a pressure (issue 11; loop.h ProbeRule, docs/DESIGN.md §6): with a
+  // belief unsure of the stiffness (only the posterior is: the others have no sd), the run opens
+  // with T+ until every knuckle's sd is at most probe_sd or the tension reaches probe_tension_n
+  // (with the defaults the cap ends most probes). 0 turns it off. The gripper's fingers never probe.
   double probe_sd = 0.02;
   double probe_tension_n = 10.0;
   // Hold the course (loop.h ConsistencyRule): a step whose outcome the (noise-free) belief predicted
-  // within this, on every joint, is not undone at the next step. 0 turns it off.
+  // within this, on every joint, is not undone at the next step; positive work only, not in the
+  // gripper. With a noisy sensor the surprise includes the reading's noise. 0 turns it off.
   double undo_surprise_deg = 0.1;
   double cutoff_s = 100.0;       // the paper's overall cut-off, wall seconds
   uint64_t seed = 1;
