@@ -51,8 +51,7 @@ EpisodeResult run_episode(const Scenario& s) {
       // learn, so its prior is σ = 0 there (f stays 1; it follows the offset).
       make_estimator(s.planner, s.finger, believed.finger.sigma,
                      s.plant.noise == PlantNoise::per_episode ? s.finger.sigma : 0.0, s.plant.sensor_noise_deg);
-  MctsPlanner planner(s.planner.mcts, s.planner.seed, /*reuse_tree=*/false,  // the belief moves
-                      {s.planner.probe_sd, s.planner.probe_tension_n}, {s.planner.undo_surprise_deg * M_PI / 180});
+  MctsPlanner planner(s.planner, /*reuse_tree=*/false);  // the belief moves
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;
     static_cast<TraceRow&>(row) = w;  // what the loop recorded, then what only MuJoCo knows

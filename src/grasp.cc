@@ -273,9 +273,8 @@ GraspResult run_grasp(const Scenario& s) {
       const bool use_corrected = f.estimator->corrects() && corrected.target().exists;
       const FingerProblem& prob = use_corrected ? corrected : nominal;
       const FingerParams& pf = use_corrected ? believed.finger : noise_free.finger;
-      // As run_loop (Estimator::root_in_model_frame).
-      const Eigen::Vector3d& frame = f.estimator->root_in_model_frame() ? s.finger.neutral_rad : pf.neutral_rad;
-      const FingerState root = prob.observed(f.at.p, f.at.t, f.reading - s.finger.neutral_rad + frame);
+      const FingerState root = planner_root(prob, *f.estimator, f.at.p, f.at.t, f.reading - s.finger.neutral_rad,
+                                            noise_free.finger.neutral_rad, pf.neutral_rad);
       const SearchStats st = f.planner->choose(prob, root, step);
       if (st.action < 0) {
         f.phase = FingerRun::squeeze;

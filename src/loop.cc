@@ -65,24 +65,28 @@ MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse
                          ConsistencyRule consistency)
     : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe), consistency_(consistency) {}
 
+MctsPlanner::MctsPlanner(const PlannerParams& p, bool reuse_tree)
+    : MctsPlanner(p.mcts, p.seed, reuse_tree, {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180}) {}
+
 void MctsPlanner::outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) {
   surprise_rad_ = (seen_rad - predicted_rad).cwiseAbs().maxCoeff();
 }
 
 SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step) {
   const uint64_t key = prob.key(root);
-  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true, probed_last_ = false;
+  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true;
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
     closed_.push_back(key);
   // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain. It opens the run
   // and ends for good at the first step a search chooses (a later return to P = 0 is no probe).
   const bool unpressurised = root.p[0] == 0 && root.p[1] == 0 && root.p[2] == 0;
+  const bool probed_last = probing_ && last_action_ >= 0;  // the probe chose the previous step
   probing_ = probing_ && probe_.sd > 0 && unpressurised && prob.stiffness_sd().maxCoeff() > probe_.sd &&
              prob.available(root, T_up) && prob.tension_n(prob.apply(root, T_up)) <= probe_.tension_n + 1e-9;
   if (probing_) {
     SearchStats st;
     st.action = last_action_ = T_up;
-    st.probe = probed_last_ = true;
+    st.probe = true;
     return st;
   }
   // Nor does it undo its last step where both steps are free (at T ≤ 1 N: tension 0 ↔ 1 N, or a
@@ -93,7 +97,7 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     const FingerState back = prob.apply(root, reverse_of(last_action_));
     // Nor where the step went as its deterministic belief predicted (ConsistencyRule); a probe step
     // was chosen by no plan, so the first search after the probe may undo it.
-    const bool predicted = consistency_.surprise_rad > 0 && prob.finger().sigma == 0 && !probed_last_ &&
+    const bool predicted = consistency_.surprise_rad > 0 && prob.finger().sigma == 0 && !probed_last &&
                            surprise_rad_ <= consistency_.surprise_rad;
     if (prob.cost_mode() == CostMode::positive_work && (predicted || prob.is_free_reversal(back, last_action_)))
       closed.push_back(prob.key(back));
@@ -117,7 +121,6 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     st = tree_->search(root);
   }
   last_action_ = st.action;
-  probed_last_ = false;
   return st;
 }
 
@@ -142,6 +145,15 @@ TraceRow start_world(World& world, const FingerProblem& nominal, LoopState& st) 
   start.theta_rad = start.theta_pred_rad = st.seen.theta_rad;
   start.theta_true_rad = st.seen.true_theta();
   return start;
+}
+
+FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, const std::array<int, 3>& p, int t,
+                         const Eigen::Vector3d& deflection_rad, const Eigen::Vector3d& nominal_neutral_rad,
+                         const Eigen::Vector3d& believed_neutral_rad) {
+  // observed() takes the belief's neutral (θ0 + b) off the angle it is given: from the nominal neutral
+  // the root's deflection is the model's (b taken off), from the believed one the world's (b kept).
+  const Eigen::Vector3d& frame = estimator.root_in_model_frame() ? nominal_neutral_rad : believed_neutral_rad;
+  return prob.observed(p, t, deflection_rad + frame);
 }
 
 bool at_goal(const FingerProblem& nominal, const LoopState& st) {
@@ -240,13 +252,9 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     const bool use_corrected = estimator.corrects() && corrected.target().exists;
     const FingerProblem& prob = use_corrected ? corrected : nominal;
     const FingerParams& prob_f = use_corrected ? believed.finger : nominal_belief.finger;
-    // The reading mapped from the world's calibrated neutral pose to the belief's: observed() takes
-    // the belief's neutral (θ0 + the estimated offset b) off it. In the model's frame the root's
-    // deflection is the model's (the reading less θ0 + b); otherwise the world's (b included), as
-    // Estimator::root_in_model_frame says why.
-    const Eigen::Vector3d& frame = estimator.root_in_model_frame() ? nominal_belief.finger.neutral_rad : prob_f.neutral_rad;
-    const FingerState root = prob.observed(ls.controls.p_idx, ls.controls.t_idx,
-                                           ls.seen.theta_rad - calibrated.neutral_rad + frame);
+    const FingerState root = planner_root(prob, estimator, ls.controls.p_idx, ls.controls.t_idx,
+                                          ls.seen.theta_rad - calibrated.neutral_rad,
+                                          nominal_belief.finger.neutral_rad, prob_f.neutral_rad);
     const SearchStats st = planner.choose(prob, root, step);
     r.planning_s += st.seconds;
     r.iterations += st.iterations;

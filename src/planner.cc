@@ -80,8 +80,7 @@ PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerPar
       noise == PlantNoise::per_action ? std::make_unique<NominalModel>()
                                       : make_estimator(pl, truth.finger, belief.finger.sigma, truth.finger.sigma,
                                                        sensor_noise_deg);
-  MctsPlanner planner(pl.mcts, pl.seed, /*reuse_tree=*/!estimator->corrects(), {pl.probe_sd, pl.probe_tension_n},
-                      {pl.undo_surprise_deg * M_PI / 180});
+  MctsPlanner planner(pl, /*reuse_tree=*/!estimator->corrects());
   const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
   PlanResult r;
   static_cast<RunSummary&>(r) = lr;

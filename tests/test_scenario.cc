@@ -122,20 +122,23 @@ TEST_F(ScenarioFiles, BadEnumAndNotYaml) {
 }
 
 TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
-  const std::string f = variant("  medium:", "  medium: oil");
-  expect_bad(cli("plan " + f), f, "plant.medium", "expected 'water' or 'air', got 'oil'");
-  const std::string g = variant("  stiffening_at_90deg:", "  stiffening_at_90deg: -0.5");
-  expect_bad(cli("plan " + g), g, "plant.stiffening_at_90deg", "expected a fractional stiffness rise in [0, 2]");
-  const std::string h = variant("  sealed_psi_per_deg:", "  sealed_psi_per_deg: 1");
-  expect_bad(cli("plan " + h), h, "plant.sealed_psi_per_deg", "expected a pressure rise in [0, 0.1] psi/deg");
-  const std::string k = variant("  sensor_noise_deg:", "  sensor_noise_deg: -0.5");
-  expect_bad(cli("plan " + k), k, "plant.sensor_noise_deg", "expected an encoder noise (standard deviation) in [0, 10] deg");
-  const std::string m = variant("  probe_sd:", "  probe_sd: -0.1");
-  expect_bad(cli("plan " + m), m, "planner.probe_sd", "expected a standard deviation of the stiffness factor in [0, 1]");
-  const std::string n = variant("  probe_tension_n:", "  probe_tension_n: -1");
-  expect_bad(cli("plan " + n), n, "planner.probe_tension_n", "expected a tension");
-  const std::string u = variant("  undo_surprise_deg:", "  undo_surprise_deg: -0.1");
-  expect_bad(cli("plan " + u), u, "planner.undo_surprise_deg", "expected an angle in [0, 90] deg");
+  struct Bad { const char *line, *replaced, *key, *expected; };
+  for (const Bad& c : {
+           Bad{"  medium:", "  medium: oil", "plant.medium", "expected 'water' or 'air', got 'oil'"},
+           Bad{"  stiffening_at_90deg:", "  stiffening_at_90deg: -0.5", "plant.stiffening_at_90deg",
+               "expected a fractional stiffness rise in [0, 2]"},
+           Bad{"  sealed_psi_per_deg:", "  sealed_psi_per_deg: 1", "plant.sealed_psi_per_deg",
+               "expected a pressure rise in [0, 0.1] psi/deg"},
+           Bad{"  sensor_noise_deg:", "  sensor_noise_deg: -0.5", "plant.sensor_noise_deg",
+               "expected an encoder noise (standard deviation) in [0, 10] deg"},
+           Bad{"  probe_sd:", "  probe_sd: -0.1", "planner.probe_sd",
+               "expected a standard deviation of the stiffness factor in [0, 1]"},
+           Bad{"  probe_tension_n:", "  probe_tension_n: -1", "planner.probe_tension_n", "expected a tension"},
+           Bad{"  undo_surprise_deg:", "  undo_surprise_deg: -0.1", "planner.undo_surprise_deg",
+               "expected an angle in [0, 90] deg"}}) {
+    const std::string f = variant(c.line, c.replaced);
+    expect_bad(cli("plan " + f), f, c.key, c.expected);
+  }
 }
 
 TEST_F(ScenarioFiles, BadGripperSettingsNameTheKey) {

@@ -455,28 +455,31 @@ int run_bench(const BenchOptions& o) {
   // run against its oracle: the exact Eq. 1 optimum for the plant's own draw (EpisodeResult::plant_factor).
   std::printf("\nClosed-loop episodes in MuJoCo, gravity off, per-episode error, %d seeds per row, against the "
               "oracle of each run's draw (ratio over the seeds both reached)\n", o.seeds);
-  js["episodes_per_episode_gravity_off"] = oracle_rows(o, "bench MuJoCo per-episode", false, [](Scenario s) {
-    s.plant.gravity = false;
-    const EpisodeResult e = run_episode(s);
-    return OracleRun{e, e.total().positive_work, e.steps(), plan_optimal_for(s, e.plant_factor)};
-  });
+  auto in_mujoco = [](bool gravity) {
+    return [gravity](Scenario s) {
+      s.plant.gravity = gravity;
+      const EpisodeResult e = run_episode(s);
+      return OracleRun{e, e.total().positive_work, e.steps(), plan_optimal_for(s, e.plant_factor)};
+    };
+  };
+  js["episodes_per_episode_gravity_off"] = oracle_rows(o, "bench MuJoCo per-episode", false, in_mujoco(false));
   // With gravity, under water (the scenarios' plant): the Eq. 1 oracle of the draw is the reference
-  // only as far as the closed loop meets Eq. 1 there; the σ = 0 episodes above measure that (the
-  // ratio of the closed loop at σ = 0 to the exact optimum is printed first).
+  // only as far as the closed loop meets Eq. 1 there; the σ = 0 episodes and the exact optimum above
+  // measure that (their ratio is printed first).
   std::printf("\nClosed-loop episodes in MuJoCo, gravity on (under water), per-episode error, %d seeds per row, "
               "against the Eq. 1 oracle of each run's draw\n", o.seeds);
   Json gravity_on = Json::object();
   for (const char* grasp : {"pinch", "wrap"}) {
-    const Scenario s = load_scenario(o.models_dir + "/" + grasp + ".yaml");
-    const double closed = run_episode(s).total().positive_work, exact = plan_optimal(s).total().positive_work;
+    double closed = NAN, exact = NAN;
+    for (const Json& e : ej)
+      if (e["grasp"] == grasp && e["sigma"] == 0.0 && e["adapt_stiffness"] == false) closed = e["positive_work_mean"];
+    for (const Json& e : opt_json)
+      if (e["grasp"] == grasp) exact = e["positive_work_nmm"];
     std::printf("%-6s sigma 0: closed loop %.2f N·mm, Eq. 1 optimum %.2f N·mm, ratio %.3f (the reference's own error)\n",
                 grasp, closed, exact, closed / exact);
     gravity_on[std::string(grasp) + "_sigma0_ratio"] = closed / exact;
   }
-  gravity_on["rows"] = oracle_rows(o, "bench MuJoCo gravity per-episode", false, [](Scenario s) {
-    const EpisodeResult e = run_episode(s);
-    return OracleRun{e, e.total().positive_work, e.steps(), plan_optimal_for(s, e.plant_factor)};
-  });
+  gravity_on["rows"] = oracle_rows(o, "bench MuJoCo gravity per-episode", false, in_mujoco(true));
   js["episodes_per_episode_gravity_on"] = gravity_on;
 
   // Rendering (OSMesa, software): frames per second, rendering and reading back only (no encoding),

@@ -143,6 +143,8 @@ class MctsPlanner final : public Planner {
  public:
   MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe = {},
               ConsistencyRule consistency = {});
+  // The scenario's planner: its MCTS settings, seed and both rules.
+  MctsPlanner(const PlannerParams& p, bool reuse_tree);
   SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
   void outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) override;
 
@@ -154,7 +156,6 @@ class MctsPlanner final : public Planner {
   ConsistencyRule consistency_;
   double surprise_rad_ = INFINITY;  // the last executed step's largest |seen − predicted|
   bool probing_ = true;              // the run has not yet left its probe (ProbeRule)
-  bool probed_last_ = false;         // the last step was the probe's
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
   std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)
@@ -201,6 +202,13 @@ TraceRow start_world(World& world, const FingerProblem& nominal, LoopState& st);
 // calibrated neutral pose), the prediction of `predicted_by`'s Eq. 1. Leaves plan_s to the caller.
 TraceRow execute_action(World& world, const FingerProblem& nominal, const FingerParams& predicted_by,
                         const TraceRow& prev, int action, LoopState& st);
+// The planner's root at controls (p, t) from the world's deflection (the reading less the world's
+// calibrated neutral pose, rad): in the corrected model's frame or the world's, as the estimator asks
+// (Estimator::root_in_model_frame); `believed_neutral_rad` is the neutral pose of the belief `prob`
+// was built from (θ0 + the estimated offset), `nominal_neutral_rad` the uncorrected one.
+FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, const std::array<int, 3>& p, int t,
+                         const Eigen::Vector3d& deflection_rad, const Eigen::Vector3d& nominal_neutral_rad,
+                         const Eigen::Vector3d& believed_neutral_rad);
 // The goal test of the nominal model on what the world shows.
 bool at_goal(const FingerProblem& nominal, const LoopState& st);
 
