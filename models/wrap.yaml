@@ -27,6 +27,7 @@ planner:
   noise: expected                # stiffness noise averaged in closed form (expected) or drawn (sampled)
   terminal_penalty_per_deg: 10   # N·mm per degree a rollout ends outside the tolerance
   step_penalty_nmm: 0.01         # planner-only tie-breaker: equal energy, fewer steps wins
+  expected_step_costs: false     # charge each step its expected positive work under the noise (Eq. 1 worlds; README)
   backup: min                    # min (Bellman) | mean (the paper's average)
   step_cap: 600
   cutoff_s: 100                  # the paper's overall cut-off

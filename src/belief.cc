@@ -9,6 +9,7 @@ Belief nominal_belief(const Scenario& s) {
   b.problem = s.problem;
   b.terminal_penalty_per_deg = s.planner.terminal_penalty_per_deg;
   b.step_penalty_nmm = s.planner.step_penalty_nmm;
+  b.expected_step_costs = s.planner.expected_step_costs;
   return b;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "knuckle/lattice_mdp.h"  // the expected step costs
 #include "knuckle/quadrature.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/stiffness.h"
@@ -27,7 +28,8 @@ FingerProblem::FingerProblem(const Belief& b)
       n_t_(static_cast<int>(std::floor(b.finger.tension_max_n / b.problem.tension_step_n + 1e-9))),
       penalty_per_rad_(b.terminal_penalty_per_deg * 180.0 / M_PI),
       step_penalty_(b.step_penalty_nmm),
-      stiffness_sd_(b.stiffness_sd) {
+      stiffness_sd_(b.stiffness_sd),
+      expected_costs_(b.expected_step_costs && b.finger.sigma > 0 && b.problem.cost == CostMode::positive_work) {
   for (int j = 0; j < 3; ++j) {
     k_ideal_[j].resize(n_p_ + 1);
     for (int i = 0; i <= n_p_; ++i)
@@ -142,6 +144,24 @@ FingerState FingerProblem::step_mean(const State& s, int a, double& cost) const 
   StepCost c;
   State n = step_ideal(s, a, c);
   cost = c.of(cost_mode_) + step_penalty_;
+  if (!expected_costs_) return n;
+  const uint64_t k = key(s) * kNumActions + static_cast<uint64_t>(a);
+  {
+    std::lock_guard<std::mutex> lock(cost_cache_->m);
+    if (auto it = cost_cache_->nmm.find(k); it != cost_cache_->nmm.end()) {
+      cost = it->second + step_penalty_;
+      return n;
+    }
+  }
+  // Conditioned on the test having failed at s (the step is taken only then); where it cannot
+  // fail (p = 1: a sure goal, never left) the unconditioned mean stands in.
+  const double go_on = 1.0 - goal_probability(s);
+  const double e = go_on > 1e-12 ? expected_step_cost(*this, s, a) / go_on : expected_step_cost(*this, s, a, true);
+  {
+    std::lock_guard<std::mutex> lock(cost_cache_->m);
+    cost_cache_->nmm.emplace(k, e);
+  }
+  cost = e + step_penalty_;
   return n;
 }
 

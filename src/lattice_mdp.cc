@@ -110,6 +110,23 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
   return std::max(0.0, tendon) + pump * (1 - goal_p);
 }
 
+double expected_step_cost_seen(const FingerProblem& prob, const FingerState& x, int a) {
+  if (a < 0 || a >= FingerProblem::kNumActions || !prob.available(x, a))
+    throw std::invalid_argument("expected_step_cost_seen: action " + std::to_string(a) + " is not available there");
+  const FingerState y = prob.apply(x, a);
+  const Eigen::Vector3d p0 = prob.pressures_psi(x), p1 = prob.pressures_psi(y);
+  const double pump = (prob.gamma() * p0.cwiseProduct(p1 - p0)).cwiseMax(0.0).sum();
+  const double t1 = prob.tension_n(y), sigma = prob.finger().sigma;
+  const Eigen::Vector3d k1 = prob.stiffness(y);
+  double mu = 0, var = 0;
+  for (int j = 0; j < 3; ++j) {
+    const double th = x.dtheta[j], b = k1[j] * th * th;
+    mu += prob.finger().moment_arm_mm[j] * t1 * th - b;
+    var += sigma * sigma * b * b;
+  }
+  return positive_part(mu, std::sqrt(var)) + pump;
+}
+
 LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
   const size_t n = box(prob, o, np_, nt_);
   if (n == 0) return;
@@ -250,6 +267,21 @@ int64_t LatticeMdp::index(const std::array<int, 3>& p, int t) const {
   return ((static_cast<int64_t>(p[0]) * np_[1] + p[1]) * np_[2] + p[2]) * nt_ + t;
 }
 
+double LatticeMdp::value(const std::array<int, 3>& p, int t) const {
+  const int64_t i = solved_ ? index(p, t) : -1;
+  return i < 0 ? std::numeric_limits<double>::infinity() : w_[static_cast<size_t>(i)];
+}
+
+double LatticeMdp::advantage(const FingerProblem& prob, const FingerState& x, int a) const {
+  const int b = action(x.p, x.t);
+  if (b < 0 || a == b) return 0.0;  // a sure goal (the run has ended) or the policy's own action
+  auto q = [&](int u) {
+    const FingerState y = prob.apply(x, u);
+    return expected_step_cost_seen(prob, x, u) + value(y.p, y.t);
+  };
+  return q(a) - q(b);
+}
+
 int LatticeMdp::action(const std::array<int, 3>& p, int t) const {
   const int64_t i = solved_ ? index(p, t) : -1;
   return i < 0 ? -1 : policy_[static_cast<size_t>(i)];
@@ -297,6 +329,18 @@ PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdp& mdp) {
   r.nodes = mdp.states();
   r.expected_nmm = mdp.start_value();
   return r;
+}
+
+double advantage_excess(const FingerProblem& prob, const LatticeMdp& mdp, const PlanResult& run) {
+  double sum = 0;
+  for (size_t i = 1; i < run.trace.size(); ++i) {
+    const TraceRow& at = run.trace[i - 1];
+    std::array<int, 3> p;
+    for (int j = 0; j < 3; ++j) p[j] = static_cast<int>(std::lround(at.p_psi[j] / prob.pressure_step_psi()));
+    const int t = static_cast<int>(std::lround(at.t_n / prob.tension_step_n()));
+    sum += mdp.advantage(prob, prob.observed(p, t, at.theta_rad), run.trace[i].action);
+  }
+  return sum;
 }
 
 PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o) {

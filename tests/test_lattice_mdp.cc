@@ -88,6 +88,66 @@ TEST(LatticeMdp, ExpectedStepCostsMatchMonteCarlo) {
   }
 }
 
+TEST(LatticeMdp, TheCostOfAStepFromSeenAnglesMatchesMonteCarlo) {
+  // Given the angles observed at x only the factor drawn at x' is unknown: the closed form against
+  // draws of it, from angles a drawn factor of 0.85 (soft) and 1.2 (stiff) put there.
+  const FingerProblem prob(nominal_belief(grasp("pinch", 0.10)));
+  const FingerParams& f = prob.finger();
+  FingerState x = likeliest_goal_point(prob);
+  int checked = 0;
+  for (const double g : {0.85, 1.2}) {
+    x.dtheta = deflection(prob.stiffness(x) * g, f.moment_arm_mm, prob.tension_n(x));
+    for (int a = 0; a < FingerProblem::kNumActions; ++a) {
+      if (!prob.available(x, a)) continue;
+      const FingerState y = prob.apply(x, a);
+      Rng rng(11 + a);
+      double sum = 0, sum2 = 0;
+      const int n = 200000;
+      for (int i = 0; i < n; ++i) {
+        Eigen::Vector3d k1 = prob.stiffness(y);
+        for (int j = 0; j < 3; ++j) k1[j] *= stiffness_factor(f.sigma, rng);
+        const Eigen::Vector3d d1 = deflection(k1, f.moment_arm_mm, prob.tension_n(y));
+        const double c = step_cost(x.dtheta, d1, k1, prob.pressures_psi(x), prob.pressures_psi(y), prob.gamma()).positive_work;
+        sum += c;
+        sum2 += c * c;
+      }
+      const double m = sum / n, se = std::sqrt(std::max(0.0, sum2 / n - m * m) / n);
+      EXPECT_NEAR(expected_step_cost_seen(prob, x, a), m, 4 * se + 1e-3 * std::fabs(m)) << g << " " << action_name(a);
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 2 * 7);
+}
+
+TEST(LatticeMdp, AdvantagesPredictAnotherPlannersMeanCost) {
+  // The performance-difference identity behind bench's "adv. ratio": for any policy, angle-aware or
+  // not, E[cost] = the MDP's expected cost + E[Σ advantages]. A weak MCTS (2 iterations a step,
+  // which looks at the root's angles) in 300 seeds: its sample mean against the identity's
+  // estimate, which must also have the smaller spread (the run length's is gone from it).
+  Scenario base = grasp("wrap", 0.05);
+  base.planner.mcts.iterations = 2;
+  const FingerProblem prob(nominal_belief(base));
+  const LatticeMdp mdp(prob);
+  const int n = 300;
+  double c = 0, c2 = 0, e = 0, e2 = 0, d = 0, d2 = 0;
+  for (int seed = 1; seed <= n; ++seed) {
+    Scenario s = base;
+    s.planner.seed = static_cast<uint64_t>(seed);
+    const PlanResult r = plan_mcts(s);
+    ASSERT_EQ(r.status, PlanStatus::reached) << seed;
+    const double cost = r.total().positive_work, excess = advantage_excess(prob, mdp, r);
+    c += cost, c2 += cost * cost, e += excess, e2 += excess * excess;
+    d += cost - excess, d2 += (cost - excess) * (cost - excess);
+  }
+  auto sd = [n](double s, double s2) { return std::sqrt(std::max(0.0, s2 / n - (s / n) * (s / n))); };
+  // cost − excess has the MDP's expected cost for its mean, whatever the planner did.
+  EXPECT_NEAR(d / n, mdp.start_value(), 4 * sd(d, d2) / std::sqrt(n)) << "mean cost " << c / n;
+  EXPECT_GT(e / n, 1.0);  // the weak planner does cost more than the reference
+  EXPECT_LT(sd(e, e2), 0.5 * sd(c, c2));
+  // A run of the reference's own policy has no advantage anywhere.
+  EXPECT_EQ(advantage_excess(prob, mdp, plan_lattice_mdp(base, mdp)), 0.0);
+}
+
 TEST(LatticeMdp, AtSigmaZeroItIsTheDijkstraOptimum) {
   for (const char* g : {"pinch", "wrap"}) {
     const Scenario s = grasp(g, 0.0);
@@ -173,4 +233,61 @@ TEST(LatticeMdp, RefusesWhatItCannotAnswer) {
   EXPECT_NE(fine.output.find("problem.tension_step_n"), std::string::npos) << fine.output;
   const FingerProblem prob(nominal_belief(grasp("pinch", 0.1)));
   EXPECT_THROW(expected_step_cost(prob, FingerState{}, P1_down), std::invalid_argument);
+}
+
+TEST(ExpectedStepCosts, ThePlannerIsChargedTheMdpsCostAndNothingWithoutNoise) {
+  // step_mean's cost with planner.expected_step_costs: the MDP's expected step cost, conditioned on
+  // the goal test having failed where the step starts, plus the step penalty; the angles of the
+  // state are not looked at. Without noise, or under eq2, the noise-free step's as before.
+  Scenario s = grasp("pinch", 0.10);
+  s.planner.expected_step_costs = true;
+  const FingerProblem prob(nominal_belief(s));
+  FingerState x = likeliest_goal_point(prob);
+  ASSERT_GT(prob.goal_probability(x), 0.003);
+  for (int a = 0; a < FingerProblem::kNumActions; ++a) {
+    if (!prob.available(x, a)) continue;
+    double cost = 0;
+    x.dtheta = Eigen::Vector3d(0.1, 0.2, 0.3);
+    prob.step_mean(x, a, cost);
+    const double want = expected_step_cost(prob, x, a) / (1 - prob.goal_probability(x)) + s.planner.step_penalty_nmm;
+    EXPECT_NEAR(cost, want, 1e-12) << action_name(a);
+    double again = 0;
+    prob.step_mean(x, a, again);  // from the cache
+    EXPECT_EQ(again, cost);
+  }
+  for (const bool eq2 : {false, true}) {
+    Scenario q = s;
+    if (eq2) q.problem.cost = CostMode::eq2;
+    else q.finger.sigma = 0;
+    Scenario off = q;
+    off.planner.expected_step_costs = false;
+    const PlanResult a = plan_mcts(q), b = plan_mcts(off);
+    ASSERT_EQ(a.trace.size(), b.trace.size()) << eq2;
+    for (size_t i = 0; i < a.trace.size(); ++i) EXPECT_EQ(a.trace[i].action, b.trace[i].action) << eq2;
+  }
+}
+
+TEST(ExpectedStepCosts, BringThePlannerCloserToTheMdpPerAction) {
+  // σ = 0.10 per action, 10 seeds a grasp: the advantage the planner gives away against the MDP's
+  // policy (its expected excess cost, advantage_excess) with and without the expected costs.
+  // bench measured 100 seeds: pinch 16.7 -> 7.1 N·mm a run, wrap 37 -> 4.4.
+  for (const char* g : {"pinch", "wrap"}) {
+    const Scenario base = grasp(g, 0.10);
+    const FingerProblem prob(nominal_belief(base));
+    const LatticeMdp mdp(prob);
+    double with = 0, without = 0;
+    for (int seed = 1; seed <= 10; ++seed) {
+      Scenario s = base;
+      s.planner.seed = static_cast<uint64_t>(seed);
+      const PlanResult off = plan_mcts(s);
+      s.planner.expected_step_costs = true;
+      const PlanResult on = plan_mcts(s);
+      ASSERT_EQ(on.status, PlanStatus::reached) << g << " " << seed;
+      EXPECT_EQ(on.free_reversals, 0);
+      if (off.status == PlanStatus::reached) without += advantage_excess(prob, mdp, off);
+      with += advantage_excess(prob, mdp, on);
+    }
+    EXPECT_LT(with, 0.6 * without) << g;
+    EXPECT_LT(with / 10, 0.05 * mdp.start_value()) << g;  // issue 11's target, 5 %, on these seeds
+  }
 }

@@ -165,3 +165,54 @@ TEST(MctsToy, SameSeedSameTreeDifferentSeedsDifferentExploration) {
   EXPECT_EQ(sa.nodes, sb.nodes);
   EXPECT_NE(sa.root_value, sc.root_value);  // random rollouts differ with the seed
 }
+
+namespace {
+// A chain 0 → 1 → 2 → 3 where only 3 can pass the goal test, with probability p on each arrival;
+// the default policy walks right, and at 3 (its test failed) steps back to 2 to try again.
+struct Chain {
+  struct State {
+    int i = 0;
+  };
+  static constexpr int kNumActions = 2;  // right, left
+  double p = 0.05, c_right = 2.0, c_left = 0.5;
+  bool available(const State& s, int a) const { return a == 0 ? s.i < 3 : s.i > 0; }
+  State step(const State& s, int a, Rng&, double& cost) const { return step_mean(s, a, cost); }
+  State step_mean(const State& s, int a, double& cost) const {
+    cost = a == 0 ? c_right : c_left;
+    return State{s.i + (a == 0 ? 1 : -1)};
+  }
+  bool is_goal(const State&) const { return false; }
+  double goal_probability(const State& s) const { return s.i == 3 ? p : 0.0; }
+  uint64_t key(const State& s) const { return static_cast<uint64_t>(s.i); }
+  uint64_t successor_key(const State& s, int a) const { return static_cast<uint64_t>(s.i + (a == 0 ? 1 : -1)); }
+  int greedy_action(const State& s) const { return s.i < 3 ? 0 : 1; }
+  double terminal_penalty(const State&) const { return 0.0; }
+};
+}  // namespace
+
+TEST(MctsToy, ADeterministicRolloutThatCyclesIsChargedTheWholeSeries) {
+  // From 1 the default policy pays c_right to 2, then goes round 2 → 3 → 2 until the test at 3
+  // passes: V(2) = (c_right + (1 − p) c_left) / p, so V(1) = c_right + V(2). A rollout cut at its
+  // depth (with no terminal penalty) would charge 20 steps of it; the cycle's geometric series is
+  // the exact value at any depth that reaches the cycle.
+  const Chain chain;
+  const double v2 = (chain.c_right + (1 - chain.p) * chain.c_left) / chain.p;
+  for (const int depth : {6, 20, 250}) {
+    MctsSettings m;
+    m.iterations = 1;
+    m.rollout_depth = depth;
+    Mcts<Chain> mcts(chain, m, 1);
+    mcts.search(Chain::State{0});  // one iteration: expands 0 → 1 and values 1 by a rollout
+    const auto* n1 = mcts.find(1);
+    ASSERT_NE(n1, nullptr);
+    EXPECT_NEAR(n1->value, chain.c_right + v2, 1e-9) << depth;
+  }
+  // Sampled noise (or a random rollout) is no deterministic cycle: the depth still decides.
+  MctsSettings sampled;
+  sampled.iterations = 1;
+  sampled.rollout_depth = 20;
+  sampled.noise = NoiseModel::sampled;
+  Mcts<Chain> mcts(chain, sampled, 1);
+  mcts.search(Chain::State{0});
+  EXPECT_LT(mcts.find(1)->value, 20 * chain.c_right);
+}

@@ -135,7 +135,9 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
                "expected a standard deviation of the stiffness factor in [0, 1]"},
            Bad{"  probe_tension_n:", "  probe_tension_n: -1", "planner.probe_tension_n", "expected a tension"},
            Bad{"  undo_surprise_deg:", "  undo_surprise_deg: -0.1", "planner.undo_surprise_deg",
-               "expected an angle in [0, 90] deg"}}) {
+               "expected an angle in [0, 90] deg"},
+           Bad{"  expected_step_costs:", "  expected_step_costs: maybe", "planner.expected_step_costs",
+               "expected true or false, got 'maybe'"}}) {
     const std::string f = variant(c.line, c.replaced);
     expect_bad(cli("plan " + f), f, c.key, c.expected);
   }

@@ -179,8 +179,9 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
 // reference's, over the seeds both reached. ms/step: the median over every step of every run.
 // At σ = 0.10 the paper's own variant (mean backup, sampled noise) is a row too.
 Json per_action_rows(const BenchOptions& o) {
-  std::printf("%-6s %5s %-10s %8s %8s %17s %17s %9s %7s %7s %5s %8s\n", "grasp", "sigma", "variant", "reached",
-              "ref.", "pos. work N·mm", "reference N·mm", "expected", "ratio", "steps", "free", "ms/step");
+  std::printf("%-6s %5s %-10s %8s %8s %17s %17s %9s %7s %15s %7s %5s %8s\n", "grasp", "sigma", "variant", "reached",
+              "ref.", "pos. work N·mm", "reference N·mm", "expected", "ratio", "adv. ratio ± se", "steps", "free",
+              "ms/step");
   Json rows = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
@@ -189,7 +190,8 @@ Json per_action_rows(const BenchOptions& o) {
       at.finger.sigma = sigma;
       at.plant.noise = PlantNoise::per_action;
       const auto t0 = std::chrono::steady_clock::now();
-      const LatticeMdp mdp{FingerProblem(nominal_belief(at))};
+      const FingerProblem mdp_problem(nominal_belief(at));
+      const LatticeMdp mdp{mdp_problem};
       const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const int seeds = sigma < 0.15 ? o.per_action_seeds : o.seeds;
       std::vector<PlanResult> refs;
@@ -199,16 +201,18 @@ Json per_action_rows(const BenchOptions& o) {
         refs.push_back(plan_lattice_mdp(s, mdp));
       }
       struct V { const char* name; void (*tweak)(Scenario&); };
-      std::vector<V> variants = {{"knuckle", nullptr}};
+      std::vector<V> variants = {{"knuckle", nullptr},
+                                 {"expected", [](Scenario& s) { s.planner.expected_step_costs = true; }}};
       if (sigma == 0.10)
         variants.push_back({"paper", [](Scenario& s) { s.planner.mcts.backup = Backup::mean; s.planner.mcts.noise = NoiseModel::sampled; }});
       for (const V& v : variants) {
-        const int runs = v.tweak ? std::min(seeds, o.seeds) : seeds;  // the paper's variant stalls to the cap
+        const bool paper = std::string(v.name) == "paper";
+        const int runs = paper ? std::min(seeds, o.seeds) : seeds;  // the paper's variant stalls to the cap
         char caption[112];
         std::snprintf(caption, sizeof caption, "bench per-action %s sigma=%.2f %s", grasp, sigma, v.name);
         Progress progress(caption, static_cast<size_t>(runs));
         int reached = 0, ref_reached = 0;
-        std::vector<double> cost, ref_cost, both, both_ref, steps, free, step_ms;
+        std::vector<double> cost, ref_cost, both, both_ref, steps, free, step_ms, excess;
         for (int seed = 1; seed <= runs; ++seed) {
           Scenario s = at;
           s.planner.seed = static_cast<uint64_t>(seed);
@@ -218,7 +222,7 @@ Json per_action_rows(const BenchOptions& o) {
           const bool ok = r.status == PlanStatus::reached, ref_ok = ref.status == PlanStatus::reached;
           reached += ok;
           ref_reached += ref_ok;
-          if (ok) cost.push_back(r.total().positive_work);
+          if (ok) cost.push_back(r.total().positive_work), excess.push_back(advantage_excess(mdp_problem, mdp, r));
           if (ref_ok) ref_cost.push_back(ref.total().positive_work);
           if (ok && ref_ok) both.push_back(r.total().positive_work), both_ref.push_back(ref.total().positive_work);
           steps.push_back(r.steps());
@@ -227,18 +231,27 @@ Json per_action_rows(const BenchOptions& o) {
           progress.advance();
         }
         const double ratio = both.empty() ? NAN : stat(both).mean / stat(both_ref).mean;
-        const Stat sc = stat(cost), sr = stat(ref_cost);
+        const Stat sc = stat(cost), sr = stat(ref_cost), se = stat(excess);
+        // The same ratio from the advantages (lattice_mdp.h advantage_excess): E[cost] = the MDP's
+        // expected cost + E[Σ advantages], so the run length's spread (most of a run's ±100 N·mm)
+        // leaves it. Over the runs that reached; "—" if a step left the MDP's box.
+        const double adv_ratio = excess.size() > 1 && std::isfinite(se.mean) ? 1.0 + se.mean / mdp.start_value() : NAN;
+        const double adv_se = excess.size() > 1 ? se.sd / std::sqrt(static_cast<double>(excess.size())) / mdp.start_value() : NAN;
+        char adv[32] = "—";
+        if (!std::isnan(adv_ratio)) std::snprintf(adv, sizeof adv, "%.3f ± %.3f", adv_ratio, adv_se);
         char rr[16], ref_rr[16];
         std::snprintf(rr, sizeof rr, "%d/%d", reached, runs);
         std::snprintf(ref_rr, sizeof ref_rr, "%d/%d", ref_reached, runs);
-        std::printf("%-6s %5.2f %-10s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %9.2f %7.3f %7.1f %5.1f %8.3f\n", grasp, sigma,
-                    v.name, rr, ref_rr, sc.mean, sc.sd, sr.mean, sr.sd, mdp.start_value(), ratio, stat(steps).mean,
-                    stat(free).mean, stat(step_ms).median);
+        std::printf("%-6s %5.2f %-10s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %9.2f %7.3f %15s %7.1f %5.1f %8.3f\n", grasp,
+                    sigma, v.name, rr, ref_rr, sc.mean, sc.sd, sr.mean, sr.sd, mdp.start_value(), ratio, adv,
+                    stat(steps).mean, stat(free).mean, stat(step_ms).median);
         rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"variant", v.name}, {"runs", runs},
                         {"reached", reached}, {"reference_reached", ref_reached}, {"positive_work_mean", sc.mean},
                         {"positive_work_sd", sc.sd}, {"reference_mean", sr.mean}, {"reference_sd", sr.sd},
                         {"reference_expected", mdp.start_value()}, {"reference_solve_s", solve_s},
                         {"ratio_to_reference", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
+                        {"ratio_by_advantage", std::isnan(adv_ratio) ? Json(nullptr) : Json(adv_ratio)},
+                        {"ratio_by_advantage_se", std::isnan(adv_se) ? Json(nullptr) : Json(adv_se)},
                         {"steps_mean", stat(steps).mean}, {"free_reversals_mean", stat(free).mean},
                         {"plan_ms_per_step_median", stat(step_ms).median}});
       }

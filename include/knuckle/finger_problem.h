@@ -9,6 +9,9 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <memory>
+#include <mutex>
+#include <unordered_map>
 #include <vector>
 
 #include "knuckle/belief.h"
@@ -53,7 +56,13 @@ class FingerProblem {
   State step(const State& s, int a, Rng& rng, double& cost) const;
   // The same, returning both costs (what summaries report).
   State step(const State& s, int a, Rng& rng, StepCost& cost) const;
-  // The noise-free transition with the planner's objective (certainty-equivalent rollouts).
+  // The noise-free transition with the planner's objective (certainty-equivalent rollouts). Its
+  // cost is the noise-free step's, or with planner.expected_step_costs (Belief) under a noisy
+  // belief (σ > 0, positive work) the step's expected positive work over both draws given that the
+  // goal test failed at s (expected_step_cost / (1 − p(s)), lattice_mdp.h; cached per lattice
+  // point and action), the root's too: its angles are not looked at (an angle-aware root,
+  // expected_step_cost_seen, was measured worse; docs/DESIGN.md §6). Positive work is convex in the
+  // draws, so the noise-free cost understates every step near the goal, the free-looking ones most.
   State step_mean(const State& s, int a, double& cost) const;
   // The world's transition (the quasi-static world, loop.h): as step(), returning the drawn
   // stiffness that Eq. 2 charges instead of the costs.
@@ -118,6 +127,8 @@ class FingerProblem {
   Eigen::Vector3d pressures_psi(const State& s) const;
   double tension_n(const State& s) const { return s.t * tension_step_; }
   Eigen::Vector3d angles_rad(const State& s) const { return finger_.neutral_rad + s.dtheta; }
+  double pressure_step_psi() const { return pressure_step_; }  // ΔP of one action
+  double tension_step_n() const { return tension_step_; }      // ΔT of one action
   int pressure_steps() const { return n_p_; }  // index range [0, n_p]
   int tension_steps() const { return n_t_; }   // index range [0, n_t]
   CostMode cost_mode() const { return cost_mode_; }
@@ -147,6 +158,13 @@ class FingerProblem {
   std::array<std::vector<double>, 3> k_ideal_;  // K_j at each pressure index, N·mm/rad
   std::array<std::vector<double>, 3> p_goal_;   // per joint, at [pressure index][tension index]
   Target target_;
+  bool expected_costs_ = false;
+  // The expected step costs below the root: a pure function of the model, so copies share it.
+  struct CostCache {
+    std::mutex m;
+    std::unordered_map<uint64_t, double> nmm;  // key_of(x) × kNumActions + a
+  };
+  std::shared_ptr<CostCache> cost_cache_ = std::make_shared<CostCache>();
 };
 
 }  // namespace knuckle

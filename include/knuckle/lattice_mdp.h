@@ -63,6 +63,12 @@ struct LatticeMdpOptions {
 double expected_step_cost(const FingerProblem& prob, const FingerState& x, int a, bool unconditioned = false,
                           const LatticeMdpOptions& o = {});
 
+// E[positive work of the step x → x'] given the deflections observed at x (x.dtheta, rad), N·mm:
+// only the factor f' drawn at x' is unknown (σ of the belief), so the tendon's sum
+// X = Σ_j (r_j T' Δθ_j − K'_j f'_j Δθ_j²) is Gaussian and E[max(0, X)] is closed form. What a step
+// from an observed state costs on average (the planner's root, and advantage_excess below).
+double expected_step_cost_seen(const FingerProblem& prob, const FingerState& x, int a);
+
 class LatticeMdp {
  public:
   // Solves the MDP of `prob` (its σ and goal). If the lattice holds no goal, solved() is false.
@@ -76,6 +82,15 @@ class LatticeMdp {
   int action(const std::array<int, 3>& p, int t) const;
   // Expected positive work from the start under the optimal policy, N·mm.
   double start_value() const { return start_value_; }
+  // W of a lattice point of the box: the expected cost to go on arriving there, before its goal
+  // test (infinity outside the box).
+  double value(const std::array<int, 3>& p, int t) const;
+  // The advantage of `a` over the policy's action at an observed state x whose goal test failed:
+  // Q(x, a) − Q(x, π(x)) with Q(x, a) = expected_step_cost_seen(x, a) + W(x'). The policy's value
+  // from x is Q(x, π(x)) exactly (the future depends on x's deflection only through the next step's
+  // cost), so by the performance-difference identity any policy's expected cost, angle-aware or not,
+  // is start_value() + E[Σ over its steps of this advantage]. Infinite if x' leaves the box.
+  double advantage(const FingerProblem& prob, const FingerState& x, int a) const;
   int iterations() const { return iterations_; }  // policy iterations done
   size_t states() const { return w_.size(); }
 
@@ -102,6 +117,12 @@ PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o = {});
 // The same with the MDP solved beforehand (of nominal_belief(s): one solve serves every seed);
 // planning_s is then 0.
 PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdp& mdp);
+
+// A run's Σ over its steps of mdp.advantage (the trace's lattice points and observed angles; `prob`
+// the MDP's problem). Its mean over seeds estimates E[cost] − the reference's expected cost without
+// the spread of the run's length (docs/DESIGN.md §6): the ratio 1 + mean / start_value() is what
+// `knuckle bench` prints beside the ratio of the sample means. Infinite if a step left the box.
+double advantage_excess(const FingerProblem& prob, const LatticeMdp& mdp, const PlanResult& run);
 
 // The exact reference of a scenario, what `knuckle optimal` prints: without noise the lattice
 // optimum (plan_optimal), with a per-episode error the oracle of the seed's draw (plan_oracle;

@@ -30,6 +30,10 @@
 //   planner stalls; docs/DESIGN.md §2 saw the same at σ = 0.05), and if only the rollouts are made
 //   noise-free, well-explored states near the goal carry the real cost of a noisy goal test
 //   while fresh leaves carry an optimistic rollout, so the planner flees the goal.
+// - A deterministic rollout (greedy, noise in closed form) that comes back to a state it visited
+//   is charged the cycle's geometric series instead of being cut at its depth: the finger's default
+//   policy steps off and back at a target whose test failed, and a cut made states that reach the
+//   cycle late look cheaper than the goal itself (docs/DESIGN.md §6).
 #pragma once
 
 #include <algorithm>
@@ -243,7 +247,25 @@ class Mcts {
   double rollout(State s, int k) {
     Rng rng(Rng::derive(crn_seed_, static_cast<uint64_t>(k)));
     double total = 0, w = 1;
+    const bool deterministic = settings_.rollout == RolloutPolicy::greedy && settings_.noise == NoiseModel::expected;
+    seen_.clear();
     for (int d = 0; d < settings_.rollout_depth; ++d) {
+      if (deterministic && d > 0) {  // the first state may be an observed one, not the model's
+        const uint64_t key = problem_.key(s);
+        for (auto it = seen_.rbegin(); it != seen_.rend() && it - seen_.rbegin() < kCycleLookback; ++it) {
+          if (it->key != key) continue;
+          // The rollout came back: from here it goes round the same cycle for ever, each time at
+          // the cost the last round cost and with the same chance of ending, so the rest is a
+          // geometric series. Cutting it at the depth instead undercharges states the rollout
+          // reaches the cycle from late, and the tree puts off heading there (σ = 0.20).
+          // From that visit on: one round's cost (weighted as it was paid), then again with the chance
+          // `keep` of going round once more unended.
+          const double keep = w / it->w;
+          if (keep >= 1.0 - 1e-12) break;  // a cycle that never ends: the depth and penalty decide
+          return it->total + (total - it->total) / (1.0 - keep);
+        }
+        seen_.push_back({key, total, w});
+      }
       const int a = rollout_action(s, rng);
       if (a < 0 || !problem_.available(s, a)) break;
       const Transition t = transition(s, a, rng);
@@ -364,6 +386,13 @@ class Mcts {
   std::vector<uint64_t> path_keys_;
   std::vector<uint64_t> closed_;  // sorted
   double leaf_value_ = 0;
+  // A deterministic rollout's states so far (cycle detection): key, cost and weight on arriving.
+  struct Visit {
+    uint64_t key;
+    double total, w;
+  };
+  static constexpr long kCycleLookback = 8;
+  std::vector<Visit> seen_;
 };
 
 }  // namespace knuckle
