@@ -90,13 +90,17 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
     if (sigma == 0) {
       tendon = 0;  // the test passed for sure (goal_p is 1)
     } else {
-      const QuadratureRule& gl = gauss_legendre(std::clamp(o.band_nodes, 1, 63));
       for (int j = 0; j < 3; ++j) {
         double f_lo, f_hi;  // goal_p > 0, so every joint has a band
         prob.factor_band(j, f.moment_arm_mm[j] * t0 / k0[j], f_lo, f_hi);
         const double e_lo = std::max(-kEdge, (f_lo - 1.0) / sigma);
         const double e_hi = std::isfinite(f_hi) ? std::min(kEdge, (f_hi - 1.0) / sigma) : kEdge;
         const double mid = 0.5 * (e_lo + e_hi), half = 0.5 * (e_hi - e_lo);
+        // A band wide in ε (small σ: at 0.02 a 1° band spans ±1.5–2.5 ε) needs more nodes than
+        // o.band_nodes: 4 nodes on ±2.5 miss 1.3 % of the Gaussian's mass there, and the failed-test
+        // part it is subtracted from is then the small remainder (p near 1). Four per unit of ε.
+        const int n_band = std::clamp(std::max(o.band_nodes, static_cast<int>(std::ceil(4.0 * half))), 1, 63);
+        const QuadratureRule& gl = gauss_legendre(n_band);
         nodes[j].n = static_cast<int>(gl.x.size());
         for (int k = 0; k < nodes[j].n; ++k) {
           nodes[j].mu[k] = mid + half * gl.x[static_cast<size_t>(k)];
@@ -273,6 +277,7 @@ double LatticeMdp::value(const std::array<int, 3>& p, int t) const {
 }
 
 double LatticeMdp::advantage(const FingerProblem& prob, const FingerState& x, int a) const {
+  if (!solved_ || index(x.p, x.t) < 0) return std::numeric_limits<double>::infinity();  // off the box
   const int b = action(x.p, x.t);
   if (b < 0 || a == b) return 0.0;  // a sure goal (the run has ended) or the policy's own action
   auto q = [&](int u) {
@@ -338,6 +343,8 @@ double advantage_excess(const FingerProblem& prob, const LatticeMdp& mdp, const 
     std::array<int, 3> p;
     for (int j = 0; j < 3; ++j) p[j] = static_cast<int>(std::lround(at.p_psi[j] / prob.pressure_step_psi()));
     const int t = static_cast<int>(std::lround(at.t_n / prob.tension_step_n()));
+    // The angles as the run saw them, which its step costs are charged on (the reference knows no
+    // sensor noise: with plant.sensor_noise_deg > 0 this is no estimate of anything).
     sum += mdp.advantage(prob, prob.observed(p, t, at.theta_rad), run.trace[i].action);
   }
   return sum;

@@ -65,8 +65,9 @@ Sample monte_carlo(const FingerProblem& prob, const FingerState& at, int a, bool
 
 TEST(LatticeMdp, ExpectedStepCostsMatchMonteCarlo) {
   // Where the goal test passes most often near the pinch's target (so the conditioning matters),
-  // at half its tension, and at σ = 0.20.
-  for (const double sigma : {0.10, 0.20}) {
+  // at half its tension, at σ = 0.20 and at 0.02, where that point passes most of the time and the
+  // failed-test part is the small remainder of a band wide in ε (4 nodes a joint missed it).
+  for (const double sigma : {0.02, 0.10, 0.20}) {
     const FingerProblem prob(nominal_belief(grasp("pinch", sigma)));
     const FingerState target = likeliest_goal_point(prob);
     FingerState half = target;
@@ -270,7 +271,7 @@ TEST(ExpectedStepCosts, ThePlannerIsChargedTheMdpsCostAndNothingWithoutNoise) {
 TEST(ExpectedStepCosts, BringThePlannerCloserToTheMdpPerAction) {
   // σ = 0.10 per action, 10 seeds a grasp: the advantage the planner gives away against the MDP's
   // policy (its expected excess cost, advantage_excess) with and without the expected costs.
-  // bench measured 100 seeds: pinch 16.7 -> 7.1 N·mm a run, wrap 37 -> 4.4.
+  // bench measured 100 seeds: pinch 16.7 -> 7.1 N·mm a run, wrap 31 -> 3.0.
   for (const char* g : {"pinch", "wrap"}) {
     const Scenario base = grasp(g, 0.10);
     const FingerProblem prob(nominal_belief(base));
@@ -287,6 +288,7 @@ TEST(ExpectedStepCosts, BringThePlannerCloserToTheMdpPerAction) {
       if (off.status == PlanStatus::reached) without += advantage_excess(prob, mdp, off);
       with += advantage_excess(prob, mdp, on);
     }
+    ASSERT_TRUE(std::isfinite(without)) << g;  // no run left the box (else the comparison is moot)
     EXPECT_LT(with, 0.6 * without) << g;
     EXPECT_LT(with / 10, 0.05 * mdp.start_value()) << g;  // issue 11's target, 5 %, on these seeds
   }

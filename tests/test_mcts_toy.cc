@@ -207,12 +207,15 @@ TEST(MctsToy, ADeterministicRolloutThatCyclesIsChargedTheWholeSeries) {
     ASSERT_NE(n1, nullptr);
     EXPECT_NEAR(n1->value, chain.c_right + v2, 1e-9) << depth;
   }
-  // Sampled noise (or a random rollout) is no deterministic cycle: the depth still decides.
-  MctsSettings sampled;
-  sampled.iterations = 1;
-  sampled.rollout_depth = 20;
-  sampled.noise = NoiseModel::sampled;
-  Mcts<Chain> mcts(chain, sampled, 1);
-  mcts.search(Chain::State{0});
-  EXPECT_LT(mcts.find(1)->value, 20 * chain.c_right);
+  // A random rollout is no deterministic cycle (its returns are chance): the depth still decides,
+  // so no value above 20 steps' worst cost (the series would be charged on a return through 3).
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    MctsSettings random;
+    random.iterations = 1;
+    random.rollout_depth = 20;
+    random.rollout = RolloutPolicy::random;
+    Mcts<Chain> mcts(chain, random, seed);
+    mcts.search(Chain::State{0});
+    EXPECT_LE(mcts.find(1)->value, 20 * chain.c_right) << seed;
+  }
 }

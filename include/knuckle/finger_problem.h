@@ -159,7 +159,7 @@ class FingerProblem {
   std::array<std::vector<double>, 3> p_goal_;   // per joint, at [pressure index][tension index]
   Target target_;
   bool expected_costs_ = false;
-  // The expected step costs below the root: a pure function of the model, so copies share it.
+  // The expected step costs (root included): a pure function of the model, so copies share it.
   struct CostCache {
     std::mutex m;
     std::unordered_map<uint64_t, double> nmm;  // key_of(x) × kNumActions + a

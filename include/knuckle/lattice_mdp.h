@@ -66,7 +66,7 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x, int a
 // E[positive work of the step x → x'] given the deflections observed at x (x.dtheta, rad), N·mm:
 // only the factor f' drawn at x' is unknown (σ of the belief), so the tendon's sum
 // X = Σ_j (r_j T' Δθ_j − K'_j f'_j Δθ_j²) is Gaussian and E[max(0, X)] is closed form. What a step
-// from an observed state costs on average (the planner's root, and advantage_excess below).
+// from an observed state costs on average (advantage_excess below).
 double expected_step_cost_seen(const FingerProblem& prob, const FingerState& x, int a);
 
 class LatticeMdp {
@@ -89,7 +89,8 @@ class LatticeMdp {
   // Q(x, a) − Q(x, π(x)) with Q(x, a) = expected_step_cost_seen(x, a) + W(x'). The policy's value
   // from x is Q(x, π(x)) exactly (the future depends on x's deflection only through the next step's
   // cost), so by the performance-difference identity any policy's expected cost, angle-aware or not,
-  // is start_value() + E[Σ over its steps of this advantage]. Infinite if x' leaves the box.
+  // is start_value() + E[Σ over its steps of this advantage]. Infinite if x or x' is off the box. (W
+  // carries the MDP's 1e-6 N·mm tie-breaker per step, the seen costs do not: ~1e-4 N·mm a run.)
   double advantage(const FingerProblem& prob, const FingerState& x, int a) const;
   int iterations() const { return iterations_; }  // policy iterations done
   size_t states() const { return w_.size(); }

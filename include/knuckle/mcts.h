@@ -11,7 +11,7 @@
 //   "undo the last step" moves that a mean-cost UCT mistakes for progress.
 //   The real run's own cycles are the caller's: keys it closes (set_closed) are on every path, so
 //   neither the chosen action nor the tree's selection enters them (the default-policy rollouts
-//   are not checked: they head for the goal and do not return; a reused tree's values through a
+//   are not checked: they head for the goal, and return only to dither at it, below; a reused tree's values through a
 //   key closed since are dropped when its node is backed up again). The finger's planner closes the
 //   zero-tension lattice points the run has stood on, where a return observes nothing new
 //   (FingerProblem::revisit_is_useless). (Closing them to the choice alone let the tree value

@@ -66,9 +66,9 @@ struct PlannerParams {
   // with progress and the planner wanders; 0.01 N·mm × ~80 steps is below 1 % of a grasp's cost.
   double step_penalty_nmm = 0.01;
   // Charge the planner each step's expected positive work under its belief's noise instead of the
-  // noise-free step's (FingerProblem::step_mean; issue 11). Off by default: it brings the Eq. 1
-  // world's per-action runs within 4 % of the lattice MDP, but MuJoCo's closed loop costs more
-  // with it (README, "Per-action noise against the lattice MDP").
+  // noise-free step's (FingerProblem::step_mean; issue 11). Off by default: at σ = 0.10 it brings
+  // the Eq. 1 world's per-action runs within 4 % of the lattice MDP, but MuJoCo's closed loop costs
+  // more with it (README, "Per-action noise against the lattice MDP").
   bool expected_step_costs = false;
   int step_cap = 600;            // real steps before the run is cut off
   // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows
