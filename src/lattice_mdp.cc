@@ -28,6 +28,21 @@ struct JointNodes {
 
 constexpr double kEdge = 8.0;  // ε beyond ±8 carries < 1e-15 of the mass
 
+// Eq. 2's knuckle term of the step x → y: the pumps' work, deterministic, N·mm.
+double pump_work(const FingerProblem& prob, const FingerState& x, const FingerState& y) {
+  const Eigen::Vector3d p0 = prob.pressures_psi(x), p1 = prob.pressures_psi(y);
+  return (prob.gamma() * p0.cwiseProduct(p1 - p0)).cwiseMax(0.0).sum();
+}
+
+// One joint's tendon term X_j = a_j g − b_j g² f′ (g = 1 / f, the deflection at x is d g;
+// a_j = r_j T′ d, b_j = K′_j d²) over f′ ~ N(1, σ²): mean a_j g − b_j g², variance σ² b_j² g⁴.
+struct Moments {
+  double mean, var;
+};
+Moments tendon_moments(double a, double b, double g, double sigma) {
+  return {a * g - b * g * g, sigma * sigma * b * b * g * g * g * g};
+}
+
 }  // namespace
 
 double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, int a, bool unconditioned,
@@ -36,9 +51,8 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
   if (a < 0 || a >= FingerProblem::kNumActions || !prob.available(x, a))
     throw std::invalid_argument("expected_step_cost: action " + std::to_string(a) + " is not available there");
   const FingerState y = prob.apply(x, a);
-  const Eigen::Vector3d p0 = prob.pressures_psi(x), p1 = prob.pressures_psi(y);
   const double goal_p = unconditioned ? 0.0 : prob.goal_probability(x);
-  const double pump = (prob.gamma() * p0.cwiseProduct(p1 - p0)).cwiseMax(0.0).sum();  // Eq. 2's knuckle term
+  const double pump = pump_work(prob, x, y);
   const double t0 = prob.tension_n(x), t1 = prob.tension_n(y);
   // A slack tendon before (Δθ = 0) or after (the release earns nothing) leaves the pumps alone.
   if (t0 == 0 || t1 == 0) return pump * (1 - goal_p);
@@ -48,17 +62,16 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
   const Eigen::Vector3d k0 = prob.stiffness(x), k1 = prob.stiffness(y);
   auto factor = [&](double eps) { return std::max(1.0 + sigma * eps, 0.05); };
 
-  // Per joint: X_j = a_j g − b_j g² f', g = 1 / f, f' ~ N(1, σ²): mean a_j g − b_j g², variance
-  // σ² b_j² g⁴.
+  // Per joint (tendon_moments): X_j = a_j g − b_j g² f′ is Gaussian given the factor f = 1 / g.
   // The nodes of each joint are written (ε, weight) into out.mu / out.w first, then turned into the
   // conditional mean and variance in place (no allocation: this runs for every edge of the box).
   auto fill = [&](int j, JointNodes& out) {
     const double d = f.moment_arm_mm[j] * t0 / k0[j];
     const double aj = f.moment_arm_mm[j] * t1 * d, bj = k1[j] * d * d;
     for (int k = 0; k < out.n; ++k) {
-      const double g = 1.0 / factor(out.mu[k]);
-      out.mu[k] = aj * g - bj * g * g;
-      out.var[k] = sigma * sigma * bj * bj * g * g * g * g;
+      const Moments m = tendon_moments(aj, bj, 1.0 / factor(out.mu[k]), sigma);
+      out.mu[k] = m.mean;
+      out.var[k] = m.var;
     }
   };
   auto integrate = [](const JointNodes (&j)[3]) {
@@ -118,17 +131,16 @@ double expected_step_cost_seen(const FingerProblem& prob, const FingerState& x, 
   if (a < 0 || a >= FingerProblem::kNumActions || !prob.available(x, a))
     throw std::invalid_argument("expected_step_cost_seen: action " + std::to_string(a) + " is not available there");
   const FingerState y = prob.apply(x, a);
-  const Eigen::Vector3d p0 = prob.pressures_psi(x), p1 = prob.pressures_psi(y);
-  const double pump = (prob.gamma() * p0.cwiseProduct(p1 - p0)).cwiseMax(0.0).sum();
   const double t1 = prob.tension_n(y), sigma = prob.finger().sigma;
   const Eigen::Vector3d k1 = prob.stiffness(y);
   double mu = 0, var = 0;
-  for (int j = 0; j < 3; ++j) {
-    const double th = x.dtheta[j], b = k1[j] * th * th;
-    mu += prob.finger().moment_arm_mm[j] * t1 * th - b;
-    var += sigma * sigma * b * b;
+  for (int j = 0; j < 3; ++j) {  // the deflection seen is known: d = Δθ_j, g = 1
+    const double th = x.dtheta[j];
+    const Moments m = tendon_moments(prob.finger().moment_arm_mm[j] * t1 * th, k1[j] * th * th, 1.0, sigma);
+    mu += m.mean;
+    var += m.var;
   }
-  return positive_part(mu, std::sqrt(var)) + pump;
+  return positive_part(mu, std::sqrt(var)) + pump_work(prob, x, y);
 }
 
 LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
