@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(knuckle VERSION 0.3 LANGUAGES CXX)
+project(knuckle VERSION 0.4 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -59,6 +59,7 @@ add_library(knuckle_core STATIC
   src/finger_problem.cc
   src/planner.cc
   src/lattice_search.cc
+  src/expected_cost.cc
   src/lattice_mdp.cc
   src/quadrature.cc
   src/loop.cc

@@ -27,12 +27,13 @@ planner:
   noise: expected                # stiffness noise averaged in closed form (expected) or drawn (sampled)
   terminal_penalty_per_deg: 10   # N·mm per degree a rollout ends outside the tolerance
   step_penalty_nmm: 0.01         # planner-only tie-breaker: equal energy, fewer steps wins
-  expected_step_costs: false     # charge each step its expected positive work under the noise (Eq. 1 worlds; README)
+  expected_step_costs: true      # charge each step its expected positive work under the belief's noise (README)
   backup: min                    # min (Bellman) | mean (the paper's average)
   step_cap: 600
   cutoff_s: 100                  # the paper's overall cut-off
   seed: 1
   offset_drift_deg: 0.2          # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step
+  offset_under_action_noise: false # ... and under per-action noise too (it chases the draws: measured worse; README)
   adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
   stiffness_posterior: false     # closed loop: a Bayesian belief over each knuckle's stiffness (prior: finger.sigma)
   probe_sd: 0.02                 # with the posterior: T+ before any pressure while a knuckle's factor sd is above this

@@ -36,7 +36,7 @@ Sensed MujocoWorld::execute(const Controls& c) {
   return {last_.theta_rad, ideal_stiffness(f_, c.p_psi)};
 }
 
-EpisodeResult run_episode(const Scenario& s) {
+EpisodeResult run_episode(const Scenario& s, Planner* given) {
   Stop stop;  // the clock starts before the plant loads
   stop.step_cap = s.planner.step_cap;
   stop.cutoff_s = s.planner.cutoff_s;
@@ -46,12 +46,19 @@ EpisodeResult run_episode(const Scenario& s) {
   MujocoWorld mujoco(plant, s.finger);
   NoisySensorWorld world(mujoco, s.plant.sensor_noise_deg, Rng::derive(s.planner.seed, streams::kSensor));
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
+  // Per action the plant redraws the stiffness every step. The offset filter would take part of
+  // each draw for a bias (PlannerParams::offset_under_action_noise): no offset is followed there
+  // unless asked. A posterior has no fixed factor to learn there, so its prior is σ = 0 (f stays 1;
+  // it follows the offset).
+  PlannerParams estimate = s.planner;
+  if (s.plant.noise == PlantNoise::per_action && believed.finger.sigma > 0 && !s.planner.offset_under_action_noise &&
+      !s.planner.stiffness_posterior)
+    estimate.offset_drift_deg = 0;  // → NominalModel (or the fit, if asked)
   const std::unique_ptr<Estimator> estimator =
-      // Per action the plant redraws the stiffness every step: no fixed factor for a posterior to
-      // learn, so its prior is σ = 0 there (f stays 1; it follows the offset).
-      make_estimator(s.planner, s.finger, believed.finger.sigma,
+      make_estimator(estimate, s.finger, believed.finger.sigma,
                      s.plant.noise == PlantNoise::per_episode ? s.finger.sigma : 0.0, s.plant.sensor_noise_deg);
-  MctsPlanner planner(s.planner, /*reuse_tree=*/false);  // the belief moves
+  MctsPlanner mcts(s.planner, /*reuse_tree=*/false);  // the belief moves
+  Planner& planner = given ? *given : mcts;
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;
     static_cast<TraceRow&>(row) = w;  // what the loop recorded, then what only MuJoCo knows

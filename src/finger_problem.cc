@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "knuckle/lattice_mdp.h"  // the expected step costs
+#include "knuckle/expected_cost.h"
 #include "knuckle/quadrature.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/stiffness.h"

@@ -419,6 +419,7 @@ const std::vector<Key>& schema() {
     v.push_back(number("planner", "cutoff_s", KREF(double, planner.cutoff_s), above(0, "a cut-off", "s")));
     v.push_back(whole<uint64_t>("planner", "seed", KREF(uint64_t, planner.seed), 0, 9000000000000000ll));
     v.push_back(number("planner", "offset_drift_deg", KREF(double, planner.offset_drift_deg), within(0, 90, "a drift", "deg per step")));
+    v.push_back(flag("planner", "offset_under_action_noise", KREF(bool, planner.offset_under_action_noise)));
     v.push_back(flag("planner", "adapt_stiffness", KREF(bool, planner.adapt_stiffness)));
     v.push_back(flag("planner", "stiffness_posterior", KREF(bool, planner.stiffness_posterior)));
     v.push_back(number("planner", "probe_sd", KREF(double, planner.probe_sd), within(0, 1, "a standard deviation of the stiffness factor")));

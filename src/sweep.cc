@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -16,6 +17,8 @@
 #include "knuckle/errors.h"
 #include "knuckle/files.h"
 #include "knuckle/grasp.h"
+#include "knuckle/lattice_mdp.h"
+#include "knuckle/lattice_search.h"
 #include "knuckle/progress.h"
 #include "knuckle/render_episode.h"
 #include "knuckle/stiffness.h"
@@ -38,13 +41,47 @@ std::string fig6_csv(const std::vector<TraceRow>& path) {
   return o.str();
 }
 
-TrialResult run_trial(const Trial& t, const SweepOptions& o) {
+// The lattice MDPs of the per-action noise rows, one per grasp and σ (of the nominal belief, which
+// gravity does not change), solved before the trials and shared by them (read only).
+using Mdps = std::map<std::pair<std::string, double>, std::unique_ptr<LatticeMdp>>;
+
+Scenario trial_scenario(const Trial& t, const SweepOptions& o) {
   Scenario s = load_scenario(o.models_dir + "/" + t.grasp + ".yaml");
   s.finger.neutral_rad[0] = t.neutral1_deg * M_PI / 180;
   s.finger.neutral_rad[1] = s.finger.neutral_rad[2] = 0;
   s.finger.sigma = t.sigma;
   s.planner.seed = t.seed;
+  if (t.experiment == "noise") {
+    s.plant.noise = t.noise == "per_episode" ? PlantNoise::per_episode : PlantNoise::per_action;
+    s.plant.gravity = t.gravity == "on";
+  }
   validate(s);
+  return s;
+}
+
+Mdps solve_mdps(const std::vector<Trial>& trials, const SweepOptions& o) {
+  Mdps mdps;
+  std::vector<const Trial*> todo;
+  for (const Trial& t : trials)
+    if (t.experiment == "noise" && t.noise == "per_action" && !mdps.count({t.grasp, t.sigma}))
+      mdps[{t.grasp, t.sigma}] = nullptr, todo.push_back(&t);
+  if (todo.empty()) return mdps;
+  Progress progress("noise references (lattice MDPs)", todo.size(), !o.quiet);
+  for (const Trial* t : todo) {  // one at a time: each solve uses every core
+    const FingerProblem prob(nominal_belief(trial_scenario(*t, o)));
+    mdps[{t->grasp, t->sigma}] = std::make_unique<LatticeMdp>(prob);
+    progress.advance();
+  }
+  return mdps;
+}
+
+void set_reference(TrialReference& ref, const RunSummary& run, double cost_pw) {
+  ref.status = to_string(run.status);
+  ref.cost_pw = run.status == PlanStatus::reached ? cost_pw : 0;
+}
+
+TrialResult run_trial(const Trial& t, const SweepOptions& o, const Mdps& mdps) {
+  const Scenario s = trial_scenario(t, o);
   TrialResult r;
   r.trial = t;
   const bool keep_path = t.experiment == "table1" && t.trial == 0;
@@ -56,17 +93,38 @@ TrialResult run_trial(const Trial& t, const SweepOptions& o) {
     r.cost_eq2 = total.eq2;
     r.planning_s = run.planning_s;
     r.wall_s = wall_s;
+    r.free_reversals = run.free_reversals;
   };
+  // The noise rows' reference in the trial's world (TrialReference); an unsolved MDP (no goal on the
+  // lattice) runs to the verdict "unreachable".
+  const bool noise = t.experiment == "noise", per_action = noise && t.noise == "per_action";
+  const LatticeMdp* mdp = per_action ? mdps.at({t.grasp, t.sigma}).get() : nullptr;
+  if (mdp) r.reference.expected_pw = mdp->solved() ? mdp->start_value() : NAN;
   if (o.world == SweepWorld::quasi_static) {
     const auto t0 = std::chrono::steady_clock::now();
     const PlanResult p = plan_mcts(s);
     fill(p, p.steps(), p.total(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     if (keep_path) r.path = p.trace;
+    if (noise) {
+      const PlanResult ref = per_action ? plan_lattice_mdp(s, *mdp) : plan_oracle(s);
+      set_reference(r.reference, ref, ref.total().positive_work);
+    }
     return r;
   }
   const EpisodeResult e = run_episode(s);
   fill(e, e.steps(), e.total(), e.wall_s);
   if (keep_path) r.path.assign(e.rows.begin(), e.rows.end());
+  if (per_action) {
+    // The MDP's policy in the same plant, seeded alike: both meet the same draws while they agree.
+    // It is exact for Eq. 1; in MuJoCo it is the Eq. 1 optimum's policy, not a bound.
+    LatticeMdpPolicy policy(*mdp);
+    const EpisodeResult ref = mdp->solved() ? run_episode(s, &policy) : EpisodeResult{};
+    if (mdp->solved()) set_reference(r.reference, ref, ref.total().positive_work);
+    else r.reference.status = "unreachable";
+  } else if (noise) {
+    const PlanResult ref = plan_optimal_for(s, e.plant_factor);  // the oracle of the plant's draw
+    set_reference(r.reference, ref, ref.total().positive_work);
+  }
   return r;
 }
 
@@ -106,6 +164,62 @@ std::string f2(double v, int digits = 2) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", digits, v);
   return b;
+}
+
+// The noise rows (issue 11): per grasp, noise mode, gravity and σ, the planner against its reference
+// (TrialReference). ratio: the mean cost over the trials both reached / the reference's mean over the
+// same trials; ms/step: planning over all steps of all trials.
+std::vector<std::pair<std::string, std::string>> noise_table(const std::vector<TrialResult>& rs) {
+  struct N {
+    int n = 0, reached = 0, ref_reached = 0;
+    std::vector<double> cost, ref_cost, both, both_ref, steps, free;
+    double expected = NAN, plan_s = 0, all_steps = 0;
+  };
+  std::map<std::tuple<std::string, std::string, std::string, double>, N> groups;
+  for (const TrialResult& r : rs) {
+    if (r.trial.experiment != "noise") continue;
+    N& a = groups[{r.trial.grasp, r.trial.noise, r.trial.gravity, r.trial.sigma}];
+    ++a.n;
+    const bool ok = r.status == "reached", ref_ok = r.reference.status == "reached";
+    a.reached += ok;
+    a.ref_reached += ref_ok;
+    if (ok) a.cost.push_back(r.cost_pw);
+    if (ref_ok) a.ref_cost.push_back(r.reference.cost_pw);
+    if (ok && ref_ok) a.both.push_back(r.cost_pw), a.both_ref.push_back(r.reference.cost_pw);
+    a.steps.push_back(r.steps);
+    a.free.push_back(r.free_reversals);
+    a.expected = r.reference.expected_pw;
+    a.plan_s += r.planning_s;
+    a.all_steps += r.steps;
+  }
+  if (groups.empty()) return {};
+  std::ostringstream csv, md;
+  csv << "grasp,noise,gravity,sigma,trials,reached,reference_reached,cost_positive_work_mean,cost_positive_work_sd,"
+         "reference_mean,reference_sd,ratio_to_reference,reference_expected_nmm,steps_mean,free_reversals_mean,"
+         "planning_s_mean,planning_ms_per_step\n";
+  md << "| grasp | stiffness error | gravity | σ | reached | reference reached | cost, positive work (N·mm) | "
+        "reference (N·mm) | ratio | MDP expected (N·mm) | steps | free reversals | planning (s) | ms / step |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [key, a] : groups) {
+    const auto& [g, noise, gravity, sigma] = key;
+    const double ratio = a.both.empty() ? NAN : mean(a.both) / mean(a.both_ref);
+    const double ms = a.all_steps > 0 ? 1e3 * a.plan_s / a.all_steps : NAN;
+    csv << g << ',' << noise << ',' << gravity << ',' << sigma << ',' << a.n << ',' << a.reached << ',' << a.ref_reached
+        << ',' << f2(mean(a.cost), 4) << ',' << f2(sd(a.cost), 4) << ',' << f2(mean(a.ref_cost), 4) << ','
+        << f2(sd(a.ref_cost), 4) << ',' << f2(ratio, 4) << ',' << f2(a.expected, 4) << ',' << f2(mean(a.steps), 1) << ','
+        << f2(mean(a.free), 2) << ',' << f2(a.plan_s / a.n, 6) << ',' << f2(ms, 4) << "\n";
+    md << "| " << g << " | " << (noise == "per_action" ? "per action" : "per episode") << " | " << gravity << " | "
+       << sigma << " | " << a.reached << "/" << a.n << " | " << a.ref_reached << "/" << a.n << " | "
+       << f2(mean(a.cost), 1) << " ± " << f2(sd(a.cost), 1) << " | " << f2(mean(a.ref_cost), 1) << " ± "
+       << f2(sd(a.ref_cost), 1) << " | " << f2(ratio, 3) << " | " << f2(a.expected, 1) << " | " << f2(mean(a.steps), 1)
+       << " | " << f2(mean(a.free), 1) << " | " << f2(a.plan_s / a.n, 3) << " | " << f2(ms, 2) << " |\n";
+  }
+  md << "\nReference, per trial: per episode the oracle, the exact Eq. 1 optimum knowing the stiffness drawn for "
+        "the run (its Eq. 1 cost; in MuJoCo the plant's draw); per action the lattice MDP's optimal policy executed "
+        "in the same world on the same seed (its expected cost over the noise beside it). Both are exact for Eq. 1 "
+        "(the quasi-static world has no gravity); in MuJoCo they are only as good as Eq. 1 is for the plant. Ratio: "
+        "over the trials both reached.\n";
+  return {{"noise.csv", csv.str()}, {"noise.md", md.str()}};
 }
 
 }  // namespace
@@ -244,7 +358,10 @@ void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& r
   out.write("trials.csv", trials_csv(rs));
   for (const auto& [name, text] : fig6) out.write(name, text);
   if (o.shards == 1) {
-    for (const auto& [name, text] : aggregate_sweep(rs)) out.write(name, text);
+    // From trials.csv as written (rounded), so a merge of shards, which reads it, aggregates the same
+    // numbers as the one process.
+    const std::string trials = trials_csv(rs);
+    for (const auto& [name, text] : aggregate_sweep(parse_trials(trials, "trials.csv"))) out.write(name, text);
     out.write("fig4.csv", fig4_csv(load_scenario(o.models_dir + "/pinch.yaml").finger));
     if (o.world == SweepWorld::mujoco && o.plant_variants)
       for (const auto& [name, text] : plant_variants(o)) out.write(name, text);
@@ -263,7 +380,8 @@ std::vector<TrialResult> run_sweep(const SweepOptions& o) {
   for (const Trial& t : all)
     if (t.index % o.shards == o.shard) mine.push_back(t);
   std::vector<TrialResult> results(mine.size());
-  parallel_for(mine.size(), o, "sweep trials", [&](size_t i) { results[i] = run_trial(mine[i], o); });
+  const Mdps mdps = solve_mdps(mine, o);
+  parallel_for(mine.size(), o, "sweep trials", [&](size_t i) { results[i] = run_trial(mine[i], o, mdps); });
   std::vector<std::pair<std::string, std::string>> fig6;
   for (const TrialResult& r : results)
     if (!r.path.empty()) fig6.push_back({"fig6_" + r.trial.grasp + ".csv", fig6_csv(r.path)});
@@ -357,6 +475,7 @@ std::vector<std::pair<std::string, std::string>> aggregate_sweep(const std::vect
   };
   figure("fig7", "neutral1_deg");
   figure("fig8", "sigma");
+  if (auto noise = noise_table(rs); !noise.empty()) files.insert(files.end(), noise.begin(), noise.end());
   return files;
 }
 

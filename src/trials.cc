@@ -34,23 +34,39 @@ std::vector<Trial> sweep_trials(const SweepOptions& o) {
   for (const char* g : {"pinch", "wrap"})
     for (int si = 0; si <= 5; ++si)
       for (int k = 0; k < o.fig8_trials; ++k) add("fig8", g, 45, 0.02 * si, k);
+  // After the paper's experiments, so their trials keep their numbers (and seeds) whatever the count.
+  const std::vector<const char*> gravities =
+      o.world == SweepWorld::mujoco ? std::vector<const char*>{"on", "off"} : std::vector<const char*>{"off"};
+  for (const char* g : {"pinch", "wrap"})
+    for (const char* noise : {"per_action", "per_episode"})
+      for (const char* gravity : gravities)
+        for (const double sigma : {0.05, 0.10, 0.20})
+          for (int k = 0; k < o.noise_trials; ++k) {
+            add("noise", g, g[0] == 'p' ? 50 : 30, sigma, k);
+            v.back().noise = noise;
+            v.back().gravity = gravity;
+          }
   return v;
 }
 
 namespace {
 const char* kTrialHeader =
     "index,experiment,grasp,neutral1_deg,sigma,trial,seed,status,steps,cost_positive_work_nmm,cost_eq2_nmm,"
-    "planning_s,wall_s,world";
+    "planning_s,wall_s,world,noise,gravity,free_reversals,reference_status,reference_cost_nmm,"
+    "reference_expected_nmm";
 }  // namespace
 
 std::string trials_csv(const std::vector<TrialResult>& rs) {
   std::string text = std::string(kTrialHeader) + "\n";
   char b[512];
   for (const TrialResult& r : rs) {
-    std::snprintf(b, sizeof b, "%d,%s,%s,%.1f,%.2f,%d,%llu,%s,%d,%.6f,%.6f,%.6f,%.6f,%s\n", r.trial.index,
-                  r.trial.experiment.c_str(), r.trial.grasp.c_str(), r.trial.neutral1_deg, r.trial.sigma, r.trial.trial,
-                  static_cast<unsigned long long>(r.trial.seed), r.status.c_str(), r.steps, r.cost_pw, r.cost_eq2,
-                  r.planning_s, r.wall_s, r.trial.world.c_str());
+    char expected[32] = "";  // empty: none
+    if (std::isfinite(r.reference.expected_pw)) std::snprintf(expected, sizeof expected, "%.6f", r.reference.expected_pw);
+    std::snprintf(b, sizeof b, "%d,%s,%s,%.1f,%.2f,%d,%llu,%s,%d,%.6f,%.6f,%.6f,%.6f,%s,%s,%s,%d,%s,%.6f,%s\n",
+                  r.trial.index, r.trial.experiment.c_str(), r.trial.grasp.c_str(), r.trial.neutral1_deg, r.trial.sigma,
+                  r.trial.trial, static_cast<unsigned long long>(r.trial.seed), r.status.c_str(), r.steps, r.cost_pw,
+                  r.cost_eq2, r.planning_s, r.wall_s, r.trial.world.c_str(), r.trial.noise.c_str(),
+                  r.trial.gravity.c_str(), r.free_reversals, r.reference.status.c_str(), r.reference.cost_pw, expected);
     text += b;
   }
   return text;
@@ -84,6 +100,19 @@ std::vector<TrialResult> parse_trials(const std::string& text, const std::string
     r.trial.world = t.text(i, 13);
     if (r.trial.world != "mujoco" && r.trial.world != "quasi_static")
       t.fail(i, 13, "expected mujoco or quasi_static, got '" + r.trial.world + "'");
+    r.trial.noise = t.text(i, 14);
+    if (r.trial.noise != "per_action" && r.trial.noise != "per_episode")
+      t.fail(i, 14, "expected per_action or per_episode, got '" + r.trial.noise + "'");
+    r.trial.gravity = t.text(i, 15);
+    if (r.trial.gravity != "on" && r.trial.gravity != "off" && r.trial.gravity != "scenario")
+      t.fail(i, 15, "expected on, off or scenario, got '" + r.trial.gravity + "'");
+    r.free_reversals = static_cast<int>(t.integer(i, 16, 0, 100000000));
+    r.reference.status = t.text(i, 17);
+    if (r.reference.status != "none" && r.reference.status != "reached" && r.reference.status != "unreachable" &&
+        r.reference.status != "cut_off")
+      t.fail(i, 17, "expected none, reached, unreachable or cut_off, got '" + r.reference.status + "'");
+    r.reference.cost_pw = t.number(i, 18);
+    r.reference.expected_pw = t.text(i, 19).empty() ? NAN : t.number(i, 19);
     v.push_back(r);
   }
   return v;
@@ -104,6 +133,7 @@ std::vector<TrialResult> merge_trials(const std::vector<std::vector<TrialResult>
       if (r.trial.world != want.world)
         throw InputError(src, where, "ran in the " + r.trial.world + " world, this sweep's is " + want.world + " (--world?)");
       if (r.trial.experiment != want.experiment || r.trial.grasp != want.grasp || r.trial.trial != want.trial ||
+          r.trial.noise != want.noise || r.trial.gravity != want.gravity ||
           r.trial.seed != want.seed || std::fabs(r.trial.neutral1_deg - want.neutral1_deg) > 0.051 ||
           std::fabs(r.trial.sigma - want.sigma) > 0.0051)
         throw InputError(src, where, "differs from this sweep's trial of that number (different trial counts or --seed?)");

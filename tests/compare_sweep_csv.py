@@ -6,7 +6,7 @@ the times.
 
 Columns are matched by name. A time is wall-clock seconds of this run on this machine: the columns
 named planning_s or wall_s, alone or with _mean / _sd (trials.csv, table1.csv, fig7.csv,
-fig8.csv). Every other column, the paper's reference times included, must be equal as written.
+fig8.csv, noise.csv), and noise.csv's planning_ms_per_step. Every other column, the paper's reference times included, must be equal as written.
 Exit 0 if equal; 1 with each difference (file, line, column, both values) otherwise; 2 on bad use.
 """
 import csv
@@ -14,7 +14,7 @@ import os
 import re
 import sys
 
-TIME_COLUMN = re.compile(r"^(planning|wall)_s(_mean|_sd)?$")
+TIME_COLUMN = re.compile(r"^((planning|wall)_s(_mean|_sd)?|planning_ms_per_step)$")
 MAX_REPORTED = 20
 
 

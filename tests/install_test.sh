@@ -92,7 +92,7 @@ got=$("$prefix/bin/knuckle" episode "$prefix/share/knuckle/models/pinch.yaml" | 
 
 # The installed sweep finds the installed models and plot script from any folder (no ./models).
 step "the installed knuckle sweep, from a folder without models/" \
-  sh -c "cd '$tmp' && '$prefix/bin/knuckle' sweep --table1-trials 1 --fig7-trials 1 --fig8-trials 1 --jobs 2 --quiet --out '$tmp/sweep'"
+  sh -c "cd '$tmp' && '$prefix/bin/knuckle' sweep --table1-trials 1 --fig7-trials 1 --fig8-trials 1 --noise-trials 0 --jobs 2 --quiet --out '$tmp/sweep'"
 [ -f "$tmp/sweep/table1.csv" ] || fail "the installed knuckle sweep wrote no table1.csv"
 [ -f "$tmp/sweep/table1.png" ] || fail "the installed knuckle sweep drew no table1.png (plot script not found?)"
 

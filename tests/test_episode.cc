@@ -8,6 +8,8 @@
 
 #include "fixture.h"
 #include "knuckle/episode.h"
+#include "knuckle/lattice_mdp.h"
+#include "knuckle/lattice_search.h"
 #include "knuckle/planner.h"
 #include "knuckle/quasi_static.h"
 #include "knuckle/sweep.h"
@@ -129,6 +131,46 @@ TEST(Episode, AStepThatWentAsPredictedIsNotUndone) {
   // (A noisy belief is left alone: Loop.HoldingTheCourseLeavesANoisyBeliefAlone.)
 }
 
+// The per-action reference of the sweep's noise rows runs in MuJoCo: without noise the MDP's policy is
+// the lattice optimum, and without gravity MuJoCo settles on Eq. 1, so the episode walks the optimum.
+TEST(Episode, TheLatticeMdpPolicyIsAPlannerOfTheClosedLoop) {
+  Scenario s = grasp("pinch");
+  s.plant.gravity = false;
+  s.finger.sigma = 0;
+  validate(s);
+  const LatticeMdp mdp{FingerProblem(nominal_belief(s))};
+  ASSERT_TRUE(mdp.solved());
+  LatticeMdpPolicy policy(mdp);
+  const EpisodeResult e = run_episode(s, &policy);
+  const PlanResult opt = plan_optimal(s);
+  ASSERT_EQ(e.status, PlanStatus::reached) << e.reason;
+  // Equal-cost paths differ only in the order of free steps: the same length, end and cost.
+  ASSERT_EQ(e.steps(), opt.steps());
+  EXPECT_EQ(e.rows.back().p_psi, opt.trace.back().p_psi);
+  EXPECT_EQ(e.rows.back().t_n, opt.trace.back().t_n);
+  EXPECT_NEAR(e.total().positive_work, opt.total().positive_work, 0.01 * opt.total().positive_work);
+}
+
+// Under per-action noise the offset filter takes part of each draw for a bias: by default no offset
+// is followed there (planner.offset_under_action_noise); without noise it still absorbs gravity.
+TEST(Episode, UnderPerActionNoiseNoOffsetIsFollowedUnlessAsked) {
+  auto largest_offset_deg = [](const EpisodeResult& e) {
+    double m = 0;
+    for (const EpisodeRow& w : e.rows) m = std::max(m, w.offset_rad.cwiseAbs().maxCoeff() * 180 / M_PI);
+    return m;
+  };
+  Scenario s = grasp("pinch");
+  s.finger.sigma = 0.10;
+  s.planner.seed = 3;
+  s.planner.step_cap = 40;
+  EXPECT_EQ(largest_offset_deg(run_episode(s)), 0.0);
+  s.planner.offset_under_action_noise = true;
+  EXPECT_GT(largest_offset_deg(run_episode(s)), 0.05);  // the draws, taken for a bias
+  s.planner.offset_under_action_noise = false;
+  s.finger.sigma = 0;
+  EXPECT_GT(largest_offset_deg(run_episode(s)), 0.0);  // gravity under water, net of buoyancy
+}
+
 TEST(Episode, UnreachableNeutralEndsAtOnceWithTheReason) {
   Scenario s = grasp("pinch");
   s.finger.neutral_rad = Eigen::Vector3d(deg2rad(25), 0, 0);
@@ -186,6 +228,7 @@ class SweepTest : public ::testing::Test {
     o.table1_trials = 2;
     o.fig7_trials = 1;
     o.fig8_trials = 1;
+    o.noise_trials = 0;  // the noise rows have their own test
     o.quiet = true;
     o.plant_variants = false;
     return o;
@@ -240,6 +283,51 @@ TEST_F(SweepTest, TablesMarkUnreachablePointsAndReportTheReachedOnes) {
   EXPECT_NE(t1.find("153.4"), std::string::npos);  // the paper's figure beside ours
 }
 
+// Issue 11: the noise rows, each trial against its exact reference, in the quasi-static world where
+// both references are exact: per episode the oracle of the draw is a lower bound on every run of
+// that draw; per action the reference is plan_lattice_mdp of the same scenario and seed.
+TEST_F(SweepTest, NoiseRowsMeasureEachTrialAgainstItsExactReference) {
+  SweepOptions q = opts("noise");
+  q.world = SweepWorld::quasi_static;
+  q.table1_trials = 1, q.noise_trials = 1;
+  const std::vector<TrialResult> rs = run_sweep(q);
+  int noise = 0, per_action_checked = 0;
+  for (const TrialResult& r : rs) {
+    if (r.trial.experiment != "noise") {
+      EXPECT_EQ(r.reference.status, "none");
+      continue;
+    }
+    ++noise;
+    EXPECT_EQ(r.trial.gravity, "off");  // Eq. 1 has no gravity: one row, not two equal ones
+    Scenario s = load_scenario(std::string(KNUCKLE_MODELS) + "/" + r.trial.grasp + ".yaml");
+    s.finger.neutral_rad[0] = r.trial.neutral1_deg * M_PI / 180;
+    s.finger.sigma = r.trial.sigma;
+    s.planner.seed = r.trial.seed;
+    if (r.trial.noise == "per_episode") {
+      s.plant.noise = PlantNoise::per_episode;
+      const PlanResult oracle = plan_oracle(s);
+      EXPECT_EQ(r.reference.status, to_string(oracle.status));
+      EXPECT_DOUBLE_EQ(r.reference.cost_pw, oracle.total().positive_work);
+      EXPECT_TRUE(std::isnan(r.reference.expected_pw));
+      if (r.status == "reached" && r.reference.status == "reached")
+        EXPECT_GE(r.cost_pw, r.reference.cost_pw - 1e-9) << r.trial.grasp << " sigma " << r.trial.sigma;
+    } else if (r.trial.sigma == 0.10) {  // one σ a grasp: each check solves the MDP again
+      const PlanResult ref = plan_lattice_mdp(s);
+      EXPECT_EQ(r.reference.status, to_string(ref.status));
+      EXPECT_DOUBLE_EQ(r.reference.cost_pw, ref.status == PlanStatus::reached ? ref.total().positive_work : 0);
+      EXPECT_DOUBLE_EQ(r.reference.expected_pw, ref.expected_nmm);
+      ++per_action_checked;
+    }
+  }
+  EXPECT_EQ(noise, 12);
+  EXPECT_EQ(per_action_checked, 2);
+  // The table: one row per grasp, mode and σ, with its reference and ratio.
+  const std::string md = read(q.out_dir + "/noise.md"), csv = read(q.out_dir + "/noise.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 13) << csv;
+  EXPECT_NE(md.find("| pinch | per episode | off | 0.1 | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| wrap | per action | off | 0.05 | "), std::string::npos) << md;
+}
+
 TEST_F(SweepTest, TheQuasiStaticWorldIsThePlanAndItsShardsDoNotMixWithMuJoCos) {
   SweepOptions q = opts("qs");
   q.world = SweepWorld::quasi_static;
@@ -252,7 +340,7 @@ TEST_F(SweepTest, TheQuasiStaticWorldIsThePlanAndItsShardsDoNotMixWithMuJoCos) {
   s.planner.seed = first.trial.seed;
   EXPECT_DOUBLE_EQ(first.cost_pw, plan_mcts(s).total().positive_work);
   EXPECT_EQ(first.trial.world, "quasi_static");
-  EXPECT_NE(read(q.out_dir + "/trials.csv").find(",quasi_static\n"), std::string::npos);
+  EXPECT_NE(read(q.out_dir + "/trials.csv").find(",quasi_static,"), std::string::npos);
   EXPECT_NE(read(q.out_dir + "/table1.md").find("World: quasi-static Eq. 1"), std::string::npos);
   // Fig. 4's stiffness band: K0 (1 + α P)(1 ± σ) at 5 psi, σ 0.10: 250 × 1.1.
   EXPECT_NE(read(q.out_dir + "/fig4.csv").find("5.00,250.0000,0.10,200.0000,225.0000,275.0000,300.0000"),

@@ -267,7 +267,7 @@ TEST(RunFolderTrace, ControlsOutsideTheFingersLimitsAndNonNumbersAreRefused) {
 // Issue 9 item 8: `--merge` died of "stoi".
 TEST(Trials, ANonNumericFieldAndAForeignTrialAreInputErrorsNamingTheShard) {
   SweepOptions o;
-  o.table1_trials = 1, o.fig7_trials = 1, o.fig8_trials = 1;
+  o.table1_trials = 1, o.fig7_trials = 1, o.fig8_trials = 1, o.noise_trials = 1;
   const std::vector<Trial> all = sweep_trials(o);
   std::vector<TrialResult> rs;
   for (const Trial& t : all) {
@@ -275,12 +275,42 @@ TEST(Trials, ANonNumericFieldAndAForeignTrialAreInputErrorsNamingTheShard) {
     r.trial = t;
     r.status = "reached";
     r.steps = 74;
+    if (t.experiment == "noise") {
+      r.free_reversals = 2;
+      r.reference.status = "cut_off";
+      r.reference.cost_pw = 12.5;
+      if (t.noise == "per_action") r.reference.expected_pw = 189.25;
+    }
     rs.push_back(r);
   }
   const std::string text = trials_csv(rs);
   const std::vector<TrialResult> back = parse_trials(text, "s0/trials.csv");
   ASSERT_EQ(back.size(), rs.size());
   EXPECT_EQ(merge_trials({back}, {"s0/trials.csv"}, all).size(), all.size());
+  // The noise rows after the paper's experiments (their numbers and seeds unchanged): both grasps,
+  // both modes, gravity on and off, three σ; their references survive the round trip (NaN as empty).
+  ASSERT_EQ(all.size(), 30u + 24u);
+  EXPECT_EQ(all[29].experiment, "fig8");
+  for (size_t i = 30; i < all.size(); ++i) {
+    EXPECT_EQ(back[i].trial.experiment, "noise");
+    EXPECT_EQ(back[i].trial.noise, all[i].noise);
+    EXPECT_EQ(back[i].trial.gravity, all[i].gravity);
+    EXPECT_EQ(back[i].free_reversals, 2);
+    EXPECT_EQ(back[i].reference.status, "cut_off");
+    EXPECT_DOUBLE_EQ(back[i].reference.cost_pw, 12.5);
+    if (all[i].noise == "per_action") EXPECT_DOUBLE_EQ(back[i].reference.expected_pw, 189.25);
+    else EXPECT_TRUE(std::isnan(back[i].reference.expected_pw));
+  }
+  EXPECT_EQ(back[0].reference.status, "none");
+  EXPECT_EQ(back[0].trial.gravity, "scenario");
+  std::string bad_noise = text;
+  bad_noise.replace(bad_noise.find(",per_episode,"), 13, ",per_step,");
+  try {
+    parse_trials(bad_noise, "s0/trials.csv");
+    FAIL() << "accepted an unknown noise mode";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.where().find("column 'noise'"), std::string::npos) << e.where();
+  }
 
   std::string bad = text;
   bad.replace(bad.find(",74,"), 4, ",lots,");

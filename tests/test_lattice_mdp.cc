@@ -280,8 +280,9 @@ TEST(ExpectedStepCosts, BringThePlannerCloserToTheMdpPerAction) {
     for (int seed = 1; seed <= 10; ++seed) {
       Scenario s = base;
       s.planner.seed = static_cast<uint64_t>(seed);
+      s.planner.expected_step_costs = false;
       const PlanResult off = plan_mcts(s);
-      s.planner.expected_step_costs = true;
+      s.planner.expected_step_costs = true;  // the scenarios' default
       const PlanResult on = plan_mcts(s);
       ASSERT_EQ(on.status, PlanStatus::reached) << g << " " << seed;
       EXPECT_EQ(on.free_reversals, 0);

@@ -372,10 +372,12 @@ TEST(Probe, ItEndsForTheRunAtTheFirstSearchedStep) {
 // Holding the course acts only under a belief without transition noise: a belief that assumes
 // per-action noise (belief.sigma 0.05) in a world that has none (every step exactly as predicted)
 // reverses on purpose to redraw its goal test, hundreds of times here, with the rule on or off.
+// (With the noise-free step costs: the expected ones end that dithering, next test.)
 TEST(Loop, HoldingTheCourseLeavesANoisyBeliefAlone) {
   Scenario s = grasp("wrap");
   s.plant.noise = PlantNoise::per_episode;  // finger.sigma 0: the world is Eq. 1 exactly
   s.belief.sigma = 0.05;
+  s.planner.expected_step_costs = false;
   const PlanResult on = plan_mcts(s);
   s.planner.undo_surprise_deg = 0;
   const PlanResult off = plan_mcts(s);
@@ -384,6 +386,20 @@ TEST(Loop, HoldingTheCourseLeavesANoisyBeliefAlone) {
   for (int i = 1; i <= on.steps(); ++i) ASSERT_EQ(on.trace[i].action, off.trace[i].action) << i;
   for (int i = 1; i <= on.steps(); ++i)  // the world did what the belief's Eq. 1 said
     ASSERT_LT((on.trace[i].theta_rad - on.trace[i].theta_pred_rad).cwiseAbs().maxCoeff(), 1e-9) << i;
+}
+
+// The same noisy belief with the expected step costs (the default): a step off the target and back
+// costs what the draws make it cost, so the planner no longer redraws a test that cannot change
+// for ever (it went to the step cap, 521 reversals) but walks the optimum.
+TEST(Loop, ANoisyBeliefWithExpectedStepCostsDoesNotDitherInANoiseFreeWorld) {
+  Scenario s = grasp("wrap");
+  s.plant.noise = PlantNoise::per_episode;
+  s.belief.sigma = 0.05;
+  ASSERT_TRUE(s.planner.expected_step_costs);
+  const PlanResult r = plan_mcts(s);
+  ASSERT_EQ(r.status, PlanStatus::reached) << r.reason;
+  EXPECT_EQ(r.reversals, 0);
+  EXPECT_NEAR(r.total().positive_work, plan_optimal(s).total().positive_work, 1e-9);
 }
 
 namespace {

@@ -81,7 +81,7 @@ TEST_F(Safety, AnOutputOfAnotherKindOrUnderAFileIsRefusedBeforeTheWork) {
   EXPECT_NE(r.output.find("is not a folder"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("steps"), std::string::npos) << "the episode ran first: " << r.output;
   r = run_cli({"sweep", "--models", (dir_ / "nowhere").string(), "--out", (dir_ / "sw").string(), "--no-plot", "--quiet",
-               "--table1-trials", "1", "--fig7-trials", "1", "--fig8-trials", "1"});
+               "--table1-trials", "1", "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0"});
   EXPECT_EQ(r.status, 2) << r.output;  // a missing scenario is bad input, whichever worker meets it
   EXPECT_FALSE(fs::exists(dir_ / "sw"));
 }
@@ -90,7 +90,7 @@ TEST_F(Safety, AnOutputOfAnotherKindOrUnderAFileIsRefusedBeforeTheWork) {
 TEST_F(Safety, NoNameIsEverRunAsACommand) {
   const std::string hostile = "x'; touch PWNED; '\"$(touch PWNED2)\"";
   const CliRun r = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--out", hostile, "--table1-trials", "1",
-                            "--fig7-trials", "1", "--fig8-trials", "1", "--quiet"},
+                            "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--quiet"},
                            dir_);
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "PWNED"));
@@ -158,7 +158,7 @@ TEST_F(Safety, AnInterruptWhilePlottingLeavesNoFolderAndFails) {
   write_file(plot, "import time\nopen('" + (dir_ / "plotting").string() + "', 'w').close()\ntime.sleep(30)\n");
   const fs::path out = dir_ / "sweep";
   const CliRun r = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--out", out.string(), "--table1-trials", "1",
-                            "--fig7-trials", "1", "--fig8-trials", "1", "--quiet", "--plot-script", plot},
+                            "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--quiet", "--plot-script", plot},
                            {}, {}, [&](pid_t pid) {
                              ASSERT_TRUE(wait_for_file(dir_ / "plotting"));
                              ::kill(pid, SIGINT);
@@ -173,7 +173,7 @@ TEST_F(Safety, APlotScriptThatFailsIsAFailureButTheTablesAreKept) {
   write_file(plot, "import sys\nsys.stderr.write('no matplotlib here\\n')\nsys.exit(1)\n");
   const fs::path out = dir_ / "sweep";
   const CliRun r = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--out", out.string(), "--table1-trials", "1",
-                            "--fig7-trials", "1", "--fig8-trials", "1", "--quiet", "--plot-script", plot});
+                            "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--quiet", "--plot-script", plot});
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("no matplotlib here"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(out / "table1.md"));
@@ -225,7 +225,9 @@ TEST_F(Safety, MergeOfAShardWithANonNumberNamesTheFileAndLine) {
   fs::create_directories(dir_ / "s0");
   write_file(dir_ / "s0" / "trials.csv",
              "index,experiment,grasp,neutral1_deg,sigma,trial,seed,status,steps,cost_positive_work_nmm,cost_eq2_nmm,"
-             "planning_s,wall_s,world\nzero,table1,pinch,50.0,0.00,0,1,reached,74,1,1,0,0,mujoco\n");
+             "planning_s,wall_s,world,noise,gravity,free_reversals,reference_status,reference_cost_nmm,"
+             "reference_expected_nmm\nzero,table1,pinch,50.0,0.00,0,1,reached,74,1,1,0,0,mujoco,per_action,scenario,0,"
+             "none,0,\n");
   const CliRun r = run_cli({"sweep", "--merge", (dir_ / "s0").string(), "--out", (dir_ / "m").string(), "--no-plot"});
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("trials.csv: line 2, column 'index'"), std::string::npos) << r.output;
@@ -263,7 +265,7 @@ TEST(FastStart, PlanLoadsNoMujocoAndSimCommandsStillRun) {
 // command one), nothing on a file or a pipe, nothing with --quiet.
 TEST_F(Safety, ProgressIsDrawnOnATerminalOnly) {
   const std::string sweep = std::string(KNUCKLE_CLI) + " sweep --models " + KNUCKLE_MODELS + " --no-plot --jobs 1 " +
-                            "--table1-trials 1 --fig7-trials 1 --fig8-trials 1 --out ";
+                            "--table1-trials 1 --fig7-trials 1 --fig8-trials 1 --noise-trials 0 --out ";
   auto on_terminal = [&](const std::string& flags, const std::string& out) {
     return run_shell("script -qec '" + sweep + (dir_ / out).string() + flags + "' /dev/null");
   };
@@ -277,7 +279,7 @@ TEST_F(Safety, ProgressIsDrawnOnATerminalOnly) {
   EXPECT_NE(quiet.output.find("Table I"), std::string::npos) << quiet.output;
   EXPECT_EQ(quiet.output.find("sweep trials: "), std::string::npos) << quiet.output;
   const CliRun file = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--no-plot", "--jobs", "1", "--table1-trials", "1",
-                               "--fig7-trials", "1", "--fig8-trials", "1", "--out", (dir_ / "c").string()});
+                               "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--out", (dir_ / "c").string()});
   EXPECT_EQ(file.status, 0) << file.output;
   EXPECT_EQ(file.output.find("sweep trials: "), std::string::npos) << file.output;
 }

@@ -137,7 +137,9 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
            Bad{"  undo_surprise_deg:", "  undo_surprise_deg: -0.1", "planner.undo_surprise_deg",
                "expected an angle in [0, 90] deg"},
            Bad{"  expected_step_costs:", "  expected_step_costs: maybe", "planner.expected_step_costs",
-               "expected true or false, got 'maybe'"}}) {
+               "expected true or false, got 'maybe'"},
+           Bad{"  offset_under_action_noise:", "  offset_under_action_noise: 1.5", "planner.offset_under_action_noise",
+               "expected true or false, got '1.5'"}}) {
     const std::string f = variant(c.line, c.replaced);
     expect_bad(cli("plan " + f), f, c.key, c.expected);
   }

@@ -201,10 +201,16 @@ Json per_action_rows(const BenchOptions& o) {
         refs.push_back(plan_lattice_mdp(s, mdp));
       }
       struct V { const char* name; void (*tweak)(Scenario&); };
+      // knuckle: the default (expected step costs); noise-free: the planner charged the noise-free
+      // step's cost (planner.expected_step_costs false, the default before issue 11's last session).
       std::vector<V> variants = {{"knuckle", nullptr},
-                                 {"expected", [](Scenario& s) { s.planner.expected_step_costs = true; }}};
+                                 {"noise-free", [](Scenario& s) { s.planner.expected_step_costs = false; }}};
       if (sigma == 0.10)
-        variants.push_back({"paper", [](Scenario& s) { s.planner.mcts.backup = Backup::mean; s.planner.mcts.noise = NoiseModel::sampled; }});
+        variants.push_back({"paper", [](Scenario& s) {
+          s.planner.mcts.backup = Backup::mean;
+          s.planner.mcts.noise = NoiseModel::sampled;
+          s.planner.expected_step_costs = false;  // the paper charges the sampled step
+        }});
       for (const V& v : variants) {
         const bool paper = std::string(v.name) == "paper";
         const int runs = paper ? std::min(seeds, o.seeds) : seeds;  // the paper's variant stalls to the cap

@@ -193,6 +193,9 @@ struct SweepCommand : Command {
     app.add_option("--table1-trials", sw.table1_trials, "trials per grasp for Table I")->check(CLI::Range(1, 1000));
     app.add_option("--fig7-trials", sw.fig7_trials, "trials per point of Fig. 7")->check(CLI::Range(1, 1000));
     app.add_option("--fig8-trials", sw.fig8_trials, "trials per point of Fig. 8")->check(CLI::Range(1, 1000));
+    app.add_option("--noise-trials", sw.noise_trials,
+                   "trials per noise row (both grasps, per action and per episode, sigma 0.05/0.10/0.20, gravity on "
+                   "and off; 0: none)")->check(CLI::Range(0, 1000));
     app.add_option("--plot-script", plot_script, "matplotlib script that draws the PNGs (default: tools/plot_sweep.py of this build)");
     app.add_flag("--no-plot", no_plot, "skip the PNG plots");
     app.add_flag("--quiet", sw.quiet, "no progress on stderr");
@@ -242,6 +245,9 @@ struct SweepCommand : Command {
     if (!grasp_test) {
       std::cout << "Table I (" << sw.out_dir << "/table1.md)\n" << std::ifstream(sw.out_dir + "/table1.md").rdbuf();
       std::cout << "Figures 7 and 8: " << sw.out_dir << "/fig7.md, " << sw.out_dir << "/fig8.md\n";
+      if (sw.noise_trials > 0)
+        std::cout << "Noise rows against their exact references (" << sw.out_dir << "/noise.md)\n"
+                  << std::ifstream(sw.out_dir + "/noise.md").rdbuf();
     }
     if (!sw.plot_script.empty()) std::cout << "Plots: " << sw.out_dir << "/*.png\n";
     return kExitOk;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Draws the PNG plots of a `knuckle sweep` folder (paper Figs. 4, 6-8 and Table I) with matplotlib.
+"""Draws the PNG plots of a `knuckle sweep` folder (paper Figs. 4, 6-8, Table I, the noise rows) with matplotlib.
 
 Usage: tools/plot_sweep.py OUT_DIR     (reads OUT_DIR/*.csv, writes OUT_DIR/*.png)
 Each PNG is written to a temporary name and renamed, so a failed run leaves no half-written file.
@@ -357,6 +357,61 @@ def grasp_test(out):
     save(fig, os.path.join(out, "grasp_test.png"))
 
 
+def noise(out):
+    """noise.png: each noise row's cost as a ratio to its exact reference (issue 11), per mode of the error."""
+    path = os.path.join(out, "noise.csv")
+    if not os.path.exists(path):
+        return
+    r = rows(path)
+    world = world_text(out, "noise")
+    modes = (("per_action", "stiffness error drawn per action", "lattice MDP's policy", 1.05),
+             ("per_episode", "stiffness error drawn per episode", "oracle of the draw", 1.10))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), sharey=True)
+    fig.subplots_adjust(wspace=0.08, top=0.82)
+    any_partial = False
+    for ax, (mode, title, ref, target) in zip(axes, modes):
+        partial = []  # rows where the planner or its reference did not always reach: listed in a box
+        for grasp, marker, color in GRASPS:
+            for gravity, style in (("on", "-"), ("off", "--")):
+                g = sorted((x for x in r if x["grasp"] == grasp and x["noise"] == mode and x["gravity"] == gravity),
+                           key=lambda x: num(x["sigma"]))
+                if not g:
+                    continue
+                xs = [num(x["sigma"]) * 100 for x in g]
+                ys = [num(x["ratio_to_reference"]) for x in g]
+                ax.plot(xs, ys, marker=marker, linestyle=style, color=color, label=f"{grasp}, gravity {gravity}")
+                for x, row in zip(xs, g):
+                    n, k, kr = count(row["trials"]), count(row["reached"]), count(row["reference_reached"])
+                    if k < n or kr < n:
+                        partial.append(f"{grasp}, gravity {gravity}, σ {x:g} %: {k}/{n} (ref. {kr}/{n})")
+        if partial:
+            any_partial = True
+            ax.text(0.02, 0.98, "reached:\n" + "\n".join(partial), transform=ax.transAxes, ha="left", va="top",
+                    fontsize=7, color="0.25", bbox=dict(facecolor="white", edgecolor="0.8", alpha=0.9))
+        ax.set_xlim(2, 23)
+        ax.set_xticks([5, 10, 15, 20])
+        ax.axhline(1.0, color="0.3", linewidth=0.8)
+        ax.axhline(target, color="0.5", linewidth=0.8, linestyle=":")
+        ax.annotate(f"target at σ ≤ 10 %: {target:.2f}", (2, target), xytext=(2, 2),
+                    textcoords="offset points", fontsize=7, color="0.4")
+        ax.set_title(f"{title}\nreference: the {ref}", fontsize=10)
+        ax.set_xlabel("stiffness uncertainty σ (% of ideal stiffness)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("mean cost / reference's (trials both reached)")
+    fig.suptitle(f"Planning under uncertainty against exact references; {world}")
+    h, lab = axes[0].get_legend_handles_labels()
+    h2, lab2 = axes[1].get_legend_handles_labels()
+    for hh, ll in zip(h2, lab2):
+        if ll not in lab:
+            h.append(hh)
+            lab.append(ll)
+    legend_below(fig, list(axes), h, lab, ncol=max(1, len(lab)))
+    if any_partial:
+        note_below(fig, "n/N (ref. m/N): the planner reached the goal in n of N trials, its reference in m; "
+                        "the ratio is over the trials both reached")
+    save(fig, os.path.join(out, "noise.png"))
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: plot_sweep.py OUT_DIR")
@@ -369,6 +424,7 @@ def main():
     sweep_figure(out, "fig8", "sigma", "stiffness uncertainty σ (% of ideal stiffness)",
                  f"Fig. 8: stiffness uncertainty, neutral (45°, 0°, 0°); {world_text(out, 'fig8')}",
                  xscale=100.0)
+    noise(out)
     grasp_test(out)
     print(f"plots: {', '.join(sorted(f for f in os.listdir(out) if f.endswith('.png')))} in {out}")
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "knuckle/cost.h"
+#include "knuckle/loop.h"
 #include "knuckle/planner.h"
 #include "knuckle/scenario.h"
 
@@ -38,7 +39,9 @@ struct EpisodeResult : RunSummary {
   const StepCost& total() const { return rows.back().cumulative; }
 };
 
-EpisodeResult run_episode(const Scenario& s);
+// The scenario's closed loop with its MCTS, or with `planner` if one is given (e.g. the lattice MDP's
+// policy, LatticeMdpPolicy: the per-action reference of `knuckle sweep`'s noise rows).
+EpisodeResult run_episode(const Scenario& s, Planner* planner = nullptr);
 
 // What a run folder's marker says it is (files.h): an episode's, the finger's or the gripper's.
 constexpr const char* kRunFolderKind = "run folder of knuckle episode";

@@ -36,7 +36,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "knuckle/expected_cost.h"
 #include "knuckle/finger_problem.h"
+#include "knuckle/loop.h"
 #include "knuckle/planner.h"
 #include "knuckle/scenario.h"
 
@@ -57,17 +59,11 @@ struct LatticeMdpOptions {
   int max_iterations = 1000;    // of policy iteration (it stops when no action changes)
 };
 
-// E[positive work of the step x → x' · 1{goal test failed at x}] (or unconditioned, E[c], if
-// `unconditioned`), N·mm, for the lattice point of x (its angles are ignored) and action a. Both
-// factors drawn as FingerProblem's noise model says (σ of its belief).
-double expected_step_cost(const FingerProblem& prob, const FingerState& x, int a, bool unconditioned = false,
-                          const LatticeMdpOptions& o = {});
-
-// E[positive work of the step x → x'] given the deflections observed at x (x.dtheta, rad), N·mm:
-// only the factor f' drawn at x' is unknown (σ of the belief), so the tendon's sum
-// X = Σ_j (r_j T' Δθ_j − K'_j f'_j Δθ_j²) is Gaussian and E[max(0, X)] is closed form. What a step
-// from an observed state costs on average (advantage_excess below).
-double expected_step_cost_seen(const FingerProblem& prob, const FingerState& x, int a);
+// The MDP's step costs with its quadrature options (expected_cost.h has the rest).
+inline double expected_step_cost(const FingerProblem& prob, const FingerState& x, int a, bool unconditioned,
+                                 const LatticeMdpOptions& o) {
+  return expected_step_cost(prob, x, a, unconditioned, ExpectedCostQuadrature{o.nodes, o.band_nodes});
+}
 
 class LatticeMdp {
  public:
@@ -107,6 +103,18 @@ class LatticeMdp {
   std::vector<int8_t> policy_;  // action per box state
   double start_value_ = 0;
   int iterations_ = 0;
+};
+
+// The MDP's policy as a planner, for run_loop in any world (the MuJoCo episode's too: `knuckle
+// sweep`'s per-action reference, issue 11): a table lookup at the root's lattice point, which never
+// looks at the angles (the goal test is the loop's). `mdp` must outlive it.
+class LatticeMdpPolicy final : public Planner {
+ public:
+  explicit LatticeMdpPolicy(const LatticeMdp& mdp) : mdp_(mdp) {}
+  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
+
+ private:
+  const LatticeMdp& mdp_;
 };
 
 // The reference run of a scenario with per-action noise: the lattice MDP of the nominal model

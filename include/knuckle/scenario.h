@@ -66,15 +66,22 @@ struct PlannerParams {
   // with progress and the planner wanders; 0.01 N·mm × ~80 steps is below 1 % of a grasp's cost.
   double step_penalty_nmm = 0.01;
   // Charge the planner each step's expected positive work under its belief's noise instead of the
-  // noise-free step's (FingerProblem::step_mean; issue 11). Off by default: at σ = 0.10 it brings
-  // the Eq. 1 world's per-action runs within 4 % of the lattice MDP, but MuJoCo's closed loop costs
-  // more with it (README, "Per-action noise against the lattice MDP").
-  bool expected_step_costs = false;
+  // noise-free step's (FingerProblem::step_mean; issue 11; only where the belief has σ > 0). At
+  // σ = 0.10 it brings the Eq. 1 world's per-action runs within 4 % of the lattice MDP (9–10 %
+  // without); in MuJoCo it is a wash once no offset is followed under per-action noise (README,
+  // "Per-action noise against the lattice MDP").
+  bool expected_step_costs = true;
   int step_cap = 600;            // real steps before the run is cut off
   // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows
   // (estimator.h): offset_drift_deg is the OffsetFilter's drift per step (0 turns it off);
   // adapt_stiffness picks the StiffnessFit, Eq. 1 solved for K.
   double offset_drift_deg = 0.2;
+  // Under per-action noise (plant.noise per_action, σ > 0) the episode follows no offset unless this
+  // is set: each draw moves a joint by σ × its deflection (0.5–4° at σ 0.05–0.10, against the 1°
+  // tolerance), which the offset filter takes in part for a bias and carries into the planner's
+  // target; measured (knuckle sweep's noise rows, README) in water and in air, both grasps, it cost
+  // more than following nothing. Per episode and at σ = 0 the filter is what absorbs the bias.
+  bool offset_under_action_noise = false;
   bool adapt_stiffness = false;
   // stiffness_posterior picks the StiffnessPosterior (issue 11): a Bayesian belief over each
   // knuckle's factor, its prior the scenario's finger.sigma; the planner plans on its mean.

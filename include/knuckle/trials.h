@@ -2,6 +2,7 @@
 // the merge of shards. No simulation here (sweep.h runs them), so the merger is fuzzed on its own.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,6 +27,10 @@ struct SweepOptions {
   int shard = 0, shards = 1;  // run trials with index % shards == shard
   uint64_t seed = 1;
   int table1_trials = 10, fig7_trials = 3, fig8_trials = 10;
+  // The noise rows (issue 11; noise.csv/.md): per trial of both grasps, stiffness error per action
+  // and per episode, σ = 0.05, 0.10, 0.20, gravity on and off (the quasi-static world has none:
+  // off only), each against its exact reference. 0: none.
+  int noise_trials = 10;
   bool plant_variants = true;  // plant_variants.csv/.md: Eq. 1 against each plant option (MuJoCo world)
   bool quiet = false;      // no progress on stderr
   int grasp_sigma_trials = 10, grasp_size_trials = 5;  // --grasp-test
@@ -43,6 +48,18 @@ struct Trial {
   int trial = 0;
   uint64_t seed = 0;
   std::string world = "mujoco";  // to_string(SweepWorld)
+  // The noise rows' settings; the paper's experiments keep the scenario's (per action, its gravity).
+  std::string noise = "per_action";  // plant.noise: per_action | per_episode
+  std::string gravity = "scenario";  // plant.gravity: on | off | scenario
+};
+
+// The run a noise row measures a trial against (issue 11), executed in the trial's world: per
+// episode the oracle (the exact Eq. 1 optimum knowing the draw), per action the lattice MDP's
+// policy run on the same seed. The paper's experiments have none.
+struct TrialReference {
+  std::string status = "none";  // none | reached | unreachable | cut_off
+  double cost_pw = 0;           // positive work, N·mm
+  double expected_pw = NAN;     // per action: the MDP's expected cost (N·mm); per episode: NaN
 };
 
 struct TrialResult {
@@ -50,6 +67,8 @@ struct TrialResult {
   std::string status, reason;
   int steps = 0;
   double cost_pw = 0, cost_eq2 = 0, planning_s = 0, wall_s = 0;
+  int free_reversals = 0;
+  TrialReference reference;
   std::vector<TraceRow> path;  // kept for Fig. 6 trials only
 };
 
