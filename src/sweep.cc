@@ -69,7 +69,9 @@ Mdps solve_mdps(const std::vector<Trial>& trials, const SweepOptions& o) {
   Progress progress("noise references (lattice MDPs)", todo.size(), !o.quiet);
   for (const Trial* t : todo) {  // one at a time: each solve uses every core
     const FingerProblem prob(nominal_belief(trial_scenario(*t, o)));
-    mdps[{t->grasp, t->sigma}] = std::make_unique<LatticeMdp>(prob);
+    LatticeMdpOptions mo;
+    mo.threads = o.jobs;  // --jobs (0: the machine's cores); the result does not depend on it
+    mdps[{t->grasp, t->sigma}] = std::make_unique<LatticeMdp>(prob, mo);
     progress.advance();
   }
   return mdps;
@@ -172,12 +174,14 @@ std::string f2(double v, int digits = 2) {
 std::vector<std::pair<std::string, std::string>> noise_table(const std::vector<TrialResult>& rs) {
   struct N {
     int n = 0, reached = 0, ref_reached = 0;
-    std::vector<double> cost, ref_cost, both, both_ref, steps, free;
+    std::vector<double> cost, ref_cost, both, both_ref, excess, steps, free;
     double expected = NAN, plan_s = 0, all_steps = 0;
   };
   std::map<std::tuple<std::string, std::string, std::string, double>, N> groups;
+  bool world_mujoco = true;
   for (const TrialResult& r : rs) {
     if (r.trial.experiment != "noise") continue;
+    world_mujoco = r.trial.world == "mujoco";
     N& a = groups[{r.trial.grasp, r.trial.noise, r.trial.gravity, r.trial.sigma}];
     ++a.n;
     const bool ok = r.status == "reached", ref_ok = r.reference.status == "reached";
@@ -185,7 +189,8 @@ std::vector<std::pair<std::string, std::string>> noise_table(const std::vector<T
     a.ref_reached += ref_ok;
     if (ok) a.cost.push_back(r.cost_pw);
     if (ref_ok) a.ref_cost.push_back(r.reference.cost_pw);
-    if (ok && ref_ok) a.both.push_back(r.cost_pw), a.both_ref.push_back(r.reference.cost_pw);
+    if (ok && ref_ok)
+      a.both.push_back(r.cost_pw), a.both_ref.push_back(r.reference.cost_pw), a.excess.push_back(r.cost_pw - r.reference.cost_pw);
     a.steps.push_back(r.steps);
     a.free.push_back(r.free_reversals);
     a.expected = r.reference.expected_pw;
@@ -195,30 +200,37 @@ std::vector<std::pair<std::string, std::string>> noise_table(const std::vector<T
   if (groups.empty()) return {};
   std::ostringstream csv, md;
   csv << "grasp,noise,gravity,sigma,trials,reached,reference_reached,cost_positive_work_mean,cost_positive_work_sd,"
-         "reference_mean,reference_sd,ratio_to_reference,reference_expected_nmm,steps_mean,free_reversals_mean,"
-         "planning_s_mean,planning_ms_per_step\n";
+         "reference_mean,reference_sd,ratio_to_reference,excess_nmm_mean,excess_nmm_se,reference_expected_nmm,"
+         "steps_mean,free_reversals_mean,planning_s_mean,planning_ms_per_step\n";
   md << "| grasp | stiffness error | gravity | σ | reached | reference reached | cost, positive work (N·mm) | "
-        "reference (N·mm) | ratio | MDP expected (N·mm) | steps | free reversals | planning (s) | ms / step |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "reference (N·mm) | ratio | excess, paired (N·mm) | MDP expected (N·mm) | steps | free reversals | "
+        "planning (s) | ms / step |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [key, a] : groups) {
     const auto& [g, noise, gravity, sigma] = key;
     const double ratio = a.both.empty() ? NAN : mean(a.both) / mean(a.both_ref);
     const double ms = a.all_steps > 0 ? 1e3 * a.plan_s / a.all_steps : NAN;
+    // The paired excess (each trial's cost − its own reference's): its standard error, unlike the
+    // ratio's, is free of the spread the two share (a run's length, the draws while they agree).
+    const double ex = mean(a.excess), ex_se = a.excess.size() > 1 ? sd(a.excess) / std::sqrt(a.excess.size()) : NAN;
     csv << g << ',' << noise << ',' << gravity << ',' << sigma << ',' << a.n << ',' << a.reached << ',' << a.ref_reached
         << ',' << f2(mean(a.cost), 4) << ',' << f2(sd(a.cost), 4) << ',' << f2(mean(a.ref_cost), 4) << ','
-        << f2(sd(a.ref_cost), 4) << ',' << f2(ratio, 4) << ',' << f2(a.expected, 4) << ',' << f2(mean(a.steps), 1) << ','
-        << f2(mean(a.free), 2) << ',' << f2(a.plan_s / a.n, 6) << ',' << f2(ms, 4) << "\n";
+        << f2(sd(a.ref_cost), 4) << ',' << f2(ratio, 4) << ',' << f2(ex, 4) << ',' << f2(ex_se, 4) << ','
+        << f2(a.expected, 4) << ',' << f2(mean(a.steps), 1) << ',' << f2(mean(a.free), 2) << ','
+        << f2(a.plan_s / a.n, 6) << ',' << f2(ms, 4) << "\n";
     md << "| " << g << " | " << (noise == "per_action" ? "per action" : "per episode") << " | " << gravity << " | "
        << sigma << " | " << a.reached << "/" << a.n << " | " << a.ref_reached << "/" << a.n << " | "
        << f2(mean(a.cost), 1) << " ± " << f2(sd(a.cost), 1) << " | " << f2(mean(a.ref_cost), 1) << " ± "
-       << f2(sd(a.ref_cost), 1) << " | " << f2(ratio, 3) << " | " << f2(a.expected, 1) << " | " << f2(mean(a.steps), 1)
+       << f2(sd(a.ref_cost), 1) << " | " << f2(ratio, 3) << " | " << f2(ex, 1) << " ± " << f2(ex_se, 1) << " | "
+       << f2(a.expected, 1) << " | " << f2(mean(a.steps), 1)
        << " | " << f2(mean(a.free), 1) << " | " << f2(a.plan_s / a.n, 3) << " | " << f2(ms, 2) << " |\n";
   }
-  md << "\nReference, per trial: per episode the oracle, the exact Eq. 1 optimum knowing the stiffness drawn for "
-        "the run (its Eq. 1 cost; in MuJoCo the plant's draw); per action the lattice MDP's optimal policy executed "
-        "in the same world on the same seed (its expected cost over the noise beside it). Both are exact for Eq. 1 "
-        "(the quasi-static world has no gravity); in MuJoCo they are only as good as Eq. 1 is for the plant. Ratio: "
-        "over the trials both reached.\n";
+  md << "\nWorld: " << (world_mujoco ? "MuJoCo closed loop (the scenario's plant)" : "quasi-static Eq. 1")
+     << ". Reference, per trial: per episode the oracle's Eq. 1 cost, the exact Eq. 1 optimum knowing the stiffness "
+        "drawn for the run (in MuJoCo the plant's draw; not executed there), a lower bound on Eq. 1 only; per action "
+        "the lattice MDP's optimal angle-blind policy executed in the trial's own world on its seed (its expected "
+        "cost over the noise beside it), which an angle-aware planner can beat, on Eq. 1 too. Ratio and paired "
+        "excess (mean ± standard error of cost − reference): over the trials both reached. The rows of one grasp "
+        "and σ share their seeds.\n";
   return {{"noise.csv", csv.str()}, {"noise.md", md.str()}};
 }
 

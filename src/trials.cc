@@ -37,14 +37,20 @@ std::vector<Trial> sweep_trials(const SweepOptions& o) {
   // After the paper's experiments, so their trials keep their numbers (and seeds) whatever the count.
   const std::vector<const char*> gravities =
       o.world == SweepWorld::mujoco ? std::vector<const char*>{"on", "off"} : std::vector<const char*>{"off"};
-  for (const char* g : {"pinch", "wrap"})
+  // Their seeds depend on the grasp, σ and trial only: the rows of one grasp and σ (per action or per
+  // episode, gravity on or off, MuJoCo or Eq. 1) meet the same seeds, so their differences are not the draws'.
+  const double sigmas[] = {0.05, 0.10, 0.20};
+  for (int gi = 0; gi < 2; ++gi)
     for (const char* noise : {"per_action", "per_episode"})
       for (const char* gravity : gravities)
-        for (const double sigma : {0.05, 0.10, 0.20})
+        for (int si = 0; si < 3; ++si)
           for (int k = 0; k < o.noise_trials; ++k) {
-            add("noise", g, g[0] == 'p' ? 50 : 30, sigma, k);
+            const char* g = gi == 0 ? "pinch" : "wrap";
+            add("noise", g, g[0] == 'p' ? 50 : 30, sigmas[si], k);
             v.back().noise = noise;
             v.back().gravity = gravity;
+            v.back().seed = Rng::derive(o.seed ^ streams::kNoiseRowSeedSalt,
+                                        static_cast<uint64_t>((gi * 3 + si) * 100000 + k)) >> 33;
           }
   return v;
 }
@@ -101,8 +107,8 @@ std::vector<TrialResult> parse_trials(const std::string& text, const std::string
     if (r.trial.world != "mujoco" && r.trial.world != "quasi_static")
       t.fail(i, 13, "expected mujoco or quasi_static, got '" + r.trial.world + "'");
     r.trial.noise = t.text(i, 14);
-    if (r.trial.noise != "per_action" && r.trial.noise != "per_episode")
-      t.fail(i, 14, "expected per_action or per_episode, got '" + r.trial.noise + "'");
+    if (r.trial.noise != "per_action" && r.trial.noise != "per_episode" && r.trial.noise != "scenario")
+      t.fail(i, 14, "expected per_action, per_episode or scenario, got '" + r.trial.noise + "'");
     r.trial.gravity = t.text(i, 15);
     if (r.trial.gravity != "on" && r.trial.gravity != "off" && r.trial.gravity != "scenario")
       t.fail(i, 15, "expected on, off or scenario, got '" + r.trial.gravity + "'");

@@ -328,6 +328,38 @@ TEST_F(SweepTest, NoiseRowsMeasureEachTrialAgainstItsExactReference) {
   EXPECT_NE(md.find("| wrap | per action | off | 0.05 | "), std::string::npos) << md;
 }
 
+// In MuJoCo the references pair with the trial's own plant: per episode the oracle of the draw the
+// trial's plant made, per action the MDP's policy in the same plant on the same seed (one trial each,
+// gravity on, rebuilt here from the trial's fields).
+TEST_F(SweepTest, NoiseRowsInMuJoCoPairEachTrialWithItsOwnPlant) {
+  SweepOptions o = opts("noise_mujoco");
+  o.table1_trials = 1, o.noise_trials = 1;
+  const std::vector<TrialResult> rs = run_sweep(o);
+  int checked = 0;
+  for (const TrialResult& r : rs) {
+    if (r.trial.experiment != "noise" || r.trial.gravity != "on" || r.trial.sigma != 0.05) continue;
+    Scenario s = load_scenario(std::string(KNUCKLE_MODELS) + "/" + r.trial.grasp + ".yaml");
+    s.finger.neutral_rad[0] = r.trial.neutral1_deg * M_PI / 180;
+    s.finger.sigma = r.trial.sigma;
+    s.planner.seed = r.trial.seed;
+    s.plant.gravity = true;
+    if (r.trial.noise == "per_episode") {
+      s.plant.noise = PlantNoise::per_episode;
+      const EpisodeResult e = run_episode(s);
+      EXPECT_DOUBLE_EQ(r.cost_pw, e.total().positive_work);
+      EXPECT_NEAR(r.reference.cost_pw, plan_optimal_for(s, e.plant_factor).total().positive_work, 1e-6);
+    } else {
+      const LatticeMdp mdp{FingerProblem(nominal_belief(s))};
+      LatticeMdpPolicy policy(mdp);
+      const EpisodeResult ref = run_episode(s, &policy);
+      EXPECT_EQ(r.reference.status, to_string(ref.status));
+      EXPECT_NEAR(r.reference.cost_pw, ref.total().positive_work, 1e-6);
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);  // two grasps, two modes
+}
+
 TEST_F(SweepTest, TheQuasiStaticWorldIsThePlanAndItsShardsDoNotMixWithMuJoCos) {
   SweepOptions q = opts("qs");
   q.world = SweepWorld::quasi_static;

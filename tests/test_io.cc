@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <map>
+#include <set>
 
 #include "fixture.h"
 #include "knuckle/csv.h"
@@ -303,6 +305,18 @@ TEST(Trials, ANonNumericFieldAndAForeignTrialAreInputErrorsNamingTheShard) {
   }
   EXPECT_EQ(back[0].reference.status, "none");
   EXPECT_EQ(back[0].trial.gravity, "scenario");
+  EXPECT_EQ(back[0].trial.noise, "scenario");
+  // A noise row's seed depends on its grasp, σ and trial only: every mode and gravity of one grasp
+  // and σ meets the same draws; different σ or grasps do not.
+  std::map<std::pair<std::string, double>, std::set<uint64_t>> seeds;
+  for (size_t i = 30; i < all.size(); ++i) seeds[{all[i].grasp, all[i].sigma}].insert(all[i].seed);
+  ASSERT_EQ(seeds.size(), 6u);
+  std::set<uint64_t> distinct;
+  for (const auto& [key, s] : seeds) {
+    EXPECT_EQ(s.size(), 1u) << key.first << " " << key.second;
+    distinct.insert(*s.begin());
+  }
+  EXPECT_EQ(distinct.size(), 6u);
   std::string bad_noise = text;
   bad_noise.replace(bad_noise.find(",per_episode,"), 13, ",per_step,");
   try {

@@ -17,7 +17,9 @@ struct Belief {
   ProblemParams problem;
   double terminal_penalty_per_deg = 10.0;  // planner.terminal_penalty_per_deg
   double step_penalty_nmm = 0.01;          // planner.step_penalty_nmm (objective only)
-  bool expected_step_costs = false;        // planner.expected_step_costs (FingerProblem::step_mean; a scenario's default is true)
+  // planner.expected_step_costs (FingerProblem::step_mean). False for a Belief built by hand (the
+  // noise-free step cost); nominal_belief copies the scenario's, whose default is true.
+  bool expected_step_costs = false;
   // How sure the planner is of each knuckle's stiffness factor: the standard deviation of its
   // belief (the stiffness posterior's); 0 when it takes finger.k0 as known. A per-episode error
   // the planner has not yet measured is what this carries; finger.sigma is the noise per transition.

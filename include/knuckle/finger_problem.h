@@ -59,7 +59,7 @@ class FingerProblem {
   // The noise-free transition with the planner's objective (certainty-equivalent rollouts). Its
   // cost is the noise-free step's, or with planner.expected_step_costs (Belief) under a noisy
   // belief (σ > 0, positive work) the step's expected positive work over both draws given that the
-  // goal test failed at s (expected_step_cost / (1 − p(s)), lattice_mdp.h; cached per lattice
+  // goal test failed at s (expected_step_cost / (1 − p(s)), expected_cost.h; cached per lattice
   // point and action), the root's too: its angles are not looked at (an angle-aware root,
   // expected_step_cost_seen, was measured worse; docs/DESIGN.md §6). Positive work is convex in the
   // draws, so the noise-free cost understates every step near the goal, the free-looking ones most.

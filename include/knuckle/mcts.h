@@ -23,7 +23,8 @@
 //   for comparison: it lets one noisy rollout bias a whole subtree.
 // - Noise averaged in closed form (NoiseModel::expected, the default). Under noise the goal test
 //   passes on arriving at a state only with some probability p; a state's value is
-//   (1 − p) × its continuation. The problem supplies p and a noise-free step (`step_mean`), and
+//   (1 − p) × its continuation. The problem supplies p and a noise-free transition (`step_mean`, whose
+//   cost may be the step's expected cost under the noise: the finger's does by default), and
 //   tree and rollouts both use them, rollouts weighting each step by the probability of not yet
 //   being done. Sampling instead (NoiseModel::sampled, the paper's way) was measured to fail two
 //   ways: one noisy rollout per leaf swamps the small differences between first actions (the
@@ -55,7 +56,7 @@ concept MctsProblem = requires(const P& p, const typename P::State& s, int a, Rn
   { P::kNumActions } -> std::convertible_to<int>;
   { p.available(s, a) } -> std::same_as<bool>;
   { p.step(s, a, rng, cost) } -> std::same_as<typename P::State>;  // samples a transition
-  { p.step_mean(s, a, cost) } -> std::same_as<typename P::State>;   // the noise-free model's
+  { p.step_mean(s, a, cost) } -> std::same_as<typename P::State>;   // the noise-free transition
   { p.goal_probability(s) } -> std::convertible_to<double>;  // P(goal test passes on arrival)
   { p.is_goal(s) } -> std::same_as<bool>;
   { p.key(s) } -> std::same_as<uint64_t>;

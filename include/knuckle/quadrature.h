@@ -1,5 +1,6 @@
 // Gaussian quadrature rules (Golub–Welsch) and the normal positive part, for
-// the expected step costs of the per-action reference (lattice_mdp.h).
+// the expected step costs (expected_cost.h) of the per-action reference (lattice_mdp.h) and of the
+// planner's steps (FingerProblem::step_mean).
 #pragma once
 
 #include <vector>

@@ -22,7 +22,9 @@ constexpr uint64_t kGripperFingerPlanner = 5;    // the gripper's closed loop: f
 constexpr uint64_t kEpisodePlannerBase = 1000;   // `episode`: the MCTS of step k uses 1000 + k
 constexpr uint64_t kRolloutCommonNumbers = 0xC0FFEE;  // inside the MCTS: the rollouts' common random numbers
 constexpr uint64_t kGraspTestSeedSalt = 0x6A5B;  // `sweep --grasp-test`: XORed into the base seed
-// `sweep`: trial i's seed is derive(base seed, i) (trials.cc), a stream per trial.
+constexpr uint64_t kNoiseRowSeedSalt = 0x4E01;  // `sweep`'s noise rows: XORed into the base seed
+// `sweep`: trial i's seed is derive(base seed, i) (trials.cc), a stream per trial; a noise row's trial
+// k is derive(base seed ^ kNoiseRowSeedSalt, (grasp, σ, k)), the same draws in every mode, gravity and world.
 }  // namespace streams
 
 class Rng {

@@ -76,11 +76,13 @@ struct PlannerParams {
   // (estimator.h): offset_drift_deg is the OffsetFilter's drift per step (0 turns it off);
   // adapt_stiffness picks the StiffnessFit, Eq. 1 solved for K.
   double offset_drift_deg = 0.2;
-  // Under per-action noise (plant.noise per_action, σ > 0) the episode follows no offset unless this
-  // is set: each draw moves a joint by σ × its deflection (0.5–4° at σ 0.05–0.10, against the 1°
-  // tolerance), which the offset filter takes in part for a bias and carries into the planner's
-  // target; measured (knuckle sweep's noise rows, README) in water and in air, both grasps, it cost
-  // more than following nothing. Per episode and at σ = 0 the filter is what absorbs the bias.
+  // Under per-action noise (plant.noise per_action, σ > 0) an episode's offset filter follows no
+  // offset unless this is set: each draw moves a joint by σ × its deflection (0.5–4° at σ 0.05–0.10,
+  // against the 1° tolerance), which the filter takes in part for a bias and carries into the
+  // planner's target (knuckle sweep's noise rows, README). Per episode and at σ = 0 the filter is
+  // what absorbs the bias. Known gap: at small σ in air (σ 0.01, no buoyancy) gravity's sag is
+  // larger than the draws and following it pays (README); set this there. The stiffness fit and
+  // posterior follow their own offsets whatever this says; the gripper's fingers are not affected.
   bool offset_under_action_noise = false;
   bool adapt_stiffness = false;
   // stiffness_posterior picks the StiffnessPosterior (issue 11): a Bayesian belief over each

@@ -49,13 +49,14 @@ struct Trial {
   uint64_t seed = 0;
   std::string world = "mujoco";  // to_string(SweepWorld)
   // The noise rows' settings; the paper's experiments keep the scenario's (per action, its gravity).
-  std::string noise = "per_action";  // plant.noise: per_action | per_episode
+  std::string noise = "scenario";    // plant.noise: per_action | per_episode | scenario
   std::string gravity = "scenario";  // plant.gravity: on | off | scenario
 };
 
-// The run a noise row measures a trial against (issue 11), executed in the trial's world: per
-// episode the oracle (the exact Eq. 1 optimum knowing the draw), per action the lattice MDP's
-// policy run on the same seed. The paper's experiments have none.
+// What a noise row measures a trial against (issue 11), on the trial's seed: per episode the
+// oracle's Eq. 1 cost (the exact Eq. 1 optimum knowing the draw; in MuJoCo the plant's, not executed
+// there), per action the lattice MDP's policy run as the planner in the trial's own world. The
+// paper's experiments have none.
 struct TrialReference {
   std::string status = "none";  // none | reached | unreachable | cut_off
   double cost_pw = 0;           // positive work, N·mm
