@@ -97,8 +97,8 @@ TrialResult run_trial(const Trial& t, const SweepOptions& o, const Mdps& mdps) {
     r.wall_s = wall_s;
     r.free_reversals = run.free_reversals;
   };
-  // The noise rows' reference in the trial's world (TrialReference); an unsolved MDP (no goal on the
-  // lattice) runs to the verdict "unreachable".
+  // The noise rows' reference (TrialReference); an unsolved MDP (no goal on the lattice) is the
+  // verdict "unreachable".
   const bool noise = t.experiment == "noise", per_action = noise && t.noise == "per_action";
   const LatticeMdp* mdp = per_action ? mdps.at({t.grasp, t.sigma}).get() : nullptr;
   if (mdp) r.reference.expected_pw = mdp->solved() ? mdp->start_value() : NAN;
@@ -116,13 +116,13 @@ TrialResult run_trial(const Trial& t, const SweepOptions& o, const Mdps& mdps) {
   const EpisodeResult e = run_episode(s);
   fill(e, e.steps(), e.total(), e.wall_s);
   if (keep_path) r.path.assign(e.rows.begin(), e.rows.end());
-  if (per_action) {
+  if (per_action && !mdp->solved()) {
+    r.reference.status = "unreachable";
+  } else if (per_action) {
     // The MDP's policy in the same plant, seeded alike: both meet the same draws while they agree.
-    // It is exact for Eq. 1; in MuJoCo it is the Eq. 1 optimum's policy, not a bound.
     LatticeMdpPolicy policy(*mdp);
-    const EpisodeResult ref = mdp->solved() ? run_episode(s, &policy) : EpisodeResult{};
-    if (mdp->solved()) set_reference(r.reference, ref, ref.total().positive_work);
-    else r.reference.status = "unreachable";
+    const EpisodeResult ref = run_episode(s, &policy);
+    set_reference(r.reference, ref, ref.total().positive_work);
   } else if (noise) {
     const PlanResult ref = plan_optimal_for(s, e.plant_factor);  // the oracle of the plant's draw
     set_reference(r.reference, ref, ref.total().positive_work);
@@ -367,12 +367,12 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
 void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& rs,
                         const std::vector<std::pair<std::string, std::string>>& fig6) {
   OutputFolder out(o.out_dir, sweep_kind(o));
-  out.write("trials.csv", trials_csv(rs));
+  const std::string trials = trials_csv(rs);
+  out.write("trials.csv", trials);
   for (const auto& [name, text] : fig6) out.write(name, text);
   if (o.shards == 1) {
     // From trials.csv as written (rounded), so a merge of shards, which reads it, aggregates the same
     // numbers as the one process.
-    const std::string trials = trials_csv(rs);
     for (const auto& [name, text] : aggregate_sweep(parse_trials(trials, "trials.csv"))) out.write(name, text);
     out.write("fig4.csv", fig4_csv(load_scenario(o.models_dir + "/pinch.yaml").finger));
     if (o.world == SweepWorld::mujoco && o.plant_variants)
