@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(knuckle VERSION 0.4 LANGUAGES CXX)
+project(knuckle VERSION 0.5 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -57,6 +57,7 @@ add_library(knuckle_core STATIC
   src/quasi_static.cc
   src/contact_model.cc
   src/finger_problem.cc
+  src/root_sampling.cc
   src/planner.cc
   src/lattice_search.cc
   src/expected_cost.cc

@@ -36,8 +36,10 @@ planner:
   offset_under_action_noise: false # ... and under per-action noise too (it chases the draws: measured worse; README)
   adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
   stiffness_posterior: false     # closed loop: a Bayesian belief over each knuckle's stiffness (prior: finger.sigma)
+  posterior_under_episode_noise: true # the posterior anyway where the error is per episode (unless adapt_stiffness; README)
   probe_sd: 0.02                 # with the posterior: T+ before any pressure while a knuckle's factor sd is above this
   probe_tension_n: 10            # ... up to this tension (N)
+  root_particles: 0              # > 0: each search draws this many stiffnesses from the posterior (root sampling; README)
   undo_surprise_deg: 0.1         # a step that went as predicted (noise-free belief) is not undone next
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   model: finger.xml              # relative to this file; finger_spatial.xml routes the tendon over pulleys

@@ -46,14 +46,10 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
   MujocoWorld mujoco(plant, s.finger);
   NoisySensorWorld world(mujoco, s.plant.sensor_noise_deg, Rng::derive(s.planner.seed, streams::kSensor));
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
-  // Per action the plant redraws the stiffness every step. The offset filter would take part of
-  // each draw for a bias (PlannerParams::offset_under_action_noise): no offset is followed there
-  // unless asked. A posterior has no fixed factor to learn there, so its prior is σ = 0 (f stays 1;
-  // it follows the offset).
-  PlannerParams estimate = s.planner;
-  if (s.plant.noise == PlantNoise::per_action && believed.finger.sigma > 0 && !s.planner.offset_under_action_noise &&
-      !s.planner.stiffness_posterior)
-    estimate.offset_drift_deg = 0;  // → NominalModel (or the fit, if asked)
+  // Per action the plant redraws the stiffness every step: no offset is followed there unless asked,
+  // and a posterior has no fixed factor to learn, so its prior is σ = 0 (f stays 1; it follows the
+  // offset). Per episode the posterior learns the bias (estimator_settings).
+  const PlannerParams estimate = estimator_settings(s.planner, s.plant.noise, believed.finger.sigma, s.finger.sigma);
   const std::unique_ptr<Estimator> estimator =
       make_estimator(estimate, s.finger, believed.finger.sigma,
                      s.plant.noise == PlantNoise::per_episode ? s.finger.sigma : 0.0, s.plant.sensor_noise_deg);

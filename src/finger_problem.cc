@@ -30,6 +30,20 @@ FingerProblem::FingerProblem(const Belief& b)
       step_penalty_(b.step_penalty_nmm),
       stiffness_sd_(b.stiffness_sd),
       expected_costs_(b.expected_step_costs && b.finger.sigma > 0 && b.problem.cost == CostMode::positive_work) {
+  build_tables();
+}
+
+FingerProblem FingerProblem::with_stiffness_factor(const Eigen::Vector3d& factor, const Eigen::Vector3d& offset_rad) const {
+  FingerProblem q = *this;
+  q.finger_.k0_nmm_per_rad = finger_.k0_nmm_per_rad.cwiseProduct(factor);
+  q.finger_.neutral_rad += offset_rad;
+  q.stiffness_sd_.setZero();
+  q.cost_cache_ = std::make_shared<CostCache>();  // the expected costs are the model's: not shared
+  q.build_tables();
+  return q;
+}
+
+void FingerProblem::build_tables() {
   for (int j = 0; j < 3; ++j) {
     k_ideal_[j].resize(n_p_ + 1);
     for (int i = 0; i <= n_p_; ++i)

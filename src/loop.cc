@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "knuckle/quasi_static.h"
+#include "knuckle/root_sampling.h"
 #include "knuckle/stiffness.h"
 
 namespace knuckle {
@@ -62,11 +63,13 @@ Sensed NoisySensorWorld::read(Sensed s) {
 }
 
 MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe,
-                         ConsistencyRule consistency)
-    : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe), consistency_(consistency) {}
+                         ConsistencyRule consistency, int root_particles)
+    : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe), consistency_(consistency),
+      root_particles_(root_particles) {}
 
 MctsPlanner::MctsPlanner(const PlannerParams& p, bool reuse_tree)
-    : MctsPlanner(p.mcts, p.seed, reuse_tree, {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180}) {}
+    : MctsPlanner(p.mcts, p.seed, reuse_tree, {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180},
+                  p.root_particles) {}
 
 void MctsPlanner::outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) {
   surprise_rad_ = (seen_rad - predicted_rad).cwiseAbs().maxCoeff();
@@ -108,7 +111,15 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
   if (prob.cost_mode() == CostMode::positive_work)  // the signed eq2 is left to farm, as documented
     settings.tie_tolerance = std::max(settings.tie_tolerance, prob.step_penalty());
   SearchStats st;
-  if (!reuse_) {
+  if (!reuse_ && root_particles_ > 0 && prob.stiffness_sd().maxCoeff() > 0) {
+    // Root sampling: this step's particles from their own stream, the search's as without them.
+    Rng draws(Rng::derive(Rng::derive(seed_, streams::kRootParticles), static_cast<uint64_t>(step)));
+    const ParticleProblem particles(prob, root, root_particles_, draws);
+    Mcts<ParticleProblem> mcts(particles, settings,
+                               Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
+    mcts.set_closed(closed);
+    st = mcts.search(root);
+  } else if (!reuse_) {
     Mcts<FingerProblem> mcts(prob, settings, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
     mcts.set_closed(closed);
     st = mcts.search(root);

@@ -78,8 +78,8 @@ PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerPar
   // planner's belief assumes for its transitions.
   const std::unique_ptr<Estimator> estimator =
       noise == PlantNoise::per_action ? std::make_unique<NominalModel>()
-                                      : make_estimator(pl, truth.finger, belief.finger.sigma, truth.finger.sigma,
-                                                       sensor_noise_deg);
+                                      : make_estimator(estimator_settings(pl, noise, belief.finger.sigma, truth.finger.sigma),
+                                                       truth.finger, belief.finger.sigma, truth.finger.sigma, sensor_noise_deg);
   MctsPlanner planner(pl, /*reuse_tree=*/!estimator->corrects());
   const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
   PlanResult r;

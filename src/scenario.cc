@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "knuckle/files.h"
+#include "knuckle/root_sampling.h"  // ParticleProblem::kMaxParticles
 
 namespace knuckle {
 
@@ -422,7 +423,9 @@ const std::vector<Key>& schema() {
     v.push_back(flag("planner", "offset_under_action_noise", KREF(bool, planner.offset_under_action_noise)));
     v.push_back(flag("planner", "adapt_stiffness", KREF(bool, planner.adapt_stiffness)));
     v.push_back(flag("planner", "stiffness_posterior", KREF(bool, planner.stiffness_posterior)));
+    v.push_back(flag("planner", "posterior_under_episode_noise", KREF(bool, planner.posterior_under_episode_noise)));
     v.push_back(number("planner", "probe_sd", KREF(double, planner.probe_sd), within(0, 1, "a standard deviation of the stiffness factor")));
+    v.push_back(whole<int>("planner", "root_particles", KREF(int, planner.root_particles), 0, ParticleProblem::kMaxParticles));
     v.push_back(number("planner", "probe_tension_n", KREF(double, planner.probe_tension_n), at_least(0, "a tension", "N")));
     v.push_back(number("planner", "undo_surprise_deg", KREF(double, planner.undo_surprise_deg), within(0, 90, "an angle", "deg")));
     // plant: §3. The model is written back absolute, so that a run folder's scenario loads from

@@ -230,7 +230,8 @@ std::vector<std::pair<std::string, std::string>> noise_table(const std::vector<T
         "the lattice MDP's optimal angle-blind policy executed in the trial's own world on its seed (its expected "
         "cost over the noise beside it), which an angle-aware planner can beat, on Eq. 1 too. Ratio and paired "
         "excess (mean ± standard error of cost − reference): over the trials both reached. The rows of one grasp "
-        "and σ share their seeds.\n";
+        "and σ share their seeds. Planner and estimator: the scenario's (with the shipped settings, per episode "
+        "the stiffness posterior with its probe, per action no offset followed).\n";
   return {{"noise.csv", csv.str()}, {"noise.md", md.str()}};
 }
 

@@ -10,6 +10,7 @@
 #include "knuckle/loop.h"
 #include "knuckle/stiffness.h"
 #include "knuckle/planner.h"
+#include "knuckle/root_sampling.h"
 #include "knuckle/trace.h"
 
 using namespace knuckle;
@@ -318,6 +319,7 @@ TEST(Probe, NoBeliefOverTheStiffnessNoProbe) {
     s.finger.sigma = 0.1;
     s.planner.seed = 2;
     s.planner.adapt_stiffness = fit;  // a point estimate (or the offset filter): sd 0, nothing to probe for
+    s.planner.posterior_under_episode_noise = false;  // else the posterior is the estimator here
     const PlanResult with = plan_mcts(s);
     s.planner.probe_sd = 0;
     const PlanResult without = plan_mcts(s);
@@ -339,6 +341,123 @@ TEST(Probe, NoBeliefOverTheStiffnessNoProbe) {
   const PlanResult capped = plan_mcts(s);
   EXPECT_EQ(capped.probe_steps, 3);
   EXPECT_DOUBLE_EQ(capped.trace[3].t_n, 3.0);
+}
+
+// Under per-episode error the default estimator is the posterior with its probe
+// (planner.posterior_under_episode_noise): the default run is the posterior's, step for step; switched
+// off it is the offset filter's, which does not probe and pays more (5 seeds a grasp; the filter
+// does not reach wrap seed 4 at all).
+TEST(Probe, UnderPerEpisodeErrorThePosteriorIsTheDefault) {
+  for (const char* g : {"pinch", "wrap"}) {
+    double by_default = 0, filter = 0, filtered_default = 0, oracle = 0;
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+      Scenario s = grasp(g);
+      s.plant.noise = PlantNoise::per_episode;
+      s.finger.sigma = 0.1;
+      s.planner.seed = seed;
+      const PlanResult d = plan_mcts(s);
+      Scenario asked = s;
+      asked.planner.stiffness_posterior = true;
+      const PlanResult p = plan_mcts(asked);
+      ASSERT_GT(d.probe_steps, 0) << g << " seed " << seed;
+      ASSERT_EQ(d.steps(), p.steps()) << g << " seed " << seed;
+      for (int i = 1; i <= d.steps(); ++i) ASSERT_EQ(d.trace[i].action, p.trace[i].action) << g << " " << seed << " " << i;
+      s.planner.posterior_under_episode_noise = false;
+      const PlanResult f = plan_mcts(s);
+      EXPECT_EQ(f.probe_steps, 0);
+      ASSERT_EQ(d.status, PlanStatus::reached) << g << " seed " << seed;
+      by_default += d.total().positive_work;
+      oracle += plan_oracle(s).total().positive_work;
+      if (f.status == PlanStatus::reached) {  // the filter's wrap seed 4 cycles to the step cap
+        filter += f.total().positive_work;
+        filtered_default += d.total().positive_work;
+      }
+    }
+    EXPECT_LE(by_default, 1.05 * oracle) << g;
+    EXPECT_LT(filtered_default, filter) << g;
+  }
+}
+
+// Root sampling (root_sampling.h; issue 11 item 3). Its particles are the belief's: K0 scaled by
+// factors spread as the belief's sd, each showing the root's reading at the root's controls; with a
+// belief all but sure the search is certainty equivalence's, action and value; and a run is seeded.
+TEST(RootSampling, ParticlesSpreadAsTheBeliefAndAgreeWithTheRoot) {
+  Scenario s = grasp("pinch");
+  Belief b = nominal_belief(s);
+  b.stiffness_sd = Eigen::Vector3d(0.03, 0.06, 0.10);
+  const FingerProblem mean(b);
+  FingerState root = mean.observed({4, 2, 0}, 40, mean.finger().neutral_rad + Eigen::Vector3d(0.50, 0.21, 0.07));
+  Rng rng(7);
+  const ParticleProblem particles(mean, root, 4000, rng);
+  for (int j = 0; j < 3; ++j) {
+    double sum = 0, sq = 0;
+    for (int k = 0; k < particles.size(); ++k) {
+      const double f = particles.particle(k).finger().k0_nmm_per_rad[j] / mean.finger().k0_nmm_per_rad[j];
+      sum += f, sq += f * f;
+    }
+    const double m = sum / particles.size(), sd = std::sqrt(sq / particles.size() - m * m);
+    EXPECT_NEAR(m, 1.0, 4 * b.stiffness_sd[j] / std::sqrt(4000.0)) << j;
+    EXPECT_NEAR(sd, b.stiffness_sd[j], 0.05 * b.stiffness_sd[j]) << j;
+  }
+  // Each particle, at the root's controls, shows the angles the root observed.
+  for (int k = 0; k < 50; ++k) {
+    const FingerProblem& q = particles.particle(k);
+    const Eigen::Vector3d shown = q.finger().neutral_rad + q.ideal_dtheta(root.p, root.t);
+    EXPECT_LT((shown - mean.angles_rad(root)).cwiseAbs().maxCoeff(), 1e-12) << k;
+  }
+  // The root in a particle's frame: from a root off the model, particle k's step is the particle's
+  // own from that reading (its θ0 already moved by the shift).
+  for (int k = 0; k < 5; ++k) {
+    particles.begin_iteration(k);
+    const FingerProblem& q = particles.particle(k);
+    const FingerState own = q.observed(root.p, root.t, mean.angles_rad(root));
+    for (int a : {T_up, P2_up, P1_down}) {
+      double c1 = 0, c2 = 0;
+      const FingerState n1 = particles.step_mean(root, a, c1), n2 = q.step_mean(own, a, c2);
+      EXPECT_LT((n1.dtheta - n2.dtheta).cwiseAbs().maxCoeff(), 1e-15) << k << " " << a;
+      EXPECT_NEAR(c1, c2, 1e-12) << k << " " << a;
+      if (a == T_up)  // the tendon's work is charged from the root's deflection: there the frame tells
+        EXPECT_GT(std::fabs(c1 - [&] { double c = 0; q.step_mean(root, a, c); return c; }()), 1e-3)
+            << "the mapping must matter here: " << k;
+    }
+    EXPECT_EQ(particles.is_goal(root), q.is_goal(own));
+  }
+  particles.begin_iteration(-1);
+  // A sure belief (sd 0: every particle is the mean): the root-sampled search is certainty
+  // equivalence's, action and value, from a state on the way to the goal (noise-free, so the reading
+  // is the model's own). (An sd of 1e-12 already moves K0 enough to break the tree's exact ties.)
+  b.stiffness_sd = Eigen::Vector3d::Zero();
+  const FingerProblem sure(b);
+  FingerState x = sure.start();
+  for (int a : {P1_up, P1_up, T_up, T_up, T_up}) {
+    StepCost c;
+    x = sure.step_ideal(x, a, c);
+  }
+  Rng draws(3);
+  const ParticleProblem one(sure, x, 16, draws);
+  MctsSettings m = s.planner.mcts;
+  Mcts<FingerProblem> ce(sure, m, 11);
+  Mcts<ParticleProblem> rs(one, m, 11);
+  const SearchStats a = ce.search(x), r = rs.search(x);
+  EXPECT_EQ(a.action, r.action);
+  EXPECT_EQ(a.root_value, r.root_value);
+  EXPECT_EQ(a.nodes, r.nodes);
+}
+
+TEST(RootSampling, APerEpisodeRunIsSeededAndReaches) {
+  Scenario s = grasp("wrap");
+  s.plant.noise = PlantNoise::per_episode;
+  s.finger.sigma = 0.1;
+  s.planner.seed = 2;
+  s.planner.root_particles = 8;
+  const PlanResult r1 = plan_mcts(s), r2 = plan_mcts(s);
+  ASSERT_EQ(r1.status, PlanStatus::reached);
+  ASSERT_EQ(r1.steps(), r2.steps());
+  for (int i = 1; i <= r1.steps(); ++i) EXPECT_EQ(r1.trace[i].action, r2.trace[i].action) << i;
+  EXPECT_EQ(r1.total().positive_work, r2.total().positive_work);
+  EXPECT_EQ(r1.free_reversals, 0);
+  s.planner.root_particles = 0;  // certainty equivalence: another run
+  EXPECT_NE(plan_mcts(s).total().positive_work, r1.total().positive_work);
 }
 
 // The probe opens a run and ends for good at the first step a search chooses: a later return to

@@ -139,7 +139,11 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
            Bad{"  expected_step_costs:", "  expected_step_costs: maybe", "planner.expected_step_costs",
                "expected true or false, got 'maybe'"},
            Bad{"  offset_under_action_noise:", "  offset_under_action_noise: 1.5", "planner.offset_under_action_noise",
-               "expected true or false, got '1.5'"}}) {
+               "expected true or false, got '1.5'"},
+           Bad{"  posterior_under_episode_noise:", "  posterior_under_episode_noise: sometimes",
+               "planner.posterior_under_episode_noise", "expected true or false, got 'sometimes'"},
+           Bad{"  root_particles:", "  root_particles: -1", "planner.root_particles",
+               "expected a whole number in [0, 1024], got -1"}}) {
     const std::string f = variant(c.line, c.replaced);
     expect_bad(cli("plan " + f), f, c.key, c.expected);
   }

@@ -9,9 +9,11 @@
 #include <sstream>
 #include <vector>
 
+#include "knuckle/belief.h"
 #include "knuckle/child_process.h"
 #include "knuckle/cleanup.h"
 #include "knuckle/episode.h"
+#include "knuckle/estimator.h"
 #include "knuckle/lattice_mdp.h"
 #include "knuckle/files.h"
 #include "knuckle/json.h"
@@ -103,24 +105,41 @@ struct OracleRun {
 // Rows of runs against their oracles: both grasps, σ = 0.05, 0.10, 0.20, the stiffness estimate off
 // and on, o.seeds each; `run` gets the scenario with those set (plant.noise per_episode). ratio:
 // the mean cost / the oracle's mean, over the seeds both reached. Prints the table, returns it.
-// The estimators a per-episode row compares: none beyond the offset filter, the stiffness fit
-// (planner.adapt_stiffness), the stiffness posterior (planner.stiffness_posterior, issue 11) planning
-// at once, and the posterior with the probe (planner.probe_sd, the default with it: T+ before any
-// pressure while the belief is unsure of the stiffness).
-enum class Est { off, fit, posterior, probe };
+// The estimators a per-episode row compares: the offset filter alone (off; the default before 0.5),
+// the stiffness fit (planner.adapt_stiffness), the stiffness posterior (planner.stiffness_posterior,
+// issue 11) planning at once, and the posterior with the probe (planner.probe_sd: T+ before any
+// pressure while the belief is unsure of the stiffness) — the default under per-episode error
+// (planner.posterior_under_episode_noise).
+// `root` (Eq. 1 block only): the posterior with the probe, each search root-sampled over
+// kBenchRootParticles particles (planner.root_particles) instead of planning on the mean.
+enum class Est { off, fit, posterior, probe, root };
 const char* est_name(Est e) {
-  return e == Est::off ? "off" : e == Est::fit ? "fit" : e == Est::posterior ? "post" : "probe";
+  return e == Est::off ? "off" : e == Est::fit ? "fit" : e == Est::posterior ? "post" : e == Est::probe ? "probe" : "root16";
+}
+constexpr int kBenchRootParticles = 16;
+
+// The estimator an episode of these settings runs (estimator_settings, as the episode picks it).
+const char* estimator_name(const Scenario& base, double sigma, PlantNoise noise, bool adapt) {
+  Scenario s = base;
+  s.finger.sigma = sigma;
+  s.plant.noise = noise;
+  s.planner.adapt_stiffness = adapt;
+  const PlannerParams e = estimator_settings(s.planner, noise, planner_belief(s, noise == PlantNoise::per_action).finger.sigma, sigma);
+  if (e.stiffness_posterior) return e.probe_sd > 0 ? "post+probe" : "posterior";
+  if (e.adapt_stiffness) return "fit";
+  return e.offset_drift_deg > 0 ? "offset" : "nominal";
 }
 
 Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const std::function<OracleRun(Scenario)>& run,
-                 const std::vector<double>& sigmas = {0.05, 0.10, 0.20}, double sensor_deg = 0) {
+                 const std::vector<double>& sigmas = {0.05, 0.10, 0.20}, double sensor_deg = 0, bool root_sampled = false) {
   std::printf("%-6s %5s %-6s %8s %8s %17s %17s %7s %7s %8s %5s %6s%s\n", "grasp", "sigma", "belief", "reached", "oracle",
               "pos. work N·mm", "oracle N·mm", "ratio", "steps", "revers.", "free", "probe", plan_time ? "    plan s" : "");
   Json rows = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
     for (const double sigma : sigmas)
-      for (const Est est : {Est::off, Est::fit, Est::posterior, Est::probe}) {
+      for (const Est est : {Est::off, Est::fit, Est::posterior, Est::probe, Est::root}) {
+        if (est == Est::root && !root_sampled) continue;
         const bool adapt = est == Est::fit;
         char caption[112];
         std::snprintf(caption, sizeof caption, "%s %s sigma=%.2f %s", what, grasp, sigma, est_name(est));
@@ -132,8 +151,10 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
           s.finger.sigma = sigma;
           s.plant.noise = PlantNoise::per_episode;
           s.planner.adapt_stiffness = adapt;
-          s.planner.stiffness_posterior = est == Est::posterior || est == Est::probe;
-          if (est != Est::probe) s.planner.probe_sd = 0;
+          s.planner.stiffness_posterior = est == Est::posterior || est == Est::probe || est == Est::root;
+          s.planner.posterior_under_episode_noise = est != Est::off;  // probe: the default under per-episode error
+          if (est != Est::probe && est != Est::root) s.planner.probe_sd = 0;
+          s.planner.root_particles = est == Est::root ? kBenchRootParticles : 0;
           s.plant.sensor_noise_deg = sensor_deg;
           s.planner.seed = static_cast<uint64_t>(seed);
           const OracleRun r = run(s);
@@ -392,7 +413,7 @@ int run_bench(const BenchOptions& o) {
     const PlanResult r = plan_mcts(s);
     return OracleRun{r, r.total().positive_work, r.steps(), plan_oracle(s)};
   };
-  js["per_episode"] = oracle_rows(o, "bench per-episode", true, eq1_run);
+  js["per_episode"] = oracle_rows(o, "bench per-episode", true, eq1_run, {0.05, 0.10, 0.20}, 0, /*root_sampled=*/true);
   // The same with a noisy joint-angle sensor (issue 11): costs on the true angles, the goal test on
   // the readings; belief: off = the offset filter, fit = StiffnessFit, post = StiffnessPosterior.
   std::printf("\nPer-episode stiffness error with joint-angle sensor noise 0.5 deg, Eq. 1 world, %d seeds per row\n",
@@ -425,10 +446,11 @@ int run_bench(const BenchOptions& o) {
   }
   js["plant"] = plant_json;
 
-  // Closed-loop episodes in MuJoCo (gravity on): σ = 0, and σ = 0.10 in both noise modes, with and
-  // without the online stiffness estimate.
+  // Closed-loop episodes in MuJoCo (gravity on): σ = 0, and σ = 0.10 in both noise modes, with the
+  // default estimator (estimator_settings: the offset filter at σ = 0, none per action, the posterior
+  // per episode) and with the stiffness fit (planner.adapt_stiffness).
   std::printf("\nClosed-loop episodes in MuJoCo (gravity on), %d seeds per row; cost on the observed angles\n", o.seeds);
-  std::printf("%-6s %5s %-12s %-6s %8s %22s %8s %5s %10s %10s\n", "grasp", "sigma", "plant noise", "adapt", "reached",
+  std::printf("%-6s %5s %-12s %-10s %8s %22s %8s %5s %10s %10s\n", "grasp", "sigma", "plant noise", "estimator", "reached",
               "pos. work N·mm", "steps", "free", "plan s", "wall s");
   Json ej = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
@@ -460,9 +482,10 @@ int run_bench(const BenchOptions& o) {
       const Stat sc = stat(cost), ss = stat(steps), sp = stat(plan), sw = stat(wall);
       char rr[16];
       std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
-      std::printf("%-6s %5.2f %-12s %-6s %8s %12.2f ± %7.2f %8.1f %5.1f %10.4f %10.4f\n", grasp, c.sigma, to_string(c.noise),
-                  c.adapt ? "on" : "off", rr, sc.mean, sc.sd, ss.mean, stat(free).mean, sp.mean, sw.mean);
+      std::printf("%-6s %5.2f %-12s %-10s %8s %12.2f ± %7.2f %8.1f %5.1f %10.4f %10.4f\n", grasp, c.sigma, to_string(c.noise),
+                  estimator_name(base, c.sigma, c.noise, c.adapt), rr, sc.mean, sc.sd, ss.mean, stat(free).mean, sp.mean, sw.mean);
       ej.push_back({{"grasp", grasp}, {"sigma", c.sigma}, {"plant_noise", to_string(c.noise)}, {"adapt_stiffness", c.adapt},
+                    {"estimator", estimator_name(base, c.sigma, c.noise, c.adapt)},
                     {"reached", reached}, {"runs", o.seeds}, {"positive_work_mean", sc.mean}, {"positive_work_sd", sc.sd},
                     {"steps_mean", ss.mean}, {"free_reversals_mean", stat(free).mean}, {"plan_s_mean", sp.mean},
                     {"wall_s_mean", sw.mean}});

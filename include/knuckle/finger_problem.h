@@ -43,6 +43,11 @@ class FingerProblem {
   // The problem as the planner believes it (belief.h): never the world's parameters directly.
   explicit FingerProblem(const Belief& b);
 
+  // The same problem with every knuckle's K0 scaled by `factor` and known (stiffness_sd 0), and θ0
+  // moved by `offset_rad`: one particle of a root-sampled search (root_sampling.h).
+  FingerProblem with_stiffness_factor(const Eigen::Vector3d& factor,
+                                      const Eigen::Vector3d& offset_rad = Eigen::Vector3d::Zero()) const;
+
   // Start of paper §III: P = 0, T = 0, θ = θ0.
   State start() const { return State{}; }
 
@@ -145,6 +150,7 @@ class FingerProblem {
 
  private:
   StepCost transition(const State& s, State& next, Rng* rng, Eigen::Vector3d* k_out = nullptr) const;
+  void build_tables();  // k_ideal_, p_goal_ and the target, from finger_ and the steps
   void find_target();
 
   FingerParams finger_;

@@ -141,8 +141,10 @@ struct ConsistencyRule {
 };
 class MctsPlanner final : public Planner {
  public:
+  // root_particles > 0: where the belief is unsure of the stiffness (stiffness_sd > 0) each search
+  // is root-sampled over that many particles (root_sampling.h); 0: certainty equivalence.
   MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe = {},
-              ConsistencyRule consistency = {});
+              ConsistencyRule consistency = {}, int root_particles = 0);
   // The scenario's planner: its MCTS settings, seed and both rules.
   MctsPlanner(const PlannerParams& p, bool reuse_tree);
   SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
@@ -156,6 +158,7 @@ class MctsPlanner final : public Planner {
   ConsistencyRule consistency_;
   double surprise_rad_ = INFINITY;  // the last executed step's largest |seen − predicted|
   bool probing_ = true;              // the run has not yet left its probe (ProbeRule)
+  int root_particles_ = 0;
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
   std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)

@@ -80,6 +80,9 @@ class Mcts {
  public:
   using State = typename P::State;
   static constexpr int A = P::kNumActions;
+  // A problem that draws a world per iteration (root sampling, root_sampling.h) is told which: it
+  // keeps that as its own (mutable) state, so it serves this one search.
+  static constexpr bool kRootSampled = requires(const P& p) { p.begin_iteration(0); };
 
   struct Edge {
     int child = -1;  // node index, known after the first traversal
@@ -113,9 +116,11 @@ class Mcts {
           seconds_since(t0) >= settings_.time_budget_s)
         break;
       if (settings_.iterations == 0 && settings_.time_budget_s <= 0) break;
+      if constexpr (kRootSampled) problem_.begin_iteration(st.iterations);
       st.max_depth = std::max(st.max_depth, iterate(root_id, root));
       ++st.iterations;
     }
+    if constexpr (kRootSampled) problem_.begin_iteration(-1);  // choose in the belief's own problem
     st.action = best_action(root_id, root);
     st.nodes = nodes_.size();
     st.root_value = nodes_[root_id].value;

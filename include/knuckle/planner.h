@@ -69,7 +69,8 @@ std::string unreachable_reason(const FingerProblem& prob);
 // scenario's belief section says otherwise).
 // plant.noise: per_episode makes the world's error a fixed bias (loop.h QuasiStaticWorld), which
 // the planner does not know: it plans on belief.sigma (else 0) and follows the bias with the
-// estimator of planner.offset_drift_deg / adapt_stiffness, as an episode does.
+// estimator estimator_settings picks (the stiffness posterior by default, the fit with
+// planner.adapt_stiffness, the offset filter with posterior_under_episode_noise false), as an episode does.
 PlanResult plan_mcts(const Scenario& s);
 // sensor_noise_deg: the world is read through a noisy sensor (NoisySensorWorld, streams::kSensor).
 PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& planner,

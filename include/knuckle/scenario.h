@@ -79,8 +79,8 @@ struct PlannerParams {
   // Under per-action noise (plant.noise per_action, σ > 0) an episode's offset filter follows no
   // offset unless this is set: each draw moves a joint by σ × its deflection (0.5–4° at σ 0.05–0.10,
   // against the 1° tolerance), which the filter takes in part for a bias and carries into the
-  // planner's target (knuckle sweep's noise rows, README). Per episode and at σ = 0 the filter is
-  // what absorbs the bias. Known gap: at small σ in air (σ 0.01, no buoyancy) gravity's sag is
+  // planner's target (knuckle sweep's noise rows, README). At σ = 0 the filter is what absorbs
+  // gravity (per episode the posterior takes over: posterior_under_episode_noise). Known gap: at small σ in air (σ 0.01, no buoyancy) gravity's sag is
   // larger than the draws and following it pays (README); set this there. The stiffness fit and
   // posterior follow their own offsets whatever this says; the gripper's fingers are not affected.
   bool offset_under_action_noise = false;
@@ -88,12 +88,23 @@ struct PlannerParams {
   // stiffness_posterior picks the StiffnessPosterior (issue 11): a Bayesian belief over each
   // knuckle's factor, its prior the scenario's finger.sigma; the planner plans on its mean.
   bool stiffness_posterior = false;
+  // Under per-episode stiffness error (plant.noise per_episode, finger.sigma > 0) the closed loop's
+  // estimator is the stiffness posterior (with its probe) unless this is false or adapt_stiffness is
+  // set: the error is a fixed bias there, which the posterior learns and the offset filter only
+  // partly absorbs (1.06–1.24 × the oracle at σ ≤ 0.10 in knuckle sweep's noise rows; README,
+  // "Per-episode stiffness error"). The gripper's fingers are not affected.
+  bool posterior_under_episode_noise = true;
   // Probe before committing a pressure (issue 11; loop.h ProbeRule, docs/DESIGN.md §6): with a
   // belief unsure of the stiffness (only the posterior is: the others have no sd), the run opens
   // with T+ until every knuckle's sd is at most probe_sd or the tension reaches probe_tension_n
   // (with the defaults the cap ends most probes). 0 turns it off. The gripper's fingers never probe.
   double probe_sd = 0.02;
   double probe_tension_n = 10.0;
+  // Root sampling (issue 11; root_sampling.h): with a belief unsure of the stiffness (the
+  // posterior's), each search draws this many stiffness particles from it and runs each iteration
+  // in one of them (POMCP-style). 0: certainty equivalence on the posterior mean (the default;
+  // measured against each other in README, "Root sampling").
+  int root_particles = 0;
   // Hold the course (loop.h ConsistencyRule): a step whose outcome the (noise-free) belief predicted
   // within this, on every joint, is not undone at the next step; positive work only, not in the
   // gripper. With a noisy sensor the surprise includes the reading's noise. 0 turns it off.

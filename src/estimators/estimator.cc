@@ -29,4 +29,13 @@ std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerPa
   return std::make_unique<NominalModel>();
 }
 
+PlannerParams estimator_settings(const PlannerParams& p, PlantNoise noise, double belief_sigma, double world_sigma) {
+  PlannerParams e = p;
+  if (noise == PlantNoise::per_action && belief_sigma > 0 && !p.offset_under_action_noise && !p.stiffness_posterior)
+    e.offset_drift_deg = 0;  // → NominalModel (or the fit, if asked)
+  if (noise == PlantNoise::per_episode && world_sigma > 0 && p.posterior_under_episode_noise && !p.adapt_stiffness)
+    e.stiffness_posterior = true;
+  return e;
+}
+
 }  // namespace knuckle
