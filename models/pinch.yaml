@@ -28,6 +28,7 @@ planner:
   terminal_penalty_per_deg: 10   # N·mm per degree a rollout ends outside the tolerance
   step_penalty_nmm: 0.01         # planner-only tie-breaker: equal energy, fewer steps wins
   expected_step_costs: true      # charge each step its expected positive work under the belief's noise (README)
+  noise_aware_target: false     # under noise the rollouts head for the point cheapest with its expected redraws (README)
   backup: min                    # min (Bellman) | mean (the paper's average)
   step_cap: 600
   cutoff_s: 100                  # the paper's overall cut-off

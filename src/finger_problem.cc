@@ -29,7 +29,8 @@ FingerProblem::FingerProblem(const Belief& b)
       penalty_per_rad_(b.terminal_penalty_per_deg * 180.0 / M_PI),
       step_penalty_(b.step_penalty_nmm),
       stiffness_sd_(b.stiffness_sd),
-      expected_costs_(b.expected_step_costs && b.finger.sigma > 0 && b.problem.cost == CostMode::positive_work) {
+      expected_costs_(b.expected_step_costs && b.finger.sigma > 0 && b.problem.cost == CostMode::positive_work),
+      noise_aware_target_(b.noise_aware_target && b.finger.sigma > 0 && b.problem.cost == CostMode::positive_work) {
   build_tables();
 }
 
@@ -237,20 +238,63 @@ void FingerProblem::find_target() {
       target_ = Target{true, p, t, total};
     }
   }
+  rollout_target_ = target_;
+  if (noise_aware_target_) find_noisy_target();
+}
+
+void FingerProblem::find_noisy_target() {
+  // Under per-transition noise the goal test at a point passes with p = Π_j p_j, and each failure
+  // costs the default policy's redraw (T− free, T+ back: Σ_j r_j² (t−1) ΔT² / K_j), on average
+  // (1 − p)/p of them: the point to head for minimises the monotone path's cost plus that.
+  const double dp2 = pressure_step_ * pressure_step_, dt2 = tension_step_ * tension_step_;
+  double best = std::numeric_limits<double>::infinity();
+  std::array<std::vector<int>, 3> cand;
+  for (int t = 1; t <= n_t_; ++t) {
+    bool ok = true;
+    for (int j = 0; j < 3 && ok; ++j) {
+      cand[j].clear();
+      for (int i = 0; i <= n_p_; ++i)
+        if (p_goal_[j][static_cast<size_t>(i) * (n_t_ + 1) + t] >= 0.01) cand[j].push_back(i);
+      ok = !cand[j].empty();
+    }
+    if (!ok) continue;
+    auto joint = [&](int j, int i, double& path, double& redraw, double& p) {
+      const double r = finger_.moment_arm_mm[j], k = k_ideal_[j][i];
+      path = gamma_ * dp2 * i * (i - 1) / 2.0 + r * r * dt2 * t * (t - 1.0) / (2.0 * k);
+      redraw = r * r * (t - 1.0) * dt2 / k;
+      p = p_goal_[j][static_cast<size_t>(i) * (n_t_ + 1) + t];
+    };
+    for (int a : cand[0])
+      for (int b : cand[1])
+        for (int c : cand[2]) {
+          double path = 0, redraw = 0, p = 1;
+          const int ids[3] = {a, b, c};
+          for (int j = 0; j < 3; ++j) {
+            double pj, rj, qj;
+            joint(j, ids[j], pj, rj, qj);
+            path += pj, redraw += rj, p *= qj;
+          }
+          const double score = path + (1.0 / p - 1.0) * redraw;
+          if (score < best) {
+            best = score;
+            rollout_target_ = Target{true, {a, b, c}, t, path};
+          }
+        }
+  }
 }
 
 int FingerProblem::greedy_action(const State& s) const {
-  if (!target_.exists) return T_up;  // nothing to head for: keep the rollout moving (penalised)
+  if (!rollout_target_.exists) return T_up;  // nothing to head for: keep the rollout moving (penalised)
   // Pressures first: at low tension a pressure step costs only its pump work.
   int worst = -1, gap = 0;
   for (int j = 0; j < 3; ++j)
-    if (target_.p[j] - s.p[j] > gap) gap = target_.p[j] - s.p[j], worst = j;
+    if (rollout_target_.p[j] - s.p[j] > gap) gap = rollout_target_.p[j] - s.p[j], worst = j;
   if (worst >= 0) return 2 * worst;  // Pj+
   for (int j = 0; j < 3; ++j)
-    if (s.p[j] - target_.p[j] > gap) gap = s.p[j] - target_.p[j], worst = j;
+    if (s.p[j] - rollout_target_.p[j] > gap) gap = s.p[j] - rollout_target_.p[j], worst = j;
   if (worst >= 0) return 2 * worst + 1;  // Pj−
-  if (s.t < target_.t) return T_up;
-  if (s.t > target_.t) return T_down;
+  if (s.t < rollout_target_.t) return T_up;
+  if (s.t > rollout_target_.t) return T_down;
   // On the target but the (noisy) goal test failed: step off and back to redraw.
   return s.t > 0 ? T_down : T_up;
 }

@@ -415,6 +415,7 @@ const std::vector<Key>& schema() {
     v.push_back(number("planner", "terminal_penalty_per_deg", KREF(double, planner.terminal_penalty_per_deg), at_least(0, "a penalty", "N·mm/deg")));
     v.push_back(number("planner", "step_penalty_nmm", KREF(double, planner.step_penalty_nmm), at_least(0, "a penalty", "N·mm")));
     v.push_back(flag("planner", "expected_step_costs", KREF(bool, planner.expected_step_costs)));
+    v.push_back(flag("planner", "noise_aware_target", KREF(bool, planner.noise_aware_target)));
     v.push_back(choice("planner", "backup", KREF(Backup, planner.mcts.backup), kBackups));
     v.push_back(whole<int>("planner", "step_cap", KREF(int, planner.step_cap), 1, 100000000));
     v.push_back(number("planner", "cutoff_s", KREF(double, planner.cutoff_s), above(0, "a cut-off", "s")));

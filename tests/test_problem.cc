@@ -1,6 +1,7 @@
 // The decision problem: the 8 actions and their bounds, keys, the goal test, the target.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include "fixture.h"
@@ -77,6 +78,73 @@ TEST(Goal, ToleranceIsOneDegreeOnEveryJoint) {
   EXPECT_TRUE(prob.is_goal(s));
   s.dtheta[2] += deg2rad(1.01);
   EXPECT_FALSE(prob.is_goal(s));
+}
+
+// The noise-aware rollout target (planner.noise_aware_target): the lattice point minimising its
+// monotone path's replayed cost plus (1 − p)/p redraws, each the replayed T+ back onto it, p its
+// closed-form goal probability — found by brute force over every lattice point; the default policy
+// walks to it; without noise, or with the key off, it is the noise-free target.
+TEST(Target, UnderNoiseTheRolloutsHeadForThePointCheapestWithItsRedraws) {
+  for (const char* g : {"pinch", "wrap"})
+    for (const double sigma : {0.05, 0.10}) {
+      Scenario sc = shipped(std::string(g) + ".yaml");
+      sc.finger.sigma = sigma;
+      sc.planner.noise_aware_target = true;
+      const FingerProblem prob(nominal_belief(sc));
+      double best = INFINITY;
+      FingerState arg;
+      StepCost c;
+      for (int a = 0; a <= prob.pressure_steps(); ++a)
+        for (int b = 0; b <= prob.pressure_steps(); ++b)
+          for (int d = 0; d <= prob.pressure_steps(); ++d) {
+            FingerState x;
+            x.p = {a, b, d};
+            // The monotone path's cost in closed form, checked below by replay at the optimum.
+            double pump = 0;
+            for (int i : x.p) pump += prob.gamma() * std::pow(prob.pressure_step_psi(), 2) * i * (i - 1) / 2.0;
+            for (int t = 1; t <= prob.tension_steps(); ++t) {
+              x.t = t;
+              const double p = prob.goal_probability(x);
+              if (p < 1e-6) continue;
+              const Eigen::Vector3d k = prob.stiffness(x);
+              double tendon = 0, back = 0;
+              for (int j = 0; j < 3; ++j) {
+                const double r = prob.finger().moment_arm_mm[j], dt = prob.tension_step_n();
+                tendon += r * r * dt * dt * t * (t - 1.0) / (2 * k[j]);
+                back += r * r * dt * dt * (t - 1.0) / k[j];
+              }
+              const double score = pump + tendon + (1 / p - 1) * back;
+              if (score < best) best = score, arg = x;
+            }
+          }
+      const auto& rt = prob.rollout_target();
+      ASSERT_TRUE(rt.exists);
+      // Joint goal probabilities below 0.01 are not searched: the brute force agrees where it matters.
+      EXPECT_EQ(rt.p, arg.p) << g << " " << sigma;
+      EXPECT_EQ(rt.t, arg.t) << g << " " << sigma;
+      // The replayed T+ back onto it is the redraw's price, and the default policy walks there.
+      FingerState s = prob.start();
+      for (int n = 0; n < 400 && !s.same_controls(arg); ++n) s = prob.step_ideal(s, prob.greedy_action(s), c);
+      ASSERT_TRUE(s.same_controls(arg)) << g << " " << sigma;
+      FingerState off = prob.step_ideal(s, T_down, c);
+      EXPECT_EQ(c.positive_work, 0.0);
+      prob.step_ideal(off, T_up, c);
+      double back = 0;
+      for (int j = 0; j < 3; ++j)
+        back += std::pow(prob.finger().moment_arm_mm[j] * prob.tension_step_n(), 2) * (arg.t - 1.0) / prob.stiffness(arg)[j];
+      EXPECT_NEAR(c.positive_work, back, 1e-9 * back) << g << " " << sigma;
+      // The pinch: not the noise-free optimum's pressures.
+      if (std::string(g) == "pinch") EXPECT_NE(rt.p, prob.target().p) << sigma;
+      sc.planner.noise_aware_target = false;
+      const FingerProblem fixed(nominal_belief(sc));
+      EXPECT_EQ(fixed.rollout_target().p, fixed.target().p);
+      EXPECT_EQ(fixed.rollout_target().t, fixed.target().t);
+      sc.planner.noise_aware_target = true;
+      sc.finger.sigma = 0;
+      const FingerProblem quiet(nominal_belief(sc));
+      EXPECT_EQ(quiet.rollout_target().p, quiet.target().p);
+      EXPECT_EQ(quiet.rollout_target().t, quiet.target().t);
+    }
 }
 
 TEST(Target, ClosedFormMonotoneCostMatchesItsReplayAndBoundsTheOptimum) {

@@ -142,6 +142,8 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
                "expected true or false, got '1.5'"},
            Bad{"  posterior_under_episode_noise:", "  posterior_under_episode_noise: sometimes",
                "planner.posterior_under_episode_noise", "expected true or false, got 'sometimes'"},
+           Bad{"  noise_aware_target:", "  noise_aware_target: 2", "planner.noise_aware_target",
+               "expected true or false, got '2'"},
            Bad{"  root_particles:", "  root_particles: -1", "planner.root_particles",
                "expected a whole number in [0, 1024], got -1"}}) {
     const std::string f = variant(c.line, c.replaced);

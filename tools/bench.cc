@@ -223,14 +223,17 @@ Json per_action_rows(const BenchOptions& o) {
       }
       struct V { const char* name; void (*tweak)(Scenario&); };
       // knuckle: the default (expected step costs); noise-free: the planner charged the noise-free
-      // step's cost (planner.expected_step_costs false, the default before issue 11's last session).
+      // step's cost (planner.expected_step_costs false, the default before 0.4); noise-tgt: the
+      // rollouts head for the point cheapest with its expected redraws (planner.noise_aware_target).
       std::vector<V> variants = {{"knuckle", nullptr},
-                                 {"noise-free", [](Scenario& s) { s.planner.expected_step_costs = false; }}};
+                                 {"noise-free", [](Scenario& s) { s.planner.expected_step_costs = false; }},
+                                 {"noise-tgt", [](Scenario& s) { s.planner.noise_aware_target = true; }}};
       if (sigma == 0.10)
         variants.push_back({"paper", [](Scenario& s) {
           s.planner.mcts.backup = Backup::mean;
           s.planner.mcts.noise = NoiseModel::sampled;
           s.planner.expected_step_costs = false;  // the paper charges the sampled step
+          s.planner.noise_aware_target = false;
         }});
       for (const V& v : variants) {
         const bool paper = std::string(v.name) == "paper";

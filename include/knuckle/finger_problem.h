@@ -95,7 +95,8 @@ class FingerProblem {
 
   // The default policy "greedy toward the goal": heads for the cheapest goal lattice point of
   // the noise-free model (pressures first, then tension), then dithers the tension when noise
-  // keeps the goal test failing. Angle-greedy would be blind here: with a slack tendon no
+  // keeps the goal test failing. With Belief::noise_aware_target and σ > 0 the point is the one
+  // whose path plus expected redraws is cheapest (find_noisy_target); target() stays the noise-free one. Angle-greedy would be blind here: with a slack tendon no
   // pressure change moves any joint (Eq. 1, T = 0), so it pulls first and pays for it later.
   int greedy_action(const State& s) const;
   // Can a real run that stood on this lattice point gain by coming back to it? Not at zero
@@ -128,6 +129,10 @@ class FingerProblem {
   // form: raising P_j from 0 to pΔP at T = 0 costs γΔP² p(p−1)/2 (the tendon is slack), then
   // raising T to tΔT costs Σ_j r_j² ΔT² t(t−1) / (2 K_j). Exists iff the lattice holds a goal.
   const Target& target() const { return target_; }
+  // What greedy_action heads for: target(), or with Belief::noise_aware_target under σ > 0 the point
+  // minimising its monotone path's cost plus (1 − p)/p redraws (T− free, T+ back), p its goal
+  // probability. Its cost_nmm is the path's alone.
+  const Target& rollout_target() const { return rollout_target_; }
 
   Eigen::Vector3d pressures_psi(const State& s) const;
   double tension_n(const State& s) const { return s.t * tension_step_; }
@@ -152,6 +157,7 @@ class FingerProblem {
   StepCost transition(const State& s, State& next, Rng* rng, Eigen::Vector3d* k_out = nullptr) const;
   void build_tables();  // k_ideal_, p_goal_ and the target, from finger_ and the steps
   void find_target();
+  void find_noisy_target();
 
   FingerParams finger_;
   GoalParams goal_;
@@ -164,7 +170,9 @@ class FingerProblem {
   std::array<std::vector<double>, 3> k_ideal_;  // K_j at each pressure index, N·mm/rad
   std::array<std::vector<double>, 3> p_goal_;   // per joint, at [pressure index][tension index]
   Target target_;
+  Target rollout_target_;  // what the default policy heads for (target_, or under noise find_noisy_target's)
   bool expected_costs_ = false;
+  bool noise_aware_target_ = false;
   // The expected step costs (root included): a pure function of the model, so copies share it.
   struct CostCache {
     std::mutex m;

@@ -71,6 +71,15 @@ struct PlannerParams {
   // without); in MuJoCo it is a wash once no offset is followed under per-action noise (README,
   // "Per-action noise against the lattice MDP").
   bool expected_step_costs = true;
+  // Under a noisy belief (σ > 0, positive work) the default policy heads for the lattice point whose
+  // monotone path plus the expected redraws of a failing goal test ((1 − p)/p of them, p the point's
+  // closed-form goal probability) is cheapest, not the noise-free optimum's (FingerProblem::
+  // greedy_action; issue 11). The rollouts' target is what the tree's values can see 20 steps ahead:
+  // with the noise-free one every pinch at σ 0.05 set the noise-free optimum's pressures, where the
+  // lattice MDP sets others. Off by default: it takes the MuJoCo pinch per action at σ 0.10 from
+  // 1.36 to 0.97 × the MDP's policy, but the wrap at σ 0.05 from 1.04 to 2.8 (pressure dithering;
+  // README, "The rollouts' target under noise").
+  bool noise_aware_target = false;
   int step_cap = 600;            // real steps before the run is cut off
   // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows
   // (estimator.h): offset_drift_deg is the OffsetFilter's drift per step (0 turns it off);
