@@ -171,6 +171,33 @@ TEST(Episode, UnderPerActionNoiseNoOffsetIsFollowedUnlessAsked) {
   EXPECT_GT(largest_offset_deg(run_episode(s)), 0.0);  // gravity under water, net of buoyancy
 }
 
+// Where the estimate is the nominal model (per action, no offset followed) the belief does not
+// move, and the episode keeps its tree across steps as the Eq. 1 world's plan does: the same
+// planner in both worlds. Built afresh each step, a noise-aware rollout target made the MuJoCo wrap
+// dither P2 under 64 N for 200 steps (this seed: 491 N·mm, 206 pressure reversals) where the Eq. 1
+// world reached in 104 steps.
+TEST(Episode, WhereTheBeliefStaysTheTreeIsKeptAsInTheEq1World) {
+  Scenario s = grasp("wrap");
+  s.finger.neutral_rad = Eigen::Vector3d(deg2rad(30), 0, 0);
+  s.finger.sigma = 0.05;
+  s.plant.gravity = false;
+  s.planner.seed = 24757;
+  s.planner.noise_aware_target = true;
+  const EpisodeResult e = run_episode(s);
+  const PlanResult p = plan_mcts(s);
+  const size_t one_search = static_cast<size_t>(s.planner.mcts.iterations) + 1;
+  EXPECT_GT(e.nodes, one_search);  // a tree that outlived its step
+  EXPECT_GT(p.nodes, one_search);
+  ASSERT_EQ(e.status, PlanStatus::reached);
+  EXPECT_EQ(e.pressure_reversals, 0);
+  EXPECT_LT(e.steps(), 120);
+  // Per episode the posterior moves the belief every step: a tree per step, in both worlds.
+  s.plant.noise = PlantNoise::per_episode;
+  s.planner.noise_aware_target = false;
+  EXPECT_LE(run_episode(s).nodes, one_search);
+  EXPECT_LE(plan_mcts(s).nodes, one_search);
+}
+
 TEST(Episode, UnreachableNeutralEndsAtOnceWithTheReason) {
   Scenario s = grasp("pinch");
   s.finger.neutral_rad = Eigen::Vector3d(deg2rad(25), 0, 0);
