@@ -76,9 +76,10 @@ struct PlannerParams {
   // closed-form goal probability) is cheapest, not the noise-free optimum's (FingerProblem::
   // greedy_action; issue 11). The rollouts' target is what the tree's values can see 20 steps ahead:
   // with the noise-free one every pinch at σ 0.05 set the noise-free optimum's pressures, where the
-  // lattice MDP sets others. Off by default: it takes the MuJoCo pinch per action at σ 0.10 from
-  // 1.36 to 0.97 × the MDP's policy, but the wrap at σ 0.05 from 1.04 to 2.8 (pressure dithering;
-  // README, "The rollouts' target under noise").
+  // lattice MDP sets others. Off by default: it brings the pinch to the MDP on Eq. 1 and in MuJoCo,
+  // but a tree built afresh every step (a belief the estimator corrects) then cycles a pressure under
+  // tension, because the tree may not revisit a key and so cannot value the dither the target needs
+  // (README, "The rollouts' target under noise").
   bool noise_aware_target = false;
   int step_cap = 600;            // real steps before the run is cut off
   // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows
