@@ -68,8 +68,8 @@ struct PlannerParams {
   // Charge the planner each step's expected positive work under its belief's noise instead of the
   // noise-free step's (FingerProblem::step_mean; issue 11; only where the belief has σ > 0). At
   // σ = 0.10 it brings the Eq. 1 world's per-action runs within 4 % of the lattice MDP (9–10 %
-  // without); in MuJoCo it is a wash once no offset is followed under per-action noise (README,
-  // "Per-action noise against the lattice MDP").
+  // without); in MuJoCo it was a wash once no offset was followed under per-action noise (measured
+  // before 0.6; README, "Per-action noise against the lattice MDP").
   bool expected_step_costs = true;
   // Under a noisy belief (σ > 0, positive work) the default policy heads for the lattice point whose
   // monotone path plus the expected redraws of a failing goal test ((1 − p)/p of them, p the point's
@@ -77,9 +77,9 @@ struct PlannerParams {
   // greedy_action; issue 11). The rollouts' target is what the tree's values can see 20 steps ahead:
   // with the noise-free one every pinch at σ 0.05 set the noise-free optimum's pressures, where the
   // lattice MDP sets others. Off by default: it brings the pinch to the MDP on Eq. 1 and in MuJoCo,
-  // but a tree built afresh every step (a belief the estimator corrects) then cycles a pressure under
-  // tension, because the tree may not revisit a key and so cannot value the dither the target needs
-  // (README, "The rollouts' target under noise").
+  // but the wrap at σ 0.10 gets worse, and a tree built afresh every step (a belief the estimator
+  // corrects) can cycle a pressure under tension, because the tree may not revisit a key and so
+  // cannot value the dither the target needs (README, "The rollouts' target under noise").
   bool noise_aware_target = false;
   int step_cap = 600;            // real steps before the run is cut off
   // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows
