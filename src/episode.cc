@@ -53,7 +53,7 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
   const std::unique_ptr<Estimator> estimator =
       make_estimator(estimate, s.finger, believed.finger.sigma,
                      s.plant.noise == PlantNoise::per_episode ? s.finger.sigma : 0.0, s.plant.sensor_noise_deg);
-  MctsPlanner mcts(s.planner, /*reuse_tree=*/!estimator->corrects());  // as plan_mcts: kept while the belief stays
+  MctsPlanner mcts(s.planner, *estimator);
   Planner& planner = given ? *given : mcts;
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;

@@ -67,8 +67,8 @@ MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse
     : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe), consistency_(consistency),
       root_particles_(root_particles) {}
 
-MctsPlanner::MctsPlanner(const PlannerParams& p, bool reuse_tree)
-    : MctsPlanner(p.mcts, p.seed, reuse_tree, {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180},
+MctsPlanner::MctsPlanner(const PlannerParams& p, const Estimator& estimator)
+    : MctsPlanner(p.mcts, p.seed, /*reuse_tree=*/!estimator.corrects(), {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180},
                   p.root_particles) {}
 
 void MctsPlanner::outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) {

@@ -80,7 +80,7 @@ PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerPar
       noise == PlantNoise::per_action ? std::make_unique<NominalModel>()
                                       : make_estimator(estimator_settings(pl, noise, belief.finger.sigma, truth.finger.sigma),
                                                        truth.finger, belief.finger.sigma, truth.finger.sigma, sensor_noise_deg);
-  MctsPlanner planner(pl, /*reuse_tree=*/!estimator->corrects());
+  MctsPlanner planner(pl, *estimator);
   const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
   PlanResult r;
   static_cast<RunSummary&>(r) = lr;

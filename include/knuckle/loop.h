@@ -145,8 +145,9 @@ class MctsPlanner final : public Planner {
   // is root-sampled over that many particles (root_sampling.h); 0: certainty equivalence.
   MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe = {},
               ConsistencyRule consistency = {}, int root_particles = 0);
-  // The scenario's planner: its MCTS settings, seed and both rules.
-  MctsPlanner(const PlannerParams& p, bool reuse_tree);
+  // The scenario's planner in a closed loop: its MCTS settings, seed and both rules; the tree is kept
+  // from step to step exactly while `estimator` does not correct the belief (docs/DESIGN.md §6).
+  MctsPlanner(const PlannerParams& p, const Estimator& estimator);
   SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
   void outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) override;
 
