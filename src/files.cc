@@ -45,11 +45,26 @@ std::string list_some(const std::vector<std::string>& names) {
   return s;
 }
 
-// The entries of `dir` (top level) that its marker does not list; all of them if it has none.
+// How the marker names an entry of a folder output, relative to the folder: "name" for a regular
+// file, "sub/" for a folder, and "sub/name" for what is inside one. Anything else (a link, a pipe,
+// a device) has no marker name: knuckle never writes one, so it is always foreign.
+std::string marker_name(const fs::path& rel, const fs::file_status& st) {
+  if (fs::is_regular_file(st)) return rel.generic_string();
+  if (fs::is_directory(st)) return rel.generic_string() + "/";
+  return "";
+}
+
+// The entries of `dir`, at any depth, that its marker does not list (all of them if it has none),
+// as marker names ("x/" for a folder). A folder the marker does not list is reported whole and not
+// entered; a listed name of another type (a folder where the marker lists a file) is foreign.
 std::vector<std::string> foreign_entries(const fs::path& dir, bool& has_marker, std::string& kind) {
   std::set<std::string> listed;
   has_marker = false;
-  std::ifstream marker(dir / kOutputMarker);
+  struct stat mst;
+  const fs::path marker_path = dir / kOutputMarker;
+  std::ifstream marker;
+  if (::lstat(marker_path.c_str(), &mst) == 0 && S_ISREG(mst.st_mode) && mst.st_size <= (1 << 20))
+    marker.open(marker_path);
   if (marker) {
     std::string line;
     std::getline(marker, line);
@@ -63,38 +78,70 @@ std::vector<std::string> foreign_entries(const fs::path& dir, bool& has_marker, 
   }
   std::vector<std::string> foreign;
   std::error_code ec;
-  fs::directory_iterator it(dir, ec);
+  fs::recursive_directory_iterator it(dir, fs::directory_options::none, ec), end;
   if (ec) throw InputError(dir.string(), "", "cannot read the folder (" + ec.message() + "); knuckle replaces only its own output folders");
-  for (const fs::directory_entry& e : it) {
-    std::string name = e.path().filename().string();
-    if ((has_marker && name == kOutputMarker) || listed.count(name)) continue;
-    if (e.is_directory() && !e.is_symlink()) name += "/";
+  for (; it != end; it.increment(ec)) {
+    if (ec) throw InputError(dir.string(), "", "cannot read the folder (" + ec.message() + "); knuckle replaces only its own output folders");
+    const fs::path rel = it->path().lexically_relative(dir);
+    const fs::file_status st = it->symlink_status(ec);
+    std::string name = marker_name(rel, st);
+    if (has_marker && name == kOutputMarker) continue;
+    if (!name.empty() && listed.count(name)) continue;
+    if (name.empty()) name = rel.generic_string() + " (a link or a special file)";
     foreign.push_back(name);
+    if (fs::is_directory(st)) it.disable_recursion_pending();  // reported whole
   }
   std::sort(foreign.begin(), foreign.end());
   return foreign;
+}
+
+// The files read_text_file may read: regular files only, opened without blocking (a FIFO would
+// wait for a writer for ever) and measured before a byte is read.
+int open_regular(const std::string& path, size_t max_bytes, const std::string& what, struct stat& st) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw InputError(path, "", "cannot open the file (" + errno_text() + "); expected " + what);
+  if (::fstat(fd, &st) != 0) {
+    const std::string err = errno_text();
+    ::close(fd);
+    throw InputError(path, "", "cannot read the file (" + err + "); expected " + what);
+  }
+  std::string refusal;
+  if (S_ISDIR(st.st_mode)) refusal = "is a folder; expected " + what;
+  else if (!S_ISREG(st.st_mode)) refusal = "is not a regular file (a pipe, a device or a socket); expected " + what;
+  else if (static_cast<unsigned long long>(st.st_size) > max_bytes)
+    refusal = "is " + human_bytes(static_cast<size_t>(st.st_size)) + ", larger than " + human_bytes(max_bytes) +
+              "; expected " + what + " (at most " + human_bytes(max_bytes) + ")";
+  if (!refusal.empty()) {
+    ::close(fd);
+    throw InputError(path, "", refusal);
+  }
+  return fd;
 }
 
 }  // namespace
 
 std::string read_text_file(const std::string& path, size_t max_bytes, const std::string& what) {
   struct stat st;
-  if (::stat(path.c_str(), &st) != 0)
-    throw InputError(path, "", "cannot open the file (" + errno_text() + "); expected " + what);
-  if (S_ISDIR(st.st_mode)) throw InputError(path, "", "is a folder; expected " + what);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open the file (" + errno_text() + "); expected " + what);
-  // Read at most one byte more than allowed: a device like /dev/zero has no size to check first.
+  const int fd = open_regular(path, max_bytes, what, st);
+  // Read at most one byte more than allowed: a file that grows while it is read is refused too.
   std::string text;
   char buf[1 << 16];
-  while (in && text.size() <= max_bytes) {
-    in.read(buf, sizeof buf);
-    text.append(buf, static_cast<size_t>(in.gcount()));
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const std::string err = errno_text();
+      ::close(fd);
+      throw InputError(path, "", "read failed (" + err + "); expected " + what);
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<size_t>(n));
+    if (text.size() > max_bytes) break;
   }
+  ::close(fd);
   if (text.size() > max_bytes)
     throw InputError(path, "", "larger than " + human_bytes(max_bytes) + "; expected " + what + " (at most " +
                                    human_bytes(max_bytes) + ")");
-  if (in.bad()) throw InputError(path, "", "read failed (" + errno_text() + "); expected " + what);
   return text;
 }
 
@@ -203,7 +250,9 @@ void OutputFolder::commit() {
   std::ostringstream marker;
   marker << "knuckle output: " << kind_ << "\n";
   std::vector<std::string> names;
-  for (const fs::directory_entry& e : fs::directory_iterator(path())) names.push_back(e.path().filename().string());
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(path()))
+    if (const std::string n = marker_name(e.path().lexically_relative(path()), e.symlink_status()); !n.empty())
+      names.push_back(n);
   std::sort(names.begin(), names.end());
   for (const std::string& n : names) marker << n << "\n";
   write(kOutputMarker, marker.str());
@@ -211,6 +260,78 @@ void OutputFolder::commit() {
   check_output_folder(dir_, kind_);  // again: something may have appeared while we worked
   rename_into_place(path(), dir_, /*replace_folder=*/true);
   tmp_.release();
+}
+
+namespace {
+
+// What a path names: its absolute form with the links of its existing part resolved, and the
+// file's identity if it exists.
+struct Named {
+  fs::path canonical;
+  bool exists = false;
+  dev_t dev = 0;
+  ino_t ino = 0;
+};
+
+Named named(const std::string& path) {
+  Named n;
+  std::error_code ec;
+  n.canonical = fs::weakly_canonical(fs::absolute(path), ec);
+  if (ec) n.canonical = fs::absolute(path).lexically_normal();
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0) n.exists = true, n.dev = st.st_dev, n.ino = st.st_ino;
+  return n;
+}
+
+bool same(const Named& a, const Named& b) {
+  if (a.exists && b.exists) return a.dev == b.dev && a.ino == b.ino;
+  return a.canonical == b.canonical;
+}
+
+// Whether `inner` is `outer` or lies somewhere below it.
+bool within(const Named& inner, const Named& outer) {
+  if (same(inner, outer)) return true;
+  const fs::path rel = inner.canonical.lexically_relative(outer.canonical);
+  return !rel.empty() && *rel.begin() != ".." && rel != ".";
+}
+
+}  // namespace
+
+IoPaths& IoPaths::input(const std::string& path, const std::string& what) {
+  if (!path.empty()) uses_.push_back({path, what, false, false});
+  return *this;
+}
+IoPaths& IoPaths::output_file(const std::string& path, const std::string& what) {
+  if (!path.empty()) uses_.push_back({path, what, true, false});
+  return *this;
+}
+IoPaths& IoPaths::output_folder(const std::string& path, const std::string& what) {
+  if (!path.empty()) uses_.push_back({path, what, true, true});
+  return *this;
+}
+
+void IoPaths::check() const {
+  std::vector<Named> n;
+  for (const Use& u : uses_) n.push_back(named(u.path));
+  auto refuse = [&](size_t out, size_t other, const std::string& why) {
+    const Use &o = uses_[out], &x = uses_[other];
+    throw InputError(o.path, o.what,
+                     why + " " + x.what + " (" + x.path + "); expected an output path that is none of the command's inputs "
+                     "and no other output");
+  };
+  for (size_t i = 0; i < uses_.size(); ++i) {
+    if (!uses_[i].output) continue;
+    for (size_t j = 0; j < uses_.size(); ++j) {
+      if (j == i) continue;
+      const Use &o = uses_[i], &x = uses_[j];
+      if (same(n[i], n[j])) {
+        if (x.output && j < i) continue;  // reported once, by the first of the two
+        refuse(i, j, x.output ? "is also the path of" : "would overwrite what it reads:");
+      }
+      if (o.folder && within(n[j], n[i]))
+        refuse(i, j, x.output ? "is a folder that would hold another output," : "is a folder that holds an input,");
+    }
+  }
 }
 
 void write_folder_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files,

@@ -101,6 +101,22 @@ std::vector<double> lerp(const std::vector<double>& a, const std::vector<double>
 
 }  // namespace
 
+void check_render_paths(const Scenario& s, const std::string& run_dir, const RenderOptions& o) {
+  IoPaths io;
+  if (!run_dir.empty()) {
+    io.input(run_dir, "the run folder");
+    for (const char* f : {"trace.csv", "summary.json", "scenario.yaml", kOutputMarker})
+      io.input(run_dir + "/" + f, std::string("the run folder's ") + f);
+  }
+  if (s.source != "<defaults>") io.input(s.source, "the scenario");
+  io.input(s.plant.model_path, "the MJCF model")
+      .output_file(o.mp4, "the MP4 (--out, --video, mp4=)")
+      .output_file(o.gif, "the GIF (--gif, gif=)")
+      .output_file(o.still, "the still (--still)")
+      .output_folder(o.frames_dir, "the frames' folder (--frames)")
+      .check();
+}
+
 RenderOptions render_options(const Scenario& s) {
   RenderOptions o;
   static_cast<RenderSettings&>(o) = s.render;
@@ -112,7 +128,8 @@ int frame_count(int n_steps, const RenderOptions& o) {
 }
 
 RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
-  FrameSink sink(o);
+  FrameSink sink(o);  // checks each output alone (a folder of another kind is refused by name)
+  check_render_paths(e.scenario, e.run_dir, o);
   Renderer renderer(e.scenario.plant.model_path, o.width, o.height, o.view(e.scenario.gripper.enabled));
   const Scenario& s = e.scenario;
   const int n = static_cast<int>(e.steps.size()) - 1;
@@ -174,6 +191,7 @@ void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& p
 
 RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOptions& o) {
   FrameSink sink(o);
+  check_render_paths(s, "", o);
   Renderer renderer(s.plant.model_path, o.width, o.height, o.view(s.gripper.enabled));
   const int nq = renderer.nq();
   auto qpos_of = [&](const std::vector<double>& st) { return std::vector<double>(st.begin() + 1, st.begin() + 1 + nq); };

@@ -40,6 +40,7 @@ std::vector<RecordedStep> parse_recorded_trace(const std::string& text, const st
 
 RecordedEpisode read_run_folder(const std::string& dir) {
   RecordedEpisode e;
+  e.run_dir = dir;
   e.scenario = load_scenario(dir + "/scenario.yaml");
   const std::string path = dir + "/trace.csv";
   e.steps = parse_recorded_trace(read_text_file(path, kMaxTableBytes, "a trace written by 'knuckle episode --dir'"), path,

@@ -82,6 +82,21 @@ CostMode parse_cost_mode(const std::string& text, const std::string& file, const
 namespace {
 
 // Reads typed values out of one YAML document, naming the file and the dotted key on error.
+// The first control character of a text value (tab excepted) as "0x01", or "" if it has none.
+// Refused in every string the scenario holds, as they are in the file's bytes, whether they come
+// from an escape ("\x01" in a double-quoted string), --set or the API.
+std::string control_character(const std::string& v) {
+  for (const char ch : v) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if ((c < 0x20 && c != '\t') || c == 0x7f) {
+      char b[16];
+      std::snprintf(b, sizeof b, "0x%02x", c);
+      return b;
+    }
+  }
+  return "";
+}
+
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
@@ -115,8 +130,18 @@ class Reader {
     }
   }
 
+  // A number or a flag is a plain scalar, as YAML types it: "150" (quoted) and !!str 150 are
+  // strings, and taking them as numbers would hide a mistake in the file.
+  static bool plain(const YAML::Node& n, const char* core_tag) {
+    const std::string& t = n.Tag();
+    return t == "?" || t == std::string("tag:yaml.org,2002:") + core_tag;
+  }
+
   double number(const YAML::Node& n, const std::string& key) const {
     if (!n.IsScalar()) fail(key, "expected a number" + where(n));
+    if (!plain(n, "float") && !plain(n, "int"))
+      fail(key, "expected a number, got the string '" + n.Scalar() + "'" + where(n) +
+                    " (quoted or tagged as a string; write the number bare)");
     try {
       const double v = n.as<double>();
       if (!std::isfinite(v)) fail(key, "expected a finite number, got '" + n.Scalar() + "'" + where(n));
@@ -126,16 +151,33 @@ class Reader {
     }
   }
 
-  long long integer(const YAML::Node& n, const std::string& key) const {
+  // A whole number in [lo, hi] (|lo|, |hi| at most 9e15, where a double still holds every whole number).
+  long long integer(const YAML::Node& n, const std::string& key, long long lo, long long hi, const std::string& range) const {
     const double v = number(n, key);
-    if (v != std::floor(v) || std::fabs(v) > 9e15)
-      fail(key, "expected a whole number, got '" + n.Scalar() + "'" + where(n));
+    if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi))
+      fail(key, "expected a whole number in " + range + ", got " + n.Scalar() + where(n));
     return static_cast<long long>(v);
   }
 
+  // A string as YAML reads it, escapes decoded: control characters are refused here as they are
+  // in the file's bytes ("\x01" in a double-quoted string is one), tab excepted.
   std::string text(const YAML::Node& n, const std::string& key) const {
     if (!n.IsScalar()) fail(key, "expected a string" + where(n));
-    return n.Scalar();
+    const std::string& v = n.Scalar();
+    if (const std::string c = control_character(v); !c.empty())
+      fail(key, "holds the control character " + c + where(n) +
+                    " (an escape in a quoted string?); expected text without control characters");
+    return v;
+  }
+
+  // true/on or false/off, plain (a quoted "true" is a string).
+  bool boolean(const YAML::Node& n, const std::string& key) const {
+    const std::string v = text(n, key);
+    if (plain(n, "bool")) {
+      if (v == "true" || v == "on") return true;
+      if (v == "false" || v == "off") return false;
+    }
+    fail(key, "expected true or false, got '" + v + "'" + where(n));
   }
 
   Eigen::Vector3d vec3(const YAML::Node& n, const std::string& key) const {
@@ -323,11 +365,8 @@ template <class T>
 Key whole(const char* sec, const char* name, Ref<T> ref, long long lo, long long hi) {
   Key k = key_at(sec, name);
   k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) {
-    const long long v = r.integer(n, key);
-    if (v < lo || v > hi)
-      r.fail(key, "expected a whole number in [" + num(static_cast<double>(lo)) + ", " + num(static_cast<double>(hi)) +
-                      "], got " + std::to_string(v));
-    ref(s) = static_cast<T>(v);
+    ref(s) = static_cast<T>(
+        r.integer(n, key, lo, hi, "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]"));
   };
   k.check = [=](const Scenario& s, const std::string& file, const std::string& key) {
     const long long v = static_cast<long long>(ref(const_cast<Scenario&>(s)));
@@ -344,10 +383,7 @@ Key whole(const char* sec, const char* name, Ref<T> ref, long long lo, long long
 Key flag(const char* sec, const char* name, Ref<bool> ref) {
   Key k = key_at(sec, name);
   k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) {
-    const std::string v = r.text(n, key);
-    if (v == "true" || v == "on") ref(s) = true;
-    else if (v == "false" || v == "off") ref(s) = false;
-    else r.fail(key, "expected true or false, got '" + v + "'");
+    ref(s) = r.boolean(n, key);
   };
   k.write = [=](YamlOut& y, const Scenario& s) { y.flag(name, ref(const_cast<Scenario&>(s))); };
   return k;
@@ -356,6 +392,10 @@ Key flag(const char* sec, const char* name, Ref<bool> ref) {
 Key text(const char* sec, const char* name, Ref<std::string> ref) {
   Key k = key_at(sec, name);
   k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) { ref(s) = r.text(n, key); };
+  k.check = [=](const Scenario& s, const std::string& file, const std::string& key) {
+    const std::string c = control_character(ref(const_cast<Scenario&>(s)));
+    need(c.empty(), file, key, "holds the control character " + c + "; expected text without control characters");
+  };
   k.write = [=](YamlOut& y, const Scenario& s) { y.text(name, ref(const_cast<Scenario&>(s))); };
   return k;
 }

@@ -374,7 +374,7 @@ void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& r
   if (o.shards == 1) {
     // From trials.csv as written (rounded), so a merge of shards, which reads it, aggregates the same
     // numbers as the one process.
-    for (const auto& [name, text] : aggregate_sweep(parse_trials(trials, "trials.csv"))) out.write(name, text);
+    for (const auto& [name, text] : aggregate_sweep(parse_trials(trials, out.target() + "/trials.csv"))) out.write(name, text);
     out.write("fig4.csv", fig4_csv(load_scenario(o.models_dir + "/pinch.yaml").finger));
     if (o.world == SweepWorld::mujoco && o.plant_variants)
       for (const auto& [name, text] : plant_variants(o)) out.write(name, text);

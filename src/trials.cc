@@ -68,15 +68,20 @@ std::string trials_csv(const std::vector<TrialResult>& rs) {
   for (const TrialResult& r : rs) {
     char expected[32] = "";  // empty: none
     if (std::isfinite(r.reference.expected_pw)) std::snprintf(expected, sizeof expected, "%.6f", r.reference.expected_pw);
-    std::snprintf(b, sizeof b, "%d,%s,%s,%.1f,%.2f,%d,%llu,%s,%d,%.6f,%.6f,%.6f,%.6f,%s,%s,%s,%d,%s,%.6f,%s\n",
+    const int n = std::snprintf(b, sizeof b, "%d,%s,%s,%.1f,%.2f,%d,%llu,%s,%d,%.6f,%.6f,%.6f,%.6f,%s,%s,%s,%d,%s,%.6f,%s\n",
                   r.trial.index, r.trial.experiment.c_str(), r.trial.grasp.c_str(), r.trial.neutral1_deg, r.trial.sigma,
                   r.trial.trial, static_cast<unsigned long long>(r.trial.seed), r.status.c_str(), r.steps, r.cost_pw,
                   r.cost_eq2, r.planning_s, r.wall_s, r.trial.world.c_str(), r.trial.noise.c_str(),
                   r.trial.gravity.c_str(), r.free_reversals, r.reference.status.c_str(), r.reference.cost_pw, expected);
+    if (n < 0 || static_cast<size_t>(n) >= sizeof b) throw std::logic_error("trials.csv: a row does not fit its buffer");
     text += b;
   }
   return text;
 }
+
+namespace {
+constexpr double kMaxCostNmm = 1e9;
+}  // namespace
 
 std::vector<TrialResult> parse_trials(const std::string& text, const std::string& source) {
   const CsvTable t(text, source);
@@ -99,8 +104,10 @@ std::vector<TrialResult> parse_trials(const std::string& text, const std::string
     if (r.status != "reached" && r.status != "unreachable" && r.status != "cut_off")
       t.fail(i, 7, "expected reached, unreachable or cut_off, got '" + r.status + "'");
     r.steps = static_cast<int>(t.integer(i, 8, 0, 100000000));
-    r.cost_pw = t.number(i, 9);
-    r.cost_eq2 = t.number(i, 10);
+    // Bounds far above any run's cost (a step costs at most a few hundred N·mm), so that a
+    // tampered value is named here rather than overflowing a sum or a printed line later.
+    r.cost_pw = t.number_in(i, 9, 0, kMaxCostNmm, "N·mm");
+    r.cost_eq2 = t.number_in(i, 10, -kMaxCostNmm, kMaxCostNmm, "N·mm");
     r.planning_s = t.number_in(i, 11, 0, 1e9, "s");
     r.wall_s = t.number_in(i, 12, 0, 1e9, "s");
     r.trial.world = t.text(i, 13);
@@ -117,8 +124,8 @@ std::vector<TrialResult> parse_trials(const std::string& text, const std::string
     if (r.reference.status != "none" && r.reference.status != "reached" && r.reference.status != "unreachable" &&
         r.reference.status != "cut_off")
       t.fail(i, 17, "expected none, reached, unreachable or cut_off, got '" + r.reference.status + "'");
-    r.reference.cost_pw = t.number(i, 18);
-    r.reference.expected_pw = t.text(i, 19).empty() ? NAN : t.number(i, 19);
+    r.reference.cost_pw = t.number_in(i, 18, 0, kMaxCostNmm, "N·mm");
+    r.reference.expected_pw = t.text(i, 19).empty() ? NAN : t.number_in(i, 19, 0, kMaxCostNmm, "N·mm");
     v.push_back(r);
   }
   return v;

@@ -108,8 +108,19 @@ TEST(InputLimits, AFileLargerThanItsLimitIsRefusedWithoutReadingItWhole) {
     FAIL() << "read /dev/zero";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "/dev/zero");
-    EXPECT_NE(std::string(e.what()).find("1 MiB"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is not a regular file"), std::string::npos) << e.what();
   }
+  // A sparse file over the limit is refused from its size: nothing of it is read.
+  const std::string sparse = testing::TempDir() + "knuckle_sparse.yaml";
+  std::ofstream(sparse).close();
+  ASSERT_EQ(::truncate(sparse.c_str(), 300 << 20), 0);
+  try {
+    read_text_file(sparse, kMaxScenarioBytes, "a scenario YAML file");
+    FAIL() << "read a 300 MiB file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is 300 MiB, larger than 1 MiB"), std::string::npos) << e.what();
+  }
+  std::remove(sparse.c_str());
   EXPECT_THROW(load_scenario("/dev/zero"), InputError);
   EXPECT_THROW(load_scenario("/tmp"), InputError);
 }
@@ -159,8 +170,8 @@ TEST(ScenarioYaml, HostileNamesRoundTripThroughTheScenarioAndTheSummary) {
   Scenario s = shipped("pinch.yaml");
   const PlanResult r = plan_optimal(s);
   for (const std::string& name : {std::string("a: b"), std::string("#x"), std::string("say \"hi\""), std::string("back\\slash"),
-                                  std::string("tab\there"), std::string("line\nbreak"), std::string("~"), std::string("- x"),
-                                  std::string("[x]"), std::string("ünïcödé"), std::string("\x01\x1f")}) {
+                                  std::string("tab\there"), std::string("~"), std::string("- x"),
+                                  std::string("[x]"), std::string("ünïcödé")}) {
     s.goal.name = name;
     s.plant.model_path = "/tmp/dir #1/it's: here/finger.xml";
     const Scenario back = parse_scenario(to_yaml(s), "/tmp/run/scenario.yaml");
@@ -171,6 +182,16 @@ TEST(ScenarioYaml, HostileNamesRoundTripThroughTheScenarioAndTheSummary) {
     const nlohmann::json j = nlohmann::json::parse(summary_json(s, r));
     EXPECT_EQ(j["goal"], name);
     EXPECT_EQ(j["status"], "reached");
+  }
+  // Control characters are refused in a name as they are in a file's bytes, however they came.
+  for (const std::string& name : {std::string("line\nbreak"), std::string("\x01\x1f")}) {
+    s.goal.name = name;
+    try {
+      validate(s);
+      ADD_FAILURE() << "accepted a name with a control character";
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find("goal.name': holds the control character 0x"), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -294,6 +294,8 @@ Json per_action_rows(const BenchOptions& o) {
 
 int run_bench(const BenchOptions& o) {
   if (!o.json_path.empty()) check_output_file(o.json_path);  // before the minutes of work
+  // Bad input before the work, as bad input (exit 2): every block reads these two.
+  for (const char* g : {"pinch", "wrap"}) load_scenario(o.models_dir + "/" + g + ".yaml");
   std::vector<Variant> variants = {
       {"knuckle", 0.0, CostMode::positive_work, nullptr},
       {"knuckle", 0.10, CostMode::positive_work, nullptr},

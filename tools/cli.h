@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "knuckle/files.h"
 #include "knuckle/planner.h"
 #include "knuckle/scenario.h"
 
@@ -38,8 +39,9 @@ struct CommonFlags {
   std::string plant_noise;            // --plant-noise per_action | per_episode
 
   void add(CLI::App* app, bool planner_flags);
-  // The outputs are checked before any work, so a bad path costs nothing.
-  Scenario load() const;
+  // The outputs are checked before any work, so a bad path costs nothing. `more` adds a command's
+  // own inputs and outputs to the check that none of the outputs is an input or another output.
+  Scenario load(IoPaths more = {}) const;
 };
 
 int exit_code(PlanStatus st);

@@ -71,7 +71,7 @@ void CommonFlags::add(CLI::App* app, bool planner_flags) {
   }
 }
 
-Scenario CommonFlags::load() const {
+Scenario CommonFlags::load(IoPaths more) const {
   if (!out.empty()) check_output_file(out);
   if (!summary_json.empty()) check_output_file(summary_json);
   std::vector<Setting> set;
@@ -89,6 +89,11 @@ Scenario CommonFlags::load() const {
     else if (plant_noise == "per_episode") s.plant.noise = PlantNoise::per_episode;
     else throw ScenarioError("command line", "--plant-noise", "expected 'per_action' or 'per_episode', got '" + plant_noise + "'");
   }
+  more.input(scenario, "the scenario")
+      .input(s.plant.model_path, "the scenario's MJCF model (plant.model)")
+      .output_file(out, "--out")
+      .output_file(summary_json, "--summary-json")
+      .check();
   return s;
 }
 

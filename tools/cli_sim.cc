@@ -62,14 +62,14 @@ struct EpisodeCommand : Command {
   }
   int run() override {
     set_quiet(quiet);
-    Scenario s = f.load();
+    // Every output is checked before simulating.
+    if (!render.mp4.empty()) check_output_file(render.mp4);
+    if (!render.still.empty()) check_output_file(render.still);
+    if (!dir.empty()) check_output_folder(dir, kRunFolderKind);
+    Scenario s = f.load(IoPaths().output_folder(dir, "--dir").output_file(render.mp4, "--video").output_file(render.still, "--still"));
     if (adapt) s.planner.adapt_stiffness = true;
     RenderOptions ro = render_options(s);  // the scenario's render section, with the outputs from the flags
     ro.mp4 = render.mp4, ro.still = render.still;
-    // Every output is checked before simulating.
-    if (!ro.mp4.empty()) check_output_file(ro.mp4);
-    if (!ro.still.empty()) check_output_file(ro.still);
-    if (!dir.empty()) check_output_folder(dir, kRunFolderKind);
     auto print_rendered = [&](const RenderStats& st) {
       if (!ro.mp4.empty()) std::cout << "video            " << ro.mp4 << " (" << st.frames << " frames)\n";
       if (!ro.still.empty()) std::cout << "still            " << ro.still << "\n";
@@ -162,6 +162,12 @@ struct ReplayCommand : Command {
     Scenario s = load_scenario(scenario);
     if (!model.empty()) s.plant.model_path = model;
     if (gravity) s.plant.gravity = *gravity;
+    IoPaths()
+        .input(trace, "the trace")
+        .input(scenario, "--scenario")
+        .input(s.plant.model_path, "the MJCF model")
+        .output_file(out, "--out")
+        .check();
     const std::vector<ControlRow> controls = read_trace_controls(trace, s);
     Plant plant(plant_world(s));
     const ReplayResult r = replay(plant, controls);
@@ -188,7 +194,7 @@ struct SweepCommand : Command {
     app.add_option("--jobs", sw.jobs, "threads (default: the machine's cores); results do not depend on it")
         ->check(CLI::Range(1, kMaxJobs));
     app.add_option("--shard", shard, "run only slice i of N (i/N, 0-based), for array jobs; then --merge");
-    app.add_option("--merge", merge, "join these shard folders into --out and aggregate")->expected(1, -1);
+    app.add_option("--merge", merge, "join these shard folders into the folder --out and aggregate")->expected(1, -1);
     app.add_option("--seed", seed, "base seed; each trial's seed derives from it and the trial's number");
     app.add_option("--table1-trials", sw.table1_trials, "trials per grasp for Table I")->check(CLI::Range(1, 1000));
     app.add_option("--fig7-trials", sw.fig7_trials, "trials per point of Fig. 7")->check(CLI::Range(1, 1000));
@@ -229,11 +235,24 @@ struct SweepCommand : Command {
       if (sw.python.empty())
         throw InputError("command line", "--plot-script", "no python3 to run it; install python3-matplotlib, or --no-plot");
     }
+    if (!merge.empty() && sw.shards > 1)
+      throw InputError("command line", "--shard", "--merge joins shards into one folder; it takes no --shard");
+    if (grasp_test && !merge.empty())
+      throw InputError("command line", "--merge", "the grasp test runs in one process; it takes no --merge");
+    // None of the outputs is an input: the scenarios, the shards being merged, the plot script.
+    IoPaths io;
+    io.input(sw.models_dir, "the models folder (--models)");
+    for (const char* f : {"pinch.yaml", "wrap.yaml", "gripper_pinch.yaml", "gripper_wrap.yaml", "finger.xml", "gripper.xml"})
+      io.input(sw.models_dir + "/" + f, "--models's " + std::string(f));
+    for (const std::string& d : merge) io.input(d, "a shard folder (--merge)").input(d + "/trials.csv", "a shard's trials.csv");
+    io.input(sw.plot_script, "the plot script").output_folder(sw.out_dir, "--out").check();
     if (grasp_test) {
       run_grasp_test(sw);
       std::cout << "Hold rate (" << sw.out_dir << "/grasp_test.md)\n" << std::ifstream(sw.out_dir + "/grasp_test.md").rdbuf();
     } else if (!merge.empty()) {
       merge_sweep(merge, sw);
+      std::cout << "merged " << merge.size() << " shard folder" << (merge.size() == 1 ? "" : "s") << " into the folder "
+                << sw.out_dir << "/\n";
     } else {
       run_sweep(sw);
     }
@@ -271,6 +290,9 @@ struct BenchCommand : Command {
   int run() override {
     set_quiet(quiet);
     if (o.models_dir.empty()) o.models_dir = default_models_dir();
+    IoPaths io;
+    for (const char* f : {"pinch.yaml", "wrap.yaml", "finger.xml"}) io.input(o.models_dir + "/" + f, "--models's " + std::string(f));
+    io.output_file(o.json_path, "--json").check();
     return run_bench(o);
   }
   bool quiet = false;

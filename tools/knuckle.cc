@@ -120,6 +120,17 @@ int main(int argc, char** argv) {
     std::cerr << "knuckle: " << e.what() << "\n" << "run 'knuckle --help' for usage\n";
     return kExitBadInput;
   }
+  // An option given an empty value ("--out ''") would read as not given at all: refused.
+  for (const auto& [sub, cmd] : registered) {
+    if (!*sub) continue;
+    for (const CLI::Option* opt : sub->get_options())
+      for (const std::string& v : opt->results())
+        if (v.empty() && opt->get_expected_min() > 0) {
+          std::cerr << "knuckle: command line: " << opt->get_name() << ": an empty value; expected a value ("
+                    << opt->get_description() << ")\n";
+          return kExitBadInput;
+        }
+  }
   try {
     for (const auto& [sub, cmd] : registered)
       if (*sub) return exit_status(cmd->run());

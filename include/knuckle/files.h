@@ -7,8 +7,12 @@
 //   path is refused (InputError), and nothing is touched.
 // - A folder output (a run folder, a sweep's folder, a folder of frames) replaces only a folder
 //   that knuckle wrote itself and that holds nothing else: knuckle leaves a marker file,
-//   `.knuckle-output`, listing what it wrote. An empty folder may be used too. Anything else
-//   is refused (InputError) and nothing is deleted.
+//   `.knuckle-output`, listing every file and folder it wrote at any depth. An empty folder may be
+//   used too. Anything else, however deep, is refused (InputError) and nothing is deleted.
+// - No output is one of the command's inputs, or another of its outputs, or inside one of its
+//   output folders, and no output folder holds an input (IoPaths, checked before the work).
+// - Inputs are read only from regular files, measured before they are read: a pipe, a device or
+//   a file over the limit is refused at once.
 #pragma once
 
 #include <cstddef>
@@ -24,8 +28,9 @@ namespace knuckle {
 constexpr size_t kMaxScenarioBytes = 1 << 20;      // a scenario is a few kB
 constexpr size_t kMaxTableBytes = 256u << 20;      // trace.csv, trials.csv
 
-// Reads a whole file of at most `max_bytes`; `what` describes it for the messages ("a scenario
-// YAML file"). Throws InputError naming the path: missing, a folder, unreadable, too large.
+// Reads a whole regular file of at most `max_bytes`; `what` describes it for the messages ("a
+// scenario YAML file"). Throws InputError naming the path: missing, a folder, a pipe or a device,
+// unreadable, too large (refused from its size before reading).
 std::string read_text_file(const std::string& path, size_t max_bytes, const std::string& what);
 
 // Refuses (InputError) a file output path that must not be written: empty, ending in '/', an
@@ -65,6 +70,28 @@ class OutputFolder {
  private:
   std::string dir_, kind_;
   TemporaryGuard tmp_;  // registered before the folder exists; removed unless committed
+};
+
+// The paths one command reads and writes, checked together before the work. check() refuses
+// (InputError naming both paths and what each is for): an output that is one of the inputs or
+// another output, an output inside an output folder, and an output folder that is an input or
+// holds one. Paths are compared by what they name, not how they are spelled: links resolved,
+// "./x" equal to "x", a hard link equal to its file. An output inside an input folder is allowed
+// (a still beside the run folder's trace), unless it is one of that folder's input files.
+class IoPaths {
+ public:
+  // `what` says what the path is for, for the messages: "--summary-json", "the scenario".
+  IoPaths& input(const std::string& path, const std::string& what);
+  IoPaths& output_file(const std::string& path, const std::string& what);
+  IoPaths& output_folder(const std::string& path, const std::string& what);
+  void check() const;
+
+ private:
+  struct Use {
+    std::string path, what;
+    bool output, folder;
+  };
+  std::vector<Use> uses_;
 };
 
 // Writes a folder of files (name → text) as a whole, with the rules of OutputFolder.

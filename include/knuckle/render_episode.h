@@ -19,6 +19,10 @@ struct RenderOptions : RenderSettings {
   std::string mp4, gif, frames_dir, still;
 };
 
+// Refuses (InputError) outputs that are inputs of the render (the run folder's files, the
+// scenario, the model) or one another (files.h IoPaths). render_episode and render_grasp call it.
+void check_render_paths(const Scenario& s, const std::string& run_dir, const RenderOptions& o);
+
 // The scenario's `render:` section as options, with no outputs.
 RenderOptions render_options(const Scenario& s);
 

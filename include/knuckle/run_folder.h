@@ -24,6 +24,7 @@ struct RecordedStep {
 struct RecordedEpisode {
   Scenario scenario;
   std::vector<RecordedStep> steps;
+  std::string run_dir;  // the run folder it was read from; empty for one recorded in memory
 };
 
 // Parses a trace.csv's text for scenario `s` (its limits bound the controls); `source` names it
