@@ -74,7 +74,7 @@ target_link_libraries(knuckle_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_
 
 # The readers of user input, fuzzed (tests/fuzz/): each target is a libFuzzer binary in a clang
 # build with -DKNUCKLE_FUZZ=ON (tools/fuzz.sh), and a replay of its seed corpus under ctest here.
-set(KNUCKLE_FUZZ_TARGETS scenario run_folder trials)
+set(KNUCKLE_FUZZ_TARGETS scenario run_folder trials marker paths)
 option(KNUCKLE_FUZZ "Build only the libFuzzer targets (needs clang)" OFF)
 if(KNUCKLE_FUZZ)
   foreach(t ${KNUCKLE_FUZZ_TARGETS})

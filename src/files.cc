@@ -276,8 +276,10 @@ struct Named {
 Named named(const std::string& path) {
   Named n;
   std::error_code ec;
-  n.canonical = fs::weakly_canonical(fs::absolute(path), ec);
-  if (ec) n.canonical = fs::absolute(path).lexically_normal();
+  // "x/" names the folder x: without the slash, or weakly_canonical keeps an empty last part.
+  n.canonical = fs::weakly_canonical(fs::absolute(strip_trailing_slashes(path)), ec);
+  if (ec) n.canonical = fs::absolute(strip_trailing_slashes(path)).lexically_normal();
+  n.canonical = fs::path(strip_trailing_slashes(n.canonical.string()));
   struct stat st;
   if (::stat(path.c_str(), &st) == 0) n.exists = true, n.dev = st.st_dev, n.ino = st.st_ino;
   return n;
@@ -292,7 +294,7 @@ bool same(const Named& a, const Named& b) {
 bool within(const Named& inner, const Named& outer) {
   if (same(inner, outer)) return true;
   const fs::path rel = inner.canonical.lexically_relative(outer.canonical);
-  return !rel.empty() && *rel.begin() != ".." && rel != ".";
+  return !rel.empty() && *rel.begin() != "..";
 }
 
 }  // namespace

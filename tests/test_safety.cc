@@ -234,6 +234,158 @@ TEST_F(Safety, MergeOfAShardWithANonNumberNamesTheFileAndLine) {
   EXPECT_FALSE(fs::exists(dir_ / "m"));
 }
 
+// A user's file nested under a name the marker lists (summary.json replaced by a folder holding
+// notes) survives: the marker is compared over the whole tree, type included.
+TEST_F(Safety, FilesNestedUnderAListedNameAreNeverDeleted) {
+  const fs::path run = run_folder();
+  fs::remove(run / "summary.json");
+  fs::create_directories(run / "summary.json");
+  write_file(run / "summary.json" / "notes.txt", "mine");
+  CliRun r = run_cli({"episode", model("pinch.yaml"), "--dir", run.string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("summary.json/"), std::string::npos) << r.output;
+  EXPECT_EQ(read_file(run / "summary.json" / "notes.txt"), "mine");
+  // A link or a pipe under a listed name is foreign too, and a listed file is still replaced.
+  fs::remove_all(run / "summary.json");
+  fs::create_symlink(dir_ / "elsewhere", run / "summary.json");
+  r = run_cli({"episode", model("pinch.yaml"), "--dir", run.string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("summary.json (a link or a special file)"), std::string::npos) << r.output;
+  fs::remove(run / "summary.json");
+  r = run_cli({"episode", model("pinch.yaml"), "--dir", run.string()});
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::is_regular_file(run / "summary.json"));
+  EXPECT_TRUE(temporaries_in(dir_).empty());
+}
+
+// No output is one of the command's inputs or another output, however it is spelled: the same
+// name, ./name, a link to the folder, a hard link.
+TEST_F(Safety, NoOutputIsAnInputOrAnotherOutput) {
+  const fs::path run = run_folder();
+  const std::string scenario = (dir_ / "S.yaml").string();
+  write_file(scenario, read_file(model("pinch.yaml")));
+  fs::create_directory_symlink(dir_, dir_ / "here");
+  fs::create_hard_link(scenario, dir_ / "H.yaml");
+  const std::string trace = (dir_ / "P.csv").string();
+  ASSERT_EQ(run_cli({"plan", model("pinch.yaml"), "--iters", "20", "--out", trace}).status, 0);
+  const std::string plan_csv = read_file(trace), run_trace = read_file(run / "trace.csv");
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{"plan", scenario, "--summary-json", scenario}, "would overwrite what it reads: the scenario"},
+      {{"plan", scenario, "--summary-json", (dir_ / "here" / "S.yaml").string()}, "would overwrite what it reads"},
+      {{"plan", scenario, "--out", (dir_ / "H.yaml").string()}, "would overwrite what it reads"},
+      {{"plan", scenario, "--out", (dir_ / "s.json").string(), "--summary-json", (dir_ / "." / "s.json").string()},
+       "is also the path of --summary-json"},
+      {{"render", run.string(), "--still", (run / "trace.csv").string()}, "the run folder's trace.csv"},
+      {{"render", run.string(), "--out", (dir_ / "v.mp4").string(), "--still", (dir_ / "v.mp4").string()},
+       "is also the path of the still"},
+      {{"replay", trace, "--scenario", model("pinch.yaml"), "--out", trace}, "would overwrite what it reads: the trace"},
+      {{"episode", (run / "scenario.yaml").string(), "--dir", run.string()}, "is a folder that holds an input"},
+      {{"episode", scenario, "--dir", run.string(), "--video", (run / "v.mp4").string()}, "would hold another output"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run_cli(c.args);
+    EXPECT_EQ(r.status, 2) << c.args[0] << " " << c.args.back() << ": " << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(read_file(scenario), read_file(model("pinch.yaml")));
+  EXPECT_EQ(read_file(trace), plan_csv);
+  EXPECT_EQ(read_file(run / "trace.csv"), run_trace);
+  EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
+  EXPECT_TRUE(temporaries_in(dir_).empty());
+  // Beside the inputs is fine: a still of the run inside its folder.
+  const CliRun still = run_cli({"render", run.string(), "--still", (run / "final.png").string(), "--quiet"});
+  EXPECT_EQ(still.status, 0) << still.output;
+}
+
+// A pipe as an input blocked for ever; /dev/zero and a sparse file were read up to the limit.
+TEST_F(Safety, InputsThatAreNotRegularFilesOrAreTooLargeAreRefusedAtOnce) {
+  const fs::path run = run_folder();
+  fs::remove(run / "trace.csv");
+  ASSERT_EQ(::mkfifo((run / "trace.csv").c_str(), 0600), 0);
+  CliRun r = run_cli({"render", run.string(), "--still", (dir_ / "x.png").string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("trace.csv: is not a regular file"), std::string::npos) << r.output;
+  fs::remove(run / "trace.csv");
+  fs::create_symlink("/dev/zero", run / "trace.csv");
+  r = run_cli({"render", run.string(), "--still", (dir_ / "x.png").string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("is not a regular file"), std::string::npos) << r.output;
+  fs::remove(run / "trace.csv");
+  std::ofstream(run / "trace.csv").close();
+  ASSERT_EQ(::truncate((run / "trace.csv").c_str(), 300 << 20), 0);
+  r = run_cli({"render", run.string(), "--still", (dir_ / "x.png").string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("is 300 MiB, larger than 256 MiB"), std::string::npos) << r.output;
+  fs::create_directories(dir_ / "s0");
+  fs::create_symlink("/dev/zero", dir_ / "s0" / "trials.csv");
+  r = run_cli({"sweep", "--merge", (dir_ / "s0").string(), "--out", (dir_ / "m").string(), "--no-plot"});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("s0/trials.csv: is not a regular file"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+  EXPECT_FALSE(fs::exists(dir_ / "m"));
+}
+
+// The smaller refusals: each exit 2 naming what was wrong.
+TEST_F(Safety, ValuesThatLookRightButAreNotAreRefusedNamingTheKey) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::string pinch = model("pinch.yaml");
+  const std::vector<Case> cases = {
+      {{"plan", pinch, "--set", "goal.name=\"a\\x01b\""}, "goal.name': holds the control character 0x01"},
+      {{"plan", pinch, "--set", "planner.iterations=\"150\""}, "expected a number, got the string '150'"},
+      {{"plan", pinch, "--set", "planner.iterations=!!str 150"}, "expected a number, got the string '150'"},
+      {{"plan", pinch, "--set", "plant.gravity=\"true\""}, "expected true or false"},
+      {{"plan", pinch, "--set", "planner.seed=9000000000000001"}, "expected a whole number in [0, 9000000000000000]"},
+      {{"plan", pinch, "--out", ""}, "--out: an empty value"},
+      {{"bench", "--models", (dir_ / "nonexist").string()}, "nonexist/pinch.yaml"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run_cli(c.args);
+    EXPECT_EQ(r.status, 2) << c.args.back() << ": " << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << r.output;
+  }
+}
+
+// A merge names the shard's file for a cost no run can have, takes no --shard, and says that
+// --out is a folder.
+TEST_F(Safety, AMergeNamesTheShardAndTakesNoShardFlag) {
+  const std::vector<std::string> tiny = {"--models", KNUCKLE_MODELS, "--world", "quasi_static", "--table1-trials", "1",
+                                         "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--quiet", "--no-plot"};
+  auto sweep = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), "sweep");
+    args.insert(args.end(), tiny.begin(), tiny.end());
+    return run_cli(args);
+  };
+  const std::string s0 = (dir_ / "s0").string(), s1 = (dir_ / "s1").string(), m = (dir_ / "m").string();
+  ASSERT_EQ(sweep({"--shard", "0/2", "--out", s0}).status, 0);
+  ASSERT_EQ(sweep({"--shard", "1/2", "--out", s1}).status, 0);
+  CliRun r = sweep({"--merge", s0, s1, "--out", m, "--shard", "0/2"});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--shard: --merge joins shards into one folder"), std::string::npos) << r.output;
+  r = sweep({"--merge", s0, s1, "--out", s0});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("would overwrite what it reads: a shard folder"), std::string::npos) << r.output;
+  r = sweep({"--merge", s0, s1, "--out", m});
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("merged 2 shard folders into the folder " + m + "/"), std::string::npos) << r.output;
+  std::string trials = read_file(dir_ / "s0" / "trials.csv");
+  const size_t row = trials.find('\n') + 1;
+  size_t at = row;
+  for (int k = 0; k < 9; ++k) at = trials.find(',', at) + 1;  // the 10th column: cost_positive_work_nmm
+  trials.replace(at, trials.find(',', at) - at, "1e308");
+  write_file(dir_ / "s0" / "trials.csv", trials);
+  r = sweep({"--merge", s0, s1, "--out", (dir_ / "m2").string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(s0 + "/trials.csv: line 2, column 'cost_positive_work_nmm'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "m2"));
+}
+
 }  // namespace
 
 // Fast start (issue 14): `knuckle` plans without loading MuJoCo, OSMesa or Mesa (the dynamic

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Fuzzes the readers of user input (scenario YAML, a run folder's trace.csv, the trials merger)
-# with libFuzzer under ASan + UBSan, each for SECONDS (default 60), from the seed corpus in
+# Fuzzes the readers of user input (scenario YAML, a run folder's trace.csv, the trials merger),
+# the folder marker that decides what an output may replace, and the check that no output is an
+# input or another output, with libFuzzer under ASan + UBSan, each for SECONDS (default 60), from the seed corpus in
 # tests/fuzz/corpus/. Fails on any finding (a crash input is left in build-fuzz/findings/).
 #   tools/fuzz.sh [SECONDS]
 set -euo pipefail
@@ -12,12 +13,12 @@ KNUCKLE_EXTRA_PACKAGES="clang-14 libclang-rt-14-dev" tools/setup.sh build-fuzz -
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 mkdir -p build-fuzz/findings
 status=0
-for t in scenario run_folder trials; do
+for t in ${KNUCKLE_FUZZ_ONLY:-scenario run_folder trials marker paths}; do
   work="build-fuzz/corpus/$t"          # grows here; the committed seeds stay as they are
   mkdir -p "$work"
   echo "fuzz: $t for ${seconds} s" >&2
   if ! build-fuzz/fuzz_$t "$work" "tests/fuzz/corpus/$t" -max_total_time="$seconds" -max_len=4096 \
-       -timeout=10 -rss_limit_mb=2048 -artifact_prefix="build-fuzz/findings/${t}-" -print_final_stats=1 \
+       -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$(pwd)/build-fuzz/findings/${t}-" -print_final_stats=1 \
        > "build-fuzz/fuzz_$t.log" 2>&1; then
     echo "fuzz: $t FOUND A FAILURE; the input is in build-fuzz/findings/, the log:" >&2
     tail -n 40 "build-fuzz/fuzz_$t.log" >&2
