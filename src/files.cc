@@ -98,6 +98,10 @@ std::vector<std::string> foreign_entries(const fs::path& dir, bool& has_marker, 
 // The files read_text_file may read: regular files only, opened without blocking (a FIFO would
 // wait for a writer for ever) and measured before a byte is read.
 int open_regular(const std::string& path, size_t max_bytes, const std::string& what, struct stat& st) {
+  // Looked at before it is opened (opening some devices does something), and again once open.
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw InputError(path, "", S_ISDIR(st.st_mode) ? "is a folder; expected " + what
+                                                   : "is not a regular file (a pipe, a device or a socket); expected " + what);
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) throw InputError(path, "", "cannot open the file (" + errno_text() + "); expected " + what);
   if (::fstat(fd, &st) != 0) {
@@ -157,8 +161,8 @@ void check_output_file(const std::string& path) {
                        "is not a regular file (a link, a device or a pipe); knuckle replaces only regular files");
   }
   const std::string dir = parent_of(path);
-  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-    throw InputError(path, "", "the folder " + dir + " does not exist");
+  if (::stat(dir.c_str(), &st) != 0) throw InputError(path, "", "the folder " + dir + " does not exist");
+  if (!S_ISDIR(st.st_mode)) throw InputError(path, "", dir + " is a file, not a folder; expected a path in a folder");
   if (::access(dir.c_str(), W_OK) != 0) throw InputError(path, "", "the folder " + dir + " is not writable");
 }
 

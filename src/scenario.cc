@@ -85,14 +85,17 @@ namespace {
 // The first control character of a text value (tab excepted) as "0x01", or "" if it has none.
 // Refused in every string the scenario holds, as they are in the file's bytes, whether they come
 // from an escape ("\x01" in a double-quoted string), --set or the API.
+// C1 controls (U+0080 to U+009F, UTF-8 0xc2 0x80 to 0x9f) too: a terminal may read U+009B as the
+// start of an escape sequence.
 std::string control_character(const std::string& v) {
-  for (const char ch : v) {
-    const unsigned char c = static_cast<unsigned char>(ch);
-    if ((c < 0x20 && c != '\t') || c == 0x7f) {
-      char b[16];
-      std::snprintf(b, sizeof b, "0x%02x", c);
-      return b;
-    }
+  for (size_t i = 0; i < v.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(v[i]);
+    char b[16] = "";
+    if ((c < 0x20 && c != '\t') || c == 0x7f) std::snprintf(b, sizeof b, "0x%02x", c);
+    else if (c == 0xc2 && i + 1 < v.size() && static_cast<unsigned char>(v[i + 1]) >= 0x80 &&
+             static_cast<unsigned char>(v[i + 1]) <= 0x9f)
+      std::snprintf(b, sizeof b, "U+%04X", static_cast<unsigned char>(v[i + 1]));
+    if (b[0]) return b;
   }
   return "";
 }
@@ -459,7 +462,7 @@ const std::vector<Key>& schema() {
     v.push_back(choice("planner", "backup", KREF(Backup, planner.mcts.backup), kBackups));
     v.push_back(whole<int>("planner", "step_cap", KREF(int, planner.step_cap), 1, 100000000));
     v.push_back(number("planner", "cutoff_s", KREF(double, planner.cutoff_s), above(0, "a cut-off", "s")));
-    v.push_back(whole<uint64_t>("planner", "seed", KREF(uint64_t, planner.seed), 0, 9000000000000000ll));
+    v.push_back(whole<uint64_t>("planner", "seed", KREF(uint64_t, planner.seed), 0, kMaxSeed));
     v.push_back(number("planner", "offset_drift_deg", KREF(double, planner.offset_drift_deg), within(0, 90, "a drift", "deg per step")));
     v.push_back(flag("planner", "offset_under_action_noise", KREF(bool, planner.offset_under_action_noise)));
     v.push_back(flag("planner", "adapt_stiffness", KREF(bool, planner.adapt_stiffness)));
@@ -577,6 +580,9 @@ YAML::Node load_one_document(const Reader& r, const std::string& key, const std:
     }
     const size_t n = utf8_length(text, i);
     if (n == 0) r.fail(key, "not UTF-8 text: " + at + " starts no valid UTF-8 character; expected " + expected);
+    if (n == 2 && c == 0xc2 && static_cast<unsigned char>(text[i + 1]) <= 0x9f)
+      r.fail(key, "not a text file: " + at + " is the control character " + control_character(text.substr(i, 2)) +
+                      "; expected " + expected);
     i += n;
   }
   try {

@@ -329,6 +329,19 @@ TEST_F(Safety, InputsThatAreNotRegularFilesOrAreTooLargeAreRefusedAtOnce) {
   EXPECT_FALSE(fs::exists(dir_ / "m"));
 }
 
+// A run folder names its goal, and the default video is renders/<goal>.mp4: a goal of "../x"
+// stays in renders/.
+TEST_F(Safety, TheDefaultVideoNameStaysInRenders) {
+  fs::create_directories(dir_ / "w");
+  const CliRun ep = run_cli({"episode", model("pinch.yaml"), "--set", "goal.name=\"../../escape\"", "--dir",
+                             (dir_ / "w" / "run").string(), "--quiet"});
+  ASSERT_EQ(ep.status, 0) << ep.output;
+  const CliRun r = run_cli({"render", "run", "--width", "64", "--height", "48", "--quiet"}, dir_ / "w");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "w" / "renders" / "_._.._escape.mp4")) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "escape.mp4"));
+}
+
 // The smaller refusals: each exit 2 naming what was wrong.
 TEST_F(Safety, ValuesThatLookRightButAreNotAreRefusedNamingTheKey) {
   struct Case {
@@ -338,6 +351,8 @@ TEST_F(Safety, ValuesThatLookRightButAreNotAreRefusedNamingTheKey) {
   const std::string pinch = model("pinch.yaml");
   const std::vector<Case> cases = {
       {{"plan", pinch, "--set", "goal.name=\"a\\x01b\""}, "goal.name': holds the control character 0x01"},
+      {{"plan", pinch, "--set", "goal.name=\"a\\u009bb\""}, "goal.name': holds the control character U+009B"},
+      {{"plan", pinch, "--seed", "9000000000000001"}, "--seed': expected a whole number in [0, 9000000000000000]"},
       {{"plan", pinch, "--set", "planner.iterations=\"150\""}, "expected a number, got the string '150'"},
       {{"plan", pinch, "--set", "planner.iterations=!!str 150"}, "expected a number, got the string '150'"},
       {{"plan", pinch, "--set", "plant.gravity=\"true\""}, "expected true or false"},
@@ -365,9 +380,12 @@ TEST_F(Safety, AMergeNamesTheShardAndTakesNoShardFlag) {
   const std::string s0 = (dir_ / "s0").string(), s1 = (dir_ / "s1").string(), m = (dir_ / "m").string();
   ASSERT_EQ(sweep({"--shard", "0/2", "--out", s0}).status, 0);
   ASSERT_EQ(sweep({"--shard", "1/2", "--out", s1}).status, 0);
-  CliRun r = sweep({"--merge", s0, s1, "--out", m, "--shard", "0/2"});
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("--shard: --merge joins shards into one folder"), std::string::npos) << r.output;
+  for (const char* shard : {"0/2", "0/1"}) {
+    const CliRun r = sweep({"--merge", s0, s1, "--out", m, "--shard", shard});
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("--shard: --merge joins shards into one folder"), std::string::npos) << r.output;
+  }
+  CliRun r;
   r = sweep({"--merge", s0, s1, "--out", s0});
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("would overwrite what it reads: a shard folder"), std::string::npos) << r.output;

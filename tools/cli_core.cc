@@ -40,8 +40,9 @@ uint64_t parse_seed(const std::string& text, const std::string& flag) {
   char* end = nullptr;
   errno = 0;
   const unsigned long long v = text.empty() || text[0] == '-' || text[0] == '+' ? 0 : std::strtoull(text.c_str(), &end, 10);
-  if (text.empty() || !end || *end != '\0' || errno == ERANGE || v > (1ull << 53))
-    throw ScenarioError("command line", flag, "expected a whole number in [0, 2^53], got '" + text + "'");
+  if (text.empty() || !end || *end != '\0' || errno == ERANGE || v > static_cast<unsigned long long>(kMaxSeed))
+    throw ScenarioError("command line", flag,
+                        "expected a whole number in [0, " + std::to_string(kMaxSeed) + "], got '" + text + "'");
   return v;
 }
 

@@ -1,9 +1,11 @@
 // The commands that simulate or render (MuJoCo, OSMesa): built only into knuckle-sim, which the
 // `knuckle` front executes for them (tools/cli.h).
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "bench.h"
@@ -43,6 +45,17 @@ std::string default_plot_script() {
                                std::string(KNUCKLE_SOURCE_DIR "/tools/plot_sweep.py")})
     if (!exe.empty() && ::access(p.c_str(), R_OK) == 0) return p;
   return "";
+}
+
+// A goal's name as the name of a file in renders/: letters, digits, '-', '_' and '.' kept, any
+// other character '_', never a leading '.' or '-' (a run folder from elsewhere names its goal, and
+// "../x" must not leave renders/).
+std::string file_name_of(const std::string& goal) {
+  std::string f;
+  for (const char c : goal) f += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' ? c : '_';
+  if (f.empty()) return "episode";
+  if (f[0] == '.' || f[0] == '-') f[0] = '_';
+  return f;
 }
 
 struct EpisodeCommand : Command {
@@ -135,7 +148,10 @@ struct RenderCommand : Command {
     if (fps) ro.fps = *fps;
     if (frames_per_step) ro.frames_per_step = *frames_per_step;
     if (ro.mp4.empty() && ro.gif.empty() && ro.frames_dir.empty() && ro.still.empty())
-      ro.mp4 = "renders/" + (e.scenario.goal.name.empty() ? std::string("episode") : e.scenario.goal.name) + ".mp4";
+    {
+      ::mkdir("renders", 0777);  // the default's folder, made if missing (an existing one is used as it is)
+      ro.mp4 = "renders/" + file_name_of(e.scenario.goal.name) + ".mp4";
+    }
     const RenderStats st = render_episode(e, ro);
     std::cout << "rendered " << st.frames << " frames at " << ro.width << "x" << ro.height << " in " << st.render_s
               << " s (" << st.frames / st.render_s << " frames/s)\n";
@@ -235,15 +251,19 @@ struct SweepCommand : Command {
       if (sw.python.empty())
         throw InputError("command line", "--plot-script", "no python3 to run it; install python3-matplotlib, or --no-plot");
     }
-    if (!merge.empty() && sw.shards > 1)
+    if (!merge.empty() && !shard.empty())
       throw InputError("command line", "--shard", "--merge joins shards into one folder; it takes no --shard");
     if (grasp_test && !merge.empty())
       throw InputError("command line", "--merge", "the grasp test runs in one process; it takes no --merge");
     // None of the outputs is an input: the scenarios, the shards being merged, the plot script.
     IoPaths io;
     io.input(sw.models_dir, "the models folder (--models)");
-    for (const char* f : {"pinch.yaml", "wrap.yaml", "gripper_pinch.yaml", "gripper_wrap.yaml", "finger.xml", "gripper.xml"})
-      io.input(sw.models_dir + "/" + f, "--models's " + std::string(f));
+    for (const char* g : {"pinch", "wrap", "gripper_pinch", "gripper_wrap"}) {
+      const std::string f = sw.models_dir + "/" + g + ".yaml";
+      io.input(f, "--models's " + std::string(g) + ".yaml");
+      if ((grasp_test || g[0] != 'g') && ::access(f.c_str(), R_OK) == 0)  // the model each scenario names
+        io.input(load_scenario(f).plant.model_path, "the MJCF model of " + f);
+    }
     for (const std::string& d : merge) io.input(d, "a shard folder (--merge)").input(d + "/trials.csv", "a shard's trials.csv");
     io.input(sw.plot_script, "the plot script").output_folder(sw.out_dir, "--out").check();
     if (grasp_test) {
@@ -291,7 +311,10 @@ struct BenchCommand : Command {
     set_quiet(quiet);
     if (o.models_dir.empty()) o.models_dir = default_models_dir();
     IoPaths io;
-    for (const char* f : {"pinch.yaml", "wrap.yaml", "finger.xml"}) io.input(o.models_dir + "/" + f, "--models's " + std::string(f));
+    for (const char* g : {"pinch", "wrap"}) {
+      const std::string f = o.models_dir + "/" + g + ".yaml";
+      io.input(f, "--models's " + std::string(g) + ".yaml").input(load_scenario(f).plant.model_path, "the MJCF model of " + f);
+    }
     io.output_file(o.json_path, "--json").check();
     return run_bench(o);
   }

@@ -15,6 +15,10 @@
 
 namespace knuckle {
 
+// The largest seed a scenario or --seed takes: every whole number up to it is exact in a double,
+// as YAML reads numbers.
+constexpr long long kMaxSeed = 9000000000000000ll;
+
 // Bad input in a scenario (or a flag that overrides one): which file, which key, what was
 // expected. An InputError, so the CLI exits with 2.
 class ScenarioError : public InputError {
@@ -120,7 +124,7 @@ struct PlannerParams {
   // gripper. With a noisy sensor the surprise includes the reading's noise. 0 turns it off.
   double undo_surprise_deg = 0.1;
   double cutoff_s = 100.0;       // the paper's overall cut-off, wall seconds
-  uint64_t seed = 1;
+  uint64_t seed = 1;             // in [0, kMaxSeed]
 };
 
 // How the MuJoCo ground truth draws the knuckles' stiffness error (docs/DESIGN.md §1, issue 3).
