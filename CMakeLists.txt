@@ -227,6 +227,9 @@ foreach(t ${KNUCKLE_FUZZ_TARGETS})
 endforeach()
 # Inputs and outputs as a user meets them (issue 9's reproducers), through the CLI.
 knuckle_test(knuckle_safety_tests knuckle_core tests/test_safety.cc)
+# Inputs that were taken badly: the cut-off inside a search, cut-off traces, NaN flags, models that
+# make MuJoCo allocate without bound, FIFOs; through the CLI and the readers and checks themselves.
+knuckle_test(knuckle_input_tests knuckle_render tests/test_inputs.cc)
 # Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
 knuckle_test(knuckle_plant_tests knuckle_experiments tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.

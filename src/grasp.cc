@@ -132,14 +132,17 @@ struct FingerRun {
 
 GraspResult run_grasp(const Scenario& s) {
   const auto t0 = std::chrono::steady_clock::now();
+  // One cut-off for the whole run: the pose plan, the closed loop and each finger's searches.
+  const Deadline deadline = Deadline::after(s.planner.cutoff_s, t0);
   GraspResult r;
   r.control = s.gripper.control;
   // The pose plan: one finger, the quasi-static model, no noise.
   Belief noise_free = nominal_belief(s);
   noise_free.finger.sigma = 0;
-  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner);
+  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner, PlantNoise::per_action, 0, t0);
   r.plan_status = plan.status;
   r.reason = plan.reason;
+  r.cut_off = plan.status == PlanStatus::cut_off && deadline.passed();
   if (plan.status == PlanStatus::reached) {
     // And the squeeze it needs to hold, from the contact model: a grasp that cannot hold is said
     // before anything executes.
@@ -151,7 +154,7 @@ GraspResult run_grasp(const Scenario& s) {
     }
   }
   // The closed loop needs the pose plan's end for its hold plan: without one it does not start.
-  const bool refused = r.plan_status == PlanStatus::unreachable ||
+  const bool refused = r.cut_off || r.plan_status == PlanStatus::unreachable ||
                        (s.gripper.control == "closed_loop" && r.plan_status != PlanStatus::reached);
 
   Plant gripper(plant_world(s));
@@ -220,7 +223,11 @@ GraspResult run_grasp(const Scenario& s) {
   const double squeeze_n = r.hold_plan.t_hold_n - r.hold_plan.t_pose_n;  // the model's, without touch
   const int cap = closed ? s.planner.step_cap : static_cast<int>(open_loop.size());
   const int approach_budget = 2 * static_cast<int>(open_loop.size());
-  for (int step = 0; step < cap; ++step) {
+  for (int step = 0; step < cap && !r.cut_off; ++step) {
+    if (deadline.passed()) {
+      r.cut_off = true;
+      break;
+    }
     std::array<int, 2> act{-1, -1};
     // Touch on the links the hold plan grasps with (another link's contact, say a proximal link
     // grazing an off-centre can, is no grasp: the approach goes on).
@@ -275,7 +282,11 @@ GraspResult run_grasp(const Scenario& s) {
       const FingerParams& pf = use_corrected ? believed.finger : noise_free.finger;
       const FingerState root = planner_root(prob, *f.estimator, f.at.p, f.at.t, f.reading - s.finger.neutral_rad,
                                             noise_free.finger.neutral_rad, pf.neutral_rad);
-      const SearchStats st = f.planner->choose(prob, root, step);
+      const SearchStats st = f.planner->choose(prob, root, step, deadline);
+      if (st.cut_off) {  // nothing of this step executes: its choice depends on the machine
+        r.cut_off = true;
+        break;
+      }
       if (st.action < 0) {
         f.phase = FingerRun::squeeze;
         --k;  // decide its squeeze now
@@ -284,7 +295,7 @@ GraspResult run_grasp(const Scenario& s) {
       f.reversals_in_a_row = is_reversal(f.last_action, st.action) ? f.reversals_in_a_row + 1 : 0;
       act[k] = st.action;
     }
-    if (act[0] < 0 && act[1] < 0) break;
+    if (r.cut_off || (act[0] < 0 && act[1] < 0)) break;
     std::vector<Eigen::Vector3d> p(2);
     std::vector<double> t(2);
     std::array<Eigen::Vector3d, 2> before{fr[0].truth, fr[1].truth}, p_before{fr[0].p_psi, fr[1].p_psi};
@@ -321,6 +332,11 @@ GraspResult run_grasp(const Scenario& s) {
     const ContactEquilibrium e = contact_equilibrium(s.finger, ideal_stiffness(s.finger, fr[k].p_psi), fr[k].t_n,
                                                      FingerGeometry{}, object_for_finger(s.gripper, k));
     r.plan_error_rad[k] = fr[k].truth - e.theta_rad;
+  }
+  // A run the cut-off ended ends there: no lift, nothing held.
+  if (r.cut_off) {
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
   }
   // The lift: the palm rises by lift_mm; held if the object rose with it (slip below the limit).
   const double palm0 = gripper.palm_z(), obj0 = gripper.object_pos()[2];
@@ -387,6 +403,10 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
   std::snprintf(b, sizeof b, "lift             palm +%.1f mm, object +%.1f mm, slip %.1f mm (limit %.1f)\n",
                 r.palm_rise_m * 1e3, r.object_rise_m * 1e3, r.slip_m * 1e3, s.gripper.max_slip_mm);
   o << b;
+  if (r.cut_off) {
+    o << "verdict          cut off: " << cutoff_reason(s.planner.cutoff_s) << "\n";
+    return o.str();
+  }
   o << "verdict          " << (r.held ? "held" : "dropped") << (r.object_lost ? " (the object fell off the table)" : "")
     << (r.fingers_ever_touch ? " (the fingers touched each other)" : "")
     << "\n";
@@ -401,7 +421,7 @@ std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
   const Json j = {
       {"goal", s.goal.name}, {"object", s.gripper.object}, {"object_radius_mm", s.gripper.object_radius_mm},
       {"sigma", s.finger.sigma}, {"seed", s.planner.seed}, {"plan_status", to_string(r.plan_status)},
-      {"steps", r.steps()}, {"held", r.held}, {"palm_rise_mm", r.palm_rise_m * 1e3},
+      {"steps", r.steps()}, {"held", r.held}, {"cut_off", r.cut_off}, {"palm_rise_mm", r.palm_rise_m * 1e3},
       {"object_rise_mm", r.object_rise_m * 1e3}, {"slip_mm", r.slip_m * 1e3}, {"fingers_touched", r.fingers_ever_touch}, {"object_lost", r.object_lost},
       {"first_contact_step", first}, {"contact_error_deg", {ce[0], ce[1], ce[2]}},
       {"max_contact_error_deg", {me[0], me[1], me[2]}}, {"wall_s", r.wall_s}, {"control", r.control},

@@ -178,7 +178,7 @@ int LatticeMdp::action(const std::array<int, 3>& p, int t) const {
   return i < 0 ? -1 : policy_[static_cast<size_t>(i)];
 }
 
-SearchStats LatticeMdpPolicy::choose(const FingerProblem&, const FingerState& root, int) {
+SearchStats LatticeMdpPolicy::choose(const FingerProblem&, const FingerState& root, int, const Deadline&) {
   SearchStats st;
   st.action = mdp_.action(root.p, root.t);
   return st;

@@ -75,7 +75,7 @@ void MctsPlanner::outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vec
   surprise_rad_ = (seen_rad - predicted_rad).cwiseAbs().maxCoeff();
 }
 
-SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step) {
+SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) {
   const uint64_t key = prob.key(root);
   if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true;
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
@@ -118,24 +118,24 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     Mcts<ParticleProblem> mcts(particles, settings,
                                Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
     mcts.set_closed(closed);
-    st = mcts.search(root);
+    st = mcts.search(root, deadline);
   } else if (!reuse_) {
     Mcts<FingerProblem> mcts(prob, settings, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
     mcts.set_closed(closed);
-    st = mcts.search(root);
+    st = mcts.search(root, deadline);
   } else {
     if (!tree_ || tree_problem_ != &prob) {
       tree_ = std::make_unique<Mcts<FingerProblem>>(prob, settings, Rng::derive(seed_, streams::kPlanner));
       tree_problem_ = &prob;
     }
     tree_->set_closed(closed);
-    st = tree_->search(root);
+    st = tree_->search(root, deadline);
   }
   last_action_ = st.action;
   return st;
 }
 
-SearchStats ReplayPlanner::choose(const FingerProblem&, const FingerState&, int step) {
+SearchStats ReplayPlanner::choose(const FingerProblem&, const FingerState&, int step, const Deadline&) {
   SearchStats st;
   st.action = step < static_cast<int>(actions_.size()) ? actions_[static_cast<size_t>(step)] : -1;
   return st;
@@ -197,9 +197,15 @@ TraceRow execute_action(World& world, const FingerProblem& nominal, const Finger
   return row;
 }
 
+std::string cutoff_reason(double cutoff_s) {
+  char b[96];
+  std::snprintf(b, sizeof b, "the overall cut-off of %g s (planner.cutoff_s) was reached", cutoff_s);
+  return b;
+}
+
 LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estimator, Planner& planner, const Stop& stop,
                     const Recorder& record) {
-  using clock = std::chrono::steady_clock;
+  const Deadline deadline = stop.deadline();
   LoopResult r;
   // The nominal problem judges the goal and gives the control values; the planner plans on the
   // belief the estimator corrects.
@@ -236,9 +242,9 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
       r.reason = "the step cap of " + std::to_string(stop.step_cap) + " steps was reached";
       break;
     }
-    if (std::chrono::duration<double>(clock::now() - stop.started).count() >= stop.cutoff_s) {
+    if (deadline.passed()) {
       r.status = PlanStatus::cut_off;
-      r.reason = "the overall cut-off of " + std::to_string(stop.cutoff_s) + " s was reached";
+      r.reason = cutoff_reason(stop.cutoff_s);
       break;
     }
     // Plan on the corrected belief; if the correction leaves it no goal on the lattice, plan on
@@ -266,11 +272,16 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     const FingerState root = planner_root(prob, estimator, ls.controls.p_idx, ls.controls.t_idx,
                                           ls.seen.theta_rad - calibrated.neutral_rad,
                                           nominal_belief.finger.neutral_rad, prob_f.neutral_rad);
-    const SearchStats st = planner.choose(prob, root, step);
+    const SearchStats st = planner.choose(prob, root, step, deadline);
     r.planning_s += st.seconds;
     r.iterations += st.iterations;
     r.nodes = std::max(r.nodes, st.nodes);
     r.max_depth = std::max(r.max_depth, st.max_depth);
+    if (st.cut_off) {  // a choice of a search the cut-off ended depends on the machine: not acted on
+      r.status = PlanStatus::cut_off;
+      r.reason = cutoff_reason(stop.cutoff_s);
+      break;
+    }
     if (st.action < 0) {
       r.status = PlanStatus::cut_off;
       r.reason = "no action is available";

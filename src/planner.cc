@@ -64,10 +64,11 @@ PlanResult plan_mcts(const Scenario& s) {
 }
 
 PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& pl, PlantNoise noise,
-                     double sensor_noise_deg) {
+                     double sensor_noise_deg, std::chrono::steady_clock::time_point started) {
   Stop stop;
   stop.step_cap = pl.step_cap;
   stop.cutoff_s = pl.cutoff_s;
+  stop.started = started;
   // The quasi-static world draws the stiffness noise of `truth` (Eq. 1 is the world here). Per
   // action the planner's belief never changes, so one tree serves the whole run. Per episode the
   // error is a bias: the estimator the planner settings pick follows it (as in an episode), and

@@ -469,7 +469,7 @@ TEST(Probe, ItEndsForTheRunAtTheFirstSearchedStep) {
   MctsPlanner planner(grasp("pinch").planner.mcts, 1, /*reuse_tree=*/false, {0.02, 10.0}, {0.1 * M_PI / 180});
   FingerState root = prob.start();
   for (int step = 0; step < 3; ++step) {
-    const SearchStats st = planner.choose(prob, root, step);
+    const SearchStats st = planner.choose(prob, root, step, {});
     EXPECT_TRUE(st.probe) << step;
     EXPECT_EQ(st.action, T_up) << step;
     EXPECT_EQ(st.iterations, 0) << step;
@@ -477,15 +477,15 @@ TEST(Probe, ItEndsForTheRunAtTheFirstSearchedStep) {
   }
   FingerState pressed = root;
   pressed.p[2] = 1;
-  EXPECT_FALSE(planner.choose(prob, pressed, 3).probe);  // a pressurised root: the search
-  const SearchStats back = planner.choose(prob, root, 4);  // P = 0 again, T = 3 N, sd 0.1
+  EXPECT_FALSE(planner.choose(prob, pressed, 3, {}).probe);  // a pressurised root: the search
+  const SearchStats back = planner.choose(prob, root, 4, {});  // P = 0 again, T = 3 N, sd 0.1
   EXPECT_FALSE(back.probe);
   EXPECT_GT(back.iterations, 0);
   // A new run (step 0) probes again; a sure belief never does.
-  EXPECT_TRUE(planner.choose(prob, prob.start(), 0).probe);
+  EXPECT_TRUE(planner.choose(prob, prob.start(), 0, {}).probe);
   b.stiffness_sd.setZero();
   const FingerProblem sure(b);
-  EXPECT_FALSE(planner.choose(sure, sure.start(), 0).probe);
+  EXPECT_FALSE(planner.choose(sure, sure.start(), 0, {}).probe);
 }
 
 // Holding the course acts only under a belief without transition noise: a belief that assumes
@@ -537,7 +537,7 @@ class FixedOffset final : public Estimator {
 };
 class RootSpy final : public Planner {
  public:
-  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override {
+  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline&) override {
     seen.push_back(prob.angles_rad(root));
     deflection.push_back(root.dtheta);
     SearchStats st;

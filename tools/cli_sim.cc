@@ -90,7 +90,7 @@ struct EpisodeCommand : Command {
         std::cout << "run folder       " << dir << "\n";
       }
       if (draw) print_rendered(render_grasp(s, g, ro));
-      return g.plan_status == PlanStatus::unreachable ? kExitUnreachable : kExitOk;
+      return g.cut_off ? kExitCutOff : g.plan_status == PlanStatus::unreachable ? kExitUnreachable : kExitOk;
     }
     const EpisodeResult r = run_episode(s);
     std::cout << episode_summary_text(s, r);

@@ -58,6 +58,9 @@ struct GraspRow {
 struct GraspResult {
   PlanStatus plan_status = PlanStatus::cut_off;
   std::string reason;
+  // The overall cut-off (planner.cutoff_s, from the start of the run) ended it: in the pose plan or
+  // the closed loop, before the lift (`reason` stays the pose plan's).
+  bool cut_off = false;
   std::vector<GraspRow> rows;  // row 0: the settled start
   std::array<int, 6> first_contact_step{-1, -1, -1, -1, -1, -1};
   double palm_rise_m = 0, object_rise_m = 0, slip_m = 0;

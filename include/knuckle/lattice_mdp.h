@@ -111,7 +111,7 @@ class LatticeMdp {
 class LatticeMdpPolicy final : public Planner {
  public:
   explicit LatticeMdpPolicy(const LatticeMdp& mdp) : mdp_(mdp) {}
-  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
+  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) override;
 
  private:
   const LatticeMdp& mdp_;

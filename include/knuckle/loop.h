@@ -111,8 +111,9 @@ class Planner {
  public:
   virtual ~Planner() = default;
   // `prob` is the belief at this step, `root` the observed state in its frame; `step` counts from 0.
-  // SearchStats::action is −1 if there is none.
-  virtual SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) = 0;
+  // SearchStats::action is −1 if there is none. A search stops at `deadline` (the run's cut-off)
+  // and says so (SearchStats::cut_off); a planner that does not search may ignore it.
+  virtual SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) = 0;
   // After the chosen step was executed: the angles the belief's Eq. 1 predicted for it and those the
   // world showed (rad). run_loop tells every planner; the default ignores it.
   virtual void outcome(const Eigen::Vector3d& /*predicted_rad*/, const Eigen::Vector3d& /*seen_rad*/) {}
@@ -148,7 +149,7 @@ class MctsPlanner final : public Planner {
   // The scenario's planner in a closed loop: its MCTS settings, seed and both rules; the tree is kept
   // from step to step exactly while `estimator` does not correct the belief (docs/DESIGN.md §6).
   MctsPlanner(const PlannerParams& p, const Estimator& estimator);
-  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
+  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) override;
   void outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) override;
 
  private:
@@ -170,18 +171,24 @@ class MctsPlanner final : public Planner {
 class ReplayPlanner final : public Planner {
  public:
   explicit ReplayPlanner(std::vector<int> actions) : actions_(std::move(actions)) {}
-  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step) override;
+  SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) override;
 
  private:
   std::vector<int> actions_;
 };
 
+// When a run ends short of its goal. The cut-off is a deadline: checked between steps and by the
+// planner's search itself (Deadline), so a long search ends there too; a run it ends is cut off, and
+// a run it does not end is what it would be on any machine.
 struct Stop {
   int step_cap = 600;
   double cutoff_s = 100;  // wall seconds since `started`
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   bool at_goal = true;    // false: run until the planner has no action (an open-loop plan)
+  Deadline deadline() const { return Deadline::after(cutoff_s, started); }
 };
+// The reason a run the cut-off ended gives.
+std::string cutoff_reason(double cutoff_s);
 
 struct LoopResult : RunSummary {
   std::vector<TraceRow> steps;  // row 0 is the start

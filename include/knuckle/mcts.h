@@ -65,6 +65,37 @@ concept MctsProblem = requires(const P& p, const typename P::State& s, int a, Rn
   { p.terminal_penalty(s) } -> std::convertible_to<double>;
 };
 
+// When a search must end whatever its budget: a point on the steady clock, or none (the default).
+// A termination condition passed by value, as OMPL's PlannerTerminationCondition is: the search
+// reads the clock before every iteration (tens of nanoseconds beside an iteration's rollout), so it
+// ends within one iteration of the deadline. A search the deadline ended is cut off
+// (SearchStats::cut_off): what it chose depends on the machine's speed, so a caller whose results
+// must not (the same seed, the same plan) ends its run there instead of acting on it.
+class Deadline {
+ public:
+  using Clock = std::chrono::steady_clock;
+  Deadline() = default;
+  static Deadline at(Clock::time_point t) {
+    Deadline d;
+    d.at_ = t;
+    return d;
+  }
+  // `seconds` after `from`; none if that is beyond what the clock can hold (or not a number).
+  static Deadline after(double seconds, Clock::time_point from = Clock::now()) {
+    constexpr double kForever_s = 1e9;  // some 30 years: no run waits for it
+    if (!(seconds < kForever_s)) return {};
+    return at(from + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::max(seconds, -kForever_s))));
+  }
+  bool none() const { return at_ == Clock::time_point::max(); }
+  bool passed() const { return !none() && Clock::now() >= at_; }
+  Clock::time_point time() const { return at_; }
+  // The earlier of two deadlines.
+  Deadline min(const Deadline& o) const { return o.at_ < at_ ? o : *this; }
+
+ private:
+  Clock::time_point at_ = Clock::time_point::max();
+};
+
 struct SearchStats {
   int action = -1;       // best action at the root, −1 if none is available
   int iterations = 0;
@@ -73,6 +104,7 @@ struct SearchStats {
   double seconds = 0;
   double root_value = 0; // estimated cost to go from the root
   bool probe = false;    // chosen by the loop's probe rule (loop.h MctsPlanner), no search ran
+  bool cut_off = false;  // the deadline ended the search before its budget: act on no choice of it
 };
 
 template <MctsProblem P>
@@ -104,8 +136,9 @@ class Mcts {
   Mcts(const P& problem, MctsSettings settings, uint64_t seed)
       : problem_(problem), settings_(settings), rng_(seed), crn_seed_(Rng::derive(seed, streams::kRolloutCommonNumbers)) {}
 
-  // Runs one budget from `root` and returns the action to take.
-  SearchStats search(const State& root) {
+  // Runs one budget from `root` and returns the action to take, unless `deadline` passes first
+  // (then SearchStats::cut_off).
+  SearchStats search(const State& root, const Deadline& deadline = {}) {
     const auto t0 = std::chrono::steady_clock::now();
     if (nodes_.size() >= settings_.max_nodes) clear();
     const int root_id = node_for(problem_.key(root));
@@ -116,6 +149,10 @@ class Mcts {
           seconds_since(t0) >= settings_.time_budget_s)
         break;
       if (settings_.iterations == 0 && settings_.time_budget_s <= 0) break;
+      if (deadline.passed()) {
+        st.cut_off = true;
+        break;
+      }
       if constexpr (kRootSampled) problem_.begin_iteration(st.iterations);
       st.max_depth = std::max(st.max_depth, iterate(root_id, root));
       ++st.iterations;

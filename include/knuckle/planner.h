@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -73,7 +74,10 @@ std::string unreachable_reason(const FingerProblem& prob);
 // planner.adapt_stiffness, the offset filter with posterior_under_episode_noise false), as an episode does.
 PlanResult plan_mcts(const Scenario& s);
 // sensor_noise_deg: the world is read through a noisy sensor (NoisySensorWorld, streams::kSensor).
+// planner.cutoff_s counts from `started`: a caller whose run the plan is part of (the gripper) gives
+// its own start, so that one cut-off bounds the whole run.
 PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& planner,
-                     PlantNoise noise = PlantNoise::per_action, double sensor_noise_deg = 0);
+                     PlantNoise noise = PlantNoise::per_action, double sensor_noise_deg = 0,
+                     std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now());
 
 }  // namespace knuckle

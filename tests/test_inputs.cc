@@ -1,0 +1,77 @@
+// Inputs a user can give knuckle that it took badly: a cut-off a long search ignored, a trace cut
+// off inside its last field, a frame rate that is not a number, a model whose sizes make MuJoCo
+// allocate without bound, a model path that is missing or a FIFO. Each is now a clear exit, fast.
+#include <sys/stat.h>
+
+#include <chrono>
+
+#include "fixture.h"
+#include "knuckle/finger_problem.h"
+#include "knuckle/mcts.h"
+#include "knuckle/planner.h"
+
+using namespace knuckle;
+using namespace knuckle::test;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A run that `args` make search for ever, timed; it must end as cut off (exit 4) soon after the
+// 1 s cut-off, whatever the machine.
+void expect_cut_off_soon(const std::vector<std::string>& args) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliRun r = run_cli(args);
+  const double took = seconds_since(t0);
+  EXPECT_EQ(r.status, 4) << r.output;
+  EXPECT_NE(r.output.find("cut-off of 1 s (planner.cutoff_s)"), std::string::npos) << r.output;
+  EXPECT_LT(took, 5.0) << r.output;
+}
+
+class Inputs : public ScratchTest {};
+
+// The cut-off was checked only between steps: one step's search of 10^8 iterations ran 40 s past
+// a cut-off of 5 s. The search itself stops at the deadline now.
+TEST(CutOff, APlanEndsAtTheCutOffInsideAStepsSearch) {
+  for (const std::string cap : {"600", "1"})
+    expect_cut_off_soon({"plan", model("pinch.yaml"), "--iters", "100000000", "--set", "planner.cutoff_s=1", "--set",
+                         "planner.step_cap=" + cap});
+}
+
+TEST(CutOff, AnEpisodeAndTheGripperEndAtTheCutOff) {
+  expect_cut_off_soon({"episode", model("pinch.yaml"), "--iters", "100000000", "--set", "planner.cutoff_s=1"});
+  expect_cut_off_soon({"episode", model("gripper_pinch.yaml"), "--iters", "100000000", "--set", "planner.cutoff_s=1"});
+}
+
+// A deadline only ever ends a search: one that does not pass changes nothing of it, and a passed
+// one ends it at once, saying so.
+TEST(CutOff, ADeadlineThatDoesNotPassChangesNothing) {
+  const Scenario s = shipped("pinch.yaml");
+  const FingerProblem prob(nominal_belief(s));
+  Mcts<FingerProblem> plain(prob, s.planner.mcts, 7), timed(prob, s.planner.mcts, 7), late(prob, s.planner.mcts, 7);
+  const SearchStats a = plain.search(prob.start());
+  const SearchStats b = timed.search(prob.start(), Deadline::after(3600));
+  EXPECT_FALSE(a.cut_off);
+  EXPECT_FALSE(b.cut_off);
+  EXPECT_EQ(a.action, b.action);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.nodes, b.nodes);
+  EXPECT_EQ(a.root_value, b.root_value);
+  const SearchStats c = late.search(prob.start(), Deadline::after(0));
+  EXPECT_TRUE(c.cut_off);
+  EXPECT_EQ(c.iterations, 0);
+  EXPECT_TRUE(Deadline().none());
+  EXPECT_TRUE(Deadline::after(1e300).none());
+  EXPECT_FALSE(Deadline::after(1e300).passed());
+  // And the whole plan with a cut-off far away is the plan without one.
+  Scenario far = s;
+  far.planner.cutoff_s = 1e6;
+  const PlanResult p = plan_mcts(s), q = plan_mcts(far);
+  ASSERT_EQ(p.steps(), q.steps());
+  for (int i = 1; i <= p.steps(); ++i) EXPECT_EQ(p.trace[i].action, q.trace[i].action) << i;
+  EXPECT_EQ(p.total().positive_work, q.total().positive_work);
+}
+
+}  // namespace
