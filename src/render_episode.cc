@@ -42,13 +42,7 @@ namespace {
 class FrameSink {
  public:
   explicit FrameSink(const RenderOptions& o) : o_(o) {
-    if (o.fps <= 0 || o.fps > kMaxFps) {
-      char b[96];
-      std::snprintf(b, sizeof b, "frame rate %g is outside (0, %g] fps", o.fps, kMaxFps);
-      throw RenderError(b);
-    }
-    if (o.frames_per_step < 1 || o.frames_per_step > kMaxFramesPerStep)
-      throw RenderError("frames per step must be in [1, " + std::to_string(kMaxFramesPerStep) + "]");
+    check_render_settings(o);
     for (const std::string* p : {&o.mp4, &o.gif, &o.still})
       if (!p->empty()) check_output_file(*p);
     // A folder of frames replaces only an earlier folder of frames (files.h).
@@ -100,6 +94,28 @@ std::vector<double> lerp(const std::vector<double>& a, const std::vector<double>
 }
 
 }  // namespace
+
+void check_render_settings(const RenderSettings& o) {
+  // Written so that NaN fails them: a comparison with NaN is false.
+  auto whole = [](int v, int lo, int hi, const char* option, const char* unit) {
+    if (v >= lo && v <= hi) return;
+    throw RenderError("render", option,
+                      "expected a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]" + unit +
+                          ", got " + std::to_string(v));
+  };
+  whole(o.width, kMinPixels, kMaxPixels, "width (--width, render.width)", " pixels");
+  whole(o.height, kMinPixels, kMaxPixels, "height (--height, render.height)", " pixels");
+  whole(o.frames_per_step, 1, kMaxFramesPerStep, "frames_per_step (--frames-per-step, render.frames_per_step)", "");
+  char b[128];
+  if (!(o.fps > 0 && o.fps <= kMaxFps)) {
+    std::snprintf(b, sizeof b, "expected a frame rate in (0, %g] frames per second, got %g", kMaxFps, o.fps);
+    throw RenderError("render", "fps (--fps, render.fps)", b);
+  }
+  if (!(o.hold_end_s >= 0 && o.hold_end_s <= kMaxHoldEndS)) {
+    std::snprintf(b, sizeof b, "expected a time in [0, %g] s, got %g", kMaxHoldEndS, o.hold_end_s);
+    throw RenderError("render", "hold_end_s", b);
+  }
+}
 
 RenderOptions render_options(const Scenario& s) {
   RenderOptions o;

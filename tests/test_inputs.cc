@@ -4,11 +4,14 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <cmath>
+#include <functional>
 
 #include "fixture.h"
 #include "knuckle/finger_problem.h"
 #include "knuckle/mcts.h"
 #include "knuckle/planner.h"
+#include "knuckle/render_episode.h"
 
 using namespace knuckle;
 using namespace knuckle::test;
@@ -30,7 +33,16 @@ void expect_cut_off_soon(const std::vector<std::string>& args) {
   EXPECT_LT(took, 5.0) << r.output;
 }
 
-class Inputs : public ScratchTest {};
+class Inputs : public ScratchTest {
+ protected:
+  // A run folder of the shipped pinch episode.
+  fs::path run_folder() {
+    const fs::path d = dir_ / "run";
+    const CliRun r = run_cli({"episode", model("pinch.yaml"), "--dir", d.string()});
+    EXPECT_EQ(r.status, 0) << r.output;
+    return d;
+  }
+};
 
 // The cut-off was checked only between steps: one step's search of 10^8 iterations ran 40 s past
 // a cut-off of 5 s. The search itself stops at the deadline now.
@@ -72,6 +84,40 @@ TEST(CutOff, ADeadlineThatDoesNotPassChangesNothing) {
   ASSERT_EQ(p.steps(), q.steps());
   for (int i = 1; i <= p.steps(); ++i) EXPECT_EQ(p.trace[i].action, q.trace[i].action) << i;
   EXPECT_EQ(p.total().positive_work, q.total().positive_work);
+}
+
+// `--fps nan` passed the range check (NaN compares false) and failed in ffmpeg with exit 1.
+TEST_F(Inputs, AFrameRateThatIsNoNumberIsBadInputNamingTheFlag) {
+  const fs::path run = run_folder();
+  for (const std::string fps : {"nan", "-nan", "inf", "0", "241"}) {
+    const CliRun r = run_cli({"render", run.string(), "--out", (dir_ / "v.mp4").string(), "--fps", fps});
+    EXPECT_EQ(r.status, 2) << fps << ": " << r.output;
+    EXPECT_NE(r.output.find("fps (--fps, render.fps): expected a frame rate in (0, 240]"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
+  EXPECT_TRUE(temporaries_in(dir_).empty());
+}
+
+// The same check, on the options themselves: every one named, NaN and out-of-range alike.
+TEST(RenderSettings, EveryOptionOutOfItsRangeIsNamed) {
+  const std::vector<std::pair<std::function<void(RenderSettings&)>, std::string>> cases = {
+      {[](RenderSettings& o) { o.fps = std::nan(""); }, "fps (--fps, render.fps)"},
+      {[](RenderSettings& o) { o.fps = -1; }, "fps (--fps, render.fps)"},
+      {[](RenderSettings& o) { o.width = -5; }, "width (--width, render.width)"},
+      {[](RenderSettings& o) { o.height = kMaxPixels + 1; }, "height (--height, render.height)"},
+      {[](RenderSettings& o) { o.frames_per_step = 0; }, "frames_per_step (--frames-per-step, render.frames_per_step)"},
+      {[](RenderSettings& o) { o.hold_end_s = std::nan(""); }, "hold_end_s"}};
+  for (const auto& [spoil, named] : cases) {
+    RenderSettings o;
+    check_render_settings(o);  // the defaults pass
+    spoil(o);
+    try {
+      check_render_settings(o);
+      ADD_FAILURE() << named << " passed";
+    } catch (const RenderError& e) {
+      EXPECT_NE(std::string(e.what()).find("render: " + named + ": expected"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -21,6 +21,12 @@ struct RenderOptions : RenderSettings {
 
 // The scenario's `render:` section as options, with no outputs.
 RenderOptions render_options(const Scenario& s);
+// Throws RenderError naming the option (its flag and scenario key) unless every setting is in its
+// range: width and height in [kMinPixels, kMaxPixels], fps finite in (0, kMaxFps], frames_per_step
+// in [1, kMaxFramesPerStep], hold_end_s finite in [0, kMaxHoldEndS]. Every render checks its options
+// with it before drawing (the CLI's and the Python package's alike).
+void check_render_settings(const RenderSettings& o);
+constexpr double kMaxHoldEndS = 60;
 
 struct RenderStats {
   int frames = 0;
