@@ -94,9 +94,12 @@ def render(scenario, result, *, width=320, height=240, frames_per_step=1, mp4=No
     the start, then `frames_per_step` frames per step (poses interpolated for display).
     """
     scenario = _scenario(scenario)
-    for name, v, top in (("width", width, 4096), ("height", height, 4096), ("frames_per_step", frames_per_step, 240)):
-        if not isinstance(v, _numbers.Integral) or isinstance(v, bool) or not 1 <= v <= top:
-            raise InputError(f"render: {name}: expected a whole number in [1, {top}], got {v!r}")
+    lim = _knuckle.render_limits  # the C++ side checks them again, as `knuckle render` does
+    for name, v, low, top in (("width", width, lim["min_pixels"], lim["max_pixels"]),
+                              ("height", height, lim["min_pixels"], lim["max_pixels"]),
+                              ("frames_per_step", frames_per_step, 1, lim["max_frames_per_step"])):
+        if not isinstance(v, _numbers.Integral) or isinstance(v, bool) or not low <= v <= top:
+            raise InputError(f"render: {name}: expected a whole number in [{low}, {top}], got {v!r}")
     return _knuckle._render(scenario, result, int(width), int(height), int(frames_per_step),
                             _os.fspath(mp4) if mp4 else "", _os.fspath(gif) if gif else "")
 

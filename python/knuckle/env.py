@@ -53,8 +53,10 @@ class FingerEnv(_Base):
         if render_mode not in (None, "rgb_array"):
             raise InputError(f"FingerEnv: render_mode: expected 'rgb_array' or None, got {render_mode!r}")
         w, h = render_size
-        if not all(isinstance(v, numbers.Integral) and 1 <= v <= 4096 for v in (w, h)):
-            raise InputError(f"FingerEnv: render_size: expected (width, height) in pixels, got {render_size!r}")
+        low, top = _knuckle.render_limits["min_pixels"], _knuckle.render_limits["max_pixels"]
+        if not all(isinstance(v, numbers.Integral) and not isinstance(v, bool) and low <= v <= top for v in (w, h)):
+            raise InputError(f"FingerEnv: render_size: expected (width, height) in pixels, each in [{low}, {top}], "
+                             f"got {render_size!r}")
         self._env = _knuckle._Env(scenario, world)
         self.scenario = scenario
         self.world = world
@@ -84,7 +86,8 @@ class FingerEnv(_Base):
             raise RuntimeError("FingerEnv.step() before reset()")
         if isinstance(action, np.ndarray) and action.shape == ():
             action = action.item()
-        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (numbers.Integral, np.integer)):
+        if (isinstance(action, (bool, np.bool_)) or not isinstance(action, (numbers.Integral, np.integer))
+                or not 0 <= action < len(self.action_names)):
             raise InputError(f"FingerEnv.step: action: expected an integer in [0, {len(self.action_names)}) "
                              f"(FingerEnv.action_names), got {action!r}")
         self._env.step(int(action))

@@ -299,6 +299,37 @@ class Env {
   mutable std::recursive_mutex mu;
 };
 
+// A Python int (any size; a NumPy integer too) as a long long, or an InputError naming `where` and
+// `name` and what was expected. pybind11's own conversion to int raises a TypeError listing the C++
+// signatures for an int beyond 64 bits, and takes a bool for an int.
+long long whole_number(const py::handle& v, const std::string& where, const std::string& name, const std::string& expected) {
+  auto refuse = [&]() -> long long {
+    throw InputError(where, name, expected + ", got " + py::repr(v).cast<std::string>());
+  };
+  if (PyBool_Check(v.ptr()) || !PyIndex_Check(v.ptr())) return refuse();
+  const py::object i = py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr()));
+  if (!i) {
+    PyErr_Clear();
+    return refuse();
+  }
+  int overflow = 0;
+  const long long n = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+  if (overflow != 0 || (n == -1 && PyErr_Occurred())) {
+    PyErr_Clear();
+    return refuse();
+  }
+  return n;
+}
+
+// An action for Env.step / Env.available: any Python int; out of [0, 8) an InputError naming the range.
+int action_of(const py::handle& v, const char* where) {
+  const std::string expected = "expected an integer in [0, " + std::to_string(FingerProblem::kNumActions) +
+                               ") (see Env.action_names)";
+  const long long a = whole_number(v, where, "action", expected);
+  if (a < 0 || a >= FingerProblem::kNumActions) throw InputError(where, "action", expected + ", got " + std::to_string(a));
+  return static_cast<int>(a);
+}
+
 py::array_t<double> vec(const Eigen::Vector3d& v, double scale = 1) {
   py::array_t<double> a(3);
   for (int j = 0; j < 3; ++j) a.mutable_at(j) = v[j] * scale;
@@ -402,6 +433,7 @@ PYBIND11_MODULE(_knuckle, m) {
     RenderOptions o = render_options(s);
     o.width = width, o.height = height, o.frames_per_step = frames_per_step;
     o.mp4 = mp4, o.gif = gif;
+    check_render_settings(o);  // as `knuckle render` does: before anything is sized or drawn
     const RecordedEpisode e = recorded(s, r);
     if (!mp4.empty() || !gif.empty()) {
       py::gil_scoped_release free;
@@ -453,12 +485,17 @@ PYBIND11_MODULE(_knuckle, m) {
         Lock lock(e.mu);
         e.reset(seed);
       }, py::arg("seed") = py::none())
-      .def("step", [](Env& e, int action) {
+      .def("step", [](Env& e, const py::object& action) {
+        const int a = action_of(action, "Env.step");
         py::gil_scoped_release free;
         Lock lock(e.mu);
-        e.step(action);
+        e.step(a);
       }, py::arg("action"))
-      .def("available", [](const Env& e, int a) { Lock lock(e.mu); return e.available(a); })
+      .def("available", [](const Env& e, const py::object& action) {
+        const int a = action_of(action, "Env.available");
+        Lock lock(e.mu);
+        return e.available(a);
+      }, py::arg("action"))
       .def_property_readonly("terminated", [](const Env& e) { Lock lock(e.mu); return e.terminated(); })
       .def_property_readonly("truncated", [](const Env& e) { Lock lock(e.mu); return e.truncated(); })
       .def_property_readonly("steps", [](const Env& e) { Lock lock(e.mu); return e.steps(); })
@@ -488,7 +525,15 @@ PYBIND11_MODULE(_knuckle, m) {
       })
       .def_property_readonly("trace", [](const Env& e) { Lock lock(e.mu); return trace_dict(e.trace(), py::none()); },
                              "The run so far, copied (it grows with every step).")
-      .def("render", [](Env& e, int width, int height) {
+      .def("render", [](Env& e, const py::object& w, const py::object& h) {
+        const std::string pixels = "expected a whole number in [" + std::to_string(kMinPixels) + ", " +
+                                   std::to_string(kMaxPixels) + "] pixels";
+        auto size = [&](const py::object& v, const char* name) {
+          const long long n = whole_number(v, "Env.render", name, pixels);
+          if (n < kMinPixels || n > kMaxPixels) throw InputError("Env.render", name, pixels + ", got " + std::to_string(n));
+          return static_cast<int>(n);
+        };
+        const int width = size(w, "width"), height = size(h, "height");
         std::vector<unsigned char> rgb;
         {
           py::gil_scoped_release free;
@@ -504,4 +549,11 @@ PYBIND11_MODULE(_knuckle, m) {
     return v;
   }();
   m.attr("mujoco_version") = mujoco_version();
+  // The ranges render options are checked against (render_settings.h), for the Python side's checks.
+  py::dict limits;
+  limits["min_pixels"] = kMinPixels;
+  limits["max_pixels"] = kMaxPixels;
+  limits["max_fps"] = kMaxFps;
+  limits["max_frames_per_step"] = kMaxFramesPerStep;
+  m.attr("render_limits") = limits;
 }

@@ -245,7 +245,7 @@ def test_threads_sharing_an_environment_do_not_corrupt_it():
     with pytest.raises(RuntimeError, match="reset"):
         knuckle._knuckle._Env(knuckle.load_scenario(PINCH), "quasi_static").last_row
     with pytest.raises(knuckle.InputError, match="MiB"):
-        knuckle.render(PINCH, knuckle.optimal(PINCH), width=1920, height=1080, frames_per_step=240)
+        knuckle.render(PINCH, knuckle.optimal(PINCH), width=1920, height=1080, frames_per_step=100)
     with pytest.raises(knuckle.InputError, match="gripper"):
         knuckle.render(os.path.join(MODELS, "gripper_pinch.yaml"), knuckle.optimal(PINCH))
 
