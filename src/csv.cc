@@ -1,5 +1,6 @@
 #include "knuckle/csv.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -34,7 +35,7 @@ std::string shown(const std::string& s) { return s.size() > 40 ? "'" + s.substr(
 
 }  // namespace
 
-CsvTable::CsvTable(const std::string& text, std::string source) : source_(std::move(source)) {
+CsvTable::CsvTable(const std::string& text, std::string source, LastLine last) : source_(std::move(source)) {
   size_t pos = 0;
   int lineno = 0;
   auto next_line = [&](std::string& line) {
@@ -58,6 +59,17 @@ CsvTable::CsvTable(const std::string& text, std::string source) : source_(std::m
       throw InputError(source_, "line 1, column '" + header_[i] + "'",
                        "named twice in the header (columns " + std::to_string(it->second + 1) + " and " +
                            std::to_string(i + 1) + "); expected each column once");
+  }
+  if (last == LastLine::must_end && text.back() != '\n') {
+    // The line the text ends in and the field it ends inside.
+    const size_t start = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
+    const std::string tail = text.substr(start);
+    const size_t field = static_cast<size_t>(std::count(tail.begin(), tail.end(), ','));
+    const long line_no = 1 + std::count(text.begin(), text.end(), '\n');
+    const std::string column = field < header_.size() ? "column '" + header_[field] + "'" : "column " + std::to_string(field + 1);
+    throw InputError(source_, "line " + std::to_string(line_no) + ", " + column,
+                     "the file ends inside this line, with no newline after it (cut off?); expected every line "
+                     "ended, as knuckle writes them");
   }
   while (next_line(line)) {
     if (line.empty()) continue;

@@ -130,6 +130,7 @@ int frame_count(int n_steps, const RenderOptions& o) {
 RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
   FrameSink sink(o);
   Renderer renderer(e.scenario.plant.model_path, o.width, o.height, o.view(e.scenario.gripper.enabled));
+  check_state_size(e, renderer.state_size(), e.scenario.plant.model_path);
   const Scenario& s = e.scenario;
   const int n = static_cast<int>(e.steps.size()) - 1;
   sink.open(sink.still_only() ? 1 : frame_count(n, o));

@@ -136,6 +136,11 @@ Renderer::~Renderer() = default;
 
 int Renderer::nq() const { return impl_->m->nq; }
 
+size_t Renderer::state_size() const {
+  const mjModel* m = impl_->m;
+  return static_cast<size_t>(1 + m->nq + m->nv + m->na);
+}
+
 void Renderer::render(const Frame& f, std::vector<unsigned char>& rgb) {
   Impl& r = *impl_;
   r.make_current();

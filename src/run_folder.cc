@@ -4,11 +4,12 @@
 
 #include "knuckle/csv.h"
 #include "knuckle/files.h"
+#include "knuckle/json.h"
 
 namespace knuckle {
 
 std::vector<RecordedStep> parse_recorded_trace(const std::string& text, const std::string& source, const Scenario& s) {
-  const CsvTable t(text, source);
+  const CsvTable t(text, source, LastLine::must_end);
   const std::string expected = "a trace written by 'knuckle episode --dir'";
   auto col = [&](const char* name) { return t.column(name, expected); };
   const size_t step = col("step"), action = col("action"), t_n = col("t_n"), state = col("mj_state");
@@ -19,6 +20,9 @@ std::vector<RecordedStep> parse_recorded_trace(const std::string& text, const st
   for (size_t i = 0; i < t.rows(); ++i) {
     RecordedStep st;
     st.step = static_cast<int>(t.integer(i, step, 0, 100000000));
+    if (st.step != static_cast<int>(i))  // the writer numbers its rows from the start row, 0
+      t.fail(i, step, "expected step " + std::to_string(i) + " (the rows count the steps from 0), got " + std::to_string(st.step));
+    st.line = t.line(i);
     st.action = t.text(i, action);
     for (int j = 0; j < 3; ++j) {
       st.p_psi[j] = t.number_in(i, p[j], 0, s.finger.pressure_max_psi, "psi (finger.pressure_max_psi)");
@@ -31,6 +35,12 @@ std::vector<RecordedStep> parse_recorded_trace(const std::string& text, const st
     const std::vector<double> mj = t.numbers(i, state);
     // time, then qpos: the finger's three hinges come first.
     if (mj.size() < 4) t.fail(i, state, "expected the MuJoCo state 'time qpos qvel act', got " + std::to_string(mj.size()) + " numbers");
+    // One model wrote every row: a row whose state differs in size from the start row's was cut or
+    // joined (the model's own size is checked where the model is loaded: check_state_size).
+    if (!steps.empty() && mj.size() != steps.front().state_size)
+      t.fail(i, state, "expected the MuJoCo state of " + std::to_string(steps.front().state_size) +
+                           " numbers, as on line " + std::to_string(steps.front().line) + ", got " + std::to_string(mj.size()));
+    st.state_size = mj.size();
     st.qpos.assign(mj.begin() + 1, mj.begin() + 4);  // the three hinges of the finger
     steps.push_back(std::move(st));
   }
@@ -38,13 +48,44 @@ std::vector<RecordedStep> parse_recorded_trace(const std::string& text, const st
   return steps;
 }
 
+namespace {
+
+// The step count summary.json gives (what the episode that wrote the folder ran).
+long long summary_steps(const std::string& path) {
+  const std::string what = "a summary written by 'knuckle episode --dir'";
+  const Json j = Json::parse(read_text_file(path, kMaxScenarioBytes, what), nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) throw InputError(path, "", "not JSON; expected " + what);
+  const auto it = j.find("steps");
+  if (it == j.end() || !it->is_number_integer() || it->get<long long>() < 0)
+    throw InputError(path, "key 'steps'", it == j.end() ? "missing; expected " + what
+                                                        : "expected a whole number of steps >= 0, got " + it->dump());
+  return it->get<long long>();
+}
+
+}  // namespace
+
 RecordedEpisode read_run_folder(const std::string& dir) {
   RecordedEpisode e;
   e.scenario = load_scenario(dir + "/scenario.yaml");
-  const std::string path = dir + "/trace.csv";
+  const std::string path = dir + "/trace.csv", summary = dir + "/summary.json";
+  e.trace_source = path;
   e.steps = parse_recorded_trace(read_text_file(path, kMaxTableBytes, "a trace written by 'knuckle episode --dir'"), path,
                                  e.scenario);
+  const long long steps = summary_steps(summary);
+  const RecordedStep& last = e.steps.back();
+  if (last.step != steps)
+    throw InputError(path, "line " + std::to_string(last.line) + ", column 'step'",
+                     "the trace ends at step " + std::to_string(last.step) + " but " + summary + " says the episode took " +
+                         std::to_string(steps) + " steps; expected a row for every step");
   return e;
+}
+
+void check_state_size(const RecordedEpisode& e, size_t size, const std::string& model) {
+  for (const RecordedStep& st : e.steps)
+    if (st.state_size != 0 && st.state_size != size)
+      throw InputError(e.trace_source, "line " + std::to_string(st.line) + ", column 'mj_state'",
+                       "expected the MuJoCo state of " + model + ": " + std::to_string(size) +
+                           " numbers (time, qpos, qvel, act), got " + std::to_string(st.state_size));
 }
 
 }  // namespace knuckle

@@ -86,6 +86,76 @@ TEST(CutOff, ADeadlineThatDoesNotPassChangesNothing) {
   EXPECT_EQ(p.total().positive_work, q.total().positive_work);
 }
 
+// The lines of a text, each without its newline.
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> v;
+  size_t from = 0;
+  for (size_t nl; (nl = text.find('\n', from)) != std::string::npos; from = nl + 1) v.push_back(text.substr(from, nl - from));
+  if (from < text.size()) v.push_back(text.substr(from));
+  return v;
+}
+std::string joined(const std::vector<std::string>& lines) {
+  std::string t;
+  for (const std::string& l : lines) t += l + "\n";
+  return t;
+}
+
+// A run folder whose trace was cut off or edited, rendered: exit 2 naming the trace (or the
+// summary), the line and the column; nothing drawn.
+void expect_refused(const fs::path& run, const std::string& named) {
+  const CliRun r = run_cli({"render", run.string(), "--still", (run.parent_path() / "still.png").string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(named), std::string::npos) << "expected '" << named << "' in: " << r.output;
+  EXPECT_FALSE(fs::exists(run.parent_path() / "still.png"));
+}
+
+// A trace cut inside its last row's mj_state was accepted: `render` exited 0 and drew 37 of the
+// 74 steps summary.json reports. Cut anywhere, it is refused now.
+TEST_F(Inputs, ACutOffTraceIsRefusedNamingTheLineAndColumn) {
+  const fs::path run = run_folder(), trace = run / "trace.csv";
+  const std::string whole = read_file(trace);
+  const std::vector<std::string> lines = lines_of(whole);
+  ASSERT_GT(lines.size(), 10u);
+  const std::string last = std::to_string(lines.size());
+  // Halved inside the last row's MuJoCo state, no newline after it.
+  const size_t state = whole.rfind(',') + 1, half = state + (whole.size() - state) / 2;
+  write_file(trace, whole.substr(0, half));
+  expect_refused(run, "trace.csv: line " + last + ", column 'mj_state': the file ends inside this line");
+  // Cut inside another column.
+  write_file(trace, whole.substr(0, whole.rfind(',', state - 2) - 3));
+  expect_refused(run, "trace.csv: line " + last + ", column '");
+  // The same cut with the newline put back: the state is shorter than the start row's.
+  write_file(trace, whole.substr(0, half) + "\n");
+  expect_refused(run, "trace.csv: line " + last + ", column 'mj_state': expected the MuJoCo state of");
+  // Cut at the end of a line half way: fewer rows than the summary's steps.
+  std::vector<std::string> head(lines.begin(), lines.begin() + static_cast<long>(lines.size() / 2));
+  write_file(trace, joined(head));
+  expect_refused(run, "trace.csv: line " + std::to_string(head.size()) + ", column 'step': the trace ends at step " +
+                          std::to_string(head.size() - 2) + " but " + (run / "summary.json").string() + " says");
+  // Rows out of order.
+  std::vector<std::string> swapped = lines;
+  std::swap(swapped[3], swapped[4]);
+  write_file(trace, joined(swapped));
+  expect_refused(run, "trace.csv: line 4, column 'step': expected step 2");
+  // Every state one number short: the model's own size decides.
+  std::vector<std::string> short_states = lines;
+  for (size_t i = 1; i < short_states.size(); ++i) short_states[i] = short_states[i].substr(0, short_states[i].rfind(' '));
+  write_file(trace, joined(short_states));
+  expect_refused(run, "trace.csv: line 2, column 'mj_state': expected the MuJoCo state of " + model("finger.xml") +
+                          ": 10 numbers (time, qpos, qvel, act), got 9");
+  // And the summary must say how many steps there were.
+  write_file(trace, whole);
+  const std::string summary = read_file(run / "summary.json");
+  write_file(run / "summary.json", summary.substr(0, summary.size() / 2));
+  expect_refused(run, "summary.json: not JSON");
+  write_file(run / "summary.json", "{\"steps\": -3}\n");
+  expect_refused(run, "summary.json: key 'steps': expected a whole number of steps >= 0, got -3");
+  // Whole again, it renders.
+  write_file(run / "summary.json", summary);
+  const CliRun r = run_cli({"render", run.string(), "--still", (dir_ / "still.png").string()});
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
 // `--fps nan` passed the range check (NaN compares false) and failed in ffmpeg with exit 1.
 TEST_F(Inputs, AFrameRateThatIsNoNumberIsBadInputNamingTheFlag) {
   const fs::path run = run_folder();

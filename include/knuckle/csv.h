@@ -9,11 +9,17 @@
 
 namespace knuckle {
 
+// Whether the text's last line must end with a newline. knuckle's writers end every line, so a
+// table of theirs whose text does not was cut off, perhaps inside a number that still parses.
+enum class LastLine { may_be_open, must_end };
+
 class CsvTable {
  public:
   // Parses `text`; `source` names it in errors. Throws InputError: no header, a column named
-  // twice or left unnamed, a row whose field count differs from the header's.
-  CsvTable(const std::string& text, std::string source);
+  // twice or left unnamed, a row whose field count differs from the header's, and with
+  // LastLine::must_end a text that does not end with a newline (naming the line and the column
+  // it ends in).
+  CsvTable(const std::string& text, std::string source, LastLine last = LastLine::may_be_open);
 
   size_t rows() const { return rows_.size(); }
   int line(size_t row) const { return lines_[row]; }  // 1-based line in the file

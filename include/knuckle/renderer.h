@@ -44,6 +44,8 @@ class Renderer {
 
   int width() const { return w_; }
   int nq() const;  // the model's qpos size
+  // How many numbers the model's state holds as a trace records it: time, qpos, qvel, act.
+  size_t state_size() const;
   int height() const { return h_; }
 
  private:
