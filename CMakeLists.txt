@@ -53,6 +53,7 @@ add_library(knuckle_core STATIC
   src/estimators/stiffness_fit.cc
   src/estimators/stiffness_posterior.cc
   src/run_folder.cc
+  src/model_file.cc
   src/trials.cc
   src/quasi_static.cc
   src/contact_model.cc

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <mutex>
 
+#include "knuckle/model_file.h"
 #include "knuckle/stiffness.h"
 
 namespace knuckle {
@@ -74,12 +75,17 @@ PlantWorld plant_world(const Scenario& s) {
 Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPlant)) {
   install_mujoco_handlers();
   const std::string& path = s_.plant.model_path;
-  char err[1024] = "";
+  try {
+    check_model_file(path);  // before MuJoCo opens it or allocates what it asks for
+  } catch (const InputError& e) {
+    throw PlantError(e.file(), e.where(), e.detail());
+  }
+  char err[4096] = "";
   g_warning.clear();
   m_ = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
-  if (!m_) throw PlantError(path, std::string("cannot load the MJCF model: ") + (err[0] ? err : "unknown error"));
+  if (!m_) throw PlantError(path, "cannot load the MJCF model: " + (err[0] ? one_line(err) : std::string("unknown error")));
   try {
-    if (err[0] || !g_warning.empty()) throw PlantError(path, std::string("MuJoCo warned while loading: ") + err + g_warning);
+    if (err[0] || !g_warning.empty()) throw PlantError(path, "MuJoCo warned while loading: " + one_line(err + g_warning));
     // Simulated time must advance, and an action must take a bounded number of steps: a zero
     // timestep would make every wait below loop forever.
     const double dt = m_->opt.timestep;

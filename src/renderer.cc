@@ -6,6 +6,7 @@
 #include <array>
 #include <cstring>
 
+#include "knuckle/model_file.h"
 #include "knuckle/plant.h"
 
 namespace knuckle {
@@ -91,9 +92,14 @@ Renderer::Renderer(const std::string& model_path, int width, int height, CameraS
     : impl_(std::make_unique<Impl>()), w_(width), h_(height) {
   install_mujoco_handlers();
   Impl& r = *impl_;
-  char err[1024] = "";
+  try {
+    check_model_file(model_path);  // before MuJoCo opens it or allocates what it asks for
+  } catch (const InputError& e) {
+    throw RenderError(e.file(), e.where(), e.detail());
+  }
+  char err[4096] = "";
   r.m = mj_loadXML(model_path.c_str(), nullptr, err, sizeof err);
-  if (!r.m) throw RenderError(model_path + ": cannot load the MJCF model: " + err);
+  if (!r.m) throw RenderError(model_path + ": cannot load the MJCF model: " + (err[0] ? one_line(err) : std::string("unknown error")));
   take_mujoco_warnings();
   const int offw = r.m->vis.global.offwidth, offh = r.m->vis.global.offheight;
   if (width < 16 || height < 16 || width > offw || height > offh)

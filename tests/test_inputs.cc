@@ -10,6 +10,7 @@
 #include "fixture.h"
 #include "knuckle/finger_problem.h"
 #include "knuckle/mcts.h"
+#include "knuckle/model_file.h"
 #include "knuckle/planner.h"
 #include "knuckle/render_episode.h"
 
@@ -188,6 +189,148 @@ TEST(RenderSettings, EveryOptionOutOfItsRangeIsNamed) {
       EXPECT_NE(std::string(e.what()).find("render: " + named + ": expected"), std::string::npos) << e.what();
     }
   }
+}
+
+// The shipped finger with `from` replaced by `to` (each must be there once), written into `dir`.
+class Models : public ScratchTest {
+ protected:
+  std::string finger_with(const std::string& name, const std::string& from, const std::string& to) {
+    std::string t = read_file(model("finger.xml"));
+    const size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    const fs::path p = dir_ / name;
+    write_file(p, t);
+    return p.string();
+  }
+  // An asset before the shipped ones.
+  std::string with_asset(const std::string& name, const std::string& xml) {
+    return finger_with(name, "<asset>", "<asset>\n    " + xml);
+  }
+  // The check's message for a model, "" if it passes.
+  static std::string refusal(const std::string& path) {
+    try {
+      check_model_file(path);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  // An episode on that model: exit 2 within a few seconds, the message naming `named`.
+  void expect_episode_refused(const std::string& path, const std::string& named) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const CliRun r = run_shell("timeout 60 " + std::string(KNUCKLE_CLI) + " episode " + model("pinch.yaml") +
+                               " --set plant.model=" + path);
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find(named), std::string::npos) << "expected '" << named << "' in: " << r.output;
+    EXPECT_LT(seconds_since(t0), 10.0) << r.output;
+  }
+  // A PNG's first 24 bytes (signature, IHDR) claiming w × h pixels: all MuJoCo reads to size it.
+  void png_header(const fs::path& p, uint32_t w, uint32_t h) {
+    std::string b = "\x89PNG\r\n\x1a\n";
+    b += std::string("\0\0\0\x0d", 4) + "IHDR";
+    for (uint32_t v : {w, h})
+      for (int k = 3; k >= 0; --k) b += static_cast<char>((v >> (8 * k)) & 0xff);
+    b += std::string("\x08\x02\0\0\0", 5);
+    write_file(p, b);
+  }
+};
+
+TEST_F(Models, TheShippedModelsPass) {
+  for (const char* m : {"finger.xml", "finger_spatial.xml", "gripper.xml"}) EXPECT_EQ(refusal(model(m)), "") << m;
+}
+
+// offwidth="100000" reached `render` as "MuJoCo error: Offscreen framebuffer is not complete,
+// error 0x8cd6" (exit 1), naming neither the file nor the attribute.
+TEST_F(Models, AnOffscreenBufferBeyondTheRenderersLimitIsRefusedNamingIt) {
+  const std::string off = finger_with("off.xml", "offwidth=\"1920\" offheight=\"1080\"", "offwidth=\"100000\" offheight=\"1080\"");
+  const std::string named = "off.xml: line 16, <global offwidth>: expected at most 8192";
+  EXPECT_NE(refusal(off).find(named), std::string::npos) << refusal(off);
+  // Through `render` of a run folder whose scenario names that model.
+  const fs::path run = dir_ / "run";
+  ASSERT_EQ(run_cli({"episode", model("pinch.yaml"), "--dir", run.string()}).status, 0);
+  std::string yaml = read_file(run / "scenario.yaml");
+  const size_t at = yaml.find(model("finger.xml"));
+  ASSERT_NE(at, std::string::npos) << yaml;
+  write_file(run / "scenario.yaml", yaml.replace(at, model("finger.xml").size(), off));
+  const CliRun r = run_cli({"render", run.string(), "--still", (dir_ / "s.png").string()});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(named), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "s.png"));
+}
+
+// A 100000 × 100000 height field took 5.5 GB and 24 s before MuJoCo's own exit 2.
+TEST_F(Models, SizesThatMakeMuJoCoAllocateWithoutBoundAreRefusedBeforeItLoads) {
+  expect_episode_refused(with_asset("hf.xml", "<hfield name=\"h\" nrow=\"100000\" ncol=\"100000\" size=\"1 1 1 1\"/>"),
+                         "hf.xml: line 35, <hfield nrow ncol>: nrow × ncol = 100000 × 100000 = 10000000000 heights; "
+                         "expected at most 16777216 heights");
+  // A character reference is the number MuJoCo's parser reads.
+  EXPECT_NE(refusal(with_asset("ent.xml", "<hfield name=\"h\" nrow=\"&#49;00000\" ncol=\"100000\" size=\"1 1 1 1\"/>"))
+                .find("<hfield nrow ncol>"),
+            std::string::npos);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"<texture name=\"t\" type=\"2d\" builtin=\"checker\" width=\"100000\" height=\"100000\"/>",
+       "<texture width height>: 100000 × 100000 = 10000000000 texels; expected at most 67108864 texels"},
+      {"<texture name=\"t\" type=\"skybox\" builtin=\"gradient\" width=\"4096\" height=\"4096\"/>",
+       "<texture width height>: 6 faces × 4096 × 4096"}};
+  int k = 0;
+  for (const auto& [xml, named] : cases) {
+    const std::string e = refusal(with_asset("t" + std::to_string(k++) + ".xml", xml));
+    EXPECT_NE(e.find(named), std::string::npos) << e;
+  }
+  const std::vector<std::pair<std::string, std::string>> elsewhere = {
+      {"<quality shadowsize=\"2048\"/>", "<quality shadowsize=\"100000\"/>"},
+      {"<quality shadowsize=\"2048\"/>", "<quality shadowsize=\"2048\" offsamples=\"100000\"/>"},
+      {"<compiler angle=\"degree\"/>", "<compiler angle=\"degree\"/><size njmax=\"1000000\"/>"},
+      {"<compiler angle=\"degree\"/>", "<compiler angle=\"degree\"/><size nstack=\"1e12\"/>"},
+      {"<compiler angle=\"degree\"/>", "<compiler angle=\"degree\"/><size nuser_body=\"100000000\"/>"},
+      {"<worldbody>", "<worldbody><body><composite type=\"grid\" count=\"1000 1000 1\" spacing=\"0.01\"><geom size=\"0.001\"/></composite></body>"}};
+  const std::vector<std::string> attrs = {"<quality shadowsize>", "<quality offsamples>", "<size njmax>", "<size nstack>",
+                                          "<size nuser_body>", "<composite count>"};
+  for (size_t i = 0; i < elsewhere.size(); ++i) {
+    const std::string e = refusal(finger_with("e" + std::to_string(i) + ".xml", elsewhere[i].first, elsewhere[i].second));
+    EXPECT_NE(e.find(attrs[i] + ": expected at most"), std::string::npos) << e;
+  }
+}
+
+// An image or height field file's header gives its size: a small file can claim a huge image.
+TEST_F(Models, AssetFilesAreHeldToTheSameLimitsAndMustBeRegularFiles) {
+  png_header(dir_ / "huge.png", 100000, 100000);
+  std::string e = refusal(with_asset("tex.xml", "<texture name=\"t\" type=\"2d\" file=\"huge.png\"/>"));
+  EXPECT_NE(e.find("tex.xml: line 35, <texture file>: " + (dir_ / "huge.png").string() +
+                   " is an image of 100000 × 100000 texels; expected at most 67108864 texels"),
+            std::string::npos)
+      << e;
+  std::string bin(8, '\0');
+  for (int k = 0; k < 2; ++k) bin[static_cast<size_t>(4 * k)] = '\xa0', bin[static_cast<size_t>(4 * k + 1)] = '\x86', bin[static_cast<size_t>(4 * k + 2)] = '\x01';
+  write_file(dir_ / "huge.bin", bin);  // int32 nrow, ncol = 100000 (little-endian)
+  e = refusal(with_asset("hfile.xml", "<hfield name=\"h\" file=\"huge.bin\" size=\"1 1 1 1\"/>"));
+  EXPECT_NE(e.find("<hfield file>: " + (dir_ / "huge.bin").string() + " holds 100000 × 100000 heights"), std::string::npos) << e;
+  // An included file is scanned too, and named.
+  write_file(dir_ / "part.xml", "<mujoco><asset><hfield name=\"h\" nrow=\"100000\" ncol=\"100000\" size=\"1 1 1 1\"/></asset></mujoco>\n");
+  e = refusal(finger_with("inc.xml", "<asset>", "<include file=\"part.xml\"/>\n  <asset>"));
+  EXPECT_NE(e.find((dir_ / "part.xml").string() + ": line 1, <hfield nrow ncol>"), std::string::npos) << e;
+  // A mesh file that is a FIFO would block MuJoCo as the model itself would.
+  ASSERT_EQ(::mkfifo((dir_ / "mesh.stl").c_str(), 0600), 0);
+  e = refusal(with_asset("mesh.xml", "<mesh name=\"m\" file=\"mesh.stl\"/>"));
+  EXPECT_NE(e.find("mesh.stl: is not a regular file (a FIFO"), std::string::npos) << e;
+}
+
+// A FIFO as the model blocked `episode` for ever; a missing model and a cut one gave "XML parse
+// error 3:" with MuJoCo's own message dropped.
+TEST_F(Models, AMissingACutAndAFifoModelAreNamedForWhatTheyAre) {
+  const fs::path fifo = dir_ / "fifo.xml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_episode_refused(fifo.string(), "fifo.xml: is not a regular file (a FIFO, a socket or a device); expected an MJCF model file");
+  expect_episode_refused((dir_ / "none.xml").string(), "none.xml: missing: no such file; expected an MJCF model file");
+  const std::string whole = read_file(model("finger.xml"));
+  write_file(dir_ / "cut.xml", whole.substr(0, whole.size() / 2));
+  expect_episode_refused((dir_ / "cut.xml").string(), "cut.xml: cannot load the MJCF model: XML parse error");
+  const CliRun r = run_shell("timeout 60 " + std::string(KNUCKLE_CLI) + " episode " + model("pinch.yaml") +
+                             " --set plant.model=" + (dir_ / "cut.xml").string());
+  EXPECT_NE(r.output.find("Error=XML_ERROR"), std::string::npos) << "MuJoCo's own words: " << r.output;
+  EXPECT_EQ(r.output.find("\n", r.output.find("XML parse error")), r.output.size() - 1) << "one line: " << r.output;
+  EXPECT_EQ(one_line("XML parse error 3:\nError=XML_ERROR_EMPTY_DOCUMENT\n"), "XML parse error 3: Error=XML_ERROR_EMPTY_DOCUMENT");
 }
 
 }  // namespace

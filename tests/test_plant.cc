@@ -363,7 +363,7 @@ TEST_F(BadModels, EachCaseNamesTheFileAndWhatIsWrong) {
   const std::string missing = (dir_ / "none.xml").string();
   std::string e = error_of(missing);
   EXPECT_NE(e.find(missing), std::string::npos) << e;
-  EXPECT_NE(e.find("cannot load"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing: no such file"), std::string::npos) << e;
 
   const std::string garbage = write("garbage.xml", "<mujoco><worldbody><body></mujoco>");
   e = error_of(garbage);

@@ -25,6 +25,7 @@ namespace knuckle {
 class PlantError : public InputError {
  public:
   PlantError(const std::string& file, const std::string& what) : InputError(file, "", what) {}
+  PlantError(const std::string& file, const std::string& where, const std::string& what) : InputError(file, where, what) {}
 };
 
 // The MuJoCo library's version, e.g. "2.2.2" (for knuckle --version).
