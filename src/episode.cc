@@ -42,6 +42,7 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
   stop.cutoff_s = s.planner.cutoff_s;
   EpisodeResult r;
   Plant plant(plant_world(s));
+  plant.set_deadline(stop.deadline());
   r.plant_factor = plant.stiffness_factor();
   MujocoWorld mujoco(plant, s.finger);
   NoisySensorWorld world(mujoco, s.plant.sensor_noise_deg, Rng::derive(s.planner.seed, streams::kSensor));

@@ -164,6 +164,8 @@ GraspResult run_grasp(const Scenario& s) {
   free_world.plant.model_path = free_model_path(s);
   Plant free(free_world);
   free.set_stiffness_factor(gripper.stiffness_factor());
+  gripper.set_deadline(deadline);
+  free.set_deadline(deadline);
   Rng sensor(Rng::derive(s.planner.seed, streams::kSensor));
   const double sensor_rad = s.plant.sensor_noise_deg * M_PI / 180;
   const FingerProblem nominal(noise_free);
@@ -310,9 +312,14 @@ GraspResult run_grasp(const Scenario& s) {
       p[k] = f.p_psi;
       t[k] = f.t_n;
     }
-    o = gripper.execute_fingers(p, t);
-    free.set_stiffness_factor(gripper.stiffness_factor());
-    fo = free.execute(fr[0].p_psi, fr[0].t_n);
+    try {
+      o = gripper.execute_fingers(p, t);
+      free.set_stiffness_factor(gripper.stiffness_factor());
+      fo = free.execute(fr[0].p_psi, fr[0].t_n);
+    } catch (const DeadlinePassed&) {  // inside the step: the run ends before it
+      r.cut_off = true;
+      break;
+    }
     read(o);
     for (int k = 0; k < 2; ++k) {
       FingerRun& f = fr[k];
@@ -340,7 +347,14 @@ GraspResult run_grasp(const Scenario& s) {
   }
   // The lift: the palm rises by lift_mm; held if the object rose with it (slip below the limit).
   const double palm0 = gripper.palm_z(), obj0 = gripper.object_pos()[2];
-  gripper.lift(s.gripper.lift_mm * 1e-3, s.gripper.lift_time_s, s.gripper.hold_s, &r.lift_states);
+  try {
+    gripper.lift(s.gripper.lift_mm * 1e-3, s.gripper.lift_time_s, s.gripper.hold_s, &r.lift_states);
+  } catch (const DeadlinePassed&) {
+    r.cut_off = true;
+    r.lift_states.clear();
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
   r.palm_rise_m = gripper.palm_z() - palm0;
   r.object_rise_m = gripper.object_pos()[2] - obj0;
   // An object pushed off the table falls without end: the slip it reports is the palm's rise.

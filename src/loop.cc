@@ -288,7 +288,14 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
       break;
     }
     const TraceRow& prev = r.steps.back();
-    TraceRow row = execute_action(world, nominal, prob_f, prev, st.action, ls);
+    TraceRow row;
+    try {
+      row = execute_action(world, nominal, prob_f, prev, st.action, ls);
+    } catch (const DeadlinePassed&) {  // inside the world's step: the run ends before it
+      r.status = PlanStatus::cut_off;
+      r.reason = cutoff_reason(stop.cutoff_s);
+      break;
+    }
     estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, false);
     planner.outcome(row.theta_pred_rad, ls.seen.theta_rad);
     row.plan_s = st.seconds;

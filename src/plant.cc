@@ -27,6 +27,9 @@ const char* const kWarnings[] = {"near-singular inertia", "contact list full", "
                                  "visual geom list full", "bad qpos", "bad qvel", "bad qacc (unstable)",
                                  "bad ctrl"};
 
+// The plant's waits read the clock once per this many simulation steps (a step takes microseconds).
+constexpr long kStepsPerDeadlineCheck = 256;
+
 constexpr double kWaterDensity = 1000;      // kg/m³, fresh water
 constexpr double kWaterViscosity = 0.0009;  // Pa·s, water at 25 °C
 
@@ -338,6 +341,7 @@ void Plant::settle(double dwell_s, Observation& o) {
   // Bounded in steps as well as in simulated time (the constructor bounds the count).
   const long max_steps = static_cast<long>(std::ceil(dwell_s / dt)) + 1;
   for (long k = 0; k < max_steps && d_->time - t0 < dwell_s - 0.5 * dt; ++k) {
+    if (k % kStepsPerDeadlineCheck == 0 && deadline_.passed()) throw DeadlinePassed();
     step();
     check_warnings();
     double vmax = 0;
@@ -491,6 +495,7 @@ Observation Plant::lift(double dz, double ramp_s, double hold_s, std::vector<std
   double next_sample = t0;
   const long max_steps = static_cast<long>(std::ceil((ramp_s + hold_s) / dt)) + 1;
   for (long k = 0; k < max_steps && d_->time - t0 < ramp_s + hold_s - 0.5 * dt; ++k) {
+    if (k % kStepsPerDeadlineCheck == 0 && deadline_.passed()) throw DeadlinePassed();
     const double a = std::min(1.0, (d_->time - t0) / ramp_s);
     d_->ctrl[lift_] = start + a * dz;
     step();

@@ -8,10 +8,13 @@
 #include <functional>
 
 #include "fixture.h"
+#include "knuckle/estimator.h"
 #include "knuckle/finger_problem.h"
+#include "knuckle/loop.h"
 #include "knuckle/mcts.h"
 #include "knuckle/model_file.h"
 #include "knuckle/planner.h"
+#include "knuckle/plant.h"
 #include "knuckle/render_episode.h"
 
 using namespace knuckle;
@@ -32,6 +35,42 @@ void expect_cut_off_soon(const std::vector<std::string>& args) {
   EXPECT_EQ(r.status, 4) << r.output;
   EXPECT_NE(r.output.find("cut-off of 1 s (planner.cutoff_s)"), std::string::npos) << r.output;
   EXPECT_LT(took, 5.0) << r.output;
+}
+
+// The plant's simulation of one step reads the deadline too (a small timestep and a long dwell make
+// a step take seconds); the loop ends the run as cut off, before the step it was in.
+TEST(CutOff, ThePlantsWaitsEndAtTheDeadlineAndTheLoopCutsTheRunThere) {
+  Scenario s = shipped("pinch.yaml");
+  Plant plant(plant_world(s));
+  plant.set_deadline(Deadline::after(0));
+  EXPECT_THROW(plant.execute(Eigen::Vector3d(1, 1, 1), 5.0), DeadlinePassed);
+  EXPECT_THROW(plant.lift(0.01, 1, 1), SimulationError);  // no palm: the finger cannot lift at all
+  plant.set_deadline(Deadline());
+  EXPECT_GT(plant.execute(Eigen::Vector3d(1, 1, 1), 5.0).step_s, 0);
+
+  struct Slow final : World {
+    explicit Slow(World& w) : inner(w) {}
+    Sensed start() override { return inner.start(); }
+    Sensed execute(const Controls& c) override {
+      if (++steps > 3) throw DeadlinePassed();
+      return inner.execute(c);
+    }
+    const FingerParams& finger() const override { return inner.finger(); }
+    const char* name() const override { return "slow"; }
+    World& inner;
+    int steps = 0;
+  };
+  const Belief b = nominal_belief(s);
+  QuasiStaticWorld eq1(b, 1);
+  Slow world(eq1);
+  NominalModel estimator;
+  MctsPlanner planner(s.planner, estimator);
+  Stop stop;
+  stop.cutoff_s = 7;
+  const LoopResult r = run_loop(world, b, estimator, planner, stop);
+  EXPECT_EQ(r.status, PlanStatus::cut_off);
+  EXPECT_EQ(r.reason, "the overall cut-off of 7 s (planner.cutoff_s) was reached");
+  EXPECT_EQ(r.steps.size(), 4u);  // the start and the three steps that executed
 }
 
 class Inputs : public ScratchTest {

@@ -46,6 +46,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "knuckle/deadline.h"
 #include "knuckle/mcts_settings.h"
 #include "knuckle/rng.h"
 
@@ -63,37 +64,6 @@ concept MctsProblem = requires(const P& p, const typename P::State& s, int a, Rn
   { p.successor_key(s, a) } -> std::same_as<uint64_t>;  // the key `step` will land on
   { p.greedy_action(s) } -> std::same_as<int>;          // the problem's default policy
   { p.terminal_penalty(s) } -> std::convertible_to<double>;
-};
-
-// When a search must end whatever its budget: a point on the steady clock, or none (the default).
-// A termination condition passed by value, as OMPL's PlannerTerminationCondition is: the search
-// reads the clock before every iteration (tens of nanoseconds beside an iteration's rollout), so it
-// ends within one iteration of the deadline. A search the deadline ended is cut off
-// (SearchStats::cut_off): what it chose depends on the machine's speed, so a caller whose results
-// must not (the same seed, the same plan) ends its run there instead of acting on it.
-class Deadline {
- public:
-  using Clock = std::chrono::steady_clock;
-  Deadline() = default;
-  static Deadline at(Clock::time_point t) {
-    Deadline d;
-    d.at_ = t;
-    return d;
-  }
-  // `seconds` after `from`; none if that is beyond what the clock can hold (or not a number).
-  static Deadline after(double seconds, Clock::time_point from = Clock::now()) {
-    constexpr double kForever_s = 1e9;  // some 30 years: no run waits for it
-    if (!(seconds < kForever_s)) return {};
-    return at(from + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::max(seconds, -kForever_s))));
-  }
-  bool none() const { return at_ == Clock::time_point::max(); }
-  bool passed() const { return !none() && Clock::now() >= at_; }
-  Clock::time_point time() const { return at_; }
-  // The earlier of two deadlines.
-  Deadline min(const Deadline& o) const { return o.at_ < at_ ? o : *this; }
-
- private:
-  Clock::time_point at_ = Clock::time_point::max();
 };
 
 struct SearchStats {

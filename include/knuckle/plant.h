@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "knuckle/deadline.h"
 #include "knuckle/errors.h"
 #include "knuckle/rng.h"
 #include "knuckle/scenario.h"
@@ -95,6 +96,9 @@ class Plant {
   // Applies the controls and simulates until settled or for at most `dwell_s` (default: the
   // scenario's). Draws the per-action stiffness error first. Throws SimulationError.
   Observation execute(const Eigen::Vector3d& p_psi, double t_n, double dwell_s = -1);
+  // The run's cut-off: execute, execute_fingers and lift throw DeadlinePassed when it passes during
+  // their simulation (a step with a small timestep and a long dwell can take seconds).
+  void set_deadline(const Deadline& d) { deadline_ = d; }
   // The gripper: each finger its own controls (`p_psi[k]`, `t_n[k]` for finger k).
   Observation execute_fingers(const std::vector<Eigen::Vector3d>& p_psi, const std::vector<double>& t_n,
                               double dwell_s = -1);
@@ -172,6 +176,7 @@ class Plant {
   int lift_ = -1, lift_jnt_ = -1, object_body_ = -1, object_geom_ = -1, object_jnt_ = -1;
   std::vector<int> parked_jnts_;  // the objects not used, parked off the table
   bool pinned_ = false;
+  Deadline deadline_;
   std::vector<double> pinned_qpos_;
   Rng rng_;
 };
