@@ -27,7 +27,8 @@ const char* const kWarnings[] = {"near-singular inertia", "contact list full", "
                                  "visual geom list full", "bad qpos", "bad qvel", "bad qacc (unstable)",
                                  "bad ctrl"};
 
-// The plant's waits read the clock once per this many simulation steps (a step takes microseconds).
+// The plant's waits read the clock once per this many simulation steps: often enough to end near
+// the deadline, rarely enough to cost nothing beside the steps.
 constexpr long kStepsPerDeadlineCheck = 256;
 
 constexpr double kWaterDensity = 1000;      // kg/m³, fresh water

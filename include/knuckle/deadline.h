@@ -10,7 +10,7 @@ namespace knuckle {
 
 // When a search must end whatever its budget: a point on the steady clock, or none (the default).
 // A termination condition passed by value, as OMPL's PlannerTerminationCondition is: the search
-// reads the clock before every iteration (tens of nanoseconds beside an iteration's rollout), so it
+// reads the clock before every iteration (a cheap read beside an iteration's rollout), so it
 // ends within one iteration of the deadline. A search the deadline ended is cut off
 // (mcts.h SearchStats::cut_off): what it chose depends on the machine's speed, so a caller whose results
 // must not (the same seed, the same plan) ends its run there instead of acting on it.

@@ -1,9 +1,10 @@
 // An MJCF model file checked before MuJoCo reads it. MuJoCo 2.2.2 allocates what a model's sizes
-// ask for before it checks anything (a 100000 × 100000 height field took 5.5 GB and 24 s before
-// its error; an offscreen buffer of 100000² failed deep in OpenGL), opening a FIFO blocks it for
-// ever, and it has no API to look at a model before compiling it. So the XML is scanned here (a
-// small tokenizer: elements and their attributes, the files it includes) for every size that makes
-// MuJoCo allocate in proportion to a number, and each is held to a limit. No MuJoCo here.
+// ask for before it checks them (a huge height field costs gigabytes and seconds before its error;
+// a huge offscreen buffer fails inside OpenGL with a message naming neither file nor attribute),
+// opening a FIFO blocks it for ever, and it has no API to look at a model before compiling it. So
+// the XML is scanned here (a small tokenizer: elements and their attributes, the files it
+// includes) for every size that makes MuJoCo allocate in proportion to a number, and each is held
+// to a limit. No MuJoCo here.
 #pragma once
 
 #include <string>
