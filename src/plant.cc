@@ -6,6 +6,7 @@
 #include <cstring>
 #include <mutex>
 
+#include "knuckle/model_file.h"
 #include "knuckle/stiffness.h"
 
 namespace knuckle {
@@ -25,6 +26,10 @@ const char* const kKnuckles[3] = {"knuckle1", "knuckle2", "knuckle3"};
 const char* const kWarnings[] = {"near-singular inertia", "contact list full", "constraint list full",
                                  "visual geom list full", "bad qpos", "bad qvel", "bad qacc (unstable)",
                                  "bad ctrl"};
+
+// The plant's waits read the clock once per this many simulation steps: often enough to end near
+// the deadline, rarely enough to cost nothing beside the steps.
+constexpr long kStepsPerDeadlineCheck = 256;
 
 constexpr double kWaterDensity = 1000;      // kg/m³, fresh water
 constexpr double kWaterViscosity = 0.0009;  // Pa·s, water at 25 °C
@@ -74,12 +79,17 @@ PlantWorld plant_world(const Scenario& s) {
 Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPlant)) {
   install_mujoco_handlers();
   const std::string& path = s_.plant.model_path;
-  char err[1024] = "";
+  try {
+    check_model_file(path);  // before MuJoCo opens it or allocates what it asks for
+  } catch (const InputError& e) {
+    throw PlantError(e.file(), e.where(), e.detail());
+  }
+  char err[4096] = "";
   g_warning.clear();
   m_ = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
-  if (!m_) throw PlantError(path, std::string("cannot load the MJCF model: ") + (err[0] ? err : "unknown error"));
+  if (!m_) throw PlantError(path, "cannot load the MJCF model: " + (err[0] ? one_line(err) : std::string("unknown error")));
   try {
-    if (err[0] || !g_warning.empty()) throw PlantError(path, std::string("MuJoCo warned while loading: ") + err + g_warning);
+    if (err[0] || !g_warning.empty()) throw PlantError(path, "MuJoCo warned while loading: " + one_line(err + g_warning));
     // Simulated time must advance, and an action must take a bounded number of steps: a zero
     // timestep would make every wait below loop forever.
     const double dt = m_->opt.timestep;
@@ -332,6 +342,7 @@ void Plant::settle(double dwell_s, Observation& o) {
   // Bounded in steps as well as in simulated time (the constructor bounds the count).
   const long max_steps = static_cast<long>(std::ceil(dwell_s / dt)) + 1;
   for (long k = 0; k < max_steps && d_->time - t0 < dwell_s - 0.5 * dt; ++k) {
+    if (k % kStepsPerDeadlineCheck == 0 && deadline_.passed()) throw DeadlinePassed();
     step();
     check_warnings();
     double vmax = 0;
@@ -485,6 +496,7 @@ Observation Plant::lift(double dz, double ramp_s, double hold_s, std::vector<std
   double next_sample = t0;
   const long max_steps = static_cast<long>(std::ceil((ramp_s + hold_s) / dt)) + 1;
   for (long k = 0; k < max_steps && d_->time - t0 < ramp_s + hold_s - 0.5 * dt; ++k) {
+    if (k % kStepsPerDeadlineCheck == 0 && deadline_.passed()) throw DeadlinePassed();
     const double a = std::min(1.0, (d_->time - t0) / ramp_s);
     d_->ctrl[lift_] = start + a * dz;
     step();

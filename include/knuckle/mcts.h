@@ -46,6 +46,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "knuckle/deadline.h"
 #include "knuckle/mcts_settings.h"
 #include "knuckle/rng.h"
 
@@ -73,6 +74,7 @@ struct SearchStats {
   double seconds = 0;
   double root_value = 0; // estimated cost to go from the root
   bool probe = false;    // chosen by the loop's probe rule (loop.h MctsPlanner), no search ran
+  bool cut_off = false;  // the deadline ended the search before its budget: act on no choice of it
 };
 
 template <MctsProblem P>
@@ -104,8 +106,9 @@ class Mcts {
   Mcts(const P& problem, MctsSettings settings, uint64_t seed)
       : problem_(problem), settings_(settings), rng_(seed), crn_seed_(Rng::derive(seed, streams::kRolloutCommonNumbers)) {}
 
-  // Runs one budget from `root` and returns the action to take.
-  SearchStats search(const State& root) {
+  // Runs one budget from `root` and returns the action to take, unless `deadline` passes first
+  // (then SearchStats::cut_off).
+  SearchStats search(const State& root, const Deadline& deadline = {}) {
     const auto t0 = std::chrono::steady_clock::now();
     if (nodes_.size() >= settings_.max_nodes) clear();
     const int root_id = node_for(problem_.key(root));
@@ -116,6 +119,10 @@ class Mcts {
           seconds_since(t0) >= settings_.time_budget_s)
         break;
       if (settings_.iterations == 0 && settings_.time_budget_s <= 0) break;
+      if (deadline.passed()) {
+        st.cut_off = true;
+        break;
+      }
       if constexpr (kRootSampled) problem_.begin_iteration(st.iterations);
       st.max_depth = std::max(st.max_depth, iterate(root_id, root));
       ++st.iterations;
