@@ -258,7 +258,7 @@ endif()
 add_test(NAME Install.consumer_builds_against_prefix
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(Install.consumer_builds_against_prefix PROPERTIES TIMEOUT 300)
-# Sharding as the README shows it: 4 shards under GNU parallel, merged, against one process.
+# Sharding as docs/results.md shows it: 4 shards under GNU parallel, merged, against one process.
 add_test(NAME Sweep.four_shards_with_gnu_parallel_equal_one_process
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/shards_test.sh $<TARGET_FILE:knuckle_cli> ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(Sweep.four_shards_with_gnu_parallel_equal_one_process PROPERTIES TIMEOUT 300)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A sweep beyond one machine, as the README shows it: four shards run by GNU parallel
+# A sweep beyond one machine, as docs/results.md shows it: four shards run by GNU parallel
 # (`knuckle sweep --shard i/4`), joined with `knuckle sweep --merge`, must give the CSV files of
 # the one-process sweep with the same seed, equal in every column but the times
 # (tests/compare_sweep_csv.py). Small trial counts keep it to seconds; the comparator is checked

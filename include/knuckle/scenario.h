@@ -73,7 +73,7 @@ struct PlannerParams {
   // noise-free step's (FingerProblem::step_mean; issue 11; only where the belief has σ > 0). At
   // σ = 0.10 it brings the Eq. 1 world's per-action runs within 4 % of the lattice MDP (9–10 %
   // without); in MuJoCo it was a wash once no offset was followed under per-action noise (measured
-  // before 0.6; README, "Per-action noise against the lattice MDP").
+  // before 0.6; docs/uncertainty.md, "Per-action noise against the lattice MDP").
   bool expected_step_costs = true;
   // Under a noisy belief (σ > 0, positive work) the default policy heads for the lattice point whose
   // monotone path plus the expected redraws of a failing goal test ((1 − p)/p of them, p the point's
@@ -83,7 +83,7 @@ struct PlannerParams {
   // lattice MDP sets others. Off by default: it brings the pinch to the MDP on Eq. 1 and in MuJoCo,
   // but the wrap at σ 0.10 gets worse, and a tree built afresh every step (a belief the estimator
   // corrects) can cycle a pressure under tension, because the tree may not revisit a key and so
-  // cannot value the dither the target needs (README, "The rollouts' target under noise").
+  // cannot value the dither the target needs (docs/uncertainty.md, "The rollouts' target under noise").
   bool noise_aware_target = false;
   int step_cap = 600;            // real steps before the run is cut off
   // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows
@@ -93,9 +93,9 @@ struct PlannerParams {
   // Under per-action noise (plant.noise per_action, σ > 0) an episode's offset filter follows no
   // offset unless this is set: each draw moves a joint by σ × its deflection (0.5–4° at σ 0.05–0.10,
   // against the 1° tolerance), which the filter takes in part for a bias and carries into the
-  // planner's target (knuckle sweep's noise rows, README). At σ = 0 the filter is what absorbs
+  // planner's target (knuckle sweep's noise rows, docs/uncertainty.md). At σ = 0 the filter is what absorbs
   // gravity (per episode the posterior takes over: posterior_under_episode_noise). Known gap: at small σ in air (σ 0.01, no buoyancy) gravity's sag is
-  // larger than the draws and following it pays (README); set this there. The stiffness fit and
+  // larger than the draws and following it pays (docs/uncertainty.md); set this there. The stiffness fit and
   // posterior follow their own offsets whatever this says; the gripper's fingers are not affected.
   bool offset_under_action_noise = false;
   bool adapt_stiffness = false;
@@ -105,7 +105,7 @@ struct PlannerParams {
   // Under per-episode stiffness error (plant.noise per_episode, finger.sigma > 0) the closed loop's
   // estimator is the stiffness posterior (with its probe) unless this is false or adapt_stiffness is
   // set: the error is a fixed bias there, which the posterior learns and the offset filter only
-  // partly absorbs (1.06–1.24 × the oracle at σ ≤ 0.10 in knuckle sweep's noise rows; README,
+  // partly absorbs (1.06–1.24 × the oracle at σ ≤ 0.10 in knuckle sweep's noise rows; docs/uncertainty.md,
   // "Per-episode stiffness error"). The gripper's fingers are not affected.
   bool posterior_under_episode_noise = true;
   // Probe before committing a pressure (issue 11; loop.h ProbeRule, docs/DESIGN.md §6): with a
@@ -117,7 +117,7 @@ struct PlannerParams {
   // Root sampling (issue 11; root_sampling.h): with a belief unsure of the stiffness (the
   // posterior's), each search draws this many stiffness particles from it and runs each iteration
   // in one of them (POMCP-style). 0: certainty equivalence on the posterior mean (the default;
-  // measured against each other in README, "Root sampling").
+  // measured against each other in docs/uncertainty.md, "Root sampling").
   int root_particles = 0;
   // Hold the course (loop.h ConsistencyRule): a step whose outcome the (noise-free) belief predicted
   // within this, on every joint, is not undone at the next step; positive work only, not in the

@@ -54,7 +54,7 @@ def _yaml_value(key, value):
 def load_scenario(path, overrides=None):
     """Reads and validates a scenario file, with `overrides` ({"section.key": value}) set over it.
 
-    Every key of the file format can be overridden (README "Scenarios"); each is checked as the
+    Every key of the file format can be overridden (docs/cli.md, "Scenarios"); each is checked as the
     file's own keys are, and an error names the override.
     """
     settings = []
