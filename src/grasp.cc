@@ -147,7 +147,7 @@ GraspResult run_grasp(const Scenario& s) {
     // And the squeeze it needs to hold, from the contact model: a grasp that cannot hold is said
     // before anything executes.
     r.hold_plan = plan_hold(s, plan.trace.back().p_psi, plan.trace.back().t_n);
-    // (The open loop is the baseline of issue 6: it executes its plan whatever the model says.)
+    // (The open loop is the baseline: it executes its plan whatever the model says.)
     if (!r.hold_plan.holds && s.gripper.object != "none" && s.gripper.control == "closed_loop") {
       r.plan_status = PlanStatus::unreachable;
       r.reason = r.hold_plan.reason;

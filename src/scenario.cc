@@ -524,7 +524,7 @@ const std::vector<Key>& schema() {
       };
       v.push_back(c);
     }
-    // gripper: the paper's two fingers (issue 6); the section's presence turns it on.
+    // gripper: the paper's two fingers; the section's presence turns it on.
     v.push_back(number("gripper", "gap_mm", KREF(double, gripper.gap_mm), within(20, 200, "a gap", "mm")));
     v.push_back(choice("gripper", "object", KREF(std::string, gripper.object), kObjects));
     v.push_back(number("gripper", "object_radius_mm", KREF(double, gripper.object_radius_mm), within(2, 80, "a radius", "mm")));

@@ -1,4 +1,4 @@
-// The quasi-static contact model (issue 12): Eq. 1 with an object in the way. Planner side: no MuJoCo.
+// The quasi-static contact model: Eq. 1 with an object in the way. Planner side: no MuJoCo.
 //
 // Eq. 1 is the stationary point of the finger's potential
 //   U(θ) = Σ_j ½ K_j (θ_j − θ0_j)² − T Σ_j r_j θ_j        (N·mm: K in N·mm/rad, r in mm, T in N)

@@ -1,4 +1,4 @@
-// Closed-loop plan-and-execute episodes (issue 4): at every step the MCTS plans on the
+// Closed-loop plan-and-execute episodes: at every step the MCTS plans on the
 // quasi-static model from the state observed in MuJoCo, the action is executed in the plant, and
 // the settled state becomes the next root.
 //

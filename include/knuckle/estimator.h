@@ -53,7 +53,7 @@ std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerPa
                                           double prior_sigma = 0, double sensor_noise_deg = 0);
 
 // The planner settings a closed loop's estimator is made from, for a world whose stiffness error is
-// `noise` with σ `world_sigma`, planned on a belief of σ `belief_sigma` (issue 11; PlannerParams'
+// `noise` with σ `world_sigma`, planned on a belief of σ `belief_sigma` (PlannerParams'
 // offset_under_action_noise and posterior_under_episode_noise say why): per action, with a noisy
 // belief, no offset is followed; per episode, with an error, the estimator is the stiffness posterior.
 // The episode and the Eq. 1 world's loop both use it; the gripper's fingers do not.

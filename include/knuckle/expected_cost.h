@@ -1,4 +1,4 @@
-// The expected positive work of one step under per-action stiffness noise (issue 11): what the
+// The expected positive work of one step under per-action stiffness noise: what the
 // lattice MDP charges its transitions (lattice_mdp.h) and the planner its steps with
 // planner.expected_step_costs (FingerProblem::step_mean). Its own header so that the problem does
 // not include the MDP built on it. How it is integrated: lattice_mdp.h's header comment.

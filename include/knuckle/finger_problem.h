@@ -103,14 +103,15 @@ class FingerProblem {
   // tension when costs are never negative (positive_work): Eq. 1 gives Δθ = 0 there whatever the
   // stiffness, so a return observes nothing new, and cutting the cycle out of any plan through it
   // costs no more (less, by the step penalty). At T = 0 the first pressure step up from 0 and
-  // every release are free (the pump is charged γ P_{i−1} ΔP, clamped at zero), so without this rule a tie the planner's estimates cannot break
-  // (progress against a free detour, 0.02 N·mm apart) made it dither there (issue 11). Elsewhere a
+  // every release are free (the pump is charged γ P_{i−1} ΔP, clamped at zero), so without this
+  // rule a tie the planner's estimates cannot break (progress against a free detour) made it dither
+  // there (docs/DESIGN.md §2, "No free dithering"). Elsewhere a
   // return redraws the stiffness (a new chance at the goal test); and the signed eq2 is left free
   // to farm its cycles, as documented.
   bool revisit_is_useless(const State& s) const { return s.t == 0 && cost_mode_ == CostMode::positive_work; }
   // Did a reversal that came back to `back_at` (a lattice point; its angles are ignored) undo a
   // step `prev_action` that, like its undoing, costs nothing in the noise-free model (positive
-  // work)? Counted apart in every summary: the free dithering issue 11 forbids.
+  // work)? Counted apart in every summary: the free dithering the planner must never do.
   bool is_free_reversal(const State& back_at, int prev_action) const;
   // Charged when a rollout stops short: N·mm per degree outside the tolerance, summed over joints.
   double terminal_penalty(const State& s) const;

@@ -1,7 +1,7 @@
-// Gripper episodes (issues 6 and 12). The pose plan: one finger's sequence on the quasi-static
+// Gripper episodes (docs/gripper.md). The pose plan: one finger's sequence on the quasi-static
 // model; the hold plan: the squeeze the contact model (contact_model.h) says holds the object, or
 // "cannot hold" before anything executes. Then either both fingers execute the pose plan as it is
-// (gripper.control: open_loop, issue 6's baseline), or each finger runs its own closed loop on its
+// (gripper.control: open_loop, the baseline), or each finger runs its own closed loop on its
 // angles and touch sensors (closed_loop): MCTS toward the pose until a grasp link touches, a wait
 // for the other finger, the squeeze until friction carries hold_margin × the weight. Then the palm
 // lifts and the grasp is judged.
@@ -21,7 +21,7 @@
 
 namespace knuckle {
 
-// The grasp as planned before execution (issue 12): the one-finger pose plan's last controls, then
+// The grasp as planned before execution: the one-finger pose plan's last controls, then
 // the contact model's squeeze: the least tension at those pressures where both fingers' predicted
 // contacts carry hold_margin × the object's weight by friction. `holds` false: the reason says why
 // (the links never reach the object, or never press hard enough before the tension limit).

@@ -1,4 +1,4 @@
-// The reference for per-action stiffness noise (issue 11): the lattice MDP solved exactly (by
+// The reference for per-action stiffness noise: the lattice MDP solved exactly (by
 // policy iteration; value iteration from zero crept up by the tie-breaking step cost per sweep
 // around Eq. 2's free cycles), its policy executed in the same world with the same seeds as the planner.
 //
@@ -106,7 +106,7 @@ class LatticeMdp {
 };
 
 // The MDP's policy as a planner, for run_loop in any world (the MuJoCo episode's too: `knuckle
-// sweep`'s per-action reference, issue 11): a table lookup at the root's lattice point, which never
+// sweep`'s per-action reference): a table lookup at the root's lattice point, which never
 // looks at the angles (the goal test is the loop's). `mdp` must outlive it.
 class LatticeMdpPolicy final : public Planner {
  public:

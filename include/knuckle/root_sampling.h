@@ -1,4 +1,4 @@
-// Root sampling (issue 11, item 3; POMCP's idea, Silver & Veness 2010): a search over a belief that
+// Root sampling (POMCP's idea, Silver & Veness 2010): a search over a belief that
 // is unsure of the stiffness draws, for each iteration, one stiffness from the belief and simulates
 // that iteration in the finger it describes. The statistics of a lattice point pool every particle
 // that reached it, so its goal rate is the belief's chance that the test passes there and its

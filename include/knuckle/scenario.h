@@ -70,20 +70,18 @@ struct PlannerParams {
   // with progress and the planner wanders; 0.01 N·mm × ~80 steps is below 1 % of a grasp's cost.
   double step_penalty_nmm = 0.01;
   // Charge the planner each step's expected positive work under its belief's noise instead of the
-  // noise-free step's (FingerProblem::step_mean; issue 11; only where the belief has σ > 0). At
-  // σ = 0.10 it brings the Eq. 1 world's per-action runs within 4 % of the lattice MDP (9–10 %
-  // without); in MuJoCo it was a wash once no offset was followed under per-action noise (measured
-  // before 0.6; docs/uncertainty.md, "Per-action noise against the lattice MDP").
+  // noise-free step's (FingerProblem::step_mean; only where the belief has σ > 0): under per-action
+  // noise it brings the planner closer to the lattice MDP (docs/uncertainty.md, "Per-action noise
+  // against the lattice MDP").
   bool expected_step_costs = true;
   // Under a noisy belief (σ > 0, positive work) the default policy heads for the lattice point whose
   // monotone path plus the expected redraws of a failing goal test ((1 − p)/p of them, p the point's
   // closed-form goal probability) is cheapest, not the noise-free optimum's (FingerProblem::
-  // greedy_action; issue 11). The rollouts' target is what the tree's values can see 20 steps ahead:
-  // with the noise-free one every pinch at σ 0.05 set the noise-free optimum's pressures, where the
-  // lattice MDP sets others. Off by default: it brings the pinch to the MDP on Eq. 1 and in MuJoCo,
-  // but the wrap at σ 0.10 gets worse, and a tree built afresh every step (a belief the estimator
-  // corrects) can cycle a pressure under tension, because the tree may not revisit a key and so
-  // cannot value the dither the target needs (docs/uncertainty.md, "The rollouts' target under noise").
+  // greedy_action). The rollouts' target is what the tree's values can see 20 steps ahead. Off by
+  // default: it helps the pinch but not the wrap, and a tree built afresh every step (a belief the
+  // estimator corrects) can cycle a pressure under tension, because the tree may not revisit a key
+  // and so cannot value the dither the target needs (docs/uncertainty.md, "The rollouts' target
+  // under noise").
   bool noise_aware_target = false;
   int step_cap = 600;            // real steps before the run is cut off
   // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows
@@ -93,28 +91,29 @@ struct PlannerParams {
   // Under per-action noise (plant.noise per_action, σ > 0) an episode's offset filter follows no
   // offset unless this is set: each draw moves a joint by σ × its deflection (0.5–4° at σ 0.05–0.10,
   // against the 1° tolerance), which the filter takes in part for a bias and carries into the
-  // planner's target (knuckle sweep's noise rows, docs/uncertainty.md). At σ = 0 the filter is what absorbs
-  // gravity (per episode the posterior takes over: posterior_under_episode_noise). Known gap: at small σ in air (σ 0.01, no buoyancy) gravity's sag is
-  // larger than the draws and following it pays (docs/uncertainty.md); set this there. The stiffness fit and
-  // posterior follow their own offsets whatever this says; the gripper's fingers are not affected.
+  // planner's target (docs/uncertainty.md, "The noise rows: `knuckle sweep`"). At σ = 0 the filter
+  // is what absorbs gravity (per episode the posterior takes over: posterior_under_episode_noise).
+  // At small σ in air (no buoyancy) gravity's sag is larger than the draws and following it pays
+  // (docs/uncertainty.md); set this there. The stiffness fit and posterior follow their own offsets
+  // whatever this says; the gripper's fingers are not affected.
   bool offset_under_action_noise = false;
   bool adapt_stiffness = false;
-  // stiffness_posterior picks the StiffnessPosterior (issue 11): a Bayesian belief over each
+  // stiffness_posterior picks the StiffnessPosterior: a Bayesian belief over each
   // knuckle's factor, its prior the scenario's finger.sigma; the planner plans on its mean.
   bool stiffness_posterior = false;
   // Under per-episode stiffness error (plant.noise per_episode, finger.sigma > 0) the closed loop's
   // estimator is the stiffness posterior (with its probe) unless this is false or adapt_stiffness is
   // set: the error is a fixed bias there, which the posterior learns and the offset filter only
-  // partly absorbs (1.06–1.24 × the oracle at σ ≤ 0.10 in knuckle sweep's noise rows; docs/uncertainty.md,
-  // "Per-episode stiffness error"). The gripper's fingers are not affected.
+  // partly absorbs (docs/uncertainty.md, "Per-episode stiffness error against its oracle"). The
+  // gripper's fingers are not affected.
   bool posterior_under_episode_noise = true;
-  // Probe before committing a pressure (issue 11; loop.h ProbeRule, docs/DESIGN.md §6): with a
+  // Probe before committing a pressure (loop.h ProbeRule, docs/DESIGN.md §6): with a
   // belief unsure of the stiffness (only the posterior is: the others have no sd), the run opens
   // with T+ until every knuckle's sd is at most probe_sd or the tension reaches probe_tension_n
   // (with the defaults the cap ends most probes). 0 turns it off. The gripper's fingers never probe.
   double probe_sd = 0.02;
   double probe_tension_n = 10.0;
-  // Root sampling (issue 11; root_sampling.h): with a belief unsure of the stiffness (the
+  // Root sampling (root_sampling.h): with a belief unsure of the stiffness (the
   // posterior's), each search draws this many stiffness particles from it and runs each iteration
   // in one of them (POMCP-style). 0: certainty equivalence on the posterior mean (the default;
   // measured against each other in docs/uncertainty.md, "Root sampling").
@@ -127,13 +126,13 @@ struct PlannerParams {
   uint64_t seed = 1;             // in [0, kMaxSeed]
 };
 
-// How the MuJoCo ground truth draws the knuckles' stiffness error (docs/DESIGN.md §1, issue 3).
+// How the MuJoCo ground truth draws the knuckles' stiffness error (docs/DESIGN.md §1).
 enum class PlantNoise { per_action, per_episode };
 
-// What the finger is immersed in (issue 13). Water is the paper's setting (its knuckles are filled
-// from the surrounding water): buoyancy, drag and added mass act on the links. Air is the dry
-// variant, modelled as no medium at all (air's buoyancy is 0.1 % of the links' weight and its drag
-// negligible at these speeds), so the in-air figures are the earlier vacuum ones.
+// What the finger is immersed in (docs/DESIGN.md §3). Water is the paper's setting (its knuckles
+// are filled from the surrounding water): buoyancy, drag and added mass act on the links. Air is
+// the dry variant, modelled as no medium at all: air's buoyancy is 0.1 % of the links' weight and
+// its drag negligible at these speeds.
 enum class Medium { water, air };
 
 // The MuJoCo ground truth (docs/DESIGN.md §3). Read by the plant module only.
@@ -147,13 +146,13 @@ struct PlantParams {
   double settle_hold_s = 0.05;        // … for this long
   PlantNoise noise = PlantNoise::per_action;  // the paper's model; per_episode: a miscalibrated knuckle
   Medium medium = Medium::water;      // the paper's finger works underwater
-  // The knuckle beyond Eq. 1 (issue 13; the planner keeps Eq. 1, so these are model mismatch):
+  // The knuckle beyond Eq. 1 (the planner keeps Eq. 1, so these are model mismatch):
   // K(P, θ) = K0 (1 + α P_k) (1 + stiffening_at_90deg · |θ − θ0| / 90°), with the knuckle's own
   // pressure P_k = P + sealed_psi_per_deg · (θ − θ0) (floored at 0) when the knuckle is sealed:
   // the control sets the fill pressure at the rest angle, and flexion squeezes the bulb.
   double stiffening_at_90deg = 0;     // fraction by which K has risen at 90° of deflection
   double sealed_psi_per_deg = 0;      // psi of pressure rise per degree of flexion; 0: pump-held (Eq. 1)
-  // Joint-angle sensor (encoder) noise, degrees (issue 11): every reading the planner gets is the
+  // Joint-angle sensor (encoder) noise, degrees: every reading the planner gets is the
   // true angle plus N(0, this²), drawn from its own stream. Costs are charged on the true angles,
   // the goal test on the readings. Here for the MuJoCo world and the quasi-static one alike.
   double sensor_noise_deg = 0;
@@ -163,7 +162,7 @@ struct PlantParams {
 // (the contact model), m/s².
 constexpr double kGravityM_S2 = 9.81;
 
-// The paper's gripper (issue 6): two fingers on a palm, an object on a table.
+// The paper's gripper (docs/gripper.md): two fingers on a palm, an object on a table.
 struct GripperParams {
   bool enabled = false;         // a `gripper:` section turns episodes into grasps
   double gap_mm = 75;           // between the two finger bases
@@ -174,9 +173,9 @@ struct GripperParams {
   double object_length_mm = 40;  // the can's and the box's length along y
   double object_offset_mm = 0;   // the object's centre off the centre line, towards the right finger
   double friction = 1.0;         // sliding friction of the links and the object (MuJoCo's geom friction)
-  // closed_loop (issue 12): each finger replans on its own observations (angles, and touch where
+  // closed_loop: each finger replans on its own observations (angles, and touch where
   // touch_sensors), then squeezes until the grasp holds; open_loop: the one-finger plan as it is
-  // (the baseline of issue 6).
+  // (the baseline the closed loop is measured against).
   std::string control = "closed_loop";
   bool touch_sensors = true;     // the closed loop reads each link's contact sensor
   double hold_margin = 3;        // holding: friction must carry this many times the object's weight

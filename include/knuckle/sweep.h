@@ -1,4 +1,4 @@
-// `knuckle sweep`: the paper's experiments on the closed loop (issue 4).
+// `knuckle sweep`: the paper's experiments on the closed loop (docs/results.md).
 //   Table I  pinch and wrap at σ = 0, 10 trials: planning time and cost, mean and sd
 //   Fig. 6   the controls along the path of the first Table I trial of each grasp
 //   Fig. 7   neutral proximal angle 25°…60° in 5° steps, both grasps: cost and time (unreachable marked)
@@ -24,7 +24,7 @@ std::vector<TrialResult> run_sweep(const SweepOptions& o);
 void merge_sweep(const std::vector<std::string>& shard_dirs, const SweepOptions& o);
 // table1/fig7/fig8 .csv and .md (name → text) from the trials.
 std::vector<std::pair<std::string, std::string>> aggregate_sweep(const std::vector<TrialResult>& rs);
-// `--grasp-test` (issue 6): the gripper's hold rate over σ (per-episode stiffness error, nominal
+// `--grasp-test`: the gripper's hold rate over σ (per-episode stiffness error, nominal
 // objects) and over object size (σ = 0.05); OUT/grasp_test.csv and .md.
 void run_grasp_test(const SweepOptions& o);
 

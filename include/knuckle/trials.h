@@ -27,7 +27,7 @@ struct SweepOptions {
   int shard = 0, shards = 1;  // run trials with index % shards == shard
   uint64_t seed = 1;
   int table1_trials = 10, fig7_trials = 3, fig8_trials = 10;
-  // The noise rows (issue 11; noise.csv/.md): per trial of both grasps, stiffness error per action
+  // The noise rows (noise.csv/.md): per trial of both grasps, stiffness error per action
   // and per episode, σ = 0.05, 0.10, 0.20, gravity on and off (the quasi-static world has none:
   // off only), each against its exact reference. 0: none.
   int noise_trials = 10;
@@ -53,7 +53,7 @@ struct Trial {
   std::string gravity = "scenario";  // plant.gravity: on | off | scenario
 };
 
-// What a noise row measures a trial against (issue 11), on the trial's seed: per episode the
+// What a noise row measures a trial against, on the trial's seed: per episode the
 // oracle's Eq. 1 cost (the exact Eq. 1 optimum knowing the draw; in MuJoCo the plant's, not executed
 // there), per action the lattice MDP's policy run as the planner in the trial's own world. The
 // paper's experiments have none.

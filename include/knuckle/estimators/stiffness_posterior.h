@@ -1,4 +1,4 @@
-// A belief over each knuckle's stiffness (issue 11): per joint, the posterior over its factor f
+// A belief over each knuckle's stiffness: per joint, the posterior over its factor f
 // (K = K0 f (1 + α P)) given every reading so far, on a grid of factors, with the angle offset b
 // (what Eq. 1 leaves out: gravity) integrated out exactly for each grid point.
 //
