@@ -91,8 +91,8 @@ TEST_P(EpisodeGrasp, ReachesUnderTenPercentNoiseInBothNoiseModes) {
 INSTANTIATE_TEST_SUITE_P(Grasps, EpisodeGrasp, ::testing::Values("pinch", "wrap"));
 
 TEST(Episode, GravityOffPinchUnderNoiseReachesWithoutFreeDithering) {
-  // Issue 11: from (45°, 0, 0) with gravity off at σ = 0.10 the planner used to flip P1 between 0
-  // and 0.25 psi at T = 0 (595 reversals, all free in Eq. 2) until the step cap.
+  // Guards against free dithering: from (45°, 0, 0) with gravity off at σ = 0.10 a planner without
+  // the rule flips P1 between 0 and 0.25 psi at T = 0 (reversals all free in Eq. 2) to the step cap.
   Scenario s = grasp("pinch");
   s.finger.neutral_rad[0] = 45 * M_PI / 180;
   s.finger.sigma = 0.10;
@@ -110,7 +110,7 @@ TEST(Episode, GravityOffPinchUnderNoiseReachesWithoutFreeDithering) {
   }
 }
 
-// Issue 11: under water with a per-episode error and the stiffness posterior, the wrap (σ 0.05, seed
+// Under water with a per-episode error and the stiffness posterior, the wrap (σ 0.05, seed
 // 9) flipped P1 between 0.5 and 0.75 psi sixteen times on the way up, each step exactly as the belief
 // predicted (within 0.02°): two near-equal routes told apart by the search's noise. Holding the
 // course (planner.undo_surprise_deg) ends that.
@@ -310,7 +310,7 @@ TEST_F(SweepTest, TablesMarkUnreachablePointsAndReportTheReachedOnes) {
   EXPECT_NE(t1.find("153.4"), std::string::npos);  // the paper's figure beside ours
 }
 
-// Issue 11: the noise rows, each trial against its exact reference, in the quasi-static world where
+// The noise rows, each trial against its exact reference, in the quasi-static world where
 // both references are exact: per episode the oracle of the draw is a lower bound on every run of
 // that draw; per action the reference is plan_lattice_mdp of the same scenario and seed.
 TEST_F(SweepTest, NoiseRowsMeasureEachTrialAgainstItsExactReference) {
@@ -421,7 +421,7 @@ TEST_F(SweepTest, TheQuasiStaticWorldIsThePlanAndItsShardsDoNotMixWithMuJoCos) {
 }
 
 TEST(Episode, WritesTheTraceAndSummaryItIsAskedFor) {
-  // `--out` and `--summary-json` were accepted and silently ignored by `episode` (found in issue 11).
+  // `--out` and `--summary-json` were accepted and silently ignored by `episode`.
   const fs::path dir = fs::temp_directory_path() / ("knuckle-episode-out-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string csv = (dir / "trace.csv").string(), json = (dir / "summary.json").string();

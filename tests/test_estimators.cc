@@ -119,8 +119,9 @@ TEST(Estimators, TheWorldsErrorPicksTheClosedLoopsEstimator) {
   EXPECT_EQ(kind(p, PlantNoise::per_action, 0.1, 0.1), "fit");
 }
 
-// Issue 11's belief: fed readings of a drawn stiffness through a noisy sensor, the posterior's mean
-// converges to it after a few tensioned steps and its spread shrinks from the prior's σ.
+// The stiffness posterior: fed readings of a drawn stiffness through a noisy sensor, its mean
+// converges to the drawn stiffness after a few tensioned steps and its spread shrinks from the
+// prior's σ.
 TEST(StiffnessPosterior, ItConvergesToADrawnStiffnessAndItsVarianceShrinks) {
   const FingerParams f = shipped("pinch.yaml").finger;
   const Eigen::Vector3d factor(0.88, 1.12, 1.05), offset(0.008, -0.005, 0.003);  // rad: 0.46°, −0.29°, 0.17°

@@ -77,7 +77,7 @@ TEST(Gripper, WrapContactStopsTheFingersShortOfTheFreeFinger) {
   EXPECT_LT(deg(r.contact_error_rad()[1]), -0.5);
 }
 
-// ---- The quasi-static contact model against MuJoCo (issue 12) ----
+// ---- The quasi-static contact model against MuJoCo ----
 
 namespace {
 struct ContactCase {
@@ -202,7 +202,7 @@ TEST(ContactModel, TheGeometryIsTheModelFile) {
   EXPECT_NEAR(point[1], expected[1], 1e-6);
 }
 
-// ---- The closed loop on the gripper and the hold plan (issue 12) ----
+// ---- The closed loop on the gripper and the hold plan ----
 
 TEST(GripperClosedLoop, AtSigmaZeroItHoldsWhereThePlanSaysWithAtMostTheOpenLoopsEnergyPlusTenPercent) {
   // The pinch's fingers rest within 1° of the contact model; the wrap's proximal joint 1.15° (the

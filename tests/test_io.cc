@@ -1,5 +1,6 @@
-// Inputs and outputs (issue 9): what knuckle writes never costs a user's data, what it reads is
-// checked like a scenario. Each reproducer of the issue is a test here or in test_safety.cc.
+// Inputs and outputs (docs/DESIGN.md §5): what knuckle writes never costs a user's data, what it
+// reads is checked like a scenario. Each reproducer of data loss or a crash found by probing the
+// CLI is a test here or in test_safety.cc.
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -23,7 +24,7 @@ namespace {
 
 class OutputFolders : public ScratchTest {};
 
-// Issue 9 item 1: the target held a user's files; it was deleted.
+// Guards against: the target held a user's files; it was deleted.
 TEST_F(OutputFolders, AFolderKnuckleDidNotWriteIsRefusedAndKeptWhole) {
   const fs::path d = dir_ / "d";
   fs::create_directories(d / "chapter");
@@ -101,7 +102,7 @@ TEST_F(OutputFolders, AFileOutputNeverReplacesAFolderADeviceOrALink) {
   EXPECT_TRUE(temporaries_in(dir_).empty());
 }
 
-// Issue 9 item 9: /dev/zero was read to 1.1 GB.
+// Guards against: /dev/zero read without end.
 TEST(InputLimits, AFileLargerThanItsLimitIsRefusedWithoutReadingItWhole) {
   try {
     read_text_file("/dev/zero", kMaxScenarioBytes, "a scenario YAML file");
@@ -138,7 +139,7 @@ TEST(InputLimits, ALatticeBeyondTheLimitIsRefusedWithItsSize) {
   }
 }
 
-// Issue 9 item 8: complex keys, duplicate keys and a second document.
+// Complex keys, duplicate keys and a second document.
 TEST(ScenarioYaml, DuplicateKeysComplexKeysAndASecondDocumentAreRefused) {
   const std::string base = "finger:\n  neutral_deg: [50, 0, 0]\n";
   const std::string goal = "goal:\n  angles_deg: [85, 25, 20]\n";
@@ -165,7 +166,7 @@ TEST(ScenarioYaml, DuplicateKeysComplexKeysAndASecondDocumentAreRefused) {
   EXPECT_NE(key_of(base + goal + "  name: wr\xff\xfe" + "ap\n").find("not UTF-8 text"), std::string::npos);
 }
 
-// Issue 9 item 7: a goal named "a: b" or "#x", a model in "dir #1", a quote in a summary.
+// A goal named "a: b" or "#x", a model in "dir #1", a quote in a summary.
 TEST(ScenarioYaml, HostileNamesRoundTripThroughTheScenarioAndTheSummary) {
   Scenario s = shipped("pinch.yaml");
   const PlanResult r = plan_optimal(s);
@@ -239,7 +240,7 @@ TEST(Belief, TheFileSaysWhatThePlannerAssumesApartFromTheWorld) {
   EXPECT_THROW(parse_scenario(base + "belief:\n  sigmaa: 0\n", "pinch.yaml"), ScenarioError);
 }
 
-// Issue 9 item 3: a repeated column crashed `render`.
+// Guards against: a repeated column crashed `render`.
 TEST(CsvReader, ARepeatedColumnAShortRowAndANonNumberAreInputErrorsNamingLineAndColumn) {
   auto message = [](const std::string& text) {
     try {
@@ -287,7 +288,7 @@ TEST(RunFolderTrace, ControlsOutsideTheFingersLimitsAndNonNumbersAreRefused) {
   EXPECT_EQ(where("zero,start,0,0,0,0,50,0,0,0,0,0,0 0.87 0 0"), "line 2, column 'step'");
 }
 
-// Issue 9 item 8: `--merge` died of "stoi".
+// Guards against: `--merge` died of "stoi".
 TEST(Trials, ANonNumericFieldAndAForeignTrialAreInputErrorsNamingTheShard) {
   SweepOptions o;
   o.table1_trials = 1, o.fig7_trials = 1, o.fig8_trials = 1, o.noise_trials = 1;

@@ -291,6 +291,6 @@ TEST(ExpectedStepCosts, BringThePlannerCloserToTheMdpPerAction) {
     }
     ASSERT_TRUE(std::isfinite(without)) << g;  // no run left the box (else the comparison is moot)
     EXPECT_LT(with, 0.6 * without) << g;
-    EXPECT_LT(with / 10, 0.05 * mdp.start_value()) << g;  // issue 11's target, 5 %, on these seeds
+    EXPECT_LT(with / 10, 0.05 * mdp.start_value()) << g;  // within 5 % of the MDP, on these seeds
   }
 }

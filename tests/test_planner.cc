@@ -157,7 +157,7 @@ TEST(Planner, AFreeReversalIsOneWhoseStepsBothCostNothing) {
 }
 
 TEST(Planner, NeverReturnsToAZeroTensionPointItStoodOn) {
-  // Issue 11: nothing can be gained by coming back to a T = 0 lattice point (Δθ = 0 there whatever
+  // Nothing can be gained by coming back to a T = 0 lattice point (Δθ = 0 there whatever
   // the stiffness), so the planner does not; with positive work a run has no free reversal.
   for (const char* g : {"pinch", "wrap"})
     for (const PlantNoise noise : {PlantNoise::per_action, PlantNoise::per_episode})
@@ -197,7 +197,7 @@ TEST(LatticeSearch, OptimalPathIsMonotoneForTheDefaultGrasps) {
 }
 
 // Per-episode stiffness error in the quasi-static world (plant.noise: per_episode) and its oracle,
-// the exact optimum knowing the draw (issue 11's reference for it).
+// the exact optimum knowing the draw (the reference for that error).
 TEST(PerEpisode, TheWorldDrawsOneErrorARunAndTheOracleIsItsExactOptimum) {
   Scenario s = shipped("pinch.yaml");
   s.plant.noise = PlantNoise::per_episode;
@@ -275,7 +275,7 @@ TEST(PerEpisode, OptimalNamesTheOracleAndTheDraw) {
   EXPECT_NE(bad.output.find("--plant-noise"), std::string::npos) << bad.output;
 }
 
-// The probe (planner.probe_sd, loop.h ProbeRule; issue 11): with a per-episode error and the
+// The probe (planner.probe_sd, loop.h ProbeRule, docs/DESIGN.md §6): with a per-episode error and the
 // stiffness posterior, the planner pulls the tendon before it sets any pressure, until the belief is
 // sure of every knuckle (or the probe's tension cap), and then plans knowing the stiffness.
 TEST(Probe, TheUnsureBeliefProbesFirstAndComesWithinFivePercentOfTheOracle) {
@@ -378,7 +378,7 @@ TEST(Probe, UnderPerEpisodeErrorThePosteriorIsTheDefault) {
   }
 }
 
-// Root sampling (root_sampling.h; issue 11 item 3). Its particles are the belief's: K0 scaled by
+// Root sampling (root_sampling.h). Its particles are the belief's: K0 scaled by
 // factors spread as the belief's sd, each showing the root's reading at the root's controls; with a
 // belief all but sure the search is certainty equivalence's, action and value; and a run is seeded.
 TEST(RootSampling, ParticlesSpreadAsTheBeliefAndAgreeWithTheRoot) {

@@ -247,7 +247,7 @@ TEST_F(RenderedEpisode, RenderCommandDrawsARunFolderAndFailsWithTwoWithoutFfmpeg
   EXPECT_FALSE(fs::exists(dir_ / "z.mp4"));
 }
 
-// The paper's Fig. 5 (issue 13): both goal poses side by side in one PNG, decoded by ffmpeg.
+// The paper's Fig. 5: both goal poses side by side in one PNG, decoded by ffmpeg.
 TEST_F(RenderedEpisode, GoalPosesPanelHoldsBothGraspsSideBySide) {
   const std::string png = (dir_ / "fig5.png").string(), raw = (dir_ / "fig5.rgb").string();
   render_goal_poses({shipped("pinch.yaml"), shipped("wrap.yaml")}, png, 160, 120);

@@ -1,5 +1,6 @@
-// The reproducers of issue 9, run as a user runs knuckle: each one deleted a file, ran a command,
-// crashed, hung or left a temporary behind. Now each is a clear exit and an intact folder.
+// Reproducers of data loss and hangs found by probing the CLI as a user would, each run as a user
+// runs knuckle: each one deleted a file, ran a command, crashed, hung or left a temporary behind.
+// Each must end in a clear exit and an intact folder.
 #include <fcntl.h>
 #include <sys/stat.h>
 
@@ -406,7 +407,7 @@ TEST_F(Safety, AMergeNamesTheShardAndTakesNoShardFlag) {
 
 }  // namespace
 
-// Fast start (issue 14): `knuckle` plans without loading MuJoCo, OSMesa or Mesa (the dynamic
+// Fast start: `knuckle` plans without loading MuJoCo, OSMesa or Mesa (the dynamic
 // loader's own log says which libraries a process opened), and hands the commands that need
 // them to knuckle-sim with the arguments and the exit status unchanged.
 TEST(FastStart, PlanLoadsNoMujocoAndSimCommandsStillRun) {
@@ -431,7 +432,7 @@ TEST(FastStart, PlanLoadsNoMujocoAndSimCommandsStillRun) {
   EXPECT_NE(bad.output.find("nowhere.csv"), std::string::npos) << bad.output;
 }
 
-// Progress (issue 14): a line with the count and the time left on a terminal (script(1) gives the
+// Progress: a line with the count and the time left on a terminal (script(1) gives the
 // command one), nothing on a file or a pipe, nothing with --quiet.
 TEST_F(Safety, ProgressIsDrawnOnATerminalOnly) {
   const std::string sweep = std::string(KNUCKLE_CLI) + " sweep --models " + KNUCKLE_MODELS + " --no-plot --jobs 1 " +

@@ -59,7 +59,7 @@ struct Row {
   double iters_per_s = 0, ratio = 0;
 };
 
-// Start-up (issue 14): the whole `knuckle plan` process against the planning it reports, and the
+// Start-up: the whole `knuckle plan` process against the planning it reports, and the
 // bare start of the front and of knuckle-sim (which loads MuJoCo, OSMesa and Mesa's LLVM); medians
 // of 7 runs of the executables beside this one.
 Json bench_start_up(const BenchOptions& o) {
@@ -105,11 +105,10 @@ struct OracleRun {
 // Rows of runs against their oracles: both grasps, σ = 0.05, 0.10, 0.20, the stiffness estimate off
 // and on, o.seeds each; `run` gets the scenario with those set (plant.noise per_episode). ratio:
 // the mean cost / the oracle's mean, over the seeds both reached. Prints the table, returns it.
-// The estimators a per-episode row compares: the offset filter alone (off; the default before 0.5),
-// the stiffness fit (planner.adapt_stiffness), the stiffness posterior (planner.stiffness_posterior,
-// issue 11) planning at once, and the posterior with the probe (planner.probe_sd: T+ before any
-// pressure while the belief is unsure of the stiffness) — the default under per-episode error
-// (planner.posterior_under_episode_noise).
+// The estimators a per-episode row compares: the offset filter alone (off), the stiffness fit
+// (planner.adapt_stiffness), the stiffness posterior (planner.stiffness_posterior) planning at once,
+// and the posterior with the probe (planner.probe_sd: T+ before any pressure while the belief is
+// unsure of the stiffness) — the default under per-episode error (planner.posterior_under_episode_noise).
 // `root` (Eq. 1 block only): the posterior with the probe, each search root-sampled over
 // kBenchRootParticles particles (planner.root_particles) instead of planning on the mean.
 enum class Est { off, fit, posterior, probe, root };
@@ -194,7 +193,7 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
   return rows;
 }
 
-// Per-action noise (the paper's model, issue 11) against its exact reference: the lattice MDP's
+// Per-action noise (the paper's model) against its exact reference: the lattice MDP's
 // optimal policy (lattice_mdp.h), solved once per grasp and σ and executed with each seed's draws,
 // the same draws the planner meets while their actions agree. ratio: the planner's mean cost / the
 // reference's, over the seeds both reached. ms/step: the median over every step of every run.
@@ -223,7 +222,7 @@ Json per_action_rows(const BenchOptions& o) {
       }
       struct V { const char* name; void (*tweak)(Scenario&); };
       // knuckle: the default (expected step costs); noise-free: the planner charged the noise-free
-      // step's cost (planner.expected_step_costs false, the default before 0.4); noise-tgt: the
+      // step's cost (planner.expected_step_costs false); noise-tgt: the
       // rollouts head for the point cheapest with its expected redraws (planner.noise_aware_target).
       std::vector<V> variants = {{"knuckle", nullptr},
                                  {"noise-free", [](Scenario& s) { s.planner.expected_step_costs = false; }},
@@ -409,7 +408,7 @@ int run_bench(const BenchOptions& o) {
               "its value over the noise)\n", o.per_action_seeds, o.seeds);
   js["per_action"] = per_action_rows(o);
 
-  // Per-episode stiffness error in the quasi-static world (plant.noise: per_episode; issue 11): each
+  // Per-episode stiffness error in the quasi-static world (plant.noise: per_episode): each
   // run's knuckles are stiffer or softer than calibrated by one draw, unknown to the planner, which
   // follows it with its estimator. The reference is the oracle: the exact optimum for that draw.
   std::printf("\nPer-episode stiffness error, Eq. 1 world (plan --plant-noise per_episode), %d seeds per row; "
@@ -419,7 +418,7 @@ int run_bench(const BenchOptions& o) {
     return OracleRun{r, r.total().positive_work, r.steps(), plan_oracle(s)};
   };
   js["per_episode"] = oracle_rows(o, "bench per-episode", true, eq1_run, {0.05, 0.10, 0.20}, 0, /*root_sampled=*/true);
-  // The same with a noisy joint-angle sensor (issue 11): costs on the true angles, the goal test on
+  // The same with a noisy joint-angle sensor: costs on the true angles, the goal test on
   // the readings; belief: off = the offset filter, fit = StiffnessFit, post = StiffnessPosterior.
   std::printf("\nPer-episode stiffness error with joint-angle sensor noise 0.5 deg, Eq. 1 world, %d seeds per row\n",
               o.seeds);

@@ -64,7 +64,7 @@ def test_plan_and_optimal_give_the_cli_costs():
         assert r.cost_eq2_nmm == pytest.approx(float(rows[-1]["cum_eq2_nmm"]), abs=1e-6)
         assert r.status == summary["status"]
         assert [int(a) for a in r.trace["action"][1:]] == [knuckle.action_names.index(w["action"]) for w in rows[1:]]
-    # The stiffness posterior probes first (issue 11): the environment-free plan counts it as the CLI does.
+    # The stiffness posterior probes first: the environment-free plan counts it as the CLI does.
     summary, rows = cli_run("plan", PINCH, "--plant-noise", "per_episode", "--sigma", "0.1", "--seed", "4",
                             "--set", "planner.stiffness_posterior=true")
     r = knuckle.plan(knuckle.load_scenario(PINCH, {"plant.noise": "per_episode", "finger.sigma": 0.1,
@@ -169,7 +169,7 @@ def test_environment_on_eq1_with_a_per_episode_error_replays_the_cli_plan():
 
 
 def test_environment_reads_through_the_sensor_noise_and_charges_the_true_angles():
-    # plant.sensor_noise_deg (issue 11): the environment reads the world as knuckle plan does.
+    # plant.sensor_noise_deg: the environment reads the world as knuckle plan does.
     summary, rows = cli_run("plan", PINCH, "--seed", "5", "--set", "plant.sensor_noise_deg=0.5")
     actions = [knuckle.action_names.index(w["action"]) for w in rows[1:]]
     env = knuckle.FingerEnv(knuckle.load_scenario(PINCH, {"plant.sensor_noise_deg": 0.5}))
@@ -202,7 +202,7 @@ def test_environment_on_mujoco_replays_the_cli_episode_with_its_costs():
 
 def test_renderers_side_by_side_each_draw_their_own_frames():
     # Several OSMesa contexts in one process: each render makes its own current, and freeing one
-    # leaves the others drawing (review of issue 14: they had drawn black frames).
+    # leaves the others drawing (they had drawn black frames).
     a, b = knuckle.FingerEnv(PINCH, render_size=(64, 48)), knuckle.FingerEnv(WRAP, render_size=(64, 48))
     a.reset(seed=1)
     b.reset(seed=1)

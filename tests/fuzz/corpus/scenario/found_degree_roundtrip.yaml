@@ -1,4 +1,4 @@
-# The paper's gripper: a pinch grasp of a ball (issue 6). Finger numbers as in models/pinch.yaml.
+# The paper's gripper: a pinch grasp of a ball. Finger numbers as in models/pinch.yaml.
 finger:
   neutral_deg: [50, 0, 0]        # θ0, proximal, middle, distal
   k0_nmm_per_rad: [100, 100, 100] # unpressurised stiffness K0
