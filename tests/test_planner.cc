@@ -45,7 +45,8 @@ TEST_P(PlannerGrasp, ReachesWithinTwoPercentOfTheExactOptimumAtSigmaZero) {
     t.planner.seed = seed;
     const PlanResult r = plan_mcts(t);
     ASSERT_EQ(r.status, PlanStatus::reached) << r.reason;
-    // The target is 1.10; the design does much better, so hold it to that.
+    // The target is 1.10 × the optimum (docs/results.md, "Figures"); the design does much better,
+    // so hold it to that.
     EXPECT_LE(r.total().positive_work, 1.02 * opt.total().positive_work);
     EXPECT_LE(r.steps(), opt.steps() + 4);  // no wandering
     EXPECT_EQ(r.pressure_reversals, 0);

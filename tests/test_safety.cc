@@ -30,7 +30,7 @@ class Safety : public ScratchTest {
   }
 };
 
-// Item 1: `--dir d` deleted thesis.tex; `--dir d/` deleted both; `--dir .` emptied the folder.
+// Guards against: `--dir d` deleted thesis.tex; `--dir d/` deleted both; `--dir .` emptied the folder.
 TEST_F(Safety, EpisodeDirNeverDeletesWhatKnuckleDidNotWrite) {
   fs::create_directories(dir_ / "d" / "sub");
   write_file(dir_ / "d" / "thesis.tex", "x");
@@ -87,7 +87,7 @@ TEST_F(Safety, AnOutputOfAnotherKindOrUnderAFileIsRefusedBeforeTheWork) {
   EXPECT_FALSE(fs::exists(dir_ / "sw"));
 }
 
-// Item 2: `--out "x'; touch PWNED; '"` ran `touch`.
+// Guards against: `--out "x'; touch PWNED; '"` ran `touch`.
 TEST_F(Safety, NoNameIsEverRunAsACommand) {
   const std::string hostile = "x'; touch PWNED; '\"$(touch PWNED2)\"";
   const CliRun r = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--out", hostile, "--table1-trials", "1",
@@ -100,7 +100,7 @@ TEST_F(Safety, NoNameIsEverRunAsACommand) {
   EXPECT_TRUE(fs::exists(dir_ / hostile / "table1.png")) << r.output;  // the plot script got the name intact
 }
 
-// Item 3: a repeated column in trace.csv was a segfault.
+// Guards against: a repeated column in trace.csv was a segfault.
 TEST_F(Safety, ARepeatedTraceColumnIsAnInputError) {
   const fs::path run = run_folder();
   write_file(run / "trace.csv",
@@ -113,7 +113,7 @@ TEST_F(Safety, ARepeatedTraceColumnIsAnInputError) {
   EXPECT_FALSE(fs::exists(dir_ / "x.png"));
 }
 
-// Item 4: an ffmpeg that exits early killed knuckle with SIGPIPE (exit 141, no message).
+// Guards against: an ffmpeg that exits early killed knuckle with SIGPIPE (exit 141, no message).
 TEST_F(Safety, AnFfmpegThatQuitsIsReportedWithItsOwnMessage) {
   const fs::path run = run_folder();
   const std::string out = (dir_ / "x.mp4").string();
@@ -129,7 +129,7 @@ TEST_F(Safety, AnFfmpegThatQuitsIsReportedWithItsOwnMessage) {
   EXPECT_TRUE(temporaries_in(dir_).empty());
 }
 
-// Item 5: SIGINT/SIGTERM during `episode --video` left `<name>.mp4.tmp.<pid>` every time.
+// Guards against: SIGINT/SIGTERM during `episode --video` left `<name>.mp4.tmp.<pid>` every time.
 TEST_F(Safety, AnInterruptRemovesTheTemporariesAndTheChildAndExits130Or143) {
   // A stand-in ffmpeg that says when it has started and then takes frames forever.
   const std::string slow = script("ffmpeg", "echo $$ > \"" + (dir_ / "started").string() + "\"\ncat > /dev/null\n");
@@ -152,7 +152,7 @@ TEST_F(Safety, AnInterruptRemovesTheTemporariesAndTheChildAndExits130Or143) {
   }
 }
 
-// Item 5: Ctrl-C during the sweep's plotting reported success with the PNGs missing.
+// Guards against: Ctrl-C during the sweep's plotting reported success with the PNGs missing.
 TEST_F(Safety, AnInterruptWhilePlottingLeavesNoFolderAndFails) {
   // The plot script is run by Debian's python3: a stand-in that says it started, then dawdles.
   const std::string plot = (dir_ / "plot.py").string();
@@ -180,7 +180,7 @@ TEST_F(Safety, APlotScriptThatFailsIsAFailureButTheTablesAreKept) {
   EXPECT_TRUE(fs::exists(out / "table1.md"));
 }
 
-// Item 6: timestep="0" made `episode` loop forever.
+// Guards against: timestep="0" made `episode` loop forever.
 TEST_F(Safety, AZeroOrNegativeTimestepIsAModelError) {
   const std::string xml = read_file(model("finger.xml"));
   const size_t at = xml.find("timestep=\"");
@@ -197,7 +197,7 @@ TEST_F(Safety, AZeroOrNegativeTimestepIsAModelError) {
   }
 }
 
-// Item 8: flags that were silently accepted or wrapped around.
+// Guards against: flags that were silently accepted or wrapped around.
 TEST_F(Safety, BadFlagsAreRefusedNamingTheFlag) {
   for (const auto& [args, flag] :
        std::vector<std::pair<std::vector<std::string>, std::string>>{
