@@ -1,4 +1,4 @@
-<!-- knuckle: the paper's gripper (issue 6): two copies of finger.xml on a palm, facing each other,
+<!-- knuckle: the paper's gripper (docs/gripper.md): two copies of finger.xml on a palm, facing each other,
      and an object on a table. SI units: m, kg, N, s, rad.
 
      Each finger's zero pose points outward and horizontal, and flexion turns it down, then inward
@@ -9,7 +9,7 @@
      right_base), the object (which of ball/can/box is used, its size, mass and offset, the friction
      of links and object), the palm's height.
      Contact (docs/DESIGN.md §3, what held objects in 2.2.2): elliptic cones, impratio 10, condim 4;
-     the objects' contacts stiffer than the default (solref 0.004 s, issue 12: at 0.02 s a light link
+     the objects' contacts stiffer than the default (solref 0.004 s: at 0.02 s a light link
      sank 1.6 mm into the object). Each link has a touch sensor on an invisible site.
      Collision bits: links contype 2 / conaffinity 0 (never each other, never the palm), objects
      contype 1 / conaffinity 2|1 (the links and the table), table 1/1, palm none.
@@ -114,7 +114,7 @@
     </fixed>
   </tendon>
   <sensor>
-    <!-- Per-link contact sensors (issue 12): the summed normal force of the contacts inside each
+    <!-- Per-link contact sensors: the summed normal force of the contacts inside each
          link's touch site, N. Order: left proximal, middle, distal, then right. -->
     <touch name="left_proximal_touch" site="left_proximal_touch"/>
     <touch name="left_middle_touch" site="left_middle_touch"/>

@@ -1,4 +1,4 @@
-# The paper's gripper: a wrap grasp of a can (issue 6). Finger numbers as in models/wrap.yaml.
+# The paper's gripper: a wrap grasp of a can (docs/gripper.md). Finger numbers as in models/wrap.yaml.
 finger:
   neutral_deg: [30, 0, 0]        # θ0, proximal, middle, distal
   k0_nmm_per_rad: [100, 100, 100] # unpressurised stiffness K0
@@ -44,7 +44,7 @@ plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   settle_hold_s: 0.05            # ... for this long
   noise: per_episode             # each knuckle of each finger its own error (a grasp is short)
   medium: air                    # in air: the objects are light foam (100 kg/m³) that would float in water,
-                                 # and their full weight is the harder test of a hold (README, issue 13)
+                                 # and their full weight is the harder test of a hold (docs/physics.md)
 gripper:
   gap_mm: 75                     # between the finger bases on the palm
   object: can                   # ball (sphere) | can (cylinder lying across the fingers' plane) | box | none
