@@ -72,8 +72,15 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, bool pipe_stdin
     ::close(stderr_fd_);
     throw std::runtime_error(argv[0] + ": cannot start it (" + std::strerror(rc) + ")");
   }
-  register_child(pid_);
   stdin_fd_ = pipe_stdin ? in_pipe[1] : -1;
+  try {
+    register_child(pid_, stdin_fd_);  // with its pipe: an interrupt redirects it (cleanup.h)
+  } catch (const std::exception&) {   // an interrupt came as it started: it is killed and reaped
+    if (stdin_fd_ >= 0) ::close(stdin_fd_);
+    ::close(stderr_fd_);
+    pid_ = stdin_fd_ = stderr_fd_ = -1;
+    throw;
+  }
 }
 
 bool ChildProcess::write(const void* data, size_t size) {
@@ -105,20 +112,22 @@ bool ChildProcess::write(const void* data, size_t size) {
 
 ChildStatus ChildProcess::wait() {
   ChildStatus st;
-  if (stdin_fd_ >= 0) ::close(stdin_fd_), stdin_fd_ = -1;
+  close_child_stdin(pid_, stdin_fd_);
   if (pid_ < 0) return st;
-  int status = 0;
-  pid_t got;
-  while ((got = ::waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
+  // Waited for without reaping it: reap_child reaps it only if no interrupt is being handled (the
+  // handler may be signalling this pid, which must not be reused meanwhile).
+  siginfo_t info{};
+  int rc;
+  while ((rc = ::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOWAIT)) != 0 && errno == EINTR) {
   }
-  unregister_child(pid_);
+  reap_child(pid_);
   pid_ = -1;
-  if (got < 0) {  // reaped by the interrupt handler: it was stopped, never a success
+  if (rc != 0) {  // not a child of ours any more: it was stopped, never a success
     st.signal = SIGTERM;
   } else {
-    st.exited = WIFEXITED(status);
-    st.code = st.exited ? WEXITSTATUS(status) : -1;
-    st.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+    st.exited = info.si_code == CLD_EXITED;
+    st.code = st.exited ? info.si_status : -1;
+    st.signal = st.exited ? 0 : info.si_status;
   }
   // The last 4 kB of what it said.
   const off_t end = ::lseek(stderr_fd_, 0, SEEK_END);
@@ -133,8 +142,8 @@ ChildStatus ChildProcess::wait() {
 
 ChildProcess::~ChildProcess() {
   if (pid_ > 0) {
-    if (stdin_fd_ >= 0) ::close(stdin_fd_), stdin_fd_ = -1;
-    ::kill(pid_, SIGTERM);
+    close_child_stdin(pid_, stdin_fd_);
+    stop_child(pid_);
     wait();
   }
   if (stderr_fd_ >= 0) ::close(stderr_fd_);

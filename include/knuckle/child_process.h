@@ -23,7 +23,7 @@ class ChildProcess {
  public:
   // argv[0] is the program's path. Throws std::runtime_error if it cannot be started.
   explicit ChildProcess(const std::vector<std::string>& argv, bool pipe_stdin);
-  ~ChildProcess();  // still running: closes its stdin, stops it (SIGTERM) and reaps it
+  ~ChildProcess();  // still running: closes its stdin, stops it (SIGTERM) and waits for it
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 

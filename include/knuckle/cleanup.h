@@ -2,9 +2,17 @@
 // and on SIGINT/SIGTERM/SIGHUP they are removed (or stopped) before the process exits 128 + signal.
 //
 // The CLI calls install_interrupt_cleanup() first thing in main: it blocks those signals in every
-// thread and waits for them on a thread of its own (sigwait), so that the clean-up runs as
-// ordinary code, not in an async signal handler. Library code registers and unregisters whether
-// or not the handler is installed (tests do not install it).
+// thread and waits for them on a thread of its own, so that the clean-up runs as ordinary code,
+// not in an async signal handler. Library code registers and unregisters whether or not the
+// handler is installed (tests do not install it).
+//
+// The handler never holds the registry's lock while it waits for a child: a thread that needs the
+// lock (to reap or unregister a child) may hold the very pipe that child waits on. So, under the
+// lock, it marks the interrupt and turns every child's stdin pipe into /dev/null (the child reads
+// the end of its input at once); then, without the lock, it stops the children (SIGTERM, SIGKILL
+// after a grace period) and waits for their exit; then, under the lock again, it removes the
+// temporaries, reaps the children and exits. Once the interrupt is marked, no other thread reaps
+// or signals a registered child, so no pid that the handler signals or reaps is ever reused.
 #pragma once
 
 #include <string>
@@ -14,15 +22,17 @@ namespace knuckle {
 
 void install_interrupt_cleanup();
 
-// What main() returns through: if an interrupt is being handled (a child killed by it may have
-// made the work fail meanwhile), it waits for the handler to exit 130 / 143 instead, so that an
-// interrupted run never reports an ordinary failure or success.
+// What main() returns through: if an interrupt is being handled or is pending (a child killed by a
+// Ctrl-C to the process group may have made the work fail before the handler woke), it waits for
+// the handler to exit 130 / 143 instead, so that an interrupted run never reports an ordinary
+// failure or success.
 int exit_status(int code);
 
 // A name for a temporary beside `path` ("PATH.tmp.PID.N") that no other writer uses.
 std::string temporary_name(const std::string& path);
 
-// A temporary file or folder (removed recursively) that is not yet renamed into place.
+// A temporary file or folder (removed recursively) that is not yet renamed into place. Throws
+// std::runtime_error once an interrupt is being handled: nothing new is started then.
 void register_temporary(const std::string& path);
 void unregister_temporary(const std::string& path);
 
@@ -33,9 +43,21 @@ void unregister_temporary(const std::string& path);
 // after (restored if the rename fails).
 void rename_into_place(const std::string& tmp, const std::string& dst, bool replace_folder = false);
 
-// A child process to stop (SIGTERM, then reap) if knuckle is interrupted.
-void register_child(pid_t pid);
-void unregister_child(pid_t pid);
+// A child process to stop if knuckle is interrupted, with the write end of its stdin pipe (-1 if
+// none), which the handler may point at /dev/null (the number stays open, so a later write or
+// close by the owner never reaches another file). If an interrupt is already being handled, it
+// kills the child, waits for it and throws std::runtime_error.
+void register_child(pid_t pid, int stdin_fd = -1);
+// Closes a registered child's stdin pipe (`fd`, then -1), under the lock: the handler never
+// redirects a number that is closed or reused.
+void close_child_stdin(pid_t pid, int& fd);
+// Sends SIGTERM to a registered child that has not been reaped, unless an interrupt is being
+// handled (the handler stops the children then, and reaps them before it exits).
+void stop_child(pid_t pid);
+// After the child has exited (waited for with WNOWAIT): reaps and unregisters it, and returns true;
+// if an interrupt is being handled, leaves it to the handler (unreaped, so its pid is not reused
+// while the handler may still signal it) and returns false.
+bool reap_child(pid_t pid);
 
 // Registers a temporary for the lifetime of the guard; release() keeps it (it was renamed).
 class TemporaryGuard {
