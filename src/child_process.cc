@@ -21,7 +21,8 @@ extern char** environ;
 namespace knuckle {
 
 std::string ChildStatus::describe() const {
-  std::string s = exited ? "exit status " + std::to_string(code) : "killed by signal " + std::to_string(signal);
+  std::string s = exited ? "exit status " + std::to_string(code)
+                         : "killed by signal " + std::to_string(signal) + " (" + ::strsignal(signal) + ")";
   std::string e = stderr_text;
   while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
   if (!e.empty()) s += ": " + e;
@@ -49,13 +50,17 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, bool pipe_stdin
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_adddup2(&fa, stderr_fd_, STDERR_FILENO);
   // The child starts with default signal handling and nothing blocked, whatever knuckle does
-  // with SIGPIPE and the interrupt signals (cleanup.cc blocks those in knuckle's threads).
+  // with SIGPIPE and the interrupt signals (cleanup.cc blocks those in knuckle's threads) and
+  // SIGXFSZ (which knuckle ignores, to report a write past the file-size limit itself). A child
+  // past that limit is then killed by SIGXFSZ, as any program run from a shell would be, and
+  // knuckle reports its output failed: a program that does not check its writes cannot leave a
+  // truncated file that looks finished.
   posix_spawnattr_t at;
   posix_spawnattr_init(&at);
   sigset_t none, defaults;
   sigemptyset(&none);
   sigemptyset(&defaults);
-  for (int sig : {SIGPIPE, SIGINT, SIGTERM, SIGHUP}) sigaddset(&defaults, sig);
+  for (int sig : {SIGPIPE, SIGINT, SIGTERM, SIGHUP, SIGXFSZ}) sigaddset(&defaults, sig);
   posix_spawnattr_setsigmask(&at, &none);
   posix_spawnattr_setsigdefault(&at, &defaults);
   posix_spawnattr_setflags(&at, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);

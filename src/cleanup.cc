@@ -129,6 +129,9 @@ void install_interrupt_cleanup() {
   // Threads started later (sweep workers) inherit the mask; child programs get it cleared
   // (child_process.cc), so Ctrl-C still stops them.
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  // A write past the file-size limit then fails (EFBIG), and the writer reports it naming the
+  // file. Children get the default action back (child_process.cc says why).
+  ::signal(SIGXFSZ, SIG_IGN);
   const int sfd = ::signalfd(-1, &set, SFD_CLOEXEC);
   if (sfd < 0) {  // no clean-up then, but Ctrl-C still stops knuckle
     std::perror("knuckle: cannot wait for interrupts (signalfd); an interrupt may leave temporaries");

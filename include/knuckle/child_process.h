@@ -15,7 +15,7 @@ struct ChildStatus {
   int signal = 0;
   std::string stderr_text;
   bool ok() const { return exited && code == 0; }
-  std::string describe() const;  // "exit status 1: <stderr>" / "killed by signal 15"
+  std::string describe() const;  // "exit status 1: <stderr>" / "killed by signal 15 (Terminated)"
 };
 
 // A running child, optionally fed on stdin. Its stdout goes to /dev/null; its stderr is kept.

@@ -20,6 +20,8 @@
 
 namespace knuckle {
 
+// Also ignores SIGXFSZ, so that a write past the file-size limit (ulimit -f) fails with EFBIG and
+// is reported as a write error naming the file, instead of killing knuckle with its temporaries.
 void install_interrupt_cleanup();
 
 // What main() returns through: if an interrupt is being handled or is pending (a child killed by a
