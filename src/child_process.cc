@@ -156,6 +156,8 @@ ChildProcess::~ChildProcess() {
 
 ChildStatus run_child(const std::vector<std::string>& argv) { return ChildProcess(argv, false).wait(); }
 
+std::string path_argument(const std::string& path) { return !path.empty() && path[0] == '-' ? "./" + path : path; }
+
 std::string find_program(const std::string& name) {
   const char* path = std::getenv("PATH");
   std::string dirs = path ? path : "/usr/bin:/bin";

@@ -284,7 +284,8 @@ std::string draw_plots(const OutputFolder& out, const SweepOptions& o, bool goal
   if (o.plot_script.empty()) return "";
   std::string error;
   try {
-    const ChildStatus st = run_child({o.python, o.plot_script, out.path()});
+    // Paths that python3 or the script could read as options ("-x") are given as "./-x".
+    const ChildStatus st = run_child({o.python, path_argument(o.plot_script), path_argument(out.path())});
     if (!st.ok()) error = o.python + " " + o.plot_script + ": " + st.describe();
   } catch (const std::exception& e) {
     error = e.what();

@@ -41,7 +41,10 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   } else {
     argv.insert(argv.end(), {"-vf", "split[a][b];[a]palettegen=stats_mode=diff[p];[b][p]paletteuse", "-f", "gif"});
   }
-  argv.push_back(tmp_->path());
+  // ffmpeg reads an output name as an option if it starts with '-' and as a protocol if it has a
+  // ':' ("pipe:1.mp4" is stdout); with "file:" before it, its file protocol takes the rest as a
+  // plain path, whatever it holds.
+  argv.push_back("file:" + tmp_->path());
   try {
     ffmpeg_ = std::make_unique<ChildProcess>(argv, true);
   } catch (const std::exception& e) {

@@ -37,6 +37,10 @@ class ChildProcess {
   int stdin_fd_ = -1, stderr_fd_ = -1;
 };
 
+// `path` as an argument that a child program takes as a file path: one starting with '-' gets
+// "./" before it, so that no program reads it as an option. (ffmpeg's outputs need more: video.cc.)
+std::string path_argument(const std::string& path);
+
 // Runs a child to completion with no input.
 ChildStatus run_child(const std::vector<std::string>& argv);
 
