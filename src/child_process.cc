@@ -107,9 +107,10 @@ bool ChildProcess::write(const void* data, size_t size) {
     }
     done += static_cast<size_t>(n);
   }
-  if (!ok) {
-    const timespec zero{0, 0};
-    sigtimedwait(&pipe_set, nullptr, &zero);
+  // Also after a success: a write that the reader's exit cut short returns its partial count with
+  // SIGPIPE raised, and the rest can then succeed (an interrupt points the pipe at /dev/null).
+  const timespec zero{0, 0};
+  while (sigtimedwait(&pipe_set, nullptr, &zero) == SIGPIPE) {
   }
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
   return ok;
