@@ -227,6 +227,12 @@ foreach(t ${KNUCKLE_FUZZ_TARGETS})
 endforeach()
 # Inputs and outputs as a user meets them (issue 9's reproducers), through the CLI.
 knuckle_test(knuckle_safety_tests knuckle_core tests/test_safety.cc)
+# Interrupts at any moment, a file-size limit, output names that look like options: through the
+# CLI, with the real ffmpeg. Under the sanitizers the interrupt loop runs fewer rounds.
+knuckle_test(knuckle_interrupt_tests knuckle_core tests/test_interrupts.cc)
+if(KNUCKLE_SANITIZE)
+  target_compile_definitions(knuckle_interrupt_tests PRIVATE KNUCKLE_SANITIZED)
+endif()
 # Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
 knuckle_test(knuckle_plant_tests knuckle_experiments tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.

@@ -38,9 +38,12 @@ struct CliRun {
 
 // Runs `knuckle args...` in `cwd` with `env` added ("NAME=value"). `while_running`, if given, is
 // called with the child's pid after the start (to signal it); the run is then waited for.
+// `before_exec`, if given, runs in the forked child just before the exec (a process group of its
+// own, a resource limit).
 inline CliRun run_cli(const std::vector<std::string>& args, const fs::path& cwd = {},
                       const std::vector<std::string>& env = {},
-                      const std::function<void(pid_t)>& while_running = nullptr) {
+                      const std::function<void(pid_t)>& while_running = nullptr,
+                      const std::function<void()>& before_exec = nullptr) {
   char name[] = "/tmp/knuckle-test-out-XXXXXX";
   const int fd = ::mkstemp(name);
   const pid_t pid = ::fork();
@@ -52,6 +55,7 @@ inline CliRun run_cli(const std::vector<std::string>& args, const fs::path& cwd 
     std::vector<char*> argv = {const_cast<char*>(KNUCKLE_CLI)};
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
+    if (before_exec) before_exec();
     ::execv(KNUCKLE_CLI, argv.data());
     ::_exit(127);
   }
