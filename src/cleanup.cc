@@ -65,6 +65,12 @@ bool exited(pid_t pid) {
 // signalfd before taking it: the signal stays pending until the interrupt is marked, so that
 // exit_status() always sees one or the other.
 [[noreturn]] void wait_for_interrupt(int sfd) {
+  // Its message must not kill knuckle by SIGPIPE when stderr is a pipe whose reader the same
+  // Ctrl-C stopped (`knuckle ... 2>&1 | less`): the exit status is the interrupt's.
+  sigset_t pipe_set;
+  sigemptyset(&pipe_set);
+  sigaddset(&pipe_set, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &pipe_set, nullptr);
   pollfd p{sfd, POLLIN, 0};
   while (::poll(&p, 1, -1) != 1 || !(p.revents & POLLIN)) {
   }
