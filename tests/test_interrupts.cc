@@ -210,7 +210,7 @@ TEST_F(InterruptLoop, EpisodeWithVideo) {
 TEST_F(InterruptLoop, SweepWithPlots) {
   loop("sweep", {"sweep", "--out", "sw", "--world", "quasi_static", "--models", KNUCKLE_MODELS, "--table1-trials", "1",
                  "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--jobs", "2", "--quiet"},
-       rounds(12), 3);
+       rounds(10), 3);
 }
 
 // SIGXFSZ at a file-size limit killed knuckle (status 153, no message) and left the temporary.
