@@ -68,24 +68,31 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, bool pipe_stdin
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
-  const int rc = ::posix_spawn(&pid_, argv[0].c_str(), &fa, &at, args.data(), environ);
+  // Started and registered with its pipe as one step (an interrupt redirects the pipe: cleanup.h).
+  int rc = 0;
+  std::string interrupted;
+  try {
+    pid_ = start_child(
+        [&] {
+          pid_t pid = -1;
+          rc = ::posix_spawn(&pid, argv[0].c_str(), &fa, &at, args.data(), environ);
+          return rc == 0 ? pid : -1;
+        },
+        pipe_stdin ? in_pipe[1] : -1);
+  } catch (const std::exception& e) {
+    interrupted = e.what();
+  }
   posix_spawn_file_actions_destroy(&fa);
   posix_spawnattr_destroy(&at);
   if (pipe_stdin) ::close(in_pipe[0]);
-  if (rc != 0) {
+  if (rc != 0 || !interrupted.empty()) {
     if (pipe_stdin) ::close(in_pipe[1]);
     ::close(stderr_fd_);
-    throw std::runtime_error(argv[0] + ": cannot start it (" + std::strerror(rc) + ")");
+    pid_ = -1;
+    stderr_fd_ = -1;
+    throw std::runtime_error(argv[0] + ": " + (interrupted.empty() ? "cannot start it (" + std::string(std::strerror(rc)) + ")" : interrupted));
   }
   stdin_fd_ = pipe_stdin ? in_pipe[1] : -1;
-  try {
-    register_child(pid_, stdin_fd_);  // with its pipe: an interrupt redirects it (cleanup.h)
-  } catch (const std::exception&) {   // an interrupt came as it started: it is killed and reaped
-    if (stdin_fd_ >= 0) ::close(stdin_fd_);
-    ::close(stderr_fd_);
-    pid_ = stdin_fd_ = stderr_fd_ = -1;
-    throw;
-  }
 }
 
 bool ChildProcess::write(const void* data, size_t size) {

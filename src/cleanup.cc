@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <set>
@@ -201,19 +202,12 @@ void rename_into_place(const std::string& tmp, const std::string& dst, bool repl
   }
 }
 
-void register_child(pid_t pid, int stdin_fd) {
-  {
-    std::lock_guard<std::mutex> lock(registry_mutex());
-    if (!g_interrupted) {
-      children()[pid] = stdin_fd;
-      return;
-    }
-    ::kill(pid, SIGKILL);  // started as the interrupt came: the handler does not know it
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  throw std::runtime_error("not started, knuckle is being interrupted");
+pid_t start_child(const std::function<pid_t()>& start, int stdin_fd) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  if (g_interrupted) throw std::runtime_error("not started, knuckle is being interrupted");
+  const pid_t pid = start();
+  if (pid > 0) children()[pid] = stdin_fd;
+  return pid;
 }
 
 void close_child_stdin(pid_t pid, int& fd) {

@@ -15,6 +15,7 @@
 // or signals a registered child, so no pid that the handler signals or reaps is ever reused.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <sys/types.h>
 
@@ -45,11 +46,13 @@ void unregister_temporary(const std::string& path);
 // after (restored if the rename fails).
 void rename_into_place(const std::string& tmp, const std::string& dst, bool replace_folder = false);
 
-// A child process to stop if knuckle is interrupted, with the write end of its stdin pipe (-1 if
-// none), which the handler may point at /dev/null (the number stays open, so a later write or
-// close by the owner never reaches another file). If an interrupt is already being handled, it
-// kills the child, waits for it and throws std::runtime_error.
-void register_child(pid_t pid, int stdin_fd = -1);
+// Starts a child process to stop if knuckle is interrupted: runs `start` (which starts it and
+// returns its pid, or -1 if it could not) under the registry's lock, and registers the child with
+// the write end of its stdin pipe (-1 if none), which the handler may point at /dev/null (the
+// number stays open, so a later write or close by its owner never reaches another file). So the
+// handler either knows the child or it is never started: once an interrupt is being handled this
+// throws std::runtime_error without calling `start`.
+pid_t start_child(const std::function<pid_t()>& start, int stdin_fd = -1);
 // Closes a registered child's stdin pipe (`fd`, then -1), under the lock: the handler never
 // redirects a number that is closed or reused.
 void close_child_stdin(pid_t pid, int& fd);
