@@ -226,11 +226,17 @@ foreach(t ${KNUCKLE_FUZZ_TARGETS})
   target_link_libraries(fuzz_${t}_replay PRIVATE knuckle_core)
   add_test(NAME Fuzz.${t}_corpus COMMAND fuzz_${t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/corpus/${t})
 endforeach()
-# Inputs and outputs as a user meets them (issue 9's reproducers), through the CLI.
+# Inputs and outputs as a user meets them, through the CLI: data loss, hangs and refusals found by probing it.
 knuckle_test(knuckle_safety_tests knuckle_core tests/test_safety.cc)
 # Inputs that were taken badly: the cut-off inside a search, cut-off traces, NaN flags, models that
 # make MuJoCo allocate without bound, FIFOs; through the CLI and the readers and checks themselves.
 knuckle_test(knuckle_input_tests knuckle_render tests/test_inputs.cc)
+# Interrupts at any moment, a file-size limit, output names that look like options: through the
+# CLI, with the real ffmpeg. Under the sanitizers the interrupt loop runs fewer rounds.
+knuckle_test(knuckle_interrupt_tests knuckle_core tests/test_interrupts.cc)
+if(KNUCKLE_SANITIZE)
+  target_compile_definitions(knuckle_interrupt_tests PRIVATE KNUCKLE_SANITIZED)
+endif()
 # Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
 knuckle_test(knuckle_plant_tests knuckle_experiments tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.

@@ -21,7 +21,8 @@ extern char** environ;
 namespace knuckle {
 
 std::string ChildStatus::describe() const {
-  std::string s = exited ? "exit status " + std::to_string(code) : "killed by signal " + std::to_string(signal);
+  std::string s = exited ? "exit status " + std::to_string(code)
+                         : "killed by signal " + std::to_string(signal) + " (" + ::strsignal(signal) + ")";
   std::string e = stderr_text;
   while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
   if (!e.empty()) s += ": " + e;
@@ -49,13 +50,17 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, bool pipe_stdin
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_adddup2(&fa, stderr_fd_, STDERR_FILENO);
   // The child starts with default signal handling and nothing blocked, whatever knuckle does
-  // with SIGPIPE and the interrupt signals (cleanup.cc blocks those in knuckle's threads).
+  // with SIGPIPE and the interrupt signals (cleanup.cc blocks those in knuckle's threads) and
+  // SIGXFSZ (which knuckle ignores, to report a write past the file-size limit itself). A child
+  // past that limit is then killed by SIGXFSZ, as any program run from a shell would be, and
+  // knuckle reports its output failed: a program that does not check its writes cannot leave a
+  // truncated file that looks finished.
   posix_spawnattr_t at;
   posix_spawnattr_init(&at);
   sigset_t none, defaults;
   sigemptyset(&none);
   sigemptyset(&defaults);
-  for (int sig : {SIGPIPE, SIGINT, SIGTERM, SIGHUP}) sigaddset(&defaults, sig);
+  for (int sig : {SIGPIPE, SIGINT, SIGTERM, SIGHUP, SIGXFSZ}) sigaddset(&defaults, sig);
   posix_spawnattr_setsigmask(&at, &none);
   posix_spawnattr_setsigdefault(&at, &defaults);
   posix_spawnattr_setflags(&at, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
@@ -63,16 +68,30 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, bool pipe_stdin
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
-  const int rc = ::posix_spawn(&pid_, argv[0].c_str(), &fa, &at, args.data(), environ);
+  // Started and registered with its pipe as one step (an interrupt redirects the pipe: cleanup.h).
+  int rc = 0;
+  std::string interrupted;
+  try {
+    pid_ = start_child(
+        [&] {
+          pid_t pid = -1;
+          rc = ::posix_spawn(&pid, argv[0].c_str(), &fa, &at, args.data(), environ);
+          return rc == 0 ? pid : -1;
+        },
+        pipe_stdin ? in_pipe[1] : -1);
+  } catch (const std::exception& e) {
+    interrupted = e.what();
+  }
   posix_spawn_file_actions_destroy(&fa);
   posix_spawnattr_destroy(&at);
   if (pipe_stdin) ::close(in_pipe[0]);
-  if (rc != 0) {
+  if (rc != 0 || !interrupted.empty()) {
     if (pipe_stdin) ::close(in_pipe[1]);
     ::close(stderr_fd_);
-    throw std::runtime_error(argv[0] + ": cannot start it (" + std::strerror(rc) + ")");
+    pid_ = -1;
+    stderr_fd_ = -1;
+    throw std::runtime_error(argv[0] + ": " + (interrupted.empty() ? "cannot start it (" + std::string(std::strerror(rc)) + ")" : interrupted));
   }
-  register_child(pid_);
   stdin_fd_ = pipe_stdin ? in_pipe[1] : -1;
 }
 
@@ -95,9 +114,10 @@ bool ChildProcess::write(const void* data, size_t size) {
     }
     done += static_cast<size_t>(n);
   }
-  if (!ok) {
-    const timespec zero{0, 0};
-    sigtimedwait(&pipe_set, nullptr, &zero);
+  // Also after a success: a write that the reader's exit cut short returns its partial count with
+  // SIGPIPE raised, and the rest can then succeed (an interrupt points the pipe at /dev/null).
+  const timespec zero{0, 0};
+  while (sigtimedwait(&pipe_set, nullptr, &zero) == SIGPIPE) {
   }
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
   return ok;
@@ -105,20 +125,22 @@ bool ChildProcess::write(const void* data, size_t size) {
 
 ChildStatus ChildProcess::wait() {
   ChildStatus st;
-  if (stdin_fd_ >= 0) ::close(stdin_fd_), stdin_fd_ = -1;
+  close_child_stdin(pid_, stdin_fd_);
   if (pid_ < 0) return st;
-  int status = 0;
-  pid_t got;
-  while ((got = ::waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
+  // Waited for without reaping it: reap_child reaps it only if no interrupt is being handled (the
+  // handler may be signalling this pid, which must not be reused meanwhile).
+  siginfo_t info{};
+  int rc;
+  while ((rc = ::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOWAIT)) != 0 && errno == EINTR) {
   }
-  unregister_child(pid_);
+  reap_child(pid_);
   pid_ = -1;
-  if (got < 0) {  // reaped by the interrupt handler: it was stopped, never a success
+  if (rc != 0) {  // not a child of ours any more: it was stopped, never a success
     st.signal = SIGTERM;
   } else {
-    st.exited = WIFEXITED(status);
-    st.code = st.exited ? WEXITSTATUS(status) : -1;
-    st.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+    st.exited = info.si_code == CLD_EXITED;
+    st.code = st.exited ? info.si_status : -1;
+    st.signal = st.exited ? 0 : info.si_status;
   }
   // The last 4 kB of what it said.
   const off_t end = ::lseek(stderr_fd_, 0, SEEK_END);
@@ -133,14 +155,16 @@ ChildStatus ChildProcess::wait() {
 
 ChildProcess::~ChildProcess() {
   if (pid_ > 0) {
-    if (stdin_fd_ >= 0) ::close(stdin_fd_), stdin_fd_ = -1;
-    ::kill(pid_, SIGTERM);
+    close_child_stdin(pid_, stdin_fd_);
+    stop_child(pid_);
     wait();
   }
   if (stderr_fd_ >= 0) ::close(stderr_fd_);
 }
 
 ChildStatus run_child(const std::vector<std::string>& argv) { return ChildProcess(argv, false).wait(); }
+
+std::string path_argument(const std::string& path) { return !path.empty() && path[0] == '-' ? "./" + path : path; }
 
 std::string find_program(const std::string& name) {
   const char* path = std::getenv("PATH");

@@ -246,7 +246,7 @@ void OutputFolder::write(const std::string& name, const std::string& text) {
   const std::string p = path() + "/" + name;
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
   out << text;
-  out.flush();
+  out.close();  // a write the close completes can fail too
   if (!out) throw std::runtime_error(dir_ + "/" + name + ": write failed (" + errno_text() + ")");
 }
 

@@ -168,7 +168,7 @@ std::string f2(double v, int digits = 2) {
   return b;
 }
 
-// The noise rows (issue 11): per grasp, noise mode, gravity and σ, the planner against its reference
+// The noise rows (docs/uncertainty.md): per grasp, noise mode, gravity and σ, the planner against its reference
 // (TrialReference). ratio: the mean cost over the trials both reached / the reference's mean over the
 // same trials; ms/step: planning over all steps of all trials.
 std::vector<std::pair<std::string, std::string>> noise_table(const std::vector<TrialResult>& rs) {
@@ -284,7 +284,8 @@ std::string draw_plots(const OutputFolder& out, const SweepOptions& o, bool goal
   if (o.plot_script.empty()) return "";
   std::string error;
   try {
-    const ChildStatus st = run_child({o.python, o.plot_script, out.path()});
+    // Paths that python3 or the script could read as options ("-x") are given as "./-x".
+    const ChildStatus st = run_child({o.python, path_argument(o.plot_script), path_argument(out.path())});
     if (!st.ok()) error = o.python + " " + o.plot_script + ": " + st.describe();
   } catch (const std::exception& e) {
     error = e.what();
@@ -309,7 +310,7 @@ void finish_folder(OutputFolder& out, const SweepOptions& o, bool goal_poses = f
                              out.target() + " (--no-plot skips the plots)");
 }
 
-// How far Eq. 1 is from each plant variant (issue 13): both grasps from Table I's neutral pose at
+// How far Eq. 1 is from each plant variant (docs/physics.md): both grasps from Table I's neutral pose at
 // σ = 0, the closed loop in MuJoCo against the quasi-static plan of the same scenario.
 std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptions& o) {
   struct V {
@@ -494,7 +495,7 @@ std::vector<std::pair<std::string, std::string>> aggregate_sweep(const std::vect
 
 void run_grasp_test(const SweepOptions& o) {
   check_output_folder(o.out_dir, kGraspTestKind);  // before the work
-  // Issue 12: three objects (the ball and a box pinched, the can wrapped), the closed loop against
+  // Three objects (the ball and a box pinched, the can wrapped), the closed loop against
   // the open-loop baseline over σ per episode; then, closed loop at σ = 0.05, sizes and positions off
   // the centre line.
   struct G {

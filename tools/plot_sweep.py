@@ -358,7 +358,7 @@ def grasp_test(out):
 
 
 def noise(out):
-    """noise.png: each noise row's cost as a ratio to its exact reference (issue 11), per mode of the error."""
+    """noise.png: each noise row's cost as a ratio to its exact reference, per mode of the error."""
     path = os.path.join(out, "noise.csv")
     if not os.path.exists(path):
         return

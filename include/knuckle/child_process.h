@@ -15,7 +15,7 @@ struct ChildStatus {
   int signal = 0;
   std::string stderr_text;
   bool ok() const { return exited && code == 0; }
-  std::string describe() const;  // "exit status 1: <stderr>" / "killed by signal 15"
+  std::string describe() const;  // "exit status 1: <stderr>" / "killed by signal 15 (Terminated)"
 };
 
 // A running child, optionally fed on stdin. Its stdout goes to /dev/null; its stderr is kept.
@@ -23,7 +23,7 @@ class ChildProcess {
  public:
   // argv[0] is the program's path. Throws std::runtime_error if it cannot be started.
   explicit ChildProcess(const std::vector<std::string>& argv, bool pipe_stdin);
-  ~ChildProcess();  // still running: closes its stdin, stops it (SIGTERM) and reaps it
+  ~ChildProcess();  // still running: closes its stdin, stops it (SIGTERM) and waits for it
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 
@@ -36,6 +36,10 @@ class ChildProcess {
   pid_t pid_ = -1;
   int stdin_fd_ = -1, stderr_fd_ = -1;
 };
+
+// `path` as an argument that a child program takes as a file path: one starting with '-' gets
+// "./" before it, so that no program reads it as an option. (ffmpeg's outputs need more: video.cc.)
+std::string path_argument(const std::string& path);
 
 // Runs a child to completion with no input.
 ChildStatus run_child(const std::vector<std::string>& argv);
