@@ -153,10 +153,25 @@ ChildStatus ChildProcess::wait() {
   return st;
 }
 
+namespace {
+
+// Whether the child has exited, without reaping it.
+bool has_exited(pid_t pid) {
+  siginfo_t info{};
+  return ::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) != 0 || info.si_pid != 0;
+}
+
+}  // namespace
+
 ChildProcess::~ChildProcess() {
   if (pid_ > 0) {
     close_child_stdin(pid_, stdin_fd_);
     stop_child(pid_);
+    // A child that ignores SIGTERM is killed after a grace period, so an error's unwinding never
+    // waits on it for ever.
+    constexpr int kGraceMs = 2000, kPollMs = 10;
+    for (int waited = 0; waited < kGraceMs && !has_exited(pid_); waited += kPollMs) ::usleep(kPollMs * 1000);
+    if (!has_exited(pid_)) stop_child(pid_, SIGKILL);
     wait();
   }
   if (stderr_fd_ >= 0) ::close(stderr_fd_);

@@ -219,9 +219,9 @@ void close_child_stdin(pid_t pid, int& fd) {
   if (it != children().end()) it->second = -1;
 }
 
-void stop_child(pid_t pid) {
+void stop_child(pid_t pid, int sig) {
   std::lock_guard<std::mutex> lock(registry_mutex());
-  if (!g_interrupted) ::kill(pid, SIGTERM);  // else the handler stops it
+  if (!g_interrupted) ::kill(pid, sig);  // else the handler stops it
 }
 
 bool reap_child(pid_t pid) {

@@ -129,6 +129,25 @@ TEST_F(Safety, AnFfmpegThatQuitsIsReportedWithItsOwnMessage) {
   EXPECT_TRUE(temporaries_in(dir_).empty());
 }
 
+// An encoder that ignores SIGTERM and does not end at the end of its input: when the other video
+// fails, the error's unwinding stops it (SIGKILL after a grace period) instead of waiting for ever.
+TEST_F(Safety, AnEncoderThatIgnoresSigtermDoesNotHoldUpAnError) {
+  const fs::path run = run_folder();
+  // The GIF's encoder fails at once; the MP4's ignores SIGTERM and sleeps past its input's end.
+  const std::string ffmpeg = script(
+      "ffmpeg", "for a; do last=$a; done\ncase $last in *.gif.tmp.*) exit 1;; esac\ntrap '' TERM\ncat > /dev/null\nexec sleep 60\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliRun r = run_cli({"render", run.string(), "--out", (dir_ / "v.mp4").string(), "--gif", (dir_ / "v.gif").string(),
+                            "--width", "64", "--height", "48", "--quiet"},
+                           {}, {"KNUCKLE_FFMPEG=" + ffmpeg});
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("v.gif"), std::string::npos) << r.output;
+  EXPECT_LT(s, 20) << "the error waited on an encoder that ignores SIGTERM";
+  EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
+  EXPECT_TRUE(temporaries_in(dir_).empty());
+}
+
 // Guards against: SIGINT/SIGTERM during `episode --video` left `<name>.mp4.tmp.<pid>` every time.
 TEST_F(Safety, AnInterruptRemovesTheTemporariesAndTheChildAndExits130Or143) {
   // A stand-in ffmpeg that says when it has started and then takes frames forever.
@@ -341,6 +360,13 @@ TEST_F(Safety, TheDefaultVideoNameStaysInRenders) {
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir_ / "w" / "renders" / "_._.._escape.mp4")) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "escape.mp4"));
+}
+
+// What a command prints is an output too: a failed write to standard output is exit 1, named.
+TEST_F(Safety, AFailedWriteToStandardOutputIsAFailure) {
+  const CliRun r = run_shell("{ " + std::string(KNUCKLE_CLI) + " plan " + model("pinch.yaml") + " --iters 20 > /dev/full; }");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("standard output: write failed"), std::string::npos) << r.output;
 }
 
 // The smaller refusals: each exit 2 naming what was wrong.

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -76,6 +77,15 @@ int fail(int code, const std::string& message) {
   return code;
 }
 
+// What a command printed must have reached standard output: a write that failed there (a full
+// disk, a file-size limit) is a run-time failure, as for any output file.
+int printed(int code) {
+  std::cout.flush();
+  const bool ok = std::cout && std::fflush(stdout) == 0 && !std::ferror(stdout);
+  if (!ok) return fail(kExitFailure, std::string("standard output: write failed (") + std::strerror(errno) + ")");
+  return exit_status(code);
+}
+
 // Every command, in the order --help lists them.
 std::vector<std::unique_ptr<Command>> all_commands([[maybe_unused]] char** argv) {
   std::vector<std::unique_ptr<Command>> v = core_commands();
@@ -133,7 +143,7 @@ int main(int argc, char** argv) {
   }
   try {
     for (const auto& [sub, cmd] : registered)
-      if (*sub) return exit_status(cmd->run());
+      if (*sub) return printed(cmd->run());
   } catch (const InputError& e) {
     return fail(kExitBadInput, e.what());
   } catch (const std::bad_alloc&) {

@@ -15,6 +15,7 @@
 // or signals a registered child, so no pid that the handler signals or reaps is ever reused.
 #pragma once
 
+#include <csignal>
 #include <functional>
 #include <string>
 #include <sys/types.h>
@@ -56,9 +57,9 @@ pid_t start_child(const std::function<pid_t()>& start, int stdin_fd = -1);
 // Closes a registered child's stdin pipe (`fd`, then -1), under the lock: the handler never
 // redirects a number that is closed or reused.
 void close_child_stdin(pid_t pid, int& fd);
-// Sends SIGTERM to a registered child that has not been reaped, unless an interrupt is being
-// handled (the handler stops the children then, and reaps them before it exits).
-void stop_child(pid_t pid);
+// Sends `sig` (SIGTERM unless told) to a registered child that has not been reaped, unless an
+// interrupt is being handled (the handler stops the children then, and reaps them before it exits).
+void stop_child(pid_t pid, int sig = SIGTERM);
 // After the child has exited (waited for with WNOWAIT): reaps and unregisters it, and returns true;
 // if an interrupt is being handled, leaves it to the handler (unreaped, so its pid is not reused
 // while the handler may still signal it) and returns false.
