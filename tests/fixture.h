@@ -70,6 +70,13 @@ inline CliRun run_cli(const std::vector<std::string>& args, const fs::path& cwd 
   return r;
 }
 
+// A run folder of the shipped pinch episode at `dir` (a failure of the test if it does not run).
+inline fs::path pinch_run_folder(const fs::path& dir) {
+  const CliRun r = run_cli({"episode", model("pinch.yaml"), "--dir", dir.string(), "--quiet"});
+  EXPECT_EQ(r.status, 0) << r.output;
+  return dir;
+}
+
 // Runs a shell command line: a test tool (ffprobe, ffmpeg) or the CLI with a line of flags.
 inline CliRun run_shell(const std::string& cmd) {
   CliRun r;

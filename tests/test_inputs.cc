@@ -76,12 +76,7 @@ TEST(CutOff, ThePlantsWaitsEndAtTheDeadlineAndTheLoopCutsTheRunThere) {
 class Inputs : public ScratchTest {
  protected:
   // A run folder of the shipped pinch episode.
-  fs::path run_folder() {
-    const fs::path d = dir_ / "run";
-    const CliRun r = run_cli({"episode", model("pinch.yaml"), "--dir", d.string()});
-    EXPECT_EQ(r.status, 0) << r.output;
-    return d;
-  }
+  fs::path run_folder() { return pinch_run_folder(dir_ / "run"); }
 };
 
 // The cut-off was checked only between steps: one step's search of 10^8 iterations ran 40 s past

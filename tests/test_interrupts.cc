@@ -113,12 +113,7 @@ class Interrupts : public ScratchTest {
     live_children();
   }
   // A run folder of the shipped pinch episode.
-  fs::path run_folder() {
-    const fs::path d = dir_ / "run";
-    const CliRun r = run_cli({"episode", model("pinch.yaml"), "--dir", d.string(), "--quiet"});
-    EXPECT_EQ(r.status, 0) << r.output;
-    return d;
-  }
+  fs::path run_folder() { return pinch_run_folder(dir_ / "run"); }
 };
 
 // Whether a file begins as an MP4 does ("ftyp" at byte 4) or as a GIF.

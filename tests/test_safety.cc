@@ -22,12 +22,7 @@ class Safety : public ScratchTest {
     return p.string();
   }
   // A run folder of the shipped pinch episode.
-  fs::path run_folder() {
-    const fs::path d = dir_ / "run";
-    const CliRun r = run_cli({"episode", model("pinch.yaml"), "--dir", d.string()});
-    EXPECT_EQ(r.status, 0) << r.output;
-    return d;
-  }
+  fs::path run_folder() { return pinch_run_folder(dir_ / "run"); }
 };
 
 // Guards against: `--dir d` deleted thesis.tex; `--dir d/` deleted both; `--dir .` emptied the folder.
