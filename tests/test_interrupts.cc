@@ -134,6 +134,15 @@ int rounds(int release_rounds) {
 #endif
 }
 
+// How soon after the signal an interrupted run must have ended: 5 s, the promise, in a plain build;
+// under the sanitizers, where every process is several times slower and two suites share the
+// cores, 10 s (a deadlock still never ends, and the loop kills a run after 12 s).
+#ifdef KNUCKLE_SANITIZED
+constexpr double kMaxExitS = 10.0;
+#else
+constexpr double kMaxExitS = 5.0;
+#endif
+
 class InterruptLoop : public Interrupts {
  protected:
   // Runs `args` once uninterrupted (it works, and its duration says when to interrupt it), then
@@ -169,7 +178,7 @@ class InterruptLoop : public Interrupts {
         ++interrupted;
         EXPECT_EQ(r.run.status, sig == SIGINT ? 130 : 143) << what << ": " << r.run.output;
       }
-      EXPECT_LE(r.exit_s, 5.0) << what << ": it took " << r.exit_s << " s to end";
+      EXPECT_LE(r.exit_s, kMaxExitS) << what << ": it took " << r.exit_s << " s to end";
       EXPECT_TRUE(r.temporaries.empty()) << what << ": left" << list(r.temporaries);
       EXPECT_TRUE(r.children_left.empty()) << what << ": child processes left running:" << list(r.children_left);
       slowest = std::max(slowest, r.exit_s);
