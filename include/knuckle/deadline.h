@@ -10,8 +10,8 @@ namespace knuckle {
 
 // When a search must end whatever its budget: a point on the steady clock, or none (the default).
 // A termination condition passed by value, as OMPL's PlannerTerminationCondition is: the search
-// reads the clock before every iteration (a cheap read beside an iteration's rollout), so it
-// ends within one iteration of the deadline. A search the deadline ended is cut off
+// reads the clock every 16 iterations, as it does for its time budget, so it ends within 16
+// iterations (a fraction of a millisecond) of the deadline. A search the deadline ended is cut off
 // (mcts.h SearchStats::cut_off): what it chose depends on the machine's speed, so a caller whose results
 // must not (the same seed, the same plan) ends its run there instead of acting on it.
 class Deadline {

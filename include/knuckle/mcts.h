@@ -119,7 +119,7 @@ class Mcts {
           seconds_since(t0) >= settings_.time_budget_s)
         break;
       if (settings_.iterations == 0 && settings_.time_budget_s <= 0) break;
-      if (deadline.passed()) {
+      if ((st.iterations & 15) == 0 && deadline.passed()) {  // the clock read as often as the time budget's
         st.cut_off = true;
         break;
       }
