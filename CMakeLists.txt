@@ -34,44 +34,42 @@ find_package(nlohmann_json 3 REQUIRED)  # nlohmann-json3-dev
 find_package(Threads REQUIRED)
 include(GNUInstallDirs)
 
-# The libraries are named for the layers they hold (docs/DESIGN.md §4):
-#   knuckle_core         io, scenario, model, problem, planner, the loop and its estimators (no MuJoCo)
-#   knuckle_sim          the MuJoCo plant and replay
-#   knuckle_episodes     the closed loop in MuJoCo: episodes and the gripper
-#   knuckle_experiments  the paper's experiments: sweep, grasp test
-#   knuckle_render       OSMesa, ffmpeg, PNG
-add_library(knuckle_core STATIC
-  src/errors.cc
-  src/files.cc
-  src/cleanup.cc
-  src/child_process.cc
-  src/csv.cc
-  src/scenario.cc
-  src/belief.cc
-  src/estimators/estimator.cc
-  src/estimators/offset_filter.cc
-  src/estimators/stiffness_fit.cc
-  src/estimators/stiffness_posterior.cc
-  src/run_folder.cc
-  src/model_file.cc
-  src/trials.cc
-  src/quasi_static.cc
-  src/contact_model.cc
-  src/finger_problem.cc
-  src/root_sampling.cc
-  src/planner.cc
-  src/lattice_search.cc
-  src/expected_cost.cc
-  src/lattice_mdp.cc
-  src/quadrature.cc
-  src/loop.cc
-  src/trace.cc
-  src/progress.cc)
+# One library per layer (docs/DESIGN.md §4), its sources the layer's folder src/<layer>/, its
+# headers include/knuckle/<layer>/; each links the layers below it, in this order (bottom first):
+#   io  mcts  scenario  model  problem  estimators  planners  worlds  loop  records   (the core: no MuJoCo)
+#   sim  episodes  render  experiments                                                  (MuJoCo, OSMesa)
+# tests/layering_test.py fails on an include of a layer above the including file's.
+set(KNUCKLE_CORE_LAYERS io mcts scenario model problem estimators planners worlds loop records)
+set(KNUCKLE_LAYERS ${KNUCKLE_CORE_LAYERS} sim episodes render experiments)
+function(knuckle_layer layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${layer}/*.cc)
+  if(sources)
+    add_library(knuckle_${layer} STATIC ${sources})
+    set(scope PUBLIC)
+  else()  # header-only (the generic MCTS)
+    add_library(knuckle_${layer} INTERFACE)
+    set(scope INTERFACE)
+  endif()
+  target_link_libraries(knuckle_${layer} ${scope} ${ARGN})
+endfunction()
+knuckle_layer(io Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 # The headers from the source tree here, from <prefix>/include in an install; the headers need C++20.
-target_include_directories(knuckle_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(knuckle_core PUBLIC cxx_std_20)
-target_link_libraries(knuckle_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)
+target_include_directories(knuckle_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(knuckle_io PUBLIC cxx_std_20)
+knuckle_layer(mcts knuckle_io)
+knuckle_layer(scenario knuckle_mcts)
+target_link_libraries(knuckle_scenario PRIVATE yaml-cpp)  # the only user of yaml-cpp
+knuckle_layer(model knuckle_scenario)
+knuckle_layer(problem knuckle_model)
+knuckle_layer(estimators knuckle_problem)
+knuckle_layer(planners knuckle_estimators)
+knuckle_layer(worlds knuckle_planners)
+knuckle_layer(loop knuckle_worlds)
+knuckle_layer(records knuckle_loop)
+# The core as one target, for what uses all of it (the CLI front, the tests, a consumer).
+add_library(knuckle_core INTERFACE)
+target_link_libraries(knuckle_core INTERFACE knuckle_records)
 
 # The readers of user input, fuzzed (tests/fuzz/): each target is a libFuzzer binary in a clang
 # build with -DKNUCKLE_FUZZ=ON (tools/fuzz.sh), and a replay of its seed corpus under ctest here.
@@ -94,27 +92,23 @@ if(knuckle_SYSTEM_LIBRARIES_MISSING)
   message(FATAL_ERROR "not found: ${knuckle_SYSTEM_LIBRARIES_MISSING} (install libmujoco-dev and libosmesa6-dev)")
 endif()
 
-# The MuJoCo ground truth: the only library besides rendering that links MuJoCo.
-add_library(knuckle_sim STATIC src/plant.cc src/replay.cc)
-target_link_libraries(knuckle_sim PUBLIC knuckle_core knuckle::mujoco)
-add_library(knuckle_episodes STATIC src/episode.cc src/grasp.cc)
-target_link_libraries(knuckle_episodes PUBLIC knuckle_sim)
+# The MuJoCo ground truth: with rendering, the only layer that links MuJoCo.
+knuckle_layer(sim knuckle_core knuckle::mujoco)
+knuckle_layer(episodes knuckle_sim)
 
 # Headless rendering: OSMesa only (not EGL or GLX), so that MuJoCo's GL loader picks it; zlib
 # for PNG stills; ffmpeg (a program, found at run time) for video.
 find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
 find_package(ZLIB REQUIRED)
-add_library(knuckle_render STATIC src/renderer.cc src/video.cc src/render_episode.cc)
+knuckle_layer(render knuckle_episodes knuckle::osmesa ZLIB::ZLIB)
 target_include_directories(knuckle_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIR})
-target_link_libraries(knuckle_render PUBLIC knuckle_episodes knuckle::osmesa ZLIB::ZLIB)
 
 # The experiments draw the paper's Fig. 5 (the goal poses) with the renderer.
-add_library(knuckle_experiments STATIC src/sweep.cc)
-target_link_libraries(knuckle_experiments PUBLIC knuckle_episodes knuckle_render)
+knuckle_layer(experiments knuckle_render)
 
 # Installed as knuckle::core … knuckle::render (find_package(knuckle)); the same names work in a
 # project that adds this one as a subfolder.
-foreach(layer core sim episodes experiments render)
+foreach(layer ${KNUCKLE_LAYERS} core)
   set_target_properties(knuckle_${layer} PROPERTIES EXPORT_NAME ${layer})
   add_library(knuckle::${layer} ALIAS knuckle_${layer})
 endforeach()
@@ -162,7 +156,8 @@ endif()
 set(KNUCKLE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/knuckle)
 set(KNUCKLE_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/knuckle)
 set(KNUCKLE_INSTALL_MODELSDIR ${KNUCKLE_INSTALL_DATADIR}/models)
-install(TARGETS knuckle_core knuckle_sim knuckle_episodes knuckle_experiments knuckle_render
+list(TRANSFORM KNUCKLE_LAYERS PREPEND knuckle_ OUTPUT_VARIABLE KNUCKLE_LAYER_TARGETS)
+install(TARGETS ${KNUCKLE_LAYER_TARGETS} knuckle_core
         EXPORT knuckleTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # Both executables in bin/: the front executes the knuckle-sim beside it.
@@ -190,7 +185,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/knuckleConfig.cmake ${CMAKE_CURRENT_BI
 # installed consumer too (tools/test.sh --sanitize runs tests/install_test.sh).
 if(KNUCKLE_SANITIZE)
   set(KNUCKLE_SANITIZE_LINK_FLAGS -fsanitize=address,undefined)
-  target_link_options(knuckle_core INTERFACE ${KNUCKLE_SANITIZE_LINK_FLAGS})
+  target_link_options(knuckle_io INTERFACE ${KNUCKLE_SANITIZE_LINK_FLAGS})
 endif()
 # pkg-config: the prefix is found from the .pc file's own place (${pcfiledir}), so the file is
 # right in whatever prefix `cmake --install --prefix` chose. The layers come in link order, then
@@ -200,11 +195,19 @@ string(REGEX REPLACE "/$" "" KNUCKLE_PC_TO_PREFIX "${KNUCKLE_PC_TO_PREFIX}")
 get_target_property(KNUCKLE_EIGEN_INCLUDE_DIRS Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 list(TRANSFORM KNUCKLE_EIGEN_INCLUDE_DIRS PREPEND -I)
 list(JOIN KNUCKLE_EIGEN_INCLUDE_DIRS " " KNUCKLE_PC_EIGEN_CFLAGS)
+set(KNUCKLE_PC_LAYERS ${KNUCKLE_LAYERS})
+list(REMOVE_ITEM KNUCKLE_PC_LAYERS mcts)  # header-only
+list(REVERSE KNUCKLE_PC_LAYERS)
+list(TRANSFORM KNUCKLE_PC_LAYERS PREPEND -lknuckle_)
+list(JOIN KNUCKLE_PC_LAYERS " " KNUCKLE_PC_LIBS)
 configure_file(cmake/knuckle.pc.in ${CMAKE_CURRENT_BINARY_DIR}/knuckle.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/knuckle.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 enable_testing()
 include(GoogleTest)
+# The layering (docs/DESIGN.md §4): no file includes a header of a layer above its own.
+add_test(NAME Layering.no_file_includes_a_layer_above_its_own
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/layering_test.py ${CMAKE_CURRENT_SOURCE_DIR} ${KNUCKLE_LAYERS})
 # One test executable: its sources, the library it tests; it finds the CLI and the models.
 function(knuckle_test name lib)
   add_executable(${name} ${ARGN})

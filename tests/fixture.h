@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "knuckle/scenario.h"
+#include "knuckle/scenario/scenario.h"
 
 namespace knuckle::test {
 

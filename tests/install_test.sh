@@ -43,13 +43,13 @@ status_and_cost() {
 
 step "cmake --install into a fresh prefix" cmake --install "$build" --prefix "$prefix"
 libdir=$(cache_value CMAKE_INSTALL_LIBDIR)
-for f in bin/knuckle bin/knuckle-sim include/knuckle/planner.h include/knuckle/scenario.h include/knuckle/estimators/offset_filter.h \
+for f in bin/knuckle bin/knuckle-sim include/knuckle/planners/plan_result.h include/knuckle/scenario/scenario.h include/knuckle/estimators/offset_filter.h \
          share/knuckle/models/pinch.yaml share/knuckle/models/finger.xml share/knuckle/plot_sweep.py \
          "$libdir/cmake/knuckle/knuckleConfig.cmake" "$libdir/cmake/knuckle/knuckleConfigVersion.cmake" \
          "$libdir/pkgconfig/knuckle.pc"; do
   [ -f "$prefix/$f" ] || fail "the install has no $f"
 done
-for layer in core sim episodes experiments render; do
+for layer in io scenario model problem estimators planners worlds loop records sim episodes render experiments; do
   [ -f "$prefix/$libdir/libknuckle_$layer.a" ] || fail "the install has no $libdir/libknuckle_$layer.a"
 done
 

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "knuckle/plant.h"
+#include "knuckle/sim/plant.h"
 
 namespace knuckle::test {
 

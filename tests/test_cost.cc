@@ -1,8 +1,8 @@
 // Eq. 2 in both modes on a hand-computed three-step sequence (K0 = 100, α = 0.3, r = 1, γ = 20).
 #include <gtest/gtest.h>
 
-#include "knuckle/cost.h"
-#include "knuckle/finger_problem.h"
+#include "knuckle/problem/cost.h"
+#include "knuckle/problem/finger_problem.h"
 
 using namespace knuckle;
 

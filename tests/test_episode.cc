@@ -7,12 +7,13 @@
 #include <sstream>
 
 #include "fixture.h"
-#include "knuckle/episode.h"
-#include "knuckle/lattice_mdp.h"
-#include "knuckle/lattice_search.h"
-#include "knuckle/planner.h"
-#include "knuckle/quasi_static.h"
-#include "knuckle/sweep.h"
+#include "knuckle/episodes/episode.h"
+#include "knuckle/planners/lattice_mdp.h"
+#include "knuckle/planners/lattice_search.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/experiments/sweep.h"
+#include "knuckle/loop/plan.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

@@ -3,15 +3,16 @@
 #include <cmath>
 
 #include "fixture.h"
-#include "knuckle/estimator.h"
+#include "knuckle/estimators/estimator.h"
 #include "knuckle/estimators/offset_filter.h"
 #include "knuckle/estimators/stiffness_fit.h"
 #include "knuckle/estimators/stiffness_posterior.h"
-#include "knuckle/planner.h"
-#include "knuckle/cost.h"
-#include "knuckle/quasi_static.h"
-#include "knuckle/rng.h"
-#include "knuckle/stiffness.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/problem/cost.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/io/rng.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/loop/plan.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

@@ -2,11 +2,12 @@
 #include <gtest/gtest.h>
 
 #include "fixture.h"
-#include "knuckle/grasp.h"
-#include "knuckle/contact_model.h"
-#include "knuckle/plant.h"
-#include "knuckle/quasi_static.h"
-#include "knuckle/stiffness.h"
+#include "knuckle/episodes/grasp.h"
+#include "knuckle/model/contact_model.h"
+#include "knuckle/sim/plant.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/planners/plan_result.h"
 
 #include <mujoco/mujoco.h>
 

@@ -8,14 +8,17 @@
 #include <functional>
 
 #include "fixture.h"
-#include "knuckle/estimator.h"
-#include "knuckle/finger_problem.h"
-#include "knuckle/loop.h"
-#include "knuckle/mcts.h"
-#include "knuckle/model_file.h"
-#include "knuckle/planner.h"
-#include "knuckle/plant.h"
-#include "knuckle/render_episode.h"
+#include "knuckle/estimators/estimator.h"
+#include "knuckle/problem/finger_problem.h"
+#include "knuckle/loop/loop.h"
+#include "knuckle/mcts/mcts.h"
+#include "knuckle/sim/model_file.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/sim/plant.h"
+#include "knuckle/render/render_episode.h"
+#include "knuckle/loop/plan.h"
+#include "knuckle/planners/mcts_planner.h"
+#include "knuckle/worlds/quasi_static_world.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

@@ -8,14 +8,15 @@
 #include <set>
 
 #include "fixture.h"
-#include "knuckle/csv.h"
-#include "knuckle/files.h"
-#include "knuckle/belief.h"
-#include "knuckle/lattice_search.h"
-#include "knuckle/planner.h"
-#include "knuckle/run_folder.h"
-#include "knuckle/trace.h"
-#include "knuckle/trials.h"
+#include "knuckle/io/csv.h"
+#include "knuckle/io/files.h"
+#include "knuckle/scenario/belief.h"
+#include "knuckle/planners/lattice_search.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/records/run_folder.h"
+#include "knuckle/records/trace.h"
+#include "knuckle/records/trials.h"
+#include "knuckle/loop/plan.h"
 
 using namespace knuckle;
 using namespace knuckle::test;
@@ -290,7 +291,7 @@ TEST(RunFolderTrace, ControlsOutsideTheFingersLimitsAndNonNumbersAreRefused) {
 
 // Guards against: `--merge` died of "stoi".
 TEST(Trials, ANonNumericFieldAndAForeignTrialAreInputErrorsNamingTheShard) {
-  SweepOptions o;
+  TrialPlan o;
   o.table1_trials = 1, o.fig7_trials = 1, o.fig8_trials = 1, o.noise_trials = 1;
   const std::vector<Trial> all = sweep_trials(o);
   std::vector<TrialResult> rs;

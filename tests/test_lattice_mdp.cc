@@ -5,11 +5,13 @@
 #include <cmath>
 
 #include "fixture.h"
-#include "knuckle/lattice_mdp.h"
-#include "knuckle/lattice_search.h"
-#include "knuckle/quasi_static.h"
-#include "knuckle/stiffness.h"
-#include "knuckle/trace.h"
+#include "knuckle/planners/lattice_mdp.h"
+#include "knuckle/planners/lattice_search.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/records/trace.h"
+#include "knuckle/loop/plan.h"
+#include "knuckle/planners/plan_result.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

@@ -3,7 +3,7 @@
 
 #include <queue>
 
-#include "knuckle/mcts.h"
+#include "knuckle/mcts/mcts.h"
 
 using namespace knuckle;
 

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "knuckle/finger_problem.h"
-#include "knuckle/quasi_static.h"
-#include "knuckle/stiffness.h"
+#include "knuckle/problem/finger_problem.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/model/stiffness.h"
 
 using namespace knuckle;
 

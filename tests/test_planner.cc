@@ -5,13 +5,17 @@
 #include <set>
 
 #include "fixture.h"
-#include "knuckle/estimator.h"
-#include "knuckle/lattice_search.h"
-#include "knuckle/loop.h"
-#include "knuckle/stiffness.h"
-#include "knuckle/planner.h"
-#include "knuckle/root_sampling.h"
-#include "knuckle/trace.h"
+#include "knuckle/estimators/estimator.h"
+#include "knuckle/planners/lattice_search.h"
+#include "knuckle/loop/loop.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/planners/root_sampling.h"
+#include "knuckle/records/trace.h"
+#include "knuckle/loop/plan.h"
+#include "knuckle/planners/mcts_planner.h"
+#include "knuckle/planners/replay_planner.h"
+#include "knuckle/worlds/quasi_static_world.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

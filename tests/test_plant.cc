@@ -11,10 +11,10 @@
 
 #include "fixture.h"
 #include "mujoco_fixture.h"
-#include "knuckle/plant.h"
-#include "knuckle/quasi_static.h"
-#include "knuckle/replay.h"
-#include "knuckle/stiffness.h"
+#include "knuckle/sim/plant.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/sim/replay.h"
+#include "knuckle/model/stiffness.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

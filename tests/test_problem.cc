@@ -5,8 +5,9 @@
 #include <set>
 
 #include "fixture.h"
-#include "knuckle/finger_problem.h"
-#include "knuckle/lattice_search.h"
+#include "knuckle/problem/finger_problem.h"
+#include "knuckle/planners/lattice_search.h"
+#include "knuckle/planners/plan_result.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

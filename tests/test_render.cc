@@ -11,10 +11,10 @@
 
 #include "fixture.h"
 #include "mujoco_fixture.h"
-#include "knuckle/episode.h"
-#include "knuckle/render_episode.h"
-#include "knuckle/renderer.h"
-#include "knuckle/video.h"
+#include "knuckle/episodes/episode.h"
+#include "knuckle/render/render_episode.h"
+#include "knuckle/render/renderer.h"
+#include "knuckle/render/video.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

@@ -5,7 +5,7 @@
 #include <sys/stat.h>
 
 #include "fixture.h"
-#include "knuckle/files.h"
+#include "knuckle/io/files.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

@@ -8,7 +8,7 @@
 #include <sys/wait.h>
 
 #include "fixture.h"
-#include "knuckle/scenario.h"
+#include "knuckle/scenario/scenario.h"
 
 using namespace knuckle;
 using namespace knuckle::test;

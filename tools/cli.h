@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "knuckle/files.h"
-#include "knuckle/planner.h"
-#include "knuckle/scenario.h"
+#include "knuckle/io/files.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/scenario/scenario.h"
 
 namespace knuckle::cli {
 

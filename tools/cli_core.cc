@@ -7,11 +7,13 @@
 #include <iostream>
 #include <sstream>
 
-#include "knuckle/errors.h"
-#include "knuckle/files.h"
-#include "knuckle/lattice_mdp.h"
-#include "knuckle/lattice_search.h"
-#include "knuckle/trace.h"
+#include "knuckle/io/errors.h"
+#include "knuckle/io/files.h"
+#include "knuckle/planners/lattice_mdp.h"
+#include "knuckle/planners/lattice_search.h"
+#include "knuckle/records/trace.h"
+#include "knuckle/loop/plan.h"
+#include "knuckle/planners/plan_result.h"
 
 namespace knuckle::cli {
 

@@ -17,11 +17,11 @@
 #include <unistd.h>
 
 #include "cli.h"
-#include "knuckle/child_process.h"
-#include "knuckle/cleanup.h"
-#include "knuckle/errors.h"
+#include "knuckle/io/child_process.h"
+#include "knuckle/io/cleanup.h"
+#include "knuckle/io/errors.h"
 #ifndef KNUCKLE_FRONT
-#include "knuckle/plant.h"  // mujoco_version()
+#include "knuckle/sim/plant.h"  // mujoco_version()
 #endif
 
 using namespace knuckle;

@@ -6,9 +6,10 @@
 #include <exception>
 #include <string>
 
-#include "knuckle/episode.h"
-#include "knuckle/render_episode.h"
-#include "knuckle/scenario.h"
+#include "knuckle/episodes/episode.h"
+#include "knuckle/render/render_episode.h"
+#include "knuckle/scenario/scenario.h"
+#include "knuckle/planners/plan_result.h"
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : KNUCKLE_MODELS_DIR "/pinch.yaml";

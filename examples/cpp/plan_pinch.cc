@@ -5,8 +5,9 @@
 #include <exception>
 #include <string>
 
-#include "knuckle/planner.h"
-#include "knuckle/scenario.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/scenario/scenario.h"
+#include "knuckle/loop/plan.h"
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : KNUCKLE_MODELS_DIR "/pinch.yaml";

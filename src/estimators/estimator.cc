@@ -1,4 +1,4 @@
-#include "knuckle/estimator.h"
+#include "knuckle/estimators/estimator.h"
 
 #include <algorithm>
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "knuckle/quasi_static.h"
-#include "knuckle/stiffness.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/model/stiffness.h"
 
 namespace knuckle {
 

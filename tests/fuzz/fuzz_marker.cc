@@ -16,8 +16,8 @@
 #include <sstream>
 #include <string>
 
-#include "knuckle/errors.h"
-#include "knuckle/files.h"
+#include "knuckle/io/errors.h"
+#include "knuckle/io/files.h"
 
 namespace fs = std::filesystem;
 

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "knuckle/errors.h"
-#include "knuckle/files.h"
+#include "knuckle/io/errors.h"
+#include "knuckle/io/files.h"
 
 namespace fs = std::filesystem;
 

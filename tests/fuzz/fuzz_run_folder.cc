@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "knuckle/run_folder.h"
+#include "knuckle/records/run_folder.h"
 
 namespace {
 const knuckle::Scenario& pinch() {

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "knuckle/scenario.h"
+#include "knuckle/scenario/scenario.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

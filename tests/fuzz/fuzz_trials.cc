@@ -4,11 +4,11 @@
 #include <cstdint>
 #include <string>
 
-#include "knuckle/trials.h"
+#include "knuckle/records/trials.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  knuckle::SweepOptions o;
+  knuckle::TrialPlan o;
   o.table1_trials = 1, o.fig7_trials = 1, o.fig8_trials = 1, o.noise_trials = 1;
   static const std::vector<knuckle::Trial> all = knuckle::sweep_trials(o);
   std::vector<std::vector<knuckle::TrialResult>> shards;

@@ -4,7 +4,7 @@
 // it follows the residual at once, which is what absorbs gravity; under noise it averages.
 #pragma once
 
-#include "knuckle/estimator.h"
+#include "knuckle/estimators/estimator.h"
 
 namespace knuckle {
 

@@ -4,7 +4,7 @@
 // x = 0.1 rad, so that low-tension steps cannot make it wild. The factor is kept in [0.5, 2].
 #pragma once
 
-#include "knuckle/estimator.h"
+#include "knuckle/estimators/estimator.h"
 
 namespace knuckle {
 

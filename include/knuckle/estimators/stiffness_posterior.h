@@ -15,7 +15,7 @@
 #include <array>
 #include <vector>
 
-#include "knuckle/estimator.h"
+#include "knuckle/estimators/estimator.h"
 
 namespace knuckle {
 

@@ -1,0 +1,97 @@
+// Gripper episodes (docs/gripper.md). The pose plan: one finger's sequence on the quasi-static
+// model; the hold plan: the squeeze the contact model (contact_model.h) says holds the object, or
+// "cannot hold" before anything executes. Then either both fingers execute the pose plan as it is
+// (gripper.control: open_loop, the baseline), or each finger runs its own closed loop on its
+// angles and touch sensors (closed_loop): MCTS toward the pose until a grasp link touches, a wait
+// for the other finger, the squeeze until friction carries hold_margin × the weight. Then the palm
+// lifts and the grasp is judged.
+//
+// A free single finger (finger.xml, the left finger's stiffness) runs the left finger's controls in
+// lockstep, so the angle error that contact causes is measured, not guessed: θ_left − θ_free.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "knuckle/problem/cost.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/scenario/scenario.h"
+
+namespace knuckle {
+
+// The grasp as planned before execution: the one-finger pose plan's last controls, then
+// the contact model's squeeze: the least tension at those pressures where both fingers' predicted
+// contacts carry hold_margin × the object's weight by friction. `holds` false: the reason says why
+// (the links never reach the object, or never press hard enough before the tension limit).
+struct HoldPlan {
+  bool holds = false;
+  std::string reason;
+  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  double t_pose_n = 0, t_hold_n = 0;  // at the end of the pose plan; with the squeeze
+  // Each finger's predicted rest pose at t_hold_n, and each link's predicted contact force there.
+  std::array<Eigen::Vector3d, 2> theta_rad{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> force_n{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  double support_n = 0, weight_n = 0;            // Σ N (n_z + μ|t_z|) over both fingers; m g
+};
+HoldPlan plan_hold(const Scenario& s, const Eigen::Vector3d& p_psi, double t_pose_n);
+
+struct GraspRow {
+  int step = 0;
+  int action = -1;        // the left finger's (−1: none this step, or the start)
+  int right_action = -1;  // the right finger's (the closed loop: each finger its own)
+  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  double t_n = 0;
+  Eigen::Vector3d theta_left_rad = Eigen::Vector3d::Zero(), theta_right_rad = Eigen::Vector3d::Zero();
+  Eigen::Vector3d theta_free_rad = Eigen::Vector3d::Zero();  // the same controls, no object
+  Eigen::Vector3d theta_eq1_rad = Eigen::Vector3d::Zero();
+  std::array<bool, 6> touching{};  // [finger * 3 + link], links: proximal, middle, distal
+  std::array<double, 6> touch_n{};  // the links' touch sensors, N (zero without touch_sensors)
+  Eigen::Vector3d p_right_psi = Eigen::Vector3d::Zero();  // the right finger's controls (closed loop:
+  double t_right_n = 0;                                    // its own; p_psi/t_n are the left's)
+  bool fingers_touch = false;
+  double sim_time_s = 0;
+  std::vector<double> mj_state;  // time, qpos, qvel, act
+};
+
+struct GraspResult {
+  PlanStatus plan_status = PlanStatus::cut_off;
+  std::string reason;
+  // The overall cut-off (planner.cutoff_s, from the start of the run) ended it: in the pose plan or
+  // the closed loop, before the lift (`reason` stays the pose plan's).
+  bool cut_off = false;
+  std::vector<GraspRow> rows;  // row 0: the settled start
+  std::array<int, 6> first_contact_step{-1, -1, -1, -1, -1, -1};
+  double palm_rise_m = 0, object_rise_m = 0, slip_m = 0;
+  bool held = false;
+  bool object_lost = false;  // it sank more than 10 mm in the lift: pushed off the table, falling
+  bool fingers_ever_touch = false;
+  std::vector<std::vector<double>> lift_states;  // sampled during the lift (for video)
+  double wall_s = 0;
+  HoldPlan hold_plan;
+  std::string control;              // closed_loop | open_loop
+  // Eq. 2 on each finger's observed angles with the calibrated K(P), as the episodes charge it.
+  std::array<StepCost, 2> energy{};
+  double grasp_time_s = 0;          // simulated time until the last control step settled
+  double energy_pw_mean() const { return 0.5 * (energy[0].positive_work + energy[1].positive_work); }
+  // Each finger's final angles minus the hold plan's prediction (where the plan says they touch).
+  std::array<Eigen::Vector3d, 2> plan_error_rad{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+
+  int steps() const { return static_cast<int>(rows.size()) - 1; }
+  // θ_left − θ_free at the last step, and its largest magnitude over the steps.
+  Eigen::Vector3d contact_error_rad() const { return rows.back().theta_left_rad - rows.back().theta_free_rad; }
+  Eigen::Vector3d max_contact_error_rad() const {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const GraspRow& w : rows) m = m.cwiseMax((w.theta_left_rad - w.theta_free_rad).cwiseAbs());
+    return m;
+  }
+};
+
+GraspResult run_grasp(const Scenario& s);
+std::string grasp_summary_text(const Scenario& s, const GraspResult& r);
+std::string grasp_summary_json(const Scenario& s, const GraspResult& r);
+std::string grasp_csv(const GraspResult& r);
+void write_grasp_folder(const std::string& dir, const Scenario& s, const GraspResult& r);
+
+}  // namespace knuckle

@@ -1,0 +1,77 @@
+// The one plan–act–observe loop (docs/DESIGN.md §6): `plan` (the quasi-static world), `episode`
+// (the MuJoCo world) and the gripper (two fingers and an object) all run here. Stopping rules,
+// the reachability verdicts, reversal counts, costs on what was observed and the trace rows live
+// in it once; what differs between them is the World, the Estimator and the Planner.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "knuckle/estimators/estimator.h"
+#include "knuckle/io/deadline.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/planners/planner.h"
+#include "knuckle/problem/finger_problem.h"
+#include "knuckle/scenario/belief.h"
+#include "knuckle/worlds/world.h"
+
+namespace knuckle {
+
+// When a run ends short of its goal. The cut-off is a deadline: checked between steps and by the
+// planner's search itself (Deadline), so a long search ends there too; a run it ends is cut off, and
+// a run it does not end is what it would be on any machine.
+struct Stop {
+  int step_cap = 600;
+  double cutoff_s = 100;  // wall seconds since `started`
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+  bool at_goal = true;    // false: run until the planner has no action (an open-loop plan)
+  Deadline deadline() const { return Deadline::after(cutoff_s, started); }
+};
+// The reason a run the cut-off ended gives.
+std::string cutoff_reason(double cutoff_s);
+
+struct LoopResult : RunSummary {
+  std::vector<TraceRow> steps;  // row 0 is the start
+};
+
+// Called after the start and after every step, while the world still shows that step (so a
+// caller can record what only its world knows: the MuJoCo state, contacts).
+using Recorder = std::function<void(const TraceRow&)>;
+
+// Where a run stands between steps: the controls applied and what the world showed after them.
+struct LoopState {
+  Controls controls;
+  Sensed seen;
+};
+
+// The loop's own steps, which run_loop is made of and a driver outside it uses too (the Python
+// environment, python/knuckle/env.py, executes one action per call with them).
+// Starts the world at P = 0, T = 0: the start row.
+TraceRow start_world(World& world, const FingerProblem& nominal, LoopState& st);
+// The exact control change of `action` (it must be available at st.controls), executed in the world
+// until settled; the row records it, Eq. 2 on the observed angles (deflections from the world's
+// calibrated neutral pose), the prediction of `predicted_by`'s Eq. 1. Leaves plan_s to the caller.
+TraceRow execute_action(World& world, const FingerProblem& nominal, const FingerParams& predicted_by,
+                        const TraceRow& prev, int action, LoopState& st);
+// The planner's root at controls (p, t) from the world's deflection (the reading less the world's
+// calibrated neutral pose, rad): in the corrected model's frame or the world's, as the estimator asks
+// (Estimator::root_in_model_frame); `believed_neutral_rad` is the neutral pose of the belief `prob`
+// was built from (θ0 + the estimated offset), `nominal_neutral_rad` the uncorrected one.
+FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, const std::array<int, 3>& p, int t,
+                         const Eigen::Vector3d& deflection_rad, const Eigen::Vector3d& nominal_neutral_rad,
+                         const Eigen::Vector3d& believed_neutral_rad);
+// The goal test of the nominal model on what the world shows.
+bool at_goal(const FingerProblem& nominal, const LoopState& st);
+
+// Plans on `nominal` corrected by `estimator`, executes in `world`, observes, replans, until the
+// goal (judged on the nominal model), the step cap, the cut-off or an unreachable verdict.
+LoopResult run_loop(World& world, const Belief& nominal, Estimator& estimator, Planner& planner, const Stop& stop,
+                    const Recorder& record = nullptr);
+
+}  // namespace knuckle

@@ -1,0 +1,68 @@
+// What every run records, whichever planner chose its steps: the trace rows, how it ended
+// (PlanStatus, RunSummary) and a planned trajectory (PlanResult); the reachability verdict.
+#pragma once
+
+#include <Eigen/Core>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "knuckle/problem/cost.h"
+#include "knuckle/problem/finger_problem.h"
+#include "knuckle/scenario/scenario.h"
+
+namespace knuckle {
+
+enum class PlanStatus { reached, cut_off, unreachable };
+const char* to_string(PlanStatus s);
+
+// One executed step as every run records it (the loop's trace row; an episode adds what only
+// MuJoCo knows).
+struct TraceRow {
+  int step = 0;
+  int action = -1;  // −1 for the start row
+  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  double t_n = 0;
+  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();       // observed (settled; a sensor's reading)
+  Eigen::Vector3d theta_true_rad = Eigen::Vector3d::Zero();  // the true angles (= theta_rad without sensor noise)
+  Eigen::Vector3d theta_pred_rad = Eigen::Vector3d::Zero();  // the planner's model before the step
+  StepCost cost;        // of this step, Eq. 2 on the observed angles
+  StepCost cumulative;  // up to and including this step
+  double plan_s = 0;    // time spent choosing this step's action
+};
+
+// How a run ended and what its planning took: the same for a plan, an episode and the loop.
+struct RunSummary {
+  PlanStatus status = PlanStatus::cut_off;
+  std::string reason;           // why it is unreachable or was cut off
+  double planning_s = 0;        // wall time of the whole trajectory's planning
+  long iterations = 0;          // MCTS iterations, or states the exact search settled
+  size_t nodes = 0;             // largest tree
+  int max_depth = 0;            // deepest selection path
+  int reversals = 0;            // steps that undo the previous step
+  int pressure_reversals = 0;   // … of which on a knuckle pressure
+  int free_reversals = 0;       // … of which both steps cost nothing (FingerProblem::is_free_reversal)
+  int probe_steps = 0;          // steps the probe rule chose (planner.probe_sd, loop.h ProbeRule)
+};
+
+struct PlanResult : RunSummary {
+  std::string method;  // "mcts", "optimal", "oracle" or "lattice-mdp"
+  double expected_nmm = std::nan("");  // lattice-mdp: the MDP's expected cost over the noise, N·mm
+  std::vector<TraceRow> trace;  // row 0 is the start
+
+  int steps() const { return static_cast<int>(trace.size()) - 1; }
+  const StepCost& total() const { return trace.back().cumulative; }
+};
+
+// Appends the executed step to a result's trace and counts reversals.
+void record_step(PlanResult& r, const FingerProblem& prob, const FingerState& next, int action,
+                 const StepCost& cost, double plan_s);
+// Starts a result: the start row.
+PlanResult begin_result(const std::string& method, const FingerProblem& prob, const FingerState& start);
+
+// Returns a reason if the goal cannot be reached (closed form, then the lattice), else "".
+std::string unreachable_reason(const FingerProblem& prob);
+
+}  // namespace knuckle
+

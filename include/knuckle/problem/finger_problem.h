@@ -1,0 +1,185 @@
+// The decision problem of paper §III on the control lattice (docs/DESIGN.md §2).
+//
+// A state is a lattice point of the controls (pressure and tension indices; control changes are
+// exact, paper §III) plus the joint deflections observed there. Only the deflections are noisy,
+// so the lattice point alone keys the planner's tree.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <memory>
+#include <mutex>
+#include <unordered_map>
+#include <vector>
+
+#include "knuckle/scenario/belief.h"
+#include "knuckle/problem/cost.h"
+#include "knuckle/io/rng.h"
+
+namespace knuckle {
+
+struct FingerState {
+  std::array<int, 3> p{0, 0, 0};  // pressure indices: P_j = p_j ΔP
+  int t = 0;                      // tension index: T = t ΔT
+  Eigen::Vector3d dtheta = Eigen::Vector3d::Zero();  // Δθ from neutral, rad (observed or sampled)
+
+  bool same_controls(const FingerState& o) const { return p == o.p && t == o.t; }
+};
+
+// The 8 actions: ±ΔP on one knuckle or ±ΔT on the tendon.
+enum Action : int { P1_up, P1_down, P2_up, P2_down, P3_up, P3_down, T_up, T_down };
+const char* action_name(int a);
+inline int reverse_of(int a) { return a ^ 1; }
+// Does `a` undo the previous step `prev` (−1: there was none)? Counted in every summary.
+inline bool is_reversal(int prev, int a) { return prev >= 0 && a == reverse_of(prev); }
+
+class FingerProblem {
+ public:
+  using State = FingerState;
+  static constexpr int kNumActions = 8;
+
+  // The problem as the planner believes it (belief.h): never the world's parameters directly.
+  explicit FingerProblem(const Belief& b);
+
+  // The same problem with every knuckle's K0 scaled by `factor` and known (stiffness_sd 0), and θ0
+  // moved by `offset_rad`: one particle of a root-sampled search (root_sampling.h).
+  FingerProblem with_stiffness_factor(const Eigen::Vector3d& factor,
+                                      const Eigen::Vector3d& offset_rad = Eigen::Vector3d::Zero()) const;
+
+  // Start of paper §III: P = 0, T = 0, θ = θ0.
+  State start() const { return State{}; }
+
+  // A state from known controls and measured angles (closed loop; rad).
+  State observed(const std::array<int, 3>& p, int t, const Eigen::Vector3d& theta_rad) const;
+
+  bool available(const State& s, int a) const;
+  // Transition of the planner's model: exact control change, stiffness drawn afresh
+  // (1 + σ ε) for this transition, Eq. 1 for the deflection. `cost` gets the planner's objective:
+  // the cost mode's step cost plus planner.step_penalty_nmm.
+  State step(const State& s, int a, Rng& rng, double& cost) const;
+  // The same, returning both costs (what summaries report).
+  State step(const State& s, int a, Rng& rng, StepCost& cost) const;
+  // The noise-free transition with the planner's objective (certainty-equivalent rollouts). Its
+  // cost is the noise-free step's, or with planner.expected_step_costs (Belief) under a noisy
+  // belief (σ > 0, positive work) the step's expected positive work over both draws given that the
+  // goal test failed at s (expected_step_cost / (1 − p(s)), expected_cost.h; cached per lattice
+  // point and action), the root's too: its angles are not looked at (an angle-aware root,
+  // expected_step_cost_seen, was measured worse; docs/DESIGN.md §6). Positive work is convex in the
+  // draws, so the noise-free cost understates every step near the goal, the free-looking ones most.
+  State step_mean(const State& s, int a, double& cost) const;
+  // The world's transition (the quasi-static world, loop.h): as step(), returning the drawn
+  // stiffness that Eq. 2 charges instead of the costs.
+  State draw_step(const State& s, int a, Rng& rng, Eigen::Vector3d& k_nmm_per_rad) const;
+  // The ideal stiffness at a state's pressures, N·mm/rad.
+  Eigen::Vector3d stiffness(const State& s) const;
+  // The noise-free transition (σ ignored): what the exact lattice search walks.
+  State step_ideal(const State& s, int a, StepCost& cost) const;
+  bool is_goal(const State& s) const;
+  // Probability that the goal test passes on arriving at this lattice point, in closed form: with
+  // K = K_ideal (1 + σ ε_j), Δθ_j = Δθ_ideal,j / (1 + σ ε_j), so each joint's band on Δθ is a band
+  // on ε_j, and the joints' draws are independent. 0 or 1 when σ = 0. (The 0.05 floor on the
+  // stiffness factor is ignored; it matters only for σ near the validated maximum.)
+  double goal_probability(const State& s) const;
+  // Joint j's goal band as a band on its stiffness factor f: with the ideal deflection d > 0 (rad),
+  // Δθ_j = d / f is within the tolerance iff f ∈ [f_lo, f_hi] (f_hi = +∞ where the band reaches
+  // the neutral pose). False if no f > 0 gives it (the band lies below neutral).
+  bool factor_band(int j, double d, double& f_lo, double& f_hi) const;
+
+  // Tree key: the lattice point, which the action determines exactly.
+  uint64_t key(const State& s) const { return key_of(s.p, s.t); }
+  // The exact control change of an available action (paper §III); the angles are left as they were.
+  State apply(const State& s, int a) const;
+  uint64_t successor_key(const State& s, int a) const;
+
+  // The default policy "greedy toward the goal": heads for the cheapest goal lattice point of
+  // the noise-free model (pressures first, then tension), then dithers the tension when noise
+  // keeps the goal test failing. With Belief::noise_aware_target and σ > 0 the point is the one
+  // whose path plus expected redraws is cheapest (find_noisy_target); target() stays the noise-free one. Angle-greedy would be blind here: with a slack tendon no
+  // pressure change moves any joint (Eq. 1, T = 0), so it pulls first and pays for it later.
+  int greedy_action(const State& s) const;
+  // Can a real run that stood on this lattice point gain by coming back to it? Not at zero
+  // tension when costs are never negative (positive_work): Eq. 1 gives Δθ = 0 there whatever the
+  // stiffness, so a return observes nothing new, and cutting the cycle out of any plan through it
+  // costs no more (less, by the step penalty). At T = 0 the first pressure step up from 0 and
+  // every release are free (the pump is charged γ P_{i−1} ΔP, clamped at zero), so without this
+  // rule a tie the planner's estimates cannot break (progress against a free detour) made it dither
+  // there (docs/DESIGN.md §2, "No free dithering"). Elsewhere a
+  // return redraws the stiffness (a new chance at the goal test); and the signed eq2 is left free
+  // to farm its cycles, as documented.
+  bool revisit_is_useless(const State& s) const { return s.t == 0 && cost_mode_ == CostMode::positive_work; }
+  // Did a reversal that came back to `back_at` (a lattice point; its angles are ignored) undo a
+  // step `prev_action` that, like its undoing, costs nothing in the noise-free model (positive
+  // work)? Counted apart in every summary: the free dithering the planner must never do.
+  bool is_free_reversal(const State& back_at, int prev_action) const;
+  // Charged when a rollout stops short: N·mm per degree outside the tolerance, summed over joints.
+  double terminal_penalty(const State& s) const;
+
+  // Noise-free model.
+  Eigen::Vector3d ideal_dtheta(const std::array<int, 3>& p, int t) const;
+  bool ideal_is_goal(const std::array<int, 3>& p, int t) const;
+
+  struct Target {
+    bool exists = false;
+    std::array<int, 3> p{0, 0, 0};
+    int t = 0;
+    double cost_nmm = 0;  // cost of the monotone path start → target (pressures, then tension)
+  };
+  // The goal lattice point whose monotone path from the start is cheapest, and its cost in closed
+  // form: raising P_j from 0 to pΔP at T = 0 costs γΔP² p(p−1)/2 (the tendon is slack), then
+  // raising T to tΔT costs Σ_j r_j² ΔT² t(t−1) / (2 K_j). Exists iff the lattice holds a goal.
+  const Target& target() const { return target_; }
+  // What greedy_action heads for: target(), or with Belief::noise_aware_target under σ > 0 the point
+  // minimising its monotone path's cost plus (1 − p)/p redraws (T− free, T+ back), p its goal
+  // probability. Its cost_nmm is the path's alone.
+  const Target& rollout_target() const { return rollout_target_; }
+
+  Eigen::Vector3d pressures_psi(const State& s) const;
+  double tension_n(const State& s) const { return s.t * tension_step_; }
+  Eigen::Vector3d angles_rad(const State& s) const { return finger_.neutral_rad + s.dtheta; }
+  double pressure_step_psi() const { return pressure_step_; }  // ΔP of one action
+  double tension_step_n() const { return tension_step_; }      // ΔT of one action
+  int pressure_steps() const { return n_p_; }  // index range [0, n_p]
+  int tension_steps() const { return n_t_; }   // index range [0, n_t]
+  CostMode cost_mode() const { return cost_mode_; }
+  double gamma() const { return gamma_; }  // Eq. 2's γ, N·mm/psi²
+  double step_penalty() const { return step_penalty_; }  // planner.step_penalty_nmm
+  const FingerParams& finger() const { return finger_; }
+  const GoalParams& goal() const { return goal_; }
+  // The belief's uncertainty over each knuckle's stiffness factor (Belief::stiffness_sd).
+  const Eigen::Vector3d& stiffness_sd() const { return stiffness_sd_; }
+
+  uint64_t key_of(const std::array<int, 3>& p, int t) const {
+    return ((static_cast<uint64_t>(p[0]) * (n_p_ + 1) + p[1]) * (n_p_ + 1) + p[2]) * (n_t_ + 1) + t;
+  }
+
+ private:
+  StepCost transition(const State& s, State& next, Rng* rng, Eigen::Vector3d* k_out = nullptr) const;
+  void build_tables();  // k_ideal_, p_goal_ and the target, from finger_ and the steps
+  void find_target();
+  void find_noisy_target();
+
+  FingerParams finger_;
+  GoalParams goal_;
+  double pressure_step_, tension_step_, gamma_;
+  CostMode cost_mode_;
+  int n_p_, n_t_;
+  double penalty_per_rad_;
+  double step_penalty_;
+  Eigen::Vector3d stiffness_sd_;
+  std::array<std::vector<double>, 3> k_ideal_;  // K_j at each pressure index, N·mm/rad
+  std::array<std::vector<double>, 3> p_goal_;   // per joint, at [pressure index][tension index]
+  Target target_;
+  Target rollout_target_;  // what the default policy heads for (target_, or under noise find_noisy_target's)
+  bool expected_costs_ = false;
+  bool noise_aware_target_ = false;
+  // The expected step costs (root included): a pure function of the model, so copies share it.
+  struct CostCache {
+    std::mutex m;
+    std::unordered_map<uint64_t, double> nmm;  // key_of(x) × kNumActions + a
+  };
+  std::shared_ptr<CostCache> cost_cache_ = std::make_shared<CostCache>();
+};
+
+}  // namespace knuckle

@@ -1,0 +1,36 @@
+// The finger's links and the gripper's object as shapes in one finger's plane, and the gap between
+// them: what the scenario's checks (the object must fit between the open fingers) and the contact
+// model (model/contact_model.h, which states the frame) both measure.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "knuckle/scenario/scenario.h"
+
+namespace knuckle {
+
+// The links of models/finger.xml (and of each finger of gripper.xml): a test checks the two agree.
+struct FingerGeometry {
+  Eigen::Vector3d length_mm{50, 35, 25};
+  Eigen::Vector3d radius_mm{8, 7, 6};
+};
+
+enum class ObjectShape { circle, square };
+
+struct PlanarObject {
+  ObjectShape shape = ObjectShape::circle;
+  double radius_mm = 10;                                  // a square's half-width
+  Eigen::Vector2d centre_mm = Eigen::Vector2d(-37.5, -100);  // (x, z) in the finger's frame
+  bool present = true;
+};
+
+// The gripper's object as finger `finger` (0 left, 1 right) sees it in its own frame.
+PlanarObject object_for_finger(const GripperParams& g, int finger);
+
+// The gap (mm, negative inside) between link `link` at pose θ and the object; the closest point on
+// the link's surface (mm) and the unit normal from the link into the object there.
+double link_gap_mm(const Eigen::Vector3d& theta_rad, const FingerGeometry& geo, const PlanarObject& obj, int link,
+                   Eigen::Vector2d* point_mm = nullptr, Eigen::Vector2d* normal = nullptr,
+                   Eigen::Vector3d* gradient_mm_per_rad = nullptr);
+
+}  // namespace knuckle

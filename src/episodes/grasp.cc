@@ -1,0 +1,498 @@
+#include "knuckle/episodes/grasp.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "knuckle/model/contact_model.h"
+#include "knuckle/episodes/episode.h"
+#include "knuckle/estimators/estimator.h"
+#include "knuckle/loop/loop.h"
+#include "knuckle/sim/plant.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/io/files.h"
+#include "knuckle/io/json.h"
+#include "knuckle/records/trace.h"
+#include "knuckle/loop/plan.h"
+#include "knuckle/planners/mcts_planner.h"
+#include "knuckle/planners/plan_result.h"
+
+namespace knuckle {
+namespace {
+const char* kLinks[3] = {"proximal", "middle", "distal"};
+const char* kFingers[2] = {"left", "right"};
+std::string free_model_path(const Scenario& s) {
+  const std::filesystem::path p(s.plant.model_path);
+  return (p.parent_path() / "finger.xml").string();
+}
+}  // namespace
+
+HoldPlan plan_hold(const Scenario& s, const Eigen::Vector3d& p_psi, double t_pose_n) {
+  HoldPlan h;
+  h.p_psi = p_psi;
+  h.t_pose_n = h.t_hold_n = t_pose_n;
+  h.weight_n = object_weight_n(s.gripper);
+  if (s.gripper.object == "none") {
+    h.reason = "there is no object to hold";
+    return h;
+  }
+  const GripperParams& g = s.gripper;
+  const Eigen::Vector3d k = ideal_stiffness(s.finger, p_psi);
+  const double need = g.hold_margin * h.weight_n;
+  std::array<ContactEquilibrium, 2> eq;
+  double most_support = 0, t_prev = 0;
+  std::array<double, 2> least_gap{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  bool ever_both = false;
+  // Up the tension from the pose plan's last controls, one tension step at a time (each solve
+  // continues from the last): the first tension that holds.
+  for (double t = t_pose_n; t <= s.finger.tension_max_n + 1e-9; t += s.problem.tension_step_n) {
+    std::array<double, 2> each{0, 0};
+    bool both = true;
+    for (int f = 0; f < 2; ++f) {
+      eq[f] = contact_equilibrium(s.finger, k, t, FingerGeometry{}, object_for_finger(g, f),
+                                  t == t_pose_n ? nullptr : &eq[f], t_prev);
+      bool touching = false;
+      for (int j = 0; j < 3; ++j) {
+        each[f] += contact_support_n(eq[f].link[j], g.friction);
+        touching |= eq[f].link[j].touching;
+        least_gap[f] = std::min(least_gap[f], eq[f].link[j].gap_mm);
+      }
+      both &= touching;
+    }
+    t_prev = t;
+    ever_both |= both;
+    // Each finger carries its half (the closed loop asks the same of each finger's touch forces).
+    const double support = 2 * std::min(each[0], each[1]);
+    most_support = std::max(most_support, support);
+    h.t_hold_n = t;
+    h.support_n = support;
+    for (int f = 0; f < 2; ++f) {
+      h.theta_rad[f] = eq[f].theta_rad;
+      for (int j = 0; j < 3; ++j) h.force_n[f][j] = eq[f].link[j].normal_n;
+    }
+    if (both && support >= need) {
+      h.holds = true;
+      return h;
+    }
+  }
+  char b[400];
+  if (!ever_both)
+    std::snprintf(b, sizeof b,
+                  "cannot hold: at the plan's pressures no tension up to %.0f N brings both fingers onto the %s "
+                  "(closest gap %.1f mm)",
+                  s.finger.tension_max_n, g.object.c_str(), std::max(0.0, std::max(least_gap[0], least_gap[1])));
+  else
+    std::snprintf(b, sizeof b,
+                  "cannot hold: friction %.2f carries at most %.3g N (twice the weaker finger's share) up to the "
+                  "tension limit of %.0f N, against %.3g N "
+                  "(%.3g x the %s's weight of %.3g N)",
+                  g.friction, most_support, s.finger.tension_max_n, need, g.hold_margin, g.object.c_str(), h.weight_n);
+  h.reason = b;
+  return h;
+}
+
+namespace {
+
+constexpr double kTouchN = 1e-3;  // a link touches when its sensor reads more than this
+constexpr double kSqueezeBeyondN = 10;  // the closed loop's squeeze: at most this beyond the plan's
+
+// What a finger's touch readings carry: each grasp link's force times the support per newton of
+// the contact model's normal at the pose the finger reads (contact_support_n); the squeeze's cap
+// (kSqueezeBeyondN) bounds a squeeze the model's normal misjudges.
+double sensed_support_n(const Scenario& s, int finger, const Eigen::Vector3d& theta_rad, const Eigen::Vector3d& touch_n) {
+  const PlanarObject obj = object_for_finger(s.gripper, finger);
+  double support = 0;
+  for (int j = 0; j < 3; ++j) {
+    if (touch_n[j] <= kTouchN) continue;
+    LinkContactState c;
+    link_gap_mm(theta_rad, FingerGeometry{}, obj, j, &c.point_mm, &c.normal);
+    c.touching = true;
+    c.normal_n = touch_n[j];
+    support += contact_support_n(c, s.gripper.friction);
+  }
+  return support;
+}
+
+// One finger of the closed loop: its own estimator and planner, its own controls.
+struct FingerRun {
+  enum Phase { approach, squeeze, done } phase = approach;
+  std::unique_ptr<Estimator> estimator;
+  std::unique_ptr<MctsPlanner> planner;
+  FingerState at;                 // lattice point of its controls
+  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  double t_n = 0;
+  Eigen::Vector3d reading = Eigen::Vector3d::Zero(), truth = Eigen::Vector3d::Zero();
+  double t_contact_n = -1;        // tension at the first touch of a grasp link (−1: none yet)
+  int reversals_in_a_row = 0;     // the approach's reversals of its own last step, in a row
+  int last_action = -1;
+};
+
+}  // namespace
+
+GraspResult run_grasp(const Scenario& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // One cut-off for the whole run: the pose plan, the closed loop and each finger's searches.
+  const Deadline deadline = Deadline::after(s.planner.cutoff_s, t0);
+  GraspResult r;
+  r.control = s.gripper.control;
+  // The pose plan: one finger, the quasi-static model, no noise.
+  Belief noise_free = nominal_belief(s);
+  noise_free.finger.sigma = 0;
+  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner, PlantNoise::per_action, 0, t0);
+  r.plan_status = plan.status;
+  r.reason = plan.reason;
+  r.cut_off = plan.status == PlanStatus::cut_off && deadline.passed();
+  if (plan.status == PlanStatus::reached) {
+    // And the squeeze it needs to hold, from the contact model: a grasp that cannot hold is said
+    // before anything executes.
+    r.hold_plan = plan_hold(s, plan.trace.back().p_psi, plan.trace.back().t_n);
+    // (The open loop is the baseline: it executes its plan whatever the model says.)
+    if (!r.hold_plan.holds && s.gripper.object != "none" && s.gripper.control == "closed_loop") {
+      r.plan_status = PlanStatus::unreachable;
+      r.reason = r.hold_plan.reason;
+    }
+  }
+  // The closed loop needs the pose plan's end for its hold plan: without one it does not start.
+  const bool refused = r.cut_off || r.plan_status == PlanStatus::unreachable ||
+                       (s.gripper.control == "closed_loop" && r.plan_status != PlanStatus::reached);
+
+  Plant gripper(plant_world(s));
+  PlantWorld free_world = plant_world(s);  // a lone finger (finger.xml) in the same world
+  free_world.gripper.enabled = false;
+  free_world.finger.sigma = 0;  // given the left finger's drawn stiffness each step instead
+  free_world.plant.model_path = free_model_path(s);
+  Plant free(free_world);
+  free.set_stiffness_factor(gripper.stiffness_factor());
+  gripper.set_deadline(deadline);
+  free.set_deadline(deadline);
+  Rng sensor(Rng::derive(s.planner.seed, streams::kSensor));
+  const double sensor_rad = s.plant.sensor_noise_deg * M_PI / 180;
+  const FingerProblem nominal(noise_free);
+
+  std::array<FingerRun, 2> fr;
+  Observation o = gripper.observe(), fo = free.observe();
+  auto read = [&](const Observation& obs) {
+    for (int k = 0; k < 2; ++k) {
+      fr[k].truth = obs.finger_theta_rad[k];
+      fr[k].reading = fr[k].truth;
+      if (sensor_rad > 0)
+        for (int j = 0; j < 3; ++j) fr[k].reading[j] += sensor_rad * sensor.normal();
+    }
+  };
+  auto record = [&](int step, int action, int right_action) {
+    GraspRow row;
+    row.step = step;
+    row.action = action;
+    row.right_action = right_action;
+    row.p_psi = fr[0].p_psi;
+    row.t_n = fr[0].t_n;
+    row.p_right_psi = fr[1].p_psi;
+    row.t_right_n = fr[1].t_n;
+    row.theta_left_rad = o.finger_theta_rad[0];
+    row.theta_right_rad = o.finger_theta_rad[1];
+    row.theta_free_rad = fo.theta_rad;
+    row.theta_eq1_rad = joint_angles(s.finger, fr[0].p_psi, fr[0].t_n);
+    for (const Plant::Contact& c : gripper.object_contacts()) {
+      row.touching[c.finger * 3 + c.link] = true;
+      int& first = r.first_contact_step[c.finger * 3 + c.link];
+      if (first < 0) first = step;
+    }
+    for (int k = 0; k < 2; ++k)
+      for (int j = 0; j < 3; ++j) row.touch_n[k * 3 + j] = o.finger_touch_n[k][j];
+    row.fingers_touch = gripper.fingers_touch();
+    r.fingers_ever_touch |= row.fingers_touch;
+    row.sim_time_s = o.time_s;
+    row.mj_state = gripper.state();
+    r.rows.push_back(row);
+  };
+  read(o);
+  record(0, -1, -1);
+  if (refused) {
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+  for (int k = 0; k < 2; ++k) {
+    fr[k].estimator = make_estimator(s.planner, s.finger, 0.0, s.finger.sigma, s.plant.sensor_noise_deg);
+    fr[k].estimator->observe(fr[k].p_psi, 0, fr[k].reading, true);
+    fr[k].planner = std::make_unique<MctsPlanner>(
+        s.planner.mcts, Rng::derive(s.planner.seed, streams::kGripperFingerPlanner + static_cast<uint64_t>(k)), false);
+  }
+  std::vector<int> open_loop;
+  for (size_t i = 1; i < plan.trace.size(); ++i) open_loop.push_back(plan.trace[i].action);
+  const bool closed = s.gripper.control == "closed_loop";
+  const double need_each = 0.5 * s.gripper.hold_margin * object_weight_n(s.gripper);
+  const double squeeze_n = r.hold_plan.t_hold_n - r.hold_plan.t_pose_n;  // the model's, without touch
+  const int cap = closed ? s.planner.step_cap : static_cast<int>(open_loop.size());
+  const int approach_budget = 2 * static_cast<int>(open_loop.size());
+  for (int step = 0; step < cap && !r.cut_off; ++step) {
+    if (deadline.passed()) {
+      r.cut_off = true;
+      break;
+    }
+    std::array<int, 2> act{-1, -1};
+    // Touch on the links the hold plan grasps with (another link's contact, say a proximal link
+    // grazing an off-centre can, is no grasp: the approach goes on).
+    std::array<bool, 2> grasp_touch{false, false};
+    for (int k = 0; k < 2 && s.gripper.touch_sensors; ++k)
+      for (int j = 0; j < 3; ++j) grasp_touch[k] |= r.hold_plan.force_n[k][j] > 0 && o.finger_touch_n[k][j] > kTouchN;
+    for (int k = 0; k < 2; ++k) {
+      FingerRun& f = fr[k];
+      if (!closed) {
+        act[k] = open_loop[static_cast<size_t>(step)];
+        continue;
+      }
+      const bool touched = grasp_touch[k], other_touched = grasp_touch[1 - k];
+      if (f.phase == FingerRun::approach) {
+        // The approach ends on touch, at the pose goal, or when it has taken twice the pose plan's
+        // steps (a stiffness far off its calibration can keep the band out of reach): then the
+        // squeeze closes the finger onto the object.
+        // So does a limit cycle: four reversals in a row (the offset filter cannot represent a
+        // stiffness error's slope, and the MCTS can end up cycling a pressure under tension).
+        if (touched || nominal.is_goal(nominal.observed(f.at.p, f.at.t, f.reading)) || step >= approach_budget ||
+            f.reversals_in_a_row >= 4)
+          f.phase = FingerRun::squeeze;
+      }
+      // The squeeze's cap counts from the first touch of any link (one that touches with another
+      // link than planned presses on the object all the same).
+      if (s.gripper.touch_sensors && f.t_contact_n < 0 && o.finger_touch_n[k].maxCoeff() > kTouchN) f.t_contact_n = f.t_n;
+      // A finger that touches waits for the other: pressing alone would push the object away.
+      if (f.phase == FingerRun::squeeze && touched && !other_touched && fr[1 - k].phase != FingerRun::done) continue;
+      if (f.phase == FingerRun::squeeze && s.gripper.object == "none") f.phase = FingerRun::done;  // nothing to hold
+      if (f.phase == FingerRun::squeeze) {
+        // Without touch sensors the squeeze is the plan's, from where the approach ended.
+        if (!s.gripper.touch_sensors && f.t_contact_n < 0) f.t_contact_n = f.t_n;
+        const bool holds = s.gripper.touch_sensors ? sensed_support_n(s, k, f.reading, o.finger_touch_n[k]) >= need_each
+                                                   : f.t_n >= f.t_contact_n + squeeze_n - 1e-9;
+        // The squeeze closes the finger until it touches; then squeezing on where the force does
+        // not grow only pushes the object away: at most the plan's squeeze and 10 N beyond the
+        // first touch.
+        const bool spent = f.t_contact_n >= 0 && f.t_n >= f.t_contact_n + squeeze_n + kSqueezeBeyondN - 1e-9;
+        if (holds || spent || !nominal.available(f.at, T_up)) {
+          f.phase = FingerRun::done;
+          continue;
+        }
+        act[k] = T_up;
+        continue;
+      }
+      if (f.phase != FingerRun::approach) continue;
+      // The approach: replan on this finger's belief, as an episode does.
+      const Belief believed = f.estimator->corrected(noise_free);
+      const FingerProblem corrected(believed);
+      const bool use_corrected = f.estimator->corrects() && corrected.target().exists;
+      const FingerProblem& prob = use_corrected ? corrected : nominal;
+      const FingerParams& pf = use_corrected ? believed.finger : noise_free.finger;
+      const FingerState root = planner_root(prob, *f.estimator, f.at.p, f.at.t, f.reading - s.finger.neutral_rad,
+                                            noise_free.finger.neutral_rad, pf.neutral_rad);
+      const SearchStats st = f.planner->choose(prob, root, step, deadline);
+      if (st.cut_off) {  // nothing of this step executes: its choice depends on the machine
+        r.cut_off = true;
+        break;
+      }
+      if (st.action < 0) {
+        f.phase = FingerRun::squeeze;
+        --k;  // decide its squeeze now
+        continue;
+      }
+      f.reversals_in_a_row = is_reversal(f.last_action, st.action) ? f.reversals_in_a_row + 1 : 0;
+      act[k] = st.action;
+    }
+    if (r.cut_off || (act[0] < 0 && act[1] < 0)) break;
+    std::vector<Eigen::Vector3d> p(2);
+    std::vector<double> t(2);
+    std::array<Eigen::Vector3d, 2> before{fr[0].truth, fr[1].truth}, p_before{fr[0].p_psi, fr[1].p_psi};
+    for (int k = 0; k < 2; ++k) {
+      FingerRun& f = fr[k];
+      if (act[k] >= 0) {
+        f.at = nominal.apply(f.at, act[k]);
+        f.p_psi = nominal.pressures_psi(f.at);
+        f.t_n = nominal.tension_n(f.at);
+        f.last_action = act[k];
+      }
+      p[k] = f.p_psi;
+      t[k] = f.t_n;
+    }
+    try {
+      o = gripper.execute_fingers(p, t);
+      free.set_stiffness_factor(gripper.stiffness_factor());
+      fo = free.execute(fr[0].p_psi, fr[0].t_n);
+    } catch (const DeadlinePassed&) {  // inside the step: the run ends before it
+      r.cut_off = true;
+      break;
+    }
+    read(o);
+    for (int k = 0; k < 2; ++k) {
+      FingerRun& f = fr[k];
+      // Charged to a waiting finger too: if the other finger's push moves its joints, its tendon
+      // (held at its tension) does work as they flex.
+      const StepCost c = step_cost(before[k] - s.finger.neutral_rad, f.truth - s.finger.neutral_rad,
+                                   ideal_stiffness(s.finger, f.p_psi), p_before[k], f.p_psi, s.problem.gamma);
+      r.energy[k].eq2 += c.eq2;
+      r.energy[k].positive_work += c.positive_work;
+      if (act[k] >= 0) f.estimator->observe(f.p_psi, f.t_n, f.reading, false);
+    }
+    record(step + 1, act[0], act[1]);
+  }
+  r.grasp_time_s = o.time_s;
+  for (int k = 0; k < 2; ++k) {
+    // Where the plan says the finger rests: the contact model at the controls it ended on.
+    const ContactEquilibrium e = contact_equilibrium(s.finger, ideal_stiffness(s.finger, fr[k].p_psi), fr[k].t_n,
+                                                     FingerGeometry{}, object_for_finger(s.gripper, k));
+    r.plan_error_rad[k] = fr[k].truth - e.theta_rad;
+  }
+  // A run the cut-off ended ends there: no lift, nothing held.
+  if (r.cut_off) {
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+  // The lift: the palm rises by lift_mm; held if the object rose with it (slip below the limit).
+  const double palm0 = gripper.palm_z(), obj0 = gripper.object_pos()[2];
+  try {
+    gripper.lift(s.gripper.lift_mm * 1e-3, s.gripper.lift_time_s, s.gripper.hold_s, &r.lift_states);
+  } catch (const DeadlinePassed&) {
+    r.cut_off = true;
+    r.lift_states.clear();
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+  r.palm_rise_m = gripper.palm_z() - palm0;
+  r.object_rise_m = gripper.object_pos()[2] - obj0;
+  // An object pushed off the table falls without end: the slip it reports is the palm's rise.
+  r.object_lost = r.object_rise_m < -0.01;
+  r.slip_m = r.palm_rise_m - std::max(0.0, r.object_rise_m);
+  r.held = s.gripper.object != "none" && r.slip_m < s.gripper.max_slip_mm * 1e-3 && r.palm_rise_m > 0.5 * s.gripper.lift_mm * 1e-3;
+  r.fingers_ever_touch |= gripper.fingers_touch();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
+  const Eigen::Vector3d ce = r.contact_error_rad(), me = r.max_contact_error_rad();
+  std::ostringstream o;
+  char b[512];
+  const double d = 180 / M_PI;
+  std::snprintf(b, sizeof b, "grasp            %s of a %s (radius %.1f mm) by two fingers in MuJoCo (sigma %.3g %s)\n",
+                s.goal.name.c_str(), s.gripper.object.c_str(), s.gripper.object_radius_mm, s.finger.sigma,
+                to_string(s.plant.noise));
+  o << b;
+  std::snprintf(b, sizeof b, "plan             %s%s%s, %d steps (one finger, quasi-static, no object)\n",
+                to_string(r.plan_status), r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps());
+  o << b;
+  o << "first contact    ";
+  bool any = false;
+  for (int k = 0; k < 6; ++k)
+    if (r.first_contact_step[k] >= 0) {
+      std::snprintf(b, sizeof b, "%s%s %s at step %d", any ? ", " : "", kFingers[k / 3], kLinks[k % 3], r.first_contact_step[k]);
+      o << b;
+      any = true;
+    }
+  o << (any ? "\n" : "none\n");
+  std::snprintf(b, sizeof b,
+                "contact error    %.2f, %.2f, %.2f deg at the end (left finger minus the free finger), max %.2f, %.2f, %.2f\n",
+                ce[0] * d, ce[1] * d, ce[2] * d,
+                me[0] * d, me[1] * d, me[2] * d);
+  o << b;
+  const HoldPlan& h = r.hold_plan;
+  if (h.weight_n > 0 || !h.reason.empty()) {
+    std::snprintf(b, sizeof b,
+                  "hold plan        %s: T %.0f N after the pose plan's %.0f N, support %.3g N for a weight of %.3g N "
+                  "(margin %.3g, friction %.2f)%s%s\n",
+                  h.holds ? "holds" : "cannot hold", h.t_hold_n, h.t_pose_n, h.support_n, h.weight_n, s.gripper.hold_margin,
+                  s.gripper.friction, h.holds ? "" : ": ", h.holds ? "" : h.reason.c_str());
+    o << b;
+  }
+  std::snprintf(b, sizeof b, "control          %s%s, %d steps, grasp done at %.2f s simulated\n", r.control.c_str(),
+                r.control == "closed_loop" ? (s.gripper.touch_sensors ? " (angles and touch)" : " (angles only)") : "",
+                r.steps(), r.grasp_time_s);
+  o << b;
+  std::snprintf(b, sizeof b, "energy           %.1f / %.1f N·mm positive work (left / right finger; Eq. 2 as printed %.1f / %.1f)\n",
+                r.energy[0].positive_work, r.energy[1].positive_work, r.energy[0].eq2, r.energy[1].eq2);
+  o << b;
+  const Eigen::Vector3d pe0 = r.plan_error_rad[0] * d, pe1 = r.plan_error_rad[1] * d;
+  std::snprintf(b, sizeof b,
+                "plan error       %.2f, %.2f, %.2f / %.2f, %.2f, %.2f deg (each finger's rest pose minus the contact "
+                "model's at its last controls)\n",
+                pe0[0], pe0[1], pe0[2], pe1[0], pe1[1], pe1[2]);
+  o << b;
+  std::snprintf(b, sizeof b, "lift             palm +%.1f mm, object +%.1f mm, slip %.1f mm (limit %.1f)\n",
+                r.palm_rise_m * 1e3, r.object_rise_m * 1e3, r.slip_m * 1e3, s.gripper.max_slip_mm);
+  o << b;
+  if (r.cut_off) {
+    o << "verdict          cut off: " << cutoff_reason(s.planner.cutoff_s) << "\n";
+    return o.str();
+  }
+  o << "verdict          " << (r.held ? "held" : "dropped") << (r.object_lost ? " (the object fell off the table)" : "")
+    << (r.fingers_ever_touch ? " (the fingers touched each other)" : "")
+    << "\n";
+  return o.str();
+}
+
+std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
+  const double d = 180 / M_PI;
+  const Eigen::Vector3d ce = r.contact_error_rad() * d, me = r.max_contact_error_rad() * d;
+  Json first = Json::object();
+  for (int k = 0; k < 6; ++k) first[std::string(kFingers[k / 3]) + "_" + kLinks[k % 3]] = r.first_contact_step[k];
+  const Json j = {
+      {"goal", s.goal.name}, {"object", s.gripper.object}, {"object_radius_mm", s.gripper.object_radius_mm},
+      {"sigma", s.finger.sigma}, {"seed", s.planner.seed}, {"plan_status", to_string(r.plan_status)},
+      {"steps", r.steps()}, {"held", r.held}, {"cut_off", r.cut_off}, {"palm_rise_mm", r.palm_rise_m * 1e3},
+      {"object_rise_mm", r.object_rise_m * 1e3}, {"slip_mm", r.slip_m * 1e3}, {"fingers_touched", r.fingers_ever_touch}, {"object_lost", r.object_lost},
+      {"first_contact_step", first}, {"contact_error_deg", {ce[0], ce[1], ce[2]}},
+      {"max_contact_error_deg", {me[0], me[1], me[2]}}, {"wall_s", r.wall_s}, {"control", r.control},
+      {"touch_sensors", s.gripper.touch_sensors}, {"object_offset_mm", s.gripper.object_offset_mm},
+      {"energy_positive_work_nmm", {r.energy[0].positive_work, r.energy[1].positive_work}},
+      {"energy_eq2_nmm", {r.energy[0].eq2, r.energy[1].eq2}}, {"grasp_time_s", r.grasp_time_s},
+      {"plan_error_deg", {{r.plan_error_rad[0][0] * d, r.plan_error_rad[0][1] * d, r.plan_error_rad[0][2] * d},
+                          {r.plan_error_rad[1][0] * d, r.plan_error_rad[1][1] * d, r.plan_error_rad[1][2] * d}}},
+      {"hold_plan", {{"holds", r.hold_plan.holds}, {"reason", r.hold_plan.reason}, {"t_pose_n", r.hold_plan.t_pose_n},
+                     {"t_hold_n", r.hold_plan.t_hold_n}, {"support_n", r.hold_plan.support_n},
+                     {"weight_n", r.hold_plan.weight_n}}}};
+  return json_text(j);
+}
+
+namespace {
+// A row's action: "start" on row 0, "none" for a finger that did not act (waiting, or done).
+const char* row_action(int step, int action) { return step == 0 ? "start" : action < 0 ? "none" : action_name(action); }
+}  // namespace
+
+std::string grasp_csv(const GraspResult& r) {
+  std::ostringstream o;
+  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,left1_deg,left2_deg,left3_deg,right1_deg,right2_deg,right3_deg,"
+       "free1_deg,free2_deg,free3_deg,eq1_1_deg,eq1_2_deg,eq1_3_deg,contacts,fingers_touch,sim_time_s,"
+       "right_action,right_p1_psi,right_p2_psi,right_p3_psi,right_t_n,touch_left1_n,touch_left2_n,touch_left3_n,touch_right1_n,"
+       "touch_right2_n,touch_right3_n,mj_state\n";
+  char b[512];
+  const double d = 180 / M_PI;
+  for (const GraspRow& w : r.rows) {
+    std::string contacts;
+    for (int k = 0; k < 6; ++k)
+      if (w.touching[k]) contacts += std::string(contacts.empty() ? "" : " ") + kFingers[k / 3] + "_" + kLinks[k % 3];
+    std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d,%.4f,",
+                  w.step, row_action(w.step, w.action), w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n, w.theta_left_rad[0] * d,
+                  w.theta_left_rad[1] * d, w.theta_left_rad[2] * d, w.theta_right_rad[0] * d, w.theta_right_rad[1] * d,
+                  w.theta_right_rad[2] * d, w.theta_free_rad[0] * d, w.theta_free_rad[1] * d, w.theta_free_rad[2] * d,
+                  w.theta_eq1_rad[0] * d, w.theta_eq1_rad[1] * d, w.theta_eq1_rad[2] * d, contacts.c_str(),
+                  w.fingers_touch ? 1 : 0, w.sim_time_s);
+    o << b;
+    std::snprintf(b, sizeof b, "%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,", row_action(w.step, w.right_action),
+                  w.p_right_psi[0], w.p_right_psi[1],
+                  w.p_right_psi[2], w.t_right_n, w.touch_n[0], w.touch_n[1], w.touch_n[2], w.touch_n[3], w.touch_n[4],
+                  w.touch_n[5]);
+    o << b;
+    for (size_t i = 0; i < w.mj_state.size(); ++i) {
+      std::snprintf(b, sizeof b, "%s%.17g", i ? " " : "", w.mj_state[i]);
+      o << b;
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+void write_grasp_folder(const std::string& dir, const Scenario& s, const GraspResult& r) {
+  write_run_folder_files(dir, s, grasp_csv(r), grasp_summary_json(s, r));
+}
+
+}  // namespace knuckle

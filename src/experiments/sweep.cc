@@ -1,0 +1,273 @@
+#include "knuckle/experiments/sweep.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "knuckle/io/child_process.h"
+#include "knuckle/io/errors.h"
+#include "knuckle/io/files.h"
+#include "knuckle/episodes/grasp.h"
+#include "knuckle/planners/lattice_mdp.h"
+#include "knuckle/planners/lattice_search.h"
+#include "knuckle/io/parallel.h"
+#include "knuckle/experiments/plots.h"
+#include "knuckle/experiments/tables.h"
+#include "knuckle/io/progress.h"
+#include "knuckle/render/render_episode.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/loop/plan.h"
+#include "knuckle/planners/plan_result.h"
+
+namespace knuckle {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string fig6_csv(const std::vector<TraceRow>& path) {
+  std::ostringstream o;
+  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg\n";
+  char b[256];
+  for (const TraceRow& w : path) {
+    std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", w.step, action_name(w.action), w.p_psi[0],
+                  w.p_psi[1], w.p_psi[2], w.t_n, w.theta_rad[0] * 180 / M_PI, w.theta_rad[1] * 180 / M_PI,
+                  w.theta_rad[2] * 180 / M_PI);
+    o << b;
+  }
+  return o.str();
+}
+
+// The lattice MDPs of the per-action noise rows, one per grasp and σ (of the nominal belief, which
+// gravity does not change), solved before the trials and shared by them (read only).
+using Mdps = std::map<std::pair<std::string, double>, std::unique_ptr<LatticeMdp>>;
+
+Scenario trial_scenario(const Trial& t, const SweepOptions& o) {
+  Scenario s = load_scenario(o.models_dir + "/" + t.grasp + ".yaml");
+  s.finger.neutral_rad[0] = t.neutral1_deg * M_PI / 180;
+  s.finger.neutral_rad[1] = s.finger.neutral_rad[2] = 0;
+  s.finger.sigma = t.sigma;
+  s.planner.seed = t.seed;
+  if (t.experiment == "noise") {
+    s.plant.noise = t.noise == "per_episode" ? PlantNoise::per_episode : PlantNoise::per_action;
+    s.plant.gravity = t.gravity == "on";
+  }
+  validate(s);
+  return s;
+}
+
+Mdps solve_mdps(const std::vector<Trial>& trials, const SweepOptions& o) {
+  Mdps mdps;
+  std::vector<const Trial*> todo;
+  for (const Trial& t : trials)
+    if (t.experiment == "noise" && t.noise == "per_action" && !mdps.count({t.grasp, t.sigma}))
+      mdps[{t.grasp, t.sigma}] = nullptr, todo.push_back(&t);
+  if (todo.empty()) return mdps;
+  Progress progress("noise references (lattice MDPs)", todo.size(), !o.quiet);
+  for (const Trial* t : todo) {  // one at a time: each solve uses every core
+    const FingerProblem prob(nominal_belief(trial_scenario(*t, o)));
+    LatticeMdpOptions mo;
+    mo.threads = o.jobs;  // --jobs (0: the machine's cores); the result does not depend on it
+    mdps[{t->grasp, t->sigma}] = std::make_unique<LatticeMdp>(prob, mo);
+    progress.advance();
+  }
+  return mdps;
+}
+
+void set_reference(TrialReference& ref, const RunSummary& run, double cost_pw) {
+  ref.status = to_string(run.status);
+  ref.cost_pw = run.status == PlanStatus::reached ? cost_pw : 0;
+}
+
+TrialResult run_trial(const Trial& t, const SweepOptions& o, const Mdps& mdps) {
+  const Scenario s = trial_scenario(t, o);
+  TrialResult r;
+  r.trial = t;
+  const bool keep_path = t.experiment == "table1" && t.trial == 0;
+  auto fill = [&](const RunSummary& run, int steps, const StepCost& total, double wall_s) {
+    r.status = to_string(run.status);
+    r.reason = run.reason;
+    r.steps = steps;
+    r.cost_pw = total.positive_work;
+    r.cost_eq2 = total.eq2;
+    r.planning_s = run.planning_s;
+    r.wall_s = wall_s;
+    r.free_reversals = run.free_reversals;
+  };
+  // The noise rows' reference (TrialReference); an unsolved MDP (no goal on the lattice) is the
+  // verdict "unreachable".
+  const bool noise = t.experiment == "noise", per_action = noise && t.noise == "per_action";
+  const LatticeMdp* mdp = per_action ? mdps.at({t.grasp, t.sigma}).get() : nullptr;
+  if (mdp) r.reference.expected_pw = mdp->solved() ? mdp->start_value() : NAN;
+  if (o.world == SweepWorld::quasi_static) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlanResult p = plan_mcts(s);
+    fill(p, p.steps(), p.total(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (keep_path) r.path = p.trace;
+    if (noise) {
+      const PlanResult ref = per_action ? plan_lattice_mdp(s, *mdp) : plan_oracle(s);
+      set_reference(r.reference, ref, ref.total().positive_work);
+    }
+    return r;
+  }
+  const EpisodeResult e = run_episode(s);
+  fill(e, e.steps(), e.total(), e.wall_s);
+  if (keep_path) r.path.assign(e.rows.begin(), e.rows.end());
+  if (per_action && !mdp->solved()) {
+    r.reference.status = "unreachable";
+  } else if (per_action) {
+    // The MDP's policy in the same plant, seeded alike: both meet the same draws while they agree.
+    LatticeMdpPolicy policy(*mdp);
+    const EpisodeResult ref = run_episode(s, &policy);
+    set_reference(r.reference, ref, ref.total().positive_work);
+  } else if (noise) {
+    const PlanResult ref = plan_optimal_for(s, e.plant_factor);  // the oracle of the plant's draw
+    set_reference(r.reference, ref, ref.total().positive_work);
+  }
+  return r;
+}
+
+// Fig. 4: the ideal stiffness map of knuckle 1 and its Gaussian error band, K (1 ± k σ).
+std::string fig4_csv(const FingerParams& f) {
+  std::ostringstream o;
+  o << "pressure_psi,k_ideal_nmm_per_rad,sigma,k_minus_2sd,k_minus_1sd,k_plus_1sd,k_plus_2sd\n";
+  char b[256];
+  for (double sigma : {0.05, 0.10})
+    for (int i = 0; i * 0.25 <= f.pressure_max_psi + 1e-9; ++i) {
+      const double p = i * 0.25, k = ideal_stiffness(f, Eigen::Vector3d(p, p, p))[0];
+      std::snprintf(b, sizeof b, "%.2f,%.4f,%.2f,%.4f,%.4f,%.4f,%.4f\n", p, k, sigma, k * (1 - 2 * sigma),
+                    k * (1 - sigma), k * (1 + sigma), k * (1 + 2 * sigma));
+      o << b;
+    }
+  return o.str();
+}
+
+}  // namespace
+
+namespace {
+
+// What each folder's marker says it is (files.h): one kind never replaces another.
+constexpr const char* kSweepKind = "knuckle sweep";
+const char* sweep_kind(const SweepOptions& o) { return o.shards > 1 ? "shard of knuckle sweep" : kSweepKind; }
+
+// How far Eq. 1 is from each plant variant (docs/physics.md): both grasps from Table I's neutral pose at
+// σ = 0, the closed loop in MuJoCo against the quasi-static plan of the same scenario.
+std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptions& o) {
+  struct V {
+    const char* name;
+    std::function<void(PlantParams&)> set;
+  };
+  const std::vector<V> variants = {
+      {"water (default)", [](PlantParams&) {}},
+      {"air", [](PlantParams& p) { p.medium = Medium::air; }},
+      {"no gravity", [](PlantParams& p) { p.gravity = false; }},
+      {"stiffening: K +50 % at 90 deg", [](PlantParams& p) { p.stiffening_at_90deg = 0.5; }},
+      {"sealed knuckle: 0.02 psi/deg", [](PlantParams& p) { p.sealed_psi_per_deg = 0.02; }},
+  };
+  struct Row {
+    std::string grasp, variant, status;
+    double cost = NAN, eq2 = NAN, worst_deg = 0;
+    int steps = 0;
+  };
+  std::vector<Row> rows;
+  for (const char* g : {"pinch", "wrap"})
+    for (const V& v : variants) rows.push_back({g, v.name, ""});
+  parallel_for(rows.size(), o.jobs, !o.quiet, "plant variants", [&](size_t i) {
+    Row& r = rows[i];
+    Scenario s = load_scenario(o.models_dir + "/" + r.grasp + ".yaml");
+    variants[i % variants.size()].set(s.plant);
+    validate(s);
+    const EpisodeResult e = run_episode(s);
+    r.status = to_string(e.status);
+    r.steps = e.steps();
+    r.cost = e.total().positive_work;
+    r.eq2 = e.total().eq2;
+    for (const EpisodeRow& w : e.rows)  // the settled angles against plain Eq. 1 at the same controls
+      r.worst_deg = std::max(r.worst_deg, (w.theta_rad - w.theta_eq1_rad).cwiseAbs().maxCoeff() * 180 / M_PI);
+  });
+  // The Eq. 1 plan does not depend on the plant: once per grasp.
+  std::map<std::string, PlanResult> plans;
+  for (const char* g : {"pinch", "wrap"}) plans[g] = plan_mcts(load_scenario(o.models_dir + "/" + g + ".yaml"));
+  std::ostringstream csv, md;
+  csv << "grasp,variant,status,steps,cost_positive_work_nmm,cost_eq2_nmm,quasi_static_plan_nmm,ratio,"
+         "max_angle_error_deg\n";
+  md << "| grasp | plant | closed loop | steps | cost, positive work (N·mm) | cost, Eq. 2 (N·mm) | Eq. 1 plan (N·mm) | "
+        "ratio | largest settled angle − Eq. 1's (deg) |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const Row& r : rows) {
+    const PlanResult& plan = plans.at(r.grasp);
+    const double plan_cost = plan.total().positive_work;
+    const double ratio = r.status == "reached" && plan.status == PlanStatus::reached ? r.cost / plan_cost : NAN;
+    csv << r.grasp << ',' << r.variant << ',' << r.status << ',' << r.steps << ',' << f2(r.cost, 4) << ','
+        << f2(r.eq2, 4) << ',' << f2(plan_cost, 4) << ',' << f2(ratio, 4) << ',' << f2(r.worst_deg, 3) << "\n";
+    md << "| " << r.grasp << " | " << r.variant << " | " << r.status << " | " << r.steps << " | " << f2(r.cost, 1)
+       << " | " << f2(r.eq2, 1) << " | " << f2(plan_cost, 1) << " | " << f2(ratio, 3) << " | " << f2(r.worst_deg, 2)
+       << " |\n";
+  }
+  return {{"plant_variants.csv", csv.str()}, {"plant_variants.md", md.str()}};
+}
+
+void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& rs,
+                        const std::vector<std::pair<std::string, std::string>>& fig6) {
+  OutputFolder out(o.out_dir, sweep_kind(o));
+  const std::string trials = trials_csv(rs);
+  out.write("trials.csv", trials);
+  for (const auto& [name, text] : fig6) out.write(name, text);
+  if (o.shards == 1) {
+    // From trials.csv as written (rounded), so a merge of shards, which reads it, aggregates the same
+    // numbers as the one process.
+    for (const auto& [name, text] : aggregate_sweep(parse_trials(trials, out.target() + "/trials.csv"))) out.write(name, text);
+    out.write("fig4.csv", fig4_csv(load_scenario(o.models_dir + "/pinch.yaml").finger));
+    if (o.world == SweepWorld::mujoco && o.plant_variants)
+      for (const auto& [name, text] : plant_variants(o)) out.write(name, text);
+    finish_folder(out, o, true);
+  } else {
+    out.commit();
+  }
+}
+
+}  // namespace
+
+std::vector<TrialResult> run_sweep(const SweepOptions& o) {
+  check_output_folder(o.out_dir, sweep_kind(o));  // before the work
+  const std::vector<Trial> all = sweep_trials(o);
+  std::vector<Trial> mine;
+  for (const Trial& t : all)
+    if (t.index % o.shards == o.shard) mine.push_back(t);
+  std::vector<TrialResult> results(mine.size());
+  const Mdps mdps = solve_mdps(mine, o);
+  parallel_for(mine.size(), o.jobs, !o.quiet, "sweep trials", [&](size_t i) { results[i] = run_trial(mine[i], o, mdps); });
+  std::vector<std::pair<std::string, std::string>> fig6;
+  for (const TrialResult& r : results)
+    if (!r.path.empty()) fig6.push_back({"fig6_" + r.trial.grasp + ".csv", fig6_csv(r.path)});
+  write_sweep_folder(o, results, fig6);
+  return results;
+}
+
+void merge_sweep(const std::vector<std::string>& dirs, const SweepOptions& o) {
+  check_output_folder(o.out_dir, kSweepKind);
+  std::vector<std::vector<TrialResult>> shards;
+  std::vector<std::string> sources;
+  std::vector<std::pair<std::string, std::string>> fig6;
+  for (const std::string& d : dirs) {
+    const std::string path = d + "/trials.csv";
+    shards.push_back(parse_trials(read_text_file(path, kMaxTableBytes, "a trials.csv of knuckle sweep --shard"), path));
+    sources.push_back(path);
+    for (const char* g : {"pinch", "wrap"}) {
+      const std::string name = std::string("fig6_") + g + ".csv", f = d + "/" + name;
+      if (fs::exists(f)) fig6.push_back({name, read_text_file(f, kMaxTableBytes, "a Fig. 6 path of knuckle sweep")});
+    }
+  }
+  SweepOptions whole = o;
+  whole.shard = 0, whole.shards = 1;
+  write_sweep_folder(whole, merge_trials(shards, sources, sweep_trials(o)), fig6);
+}
+
+}  // namespace knuckle

@@ -1,0 +1,183 @@
+#include "knuckle/loop/loop.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/planners/root_sampling.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/planners/plan_result.h"
+
+namespace knuckle {
+namespace {
+
+Controls controls_of(const FingerProblem& prob, const FingerState& s, int action) {
+  return {s.p, s.t, prob.pressures_psi(s), prob.tension_n(s), action};
+}
+
+}  // namespace
+
+TraceRow start_world(World& world, const FingerProblem& nominal, LoopState& st) {
+  st.seen = world.start();
+  st.controls = controls_of(nominal, nominal.start(), -1);
+  TraceRow start;
+  start.theta_rad = start.theta_pred_rad = st.seen.theta_rad;
+  start.theta_true_rad = st.seen.true_theta();
+  return start;
+}
+
+FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, const std::array<int, 3>& p, int t,
+                         const Eigen::Vector3d& deflection_rad, const Eigen::Vector3d& nominal_neutral_rad,
+                         const Eigen::Vector3d& believed_neutral_rad) {
+  // observed() takes the belief's neutral (θ0 + b) off the angle it is given: from the nominal neutral
+  // the root's deflection is the model's (b taken off), from the believed one the world's (b kept).
+  const Eigen::Vector3d& frame = estimator.root_in_model_frame() ? nominal_neutral_rad : believed_neutral_rad;
+  return prob.observed(p, t, deflection_rad + frame);
+}
+
+bool at_goal(const FingerProblem& nominal, const LoopState& st) {
+  return nominal.is_goal(nominal.observed(st.controls.p_idx, st.controls.t_idx, st.seen.theta_rad));
+}
+
+TraceRow execute_action(World& world, const FingerProblem& nominal, const FingerParams& predicted_by,
+                        const TraceRow& prev, int action, LoopState& st) {
+  const FingerParams& calibrated = world.finger();
+  // Exact control change (paper §III), executed in the world until settled.
+  FingerState from;
+  from.p = st.controls.p_idx;
+  from.t = st.controls.t_idx;
+  const Sensed before = st.seen;
+  st.controls = controls_of(nominal, nominal.apply(from, action), action);
+  TraceRow row;
+  row.step = prev.step + 1;
+  row.action = action;
+  row.p_psi = st.controls.p_psi;
+  row.t_n = st.controls.t_n;
+  row.theta_pred_rad = joint_angles(predicted_by, st.controls.p_psi, st.controls.t_n);
+  st.seen = world.execute(st.controls);
+  row.theta_rad = st.seen.theta_rad;
+  row.theta_true_rad = st.seen.true_theta();
+  // Eq. 2 on the angles the finger really took (a sensor's noise is no work): deflections from the
+  // calibrated neutral pose.
+  row.cost = step_cost(before.true_theta() - calibrated.neutral_rad, st.seen.true_theta() - calibrated.neutral_rad,
+                       st.seen.k_cost_nmm_per_rad, prev.p_psi, st.controls.p_psi, nominal.gamma());
+  row.cumulative = {prev.cumulative.eq2 + row.cost.eq2, prev.cumulative.positive_work + row.cost.positive_work};
+  return row;
+}
+
+std::string cutoff_reason(double cutoff_s) {
+  char b[96];
+  std::snprintf(b, sizeof b, "the overall cut-off of %g s (planner.cutoff_s) was reached", cutoff_s);
+  return b;
+}
+
+LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estimator, Planner& planner, const Stop& stop,
+                    const Recorder& record) {
+  const Deadline deadline = stop.deadline();
+  LoopResult r;
+  // The nominal problem judges the goal and gives the control values; the planner plans on the
+  // belief the estimator corrects.
+  const FingerProblem nominal(nominal_belief);
+  const FingerParams& calibrated = world.finger();
+
+  LoopState ls;
+  {
+    const TraceRow start = start_world(world, nominal, ls);
+    estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, true);
+    r.steps.push_back(start);
+    if (record) record(start);
+  }
+  r.reason = unreachable_reason(nominal);
+  if (!r.reason.empty()) {
+    r.status = PlanStatus::unreachable;
+    return r;
+  }
+
+  // Gravity can push a goal that Eq. 1 just reaches out of reach (wrap from 45°). The loop says
+  // so, instead of dithering to the step cap, when the finger stands on a goal point of the
+  // nominal model (so the estimate is measured at the goal pose itself) and the corrected model has
+  // no goal on the lattice, for this many steps in a row. Only when the belief has no noise: under
+  // noise (or a noisy sensor) a lucky draw can still pass the goal test, and the step cap decides.
+  constexpr int kUnreachableSteps = 3;
+  int without_goal = 0;
+  for (int step = 0;; ++step) {
+    if (stop.at_goal && at_goal(nominal, ls)) {
+      r.status = PlanStatus::reached;
+      break;
+    }
+    if (step >= stop.step_cap) {
+      r.status = PlanStatus::cut_off;
+      r.reason = "the step cap of " + std::to_string(stop.step_cap) + " steps was reached";
+      break;
+    }
+    if (deadline.passed()) {
+      r.status = PlanStatus::cut_off;
+      r.reason = cutoff_reason(stop.cutoff_s);
+      break;
+    }
+    // Plan on the corrected belief; if the correction leaves it no goal on the lattice, plan on
+    // the nominal one (the correction is an estimate, the nominal verdict said reachable).
+    const Belief believed = estimator.corrected(nominal_belief);
+    const FingerProblem corrected(believed);
+    const bool judged = believed.finger.sigma == 0 && !world.noisy() &&
+                        nominal.ideal_is_goal(ls.controls.p_idx, ls.controls.t_idx);
+    without_goal = judged && !corrected.target().exists ? without_goal + 1 : 0;
+    if (without_goal >= kUnreachableSteps) {
+      const Eigen::Vector3d b = estimator.offset_rad() * (180 / M_PI);
+      char off[160];
+      std::snprintf(off, sizeof off, "%.2f, %.2f, %.2f deg", b[0], b[1], b[2]);
+      const std::string why = unreachable_reason(corrected);
+      r.status = PlanStatus::unreachable;
+      r.reason = std::string("in the plant: with the angle offset ") + world.name() + " shows (" + off +
+                 ", what Eq. 1 leaves out, gravity above all) " + (why.empty() ? "no lattice point reaches the goal" : why);
+      break;
+    }
+    // An estimator that never corrects leaves the nominal problem, the same object every step
+    // (an MCTS planner may keep its tree).
+    const bool use_corrected = estimator.corrects() && corrected.target().exists;
+    const FingerProblem& prob = use_corrected ? corrected : nominal;
+    const FingerParams& prob_f = use_corrected ? believed.finger : nominal_belief.finger;
+    const FingerState root = planner_root(prob, estimator, ls.controls.p_idx, ls.controls.t_idx,
+                                          ls.seen.theta_rad - calibrated.neutral_rad,
+                                          nominal_belief.finger.neutral_rad, prob_f.neutral_rad);
+    const SearchStats st = planner.choose(prob, root, step, deadline);
+    r.planning_s += st.seconds;
+    r.iterations += st.iterations;
+    r.nodes = std::max(r.nodes, st.nodes);
+    r.max_depth = std::max(r.max_depth, st.max_depth);
+    if (st.cut_off) {  // a choice of a search the cut-off ended depends on the machine: not acted on
+      r.status = PlanStatus::cut_off;
+      r.reason = cutoff_reason(stop.cutoff_s);
+      break;
+    }
+    if (st.action < 0) {
+      r.status = PlanStatus::cut_off;
+      r.reason = "no action is available";
+      break;
+    }
+    const TraceRow& prev = r.steps.back();
+    TraceRow row;
+    try {
+      row = execute_action(world, nominal, prob_f, prev, st.action, ls);
+    } catch (const DeadlinePassed&) {  // inside the world's step: the run ends before it
+      r.status = PlanStatus::cut_off;
+      r.reason = cutoff_reason(stop.cutoff_s);
+      break;
+    }
+    estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, false);
+    planner.outcome(row.theta_pred_rad, ls.seen.theta_rad);
+    row.plan_s = st.seconds;
+    r.probe_steps += st.probe;
+    if (is_reversal(prev.action, st.action)) {
+      ++r.reversals;
+      if (st.action < T_up) ++r.pressure_reversals;
+      if (nominal.is_free_reversal(nominal.observed(ls.controls.p_idx, ls.controls.t_idx, ls.seen.theta_rad), prev.action))
+        ++r.free_reversals;
+    }
+    r.steps.push_back(row);
+    if (record) record(row);
+  }
+  return r;
+}
+
+}  // namespace knuckle

@@ -1,0 +1,105 @@
+#include "knuckle/loop/plan.h"
+
+#include <chrono>
+
+#include "knuckle/estimators/estimator.h"
+#include "knuckle/loop/loop.h"
+#include "knuckle/planners/mcts_planner.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/worlds/noisy_sensor_world.h"
+#include "knuckle/worlds/quasi_static_world.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/io/errors.h"
+#include <limits>
+#include <cstdio>
+
+namespace knuckle {
+
+PlanResult plan_mcts(const Scenario& s) {
+  const bool per_action = s.plant.noise == PlantNoise::per_action;
+  return plan_mcts(nominal_belief(s), planner_belief(s, per_action), s.planner, s.plant.noise, s.plant.sensor_noise_deg);
+}
+
+PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& pl, PlantNoise noise,
+                     double sensor_noise_deg, std::chrono::steady_clock::time_point started) {
+  Stop stop;
+  stop.step_cap = pl.step_cap;
+  stop.cutoff_s = pl.cutoff_s;
+  stop.started = started;
+  // The quasi-static world draws the stiffness noise of `truth` (Eq. 1 is the world here). Per
+  // action the planner's belief never changes, so one tree serves the whole run. Per episode the
+  // error is a bias: the estimator the planner settings pick follows it (as in an episode), and
+  // the tree is planted afresh on each corrected belief.
+  QuasiStaticWorld eq1(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld), noise);
+  NoisySensorWorld world(eq1, sensor_noise_deg, Rng::derive(pl.seed, streams::kSensor));
+  // Per episode the prior of a stiffness posterior is the finger's σ (the world's), whatever the
+  // planner's belief assumes for its transitions.
+  const std::unique_ptr<Estimator> estimator =
+      noise == PlantNoise::per_action ? std::make_unique<NominalModel>()
+                                      : make_estimator(estimator_settings(pl, noise, belief.finger.sigma, truth.finger.sigma),
+                                                       truth.finger, belief.finger.sigma, truth.finger.sigma, sensor_noise_deg);
+  MctsPlanner planner(pl, *estimator);
+  const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
+  PlanResult r;
+  static_cast<RunSummary&>(r) = lr;
+  r.method = "mcts";
+  r.trace = lr.steps;
+  return r;
+}
+
+PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdp& mdp) {
+  const Belief truth = nominal_belief(s);
+  const FingerProblem prob(truth);
+  PlanResult r = begin_result("lattice-mdp", prob, prob.start());
+  r.reason = unreachable_reason(prob);
+  if (!r.reason.empty() || !mdp.solved()) {
+    r.status = PlanStatus::unreachable;
+    if (r.reason.empty()) r.reason = "no goal state on the lattice";
+    return r;
+  }
+  Stop stop;
+  stop.step_cap = s.planner.step_cap;
+  stop.cutoff_s = std::numeric_limits<double>::infinity();  // a table lookup per step
+  QuasiStaticWorld world(truth, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld), PlantNoise::per_action);
+  NominalModel estimator;
+  LatticeMdpPolicy planner(mdp);
+  const LoopResult lr = run_loop(world, truth, estimator, planner, stop);
+  static_cast<RunSummary&>(r) = lr;
+  r.method = "lattice-mdp";
+  r.trace = lr.steps;
+  r.iterations = mdp.iterations();
+  r.nodes = mdp.states();
+  r.expected_nmm = mdp.start_value();
+  return r;
+}
+
+PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (s.finger.sigma > kMaxSigma) {
+    char b[200];
+    std::snprintf(b, sizeof b, "the lattice MDP reference holds for sigma <= %.2f (its quadrature leaves out the "
+                  "0.05 floor of the stiffness factor); got %g", kMaxSigma, s.finger.sigma);
+    throw ScenarioError(s.source, "finger.sigma", b);
+  }
+  const FingerProblem prob(nominal_belief(s));
+  if (const size_t n = LatticeMdp::box_states(prob, o); n > kMaxBoxStates) {
+    char b[240];
+    std::snprintf(b, sizeof b, "the lattice MDP reference would solve %zu states (at most %zu: about 45 us and 120 "
+                  "bytes each); take larger steps", n, kMaxBoxStates);
+    throw ScenarioError(s.source, "problem.tension_step_n", b);
+  }
+  const LatticeMdp mdp(prob, o);  // unsolved where the lattice holds no goal: the run gives the verdict
+  const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  PlanResult r = plan_lattice_mdp(s, mdp);
+  r.planning_s = solve_s;
+  return r;
+}
+
+PlanResult plan_reference(const Scenario& s, Eigen::Vector3d* factors) {
+  if (factors) *factors = Eigen::Vector3d::Ones();
+  if (s.finger.sigma == 0) return plan_optimal(s);
+  if (s.plant.noise == PlantNoise::per_episode) return plan_oracle(s, factors);
+  return plan_lattice_mdp(s);
+}
+
+}  // namespace knuckle

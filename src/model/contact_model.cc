@@ -1,0 +1,120 @@
+#include "knuckle/model/contact_model.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace knuckle {
+namespace {
+
+constexpr double kMaxStepRad = 0.5 * M_PI / 180;
+
+}  // namespace
+
+ContactEquilibrium contact_equilibrium(const FingerParams& f, const Eigen::Vector3d& k, double t_n,
+                                       const FingerGeometry& geo, const PlanarObject& obj, const ContactEquilibrium* from,
+                                       double from_t_n) {
+  const Eigen::Vector3d th0 = f.neutral_rad, r = f.moment_arm_mm;
+  ContactEquilibrium out;
+  const double kappa = 1e4;  // N/mm: the penalty's stiffness (1 N presses 1e-4 mm in)
+  auto merit = [&](const Eigen::Vector3d& th, double t) {
+    double u = 0;
+    for (int j = 0; j < 3; ++j) u += 0.5 * k[j] * (th[j] - th0[j]) * (th[j] - th0[j]) - t * r[j] * th[j];
+    if (obj.present)
+      for (int i = 0; i < 3; ++i) {
+        const double d = link_gap_mm(th, geo, obj, i);
+        if (d < 0) u += 0.5 * kappa * d * d;
+      }
+    return u;
+  };
+  Eigen::Vector3d th = from ? from->theta_rad : th0;
+  const double t_start = from ? from_t_n : 0.0;
+  // Stages of at most ~0.5° of free flexion on the softest joint each.
+  const double free_deg = ((t_n - t_start) * r.cwiseQuotient(k)).cwiseAbs().maxCoeff() * 180 / M_PI;
+  const int stages = obj.present ? std::max(1, static_cast<int>(std::ceil(2 * free_deg))) : 1;
+  bool ok = true;
+  for (int s = 1; s <= stages; ++s) {
+    const double t = t_start + (t_n - t_start) * s / stages;
+    bool stage_ok = false;
+    for (int it = 0; it < 200; ++it) {
+      Eigen::Vector3d g = k.cwiseProduct(th - th0) - t * r;
+      Eigen::Matrix3d h = k.asDiagonal();
+      if (obj.present)
+        for (int i = 0; i < 3; ++i) {
+          Eigen::Vector3d gd;
+          const double d = link_gap_mm(th, geo, obj, i, nullptr, nullptr, &gd);
+          if (d < 0) {
+            g += kappa * d * gd;
+            h += kappa * gd * gd.transpose();
+          }
+        }
+      Eigen::Vector3d step = -h.ldlt().solve(g);
+      // A trust region of 0.5° a step: the solution follows the path the finger takes, and does not
+      // jump past the object into another basin.
+      const double longest = step.cwiseAbs().maxCoeff();
+      if (longest > kMaxStepRad) step *= kMaxStepRad / longest;
+      if (step.cwiseAbs().maxCoeff() < 1e-12) {
+        stage_ok = true;
+        break;
+      }
+      const double m0 = merit(th, t);
+      double a = 1;
+      Eigen::Vector3d next = th + step;
+      bool descended = false;
+      while (a > 1e-8) {
+        if (merit(next, t) <= m0 + 1e-4 * a * g.dot(step)) {
+          descended = true;
+          break;
+        }
+        a *= 0.5;
+        next = th + a * step;
+      }
+      // A line search that finds no descent is a stalled solve (not converged, the step not taken)
+      // unless the step is below what the merit's rounding can resolve.
+      if (!descended) {
+        stage_ok = step.cwiseAbs().maxCoeff() < 1e-8;
+        break;
+      }
+      th = next;
+      if ((a * step).cwiseAbs().maxCoeff() < 1e-11) {
+        stage_ok = true;
+        break;
+      }
+    }
+    ok &= stage_ok;
+  }
+  out.theta_rad = th;
+  // The contact forces are the penalty's (λ = −κ d), and what is left of the torque balance.
+  Eigen::Vector3d balance = k.cwiseProduct(th - th0) - t_n * r;
+  for (int i = 0; i < 3; ++i) {
+    LinkContactState& c = out.link[i];
+    if (!obj.present) continue;
+    Eigen::Vector3d gd;
+    c.gap_mm = link_gap_mm(th, geo, obj, i, &c.point_mm, &c.normal, &gd);
+    // Touching: pressed in, or within 1e-6 mm of the surface.
+    c.touching = c.gap_mm < 1e-6;
+    c.normal_n = c.gap_mm < 0 ? -kappa * c.gap_mm : 0.0;
+    balance -= c.normal_n * gd;
+  }
+  out.residual_nmm = balance.cwiseAbs().maxCoeff();
+  out.converged = ok;
+  return out;
+}
+
+double contact_support_n(const LinkContactState& c, double mu) {
+  if (!c.touching) return 0;
+  // The tangent in the plane, either way along the surface: friction may act up or down it.
+  const Eigen::Vector2d t(-c.normal[1], c.normal[0]);
+  return c.normal_n * (c.normal[1] + mu * std::fabs(t[1]));
+}
+
+double object_weight_n(const GripperParams& g) {
+  const double r = g.object_radius_mm * 1e-3, len = g.object_length_mm * 1e-3;
+  double v = 0;
+  if (g.object == "ball") v = 4.0 / 3.0 * M_PI * r * r * r;
+  if (g.object == "can") v = M_PI * r * r * len;
+  if (g.object == "box") v = 4 * r * r * len;
+  return g.object_density * v * kGravityM_S2;
+}
+
+}  // namespace knuckle

@@ -1,0 +1,201 @@
+#include "knuckle/planners/lattice_mdp.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "knuckle/io/errors.h"
+#include "knuckle/estimators/estimator.h"
+#include "knuckle/planners/lattice_search.h"
+#include "knuckle/problem/quadrature.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/planners/plan_result.h"
+
+namespace knuckle {
+
+LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
+  const size_t n = box(prob, o, np_, nt_);
+  if (n == 0) return;
+  constexpr int A = FingerProblem::kNumActions;
+  constexpr double kStep = 1e-6;  // N·mm per step: breaks the ties of free steps
+  std::vector<double> cost(n * A, std::numeric_limits<double>::infinity());
+  std::vector<int32_t> next(n * A, -1);
+  std::vector<double> go_on(n);  // 1 − p(x)
+  auto decode = [this](size_t s, FingerState& x) {
+    x.t = static_cast<int>(s % static_cast<size_t>(nt_));
+    s /= static_cast<size_t>(nt_);
+    x.p[2] = static_cast<int>(s % static_cast<size_t>(np_[2]));
+    s /= static_cast<size_t>(np_[2]);
+    x.p[1] = static_cast<int>(s % static_cast<size_t>(np_[1]));
+    x.p[0] = static_cast<int>(s / static_cast<size_t>(np_[1]));
+  };
+  // The expected step costs (the quadratures: nearly all the time), in slices over the threads;
+  // each entry is a pure function of its state, so the result does not depend on the thread count.
+  auto fill_costs = [&](size_t from, size_t to) {
+    for (size_t s = from; s < to; ++s) {
+      FingerState x;
+      decode(s, x);
+      go_on[s] = 1.0 - prob.goal_probability(x);
+      if (go_on[s] <= 0) continue;  // a sure goal: nothing to go
+      for (int a = 0; a < A; ++a) {
+        if (!prob.available(x, a)) continue;
+        const FingerState y = prob.apply(x, a);
+        const int64_t yi = index(y.p, y.t);
+        if (yi < 0) continue;  // leaves the box
+        next[s * A + a] = static_cast<int32_t>(yi);
+        cost[s * A + a] = expected_step_cost(prob, x, a, false, o) + kStep * go_on[s];
+      }
+    }
+  };
+  const size_t threads = std::clamp<size_t>(o.threads > 0 ? static_cast<size_t>(o.threads) : std::thread::hardware_concurrency(), 1, 16);
+  std::vector<std::thread> pool;
+  for (size_t k = 0; k < threads; ++k) pool.emplace_back(fill_costs, n * k / threads, n * (k + 1) / threads);
+  for (std::thread& t : pool) t.join();
+  // Policy iteration from the default policy (FingerProblem::greedy_action: to the noise-free
+  // target, then tension steps off and back), which is proper: it ends at the target's goal test
+  // with a probability p > 0 per visit. (Value iteration from W = 0 crept up by the 1e-6 step cost
+  // per sweep around Eq. 2's free cycles.) Transitions are deterministic but for the end, so a
+  // policy's graph is a set of chains into cycles, evaluated exactly: on a cycle, W = (its cost to
+  // go around, discounted by the chance of going on) / (1 − the chance of going round unended).
+  w_.assign(n, 0.0);
+  policy_.assign(n, -1);
+  for (size_t s = 0; s < n; ++s) {
+    if (go_on[s] <= 0) continue;
+    FingerState x;
+    decode(s, x);
+    int a = prob.greedy_action(x);
+    if (a < 0 || next[s * A + a] < 0) {  // the default policy would leave the box: any move inside
+      for (a = 0; a < A && next[s * A + a] < 0; ++a) {
+      }
+    }
+    policy_[s] = static_cast<int8_t>(a < A ? a : -1);
+  }
+  std::vector<int> mark(n);
+  std::vector<size_t> chain;
+  for (iterations_ = 1; iterations_ <= o.max_iterations; ++iterations_) {
+    // Evaluate: 0 unvisited, 1 on the current chain, 2 done.
+    std::fill(mark.begin(), mark.end(), 0);
+    for (size_t s0 = 0; s0 < n; ++s0) {
+      chain.clear();
+      size_t s = s0;
+      while (mark[s] == 0) {
+        if (go_on[s] <= 0 || policy_[s] < 0) {  // a sure goal (or a dead end, never chosen)
+          w_[s] = go_on[s] <= 0 ? 0.0 : std::numeric_limits<double>::infinity();
+          mark[s] = 2;
+          break;
+        }
+        mark[s] = 1;
+        chain.push_back(s);
+        s = static_cast<size_t>(next[s * A + policy_[s]]);
+      }
+      if (mark[s] == 1) {  // the chain closed a cycle at s
+        double c = 0, keep = 1;
+        size_t u = s;
+        do {
+          c += keep * cost[u * A + policy_[u]];
+          keep *= go_on[u];
+          u = static_cast<size_t>(next[u * A + policy_[u]]);
+        } while (u != s);
+        w_[s] = keep < 1 ? c / (1 - keep) : std::numeric_limits<double>::infinity();
+        mark[s] = 2;
+      }
+      for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+        if (mark[*it] == 2) continue;
+        const size_t y = static_cast<size_t>(next[*it * A + policy_[*it]]);
+        w_[*it] = cost[*it * A + policy_[*it]] + go_on[*it] * w_[y];
+        mark[*it] = 2;
+      }
+    }
+    // Improve: switch only where another action is better by more than the tolerance.
+    bool changed = false;
+    for (size_t s = 0; s < n; ++s) {
+      if (go_on[s] <= 0) continue;
+      const double current = policy_[s] >= 0 ? w_[s] : std::numeric_limits<double>::infinity();
+      double best = current;
+      int8_t arg = policy_[s];
+      for (int a = 0; a < A; ++a) {
+        const int32_t y = next[s * A + a];
+        if (y < 0) continue;
+        const double v = cost[s * A + a] + go_on[s] * w_[static_cast<size_t>(y)];
+        if (v < best - o.tolerance_nmm) best = v, arg = static_cast<int8_t>(a);
+      }
+      if (arg != policy_[s]) policy_[s] = arg, changed = true;
+    }
+    if (!changed) break;
+  }
+  if (iterations_ > o.max_iterations)
+    throw std::runtime_error("lattice MDP: policy iteration did not converge in " + std::to_string(o.max_iterations) +
+                             " iterations");
+  // The start: Δθ = 0 for sure, so its goal test is certain and its first step unconditioned.
+  const int64_t s0 = index(prob.start().p, prob.start().t);
+  start_value_ = go_on[static_cast<size_t>(s0)] > 0 ? w_[static_cast<size_t>(s0)] : 0.0;
+  solved_ = true;
+}
+
+size_t LatticeMdp::box(const FingerProblem& prob, const LatticeMdpOptions& o, std::array<int, 3>& np, int& nt) {
+  const FingerProblem::Target& target = prob.target();
+  if (!target.exists) return 0;
+  for (int j = 0; j < 3; ++j) np[j] = std::min(prob.pressure_steps(), target.p[j] + o.pressure_margin) + 1;
+  nt = std::min(prob.tension_steps(), target.t + o.tension_margin) + 1;
+  return static_cast<size_t>(np[0]) * np[1] * np[2] * nt;
+}
+
+size_t LatticeMdp::box_states(const FingerProblem& prob, const LatticeMdpOptions& o) {
+  std::array<int, 3> np;
+  int nt;
+  return box(prob, o, np, nt);
+}
+
+int64_t LatticeMdp::index(const std::array<int, 3>& p, int t) const {
+  for (int j = 0; j < 3; ++j)
+    if (p[j] < 0 || p[j] >= np_[j]) return -1;
+  if (t < 0 || t >= nt_) return -1;
+  return ((static_cast<int64_t>(p[0]) * np_[1] + p[1]) * np_[2] + p[2]) * nt_ + t;
+}
+
+double LatticeMdp::value(const std::array<int, 3>& p, int t) const {
+  const int64_t i = solved_ ? index(p, t) : -1;
+  return i < 0 ? std::numeric_limits<double>::infinity() : w_[static_cast<size_t>(i)];
+}
+
+double LatticeMdp::advantage(const FingerProblem& prob, const FingerState& x, int a) const {
+  if (!solved_ || index(x.p, x.t) < 0) return std::numeric_limits<double>::infinity();  // off the box
+  const int b = action(x.p, x.t);
+  if (b < 0 || a == b) return 0.0;  // a sure goal (the run has ended) or the policy's own action
+  auto q = [&](int u) {
+    const FingerState y = prob.apply(x, u);
+    return expected_step_cost_seen(prob, x, u) + value(y.p, y.t);
+  };
+  return q(a) - q(b);
+}
+
+int LatticeMdp::action(const std::array<int, 3>& p, int t) const {
+  const int64_t i = solved_ ? index(p, t) : -1;
+  return i < 0 ? -1 : policy_[static_cast<size_t>(i)];
+}
+
+SearchStats LatticeMdpPolicy::choose(const FingerProblem&, const FingerState& root, int, const Deadline&) {
+  SearchStats st;
+  st.action = mdp_.action(root.p, root.t);
+  return st;
+}
+
+double advantage_excess(const FingerProblem& prob, const LatticeMdp& mdp, const PlanResult& run) {
+  double sum = 0;
+  for (size_t i = 1; i < run.trace.size(); ++i) {
+    const TraceRow& at = run.trace[i - 1];
+    std::array<int, 3> p;
+    for (int j = 0; j < 3; ++j) p[j] = static_cast<int>(std::lround(at.p_psi[j] / prob.pressure_step_psi()));
+    const int t = static_cast<int>(std::lround(at.t_n / prob.tension_step_n()));
+    // The angles as the run saw them, which its step costs are charged on (the reference knows no
+    // sensor noise: with plant.sensor_noise_deg > 0 this is no estimate of anything).
+    sum += mdp.advantage(prob, prob.observed(p, t, at.theta_rad), run.trace[i].action);
+  }
+  return sum;
+}
+
+}  // namespace knuckle

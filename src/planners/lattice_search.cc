@@ -1,0 +1,126 @@
+#include "knuckle/planners/lattice_search.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <vector>
+
+#include "knuckle/problem/finger_problem.h"
+#include "knuckle/io/rng.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/planners/plan_result.h"
+
+namespace knuckle {
+
+PlanResult plan_optimal(const Scenario& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const FingerProblem prob(nominal_belief(s));
+  const FingerState start = prob.start();
+  PlanResult r = begin_result("optimal", prob, start);
+  r.reason = unreachable_reason(prob);
+  if (!r.reason.empty()) {
+    r.status = PlanStatus::unreachable;
+    return r;
+  }
+  const int np = prob.pressure_steps() + 1, nt = prob.tension_steps() + 1;
+  const size_t n = static_cast<size_t>(np) * np * np * nt;
+  // What the arrays below take (the open list comes on top, a fraction of it): refuse before
+  // allocating what the machine does not have, rather than die of bad_alloc halfway.
+  const double bytes = static_cast<double>(n) * (sizeof(double) + sizeof(int8_t) + 1.0 / 8);
+  const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (physical > 0 && bytes > 0.5 * physical) {
+    char b[200];
+    std::snprintf(b, sizeof b, "the exact search would need about %.1f GiB for %.3g lattice states; this machine has %.1f GiB: take larger steps",
+                  bytes / (1u << 30), static_cast<double>(n), physical / (1u << 30));
+    throw ScenarioError(s.source, "problem.pressure_step_psi", b);
+  }
+  auto decode = [&](uint64_t id) {
+    FingerState st;
+    st.t = static_cast<int>(id % nt);
+    id /= nt;
+    st.p[2] = static_cast<int>(id % np);
+    id /= np;
+    st.p[1] = static_cast<int>(id % np);
+    st.p[0] = static_cast<int>(id / np);
+    st.dtheta = prob.ideal_dtheta(st.p, st.t);
+    return st;
+  };
+
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int8_t> via(n, -1);  // action that reached the state on its best path
+  std::vector<bool> done(n, false);
+  using Item = std::pair<double, uint64_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  const uint64_t start_id = prob.key(start);
+  dist[start_id] = 0;
+  open.push({0.0, start_id});
+  int64_t goal_id = -1;
+  while (!open.empty()) {
+    const auto [d, id] = open.top();
+    open.pop();
+    if (done[id]) continue;
+    done[id] = true;
+    ++r.iterations;
+    const FingerState st = decode(id);
+    if (prob.is_goal(st)) {
+      goal_id = static_cast<int64_t>(id);
+      break;
+    }
+    for (int a = 0; a < FingerProblem::kNumActions; ++a) {
+      if (!prob.available(st, a)) continue;
+      StepCost c;
+      const FingerState nx = prob.step_ideal(st, a, c);
+      const uint64_t nid = prob.key(nx);
+      const double nd = d + c.positive_work;
+      if (nd < dist[nid]) {
+        dist[nid] = nd;
+        via[nid] = static_cast<int8_t>(a);
+        open.push({nd, nid});
+      }
+    }
+  }
+  if (goal_id < 0) {  // cannot happen when the target exists; kept as a clear verdict
+    r.status = PlanStatus::unreachable;
+    r.reason = "no goal state on the lattice";
+    return r;
+  }
+  // Walk the best path back, then replay it forward to fill the trace with both costs.
+  std::vector<int> actions;
+  for (uint64_t id = static_cast<uint64_t>(goal_id); id != start_id;) {
+    const int a = via[id];
+    actions.push_back(a);
+    FingerState st = decode(id);
+    const int rev = reverse_of(a);
+    StepCost unused;
+    id = prob.key(prob.step_ideal(st, rev, unused));
+  }
+  FingerState st = start;
+  for (auto it = actions.rbegin(); it != actions.rend(); ++it) {
+    StepCost c;
+    st = prob.step_ideal(st, *it, c);
+    record_step(r, prob, st, *it, c, 0.0);
+  }
+  r.status = PlanStatus::reached;
+  r.planning_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+PlanResult plan_optimal_for(const Scenario& s, const Eigen::Vector3d& factors) {
+  Scenario as_it_is = s;
+  as_it_is.finger = with_stiffness_factors(s.finger, factors);
+  PlanResult r = plan_optimal(as_it_is);
+  r.method = "oracle";
+  return r;
+}
+
+PlanResult plan_oracle(const Scenario& s, Eigen::Vector3d* factors) {
+  const Eigen::Vector3d f = episode_stiffness_factors(s.finger.sigma, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld));
+  if (factors) *factors = f;
+  return plan_optimal_for(s, f);
+}
+
+}  // namespace knuckle

@@ -1,0 +1,85 @@
+#include "knuckle/planners/mcts_planner.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/planners/root_sampling.h"
+#include "knuckle/model/stiffness.h"
+
+namespace knuckle {
+
+MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe,
+                         ConsistencyRule consistency, int root_particles)
+    : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe), consistency_(consistency),
+      root_particles_(root_particles) {}
+
+MctsPlanner::MctsPlanner(const PlannerParams& p, const Estimator& estimator)
+    : MctsPlanner(p.mcts, p.seed, /*reuse_tree=*/!estimator.corrects(), {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180},
+                  p.root_particles) {}
+
+void MctsPlanner::outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) {
+  surprise_rad_ = (seen_rad - predicted_rad).cwiseAbs().maxCoeff();
+}
+
+SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) {
+  const uint64_t key = prob.key(root);
+  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true;
+  if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
+    closed_.push_back(key);
+  // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain. It opens the run
+  // and ends for good at the first step a search chooses (a later return to P = 0 is no probe).
+  const bool unpressurised = root.p[0] == 0 && root.p[1] == 0 && root.p[2] == 0;
+  const bool probed_last = probing_ && last_action_ >= 0;  // the probe chose the previous step
+  probing_ = probing_ && probe_.sd > 0 && unpressurised && prob.stiffness_sd().maxCoeff() > probe_.sd &&
+             prob.available(root, T_up) && prob.tension_n(prob.apply(root, T_up)) <= probe_.tension_n + 1e-9;
+  if (probing_) {
+    SearchStats st;
+    st.action = last_action_ = T_up;
+    st.probe = true;
+    return st;
+  }
+  // Nor does it undo its last step where both steps are free (at T ≤ 1 N: tension 0 ↔ 1 N, or a
+  // first pressure step at zero tension): the cycle would change nothing but a redraw of a
+  // deflection under r ΔT / K0 (0.6° with the defaults), no chance at a goal that far from neutral.
+  std::vector<uint64_t> closed = closed_;
+  if (last_action_ >= 0 && prob.available(root, reverse_of(last_action_))) {
+    const FingerState back = prob.apply(root, reverse_of(last_action_));
+    // Nor where the step went as its deterministic belief predicted (ConsistencyRule); a probe step
+    // was chosen by no plan, so the first search after the probe may undo it.
+    const bool predicted = consistency_.surprise_rad > 0 && prob.finger().sigma == 0 && !probed_last &&
+                           surprise_rad_ <= consistency_.surprise_rad;
+    if (prob.cost_mode() == CostMode::positive_work && (predicted || prob.is_free_reversal(back, last_action_)))
+      closed.push_back(prob.key(back));
+  }
+  // Values within one step penalty of each other are a tie: a detour that costs only penalties
+  // is what the tree cannot tell from progress (its estimates are not that exact).
+  MctsSettings settings = settings_;
+  if (prob.cost_mode() == CostMode::positive_work)  // the signed eq2 is left to farm, as documented
+    settings.tie_tolerance = std::max(settings.tie_tolerance, prob.step_penalty());
+  SearchStats st;
+  if (!reuse_ && root_particles_ > 0 && prob.stiffness_sd().maxCoeff() > 0) {
+    // Root sampling: this step's particles from their own stream, the search's as without them.
+    Rng draws(Rng::derive(Rng::derive(seed_, streams::kRootParticles), static_cast<uint64_t>(step)));
+    const ParticleProblem particles(prob, root, root_particles_, draws);
+    Mcts<ParticleProblem> mcts(particles, settings,
+                               Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
+    mcts.set_closed(closed);
+    st = mcts.search(root, deadline);
+  } else if (!reuse_) {
+    Mcts<FingerProblem> mcts(prob, settings, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
+    mcts.set_closed(closed);
+    st = mcts.search(root, deadline);
+  } else {
+    if (!tree_ || tree_problem_ != &prob) {
+      tree_ = std::make_unique<Mcts<FingerProblem>>(prob, settings, Rng::derive(seed_, streams::kPlanner));
+      tree_problem_ = &prob;
+    }
+    tree_->set_closed(closed);
+    st = tree_->search(root, deadline);
+  }
+  last_action_ = st.action;
+  return st;
+}
+
+}  // namespace knuckle

@@ -1,0 +1,58 @@
+#include "knuckle/planners/plan_result.h"
+
+#include <chrono>
+
+#include "knuckle/model/quasi_static.h"
+
+namespace knuckle {
+
+const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::reached: return "reached";
+    case PlanStatus::cut_off: return "cut_off";
+    case PlanStatus::unreachable: return "unreachable";
+  }
+  return "?";
+}
+
+PlanResult begin_result(const std::string& method, const FingerProblem& prob, const FingerState& start) {
+  PlanResult r;
+  r.method = method;
+  TraceRow row;
+  row.p_psi = prob.pressures_psi(start);
+  row.t_n = prob.tension_n(start);
+  row.theta_rad = row.theta_true_rad = prob.angles_rad(start);
+  r.trace.push_back(row);
+  return r;
+}
+
+void record_step(PlanResult& r, const FingerProblem& prob, const FingerState& next, int action,
+                 const StepCost& cost, double plan_s) {
+  const TraceRow& prev = r.trace.back();
+  TraceRow row;
+  row.step = prev.step + 1;
+  row.action = action;
+  row.p_psi = prob.pressures_psi(next);
+  row.t_n = prob.tension_n(next);
+  row.theta_rad = row.theta_true_rad = prob.angles_rad(next);
+  row.cost = cost;
+  row.cumulative = {prev.cumulative.eq2 + cost.eq2, prev.cumulative.positive_work + cost.positive_work};
+  row.plan_s = plan_s;
+  if (is_reversal(prev.action, action)) {
+    ++r.reversals;
+    if (action < T_up) ++r.pressure_reversals;
+    if (prob.is_free_reversal(next, prev.action)) ++r.free_reversals;
+  }
+  r.trace.push_back(row);
+}
+
+std::string unreachable_reason(const FingerProblem& prob) {
+  const Reachability reach = check_reachability(prob.finger(), prob.goal());
+  if (!reach.reachable) return reach.reason;
+  if (!prob.target().exists)
+    return "no point of the control lattice (ΔP, ΔT) puts every joint within tolerance of the goal; "
+           "a finer pressure_step_psi or tension_step_n would";
+  return "";
+}
+
+}  // namespace knuckle

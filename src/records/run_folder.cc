@@ -1,0 +1,150 @@
+#include "knuckle/records/run_folder.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "knuckle/io/csv.h"
+#include "knuckle/io/files.h"
+#include "knuckle/io/json.h"
+#include "knuckle/scenario/scenario.h"
+
+namespace knuckle {
+
+std::vector<RecordedStep> parse_recorded_trace(const std::string& text, const std::string& source, const Scenario& s) {
+  const CsvTable t(text, source, LastLine::must_end);
+  const std::string expected = "a trace written by 'knuckle episode --dir'";
+  auto col = [&](const char* name) { return t.column(name, expected); };
+  const size_t step = col("step"), action = col("action"), t_n = col("t_n"), state = col("mj_state");
+  const size_t p[3] = {col("p1_psi"), col("p2_psi"), col("p3_psi")};
+  const size_t pred[3] = {col("pred1_deg"), col("pred2_deg"), col("pred3_deg")};
+  const size_t cum_eq2 = col("cum_eq2_nmm"), cum_pw = col("cum_positive_work_nmm"), sim = col("sim_time_s");
+  std::vector<RecordedStep> steps;
+  for (size_t i = 0; i < t.rows(); ++i) {
+    RecordedStep st;
+    st.step = static_cast<int>(t.integer(i, step, 0, 100000000));
+    if (st.step != static_cast<int>(i))  // the writer numbers its rows from the start row, 0
+      t.fail(i, step, "expected step " + std::to_string(i) + " (the rows count the steps from 0), got " + std::to_string(st.step));
+    st.line = t.line(i);
+    st.action = t.text(i, action);
+    for (int j = 0; j < 3; ++j) {
+      st.p_psi[j] = t.number_in(i, p[j], 0, s.finger.pressure_max_psi, "psi (finger.pressure_max_psi)");
+      st.predicted_rad[j] = t.number_in(i, pred[j], -360, 360, "deg") * (M_PI / 180);
+    }
+    st.t_n = t.number_in(i, t_n, 0, s.finger.tension_max_n, "N (finger.tension_max_n)");
+    st.cum_eq2 = t.number(i, cum_eq2);
+    st.cum_positive_work = t.number(i, cum_pw);
+    st.sim_time_s = t.number_in(i, sim, 0, 1e9, "s");
+    const std::vector<double> mj = t.numbers(i, state);
+    // time, then qpos: the finger's three hinges come first.
+    if (mj.size() < 4) t.fail(i, state, "expected the MuJoCo state 'time qpos qvel act', got " + std::to_string(mj.size()) + " numbers");
+    // One model wrote every row: a row whose state differs in size from the start row's was cut or
+    // joined (the model's own size is checked where the model is loaded: check_state_size).
+    if (!steps.empty() && mj.size() != steps.front().state_size)
+      t.fail(i, state, "expected the MuJoCo state of " + std::to_string(steps.front().state_size) +
+                           " numbers, as on line " + std::to_string(steps.front().line) + ", got " + std::to_string(mj.size()));
+    st.state_size = mj.size();
+    st.qpos.assign(mj.begin() + 1, mj.begin() + 4);  // the three hinges of the finger
+    steps.push_back(std::move(st));
+  }
+  if (steps.empty()) throw InputError(source, "", "no rows; expected at least the start row");
+  return steps;
+}
+
+namespace {
+
+// The step count summary.json gives (what the episode that wrote the folder ran).
+long long summary_steps(const std::string& path) {
+  const std::string what = "a summary written by 'knuckle episode --dir'";
+  const Json j = Json::parse(read_text_file(path, kMaxScenarioBytes, what), nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) throw InputError(path, "", "not JSON; expected " + what);
+  const auto it = j.find("steps");
+  if (it == j.end() || !it->is_number_integer() || it->get<long long>() < 0)
+    throw InputError(path, "key 'steps'", it == j.end() ? "missing; expected " + what
+                                                        : "expected a whole number of steps >= 0, got " + it->dump());
+  return it->get<long long>();
+}
+
+}  // namespace
+
+RecordedEpisode read_run_folder(const std::string& dir) {
+  RecordedEpisode e;
+  e.run_dir = dir;
+  e.scenario = load_scenario(dir + "/scenario.yaml");
+  const std::string path = dir + "/trace.csv", summary = dir + "/summary.json";
+  e.trace_source = path;
+  e.steps = parse_recorded_trace(read_text_file(path, kMaxTableBytes, "a trace written by 'knuckle episode --dir'"), path,
+                                 e.scenario);
+  const long long steps = summary_steps(summary);
+  const RecordedStep& last = e.steps.back();
+  if (last.step != steps)
+    throw InputError(path, "line " + std::to_string(last.line) + ", column 'step'",
+                     "the trace ends at step " + std::to_string(last.step) + " but " + summary + " says the episode took " +
+                         std::to_string(steps) + " steps; expected a row for every step");
+  return e;
+}
+
+void check_state_size(const RecordedEpisode& e, size_t size, const std::string& model) {
+  for (const RecordedStep& st : e.steps)
+    if (st.state_size != 0 && st.state_size != size)
+      throw InputError(e.trace_source, "line " + std::to_string(st.line) + ", column 'mj_state'",
+                       "expected the MuJoCo state of " + model + ": " + std::to_string(size) +
+                           " numbers (time, qpos, qvel, act), got " + std::to_string(st.state_size));
+}
+
+std::string episode_csv(const EpisodeResult& r) {
+  std::ostringstream o;
+  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg,pred1_deg,pred2_deg,pred3_deg,"
+       "eq1_1_deg,eq1_2_deg,eq1_3_deg,cost_eq2_nmm,cost_positive_work_nmm,cum_eq2_nmm,cum_positive_work_nmm,"
+       "plan_s,sim_time_s,settled,offset1_deg,offset2_deg,offset3_deg,kfactor1,kfactor2,kfactor3,mj_state\n";
+  char b[256];
+  auto d3 = [&](const Eigen::Vector3d& v) {
+    std::snprintf(b, sizeof b, "%.6f,%.6f,%.6f", v[0] * 180 / M_PI, v[1] * 180 / M_PI, v[2] * 180 / M_PI);
+    return std::string(b);
+  };
+  for (const EpisodeRow& w : r.rows) {
+    o << w.step << ',' << action_name(w.action);
+    std::snprintf(b, sizeof b, ",%.4f,%.4f,%.4f,%.4f,", w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n);
+    o << b << d3(w.theta_rad) << ',' << d3(w.theta_pred_rad) << ',' << d3(w.theta_eq1_rad);
+    std::snprintf(b, sizeof b, ",%.9g,%.9g,%.9g,%.9g,%.6f,%.4f,%d,", w.cost.eq2, w.cost.positive_work,
+                  w.cumulative.eq2, w.cumulative.positive_work, w.plan_s, w.sim_time_s, w.settled ? 1 : 0);
+    o << b << d3(w.offset_rad);
+    std::snprintf(b, sizeof b, ",%.6f,%.6f,%.6f,", w.stiffness_factor[0], w.stiffness_factor[1], w.stiffness_factor[2]);
+    o << b;
+    // The MuJoCo state as one field of space-separated numbers (time qpos qvel act).
+    for (size_t i = 0; i < w.mj_state.size(); ++i) {
+      std::snprintf(b, sizeof b, "%s%.17g", i ? " " : "", w.mj_state[i]);
+      o << b;
+    }
+    o << '\n';
+  }
+  return o.str();
+}
+
+std::string episode_summary_json(const Scenario& s, const EpisodeResult& r) {
+  const EpisodeRow& f = r.rows.back();
+  const double d = 180 / M_PI;
+  const Json j = {
+      {"goal", s.goal.name}, {"status", to_string(r.status)}, {"reason", r.reason}, {"seed", s.planner.seed},
+      {"sigma", s.finger.sigma}, {"plant_noise", to_string(s.plant.noise)}, {"gravity", s.plant.gravity},
+      {"adapt_stiffness", s.planner.adapt_stiffness}, {"steps", r.steps()}, {"cost_eq2_nmm", r.total().eq2},
+      {"cost_positive_work_nmm", r.total().positive_work}, {"planning_s", r.planning_s}, {"wall_s", r.wall_s},
+      {"sim_s", r.sim_s}, {"iterations", r.iterations}, {"reversals", r.reversals},
+      {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals}, {"probe_steps", r.probe_steps}, {"final_p_psi", json_vec3(f.p_psi)}, {"final_t_n", f.t_n},
+      {"final_theta_deg", json_vec3(f.theta_rad * d)}, {"goal_deg", json_vec3(s.goal.angles_rad * d)},
+      {"neutral_deg", json_vec3(s.finger.neutral_rad * d)}, {"plant_stiffness_factor", json_vec3(r.plant_factor)},
+      {"estimated_stiffness_factor", json_vec3(f.stiffness_factor)}};
+  return json_text(j);
+}
+
+void write_run_folder(const std::string& dir, const Scenario& s, const EpisodeResult& r) {
+  write_run_folder_files(dir, s, episode_csv(r), episode_summary_json(s, r));
+}
+
+void write_run_folder_files(const std::string& dir, const Scenario& s, const std::string& trace_csv,
+                            const std::string& summary_json) {
+  write_folder_atomic(dir, {{"trace.csv", trace_csv}, {"summary.json", summary_json}, {"scenario.yaml", to_yaml(s)}},
+                      kRunFolderKind);
+}
+
+}  // namespace knuckle
