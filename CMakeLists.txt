@@ -241,7 +241,8 @@ if(KNUCKLE_SANITIZE)
   target_compile_definitions(knuckle_interrupt_tests PRIVATE KNUCKLE_SANITIZED)
 endif()
 # Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
-knuckle_test(knuckle_plant_tests knuckle_experiments tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
+knuckle_test(knuckle_plant_tests knuckle_experiments tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc
+  tests/experiments/sweep_only_test.cc)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.
 knuckle_test(knuckle_render_tests knuckle_render tests/test_render.cc)
 # The Python package: its API against the CLI (same costs for the same scenario and seed), the

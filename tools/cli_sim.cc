@@ -223,6 +223,9 @@ struct SweepCommand : Command {
     app.add_option("--plot-script", plot_script, "matplotlib script that draws the PNGs (default: tools/plot_sweep.py of this build)");
     app.add_flag("--no-plot", no_plot, "skip the PNG plots");
     app.add_flag("--quiet", sw.quiet, "no progress on stderr");
+    app.add_option("--only", sw.only, "run only these parts (any list): table1 fig4 fig5 fig6 fig7 fig8 noise variants; "
+                   "trials keep the whole sweep's numbers and seeds")
+        ->check(CLI::IsMember(kSweepParts))->delimiter(',')->expected(1, -1);
     app.add_flag("--grasp-test", grasp_test, "the gripper's hold rate over sigma and object size, with a plot");
   }
   int run() override {
@@ -255,6 +258,8 @@ struct SweepCommand : Command {
     }
     if (!merge.empty() && !shard.empty())
       throw InputError("command line", "--shard", "--merge joins shards into one folder; it takes no --shard");
+    if (grasp_test && !sw.only.empty())
+      throw InputError("command line", "--only", "the grasp test is one part of its own; it takes no --only");
     if (grasp_test && !merge.empty())
       throw InputError("command line", "--merge", "the grasp test runs in one process; it takes no --merge");
     // None of the outputs is an input: the scenarios, the shards being merged, the plot script.
@@ -284,9 +289,11 @@ struct SweepCommand : Command {
       return kExitOk;
     }
     if (!grasp_test) {
-      std::cout << "Table I (" << sw.out_dir << "/table1.md)\n" << std::ifstream(sw.out_dir + "/table1.md").rdbuf();
-      std::cout << "Figures 7 and 8: " << sw.out_dir << "/fig7.md, " << sw.out_dir << "/fig8.md\n";
-      if (sw.noise_trials > 0)
+      if (sw.runs("table1"))
+        std::cout << "Table I (" << sw.out_dir << "/table1.md)\n" << std::ifstream(sw.out_dir + "/table1.md").rdbuf();
+      if (sw.runs("fig7") || sw.runs("fig8"))
+        std::cout << "Figures 7 and 8: " << sw.out_dir << "/fig7.md, " << sw.out_dir << "/fig8.md\n";
+      if (sw.noise_trials > 0 && sw.runs("noise"))
         std::cout << "Noise rows against their exact references (" << sw.out_dir << "/noise.md)\n"
                   << std::ifstream(sw.out_dir + "/noise.md").rdbuf();
     }

@@ -223,11 +223,12 @@ void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& r
   if (o.shards == 1) {
     // From trials.csv as written (rounded), so a merge of shards, which reads it, aggregates the same
     // numbers as the one process.
-    for (const auto& [name, text] : aggregate_sweep(parse_trials(trials, out.target() + "/trials.csv"))) out.write(name, text);
-    out.write("fig4.csv", fig4_csv(load_scenario(o.models_dir + "/pinch.yaml").finger));
-    if (o.world == SweepWorld::mujoco && o.plant_variants)
+    for (const auto& [name, text] : aggregate_sweep(parse_trials(trials, out.target() + "/trials.csv")))
+      if (o.runs(name.substr(0, name.find('.')))) out.write(name, text);
+    if (o.runs("fig4")) out.write("fig4.csv", fig4_csv(load_scenario(o.models_dir + "/pinch.yaml").finger));
+    if (o.world == SweepWorld::mujoco && o.plant_variants && o.runs("variants"))
       for (const auto& [name, text] : plant_variants(o)) out.write(name, text);
-    finish_folder(out, o, true);
+    finish_folder(out, o, o.runs("fig5"));
   } else {
     out.commit();
   }
@@ -237,7 +238,7 @@ void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& r
 
 std::vector<TrialResult> run_sweep(const SweepOptions& o) {
   check_output_folder(o.out_dir, sweep_kind(o));  // before the work
-  const std::vector<Trial> all = sweep_trials(o);
+  const std::vector<Trial> all = selected_trials(o);
   std::vector<Trial> mine;
   for (const Trial& t : all)
     if (t.index % o.shards == o.shard) mine.push_back(t);
@@ -267,7 +268,7 @@ void merge_sweep(const std::vector<std::string>& dirs, const SweepOptions& o) {
   }
   SweepOptions whole = o;
   whole.shard = 0, whole.shards = 1;
-  write_sweep_folder(whole, merge_trials(shards, sources, sweep_trials(o)), fig6);
+  write_sweep_folder(whole, merge_trials(shards, sources, selected_trials(o)), fig6);
 }
 
 }  // namespace knuckle

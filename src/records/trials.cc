@@ -1,5 +1,6 @@
 #include "knuckle/records/trials.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -52,6 +53,17 @@ std::vector<Trial> sweep_trials(const TrialPlan& o) {
             v.back().seed = Rng::derive(o.seed ^ streams::kNoiseRowSeedSalt,
                                         static_cast<uint64_t>((gi * 3 + si) * 100000 + k)) >> 33;
           }
+  return v;
+}
+
+bool TrialPlan::runs(const std::string& part) const {
+  return only.empty() || std::find(only.begin(), only.end(), part) != only.end();
+}
+
+std::vector<Trial> selected_trials(const TrialPlan& o) {
+  std::vector<Trial> v;
+  for (const Trial& t : sweep_trials(o))
+    if (o.runs(t.experiment) || (o.runs("fig6") && t.experiment == "table1" && t.trial == 0)) v.push_back(t);
   return v;
 }
 

@@ -26,7 +26,15 @@ struct TrialPlan {
   // and per episode, σ = 0.05, 0.10, 0.20, gravity on and off (the quasi-static world has none:
   // off only), each against its exact reference. 0: none.
   int noise_trials = 10;
+  // The parts to run (kSweepParts), none: all. Trials keep the numbers and seeds of the whole sweep,
+  // so Table I alone gives the rows of Table I in the whole sweep.
+  std::vector<std::string> only;
+  bool runs(const std::string& part) const;
 };
+
+// The parts of a sweep `only` may name: the paper's Table I and Figs. 4-8, the noise rows and the
+// plant variants (plant_variants.csv, MuJoCo world).
+inline const std::vector<std::string> kSweepParts = {"table1", "fig4", "fig5", "fig6", "fig7", "fig8", "noise", "variants"};
 
 struct Trial {
   int index = 0;
@@ -63,6 +71,9 @@ struct TrialResult {
 };
 
 std::vector<Trial> sweep_trials(const TrialPlan& o);
+// The trials of the parts o.only names, numbered as in sweep_trials: Fig. 6 runs the first Table I
+// trial of each grasp (the path it draws).
+std::vector<Trial> selected_trials(const TrialPlan& o);
 
 // trials.csv: its text, and back (InputError naming the file, line and column).
 std::string trials_csv(const std::vector<TrialResult>& rs);
