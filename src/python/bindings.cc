@@ -65,7 +65,7 @@ struct Columns {
     Column& c = column(name, 3);
     for (int j = 0; j < 3; ++j) c.values.push_back(v[j] * scale);
   }
-  // One row of what every run records (loop.h TraceRow), in the paper's units.
+  // One row of what every run records (plan_result.h TraceRow), in the paper's units.
   void add_row(const TraceRow& w) {
     add("step", w.step);
     add("action", w.action);

@@ -15,7 +15,7 @@ namespace knuckle {
 // The quasi-static world: Eq. 1 executes each step with the stiffness noise of `truth` (the
 // scenario's finger), the planner plans on `belief` (planner_belief: finger.sigma unless the
 // scenario's belief section says otherwise).
-// plant.noise: per_episode makes the world's error a fixed bias (loop.h QuasiStaticWorld), which
+// plant.noise: per_episode makes the world's error a fixed bias (quasi_static_world.h), which
 // the planner does not know: it plans on belief.sigma (else 0) and follows the bias with the
 // estimator estimator_settings picks (the stiffness posterior by default, the fit with
 // planner.adapt_stiffness, the offset filter with posterior_under_episode_noise false), as an episode does.

@@ -73,7 +73,7 @@ struct SearchStats {
   size_t nodes = 0;      // nodes in the table after the search
   double seconds = 0;
   double root_value = 0; // estimated cost to go from the root
-  bool probe = false;    // chosen by the loop's probe rule (loop.h MctsPlanner), no search ran
+  bool probe = false;    // chosen by the loop's probe rule (mcts_planner.h), no search ran
   bool cut_off = false;  // the deadline ended the search before its budget: act on no choice of it
 };
 

@@ -13,7 +13,7 @@ namespace knuckle {
 PlanResult plan_optimal(const Scenario& s);
 
 // The oracle of the per-episode stiffness error (plant.noise: per_episode) in the quasi-static
-// world: the exact optimum for the stiffness that world draws for planner.seed (loop.h
+// world: the exact optimum for the stiffness that world draws for planner.seed (stiffness.h
 // episode_stiffness_factors), as if the planner knew it. The reference a planner that does not
 // know it is measured against; `factors` gets the draw. A draw whose lattice holds no goal is
 // unreachable (counted apart, never averaged in).

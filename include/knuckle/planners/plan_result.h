@@ -43,7 +43,7 @@ struct RunSummary {
   int reversals = 0;            // steps that undo the previous step
   int pressure_reversals = 0;   // … of which on a knuckle pressure
   int free_reversals = 0;       // … of which both steps cost nothing (FingerProblem::is_free_reversal)
-  int probe_steps = 0;          // steps the probe rule chose (planner.probe_sd, loop.h ProbeRule)
+  int probe_steps = 0;          // steps the probe rule chose (planner.probe_sd, mcts_planner.h ProbeRule)
 };
 
 struct PlanResult : RunSummary {

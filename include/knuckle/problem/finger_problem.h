@@ -69,7 +69,7 @@ class FingerProblem {
   // expected_step_cost_seen, was measured worse; docs/DESIGN.md §6). Positive work is convex in the
   // draws, so the noise-free cost understates every step near the goal, the free-looking ones most.
   State step_mean(const State& s, int a, double& cost) const;
-  // The world's transition (the quasi-static world, loop.h): as step(), returning the drawn
+  // The world's transition (the quasi-static world, quasi_static_world.h): as step(), returning the drawn
   // stiffness that Eq. 2 charges instead of the costs.
   State draw_step(const State& s, int a, Rng& rng, Eigen::Vector3d& k_nmm_per_rad) const;
   // The ideal stiffness at a state's pressures, N·mm/rad.

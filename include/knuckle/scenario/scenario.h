@@ -110,7 +110,7 @@ struct PlannerParams {
   // partly absorbs (docs/uncertainty.md, "Per-episode stiffness error against its oracle"). The
   // gripper's fingers are not affected.
   bool posterior_under_episode_noise = true;
-  // Probe before committing a pressure (loop.h ProbeRule, docs/DESIGN.md §6): with a
+  // Probe before committing a pressure (mcts_planner.h ProbeRule, docs/DESIGN.md §6): with a
   // belief unsure of the stiffness (only the posterior is: the others have no sd), the run opens
   // with T+ until every knuckle's sd is at most probe_sd or the tension reaches probe_tension_n
   // (with the defaults the cap ends most probes). 0 turns it off. The gripper's fingers never probe.
@@ -121,7 +121,7 @@ struct PlannerParams {
   // in one of them (POMCP-style). 0: certainty equivalence on the posterior mean (the default;
   // measured against each other in docs/uncertainty.md, "Root sampling").
   int root_particles = 0;  // at most kMaxRootParticles
-  // Hold the course (loop.h ConsistencyRule): a step whose outcome the (noise-free) belief predicted
+  // Hold the course (mcts_planner.h ConsistencyRule): a step whose outcome the (noise-free) belief predicted
   // within this, on every joint, is not undone at the next step; positive work only, not in the
   // gripper. With a noisy sensor the surprise includes the reading's noise. 0 turns it off.
   double undo_surprise_deg = 0.1;
