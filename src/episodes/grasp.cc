@@ -129,6 +129,321 @@ struct FingerRun {
   double t_contact_n = -1;        // tension at the first touch of a grasp link (−1: none yet)
   int reversals_in_a_row = 0;     // the approach's reversals of its own last step, in a row
   int last_action = -1;
+
+  // The finger as the loop (loop.h) sees a run between steps: its controls and what it reads.
+  LoopState loop_state() const {
+    LoopState ls;
+    ls.controls = {at.p, at.t, p_psi, t_n, last_action};
+    ls.seen.theta_rad = reading;
+    ls.seen.theta_true_rad = truth;
+    ls.seen.noisy = true;
+    return ls;
+  }
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The pose plan: one finger, the quasi-static model, no noise (`noise_free`); and the squeeze it
+// needs to hold, from the contact model: a grasp that cannot hold is said before anything executes.
+PlanResult plan_pose(const Scenario& s, const Belief& noise_free, const Deadline& deadline,
+                     std::chrono::steady_clock::time_point t0, GraspResult& r) {
+  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner, PlantNoise::per_action, 0, t0);
+  r.plan_status = plan.status;
+  r.reason = plan.reason;
+  r.cut_off = plan.status == PlanStatus::cut_off && deadline.passed();
+  if (plan.status == PlanStatus::reached) {
+    r.hold_plan = plan_hold(s, plan.trace.back().p_psi, plan.trace.back().t_n);
+    // (The open loop is the baseline: it executes its plan whatever the model says.)
+    if (!r.hold_plan.holds && s.gripper.object != "none" && s.gripper.control == "closed_loop") {
+      r.plan_status = PlanStatus::unreachable;
+      r.reason = r.hold_plan.reason;
+    }
+  }
+  return plan;
+}
+
+// The closed loop needs the pose plan's end for its hold plan: without one it does not start.
+bool refused(const Scenario& s, const GraspResult& r) {
+  return r.cut_off || r.plan_status == PlanStatus::unreachable ||
+         (s.gripper.control == "closed_loop" && r.plan_status != PlanStatus::reached);
+}
+
+// A lone finger (finger.xml) in the same world as the gripper, noise-free: it is given the left
+// finger's drawn stiffness each step instead.
+PlantWorld free_finger_world(const Scenario& s) {
+  PlantWorld w = plant_world(s);
+  w.gripper.enabled = false;
+  w.finger.sigma = 0;
+  w.plant.model_path = free_model_path(s);
+  return w;
+}
+
+// The gripper's execution after the pose plan: the two fingers on the gripper, the free finger in
+// lockstep with the left one, each finger's controls (the plan's, open loop, or its own closed
+// loop), the rows, then the lift and the verdict. Writes into `r`.
+class GripperRun {
+ public:
+  GripperRun(const Scenario& s, const Belief& noise_free, const Deadline& deadline, GraspResult& r)
+      : s_(s), noise_free_(noise_free), deadline_(deadline), r_(r), gripper_(plant_world(s)),
+        free_(free_finger_world(s)), sensor_(Rng::derive(s.planner.seed, streams::kSensor)),
+        sensor_rad_(s.plant.sensor_noise_deg * M_PI / 180), nominal_(noise_free) {
+    free_.set_stiffness_factor(gripper_.stiffness_factor());
+    gripper_.set_deadline(deadline);
+    free_.set_deadline(deadline);
+    o_ = gripper_.observe();
+    fo_ = free_.observe();
+    read(o_);
+    record(0, -1, -1);
+  }
+
+  // The steps of `plan` (open loop) or of each finger's own loop (closed), then the lift.
+  void execute(const PlanResult& plan) {
+    start_fingers();
+    for (size_t i = 1; i < plan.trace.size(); ++i) open_loop_.push_back(plan.trace[i].action);
+    closed_ = s_.gripper.control == "closed_loop";
+    need_each_n_ = 0.5 * s_.gripper.hold_margin * object_weight_n(s_.gripper);
+    squeeze_n_ = r_.hold_plan.t_hold_n - r_.hold_plan.t_pose_n;  // the model's, without touch
+    approach_budget_ = 2 * static_cast<int>(open_loop_.size());
+    const int cap = closed_ ? s_.planner.step_cap : static_cast<int>(open_loop_.size());
+    for (int step = 0; step < cap && !r_.cut_off; ++step) {
+      if (deadline_.passed()) {
+        r_.cut_off = true;
+        break;
+      }
+      const std::array<int, 2> act = closed_ ? closed_loop_actions(step) : open_loop_actions(step);
+      if (r_.cut_off || (act[0] < 0 && act[1] < 0)) break;
+      if (!execute_step(step, act)) break;
+    }
+    r_.grasp_time_s = o_.time_s;
+    record_plan_error();
+    // A run the cut-off ended ends there: no lift, nothing held.
+    if (!r_.cut_off) lift_and_judge();
+  }
+
+ private:
+  void read(const Observation& obs) {
+    for (int k = 0; k < 2; ++k) {
+      fr_[k].truth = obs.finger_theta_rad[k];
+      fr_[k].reading = fr_[k].truth;
+      if (sensor_rad_ > 0)
+        for (int j = 0; j < 3; ++j) fr_[k].reading[j] += sensor_rad_ * sensor_.normal();
+    }
+  }
+
+  void record(int step, int action, int right_action) {
+    GraspRow row;
+    row.step = step;
+    row.action = action;
+    row.right_action = right_action;
+    row.p_psi = fr_[0].p_psi;
+    row.t_n = fr_[0].t_n;
+    row.p_right_psi = fr_[1].p_psi;
+    row.t_right_n = fr_[1].t_n;
+    row.theta_left_rad = o_.finger_theta_rad[0];
+    row.theta_right_rad = o_.finger_theta_rad[1];
+    row.theta_free_rad = fo_.theta_rad;
+    row.theta_eq1_rad = joint_angles(s_.finger, fr_[0].p_psi, fr_[0].t_n);
+    for (const Plant::Contact& c : gripper_.object_contacts()) {
+      row.touching[c.finger * 3 + c.link] = true;
+      int& first = r_.first_contact_step[c.finger * 3 + c.link];
+      if (first < 0) first = step;
+    }
+    for (int k = 0; k < 2; ++k)
+      for (int j = 0; j < 3; ++j) row.touch_n[k * 3 + j] = o_.finger_touch_n[k][j];
+    row.fingers_touch = gripper_.fingers_touch();
+    r_.fingers_ever_touch |= row.fingers_touch;
+    row.sim_time_s = o_.time_s;
+    row.mj_state = gripper_.state();
+    r_.rows.push_back(row);
+  }
+
+  // Each finger its own estimator, and its own planner seeded apart.
+  void start_fingers() {
+    for (int k = 0; k < 2; ++k) {
+      fr_[k].estimator = make_estimator(s_.planner, s_.finger, 0.0, s_.finger.sigma, s_.plant.sensor_noise_deg);
+      fr_[k].estimator->observe(fr_[k].p_psi, 0, fr_[k].reading, true);
+      fr_[k].planner = std::make_unique<MctsPlanner>(
+          s_.planner.mcts, Rng::derive(s_.planner.seed, streams::kGripperFingerPlanner + static_cast<uint64_t>(k)),
+          false);
+    }
+  }
+
+  std::array<int, 2> open_loop_actions(int step) const {
+    const int a = open_loop_[static_cast<size_t>(step)];
+    return {a, a};
+  }
+
+  // Each finger's action this step (−1: none); sets r_.cut_off if a search was cut off, and then
+  // the fingers after it do not decide.
+  std::array<int, 2> closed_loop_actions(int step) {
+    std::array<int, 2> act{-1, -1};
+    // Touch on the links the hold plan grasps with (another link's contact, say a proximal link
+    // grazing an off-centre can, is no grasp: the approach goes on).
+    std::array<bool, 2> grasp_touch{false, false};
+    for (int k = 0; k < 2 && s_.gripper.touch_sensors; ++k)
+      for (int j = 0; j < 3; ++j) grasp_touch[k] |= r_.hold_plan.force_n[k][j] > 0 && o_.finger_touch_n[k][j] > kTouchN;
+    for (int k = 0; k < 2; ++k) {
+      act[k] = finger_action(k, step, grasp_touch);
+      if (r_.cut_off) break;
+    }
+    return act;
+  }
+
+  // Finger k's phase change and action: approach, wait for the other finger, squeeze, done.
+  int finger_action(int k, int step, const std::array<bool, 2>& grasp_touch) {
+    FingerRun& f = fr_[k];
+    const bool touched = grasp_touch[k], other_touched = grasp_touch[1 - k];
+    if (f.phase == FingerRun::approach) {
+      // The approach ends on touch, at the pose goal, or when it has taken twice the pose plan's
+      // steps (a stiffness far off its calibration can keep the band out of reach): then the
+      // squeeze closes the finger onto the object.
+      // So does a limit cycle: four reversals in a row (the offset filter cannot represent a
+      // stiffness error's slope, and the MCTS can end up cycling a pressure under tension).
+      if (touched || at_goal(nominal_, f.loop_state()) || step >= approach_budget_ || f.reversals_in_a_row >= 4)
+        f.phase = FingerRun::squeeze;
+    }
+    // The squeeze's cap counts from the first touch of any link (one that touches with another
+    // link than planned presses on the object all the same).
+    if (s_.gripper.touch_sensors && f.t_contact_n < 0 && o_.finger_touch_n[k].maxCoeff() > kTouchN) f.t_contact_n = f.t_n;
+    // A finger that touches waits for the other: pressing alone would push the object away.
+    if (f.phase == FingerRun::squeeze && touched && !other_touched && fr_[1 - k].phase != FingerRun::done) return -1;
+    if (f.phase == FingerRun::squeeze && s_.gripper.object == "none") f.phase = FingerRun::done;  // nothing to hold
+    if (f.phase == FingerRun::squeeze) return squeeze_action(k);
+    if (f.phase != FingerRun::approach) return -1;
+    const int a = approach_action(k, step);
+    // A search with no action ends the approach: the finger's squeeze decides now.
+    if (a < 0 && !r_.cut_off) return finger_action(k, step, grasp_touch);
+    return a;
+  }
+
+  // T+ until the finger holds its share, or the squeeze is spent (then done: −1).
+  int squeeze_action(int k) {
+    FingerRun& f = fr_[k];
+    // Without touch sensors the squeeze is the plan's, from where the approach ended.
+    if (!s_.gripper.touch_sensors && f.t_contact_n < 0) f.t_contact_n = f.t_n;
+    const bool holds = s_.gripper.touch_sensors ? sensed_support_n(s_, k, f.reading, o_.finger_touch_n[k]) >= need_each_n_
+                                                : f.t_n >= f.t_contact_n + squeeze_n_ - 1e-9;
+    // The squeeze closes the finger until it touches; then squeezing on where the force does
+    // not grow only pushes the object away: at most the plan's squeeze and 10 N beyond the
+    // first touch.
+    const bool spent = f.t_contact_n >= 0 && f.t_n >= f.t_contact_n + squeeze_n_ + kSqueezeBeyondN - 1e-9;
+    if (holds || spent || !nominal_.available(f.at, T_up)) {
+      f.phase = FingerRun::done;
+      return -1;
+    }
+    return T_up;
+  }
+
+  // The approach: replan on this finger's belief, as an episode does. −1 with the phase set to
+  // the squeeze if the search has no action, −1 with r_.cut_off if the cut-off ended it.
+  int approach_action(int k, int step) {
+    FingerRun& f = fr_[k];
+    const Belief believed = f.estimator->corrected(noise_free_);
+    const FingerProblem corrected(believed);
+    const bool use_corrected = f.estimator->corrects() && corrected.target().exists;
+    const FingerProblem& prob = use_corrected ? corrected : nominal_;
+    const FingerParams& pf = use_corrected ? believed.finger : noise_free_.finger;
+    const FingerState root = planner_root(prob, *f.estimator, f.at.p, f.at.t, f.reading - s_.finger.neutral_rad,
+                                          noise_free_.finger.neutral_rad, pf.neutral_rad);
+    const SearchStats st = f.planner->choose(prob, root, step, deadline_);
+    if (st.cut_off) {  // nothing of this step executes: its choice depends on the machine
+      r_.cut_off = true;
+      return -1;
+    }
+    if (st.action < 0) {
+      f.phase = FingerRun::squeeze;
+      return -1;
+    }
+    f.reversals_in_a_row = is_reversal(f.last_action, st.action) ? f.reversals_in_a_row + 1 : 0;
+    return st.action;
+  }
+
+  // Both fingers' controls in one step of the gripper, the free finger the left one's; the energy,
+  // the estimators' observations, the row. False if the cut-off ended it inside the step.
+  bool execute_step(int step, const std::array<int, 2>& act) {
+    std::vector<Eigen::Vector3d> p(2);
+    std::vector<double> t(2);
+    std::array<Eigen::Vector3d, 2> before{fr_[0].truth, fr_[1].truth}, p_before{fr_[0].p_psi, fr_[1].p_psi};
+    for (int k = 0; k < 2; ++k) {
+      FingerRun& f = fr_[k];
+      if (act[k] >= 0) {
+        f.at = nominal_.apply(f.at, act[k]);
+        f.p_psi = nominal_.pressures_psi(f.at);
+        f.t_n = nominal_.tension_n(f.at);
+        f.last_action = act[k];
+      }
+      p[k] = f.p_psi;
+      t[k] = f.t_n;
+    }
+    try {
+      o_ = gripper_.execute_fingers(p, t);
+      free_.set_stiffness_factor(gripper_.stiffness_factor());
+      fo_ = free_.execute(fr_[0].p_psi, fr_[0].t_n);
+    } catch (const DeadlinePassed&) {  // inside the step: the run ends before it
+      r_.cut_off = true;
+      return false;
+    }
+    read(o_);
+    for (int k = 0; k < 2; ++k) {
+      FingerRun& f = fr_[k];
+      // Charged to a waiting finger too: if the other finger's push moves its joints, its tendon
+      // (held at its tension) does work as they flex.
+      const StepCost c = step_cost(before[k] - s_.finger.neutral_rad, f.truth - s_.finger.neutral_rad,
+                                   ideal_stiffness(s_.finger, f.p_psi), p_before[k], f.p_psi, s_.problem.gamma);
+      r_.energy[k].eq2 += c.eq2;
+      r_.energy[k].positive_work += c.positive_work;
+      if (act[k] >= 0) f.estimator->observe(f.p_psi, f.t_n, f.reading, false);
+    }
+    record(step + 1, act[0], act[1]);
+    return true;
+  }
+
+  // Where the plan says each finger rests: the contact model at the controls it ended on.
+  void record_plan_error() {
+    for (int k = 0; k < 2; ++k) {
+      const ContactEquilibrium e = contact_equilibrium(s_.finger, ideal_stiffness(s_.finger, fr_[k].p_psi), fr_[k].t_n,
+                                                       FingerGeometry{}, object_for_finger(s_.gripper, k));
+      r_.plan_error_rad[k] = fr_[k].truth - e.theta_rad;
+    }
+  }
+
+  // The lift: the palm rises by lift_mm; held if the object rose with it (slip below the limit).
+  void lift_and_judge() {
+    const double palm0 = gripper_.palm_z(), obj0 = gripper_.object_pos()[2];
+    try {
+      gripper_.lift(s_.gripper.lift_mm * 1e-3, s_.gripper.lift_time_s, s_.gripper.hold_s, &r_.lift_states);
+    } catch (const DeadlinePassed&) {
+      r_.cut_off = true;
+      r_.lift_states.clear();
+      return;
+    }
+    r_.palm_rise_m = gripper_.palm_z() - palm0;
+    r_.object_rise_m = gripper_.object_pos()[2] - obj0;
+    // An object pushed off the table falls without end: the slip it reports is the palm's rise.
+    r_.object_lost = r_.object_rise_m < -0.01;
+    r_.slip_m = r_.palm_rise_m - std::max(0.0, r_.object_rise_m);
+    r_.held = s_.gripper.object != "none" && r_.slip_m < s_.gripper.max_slip_mm * 1e-3 &&
+              r_.palm_rise_m > 0.5 * s_.gripper.lift_mm * 1e-3;
+    r_.fingers_ever_touch |= gripper_.fingers_touch();
+  }
+
+  const Scenario& s_;
+  const Belief& noise_free_;
+  const Deadline deadline_;
+  GraspResult& r_;
+  Plant gripper_;
+  Plant free_;
+  Rng sensor_;
+  const double sensor_rad_;
+  const FingerProblem nominal_;
+  std::array<FingerRun, 2> fr_;
+  Observation o_, fo_;
+  std::vector<int> open_loop_;
+  bool closed_ = false;
+  double need_each_n_ = 0, squeeze_n_ = 0;
+  int approach_budget_ = 0;
 };
 
 }  // namespace
@@ -139,233 +454,12 @@ GraspResult run_grasp(const Scenario& s) {
   const Deadline deadline = Deadline::after(s.planner.cutoff_s, t0);
   GraspResult r;
   r.control = s.gripper.control;
-  // The pose plan: one finger, the quasi-static model, no noise.
   Belief noise_free = nominal_belief(s);
   noise_free.finger.sigma = 0;
-  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner, PlantNoise::per_action, 0, t0);
-  r.plan_status = plan.status;
-  r.reason = plan.reason;
-  r.cut_off = plan.status == PlanStatus::cut_off && deadline.passed();
-  if (plan.status == PlanStatus::reached) {
-    // And the squeeze it needs to hold, from the contact model: a grasp that cannot hold is said
-    // before anything executes.
-    r.hold_plan = plan_hold(s, plan.trace.back().p_psi, plan.trace.back().t_n);
-    // (The open loop is the baseline: it executes its plan whatever the model says.)
-    if (!r.hold_plan.holds && s.gripper.object != "none" && s.gripper.control == "closed_loop") {
-      r.plan_status = PlanStatus::unreachable;
-      r.reason = r.hold_plan.reason;
-    }
-  }
-  // The closed loop needs the pose plan's end for its hold plan: without one it does not start.
-  const bool refused = r.cut_off || r.plan_status == PlanStatus::unreachable ||
-                       (s.gripper.control == "closed_loop" && r.plan_status != PlanStatus::reached);
-
-  Plant gripper(plant_world(s));
-  PlantWorld free_world = plant_world(s);  // a lone finger (finger.xml) in the same world
-  free_world.gripper.enabled = false;
-  free_world.finger.sigma = 0;  // given the left finger's drawn stiffness each step instead
-  free_world.plant.model_path = free_model_path(s);
-  Plant free(free_world);
-  free.set_stiffness_factor(gripper.stiffness_factor());
-  gripper.set_deadline(deadline);
-  free.set_deadline(deadline);
-  Rng sensor(Rng::derive(s.planner.seed, streams::kSensor));
-  const double sensor_rad = s.plant.sensor_noise_deg * M_PI / 180;
-  const FingerProblem nominal(noise_free);
-
-  std::array<FingerRun, 2> fr;
-  Observation o = gripper.observe(), fo = free.observe();
-  auto read = [&](const Observation& obs) {
-    for (int k = 0; k < 2; ++k) {
-      fr[k].truth = obs.finger_theta_rad[k];
-      fr[k].reading = fr[k].truth;
-      if (sensor_rad > 0)
-        for (int j = 0; j < 3; ++j) fr[k].reading[j] += sensor_rad * sensor.normal();
-    }
-  };
-  auto record = [&](int step, int action, int right_action) {
-    GraspRow row;
-    row.step = step;
-    row.action = action;
-    row.right_action = right_action;
-    row.p_psi = fr[0].p_psi;
-    row.t_n = fr[0].t_n;
-    row.p_right_psi = fr[1].p_psi;
-    row.t_right_n = fr[1].t_n;
-    row.theta_left_rad = o.finger_theta_rad[0];
-    row.theta_right_rad = o.finger_theta_rad[1];
-    row.theta_free_rad = fo.theta_rad;
-    row.theta_eq1_rad = joint_angles(s.finger, fr[0].p_psi, fr[0].t_n);
-    for (const Plant::Contact& c : gripper.object_contacts()) {
-      row.touching[c.finger * 3 + c.link] = true;
-      int& first = r.first_contact_step[c.finger * 3 + c.link];
-      if (first < 0) first = step;
-    }
-    for (int k = 0; k < 2; ++k)
-      for (int j = 0; j < 3; ++j) row.touch_n[k * 3 + j] = o.finger_touch_n[k][j];
-    row.fingers_touch = gripper.fingers_touch();
-    r.fingers_ever_touch |= row.fingers_touch;
-    row.sim_time_s = o.time_s;
-    row.mj_state = gripper.state();
-    r.rows.push_back(row);
-  };
-  read(o);
-  record(0, -1, -1);
-  if (refused) {
-    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return r;
-  }
-  for (int k = 0; k < 2; ++k) {
-    fr[k].estimator = make_estimator(s.planner, s.finger, 0.0, s.finger.sigma, s.plant.sensor_noise_deg);
-    fr[k].estimator->observe(fr[k].p_psi, 0, fr[k].reading, true);
-    fr[k].planner = std::make_unique<MctsPlanner>(
-        s.planner.mcts, Rng::derive(s.planner.seed, streams::kGripperFingerPlanner + static_cast<uint64_t>(k)), false);
-  }
-  std::vector<int> open_loop;
-  for (size_t i = 1; i < plan.trace.size(); ++i) open_loop.push_back(plan.trace[i].action);
-  const bool closed = s.gripper.control == "closed_loop";
-  const double need_each = 0.5 * s.gripper.hold_margin * object_weight_n(s.gripper);
-  const double squeeze_n = r.hold_plan.t_hold_n - r.hold_plan.t_pose_n;  // the model's, without touch
-  const int cap = closed ? s.planner.step_cap : static_cast<int>(open_loop.size());
-  const int approach_budget = 2 * static_cast<int>(open_loop.size());
-  for (int step = 0; step < cap && !r.cut_off; ++step) {
-    if (deadline.passed()) {
-      r.cut_off = true;
-      break;
-    }
-    std::array<int, 2> act{-1, -1};
-    // Touch on the links the hold plan grasps with (another link's contact, say a proximal link
-    // grazing an off-centre can, is no grasp: the approach goes on).
-    std::array<bool, 2> grasp_touch{false, false};
-    for (int k = 0; k < 2 && s.gripper.touch_sensors; ++k)
-      for (int j = 0; j < 3; ++j) grasp_touch[k] |= r.hold_plan.force_n[k][j] > 0 && o.finger_touch_n[k][j] > kTouchN;
-    for (int k = 0; k < 2; ++k) {
-      FingerRun& f = fr[k];
-      if (!closed) {
-        act[k] = open_loop[static_cast<size_t>(step)];
-        continue;
-      }
-      const bool touched = grasp_touch[k], other_touched = grasp_touch[1 - k];
-      if (f.phase == FingerRun::approach) {
-        // The approach ends on touch, at the pose goal, or when it has taken twice the pose plan's
-        // steps (a stiffness far off its calibration can keep the band out of reach): then the
-        // squeeze closes the finger onto the object.
-        // So does a limit cycle: four reversals in a row (the offset filter cannot represent a
-        // stiffness error's slope, and the MCTS can end up cycling a pressure under tension).
-        if (touched || nominal.is_goal(nominal.observed(f.at.p, f.at.t, f.reading)) || step >= approach_budget ||
-            f.reversals_in_a_row >= 4)
-          f.phase = FingerRun::squeeze;
-      }
-      // The squeeze's cap counts from the first touch of any link (one that touches with another
-      // link than planned presses on the object all the same).
-      if (s.gripper.touch_sensors && f.t_contact_n < 0 && o.finger_touch_n[k].maxCoeff() > kTouchN) f.t_contact_n = f.t_n;
-      // A finger that touches waits for the other: pressing alone would push the object away.
-      if (f.phase == FingerRun::squeeze && touched && !other_touched && fr[1 - k].phase != FingerRun::done) continue;
-      if (f.phase == FingerRun::squeeze && s.gripper.object == "none") f.phase = FingerRun::done;  // nothing to hold
-      if (f.phase == FingerRun::squeeze) {
-        // Without touch sensors the squeeze is the plan's, from where the approach ended.
-        if (!s.gripper.touch_sensors && f.t_contact_n < 0) f.t_contact_n = f.t_n;
-        const bool holds = s.gripper.touch_sensors ? sensed_support_n(s, k, f.reading, o.finger_touch_n[k]) >= need_each
-                                                   : f.t_n >= f.t_contact_n + squeeze_n - 1e-9;
-        // The squeeze closes the finger until it touches; then squeezing on where the force does
-        // not grow only pushes the object away: at most the plan's squeeze and 10 N beyond the
-        // first touch.
-        const bool spent = f.t_contact_n >= 0 && f.t_n >= f.t_contact_n + squeeze_n + kSqueezeBeyondN - 1e-9;
-        if (holds || spent || !nominal.available(f.at, T_up)) {
-          f.phase = FingerRun::done;
-          continue;
-        }
-        act[k] = T_up;
-        continue;
-      }
-      if (f.phase != FingerRun::approach) continue;
-      // The approach: replan on this finger's belief, as an episode does.
-      const Belief believed = f.estimator->corrected(noise_free);
-      const FingerProblem corrected(believed);
-      const bool use_corrected = f.estimator->corrects() && corrected.target().exists;
-      const FingerProblem& prob = use_corrected ? corrected : nominal;
-      const FingerParams& pf = use_corrected ? believed.finger : noise_free.finger;
-      const FingerState root = planner_root(prob, *f.estimator, f.at.p, f.at.t, f.reading - s.finger.neutral_rad,
-                                            noise_free.finger.neutral_rad, pf.neutral_rad);
-      const SearchStats st = f.planner->choose(prob, root, step, deadline);
-      if (st.cut_off) {  // nothing of this step executes: its choice depends on the machine
-        r.cut_off = true;
-        break;
-      }
-      if (st.action < 0) {
-        f.phase = FingerRun::squeeze;
-        --k;  // decide its squeeze now
-        continue;
-      }
-      f.reversals_in_a_row = is_reversal(f.last_action, st.action) ? f.reversals_in_a_row + 1 : 0;
-      act[k] = st.action;
-    }
-    if (r.cut_off || (act[0] < 0 && act[1] < 0)) break;
-    std::vector<Eigen::Vector3d> p(2);
-    std::vector<double> t(2);
-    std::array<Eigen::Vector3d, 2> before{fr[0].truth, fr[1].truth}, p_before{fr[0].p_psi, fr[1].p_psi};
-    for (int k = 0; k < 2; ++k) {
-      FingerRun& f = fr[k];
-      if (act[k] >= 0) {
-        f.at = nominal.apply(f.at, act[k]);
-        f.p_psi = nominal.pressures_psi(f.at);
-        f.t_n = nominal.tension_n(f.at);
-        f.last_action = act[k];
-      }
-      p[k] = f.p_psi;
-      t[k] = f.t_n;
-    }
-    try {
-      o = gripper.execute_fingers(p, t);
-      free.set_stiffness_factor(gripper.stiffness_factor());
-      fo = free.execute(fr[0].p_psi, fr[0].t_n);
-    } catch (const DeadlinePassed&) {  // inside the step: the run ends before it
-      r.cut_off = true;
-      break;
-    }
-    read(o);
-    for (int k = 0; k < 2; ++k) {
-      FingerRun& f = fr[k];
-      // Charged to a waiting finger too: if the other finger's push moves its joints, its tendon
-      // (held at its tension) does work as they flex.
-      const StepCost c = step_cost(before[k] - s.finger.neutral_rad, f.truth - s.finger.neutral_rad,
-                                   ideal_stiffness(s.finger, f.p_psi), p_before[k], f.p_psi, s.problem.gamma);
-      r.energy[k].eq2 += c.eq2;
-      r.energy[k].positive_work += c.positive_work;
-      if (act[k] >= 0) f.estimator->observe(f.p_psi, f.t_n, f.reading, false);
-    }
-    record(step + 1, act[0], act[1]);
-  }
-  r.grasp_time_s = o.time_s;
-  for (int k = 0; k < 2; ++k) {
-    // Where the plan says the finger rests: the contact model at the controls it ended on.
-    const ContactEquilibrium e = contact_equilibrium(s.finger, ideal_stiffness(s.finger, fr[k].p_psi), fr[k].t_n,
-                                                     FingerGeometry{}, object_for_finger(s.gripper, k));
-    r.plan_error_rad[k] = fr[k].truth - e.theta_rad;
-  }
-  // A run the cut-off ended ends there: no lift, nothing held.
-  if (r.cut_off) {
-    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return r;
-  }
-  // The lift: the palm rises by lift_mm; held if the object rose with it (slip below the limit).
-  const double palm0 = gripper.palm_z(), obj0 = gripper.object_pos()[2];
-  try {
-    gripper.lift(s.gripper.lift_mm * 1e-3, s.gripper.lift_time_s, s.gripper.hold_s, &r.lift_states);
-  } catch (const DeadlinePassed&) {
-    r.cut_off = true;
-    r.lift_states.clear();
-    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return r;
-  }
-  r.palm_rise_m = gripper.palm_z() - palm0;
-  r.object_rise_m = gripper.object_pos()[2] - obj0;
-  // An object pushed off the table falls without end: the slip it reports is the palm's rise.
-  r.object_lost = r.object_rise_m < -0.01;
-  r.slip_m = r.palm_rise_m - std::max(0.0, r.object_rise_m);
-  r.held = s.gripper.object != "none" && r.slip_m < s.gripper.max_slip_mm * 1e-3 && r.palm_rise_m > 0.5 * s.gripper.lift_mm * 1e-3;
-  r.fingers_ever_touch |= gripper.fingers_touch();
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const PlanResult plan = plan_pose(s, noise_free, deadline, t0, r);
+  GripperRun run(s, noise_free, deadline, r);
+  if (!refused(s, r)) run.execute(plan);
+  r.wall_s = seconds_since(t0);
   return r;
 }
 
