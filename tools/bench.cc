@@ -194,6 +194,99 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
   return rows;
 }
 
+struct PerActionVariant {
+  const char* name;
+  void (*tweak)(Scenario&);
+};
+
+// knuckle: the default (expected step costs); noise-free: the planner charged the noise-free
+// step's cost (planner.expected_step_costs false); noise-tgt: the rollouts head for the point
+// cheapest with its expected redraws (planner.noise_aware_target); at σ = 0.10 the paper's.
+std::vector<PerActionVariant> per_action_variants(double sigma) {
+  std::vector<PerActionVariant> variants = {{"knuckle", nullptr},
+                                            {"noise-free", [](Scenario& s) { s.planner.expected_step_costs = false; }},
+                                            {"noise-tgt", [](Scenario& s) { s.planner.noise_aware_target = true; }}};
+  if (sigma == 0.10)
+    variants.push_back({"paper", [](Scenario& s) {
+      s.planner.mcts.backup = Backup::mean;
+      s.planner.mcts.noise = NoiseModel::sampled;
+      s.planner.expected_step_costs = false;  // the paper charges the sampled step
+      s.planner.noise_aware_target = false;
+    }});
+  return variants;
+}
+
+// The reference of one grasp and σ: the lattice MDP solved once, its policy run with each seed's draws.
+struct PerActionReference {
+  PerActionReference(const Scenario& at, int seeds)
+      : t0(std::chrono::steady_clock::now()), problem(nominal_belief(at)), mdp{problem},
+        solve_s(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) {
+    for (int seed = 1; seed <= seeds; ++seed) {
+      Scenario s = at;
+      s.planner.seed = static_cast<uint64_t>(seed);
+      runs.push_back(plan_lattice_mdp(s, mdp));
+    }
+  }
+  std::chrono::steady_clock::time_point t0;
+  const FingerProblem problem;
+  const LatticeMdp mdp;
+  double solve_s;
+  std::vector<PlanResult> runs;  // seed k's at k − 1
+};
+
+// One row of the per-action block: variant `v` at `at` (σ set, per-action noise), `runs` seeds
+// against `ref`. Prints it, returns it.
+Json per_action_row(const Scenario& at, const char* grasp, double sigma, int runs, const PerActionVariant& v,
+                    const PerActionReference& ref) {
+  const LatticeMdp& mdp = ref.mdp;
+  char caption[112];
+  std::snprintf(caption, sizeof caption, "bench per-action %s sigma=%.2f %s", grasp, sigma, v.name);
+  Progress progress(caption, static_cast<size_t>(runs));
+  int reached = 0, ref_reached = 0;
+  std::vector<double> cost, ref_cost, both, both_ref, steps, free, step_ms, excess;
+  for (int seed = 1; seed <= runs; ++seed) {
+    Scenario s = at;
+    s.planner.seed = static_cast<uint64_t>(seed);
+    if (v.tweak) v.tweak(s);
+    const PlanResult r = plan_mcts(s);
+    const PlanResult& rr = ref.runs[static_cast<size_t>(seed - 1)];
+    const bool ok = r.status == PlanStatus::reached, ref_ok = rr.status == PlanStatus::reached;
+    reached += ok;
+    ref_reached += ref_ok;
+    if (ok) cost.push_back(r.total().positive_work), excess.push_back(advantage_excess(ref.problem, mdp, r));
+    if (ref_ok) ref_cost.push_back(rr.total().positive_work);
+    if (ok && ref_ok) both.push_back(r.total().positive_work), both_ref.push_back(rr.total().positive_work);
+    steps.push_back(r.steps());
+    free.push_back(r.free_reversals);
+    for (size_t i = 1; i < r.trace.size(); ++i) step_ms.push_back(1e3 * r.trace[i].plan_s);
+    progress.advance();
+  }
+  const double ratio = both.empty() ? NAN : stat(both).mean / stat(both_ref).mean;
+  const Stat sc = stat(cost), sr = stat(ref_cost), se = stat(excess);
+  // The same ratio from the advantages (lattice_mdp.h advantage_excess): E[cost] = the MDP's
+  // expected cost + E[Σ advantages], so the run length's spread (most of a run's ±100 N·mm)
+  // leaves it. Over the runs that reached; "—" if a step left the MDP's box.
+  const double adv_ratio = excess.size() > 1 && std::isfinite(se.mean) ? 1.0 + se.mean / mdp.start_value() : NAN;
+  const double adv_se = excess.size() > 1 ? se.sd / std::sqrt(static_cast<double>(excess.size())) / mdp.start_value() : NAN;
+  char adv[32] = "—";
+  if (!std::isnan(adv_ratio)) std::snprintf(adv, sizeof adv, "%.3f ± %.3f", adv_ratio, adv_se);
+  char rr[16], ref_rr[16];
+  std::snprintf(rr, sizeof rr, "%d/%d", reached, runs);
+  std::snprintf(ref_rr, sizeof ref_rr, "%d/%d", ref_reached, runs);
+  std::printf("%-6s %5.2f %-10s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %9.2f %7.3f %15s %7.1f %5.1f %8.3f\n", grasp,
+              sigma, v.name, rr, ref_rr, sc.mean, sc.sd, sr.mean, sr.sd, mdp.start_value(), ratio, adv,
+              stat(steps).mean, stat(free).mean, stat(step_ms).median);
+  return {{"grasp", grasp}, {"sigma", sigma}, {"variant", v.name}, {"runs", runs},
+          {"reached", reached}, {"reference_reached", ref_reached}, {"positive_work_mean", sc.mean},
+          {"positive_work_sd", sc.sd}, {"reference_mean", sr.mean}, {"reference_sd", sr.sd},
+          {"reference_expected", mdp.start_value()}, {"reference_solve_s", ref.solve_s},
+          {"ratio_to_reference", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
+          {"ratio_by_advantage", std::isnan(adv_ratio) ? Json(nullptr) : Json(adv_ratio)},
+          {"ratio_by_advantage_se", std::isnan(adv_se) ? Json(nullptr) : Json(adv_se)},
+          {"steps_mean", stat(steps).mean}, {"free_reversals_mean", stat(free).mean},
+          {"plan_ms_per_step_median", stat(step_ms).median}};
+}
+
 // Per-action noise (the paper's model) against its exact reference: the lattice MDP's
 // optimal policy (lattice_mdp.h), solved once per grasp and σ and executed with each seed's draws,
 // the same draws the planner meets while their actions agree. ratio: the planner's mean cost / the
@@ -210,98 +303,27 @@ Json per_action_rows(const BenchOptions& o) {
       Scenario at = base;
       at.finger.sigma = sigma;
       at.plant.noise = PlantNoise::per_action;
-      const auto t0 = std::chrono::steady_clock::now();
-      const FingerProblem mdp_problem(nominal_belief(at));
-      const LatticeMdp mdp{mdp_problem};
-      const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const int seeds = sigma < 0.15 ? o.per_action_seeds : o.seeds;
-      std::vector<PlanResult> refs;
-      for (int seed = 1; seed <= seeds; ++seed) {
-        Scenario s = at;
-        s.planner.seed = static_cast<uint64_t>(seed);
-        refs.push_back(plan_lattice_mdp(s, mdp));
-      }
-      struct V { const char* name; void (*tweak)(Scenario&); };
-      // knuckle: the default (expected step costs); noise-free: the planner charged the noise-free
-      // step's cost (planner.expected_step_costs false); noise-tgt: the
-      // rollouts head for the point cheapest with its expected redraws (planner.noise_aware_target).
-      std::vector<V> variants = {{"knuckle", nullptr},
-                                 {"noise-free", [](Scenario& s) { s.planner.expected_step_costs = false; }},
-                                 {"noise-tgt", [](Scenario& s) { s.planner.noise_aware_target = true; }}};
-      if (sigma == 0.10)
-        variants.push_back({"paper", [](Scenario& s) {
-          s.planner.mcts.backup = Backup::mean;
-          s.planner.mcts.noise = NoiseModel::sampled;
-          s.planner.expected_step_costs = false;  // the paper charges the sampled step
-          s.planner.noise_aware_target = false;
-        }});
-      for (const V& v : variants) {
+      const PerActionReference ref(at, seeds);
+      for (const PerActionVariant& v : per_action_variants(sigma)) {
         const bool paper = std::string(v.name) == "paper";
         const int runs = paper ? std::min(seeds, o.seeds) : seeds;  // the paper's variant stalls to the cap
-        char caption[112];
-        std::snprintf(caption, sizeof caption, "bench per-action %s sigma=%.2f %s", grasp, sigma, v.name);
-        Progress progress(caption, static_cast<size_t>(runs));
-        int reached = 0, ref_reached = 0;
-        std::vector<double> cost, ref_cost, both, both_ref, steps, free, step_ms, excess;
-        for (int seed = 1; seed <= runs; ++seed) {
-          Scenario s = at;
-          s.planner.seed = static_cast<uint64_t>(seed);
-          if (v.tweak) v.tweak(s);
-          const PlanResult r = plan_mcts(s);
-          const PlanResult& ref = refs[static_cast<size_t>(seed - 1)];
-          const bool ok = r.status == PlanStatus::reached, ref_ok = ref.status == PlanStatus::reached;
-          reached += ok;
-          ref_reached += ref_ok;
-          if (ok) cost.push_back(r.total().positive_work), excess.push_back(advantage_excess(mdp_problem, mdp, r));
-          if (ref_ok) ref_cost.push_back(ref.total().positive_work);
-          if (ok && ref_ok) both.push_back(r.total().positive_work), both_ref.push_back(ref.total().positive_work);
-          steps.push_back(r.steps());
-          free.push_back(r.free_reversals);
-          for (size_t i = 1; i < r.trace.size(); ++i) step_ms.push_back(1e3 * r.trace[i].plan_s);
-          progress.advance();
-        }
-        const double ratio = both.empty() ? NAN : stat(both).mean / stat(both_ref).mean;
-        const Stat sc = stat(cost), sr = stat(ref_cost), se = stat(excess);
-        // The same ratio from the advantages (lattice_mdp.h advantage_excess): E[cost] = the MDP's
-        // expected cost + E[Σ advantages], so the run length's spread (most of a run's ±100 N·mm)
-        // leaves it. Over the runs that reached; "—" if a step left the MDP's box.
-        const double adv_ratio = excess.size() > 1 && std::isfinite(se.mean) ? 1.0 + se.mean / mdp.start_value() : NAN;
-        const double adv_se = excess.size() > 1 ? se.sd / std::sqrt(static_cast<double>(excess.size())) / mdp.start_value() : NAN;
-        char adv[32] = "—";
-        if (!std::isnan(adv_ratio)) std::snprintf(adv, sizeof adv, "%.3f ± %.3f", adv_ratio, adv_se);
-        char rr[16], ref_rr[16];
-        std::snprintf(rr, sizeof rr, "%d/%d", reached, runs);
-        std::snprintf(ref_rr, sizeof ref_rr, "%d/%d", ref_reached, runs);
-        std::printf("%-6s %5.2f %-10s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %9.2f %7.3f %15s %7.1f %5.1f %8.3f\n", grasp,
-                    sigma, v.name, rr, ref_rr, sc.mean, sc.sd, sr.mean, sr.sd, mdp.start_value(), ratio, adv,
-                    stat(steps).mean, stat(free).mean, stat(step_ms).median);
-        rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"variant", v.name}, {"runs", runs},
-                        {"reached", reached}, {"reference_reached", ref_reached}, {"positive_work_mean", sc.mean},
-                        {"positive_work_sd", sc.sd}, {"reference_mean", sr.mean}, {"reference_sd", sr.sd},
-                        {"reference_expected", mdp.start_value()}, {"reference_solve_s", solve_s},
-                        {"ratio_to_reference", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
-                        {"ratio_by_advantage", std::isnan(adv_ratio) ? Json(nullptr) : Json(adv_ratio)},
-                        {"ratio_by_advantage_se", std::isnan(adv_se) ? Json(nullptr) : Json(adv_se)},
-                        {"steps_mean", stat(steps).mean}, {"free_reversals_mean", stat(free).mean},
-                        {"plan_ms_per_step_median", stat(step_ms).median}});
+        rows.push_back(per_action_row(at, grasp, sigma, runs, v, ref));
       }
     }
   }
   return rows;
 }
 
-}  // namespace
-
-int run_bench(const BenchOptions& o) {
-  if (!o.json_path.empty()) check_output_file(o.json_path);  // before the minutes of work
-  // Bad input before the work, as bad input (exit 2): every block reads these two.
-  for (const char* g : {"pinch", "wrap"}) load_scenario(o.models_dir + "/" + g + ".yaml");
+// The MCTS variants of the first table: the default at σ = 0 and 0.10 and with the eq2 cost; with
+// --ablation the paper-faithful and other-rollout ones too.
+std::vector<Variant> mcts_variants(bool ablation) {
   std::vector<Variant> variants = {
       {"knuckle", 0.0, CostMode::positive_work, nullptr},
       {"knuckle", 0.10, CostMode::positive_work, nullptr},
       {"knuckle", 0.0, CostMode::eq2, nullptr},
   };
-  if (o.ablation) {
+  if (ablation) {
     variants.push_back({"mean-backup", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.backup = Backup::mean; }});
     variants.push_back({"mean-backup", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.backup = Backup::mean; }});
     variants.push_back({"eps-greedy", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.rollout = RolloutPolicy::epsilon_greedy; s.planner.mcts.epsilon = 0.2; }});
@@ -311,12 +333,15 @@ int run_bench(const BenchOptions& o) {
     variants.push_back({"greedy-only", 0.0, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.iterations = 1; }});
     variants.push_back({"greedy-only", 0.10, CostMode::positive_work, [](Scenario& s) { s.planner.mcts.iterations = 1; }});
   }
+  return variants;
+}
 
-  const Json start_up = bench_start_up(o);
-  std::vector<Row> rows;
-  Json opt_json = Json::array(), plant_json = Json::array();
+// The exact lattice optimum of each grasp, the median time of 3 runs. Prints the table, returns
+// its rows; `positive_work` gets each grasp's optimal cost (pinch, wrap).
+Json optimum_block(const BenchOptions& o, std::vector<double>& positive_work) {
   std::printf("exact lattice optimum (Dijkstra, positive_work; time is the median of 3 runs)\n");
   std::printf("%-6s %10s %10s %6s %12s %10s\n", "grasp", "pw N·mm", "eq2 N·mm", "steps", "settled", "time s");
+  Json opt_json = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
     std::vector<double> times;
@@ -330,106 +355,132 @@ int run_bench(const BenchOptions& o) {
                 opt.steps(), opt.iterations, t_opt);
     opt_json.push_back({{"grasp", grasp}, {"positive_work_nmm", opt.total().positive_work}, {"eq2_nmm", opt.total().eq2},
                         {"steps", opt.steps()}, {"time_s", t_opt}});
-
-    for (const Variant& v : variants) {
-      Row row;
-      row.grasp = grasp;
-      row.variant = v.name;
-      row.sigma = v.sigma;
-      row.cost = to_string(v.cost);
-      std::vector<double> pw, eq2, steps, rev, prev, free, ps, pw_reached;
-      long iters = 0;
-      double plan_total = 0;
-      char what[128];
-      std::snprintf(what, sizeof what, "bench %s %s sigma=%.2f %s", grasp, v.name.c_str(), v.sigma, row.cost.c_str());
-      Progress progress(what, static_cast<size_t>(o.seeds));
-      for (int seed = 1; seed <= o.seeds; ++seed) {
-        Scenario s = base;
-        s.finger.sigma = v.sigma;
-        s.problem.cost = v.cost;
-        s.planner.seed = static_cast<uint64_t>(seed);
-        if (v.tweak) v.tweak(s);
-        const PlanResult r = plan_mcts(s);
-        ++row.runs;
-        row.reached += r.status == PlanStatus::reached;
-        pw.push_back(r.total().positive_work);
-        if (r.status == PlanStatus::reached) pw_reached.push_back(r.total().positive_work);
-        eq2.push_back(r.total().eq2);
-        steps.push_back(r.steps());
-        rev.push_back(r.reversals);
-        prev.push_back(r.pressure_reversals);
-        free.push_back(r.free_reversals);
-        ps.push_back(r.planning_s);
-        iters += r.iterations;
-        plan_total += r.planning_s;
-        progress.advance();
-      }
-      row.pw = stat(pw);
-      row.eq2 = stat(eq2);
-      row.steps = stat(steps);
-      row.reversals = stat(rev);
-      row.pressure_reversals = stat(prev);
-      row.free_reversals = stat(free);
-      row.plan_s = stat(ps);
-      row.iters_per_s = plan_total > 0 ? iters / plan_total : 0;
-      // Only runs that reached the goal are compared with the optimum (a run that farms or
-      // wanders until the cap spends little and would look "cheap").
-      row.ratio = pw_reached.empty() ? NAN : stat(pw_reached).mean / opt.total().positive_work;
-      rows.push_back(row);
-    }
+    positive_work.push_back(opt.total().positive_work);
   }
+  return opt_json;
+}
 
+// One row of the MCTS table: variant `v` on `base`, o.seeds runs; ratio against `optimum_pw`.
+Row mcts_row(const BenchOptions& o, const Scenario& base, const char* grasp, const Variant& v, double optimum_pw) {
+  Row row;
+  row.grasp = grasp;
+  row.variant = v.name;
+  row.sigma = v.sigma;
+  row.cost = to_string(v.cost);
+  std::vector<double> pw, eq2, steps, rev, prev, free, ps, pw_reached;
+  long iters = 0;
+  double plan_total = 0;
+  char what[128];
+  std::snprintf(what, sizeof what, "bench %s %s sigma=%.2f %s", grasp, v.name.c_str(), v.sigma, row.cost.c_str());
+  Progress progress(what, static_cast<size_t>(o.seeds));
+  for (int seed = 1; seed <= o.seeds; ++seed) {
+    Scenario s = base;
+    s.finger.sigma = v.sigma;
+    s.problem.cost = v.cost;
+    s.planner.seed = static_cast<uint64_t>(seed);
+    if (v.tweak) v.tweak(s);
+    const PlanResult r = plan_mcts(s);
+    ++row.runs;
+    row.reached += r.status == PlanStatus::reached;
+    pw.push_back(r.total().positive_work);
+    if (r.status == PlanStatus::reached) pw_reached.push_back(r.total().positive_work);
+    eq2.push_back(r.total().eq2);
+    steps.push_back(r.steps());
+    rev.push_back(r.reversals);
+    prev.push_back(r.pressure_reversals);
+    free.push_back(r.free_reversals);
+    ps.push_back(r.planning_s);
+    iters += r.iterations;
+    plan_total += r.planning_s;
+    progress.advance();
+  }
+  row.pw = stat(pw);
+  row.eq2 = stat(eq2);
+  row.steps = stat(steps);
+  row.reversals = stat(rev);
+  row.pressure_reversals = stat(prev);
+  row.free_reversals = stat(free);
+  row.plan_s = stat(ps);
+  row.iters_per_s = plan_total > 0 ? iters / plan_total : 0;
+  // Only runs that reached the goal are compared with the optimum (a run that farms or
+  // wanders until the cap spends little and would look "cheap").
+  row.ratio = pw_reached.empty() ? NAN : stat(pw_reached).mean / optimum_pw;
+  return row;
+}
+
+// The MCTS table: every variant on both grasps against the exact optimum (`optimum_pw`: pinch,
+// wrap). Prints it, returns its rows.
+Json mcts_block(const BenchOptions& o, const std::vector<Variant>& variants, const std::vector<double>& optimum_pw) {
+  std::vector<Row> rows;
+  size_t g = 0;
+  for (const char* grasp : {"pinch", "wrap"}) {
+    const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
+    for (const Variant& v : variants) rows.push_back(mcts_row(o, base, grasp, v, optimum_pw[g]));
+    ++g;
+  }
   std::printf("\nMCTS, %d seeds per row (cost columns: mean ± sd of the executed path over all runs; ratio: "
               "mean positive-work cost of the runs that reached / exact optimum; time per whole trajectory)\n",
               o.seeds);
   std::printf("%-6s %-14s %5s %-13s %7s %17s %17s %6s %6s %8s %8s %5s %9s %9s %10s\n", "grasp", "variant", "sigma",
               "planner cost", "reached", "pos. work N·mm", "eq2 N·mm", "ratio", "steps", "revers.", "p-revers.",
               "free", "mean s", "median s", "iter/s");
-  Json js = {{"seeds", o.seeds}, {"start_up", start_up}, {"optimum", opt_json}, {"rows", Json::array()}};
-  for (size_t i = 0; i < rows.size(); ++i) {
-    const Row& r = rows[i];
+  Json js = Json::array();
+  for (const Row& r : rows) {
     char reached[16];
     std::snprintf(reached, sizeof reached, "%d/%d", r.reached, r.runs);
     std::printf("%-6s %-14s %5.2f %-13s %7s %8.2f ± %6.2f %8.2f ± %6.2f %6.3f %6.1f %8.1f %9.1f %5.1f %9.4f %9.4f %10.0f\n",
                 r.grasp.c_str(), r.variant.c_str(), r.sigma, r.cost.c_str(), reached, r.pw.mean, r.pw.sd, r.eq2.mean,
                 r.eq2.sd, r.ratio, r.steps.mean, r.reversals.mean, r.pressure_reversals.mean, r.free_reversals.mean, r.plan_s.mean,
                 r.plan_s.median, r.iters_per_s);
-    js["rows"].push_back({{"grasp", r.grasp}, {"variant", r.variant}, {"sigma", r.sigma}, {"planner_cost", r.cost},
-                          {"runs", r.runs}, {"reached", r.reached}, {"positive_work_mean", r.pw.mean},
-                          {"positive_work_sd", r.pw.sd}, {"eq2_mean", r.eq2.mean}, {"eq2_sd", r.eq2.sd},
-                          {"ratio_to_optimum", std::isnan(r.ratio) ? Json(nullptr) : Json(r.ratio)},
-                          {"steps_mean", r.steps.mean}, {"reversals_mean", r.reversals.mean},
-                          {"pressure_reversals_mean", r.pressure_reversals.mean},
-                          {"free_reversals_mean", r.free_reversals.mean}, {"plan_s_mean", r.plan_s.mean},
-                          {"plan_s_median", r.plan_s.median}, {"iterations_per_s", r.iters_per_s}});
+    js.push_back({{"grasp", r.grasp}, {"variant", r.variant}, {"sigma", r.sigma}, {"planner_cost", r.cost},
+                  {"runs", r.runs}, {"reached", r.reached}, {"positive_work_mean", r.pw.mean},
+                  {"positive_work_sd", r.pw.sd}, {"eq2_mean", r.eq2.mean}, {"eq2_sd", r.eq2.sd},
+                  {"ratio_to_optimum", std::isnan(r.ratio) ? Json(nullptr) : Json(r.ratio)},
+                  {"steps_mean", r.steps.mean}, {"reversals_mean", r.reversals.mean},
+                  {"pressure_reversals_mean", r.pressure_reversals.mean},
+                  {"free_reversals_mean", r.free_reversals.mean}, {"plan_s_mean", r.plan_s.mean},
+                  {"plan_s_median", r.plan_s.median}, {"iterations_per_s", r.iters_per_s}});
   }
+  return js;
+}
 
+Json per_action_block(const BenchOptions& o) {
   std::printf("\nPer-action stiffness noise, Eq. 1 world (plan), %d seeds per row at sigma 0.05 and 0.10, %d at 0.20 "
               "and for the paper's variant, against the lattice MDP's optimal policy run on the same draws (expected: "
               "its value over the noise)\n", o.per_action_seeds, o.seeds);
-  js["per_action"] = per_action_rows(o);
+  return per_action_rows(o);
+}
 
-  // Per-episode stiffness error in the quasi-static world (plant.noise: per_episode): each
-  // run's knuckles are stiffer or softer than calibrated by one draw, unknown to the planner, which
-  // follows it with its estimator. The reference is the oracle: the exact optimum for that draw.
+// A run in the quasi-static world against the oracle of its draw.
+OracleRun eq1_run(const Scenario& s) {
+  const PlanResult r = plan_mcts(s);
+  return OracleRun{r, r.total().positive_work, r.steps(), plan_oracle(s)};
+}
+
+// Per-episode stiffness error in the quasi-static world (plant.noise: per_episode): each
+// run's knuckles are stiffer or softer than calibrated by one draw, unknown to the planner, which
+// follows it with its estimator. The reference is the oracle: the exact optimum for that draw.
+Json per_episode_block(const BenchOptions& o) {
   std::printf("\nPer-episode stiffness error, Eq. 1 world (plan --plant-noise per_episode), %d seeds per row; "
               "oracle: the exact optimum knowing the draw\n", o.seeds);
-  auto eq1_run = [](const Scenario& s) {
-    const PlanResult r = plan_mcts(s);
-    return OracleRun{r, r.total().positive_work, r.steps(), plan_oracle(s)};
-  };
-  js["per_episode"] = oracle_rows(o, "bench per-episode", true, eq1_run, {0.05, 0.10, 0.20}, 0, /*root_sampled=*/true);
-  // The same with a noisy joint-angle sensor: costs on the true angles, the goal test on
-  // the readings; belief: off = the offset filter, fit = StiffnessFit, post = StiffnessPosterior.
+  return oracle_rows(o, "bench per-episode", true, eq1_run, {0.05, 0.10, 0.20}, 0, /*root_sampled=*/true);
+}
+
+// The same with a noisy joint-angle sensor: costs on the true angles, the goal test on
+// the readings; belief: off = the offset filter, fit = StiffnessFit, post = StiffnessPosterior.
+Json sensor_noise_block(const BenchOptions& o) {
   std::printf("\nPer-episode stiffness error with joint-angle sensor noise 0.5 deg, Eq. 1 world, %d seeds per row\n",
               o.seeds);
-  js["per_episode_sensor_noise"] = oracle_rows(o, "bench sensor noise", true, eq1_run, {0.05, 0.10}, 0.5);
+  return oracle_rows(o, "bench sensor noise", true, eq1_run, {0.05, 0.10}, 0.5);
+}
 
-  // The MuJoCo ground truth: each grasp's optimal plan executed open loop (every action run to
-  // settled), 3 repetitions; medians of simulated seconds per wall second and wall time per action.
+// The MuJoCo ground truth: each grasp's optimal plan executed open loop (every action run to
+// settled), 3 repetitions; medians of simulated seconds per wall second and wall time per action.
+Json plant_block(const BenchOptions& o) {
   std::printf("\nMuJoCo plant (models/finger.xml, gravity on, 1 ms steps; median of 3 replays of the optimal plan)\n");
   std::printf("%-6s %8s %12s %12s %16s %18s\n", "grasp", "actions", "sim s", "wall s", "sim s / wall s",
               "wall ms / action");
+  Json plant_json = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario s = load_scenario(o.models_dir + "/" + grasp + ".yaml");
     const PlanResult opt = plan_optimal(s);
@@ -449,88 +500,110 @@ int run_bench(const BenchOptions& o) {
     plant_json.push_back({{"grasp", grasp}, {"actions", opt.steps()}, {"sim_s", sim}, {"sim_per_wall", rt},
                           {"wall_ms_per_action", pa}});
   }
-  js["plant"] = plant_json;
+  return plant_json;
+}
 
-  // Closed-loop episodes in MuJoCo (gravity on): σ = 0, and σ = 0.10 in both noise modes, with the
-  // default estimator (estimator_settings: the offset filter at σ = 0, none per action, the posterior
-  // per episode) and with the stiffness fit (planner.adapt_stiffness).
+struct EpisodeCfg {
+  double sigma;
+  PlantNoise noise;
+  bool adapt;
+};
+
+// One row of the closed-loop episodes: `c` on `base`, o.seeds episodes. Prints it, returns it.
+Json episode_row(const BenchOptions& o, const Scenario& base, const char* grasp, const EpisodeCfg& c) {
+  std::vector<double> cost, steps, free, plan, wall;
+  int reached = 0;
+  char what[128];
+  std::snprintf(what, sizeof what, "bench episodes %s sigma=%.2f %s adapt=%d", grasp, c.sigma, to_string(c.noise), c.adapt);
+  Progress progress(what, static_cast<size_t>(o.seeds));
+  for (int seed = 1; seed <= o.seeds; ++seed) {
+    Scenario s = base;
+    s.finger.sigma = c.sigma;
+    s.plant.noise = c.noise;
+    s.planner.adapt_stiffness = c.adapt;
+    s.planner.seed = static_cast<uint64_t>(seed);
+    const EpisodeResult e = run_episode(s);
+    reached += e.status == PlanStatus::reached;
+    cost.push_back(e.total().positive_work);
+    steps.push_back(e.steps());
+    free.push_back(e.free_reversals);
+    plan.push_back(e.planning_s);
+    wall.push_back(e.wall_s);
+    progress.advance();
+  }
+  const Stat sc = stat(cost), ss = stat(steps), sp = stat(plan), sw = stat(wall);
+  char rr[16];
+  std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
+  std::printf("%-6s %5.2f %-12s %-10s %8s %12.2f ± %7.2f %8.1f %5.1f %10.4f %10.4f\n", grasp, c.sigma, to_string(c.noise),
+              estimator_name(base, c.sigma, c.noise, c.adapt), rr, sc.mean, sc.sd, ss.mean, stat(free).mean, sp.mean, sw.mean);
+  return {{"grasp", grasp}, {"sigma", c.sigma}, {"plant_noise", to_string(c.noise)}, {"adapt_stiffness", c.adapt},
+          {"estimator", estimator_name(base, c.sigma, c.noise, c.adapt)},
+          {"reached", reached}, {"runs", o.seeds}, {"positive_work_mean", sc.mean}, {"positive_work_sd", sc.sd},
+          {"steps_mean", ss.mean}, {"free_reversals_mean", stat(free).mean}, {"plan_s_mean", sp.mean},
+          {"wall_s_mean", sw.mean}};
+}
+
+// Closed-loop episodes in MuJoCo (gravity on): σ = 0, and σ = 0.10 in both noise modes, with the
+// default estimator (estimator_settings: the offset filter at σ = 0, none per action, the posterior
+// per episode) and with the stiffness fit (planner.adapt_stiffness).
+Json episodes_block(const BenchOptions& o) {
   std::printf("\nClosed-loop episodes in MuJoCo (gravity on), %d seeds per row; cost on the observed angles\n", o.seeds);
   std::printf("%-6s %5s %-12s %-10s %8s %22s %8s %5s %10s %10s\n", "grasp", "sigma", "plant noise", "estimator", "reached",
               "pos. work N·mm", "steps", "free", "plan s", "wall s");
   Json ej = Json::array();
   for (const char* grasp : {"pinch", "wrap"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + grasp + ".yaml");
-    struct Cfg { double sigma; PlantNoise noise; bool adapt; };
-    for (const Cfg c : {Cfg{0.0, PlantNoise::per_action, false}, Cfg{0.0, PlantNoise::per_action, true},
-                        Cfg{0.1, PlantNoise::per_action, false}, Cfg{0.1, PlantNoise::per_action, true},
-                        Cfg{0.1, PlantNoise::per_episode, false}, Cfg{0.1, PlantNoise::per_episode, true}}) {
-      std::vector<double> cost, steps, free, plan, wall;
-      int reached = 0;
-      char what[128];
-      std::snprintf(what, sizeof what, "bench episodes %s sigma=%.2f %s adapt=%d", grasp, c.sigma, to_string(c.noise), c.adapt);
-      Progress progress(what, static_cast<size_t>(o.seeds));
-      for (int seed = 1; seed <= o.seeds; ++seed) {
-        Scenario s = base;
-        s.finger.sigma = c.sigma;
-        s.plant.noise = c.noise;
-        s.planner.adapt_stiffness = c.adapt;
-        s.planner.seed = static_cast<uint64_t>(seed);
-        const EpisodeResult e = run_episode(s);
-        reached += e.status == PlanStatus::reached;
-        cost.push_back(e.total().positive_work);
-        steps.push_back(e.steps());
-        free.push_back(e.free_reversals);
-        plan.push_back(e.planning_s);
-        wall.push_back(e.wall_s);
-        progress.advance();
-      }
-      const Stat sc = stat(cost), ss = stat(steps), sp = stat(plan), sw = stat(wall);
-      char rr[16];
-      std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
-      std::printf("%-6s %5.2f %-12s %-10s %8s %12.2f ± %7.2f %8.1f %5.1f %10.4f %10.4f\n", grasp, c.sigma, to_string(c.noise),
-                  estimator_name(base, c.sigma, c.noise, c.adapt), rr, sc.mean, sc.sd, ss.mean, stat(free).mean, sp.mean, sw.mean);
-      ej.push_back({{"grasp", grasp}, {"sigma", c.sigma}, {"plant_noise", to_string(c.noise)}, {"adapt_stiffness", c.adapt},
-                    {"estimator", estimator_name(base, c.sigma, c.noise, c.adapt)},
-                    {"reached", reached}, {"runs", o.seeds}, {"positive_work_mean", sc.mean}, {"positive_work_sd", sc.sd},
-                    {"steps_mean", ss.mean}, {"free_reversals_mean", stat(free).mean}, {"plan_s_mean", sp.mean},
-                    {"wall_s_mean", sw.mean}});
-    }
+    for (const EpisodeCfg c : {EpisodeCfg{0.0, PlantNoise::per_action, false}, EpisodeCfg{0.0, PlantNoise::per_action, true},
+                               EpisodeCfg{0.1, PlantNoise::per_action, false}, EpisodeCfg{0.1, PlantNoise::per_action, true},
+                               EpisodeCfg{0.1, PlantNoise::per_episode, false}, EpisodeCfg{0.1, PlantNoise::per_episode, true}})
+      ej.push_back(episode_row(o, base, grasp, c));
   }
-  js["episodes"] = ej;
+  return ej;
+}
 
-  // The same per-episode error in MuJoCo with gravity off (where the closed loop matches Eq. 1), each
-  // run against its oracle: the exact Eq. 1 optimum for the plant's own draw (EpisodeResult::plant_factor).
+// An episode in MuJoCo (gravity on or off) against the Eq. 1 oracle of the plant's own draw
+// (EpisodeResult::plant_factor).
+std::function<OracleRun(Scenario)> in_mujoco(bool gravity) {
+  return [gravity](Scenario s) {
+    s.plant.gravity = gravity;
+    const EpisodeResult e = run_episode(s);
+    return OracleRun{e, e.total().positive_work, e.steps(), plan_optimal_for(s, e.plant_factor)};
+  };
+}
+
+// The same per-episode error in MuJoCo with gravity off (where the closed loop matches Eq. 1), each
+// run against its oracle.
+Json gravity_off_block(const BenchOptions& o) {
   std::printf("\nClosed-loop episodes in MuJoCo, gravity off, per-episode error, %d seeds per row, against the "
               "oracle of each run's draw (ratio over the seeds both reached)\n", o.seeds);
-  auto in_mujoco = [](bool gravity) {
-    return [gravity](Scenario s) {
-      s.plant.gravity = gravity;
-      const EpisodeResult e = run_episode(s);
-      return OracleRun{e, e.total().positive_work, e.steps(), plan_optimal_for(s, e.plant_factor)};
-    };
-  };
-  js["episodes_per_episode_gravity_off"] = oracle_rows(o, "bench MuJoCo per-episode", false, in_mujoco(false));
-  // With gravity, under water (the scenarios' plant): the Eq. 1 oracle of the draw is the reference
-  // only as far as the closed loop meets Eq. 1 there; the σ = 0 episodes and the exact optimum above
-  // measure that (their ratio is printed first).
+  return oracle_rows(o, "bench MuJoCo per-episode", false, in_mujoco(false));
+}
+
+// With gravity, under water (the scenarios' plant): the Eq. 1 oracle of the draw is the reference
+// only as far as the closed loop meets Eq. 1 there; the σ = 0 episodes (`episodes`, of
+// episodes_block) and the exact optimum (`optimum`, of optimum_block) measure that (their ratio is
+// printed first).
+Json gravity_on_block(const BenchOptions& o, const Json& episodes, const Json& optimum) {
   std::printf("\nClosed-loop episodes in MuJoCo, gravity on (under water), per-episode error, %d seeds per row, "
               "against the Eq. 1 oracle of each run's draw\n", o.seeds);
   Json gravity_on = Json::object();
   for (const char* grasp : {"pinch", "wrap"}) {
     double closed = NAN, exact = NAN;
-    for (const Json& e : ej)
+    for (const Json& e : episodes)
       if (e["grasp"] == grasp && e["sigma"] == 0.0 && e["adapt_stiffness"] == false) closed = e["positive_work_mean"];
-    for (const Json& e : opt_json)
+    for (const Json& e : optimum)
       if (e["grasp"] == grasp) exact = e["positive_work_nmm"];
     std::printf("%-6s sigma 0: closed loop %.2f N·mm, Eq. 1 optimum %.2f N·mm, ratio %.3f (the reference's own error)\n",
                 grasp, closed, exact, closed / exact);
     gravity_on[std::string(grasp) + "_sigma0_ratio"] = closed / exact;
   }
   gravity_on["rows"] = oracle_rows(o, "bench MuJoCo gravity per-episode", false, in_mujoco(true));
-  js["episodes_per_episode_gravity_on"] = gravity_on;
+  return gravity_on;
+}
 
-  // Rendering (OSMesa, software): frames per second, rendering and reading back only (no encoding),
-  // 60 frames sweeping the pinch's pose with both ghosts; median of 3 runs.
+// Rendering (OSMesa, software): frames per second, rendering and reading back only (no encoding),
+// 60 frames sweeping the pinch's pose with both ghosts; median of 3 runs.
+Json render_block(const BenchOptions& o) {
   std::printf("\nHeadless rendering (OSMesa, models/finger.xml, both ghosts and the overlay; median of 3 x 60 frames)\n");
   std::printf("%-12s %12s\n", "resolution", "frames/s");
   Json rj = Json::array();
@@ -556,7 +629,30 @@ int run_bench(const BenchOptions& o) {
     std::printf("%-12s %12.1f\n", (std::to_string(w) + "x" + std::to_string(h)).c_str(), stat(fps).median);
     rj.push_back({{"width", w}, {"height", h}, {"fps", stat(fps).median}});
   }
-  js["render"] = rj;
+  return rj;
+}
+
+}  // namespace
+
+// Each block prints its table and gives its part of the JSON, in the order printed.
+int run_bench(const BenchOptions& o) {
+  if (!o.json_path.empty()) check_output_file(o.json_path);  // before the minutes of work
+  // Bad input before the work, as bad input (exit 2): every block reads these two.
+  for (const char* g : {"pinch", "wrap"}) load_scenario(o.models_dir + "/" + g + ".yaml");
+  const Json start_up = bench_start_up(o);
+  std::vector<double> optimum_pw;
+  const Json optimum = optimum_block(o, optimum_pw);
+  const Json mcts = mcts_block(o, mcts_variants(o.ablation), optimum_pw);
+  Json js = {{"seeds", o.seeds}, {"start_up", start_up}, {"optimum", optimum}, {"rows", mcts}};
+  js["per_action"] = per_action_block(o);
+  js["per_episode"] = per_episode_block(o);
+  js["per_episode_sensor_noise"] = sensor_noise_block(o);
+  js["plant"] = plant_block(o);
+  const Json episodes = episodes_block(o);
+  js["episodes"] = episodes;
+  js["episodes_per_episode_gravity_off"] = gravity_off_block(o);
+  js["episodes_per_episode_gravity_on"] = gravity_on_block(o, episodes, optimum);
+  js["render"] = render_block(o);
   if (!o.json_path.empty()) write_file_atomic(o.json_path, json_text(js));
   return 0;
 }
