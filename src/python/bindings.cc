@@ -347,14 +347,81 @@ py::array frames_array(std::vector<unsigned char>&& rgb, py::ssize_t frames, int
   return py::array(py::dtype::of<unsigned char>(), shape, owned->data(), free_it);
 }
 
-}  // namespace
-}  // namespace knuckle::python
+// `_render`: the episode `r` of `s` drawn to a video (mp4 or gif: returns None) or into memory
+// (an array of frames, height x width x 3).
+py::object render_result(const Scenario& s, const Result& r, int width, int height, int frames_per_step,
+                         const std::string& mp4, const std::string& gif) {
+  refuse_gripper(s, "render");
+  RenderOptions o = render_options(s);
+  o.width = width, o.height = height, o.frames_per_step = frames_per_step;
+  o.mp4 = mp4, o.gif = gif;
+  check_render_settings(o);  // as `knuckle render` does: before anything is sized or drawn
+  const RecordedEpisode e = recorded(s, r);
+  if (!mp4.empty() || !gif.empty()) {
+    py::gil_scoped_release free;
+    render_episode(e, o);
+    return py::object(py::none());
+  }
+  // Into memory: the frames `knuckle render` would draw, without the hold at the end; refused
+  // before drawing if they would not fit in a bound a machine can hold.
+  const double bytes = (1.0 + static_cast<double>(e.steps.size() - 1) * frames_per_step) * width * height * 3;
+  if (bytes > kMaxFrameBytes)
+    throw InputError("render", "frames",
+                     "the frames would take " + std::to_string(static_cast<long long>(bytes / (1 << 20))) +
+                         " MiB; expected at most " + std::to_string(kMaxFrameBytes >> 20) +
+                         " MiB in memory: render fewer or smaller frames, or to a video (mp4=...)");
+  std::vector<unsigned char> all;
+  all.reserve(static_cast<size_t>(bytes));
+  py::ssize_t n = 0;
+  {
+    py::gil_scoped_release free;
+    Renderer renderer(s.plant.model_path, width, height, o.view(false));
+    std::vector<unsigned char> rgb;
+    auto draw = [&](const RecordedStep& st, const std::vector<double>& qpos) {
+      Frame f;
+      f.qpos = qpos;
+      f.goal_rad = s.goal.angles_rad;
+      f.predicted_rad = st.predicted_rad;
+      renderer.render(f, rgb);
+      all.insert(all.end(), rgb.begin(), rgb.end());
+      ++n;
+    };
+    draw(e.steps[0], e.steps[0].qpos);
+    for (size_t k = 1; k < e.steps.size(); ++k)
+      for (int f = 1; f <= frames_per_step; ++f) {
+        const double t = static_cast<double>(f) / frames_per_step;
+        std::vector<double> q(e.steps[k].qpos.size());
+        for (size_t i = 0; i < q.size(); ++i) q[i] = (1 - t) * e.steps[k - 1].qpos[i] + t * e.steps[k].qpos[i];
+        draw(e.steps[k], q);
+      }
+  }
+  return py::object(frames_array(std::move(all), n, width, height));
+}
 
-PYBIND11_MODULE(_knuckle, m) {
-  using namespace knuckle;
-  using namespace knuckle::python;
-  m.doc() = "knuckle: energy-optimal control of a variable-stiffness tendon-driven finger (C++ core)";
+// Env's methods hold its lock (Env::mu) while they touch it.
+using Lock = std::lock_guard<std::recursive_mutex>;
 
+// Env.render: the environment's pose now, one frame of width x height.
+py::array env_render(Env& e, const py::object& w, const py::object& h) {
+  const std::string pixels = "expected a whole number in [" + std::to_string(kMinPixels) + ", " +
+                             std::to_string(kMaxPixels) + "] pixels";
+  auto size = [&](const py::object& v, const char* name) {
+    const long long n = whole_number(v, "Env.render", name, pixels);
+    if (n < kMinPixels || n > kMaxPixels) throw InputError("Env.render", name, pixels + ", got " + std::to_string(n));
+    return static_cast<int>(n);
+  };
+  const int width = size(w, "width"), height = size(h, "height");
+  std::vector<unsigned char> rgb;
+  {
+    py::gil_scoped_release free;
+    Lock lock(e.mu);
+    rgb = e.render(width, height);
+  }
+  return frames_array(std::move(rgb), -1, width, height);
+}
+
+// InputError raised in C++ arrives in Python as knuckle.InputError (a ValueError).
+void bind_errors(py::module_& m) {
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -363,7 +430,9 @@ PYBIND11_MODULE(_knuckle, m) {
       PyErr_SetString(input_error.ptr(), e.what());
     }
   });
+}
 
+void bind_scenario(py::module_& m) {
   py::class_<Scenario>(m, "Scenario", "A validated scenario (models/*.yaml) with any overrides applied.")
       .def_readonly("source", &Scenario::source)
       .def_property_readonly("goal_name", [](const Scenario& s) { return s.goal.name; })
@@ -385,7 +454,9 @@ PYBIND11_MODULE(_knuckle, m) {
     for (const auto& [k, v] : settings) set.push_back({k, v});
     return load_scenario(path, set);
   }, py::arg("path"), py::arg("settings"));
+}
 
+void bind_results(py::module_& m) {
   py::class_<Result>(m, "Result", "A run: its verdict, costs, planning figures and per-step trace.")
       .def_readonly("method", &Result::method)
       .def_property_readonly("status", [](const Result& r) { return std::string(to_string(r.summary.status)); })
@@ -411,7 +482,10 @@ PYBIND11_MODULE(_knuckle, m) {
                       to_string(r.summary.status), r.steps, r.total.positive_work);
         return std::string(b);
       });
+}
 
+// The runs: plan, optimal, episode (the GIL released while they run).
+void bind_runs(py::module_& m) {
   m.def("plan", [](const Scenario& s) {
     refuse_gripper(s, "plan");
     py::gil_scoped_release free;
@@ -429,58 +503,14 @@ PYBIND11_MODULE(_knuckle, m) {
     py::gil_scoped_release free;
     return from_episode(s, run_episode(s));
   }, py::arg("scenario"), "The closed loop in MuJoCo (`knuckle episode`).");
+}
 
-  m.def("_render", [](const Scenario& s, const Result& r, int width, int height, int frames_per_step,
-                      const std::string& mp4, const std::string& gif) {
-    refuse_gripper(s, "render");
-    RenderOptions o = render_options(s);
-    o.width = width, o.height = height, o.frames_per_step = frames_per_step;
-    o.mp4 = mp4, o.gif = gif;
-    check_render_settings(o);  // as `knuckle render` does: before anything is sized or drawn
-    const RecordedEpisode e = recorded(s, r);
-    if (!mp4.empty() || !gif.empty()) {
-      py::gil_scoped_release free;
-      render_episode(e, o);
-      return py::object(py::none());
-    }
-    // Into memory: the frames `knuckle render` would draw, without the hold at the end; refused
-    // before drawing if they would not fit in a bound a machine can hold.
-    const double bytes = (1.0 + static_cast<double>(e.steps.size() - 1) * frames_per_step) * width * height * 3;
-    if (bytes > kMaxFrameBytes)
-      throw InputError("render", "frames",
-                       "the frames would take " + std::to_string(static_cast<long long>(bytes / (1 << 20))) +
-                           " MiB; expected at most " + std::to_string(kMaxFrameBytes >> 20) +
-                           " MiB in memory: render fewer or smaller frames, or to a video (mp4=...)");
-    std::vector<unsigned char> all;
-    all.reserve(static_cast<size_t>(bytes));
-    py::ssize_t n = 0;
-    {
-      py::gil_scoped_release free;
-      Renderer renderer(s.plant.model_path, width, height, o.view(false));
-      std::vector<unsigned char> rgb;
-      auto draw = [&](const RecordedStep& st, const std::vector<double>& qpos) {
-        Frame f;
-        f.qpos = qpos;
-        f.goal_rad = s.goal.angles_rad;
-        f.predicted_rad = st.predicted_rad;
-        renderer.render(f, rgb);
-        all.insert(all.end(), rgb.begin(), rgb.end());
-        ++n;
-      };
-      draw(e.steps[0], e.steps[0].qpos);
-      for (size_t k = 1; k < e.steps.size(); ++k)
-        for (int f = 1; f <= frames_per_step; ++f) {
-          const double t = static_cast<double>(f) / frames_per_step;
-          std::vector<double> q(e.steps[k].qpos.size());
-          for (size_t i = 0; i < q.size(); ++i) q[i] = (1 - t) * e.steps[k - 1].qpos[i] + t * e.steps[k].qpos[i];
-          draw(e.steps[k], q);
-        }
-    }
-    return py::object(frames_array(std::move(all), n, width, height));
-  });
+void bind_render(py::module_& m) {
+  m.def("_render", &render_result);
+}
 
+void bind_env(py::module_& m) {
   // Each method locks the environment (Env::mu) after releasing the GIL where it does.
-  using Lock = std::lock_guard<std::recursive_mutex>;
   py::class_<Env>(m, "_Env")
       .def(py::init<const Scenario&, const std::string&>(), py::arg("scenario"), py::arg("world"))
       .def("reset", [](Env& e, std::optional<uint64_t> seed) {
@@ -528,24 +558,11 @@ PYBIND11_MODULE(_knuckle, m) {
       })
       .def_property_readonly("trace", [](const Env& e) { Lock lock(e.mu); return trace_dict(e.trace(), py::none()); },
                              "The run so far, copied (it grows with every step).")
-      .def("render", [](Env& e, const py::object& w, const py::object& h) {
-        const std::string pixels = "expected a whole number in [" + std::to_string(kMinPixels) + ", " +
-                                   std::to_string(kMaxPixels) + "] pixels";
-        auto size = [&](const py::object& v, const char* name) {
-          const long long n = whole_number(v, "Env.render", name, pixels);
-          if (n < kMinPixels || n > kMaxPixels) throw InputError("Env.render", name, pixels + ", got " + std::to_string(n));
-          return static_cast<int>(n);
-        };
-        const int width = size(w, "width"), height = size(h, "height");
-        std::vector<unsigned char> rgb;
-        {
-          py::gil_scoped_release free;
-          Lock lock(e.mu);
-          rgb = e.render(width, height);
-        }
-        return frames_array(std::move(rgb), -1, width, height);
-      }, py::arg("width"), py::arg("height"));
+      .def("render", &env_render, py::arg("width"), py::arg("height"));
+}
 
+// The action names, the MuJoCo version, the render limits.
+void bind_constants(py::module_& m) {
   m.attr("action_names") = [] {
     std::vector<std::string> v;
     for (int a = 0; a < FingerProblem::kNumActions; ++a) v.push_back(action_name(a));
@@ -559,4 +576,19 @@ PYBIND11_MODULE(_knuckle, m) {
   limits["max_fps"] = kMaxFps;
   limits["max_frames_per_step"] = kMaxFramesPerStep;
   m.attr("render_limits") = limits;
+}
+
+}  // namespace
+}  // namespace knuckle::python
+
+PYBIND11_MODULE(_knuckle, m) {
+  using namespace knuckle::python;
+  m.doc() = "knuckle: energy-optimal control of a variable-stiffness tendon-driven finger (C++ core)";
+  bind_errors(m);
+  bind_scenario(m);
+  bind_results(m);
+  bind_runs(m);
+  bind_render(m);
+  bind_env(m);
+  bind_constants(m);
 }
