@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <queue>
 #include <vector>
 
@@ -16,29 +17,15 @@
 
 namespace knuckle {
 
-PlanResult plan_optimal(const Scenario& s) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const FingerProblem prob(nominal_belief(s));
-  const FingerState start = prob.start();
-  PlanResult r = begin_result("optimal", prob, start);
-  r.reason = unreachable_reason(prob);
-  if (!r.reason.empty()) {
-    r.status = PlanStatus::unreachable;
-    return r;
-  }
-  const int np = prob.pressure_steps() + 1, nt = prob.tension_steps() + 1;
-  const size_t n = static_cast<size_t>(np) * np * np * nt;
-  // What the arrays below take (the open list comes on top, a fraction of it): refuse before
-  // allocating what the machine does not have, rather than die of bad_alloc halfway.
-  const double bytes = static_cast<double>(n) * (sizeof(double) + sizeof(int8_t) + 1.0 / 8);
-  const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
-  if (physical > 0 && bytes > 0.5 * physical) {
-    char b[200];
-    std::snprintf(b, sizeof b, "the exact search would need about %.1f GiB for %.3g lattice states; this machine has %.1f GiB: take larger steps",
-                  bytes / (1u << 30), static_cast<double>(n), physical / (1u << 30));
-    throw ScenarioError(s.source, "problem.pressure_step_psi", b);
-  }
-  auto decode = [&](uint64_t id) {
+namespace {
+
+// The lattice of the controls: every (p1, p2, p3, t), numbered as FingerProblem::key numbers them.
+struct Lattice {
+  explicit Lattice(const FingerProblem& prob)
+      : prob(prob), np(prob.pressure_steps() + 1), nt(prob.tension_steps() + 1),
+        size(static_cast<size_t>(np) * np * np * nt) {}
+  // The state of lattice point `id`, its angles Eq. 1's without noise.
+  FingerState decode(uint64_t id) const {
     FingerState st;
     st.t = static_cast<int>(id % nt);
     id /= nt;
@@ -48,8 +35,31 @@ PlanResult plan_optimal(const Scenario& s) {
     st.p[0] = static_cast<int>(id / np);
     st.dtheta = prob.ideal_dtheta(st.p, st.t);
     return st;
-  };
+  }
+  const FingerProblem& prob;
+  const int np, nt;
+  const size_t size;
+};
 
+// What the search's arrays take (the open list comes on top, a fraction of it): refuse before
+// allocating what the machine does not have, rather than die of bad_alloc halfway.
+void check_memory(const Scenario& s, size_t n) {
+  const double bytes = static_cast<double>(n) * (sizeof(double) + sizeof(int8_t) + 1.0 / 8);
+  const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (physical > 0 && bytes > 0.5 * physical) {
+    char b[200];
+    std::snprintf(b, sizeof b, "the exact search would need about %.1f GiB for %.3g lattice states; this machine has %.1f GiB: take larger steps",
+                  bytes / (1u << 30), static_cast<double>(n), physical / (1u << 30));
+    throw ScenarioError(s.source, "problem.pressure_step_psi", b);
+  }
+}
+
+// Dijkstra on positive work from `start` to the first goal point settled. The actions of the
+// cheapest path in order, or none if no goal point is reached; counts the settled states in
+// `settled`.
+std::optional<std::vector<int>> cheapest_path(const Lattice& lattice, const FingerState& start, long& settled) {
+  const FingerProblem& prob = lattice.prob;
+  const size_t n = lattice.size;
   std::vector<double> dist(n, std::numeric_limits<double>::infinity());
   std::vector<int8_t> via(n, -1);  // action that reached the state on its best path
   std::vector<bool> done(n, false);
@@ -64,8 +74,8 @@ PlanResult plan_optimal(const Scenario& s) {
     open.pop();
     if (done[id]) continue;
     done[id] = true;
-    ++r.iterations;
-    const FingerState st = decode(id);
+    ++settled;
+    const FingerState st = lattice.decode(id);
     if (prob.is_goal(st)) {
       goal_id = static_cast<int64_t>(id);
       break;
@@ -83,26 +93,46 @@ PlanResult plan_optimal(const Scenario& s) {
       }
     }
   }
-  if (goal_id < 0) {  // cannot happen when the target exists; kept as a clear verdict
-    r.status = PlanStatus::unreachable;
-    r.reason = "no goal state on the lattice";
-    return r;
-  }
-  // Walk the best path back, then replay it forward to fill the trace with both costs.
+  if (goal_id < 0) return std::nullopt;
+  // Walk the best path back from the goal.
   std::vector<int> actions;
   for (uint64_t id = static_cast<uint64_t>(goal_id); id != start_id;) {
     const int a = via[id];
     actions.push_back(a);
-    FingerState st = decode(id);
+    FingerState st = lattice.decode(id);
     const int rev = reverse_of(a);
     StepCost unused;
     id = prob.key(prob.step_ideal(st, rev, unused));
   }
+  return std::vector<int>(actions.rbegin(), actions.rend());
+}
+
+}  // namespace
+
+PlanResult plan_optimal(const Scenario& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const FingerProblem prob(nominal_belief(s));
+  const FingerState start = prob.start();
+  PlanResult r = begin_result("optimal", prob, start);
+  r.reason = unreachable_reason(prob);
+  if (!r.reason.empty()) {
+    r.status = PlanStatus::unreachable;
+    return r;
+  }
+  const Lattice lattice(prob);
+  check_memory(s, lattice.size);
+  const std::optional<std::vector<int>> actions = cheapest_path(lattice, start, r.iterations);
+  if (!actions) {  // cannot happen when the target exists; kept as a clear verdict
+    r.status = PlanStatus::unreachable;
+    r.reason = "no goal state on the lattice";
+    return r;
+  }
+  // Replay the path forward to fill the trace with both costs.
   FingerState st = start;
-  for (auto it = actions.rbegin(); it != actions.rend(); ++it) {
+  for (const int a : *actions) {
     StepCost c;
-    st = prob.step_ideal(st, *it, c);
-    record_step(r, prob, st, *it, c, 0.0);
+    st = prob.step_ideal(st, a, c);
+    record_step(r, prob, st, a, c, 0.0);
   }
   r.status = PlanStatus::reached;
   r.planning_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
