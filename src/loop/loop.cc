@@ -71,6 +71,62 @@ std::string cutoff_reason(double cutoff_s) {
   return b;
 }
 
+namespace {
+
+// Ends the run with `status` for `reason`.
+void stop_with(LoopResult& r, PlanStatus status, const std::string& reason) {
+  r.status = status;
+  r.reason = reason;
+}
+
+// The rules that end a run before its next step: the goal, the step cap, the cut-off. False if
+// none does.
+bool stopped_before(const Stop& stop, const Deadline& deadline, const FingerProblem& nominal, const LoopState& ls,
+                    int step, LoopResult& r) {
+  if (stop.at_goal && at_goal(nominal, ls)) {
+    r.status = PlanStatus::reached;
+    return true;
+  }
+  if (step >= stop.step_cap) {
+    stop_with(r, PlanStatus::cut_off, "the step cap of " + std::to_string(stop.step_cap) + " steps was reached");
+    return true;
+  }
+  if (deadline.passed()) {
+    stop_with(r, PlanStatus::cut_off, cutoff_reason(stop.cutoff_s));
+    return true;
+  }
+  return false;
+}
+
+// Why the goal is out of reach in the world: the angle offset it shows, and the corrected model's verdict.
+std::string unreachable_in_world(const World& world, const Estimator& estimator, const FingerProblem& corrected) {
+  const Eigen::Vector3d b = estimator.offset_rad() * (180 / M_PI);
+  char off[160];
+  std::snprintf(off, sizeof off, "%.2f, %.2f, %.2f deg", b[0], b[1], b[2]);
+  const std::string why = unreachable_reason(corrected);
+  return std::string("in the plant: with the angle offset ") + world.name() + " shows (" + off +
+         ", what Eq. 1 leaves out, gravity above all) " + (why.empty() ? "no lattice point reaches the goal" : why);
+}
+
+// A search's figures into the run's.
+void add_search(LoopResult& r, const SearchStats& st) {
+  r.planning_s += st.seconds;
+  r.iterations += st.iterations;
+  r.nodes = std::max(r.nodes, st.nodes);
+  r.max_depth = std::max(r.max_depth, st.max_depth);
+}
+
+// The reversal counts of an executed `action` after `prev_action`, now at ls.
+void count_reversal(LoopResult& r, const FingerProblem& nominal, const LoopState& ls, int prev_action, int action) {
+  if (!is_reversal(prev_action, action)) return;
+  ++r.reversals;
+  if (action < T_up) ++r.pressure_reversals;
+  if (nominal.is_free_reversal(nominal.observed(ls.controls.p_idx, ls.controls.t_idx, ls.seen.theta_rad), prev_action))
+    ++r.free_reversals;
+}
+
+}  // namespace
+
 LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estimator, Planner& planner, const Stop& stop,
                     const Recorder& record) {
   const Deadline deadline = stop.deadline();
@@ -101,20 +157,7 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
   constexpr int kUnreachableSteps = 3;
   int without_goal = 0;
   for (int step = 0;; ++step) {
-    if (stop.at_goal && at_goal(nominal, ls)) {
-      r.status = PlanStatus::reached;
-      break;
-    }
-    if (step >= stop.step_cap) {
-      r.status = PlanStatus::cut_off;
-      r.reason = "the step cap of " + std::to_string(stop.step_cap) + " steps was reached";
-      break;
-    }
-    if (deadline.passed()) {
-      r.status = PlanStatus::cut_off;
-      r.reason = cutoff_reason(stop.cutoff_s);
-      break;
-    }
+    if (stopped_before(stop, deadline, nominal, ls, step, r)) break;
     // Plan on the corrected belief; if the correction leaves it no goal on the lattice, plan on
     // the nominal one (the correction is an estimate, the nominal verdict said reachable).
     const Belief believed = estimator.corrected(nominal_belief);
@@ -123,13 +166,7 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
                         nominal.ideal_is_goal(ls.controls.p_idx, ls.controls.t_idx);
     without_goal = judged && !corrected.target().exists ? without_goal + 1 : 0;
     if (without_goal >= kUnreachableSteps) {
-      const Eigen::Vector3d b = estimator.offset_rad() * (180 / M_PI);
-      char off[160];
-      std::snprintf(off, sizeof off, "%.2f, %.2f, %.2f deg", b[0], b[1], b[2]);
-      const std::string why = unreachable_reason(corrected);
-      r.status = PlanStatus::unreachable;
-      r.reason = std::string("in the plant: with the angle offset ") + world.name() + " shows (" + off +
-                 ", what Eq. 1 leaves out, gravity above all) " + (why.empty() ? "no lattice point reaches the goal" : why);
+      stop_with(r, PlanStatus::unreachable, unreachable_in_world(world, estimator, corrected));
       break;
     }
     // An estimator that never corrects leaves the nominal problem, the same object every step
@@ -141,18 +178,13 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
                                           ls.seen.theta_rad - calibrated.neutral_rad,
                                           nominal_belief.finger.neutral_rad, prob_f.neutral_rad);
     const SearchStats st = planner.choose(prob, root, step, deadline);
-    r.planning_s += st.seconds;
-    r.iterations += st.iterations;
-    r.nodes = std::max(r.nodes, st.nodes);
-    r.max_depth = std::max(r.max_depth, st.max_depth);
+    add_search(r, st);
     if (st.cut_off) {  // a choice of a search the cut-off ended depends on the machine: not acted on
-      r.status = PlanStatus::cut_off;
-      r.reason = cutoff_reason(stop.cutoff_s);
+      stop_with(r, PlanStatus::cut_off, cutoff_reason(stop.cutoff_s));
       break;
     }
     if (st.action < 0) {
-      r.status = PlanStatus::cut_off;
-      r.reason = "no action is available";
+      stop_with(r, PlanStatus::cut_off, "no action is available");
       break;
     }
     const TraceRow& prev = r.steps.back();
@@ -160,20 +192,14 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     try {
       row = execute_action(world, nominal, prob_f, prev, st.action, ls);
     } catch (const DeadlinePassed&) {  // inside the world's step: the run ends before it
-      r.status = PlanStatus::cut_off;
-      r.reason = cutoff_reason(stop.cutoff_s);
+      stop_with(r, PlanStatus::cut_off, cutoff_reason(stop.cutoff_s));
       break;
     }
     estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, false);
     planner.outcome(row.theta_pred_rad, ls.seen.theta_rad);
     row.plan_s = st.seconds;
     r.probe_steps += st.probe;
-    if (is_reversal(prev.action, st.action)) {
-      ++r.reversals;
-      if (st.action < T_up) ++r.pressure_reversals;
-      if (nominal.is_free_reversal(nominal.observed(ls.controls.p_idx, ls.controls.t_idx, ls.seen.theta_rad), prev.action))
-        ++r.free_reversals;
-    }
+    count_reversal(r, nominal, ls, prev.action, st.action);
     r.steps.push_back(row);
     if (record) record(row);
   }
