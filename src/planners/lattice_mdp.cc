@@ -17,37 +17,46 @@
 
 namespace knuckle {
 
-LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
-  const size_t n = box(prob, o, np_, nt_);
-  if (n == 0) return;
-  constexpr int A = FingerProblem::kNumActions;
+namespace {
+constexpr int A = FingerProblem::kNumActions;
+}  // namespace
+
+// Per box state: the chance of going on (1 − p(x), the goal test failing there); per state and
+// action: the successor in the box (−1: unavailable or out of the box) and the expected step cost.
+struct LatticeMdp::Transitions {
+  std::vector<double> cost;
+  std::vector<int32_t> next;
+  std::vector<double> go_on;
+};
+
+void LatticeMdp::decode(size_t s, FingerState& x) const {
+  x.t = static_cast<int>(s % static_cast<size_t>(nt_));
+  s /= static_cast<size_t>(nt_);
+  x.p[2] = static_cast<int>(s % static_cast<size_t>(np_[2]));
+  s /= static_cast<size_t>(np_[2]);
+  x.p[1] = static_cast<int>(s % static_cast<size_t>(np_[1]));
+  x.p[0] = static_cast<int>(s / static_cast<size_t>(np_[1]));
+}
+
+// The expected step costs (the quadratures: nearly all the time), in slices over the threads;
+// each entry is a pure function of its state, so the result does not depend on the thread count.
+LatticeMdp::Transitions LatticeMdp::transitions(const FingerProblem& prob, const LatticeMdpOptions& o, size_t n) const {
   constexpr double kStep = 1e-6;  // N·mm per step: breaks the ties of free steps
-  std::vector<double> cost(n * A, std::numeric_limits<double>::infinity());
-  std::vector<int32_t> next(n * A, -1);
-  std::vector<double> go_on(n);  // 1 − p(x)
-  auto decode = [this](size_t s, FingerState& x) {
-    x.t = static_cast<int>(s % static_cast<size_t>(nt_));
-    s /= static_cast<size_t>(nt_);
-    x.p[2] = static_cast<int>(s % static_cast<size_t>(np_[2]));
-    s /= static_cast<size_t>(np_[2]);
-    x.p[1] = static_cast<int>(s % static_cast<size_t>(np_[1]));
-    x.p[0] = static_cast<int>(s / static_cast<size_t>(np_[1]));
-  };
-  // The expected step costs (the quadratures: nearly all the time), in slices over the threads;
-  // each entry is a pure function of its state, so the result does not depend on the thread count.
+  Transitions tr{std::vector<double>(n * A, std::numeric_limits<double>::infinity()), std::vector<int32_t>(n * A, -1),
+                 std::vector<double>(n)};
   auto fill_costs = [&](size_t from, size_t to) {
     for (size_t s = from; s < to; ++s) {
       FingerState x;
       decode(s, x);
-      go_on[s] = 1.0 - prob.goal_probability(x);
-      if (go_on[s] <= 0) continue;  // a sure goal: nothing to go
+      tr.go_on[s] = 1.0 - prob.goal_probability(x);
+      if (tr.go_on[s] <= 0) continue;  // a sure goal: nothing to go
       for (int a = 0; a < A; ++a) {
         if (!prob.available(x, a)) continue;
         const FingerState y = prob.apply(x, a);
         const int64_t yi = index(y.p, y.t);
         if (yi < 0) continue;  // leaves the box
-        next[s * A + a] = static_cast<int32_t>(yi);
-        cost[s * A + a] = expected_step_cost(prob, x, a, false, o) + kStep * go_on[s];
+        tr.next[s * A + a] = static_cast<int32_t>(yi);
+        tr.cost[s * A + a] = expected_step_cost(prob, x, a, false, o) + kStep * tr.go_on[s];
       }
     }
   };
@@ -55,84 +64,108 @@ LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
   std::vector<std::thread> pool;
   for (size_t k = 0; k < threads; ++k) pool.emplace_back(fill_costs, n * k / threads, n * (k + 1) / threads);
   for (std::thread& t : pool) t.join();
-  // Policy iteration from the default policy (FingerProblem::greedy_action: to the noise-free
-  // target, then tension steps off and back), which is proper: it ends at the target's goal test
-  // with a probability p > 0 per visit. (Value iteration from W = 0 crept up by the 1e-6 step cost
-  // per sweep around Eq. 2's free cycles.) Transitions are deterministic but for the end, so a
-  // policy's graph is a set of chains into cycles, evaluated exactly: on a cycle, W = (its cost to
-  // go around, discounted by the chance of going on) / (1 − the chance of going round unended).
-  w_.assign(n, 0.0);
+  return tr;
+}
+
+// The default policy (FingerProblem::greedy_action: to the noise-free target, then tension steps
+// off and back), which is proper: it ends at the target's goal test with a probability p > 0 per
+// visit; where it would leave the box, any move inside.
+void LatticeMdp::default_policy(const FingerProblem& prob, const Transitions& tr) {
+  const size_t n = tr.go_on.size();
   policy_.assign(n, -1);
   for (size_t s = 0; s < n; ++s) {
-    if (go_on[s] <= 0) continue;
+    if (tr.go_on[s] <= 0) continue;
     FingerState x;
     decode(s, x);
     int a = prob.greedy_action(x);
-    if (a < 0 || next[s * A + a] < 0) {  // the default policy would leave the box: any move inside
-      for (a = 0; a < A && next[s * A + a] < 0; ++a) {
+    if (a < 0 || tr.next[s * A + a] < 0) {
+      for (a = 0; a < A && tr.next[s * A + a] < 0; ++a) {
       }
     }
     policy_[s] = static_cast<int8_t>(a < A ? a : -1);
   }
-  std::vector<int> mark(n);
+}
+
+// Transitions are deterministic but for the end, so a policy's graph is a set of chains into
+// cycles, evaluated exactly: on a cycle, W = (its cost to go around, discounted by the chance of
+// going on) / (1 − the chance of going round unended); back along each chain from there.
+void LatticeMdp::evaluate(const Transitions& tr) {
+  const std::vector<double>& cost = tr.cost;
+  const std::vector<int32_t>& next = tr.next;
+  const std::vector<double>& go_on = tr.go_on;
+  const size_t n = go_on.size();
+  std::vector<int> mark(n, 0);  // 0 unvisited, 1 on the current chain, 2 done
   std::vector<size_t> chain;
-  for (iterations_ = 1; iterations_ <= o.max_iterations; ++iterations_) {
-    // Evaluate: 0 unvisited, 1 on the current chain, 2 done.
-    std::fill(mark.begin(), mark.end(), 0);
-    for (size_t s0 = 0; s0 < n; ++s0) {
-      chain.clear();
-      size_t s = s0;
-      while (mark[s] == 0) {
-        if (go_on[s] <= 0 || policy_[s] < 0) {  // a sure goal (or a dead end, never chosen)
-          w_[s] = go_on[s] <= 0 ? 0.0 : std::numeric_limits<double>::infinity();
-          mark[s] = 2;
-          break;
-        }
-        mark[s] = 1;
-        chain.push_back(s);
-        s = static_cast<size_t>(next[s * A + policy_[s]]);
-      }
-      if (mark[s] == 1) {  // the chain closed a cycle at s
-        double c = 0, keep = 1;
-        size_t u = s;
-        do {
-          c += keep * cost[u * A + policy_[u]];
-          keep *= go_on[u];
-          u = static_cast<size_t>(next[u * A + policy_[u]]);
-        } while (u != s);
-        w_[s] = keep < 1 ? c / (1 - keep) : std::numeric_limits<double>::infinity();
+  for (size_t s0 = 0; s0 < n; ++s0) {
+    chain.clear();
+    size_t s = s0;
+    while (mark[s] == 0) {
+      if (go_on[s] <= 0 || policy_[s] < 0) {  // a sure goal (or a dead end, never chosen)
+        w_[s] = go_on[s] <= 0 ? 0.0 : std::numeric_limits<double>::infinity();
         mark[s] = 2;
+        break;
       }
-      for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-        if (mark[*it] == 2) continue;
-        const size_t y = static_cast<size_t>(next[*it * A + policy_[*it]]);
-        w_[*it] = cost[*it * A + policy_[*it]] + go_on[*it] * w_[y];
-        mark[*it] = 2;
-      }
+      mark[s] = 1;
+      chain.push_back(s);
+      s = static_cast<size_t>(next[s * A + policy_[s]]);
     }
-    // Improve: switch only where another action is better by more than the tolerance.
-    bool changed = false;
-    for (size_t s = 0; s < n; ++s) {
-      if (go_on[s] <= 0) continue;
-      const double current = policy_[s] >= 0 ? w_[s] : std::numeric_limits<double>::infinity();
-      double best = current;
-      int8_t arg = policy_[s];
-      for (int a = 0; a < A; ++a) {
-        const int32_t y = next[s * A + a];
-        if (y < 0) continue;
-        const double v = cost[s * A + a] + go_on[s] * w_[static_cast<size_t>(y)];
-        if (v < best - o.tolerance_nmm) best = v, arg = static_cast<int8_t>(a);
-      }
-      if (arg != policy_[s]) policy_[s] = arg, changed = true;
+    if (mark[s] == 1) {  // the chain closed a cycle at s
+      double c = 0, keep = 1;
+      size_t u = s;
+      do {
+        c += keep * cost[u * A + policy_[u]];
+        keep *= go_on[u];
+        u = static_cast<size_t>(next[u * A + policy_[u]]);
+      } while (u != s);
+      w_[s] = keep < 1 ? c / (1 - keep) : std::numeric_limits<double>::infinity();
+      mark[s] = 2;
     }
-    if (!changed) break;
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      if (mark[*it] == 2) continue;
+      const size_t y = static_cast<size_t>(next[*it * A + policy_[*it]]);
+      w_[*it] = cost[*it * A + policy_[*it]] + go_on[*it] * w_[y];
+      mark[*it] = 2;
+    }
+  }
+}
+
+// Switches only where another action is better by more than the tolerance.
+bool LatticeMdp::improve(const Transitions& tr, double tolerance_nmm) {
+  bool changed = false;
+  for (size_t s = 0; s < tr.go_on.size(); ++s) {
+    if (tr.go_on[s] <= 0) continue;
+    const double current = policy_[s] >= 0 ? w_[s] : std::numeric_limits<double>::infinity();
+    double best = current;
+    int8_t arg = policy_[s];
+    for (int a = 0; a < A; ++a) {
+      const int32_t y = tr.next[s * A + a];
+      if (y < 0) continue;
+      const double v = tr.cost[s * A + a] + tr.go_on[s] * w_[static_cast<size_t>(y)];
+      if (v < best - tolerance_nmm) best = v, arg = static_cast<int8_t>(a);
+    }
+    if (arg != policy_[s]) policy_[s] = arg, changed = true;
+  }
+  return changed;
+}
+
+// Policy iteration from the default policy. (Value iteration from W = 0 crept up by the 1e-6 step
+// cost per sweep around Eq. 2's free cycles.)
+LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
+  const size_t n = box(prob, o, np_, nt_);
+  if (n == 0) return;
+  const Transitions tr = transitions(prob, o, n);
+  w_.assign(n, 0.0);
+  default_policy(prob, tr);
+  for (iterations_ = 1; iterations_ <= o.max_iterations; ++iterations_) {
+    evaluate(tr);
+    if (!improve(tr, o.tolerance_nmm)) break;
   }
   if (iterations_ > o.max_iterations)
     throw std::runtime_error("lattice MDP: policy iteration did not converge in " + std::to_string(o.max_iterations) +
                              " iterations");
   // The start: Δθ = 0 for sure, so its goal test is certain and its first step unconditioned.
   const int64_t s0 = index(prob.start().p, prob.start().t);
-  start_value_ = go_on[static_cast<size_t>(s0)] > 0 ? w_[static_cast<size_t>(s0)] : 0.0;
+  start_value_ = tr.go_on[static_cast<size_t>(s0)] > 0 ? w_[static_cast<size_t>(s0)] : 0.0;
   solved_ = true;
 }
 

@@ -95,6 +95,15 @@ class LatticeMdp {
   int64_t index(const std::array<int, 3>& p, int t) const;
   // The box's size per knuckle and in tension, and its states (0: no goal on the lattice).
   static size_t box(const FingerProblem& prob, const LatticeMdpOptions& o, std::array<int, 3>& np, int& nt);
+  // The box state numbered s (its controls; its angles left as they are).
+  void decode(size_t s, FingerState& x) const;
+  // The solve's steps (lattice_mdp.cc): the tables of the transitions, the default policy, one
+  // policy evaluation, one improvement (false: the policy stood).
+  struct Transitions;
+  Transitions transitions(const FingerProblem& prob, const LatticeMdpOptions& o, size_t n) const;
+  void default_policy(const FingerProblem& prob, const Transitions& tr);
+  void evaluate(const Transitions& tr);
+  bool improve(const Transitions& tr, double tolerance_nmm);
 
   bool solved_ = false;
   std::array<int, 3> np_{};  // box size per knuckle (indices 0 … np − 1)
