@@ -8,6 +8,74 @@ namespace knuckle {
 namespace {
 
 constexpr double kMaxStepRad = 0.5 * M_PI / 180;
+constexpr double kKappa = 1e4;  // N/mm: the penalty's stiffness (1 N presses 1e-4 mm in)
+
+// The finger's energy at tension t with the object's penalty (κ d²/2 for each link pressed in by
+// d), and its gradient and Hessian: what the equilibrium minimises.
+struct Penalised {
+  const Eigen::Vector3d& k;
+  const Eigen::Vector3d th0, r;
+  const FingerGeometry& geo;
+  const PlanarObject& obj;
+
+  double merit(const Eigen::Vector3d& th, double t) const {
+    double u = 0;
+    for (int j = 0; j < 3; ++j) u += 0.5 * k[j] * (th[j] - th0[j]) * (th[j] - th0[j]) - t * r[j] * th[j];
+    if (obj.present)
+      for (int i = 0; i < 3; ++i) {
+        const double d = link_gap_mm(th, geo, obj, i);
+        if (d < 0) u += 0.5 * kKappa * d * d;
+      }
+    return u;
+  }
+  void derivatives(const Eigen::Vector3d& th, double t, Eigen::Vector3d& g, Eigen::Matrix3d& h) const {
+    g = k.cwiseProduct(th - th0) - t * r;
+    h = k.asDiagonal();
+    if (obj.present)
+      for (int i = 0; i < 3; ++i) {
+        Eigen::Vector3d gd;
+        const double d = link_gap_mm(th, geo, obj, i, nullptr, nullptr, &gd);
+        if (d < 0) {
+          g += kKappa * d * gd;
+          h += kKappa * gd * gd.transpose();
+        }
+      }
+  }
+};
+
+// Newton's method with a backtracking line search on one stage's tension t, from `th` (left at
+// the solution). False if the solve stalled.
+bool solve_stage(const Penalised& e, double t, Eigen::Vector3d& th) {
+  for (int it = 0; it < 200; ++it) {
+    Eigen::Vector3d g;
+    Eigen::Matrix3d h;
+    e.derivatives(th, t, g, h);
+    Eigen::Vector3d step = -h.ldlt().solve(g);
+    // A trust region of 0.5° a step: the solution follows the path the finger takes, and does not
+    // jump past the object into another basin.
+    const double longest = step.cwiseAbs().maxCoeff();
+    if (longest > kMaxStepRad) step *= kMaxStepRad / longest;
+    if (step.cwiseAbs().maxCoeff() < 1e-12) return true;
+    const double m0 = e.merit(th, t);
+    double a = 1;
+    Eigen::Vector3d next = th + step;
+    bool descended = false;
+    while (a > 1e-8) {
+      if (e.merit(next, t) <= m0 + 1e-4 * a * g.dot(step)) {
+        descended = true;
+        break;
+      }
+      a *= 0.5;
+      next = th + a * step;
+    }
+    // A line search that finds no descent is a stalled solve (not converged, the step not taken)
+    // unless the step is below what the merit's rounding can resolve.
+    if (!descended) return step.cwiseAbs().maxCoeff() < 1e-8;
+    th = next;
+    if ((a * step).cwiseAbs().maxCoeff() < 1e-11) return true;
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -15,74 +83,15 @@ ContactEquilibrium contact_equilibrium(const FingerParams& f, const Eigen::Vecto
                                        const FingerGeometry& geo, const PlanarObject& obj, const ContactEquilibrium* from,
                                        double from_t_n) {
   const Eigen::Vector3d th0 = f.neutral_rad, r = f.moment_arm_mm;
+  const Penalised e{k, th0, r, geo, obj};
   ContactEquilibrium out;
-  const double kappa = 1e4;  // N/mm: the penalty's stiffness (1 N presses 1e-4 mm in)
-  auto merit = [&](const Eigen::Vector3d& th, double t) {
-    double u = 0;
-    for (int j = 0; j < 3; ++j) u += 0.5 * k[j] * (th[j] - th0[j]) * (th[j] - th0[j]) - t * r[j] * th[j];
-    if (obj.present)
-      for (int i = 0; i < 3; ++i) {
-        const double d = link_gap_mm(th, geo, obj, i);
-        if (d < 0) u += 0.5 * kappa * d * d;
-      }
-    return u;
-  };
   Eigen::Vector3d th = from ? from->theta_rad : th0;
   const double t_start = from ? from_t_n : 0.0;
   // Stages of at most ~0.5° of free flexion on the softest joint each.
   const double free_deg = ((t_n - t_start) * r.cwiseQuotient(k)).cwiseAbs().maxCoeff() * 180 / M_PI;
   const int stages = obj.present ? std::max(1, static_cast<int>(std::ceil(2 * free_deg))) : 1;
   bool ok = true;
-  for (int s = 1; s <= stages; ++s) {
-    const double t = t_start + (t_n - t_start) * s / stages;
-    bool stage_ok = false;
-    for (int it = 0; it < 200; ++it) {
-      Eigen::Vector3d g = k.cwiseProduct(th - th0) - t * r;
-      Eigen::Matrix3d h = k.asDiagonal();
-      if (obj.present)
-        for (int i = 0; i < 3; ++i) {
-          Eigen::Vector3d gd;
-          const double d = link_gap_mm(th, geo, obj, i, nullptr, nullptr, &gd);
-          if (d < 0) {
-            g += kappa * d * gd;
-            h += kappa * gd * gd.transpose();
-          }
-        }
-      Eigen::Vector3d step = -h.ldlt().solve(g);
-      // A trust region of 0.5° a step: the solution follows the path the finger takes, and does not
-      // jump past the object into another basin.
-      const double longest = step.cwiseAbs().maxCoeff();
-      if (longest > kMaxStepRad) step *= kMaxStepRad / longest;
-      if (step.cwiseAbs().maxCoeff() < 1e-12) {
-        stage_ok = true;
-        break;
-      }
-      const double m0 = merit(th, t);
-      double a = 1;
-      Eigen::Vector3d next = th + step;
-      bool descended = false;
-      while (a > 1e-8) {
-        if (merit(next, t) <= m0 + 1e-4 * a * g.dot(step)) {
-          descended = true;
-          break;
-        }
-        a *= 0.5;
-        next = th + a * step;
-      }
-      // A line search that finds no descent is a stalled solve (not converged, the step not taken)
-      // unless the step is below what the merit's rounding can resolve.
-      if (!descended) {
-        stage_ok = step.cwiseAbs().maxCoeff() < 1e-8;
-        break;
-      }
-      th = next;
-      if ((a * step).cwiseAbs().maxCoeff() < 1e-11) {
-        stage_ok = true;
-        break;
-      }
-    }
-    ok &= stage_ok;
-  }
+  for (int s = 1; s <= stages; ++s) ok &= solve_stage(e, t_start + (t_n - t_start) * s / stages, th);
   out.theta_rad = th;
   // The contact forces are the penalty's (λ = −κ d), and what is left of the torque balance.
   Eigen::Vector3d balance = k.cwiseProduct(th - th0) - t_n * r;
@@ -93,7 +102,7 @@ ContactEquilibrium contact_equilibrium(const FingerParams& f, const Eigen::Vecto
     c.gap_mm = link_gap_mm(th, geo, obj, i, &c.point_mm, &c.normal, &gd);
     // Touching: pressed in, or within 1e-6 mm of the surface.
     c.touching = c.gap_mm < 1e-6;
-    c.normal_n = c.gap_mm < 0 ? -kappa * c.gap_mm : 0.0;
+    c.normal_n = c.gap_mm < 0 ? -kKappa * c.gap_mm : 0.0;
     balance -= c.normal_n * gd;
   }
   out.residual_nmm = balance.cwiseAbs().maxCoeff();

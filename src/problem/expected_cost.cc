@@ -37,6 +37,21 @@ Moments tendon_moments(double a, double b, double g, double sigma) {
   return {a * g - b * g * g, sigma * sigma * b * b * g * g * g * g};
 }
 
+// E[max(0, X_0 + X_1 + X_2)] over the joints' nodes: each node's X_j Gaussian, the sum's too.
+double integrate(const JointNodes (&j)[3]) {
+  double e = 0;
+  for (int a0 = 0; a0 < j[0].n; ++a0)
+    for (int a1 = 0; a1 < j[1].n; ++a1) {
+      const double mu01 = j[0].mu[a0] + j[1].mu[a1], v01 = j[0].var[a0] + j[1].var[a1];
+      const double w01 = j[0].w[a0] * j[1].w[a1];
+      double inner = 0;
+      for (int a2 = 0; a2 < j[2].n; ++a2)
+        inner += j[2].w[a2] * positive_part(mu01 + j[2].mu[a2], std::sqrt(v01 + j[2].var[a2]));
+      e += w01 * inner;
+    }
+  return e;
+}
+
 }  // namespace
 
 double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, int a, bool unconditioned,
@@ -68,20 +83,6 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
       out.var[k] = m.var;
     }
   };
-  auto integrate = [](const JointNodes (&j)[3]) {
-    double e = 0;
-    for (int a0 = 0; a0 < j[0].n; ++a0)
-      for (int a1 = 0; a1 < j[1].n; ++a1) {
-        const double mu01 = j[0].mu[a0] + j[1].mu[a1], v01 = j[0].var[a0] + j[1].var[a1];
-        const double w01 = j[0].w[a0] * j[1].w[a1];
-        double inner = 0;
-        for (int a2 = 0; a2 < j[2].n; ++a2)
-          inner += j[2].w[a2] * positive_part(mu01 + j[2].mu[a2], std::sqrt(v01 + j[2].var[a2]));
-        e += w01 * inner;
-      }
-    return e;
-  };
-
   JointNodes nodes[3];
   const QuadratureRule& gh = gauss_hermite(sigma > 0 ? std::clamp(o.nodes, 1, 63) : 1);  // 1 node: ε = 0
   for (int j = 0; j < 3; ++j) {
