@@ -19,22 +19,13 @@ problem:
 planner:
   iterations: 150                # MCTS iterations per real step
   time_per_step_s: 0             # 0: iterations only (deterministic); > 0 adds a wall-time budget
-  exploration: 2.0               # UCT constant C, N·mm
-  tree_depth: 30
-  rollout: greedy                # greedy | random | epsilon_greedy
-  epsilon: 0.1
-  rollout_depth: 250
-  noise: expected                # stiffness noise averaged in closed form (expected) or drawn (sampled)
-  terminal_penalty_per_deg: 10   # N·mm per degree a rollout ends outside the tolerance
-  step_penalty_nmm: 0.01         # planner-only tie-breaker: equal energy, fewer steps wins
-  backup: min                    # min (Bellman) | mean (the paper's average)
-  step_cap: 600
+  step_cap: 600                  # real steps before a run is cut off
   cutoff_s: 100                  # the paper's overall cut-off
   seed: 1
-  offset_drift_deg: 0            # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step;
-                                 # 0 on the gripper: contact, not the pose, ends its approach, and correcting
-                                 # the links' sag toward the pose band cost the wrap 15 % more (README)
-  adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
+                                 # every other planner key at its default: docs/cli.md, "Scenarios"
+belief:                          # how the planner's belief follows what it sees (docs/planner.md)
+  estimator: none                # the nominal model: contact, not the pose, ends the gripper's approach,
+                                 # and correcting the links' sag toward the pose band cost the wrap 15 % more
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   model: gripper.xml             # two fingers on a palm, an object on a table
   gravity: true                  # along -z; the finger's plane is vertical

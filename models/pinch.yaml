@@ -19,29 +19,10 @@ problem:
 planner:
   iterations: 150                # MCTS iterations per real step
   time_per_step_s: 0             # 0: iterations only (deterministic); > 0 adds a wall-time budget
-  exploration: 2.0               # UCT constant C, N·mm
-  tree_depth: 30
-  rollout: greedy                # greedy | random | epsilon_greedy
-  epsilon: 0.1
-  rollout_depth: 250
-  noise: expected                # stiffness noise averaged in closed form (expected) or drawn (sampled)
-  terminal_penalty_per_deg: 10   # N·mm per degree a rollout ends outside the tolerance
-  step_penalty_nmm: 0.01         # planner-only tie-breaker: equal energy, fewer steps wins
-  expected_step_costs: true      # charge each step its expected positive work under the belief's noise (README)
-  noise_aware_target: false     # under noise the rollouts head for the point cheapest with its expected redraws (README)
-  backup: min                    # min (Bellman) | mean (the paper's average)
-  step_cap: 600
+  step_cap: 600                  # real steps before a run is cut off
   cutoff_s: 100                  # the paper's overall cut-off
   seed: 1
-  offset_drift_deg: 0.2          # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step
-  offset_under_action_noise: false # ... and under per-action noise too (it chases the draws: measured worse; README)
-  adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
-  stiffness_posterior: false     # closed loop: a Bayesian belief over each knuckle's stiffness (prior: finger.sigma)
-  posterior_under_episode_noise: true # the posterior anyway where the error is per episode (unless adapt_stiffness; README)
-  probe_sd: 0.02                 # with the posterior: T+ before any pressure while a knuckle's factor sd is above this
-  probe_tension_n: 10            # ... up to this tension (N)
-  root_particles: 0              # > 0: each search draws this many stiffnesses from the posterior (root sampling; README)
-  undo_surprise_deg: 0.1         # a step that went as predicted (noise-free belief) is not undone next
+                                 # every other planner key at its default: docs/cli.md, "Scenarios"
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
   model: finger.xml              # relative to this file; finger_spatial.xml routes the tendon over pulleys
   gravity: true                  # along -z; the finger's plane is vertical, its zero pose horizontal
@@ -63,3 +44,5 @@ render:                          # how episodes are drawn (flags of knuckle rend
   # camera_distance_m: 0.33
   # camera_azimuth_deg: 90
   # camera_elevation_deg: -4
+# belief:                        # how the planner's belief follows what it sees (docs/planner.md)
+#   estimator: auto              # auto | none | offset | fit | posterior

@@ -79,7 +79,7 @@ TEST_P(EpisodeGrasp, ReachesUnderTenPercentNoiseInBothNoiseModes) {
     Scenario s = grasp(GetParam());
     s.finger.sigma = 0.10;
     s.plant.noise = mode;
-    s.planner.adapt_stiffness = mode == PlantNoise::per_episode;
+    if (mode == PlantNoise::per_episode) s.belief.estimator = EstimatorKind::fit;
     int reached = 0;
     for (uint64_t seed = 1; seed <= 5; ++seed) {
       s.planner.seed = seed;
@@ -120,7 +120,7 @@ TEST(Episode, AStepThatWentAsPredictedIsNotUndone) {
   s.plant.noise = PlantNoise::per_episode;
   s.finger.sigma = 0.05;
   s.planner.seed = 9;
-  s.planner.stiffness_posterior = true;
+  s.belief.estimator = EstimatorKind::posterior;
   const EpisodeResult held = run_episode(s);
   s.planner.undo_surprise_deg = 0;
   const EpisodeResult flipped = run_episode(s);
@@ -152,8 +152,8 @@ TEST(Episode, TheLatticeMdpPolicyIsAPlannerOfTheClosedLoop) {
   EXPECT_NEAR(e.total().positive_work, opt.total().positive_work, 0.01 * opt.total().positive_work);
 }
 
-// Under per-action noise the offset filter takes part of each draw for a bias: by default no offset
-// is followed there (planner.offset_under_action_noise); without noise it still absorbs gravity.
+// Under per-action noise the offset filter takes part of each draw for a bias: by default (auto) no
+// offset is followed there, unless belief.estimator: offset asks; without noise it still absorbs gravity.
 TEST(Episode, UnderPerActionNoiseNoOffsetIsFollowedUnlessAsked) {
   auto largest_offset_deg = [](const EpisodeResult& e) {
     double m = 0;
@@ -165,9 +165,9 @@ TEST(Episode, UnderPerActionNoiseNoOffsetIsFollowedUnlessAsked) {
   s.planner.seed = 3;
   s.planner.step_cap = 40;
   EXPECT_EQ(largest_offset_deg(run_episode(s)), 0.0);
-  s.planner.offset_under_action_noise = true;
+  s.belief.estimator = EstimatorKind::offset;
   EXPECT_GT(largest_offset_deg(run_episode(s)), 0.05);  // the draws, taken for a bias
-  s.planner.offset_under_action_noise = false;
+  s.belief.estimator = EstimatorKind::automatic;
   s.finger.sigma = 0;
   EXPECT_GT(largest_offset_deg(run_episode(s)), 0.0);  // gravity under water, net of buoyancy
 }
@@ -183,7 +183,7 @@ TEST(Episode, WhereTheBeliefStaysTheTreeIsKeptAsInTheEq1World) {
   s.finger.sigma = 0.05;
   s.plant.gravity = false;
   s.planner.seed = 24757;
-  s.planner.noise_aware_target = true;
+  s.planner.experimental.noise_aware_target = true;
   const EpisodeResult e = run_episode(s);
   const PlanResult p = plan_mcts(s);
   const size_t one_search = static_cast<size_t>(s.planner.mcts.iterations) + 1;
@@ -194,7 +194,7 @@ TEST(Episode, WhereTheBeliefStaysTheTreeIsKeptAsInTheEq1World) {
   EXPECT_LT(e.steps(), 120);
   // Per episode the posterior moves the belief every step: a tree per step, in both worlds.
   s.plant.noise = PlantNoise::per_episode;
-  s.planner.noise_aware_target = false;
+  s.planner.experimental.noise_aware_target = false;
   EXPECT_LE(run_episode(s).nodes, one_search);
   EXPECT_LE(plan_mcts(s).nodes, one_search);
 }

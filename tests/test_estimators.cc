@@ -1,6 +1,7 @@
 // The estimators on their own (estimator.h): fed Eq. 1 observations of a finger whose truth is
 // known, they must find it.
 #include <cmath>
+#include <stdexcept>
 
 #include "fixture.h"
 #include "knuckle/estimators/estimator.h"
@@ -78,46 +79,64 @@ TEST(StiffnessFit, ItConvergesToADrawnStiffnessAfterAFewTensionedSteps) {
   EXPECT_LT((joint_angles(c.finger, p, 60) - truth(f, p, 60, factor, offset, 0, rng)).cwiseAbs().maxCoeff(), 2e-3);
 }
 
-TEST(Estimators, ThePlannerSettingsPickTheEstimator) {
-  Scenario s = shipped("pinch.yaml");
-  EXPECT_NE(dynamic_cast<OffsetFilter*>(make_estimator(s.planner, s.finger, 0).get()), nullptr);
-  s.planner.adapt_stiffness = true;
-  EXPECT_NE(dynamic_cast<StiffnessFit*>(make_estimator(s.planner, s.finger, 0).get()), nullptr);
-  s.planner.stiffness_posterior = true;  // before the fit
-  EXPECT_NE(dynamic_cast<StiffnessPosterior*>(make_estimator(s.planner, s.finger, 0, 0.1).get()), nullptr);
-  s.planner.stiffness_posterior = false;
-  s.planner.adapt_stiffness = false;
-  s.planner.offset_drift_deg = 0;
-  EXPECT_NE(dynamic_cast<NominalModel*>(make_estimator(s.planner, s.finger, 0).get()), nullptr);
+// Each belief.estimator value builds the estimator it names.
+TEST(Estimators, EachValueBuildsTheEstimatorItNames) {
+  const Scenario s = shipped("pinch.yaml");
+  for (const EstimatorKind k : {EstimatorKind::none, EstimatorKind::offset, EstimatorKind::fit, EstimatorKind::posterior}) {
+    const auto e = make_estimator(k, s.planner.offset_drift_deg, s.finger, 0.1, 0.1);
+    EXPECT_STREQ(e->name(), to_string(k));
+    EXPECT_EQ(e->corrects(), k != EstimatorKind::none) << to_string(k);
+  }
+  EXPECT_NE(dynamic_cast<NominalModel*>(make_estimator(EstimatorKind::none, 0.2, s.finger, 0).get()), nullptr);
+  EXPECT_NE(dynamic_cast<OffsetFilter*>(make_estimator(EstimatorKind::offset, 0.2, s.finger, 0).get()), nullptr);
+  EXPECT_NE(dynamic_cast<StiffnessFit*>(make_estimator(EstimatorKind::fit, 0.2, s.finger, 0).get()), nullptr);
+  EXPECT_NE(dynamic_cast<StiffnessPosterior*>(make_estimator(EstimatorKind::posterior, 0.2, s.finger, 0, 0.1).get()), nullptr);
+  EXPECT_THROW(make_estimator(EstimatorKind::automatic, 0.2, s.finger, 0), std::invalid_argument);
+  // An explicit value is what every loop builds, whatever the world's error.
+  for (const EstimatorKind k : {EstimatorKind::none, EstimatorKind::offset, EstimatorKind::fit, EstimatorKind::posterior})
+    for (const EstimatorLoop loop : {EstimatorLoop::episode, EstimatorLoop::quasi_static, EstimatorLoop::gripper_finger})
+      for (const PlantNoise noise : {PlantNoise::per_action, PlantNoise::per_episode})
+        EXPECT_EQ(resolve_estimator(k, loop, noise, 0.1, 0.1), k);
 }
 
-// What a closed loop's estimator is made from (estimator_settings): the world's kind of error picks
-// it. Per action, with a noisy belief, no offset is followed (unless asked, or the posterior is);
-// per episode, with an error, the posterior is the estimator (unless switched off, or the fit is
-// asked for); at σ = 0 the settings are the scenario's.
-TEST(Estimators, TheWorldsErrorPicksTheClosedLoopsEstimator) {
-  const Scenario s = shipped("pinch.yaml");
-  auto kind = [&](const PlannerParams& p, PlantNoise noise, double belief_sigma, double world_sigma) -> std::string {
-    const auto e = make_estimator(estimator_settings(p, noise, belief_sigma, world_sigma), s.finger, belief_sigma,
-                                  noise == PlantNoise::per_episode ? world_sigma : 0.0);
-    if (dynamic_cast<StiffnessPosterior*>(e.get())) return "posterior";
-    if (dynamic_cast<StiffnessFit*>(e.get())) return "fit";
-    if (dynamic_cast<OffsetFilter*>(e.get())) return "offset";
-    return dynamic_cast<NominalModel*>(e.get()) ? "nominal" : "?";
+// What `auto` stands for (resolve_estimator): the rule the four planner flags' defaults made before
+// belief.estimator (planner.adapt_stiffness and stiffness_posterior false,
+// posterior_under_episode_noise true, offset_under_action_noise false, offset_drift_deg 0.2). In an
+// episode: the offset filter at σ = 0, none under per-action noise with a noisy belief, the posterior
+// under a per-episode error; in the quasi-static world the same but none under per-action noise
+// always; a gripper finger's the offset filter.
+TEST(Estimators, AutoIsTheOldDefaultInBothNoiseModes) {
+  auto kind = [](EstimatorLoop loop, PlantNoise noise, double belief_sigma, double world_sigma) {
+    return std::string(to_string(resolve_estimator(EstimatorKind::automatic, loop, noise, belief_sigma, world_sigma)));
   };
-  PlannerParams p = s.planner;
-  EXPECT_EQ(kind(p, PlantNoise::per_action, 0, 0), "offset");
-  EXPECT_EQ(kind(p, PlantNoise::per_episode, 0, 0), "offset");
-  EXPECT_EQ(kind(p, PlantNoise::per_action, 0.1, 0.1), "nominal");
-  EXPECT_EQ(kind(p, PlantNoise::per_episode, 0, 0.1), "posterior");
-  p.offset_under_action_noise = true;
-  EXPECT_EQ(kind(p, PlantNoise::per_action, 0.1, 0.1), "offset");
-  p.posterior_under_episode_noise = false;
-  EXPECT_EQ(kind(p, PlantNoise::per_episode, 0, 0.1), "offset");
-  p.posterior_under_episode_noise = true;
-  p.adapt_stiffness = true;
-  EXPECT_EQ(kind(p, PlantNoise::per_episode, 0, 0.1), "fit");
-  EXPECT_EQ(kind(p, PlantNoise::per_action, 0.1, 0.1), "fit");
+  for (const EstimatorLoop loop : {EstimatorLoop::episode, EstimatorLoop::quasi_static}) {
+    const bool eq1 = loop == EstimatorLoop::quasi_static;
+    EXPECT_EQ(kind(loop, PlantNoise::per_action, 0, 0), eq1 ? "none" : "offset");
+    EXPECT_EQ(kind(loop, PlantNoise::per_action, 0.1, 0.1), "none");
+    EXPECT_EQ(kind(loop, PlantNoise::per_action, 0, 0.1), eq1 ? "none" : "offset");  // belief.sigma 0 set
+    EXPECT_EQ(kind(loop, PlantNoise::per_episode, 0, 0), "offset");
+    EXPECT_EQ(kind(loop, PlantNoise::per_episode, 0, 0.1), "posterior");
+    EXPECT_EQ(kind(loop, PlantNoise::per_episode, 0.05, 0.1), "posterior");  // belief.sigma set
+  }
+  for (const PlantNoise noise : {PlantNoise::per_action, PlantNoise::per_episode})
+    EXPECT_EQ(kind(EstimatorLoop::gripper_finger, noise, 0, 0.1), "offset");
+  // The runs: auto and the value it stands for are the same run, step for step (Eq. 1 world, both
+  // noise modes; the episodes' equality is the shipped scenarios' identity check, docs/planner.md).
+  for (const PlantNoise noise : {PlantNoise::per_action, PlantNoise::per_episode}) {
+    Scenario s = shipped("pinch.yaml");
+    s.plant.noise = noise;
+    s.finger.sigma = 0.1;
+    s.planner.seed = 3;
+    s.planner.mcts.iterations = 60;
+    const PlanResult a = plan_mcts(s);
+    s.belief.estimator = noise == PlantNoise::per_action ? EstimatorKind::none : EstimatorKind::posterior;
+    const PlanResult b = plan_mcts(s);
+    ASSERT_EQ(a.steps(), b.steps()) << to_string(noise);
+    for (int i = 1; i <= a.steps(); ++i) EXPECT_EQ(a.trace[i].action, b.trace[i].action) << i;
+    EXPECT_EQ(a.total().positive_work, b.total().positive_work);
+    EXPECT_EQ(a.probe_steps, b.probe_steps);
+    EXPECT_EQ(a.probe_steps > 0, noise == PlantNoise::per_episode);  // the posterior probes
+  }
 }
 
 // The stiffness posterior: fed readings of a drawn stiffness through a noisy sensor, its mean

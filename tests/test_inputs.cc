@@ -371,3 +371,33 @@ TEST_F(Models, AMissingACutAndAFifoModelAreNamedForWhatTheyAre) {
 }
 
 }  // namespace
+
+// A retired key through the command line, in a file and as --set: exit 2, the key that replaces it
+// named (scenario.cc kRetiredKeys).
+TEST(RetiredKeys, TheCommandLineNamesTheReplacement) {
+  const fs::path dir = fs::temp_directory_path() / ("knuckle_retired_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::string text = read_file(model("pinch.yaml"));
+  text.replace(text.find("planner:\n"), 9, "planner:\n  adapt_stiffness: false\n");
+  const std::string old = (dir / "old.yaml").string();
+  std::ofstream(old) << text;
+  CliRun r = run_cli({"plan", old});
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("key 'planner.adapt_stiffness': removed (line 20); use belief.estimator: fit"), std::string::npos)
+      << r.output;
+  for (const auto& [set, replacement] : std::vector<std::pair<std::string, std::string>>{
+           {"planner.adapt_stiffness=true", "removed; use belief.estimator: fit"},
+           {"planner.stiffness_posterior=true", "removed; use belief.estimator: posterior"},
+           {"planner.posterior_under_episode_noise=false", "removed; use belief.estimator: auto"},
+           {"planner.offset_under_action_noise=true", "removed; use belief.estimator: offset"},
+           {"planner.noise_aware_target=true", "moved; use experimental.noise_aware_target"},
+           {"planner.root_particles=16", "moved; use experimental.root_particles"}}) {
+    for (const char* command : {"plan", "episode"}) {
+      r = run_cli({command, model("pinch.yaml"), "--set", set});
+      EXPECT_EQ(r.status, 2) << command << " " << set << ": " << r.output;
+      const std::string key = set.substr(0, set.find('='));
+      EXPECT_NE(r.output.find("key '" + key + "': " + replacement), std::string::npos) << r.output;
+    }
+  }
+  fs::remove_all(dir);
+}

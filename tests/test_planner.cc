@@ -291,7 +291,7 @@ TEST(Probe, TheUnsureBeliefProbesFirstAndComesWithinFivePercentOfTheOracle) {
       s.plant.noise = PlantNoise::per_episode;
       s.finger.sigma = 0.1;
       s.planner.seed = seed;
-      s.planner.stiffness_posterior = true;
+      s.belief.estimator = EstimatorKind::posterior;
       const PlanResult r = plan_mcts(s), ref = plan_oracle(s);
       ASSERT_EQ(r.status, PlanStatus::reached) << g << " seed " << seed;
       ASSERT_EQ(ref.status, PlanStatus::reached) << g << " seed " << seed;
@@ -323,8 +323,8 @@ TEST(Probe, NoBeliefOverTheStiffnessNoProbe) {
     s.plant.noise = PlantNoise::per_episode;
     s.finger.sigma = 0.1;
     s.planner.seed = 2;
-    s.planner.adapt_stiffness = fit;  // a point estimate (or the offset filter): sd 0, nothing to probe for
-    s.planner.posterior_under_episode_noise = false;  // else the posterior is the estimator here
+    // a point estimate (or the offset filter): sd 0, nothing to probe for (auto is the posterior here)
+    s.belief.estimator = fit ? EstimatorKind::fit : EstimatorKind::offset;
     const PlanResult with = plan_mcts(s);
     s.planner.probe_sd = 0;
     const PlanResult without = plan_mcts(s);
@@ -335,7 +335,7 @@ TEST(Probe, NoBeliefOverTheStiffnessNoProbe) {
   }
   // σ = 0: the posterior is sure from the start, the plan is the exact optimum's.
   Scenario s = grasp("pinch");
-  s.planner.stiffness_posterior = true;
+  s.belief.estimator = EstimatorKind::posterior;
   s.plant.noise = PlantNoise::per_episode;
   const PlanResult quiet = plan_mcts(s);
   EXPECT_EQ(quiet.probe_steps, 0);
@@ -348,9 +348,9 @@ TEST(Probe, NoBeliefOverTheStiffnessNoProbe) {
   EXPECT_DOUBLE_EQ(capped.trace[3].t_n, 3.0);
 }
 
-// Under per-episode error the default estimator is the posterior with its probe
-// (planner.posterior_under_episode_noise): the default run is the posterior's, step for step; switched
-// off it is the offset filter's, which does not probe and pays more (5 seeds a grasp; the filter
+// Under per-episode error the default estimator (belief.estimator: auto) is the posterior with its
+// probe: the default run is the posterior's, step for step; with belief.estimator: offset it is the
+// offset filter's, which does not probe and pays more (5 seeds a grasp; the filter
 // does not reach wrap seed 4 at all).
 TEST(Probe, UnderPerEpisodeErrorThePosteriorIsTheDefault) {
   for (const char* g : {"pinch", "wrap"}) {
@@ -362,12 +362,12 @@ TEST(Probe, UnderPerEpisodeErrorThePosteriorIsTheDefault) {
       s.planner.seed = seed;
       const PlanResult d = plan_mcts(s);
       Scenario asked = s;
-      asked.planner.stiffness_posterior = true;
+      asked.belief.estimator = EstimatorKind::posterior;
       const PlanResult p = plan_mcts(asked);
       ASSERT_GT(d.probe_steps, 0) << g << " seed " << seed;
       ASSERT_EQ(d.steps(), p.steps()) << g << " seed " << seed;
       for (int i = 1; i <= d.steps(); ++i) ASSERT_EQ(d.trace[i].action, p.trace[i].action) << g << " " << seed << " " << i;
-      s.planner.posterior_under_episode_noise = false;
+      s.belief.estimator = EstimatorKind::offset;
       const PlanResult f = plan_mcts(s);
       EXPECT_EQ(f.probe_steps, 0);
       ASSERT_EQ(d.status, PlanStatus::reached) << g << " seed " << seed;
@@ -454,14 +454,14 @@ TEST(RootSampling, APerEpisodeRunIsSeededAndReaches) {
   s.plant.noise = PlantNoise::per_episode;
   s.finger.sigma = 0.1;
   s.planner.seed = 2;
-  s.planner.root_particles = 8;
+  s.planner.experimental.root_particles = 8;
   const PlanResult r1 = plan_mcts(s), r2 = plan_mcts(s);
   ASSERT_EQ(r1.status, PlanStatus::reached);
   ASSERT_EQ(r1.steps(), r2.steps());
   for (int i = 1; i <= r1.steps(); ++i) EXPECT_EQ(r1.trace[i].action, r2.trace[i].action) << i;
   EXPECT_EQ(r1.total().positive_work, r2.total().positive_work);
   EXPECT_EQ(r1.free_reversals, 0);
-  s.planner.root_particles = 0;  // certainty equivalence: another run
+  s.planner.experimental.root_particles = 0;  // certainty equivalence: another run
   EXPECT_NE(plan_mcts(s).total().positive_work, r1.total().positive_work);
 }
 
@@ -535,6 +535,7 @@ class FixedOffset final : public Estimator {
   Eigen::Vector3d offset_rad() const override { return b_; }
   Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
   bool root_in_model_frame() const override { return model_frame_; }
+  const char* name() const override { return "fixed offset"; }
 
  private:
   Eigen::Vector3d b_;

@@ -81,7 +81,7 @@ TEST(Goal, ToleranceIsOneDegreeOnEveryJoint) {
   EXPECT_FALSE(prob.is_goal(s));
 }
 
-// The noise-aware rollout target (planner.noise_aware_target): the lattice point minimising its
+// The noise-aware rollout target (experimental.noise_aware_target): the lattice point minimising its
 // monotone path's replayed cost plus (1 − p)/p redraws, each the replayed T+ back onto it, p its
 // closed-form goal probability — found by brute force over every lattice point; the default policy
 // walks to it; without noise, or with the key off, it is the noise-free target.
@@ -90,7 +90,7 @@ TEST(Target, UnderNoiseTheRolloutsHeadForThePointCheapestWithItsRedraws) {
     for (const double sigma : {0.05, 0.10}) {
       Scenario sc = shipped(std::string(g) + ".yaml");
       sc.finger.sigma = sigma;
-      sc.planner.noise_aware_target = true;
+      sc.planner.experimental.noise_aware_target = true;
       const FingerProblem prob(nominal_belief(sc));
       double best = INFINITY;
       FingerState arg;
@@ -136,11 +136,11 @@ TEST(Target, UnderNoiseTheRolloutsHeadForThePointCheapestWithItsRedraws) {
       EXPECT_NEAR(c.positive_work, back, 1e-9 * back) << g << " " << sigma;
       // The pinch: not the noise-free optimum's pressures.
       if (std::string(g) == "pinch") EXPECT_NE(rt.p, prob.target().p) << sigma;
-      sc.planner.noise_aware_target = false;
+      sc.planner.experimental.noise_aware_target = false;
       const FingerProblem fixed(nominal_belief(sc));
       EXPECT_EQ(fixed.rollout_target().p, fixed.target().p);
       EXPECT_EQ(fixed.rollout_target().t, fixed.target().t);
-      sc.planner.noise_aware_target = true;
+      sc.planner.experimental.noise_aware_target = true;
       sc.finger.sigma = 0;
       const FingerProblem quiet(nominal_belief(sc));
       EXPECT_EQ(quiet.rollout_target().p, quiet.target().p);

@@ -131,20 +131,23 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
                "expected a pressure rise in [0, 0.1] psi/deg"},
            Bad{"  sensor_noise_deg:", "  sensor_noise_deg: -0.5", "plant.sensor_noise_deg",
                "expected an encoder noise (standard deviation) in [0, 10] deg"},
-           Bad{"  probe_sd:", "  probe_sd: -0.1", "planner.probe_sd",
+           // Planner keys the shipped files leave at their defaults, added under the section.
+           Bad{"planner:", "planner:\n  probe_sd: -0.1", "planner.probe_sd",
                "expected a standard deviation of the stiffness factor in [0, 1]"},
-           Bad{"  probe_tension_n:", "  probe_tension_n: -1", "planner.probe_tension_n", "expected a tension"},
-           Bad{"  undo_surprise_deg:", "  undo_surprise_deg: -0.1", "planner.undo_surprise_deg",
+           Bad{"planner:", "planner:\n  probe_tension_n: -1", "planner.probe_tension_n", "expected a tension"},
+           Bad{"planner:", "planner:\n  undo_surprise_deg: -0.1", "planner.undo_surprise_deg",
                "expected an angle in [0, 90] deg"},
-           Bad{"  expected_step_costs:", "  expected_step_costs: maybe", "planner.expected_step_costs",
+           Bad{"planner:", "planner:\n  expected_step_costs: maybe", "planner.expected_step_costs",
                "expected true or false, got 'maybe'"},
-           Bad{"  offset_under_action_noise:", "  offset_under_action_noise: 1.5", "planner.offset_under_action_noise",
-               "expected true or false, got '1.5'"},
-           Bad{"  posterior_under_episode_noise:", "  posterior_under_episode_noise: sometimes",
-               "planner.posterior_under_episode_noise", "expected true or false, got 'sometimes'"},
-           Bad{"  noise_aware_target:", "  noise_aware_target: 2", "planner.noise_aware_target",
+           Bad{"planner:", "planner:\n  offset_drift_deg: -1", "planner.offset_drift_deg",
+               "expected a drift in [0, 90] deg per step"},
+           Bad{"planner:", "planner:\n  offset_drift_deg: 0", "planner.offset_drift_deg",
+               "0 no longer turns the offset filter off: use belief.estimator: none"},
+           Bad{"render:", "belief:\n  estimator: kalman\nrender:", "belief.estimator",
+               "expected 'auto', 'none', 'offset', 'fit' or 'posterior', got 'kalman'"},
+           Bad{"render:", "experimental:\n  noise_aware_target: 2\nrender:", "experimental.noise_aware_target",
                "expected true or false, got '2'"},
-           Bad{"  root_particles:", "  root_particles: -1", "planner.root_particles",
+           Bad{"render:", "experimental:\n  root_particles: -1\nrender:", "experimental.root_particles",
                "expected a whole number in [0, 1024], got -1"}}) {
     const std::string f = variant(c.line, c.replaced);
     expect_bad(cli("plan " + f), f, c.key, c.expected);
@@ -272,4 +275,57 @@ TEST_F(ScenarioFiles, SetFlagReachesThePlanAndNamesItselfInErrors) {
              "expected section.key=value");
   expect_bad(cli("plan " + model("pinch.yaml") + " --set finger.sigma=2"), "with the setting finger.sigma=2",
              "finger.sigma", "expected");
+}
+
+// Keys renamed or removed (scenario.cc kRetiredKeys): in a file or a setting, exit 2 naming the key
+// that replaces each, whatever the value.
+TEST(Scenario, RetiredKeysNameTheirReplacement) {
+  const std::string base = read_file(model("pinch.yaml"));
+  struct Retired { const char *key, *yaml, *replacement; };
+  for (const Retired& r : {Retired{"planner.adapt_stiffness", "true", "removed; use belief.estimator: fit"},
+                           Retired{"planner.stiffness_posterior", "false", "removed; use belief.estimator: posterior"},
+                           Retired{"planner.posterior_under_episode_noise", "true", "removed; use belief.estimator: auto"},
+                           Retired{"planner.offset_under_action_noise", "true", "removed; use belief.estimator: offset"},
+                           Retired{"planner.noise_aware_target", "false", "moved; use experimental.noise_aware_target"},
+                           Retired{"planner.root_particles", "16", "moved; use experimental.root_particles"}}) {
+    const std::string name = std::string(r.key).substr(std::string("planner.").size());
+    std::string text = base;
+    text.replace(text.find("planner:\n"), 9, "planner:\n  " + name + ": " + r.yaml + "\n");
+    try {
+      parse_scenario(text, "old.yaml");
+      ADD_FAILURE() << r.key << " was read";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.key(), r.key);
+      const std::string what = e.what();
+      EXPECT_NE(what.find(std::string("old.yaml: key '") + r.key + "': " +
+                          std::string(r.replacement).substr(0, std::string(r.replacement).find(';')) + " (line 20);"),
+                std::string::npos) << what;
+      EXPECT_NE(what.find(std::string(r.replacement).substr(std::string(r.replacement).find(';'))), std::string::npos) << what;
+    }
+    try {
+      load_scenario(model("pinch.yaml"), {{r.key, r.yaml}});
+      ADD_FAILURE() << r.key << " was set";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.key(), r.key);
+      EXPECT_NE(std::string(e.what()).find(std::string("key '") + r.key + "': " + r.replacement), std::string::npos) << e.what();
+    }
+  }
+}
+
+// belief.estimator reads and writes back by name; the experimental section is written only when set.
+TEST(Scenario, TheEstimatorAndTheExperimentalSectionRoundTrip) {
+  for (const char* v : {"auto", "none", "offset", "fit", "posterior"}) {
+    const Scenario s = load_scenario(model("pinch.yaml"), {{"belief.estimator", v}});
+    EXPECT_STREQ(to_string(s.belief.estimator), v);
+    EXPECT_EQ(parse_scenario(to_yaml(s), "round trip").belief.estimator, s.belief.estimator);
+  }
+  const Scenario plain = shipped("pinch.yaml");
+  EXPECT_EQ(plain.belief.estimator, EstimatorKind::automatic);
+  EXPECT_FALSE(plain.belief.sigma.has_value());
+  EXPECT_FALSE(parse_scenario(to_yaml(plain), "round trip").belief.sigma.has_value());  // unset stays unset
+  EXPECT_EQ(to_yaml(plain).find("experimental"), std::string::npos);
+  const Scenario e = load_scenario(model("pinch.yaml"), {{"experimental.root_particles", "16"}});
+  EXPECT_EQ(e.planner.experimental.root_particles, 16);
+  EXPECT_EQ(parse_scenario(to_yaml(e), "round trip").planner.experimental.root_particles, 16);
+  EXPECT_EQ(shipped("gripper_pinch.yaml").belief.estimator, EstimatorKind::none);
 }

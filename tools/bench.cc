@@ -106,28 +106,28 @@ struct OracleRun {
 // Rows of runs against their oracles: both grasps, σ = 0.05, 0.10, 0.20, the stiffness estimate off
 // and on, o.seeds each; `run` gets the scenario with those set (plant.noise per_episode). ratio:
 // the mean cost / the oracle's mean, over the seeds both reached. Prints the table, returns it.
-// The estimators a per-episode row compares: the offset filter alone (off), the stiffness fit
-// (planner.adapt_stiffness), the stiffness posterior (planner.stiffness_posterior) planning at once,
-// and the posterior with the probe (planner.probe_sd: T+ before any pressure while the belief is
-// unsure of the stiffness) — the default under per-episode error (planner.posterior_under_episode_noise).
+// The estimators a per-episode row compares (belief.estimator): the offset filter alone (off:
+// offset), the stiffness fit (fit), the stiffness posterior planning at once (post: posterior with
+// planner.probe_sd 0), and the posterior with the probe (probe: T+ before any pressure while the
+// belief is unsure of the stiffness) — what auto picks under per-episode error.
 // `root` (Eq. 1 block only): the posterior with the probe, each search root-sampled over
-// kBenchRootParticles particles (planner.root_particles) instead of planning on the mean.
+// kBenchRootParticles particles (experimental.root_particles) instead of planning on the mean.
 enum class Est { off, fit, posterior, probe, root };
 const char* est_name(Est e) {
   return e == Est::off ? "off" : e == Est::fit ? "fit" : e == Est::posterior ? "post" : e == Est::probe ? "probe" : "root16";
 }
 constexpr int kBenchRootParticles = 16;
 
-// The estimator an episode of these settings runs (estimator_settings, as the episode picks it).
+// The estimator an episode of these settings runs (resolve_estimator, as the episode picks it).
 const char* estimator_name(const Scenario& base, double sigma, PlantNoise noise, bool adapt) {
   Scenario s = base;
   s.finger.sigma = sigma;
   s.plant.noise = noise;
-  s.planner.adapt_stiffness = adapt;
-  const PlannerParams e = estimator_settings(s.planner, noise, planner_belief(s, noise == PlantNoise::per_action).finger.sigma, sigma);
-  if (e.stiffness_posterior) return e.probe_sd > 0 ? "post+probe" : "posterior";
-  if (e.adapt_stiffness) return "fit";
-  return e.offset_drift_deg > 0 ? "offset" : "nominal";
+  if (adapt) s.belief.estimator = EstimatorKind::fit;
+  const EstimatorKind e = resolve_estimator(s.belief.estimator, EstimatorLoop::episode, noise,
+                                            planner_belief(s, noise == PlantNoise::per_action).finger.sigma, sigma);
+  if (e == EstimatorKind::posterior) return s.planner.probe_sd > 0 ? "post+probe" : "posterior";
+  return e == EstimatorKind::none ? "nominal" : to_string(e);
 }
 
 Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const std::function<OracleRun(Scenario)>& run,
@@ -150,11 +150,9 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
           Scenario s = base;
           s.finger.sigma = sigma;
           s.plant.noise = PlantNoise::per_episode;
-          s.planner.adapt_stiffness = adapt;
-          s.planner.stiffness_posterior = est == Est::posterior || est == Est::probe || est == Est::root;
-          s.planner.posterior_under_episode_noise = est != Est::off;  // probe: the default under per-episode error
+          s.belief.estimator = est == Est::off ? EstimatorKind::offset : adapt ? EstimatorKind::fit : EstimatorKind::posterior;
           if (est != Est::probe && est != Est::root) s.planner.probe_sd = 0;
-          s.planner.root_particles = est == Est::root ? kBenchRootParticles : 0;
+          s.planner.experimental.root_particles = est == Est::root ? kBenchRootParticles : 0;
           s.plant.sensor_noise_deg = sensor_deg;
           s.planner.seed = static_cast<uint64_t>(seed);
           const OracleRun r = run(s);
@@ -181,7 +179,7 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
         std::printf("%-6s %5.2f %-6s %8s %8s %8.2f ± %6.2f %8.2f ± %6.2f %7.3f %7.1f %8.1f %5.1f %6.1f%s\n", grasp, sigma,
                     est_name(est), rr, orr, sc.mean, sc.sd, so.mean, so.sd, ratio, stat(steps).mean,
                     stat(rev).mean, stat(free).mean, stat(probe).mean, pt);
-        rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"adapt_stiffness", adapt}, {"estimator", est_name(est)},
+        rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"estimator", est_name(est)},
                         {"sensor_noise_deg", sensor_deg}, {"runs", o.seeds},
                         {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
                         {"positive_work_sd", sc.sd}, {"oracle_mean", so.mean}, {"oracle_sd", so.sd},
@@ -224,16 +222,16 @@ Json per_action_rows(const BenchOptions& o) {
       struct V { const char* name; void (*tweak)(Scenario&); };
       // knuckle: the default (expected step costs); noise-free: the planner charged the noise-free
       // step's cost (planner.expected_step_costs false); noise-tgt: the
-      // rollouts head for the point cheapest with its expected redraws (planner.noise_aware_target).
+      // rollouts head for the point cheapest with its expected redraws (experimental.noise_aware_target).
       std::vector<V> variants = {{"knuckle", nullptr},
                                  {"noise-free", [](Scenario& s) { s.planner.expected_step_costs = false; }},
-                                 {"noise-tgt", [](Scenario& s) { s.planner.noise_aware_target = true; }}};
+                                 {"noise-tgt", [](Scenario& s) { s.planner.experimental.noise_aware_target = true; }}};
       if (sigma == 0.10)
         variants.push_back({"paper", [](Scenario& s) {
           s.planner.mcts.backup = Backup::mean;
           s.planner.mcts.noise = NoiseModel::sampled;
           s.planner.expected_step_costs = false;  // the paper charges the sampled step
-          s.planner.noise_aware_target = false;
+          s.planner.experimental.noise_aware_target = false;
         }});
       for (const V& v : variants) {
         const bool paper = std::string(v.name) == "paper";
@@ -452,8 +450,8 @@ int run_bench(const BenchOptions& o) {
   js["plant"] = plant_json;
 
   // Closed-loop episodes in MuJoCo (gravity on): σ = 0, and σ = 0.10 in both noise modes, with the
-  // default estimator (estimator_settings: the offset filter at σ = 0, none per action, the posterior
-  // per episode) and with the stiffness fit (planner.adapt_stiffness).
+  // default estimator (belief.estimator auto: the offset filter at σ = 0, none per action, the posterior
+  // per episode) and with the stiffness fit (belief.estimator: fit).
   std::printf("\nClosed-loop episodes in MuJoCo (gravity on), %d seeds per row; cost on the observed angles\n", o.seeds);
   std::printf("%-6s %5s %-12s %-10s %8s %22s %8s %5s %10s %10s\n", "grasp", "sigma", "plant noise", "estimator", "reached",
               "pos. work N·mm", "steps", "free", "plan s", "wall s");
@@ -473,7 +471,7 @@ int run_bench(const BenchOptions& o) {
         Scenario s = base;
         s.finger.sigma = c.sigma;
         s.plant.noise = c.noise;
-        s.planner.adapt_stiffness = c.adapt;
+        if (c.adapt) s.belief.estimator = EstimatorKind::fit;
         s.planner.seed = static_cast<uint64_t>(seed);
         const EpisodeResult e = run_episode(s);
         reached += e.status == PlanStatus::reached;
@@ -489,7 +487,7 @@ int run_bench(const BenchOptions& o) {
       std::snprintf(rr, sizeof rr, "%d/%d", reached, o.seeds);
       std::printf("%-6s %5.2f %-12s %-10s %8s %12.2f ± %7.2f %8.1f %5.1f %10.4f %10.4f\n", grasp, c.sigma, to_string(c.noise),
                   estimator_name(base, c.sigma, c.noise, c.adapt), rr, sc.mean, sc.sd, ss.mean, stat(free).mean, sp.mean, sw.mean);
-      ej.push_back({{"grasp", grasp}, {"sigma", c.sigma}, {"plant_noise", to_string(c.noise)}, {"adapt_stiffness", c.adapt},
+      ej.push_back({{"grasp", grasp}, {"sigma", c.sigma}, {"plant_noise", to_string(c.noise)},
                     {"estimator", estimator_name(base, c.sigma, c.noise, c.adapt)},
                     {"reached", reached}, {"runs", o.seeds}, {"positive_work_mean", sc.mean}, {"positive_work_sd", sc.sd},
                     {"steps_mean", ss.mean}, {"free_reversals_mean", stat(free).mean}, {"plan_s_mean", sp.mean},
@@ -519,7 +517,7 @@ int run_bench(const BenchOptions& o) {
   for (const char* grasp : {"pinch", "wrap"}) {
     double closed = NAN, exact = NAN;
     for (const Json& e : ej)
-      if (e["grasp"] == grasp && e["sigma"] == 0.0 && e["adapt_stiffness"] == false) closed = e["positive_work_mean"];
+      if (e["grasp"] == grasp && e["sigma"] == 0.0 && e["estimator"] != "fit") closed = e["positive_work_mean"];
     for (const Json& e : opt_json)
       if (e["grasp"] == grasp) exact = e["positive_work_nmm"];
     std::printf("%-6s sigma 0: closed loop %.2f N·mm, Eq. 1 optimum %.2f N·mm, ratio %.3f (the reference's own error)\n",

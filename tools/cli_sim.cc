@@ -70,7 +70,7 @@ struct EpisodeCommand : Command {
   void add_flags(CLI::App& app) override {
     f.add(&app, true);
     app.add_option("--dir", dir, "run folder for trace.csv, summary.json, scenario.yaml");
-    app.add_flag("--adapt-stiffness", adapt, "estimate each knuckle's stiffness from what was observed");
+    app.add_flag("--adapt-stiffness", adapt, "estimate each knuckle's stiffness from what was observed (belief.estimator: fit)");
     app.add_option("--video", render.mp4, "also render the episode to this MP4");
     app.add_option("--still", render.still, "and its final pose to this PNG");
     app.add_flag("--quiet", quiet, "no progress on stderr");
@@ -82,7 +82,7 @@ struct EpisodeCommand : Command {
     if (!render.still.empty()) check_output_file(render.still);
     if (!dir.empty()) check_output_folder(dir, kRunFolderKind);
     Scenario s = f.load(IoPaths().output_folder(dir, "--dir").output_file(render.mp4, "--video").output_file(render.still, "--still"));
-    if (adapt) s.planner.adapt_stiffness = true;
+    if (adapt) s.belief.estimator = EstimatorKind::fit;
     RenderOptions ro = render_options(s);  // the scenario's render section, with the outputs from the flags
     ro.mp4 = render.mp4, ro.still = render.still;
     auto print_rendered = [&](const RenderStats& st) {

@@ -38,13 +38,14 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
   MujocoWorld mujoco(plant, s.finger);
   NoisySensorWorld world(mujoco, s.plant.sensor_noise_deg, Rng::derive(s.planner.seed, streams::kSensor));
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
-  // Per action the plant redraws the stiffness every step: no offset is followed there unless asked,
-  // and a posterior has no fixed factor to learn, so its prior is σ = 0 (f stays 1; it follows the
-  // offset). Per episode the posterior learns the bias (estimator_settings).
-  const PlannerParams estimate = estimator_settings(s.planner, s.plant.noise, believed.finger.sigma, s.finger.sigma);
+  // Per action the plant redraws the stiffness every step: a posterior has no fixed factor to learn
+  // there, so its prior is σ = 0 (f stays 1; it follows the offset).
+  const EstimatorKind kind = resolve_estimator(s.belief.estimator, EstimatorLoop::episode, s.plant.noise,
+                                               believed.finger.sigma, s.finger.sigma);
   const std::unique_ptr<Estimator> estimator =
-      make_estimator(estimate, s.finger, believed.finger.sigma,
+      make_estimator(kind, s.planner.offset_drift_deg, s.finger, believed.finger.sigma,
                      s.plant.noise == PlantNoise::per_episode ? s.finger.sigma : 0.0, s.plant.sensor_noise_deg);
+  r.estimator = estimator->name();
   MctsPlanner mcts(s.planner, *estimator);
   Planner& planner = given ? *given : mcts;
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {

@@ -142,7 +142,7 @@ GraspResult run_grasp(const Scenario& s) {
   // The pose plan: one finger, the quasi-static model, no noise.
   Belief noise_free = nominal_belief(s);
   noise_free.finger.sigma = 0;
-  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner, PlantNoise::per_action, 0, t0);
+  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner, PlantNoise::per_action, 0, EstimatorKind::none, t0);
   r.plan_status = plan.status;
   r.reason = plan.reason;
   r.cut_off = plan.status == PlanStatus::cut_off && deadline.passed();
@@ -216,7 +216,9 @@ GraspResult run_grasp(const Scenario& s) {
     return r;
   }
   for (int k = 0; k < 2; ++k) {
-    fr[k].estimator = make_estimator(s.planner, s.finger, 0.0, s.finger.sigma, s.plant.sensor_noise_deg);
+    fr[k].estimator = make_estimator(
+        resolve_estimator(s.belief.estimator, EstimatorLoop::gripper_finger, s.plant.noise, 0.0, s.finger.sigma),
+        s.planner.offset_drift_deg, s.finger, 0.0, s.finger.sigma, s.plant.sensor_noise_deg);
     fr[k].estimator->observe(fr[k].p_psi, 0, fr[k].reading, true);
     fr[k].planner = std::make_unique<MctsPlanner>(
         s.planner.mcts, Rng::derive(s.planner.seed, streams::kGripperFingerPlanner + static_cast<uint64_t>(k)), false);

@@ -1,6 +1,7 @@
 #include "knuckle/estimators/estimator.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "knuckle/estimators/offset_filter.h"
 #include "knuckle/estimators/stiffness_fit.h"
@@ -16,26 +17,35 @@ Belief Estimator::corrected(const Belief& nominal) const {
   return b;
 }
 
-std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerParams& nominal, double sigma,
-                                          double prior_sigma, double sensor_noise_deg) {
-  // The posterior's offset drifts at most 0.05° a step: with the stiffness in its model, the offset
-  // is only what is left (gravity's remainder). At the offset filter's 0.2° it absorbed the
-  // stiffness instead, and one gravity-off pinch in ten at σ = 0.05 cycled P2 to the step cap.
-  if (p.stiffness_posterior)
-    return std::make_unique<StiffnessPosterior>(nominal, prior_sigma, sensor_noise_deg,
-                                                std::min(p.offset_drift_deg, StiffnessPosterior::kMaxDriftDeg));
-  if (p.adapt_stiffness) return std::make_unique<StiffnessFit>(nominal);
-  if (p.offset_drift_deg > 0) return std::make_unique<OffsetFilter>(nominal, p.offset_drift_deg, sigma);
-  return std::make_unique<NominalModel>();
+std::unique_ptr<Estimator> make_estimator(EstimatorKind kind, double offset_drift_deg, const FingerParams& nominal,
+                                          double sigma, double prior_sigma, double sensor_noise_deg) {
+  switch (kind) {
+    case EstimatorKind::none:
+      return std::make_unique<NominalModel>();
+    case EstimatorKind::offset:
+      return std::make_unique<OffsetFilter>(nominal, offset_drift_deg, sigma);
+    case EstimatorKind::fit:
+      return std::make_unique<StiffnessFit>(nominal);
+    case EstimatorKind::posterior:
+      // The posterior's offset drifts at most 0.05° a step: with the stiffness in its model, the
+      // offset is only what is left (gravity's remainder); at the offset filter's 0.2° it absorbed
+      // the stiffness instead (docs/uncertainty.md).
+      return std::make_unique<StiffnessPosterior>(nominal, prior_sigma, sensor_noise_deg,
+                                                  std::min(offset_drift_deg, StiffnessPosterior::kMaxDriftDeg));
+    case EstimatorKind::automatic:
+      break;
+  }
+  throw std::invalid_argument("make_estimator: belief.estimator 'auto' must be resolved first (resolve_estimator)");
 }
 
-PlannerParams estimator_settings(const PlannerParams& p, PlantNoise noise, double belief_sigma, double world_sigma) {
-  PlannerParams e = p;
-  if (noise == PlantNoise::per_action && belief_sigma > 0 && !p.offset_under_action_noise && !p.stiffness_posterior)
-    e.offset_drift_deg = 0;  // → NominalModel (or the fit, if asked)
-  if (noise == PlantNoise::per_episode && world_sigma > 0 && p.posterior_under_episode_noise && !p.adapt_stiffness)
-    e.stiffness_posterior = true;
-  return e;
+EstimatorKind resolve_estimator(EstimatorKind asked, EstimatorLoop loop, PlantNoise noise, double belief_sigma,
+                                double world_sigma) {
+  if (asked != EstimatorKind::automatic) return asked;
+  if (loop == EstimatorLoop::gripper_finger) return EstimatorKind::offset;
+  if (loop == EstimatorLoop::quasi_static && noise == PlantNoise::per_action) return EstimatorKind::none;
+  if (noise == PlantNoise::per_episode && world_sigma > 0) return EstimatorKind::posterior;
+  if (noise == PlantNoise::per_action && belief_sigma > 0) return EstimatorKind::none;
+  return EstimatorKind::offset;
 }
 
 }  // namespace knuckle

@@ -46,8 +46,8 @@ void run_grasp_test(const SweepOptions& o) {
                          {"wrap", "can", 45, {35, 40, 45, 50, 55}},
                          {"pinch", "box", 10, {6, 8, 10, 12, 14}}};
   std::vector<G> trials;
-  // closed_loop_offset_filter: the closed loop with the episodes' offset filter (offset_drift_deg
-  // 0.2) instead of the gripper scenarios' nominal belief.
+  // closed_loop_offset_filter: the closed loop with the episodes' offset filter (belief.estimator:
+  // offset, offset_drift_deg 0.2) instead of the gripper scenarios' nominal belief (none).
   for (const Obj& ob : objects) {
     for (const char* control : {"closed_loop", "closed_loop_offset_filter", "open_loop"})
       for (double sigma : {0.0, 0.05, 0.10, 0.20})
@@ -69,7 +69,10 @@ void run_grasp_test(const SweepOptions& o) {
     s.gripper.object_radius_mm = t.radius_mm;
     s.gripper.object_offset_mm = t.offset_mm;
     s.gripper.control = t.control == "open_loop" ? "open_loop" : "closed_loop";
-    if (t.control == "closed_loop_offset_filter") s.planner.offset_drift_deg = 0.2;
+    if (t.control == "closed_loop_offset_filter") {
+      s.belief.estimator = EstimatorKind::offset;
+      s.planner.offset_drift_deg = 0.2;
+    }
     s.planner.seed = t.seed;
     validate(s);
     const GraspResult r = run_grasp(s);

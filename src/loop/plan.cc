@@ -17,27 +17,29 @@ namespace knuckle {
 
 PlanResult plan_mcts(const Scenario& s) {
   const bool per_action = s.plant.noise == PlantNoise::per_action;
-  return plan_mcts(nominal_belief(s), planner_belief(s, per_action), s.planner, s.plant.noise, s.plant.sensor_noise_deg);
+  return plan_mcts(nominal_belief(s), planner_belief(s, per_action), s.planner, s.plant.noise, s.plant.sensor_noise_deg,
+                   s.belief.estimator);
 }
 
 PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& pl, PlantNoise noise,
-                     double sensor_noise_deg, std::chrono::steady_clock::time_point started) {
+                     double sensor_noise_deg, EstimatorKind asked, std::chrono::steady_clock::time_point started) {
   Stop stop;
   stop.step_cap = pl.step_cap;
   stop.cutoff_s = pl.cutoff_s;
   stop.started = started;
   // The quasi-static world draws the stiffness noise of `truth` (Eq. 1 is the world here). Per
-  // action the planner's belief never changes, so one tree serves the whole run. Per episode the
-  // error is a bias: the estimator the planner settings pick follows it (as in an episode), and
+  // action the planner's belief never changes (belief.estimator auto: none), so one tree serves the
+  // whole run. Per episode the error is a bias: the estimator follows it (as in an episode), and
   // the tree is planted afresh on each corrected belief.
   QuasiStaticWorld eq1(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld), noise);
   NoisySensorWorld world(eq1, sensor_noise_deg, Rng::derive(pl.seed, streams::kSensor));
   // Per episode the prior of a stiffness posterior is the finger's σ (the world's), whatever the
-  // planner's belief assumes for its transitions.
+  // planner's belief assumes for its transitions; per action it is 0, as in an episode.
+  const EstimatorKind kind =
+      resolve_estimator(asked, EstimatorLoop::quasi_static, noise, belief.finger.sigma, truth.finger.sigma);
   const std::unique_ptr<Estimator> estimator =
-      noise == PlantNoise::per_action ? std::make_unique<NominalModel>()
-                                      : make_estimator(estimator_settings(pl, noise, belief.finger.sigma, truth.finger.sigma),
-                                                       truth.finger, belief.finger.sigma, truth.finger.sigma, sensor_noise_deg);
+      make_estimator(kind, pl.offset_drift_deg, truth.finger, belief.finger.sigma,
+                     noise == PlantNoise::per_episode ? truth.finger.sigma : 0.0, sensor_noise_deg);
   MctsPlanner planner(pl, *estimator);
   const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
   PlanResult r;

@@ -16,7 +16,7 @@ MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse
 
 MctsPlanner::MctsPlanner(const PlannerParams& p, const Estimator& estimator)
     : MctsPlanner(p.mcts, p.seed, /*reuse_tree=*/!estimator.corrects(), {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180},
-                  p.root_particles) {}
+                  p.experimental.root_particles) {}
 
 void MctsPlanner::outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) {
   surprise_rad_ = (seen_rad - predicted_rad).cwiseAbs().maxCoeff();

@@ -127,7 +127,7 @@ std::string episode_summary_json(const Scenario& s, const EpisodeResult& r) {
   const Json j = {
       {"goal", s.goal.name}, {"status", to_string(r.status)}, {"reason", r.reason}, {"seed", s.planner.seed},
       {"sigma", s.finger.sigma}, {"plant_noise", to_string(s.plant.noise)}, {"gravity", s.plant.gravity},
-      {"adapt_stiffness", s.planner.adapt_stiffness}, {"steps", r.steps()}, {"cost_eq2_nmm", r.total().eq2},
+      {"estimator", r.estimator}, {"steps", r.steps()}, {"cost_eq2_nmm", r.total().eq2},
       {"cost_positive_work_nmm", r.total().positive_work}, {"planning_s", r.planning_s}, {"wall_s", r.wall_s},
       {"sim_s", r.sim_s}, {"iterations", r.iterations}, {"reversals", r.reversals},
       {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals}, {"probe_steps", r.probe_steps}, {"final_p_psi", json_vec3(f.p_psi)}, {"final_t_n", f.t_n},

@@ -10,7 +10,7 @@ Belief nominal_belief(const Scenario& s) {
   b.terminal_penalty_per_deg = s.planner.terminal_penalty_per_deg;
   b.step_penalty_nmm = s.planner.step_penalty_nmm;
   b.expected_step_costs = s.planner.expected_step_costs;
-  b.noise_aware_target = s.planner.noise_aware_target;
+  b.noise_aware_target = s.planner.experimental.noise_aware_target;
   return b;
 }
 

@@ -40,6 +40,9 @@ const Names<Backup> kBackups = {{Backup::min, "min"}, {Backup::mean, "mean"}};
 const Names<NoiseModel> kNoiseModels = {{NoiseModel::expected, "expected"}, {NoiseModel::sampled, "sampled"}};
 const Names<PlantNoise> kPlantNoises = {{PlantNoise::per_action, "per_action"}, {PlantNoise::per_episode, "per_episode"}};
 const Names<Medium> kMedia = {{Medium::water, "water"}, {Medium::air, "air"}};
+const Names<EstimatorKind> kEstimators = {{EstimatorKind::automatic, "auto"}, {EstimatorKind::none, "none"},
+                                          {EstimatorKind::offset, "offset"}, {EstimatorKind::fit, "fit"},
+                                          {EstimatorKind::posterior, "posterior"}};
 const Names<std::string> kGraspControls = {{"closed_loop", "closed_loop"}, {"open_loop", "open_loop"}};
 const Names<std::string> kObjects = {{"ball", "ball"}, {"can", "can"}, {"box", "box"}, {"none", "none"}};
 
@@ -74,6 +77,7 @@ const char* to_string(Backup b) { return name_of(kBackups, b); }
 const char* to_string(NoiseModel m) { return name_of(kNoiseModels, m); }
 const char* to_string(PlantNoise m) { return name_of(kPlantNoises, m); }
 const char* to_string(Medium m) { return name_of(kMedia, m); }
+const char* to_string(EstimatorKind k) { return name_of(kEstimators, k); }
 
 CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key) {
   return parse_name(kCostModes, text, file, key);
@@ -98,6 +102,25 @@ std::string control_character(const std::string& v) {
     if (b[0]) return b;
   }
   return "";
+}
+
+// Keys a scenario no longer takes, and what replaces each: a file or a --set that gives one is
+// refused with this (docs/cli.md, "Retired keys").
+const std::vector<std::pair<std::string, std::string>> kRetiredKeys = {
+    {"planner.adapt_stiffness", "removed; use belief.estimator: fit"},
+    {"planner.stiffness_posterior", "removed; use belief.estimator: posterior"},
+    {"planner.posterior_under_episode_noise",
+     "removed; use belief.estimator: auto (the posterior under per-episode error) or offset (the offset filter)"},
+    {"planner.offset_under_action_noise", "removed; use belief.estimator: offset (followed under per-action noise too)"},
+    {"planner.noise_aware_target", "moved; use experimental.noise_aware_target"},
+    {"planner.root_particles", "moved; use experimental.root_particles"},
+};
+
+// What replaces a retired key ("section.name"), or nullptr if it was never retired.
+const std::string* retired(const std::string& key) {
+  for (const auto& [k, message] : kRetiredKeys)
+    if (k == key) return &message;
+  return nullptr;
 }
 
 class Reader {
@@ -126,6 +149,11 @@ class Reader {
       if (!seen.insert(k).second)
         fail(key.empty() ? k : key + "." + k, "given twice" + where(kv.first) + "; expected each key once");
       if (!known.count(k)) {
+        const std::string full = key.empty() ? k : key + "." + k;
+        if (const std::string* message = retired(full)) {
+          const size_t semicolon = message->find(';');  // "removed (line 35); use …"
+          fail(full, message->substr(0, semicolon) + where(kv.first) + message->substr(semicolon));
+        }
         std::string list;
         for (const auto& s : known) list += (list.empty() ? "" : ", ") + s;
         fail(key.empty() ? k : key + "." + k, "unknown key" + where(kv.first) + "; expected one of: " + list);
@@ -422,7 +450,8 @@ Key required(Key k) {
 constexpr double kDeg = M_PI / 180.0;
 
 // The sections in the file's order.
-const std::vector<std::string> kSections = {"finger", "goal", "problem", "planner", "plant", "render", "gripper", "belief"};
+const std::vector<std::string> kSections = {"finger",  "goal",    "problem", "planner",     "plant",
+                                            "render", "gripper", "belief",  "experimental"};
 
 const std::vector<Key>& schema() {
   static const std::vector<Key> keys = [] {
@@ -458,18 +487,12 @@ const std::vector<Key>& schema() {
     v.push_back(number("planner", "terminal_penalty_per_deg", KREF(double, planner.terminal_penalty_per_deg), at_least(0, "a penalty", "N·mm/deg")));
     v.push_back(number("planner", "step_penalty_nmm", KREF(double, planner.step_penalty_nmm), at_least(0, "a penalty", "N·mm")));
     v.push_back(flag("planner", "expected_step_costs", KREF(bool, planner.expected_step_costs)));
-    v.push_back(flag("planner", "noise_aware_target", KREF(bool, planner.noise_aware_target)));
     v.push_back(choice("planner", "backup", KREF(Backup, planner.mcts.backup), kBackups));
     v.push_back(whole<int>("planner", "step_cap", KREF(int, planner.step_cap), 1, 100000000));
     v.push_back(number("planner", "cutoff_s", KREF(double, planner.cutoff_s), above(0, "a cut-off", "s")));
     v.push_back(whole<uint64_t>("planner", "seed", KREF(uint64_t, planner.seed), 0, kMaxSeed));
     v.push_back(number("planner", "offset_drift_deg", KREF(double, planner.offset_drift_deg), within(0, 90, "a drift", "deg per step")));
-    v.push_back(flag("planner", "offset_under_action_noise", KREF(bool, planner.offset_under_action_noise)));
-    v.push_back(flag("planner", "adapt_stiffness", KREF(bool, planner.adapt_stiffness)));
-    v.push_back(flag("planner", "stiffness_posterior", KREF(bool, planner.stiffness_posterior)));
-    v.push_back(flag("planner", "posterior_under_episode_noise", KREF(bool, planner.posterior_under_episode_noise)));
     v.push_back(number("planner", "probe_sd", KREF(double, planner.probe_sd), within(0, 1, "a standard deviation of the stiffness factor")));
-    v.push_back(whole<int>("planner", "root_particles", KREF(int, planner.root_particles), 0, kMaxRootParticles));
     v.push_back(number("planner", "probe_tension_n", KREF(double, planner.probe_tension_n), at_least(0, "a tension", "N")));
     v.push_back(number("planner", "undo_surprise_deg", KREF(double, planner.undo_surprise_deg), within(0, 90, "an angle", "deg")));
     // plant: §3. The model is written back absolute, so that a run folder's scenario loads from
@@ -549,15 +572,28 @@ const std::vector<Key>& schema() {
     sigma.check = [check](const Scenario& s, const std::string& file, const std::string& key) {
       if (s.belief.sigma) check(s, file, key);
     };
+    auto write = sigma.write;
+    sigma.write = [write](YamlOut& y, const Scenario& s) {
+      if (s.belief.sigma) write(y, s);
+    };
     v.push_back(sigma);
+    v.push_back(choice("belief", "estimator", KREF(EstimatorKind, belief.estimator), kEstimators));
+    // experimental: planner settings measured and not kept (docs/uncertainty.md); the shipped
+    // scenarios omit the section.
+    v.push_back(flag("experimental", "noise_aware_target", KREF(bool, planner.experimental.noise_aware_target)));
+    v.push_back(whole<int>("experimental", "root_particles", KREF(int, planner.experimental.root_particles), 0,
+                           kMaxRootParticles));
     return v;
   }();
   return keys;
 }
 #undef KREF
 
+// Whether a section is checked and written: the gripper's when it is on, the experimental one when
+// it sets anything.
 bool section_applies(const Scenario& s, const std::string& section) {
-  if (section == "belief") return s.belief.sigma.has_value();
+  if (section == "experimental")
+    return s.planner.experimental.noise_aware_target || s.planner.experimental.root_particles != 0;
   return section != "gripper" || s.gripper.enabled;
 }
 
@@ -623,6 +659,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     const std::string section = set.key.substr(0, dot), name = dot == std::string::npos ? "" : set.key.substr(dot + 1);
     bool known = false;
     for (const Key& k : schema()) known = known || (k.section == section && k.name == name);
+    if (const std::string* message = retired(set.key); message && !known) by.fail(set.key, *message);
     if (!known) {  // the keys of its section, or the sections
       std::string list;
       for (const Key& k : schema())
@@ -705,6 +742,11 @@ void validate(const Scenario& s) {
        "the control lattice would have " + num(states) + " states (with problem.tension_step_n); expected at most " +
            num(kMaxLatticeStates) + ": take larger steps");
   const PlannerParams& pl = s.planner;
+  // 0 turned the offset filter off before belief.estimator: refused where it would now build one.
+  if (s.belief.estimator == EstimatorKind::automatic || s.belief.estimator == EstimatorKind::offset)
+    need(pl.offset_drift_deg > 0, f, "planner.offset_drift_deg",
+         "expected a drift in (0, 90] deg per step for belief.estimator: " + std::string(to_string(s.belief.estimator)) +
+             ", got 0 (0 no longer turns the offset filter off: use belief.estimator: none)");
   need(pl.mcts.iterations > 0 || pl.mcts.time_budget_s > 0, f, "planner.iterations",
        "expected iterations ≥ 1 (or a time_per_step_s > 0), got " + std::to_string(pl.mcts.iterations));
   if (s.gripper.enabled && s.gripper.object != "none") {

@@ -66,9 +66,9 @@ def test_plan_and_optimal_give_the_cli_costs():
         assert [int(a) for a in r.trace["action"][1:]] == [knuckle.action_names.index(w["action"]) for w in rows[1:]]
     # The stiffness posterior probes first: the environment-free plan counts it as the CLI does.
     summary, rows = cli_run("plan", PINCH, "--plant-noise", "per_episode", "--sigma", "0.1", "--seed", "4",
-                            "--set", "planner.stiffness_posterior=true")
+                            "--set", "belief.estimator=posterior")
     r = knuckle.plan(knuckle.load_scenario(PINCH, {"plant.noise": "per_episode", "finger.sigma": 0.1,
-                                                   "planner.seed": 4, "planner.stiffness_posterior": True}))
+                                                   "planner.seed": 4, "belief.estimator": "posterior"}))
     assert r.probe_steps == summary["probe_steps"] > 0
     assert r.cost_positive_work_nmm == pytest.approx(summary["cost_positive_work_nmm"], abs=1e-9)
     assert [rows[i]["action"] for i in range(1, r.probe_steps + 1)] == ["T+"] * r.probe_steps

@@ -4,10 +4,10 @@
 //
 // The planner's model follows the plant: θ_model = θ0 + b + r T / (K0 f (1 + α P)). b is a per-joint
 // angle offset (observed − model, Kalman-filtered: planner.offset_drift_deg), which absorbs what Eq. 1
-// leaves out (gravity above all); f is a per-knuckle stiffness factor, 1 unless
-// planner.adapt_stiffness fits it (Eq. 1 solved for K: ridge least squares of Δθ on r T / K(P)) or
-// the stiffness posterior keeps a belief over it (planner.stiffness_posterior, and by default under a
-// per-episode error: estimator_settings, estimator.h).
+// leaves out (gravity above all); f is a per-knuckle stiffness factor, 1 unless the stiffness fit
+// estimates it (belief.estimator: fit; Eq. 1 solved for K: ridge least squares of Δθ on r T / K(P))
+// or the stiffness posterior keeps a belief over it (belief.estimator: posterior, and auto under a
+// per-episode error: resolve_estimator, estimator.h).
 #pragma once
 
 #include <Eigen/Core>

@@ -29,6 +29,8 @@ class Estimator {
   virtual bool root_in_model_frame() const { return false; }
   // False if the estimate is always the nominal model (then the planner may keep its tree).
   virtual bool corrects() const { return true; }
+  // The belief.estimator value that builds this estimator: "none", "offset", "fit", "posterior".
+  virtual const char* name() const = 0;
 
   // The nominal belief corrected by the estimate: θ_model = θ0 + b + r T / (K0 f (1 + α P)), and
   // the factors' uncertainty (Belief::stiffness_sd).
@@ -42,21 +44,31 @@ class NominalModel final : public Estimator {
   Eigen::Vector3d offset_rad() const override { return Eigen::Vector3d::Zero(); }
   Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
   bool corrects() const override { return false; }
+  const char* name() const override { return "none"; }
 };
 
-// The estimator the planner settings ask for: planner.stiffness_posterior → StiffnessPosterior
-// (prior σ `prior_sigma`, the sensor's `sensor_noise_deg`), else planner.adapt_stiffness →
-// StiffnessFit, else planner.offset_drift_deg > 0 → OffsetFilter, else NominalModel. `nominal` is
-// the finger the estimate is relative to; `sigma` the measurement noise the filter assumes
-// (fraction of K).
-std::unique_ptr<Estimator> make_estimator(const PlannerParams& p, const FingerParams& nominal, double sigma,
-                                          double prior_sigma = 0, double sensor_noise_deg = 0);
+// The estimator `kind` names (not EstimatorKind::automatic: resolve_estimator first):
+// none → NominalModel, offset → OffsetFilter (drift `offset_drift_deg` a step, measurement noise
+// `sigma`, a fraction of K), fit → StiffnessFit, posterior → StiffnessPosterior (prior σ
+// `prior_sigma`, the sensor's `sensor_noise_deg`, drift min(offset_drift_deg, kMaxDriftDeg)).
+// `nominal` is the finger the estimate is relative to. Throws std::invalid_argument for automatic.
+std::unique_ptr<Estimator> make_estimator(EstimatorKind kind, double offset_drift_deg, const FingerParams& nominal,
+                                          double sigma, double prior_sigma = 0, double sensor_noise_deg = 0);
 
-// The planner settings a closed loop's estimator is made from, for a world whose stiffness error is
-// `noise` with σ `world_sigma`, planned on a belief of σ `belief_sigma` (PlannerParams'
-// offset_under_action_noise and posterior_under_episode_noise say why): per action, with a noisy
-// belief, no offset is followed; per episode, with an error, the estimator is the stiffness posterior.
-// The episode and the Eq. 1 world's loop both use it; the gripper's fingers do not.
-PlannerParams estimator_settings(const PlannerParams& p, PlantNoise noise, double belief_sigma, double world_sigma);
+// The closed loop an estimator serves: an episode in MuJoCo, the quasi-static world of `knuckle
+// plan`, or one finger of the gripper.
+enum class EstimatorLoop { episode, quasi_static, gripper_finger };
+
+// The estimator belief.estimator asks for in `loop`; `automatic` is chosen from the world's error (σ
+// `world_sigma`, drawn as `noise`) and the belief's σ (`belief_sigma`), in this order:
+//   a gripper finger                                   → offset
+//   the quasi-static world, per-action noise            → none
+//   per-episode error with world_sigma > 0              → posterior
+//   per-action noise with belief_sigma > 0              → none
+//   otherwise (per action with belief_sigma 0,
+//              per episode with world_sigma 0)          → offset
+// Any other value is returned as it is (docs/planner.md, "Which estimator").
+EstimatorKind resolve_estimator(EstimatorKind asked, EstimatorLoop loop, PlantNoise noise, double belief_sigma,
+                                double world_sigma);
 
 }  // namespace knuckle

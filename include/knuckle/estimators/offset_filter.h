@@ -13,6 +13,7 @@ class OffsetFilter final : public Estimator {
   OffsetFilter(const FingerParams& nominal, double drift_deg, double sigma);
   void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) override;
   Eigen::Vector3d offset_rad() const override { return offset_; }
+  const char* name() const override { return "offset"; }
   Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
   const Eigen::Vector3d& variance() const { return var_; }  // of the offset, rad²
 

@@ -13,6 +13,7 @@ class StiffnessFit final : public Estimator {
   explicit StiffnessFit(const FingerParams& nominal);
   void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) override;
   Eigen::Vector3d offset_rad() const override { return offset_; }
+  const char* name() const override { return "fit"; }
   Eigen::Vector3d stiffness_factor() const override { return factor_; }
 
  private:

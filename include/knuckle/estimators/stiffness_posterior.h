@@ -23,10 +23,11 @@ class StiffnessPosterior final : public Estimator {
  public:
   static constexpr double kFloorDeg = 0.05;
   static constexpr int kGrid = 401;
-  static constexpr double kMaxDriftDeg = 0.05;  // make_estimator caps planner.offset_drift_deg at this
+  static constexpr double kMaxDriftDeg = 0.05;  // make_estimator caps planner.offset_drift_deg at this, deg
   StiffnessPosterior(const FingerParams& nominal, double prior_sigma, double sensor_noise_deg, double drift_deg = 0.2);
   void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) override;
   Eigen::Vector3d offset_rad() const override { return offset_; }
+  const char* name() const override { return "posterior"; }
   Eigen::Vector3d stiffness_factor() const override { return mean_; }
   // The posterior's standard deviation of each factor.
   Eigen::Vector3d factor_sd() const override { return sd_; }

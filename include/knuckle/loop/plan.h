@@ -17,14 +17,15 @@ namespace knuckle {
 // scenario's belief section says otherwise).
 // plant.noise: per_episode makes the world's error a fixed bias (loop.h QuasiStaticWorld), which
 // the planner does not know: it plans on belief.sigma (else 0) and follows the bias with the
-// estimator estimator_settings picks (the stiffness posterior by default, the fit with
-// planner.adapt_stiffness, the offset filter with posterior_under_episode_noise false), as an episode does.
+// estimator belief.estimator names (resolve_estimator, EstimatorLoop::quasi_static: auto is the
+// stiffness posterior there, and none under per-action noise), as an episode does.
 PlanResult plan_mcts(const Scenario& s);
 // sensor_noise_deg: the world is read through a noisy sensor (NoisySensorWorld, streams::kSensor).
-// planner.cutoff_s counts from `started`: a caller whose run the plan is part of (the gripper) gives
-// its own start, so that one cut-off bounds the whole run.
+// `estimator`: belief.estimator. planner.cutoff_s counts from `started`: a caller whose run the
+// plan is part of (the gripper) gives its own start, so that one cut-off bounds the whole run.
 PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& planner,
                      PlantNoise noise = PlantNoise::per_action, double sensor_noise_deg = 0,
+                     EstimatorKind estimator = EstimatorKind::automatic,
                      std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now());
 
 

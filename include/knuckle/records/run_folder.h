@@ -31,6 +31,7 @@ struct EpisodeResult : RunSummary {
   std::vector<EpisodeRow> rows;  // row 0 is the settled start
   double wall_s = 0, sim_s = 0;
   Eigen::Vector3d plant_factor = Eigen::Vector3d::Ones();  // the plant's true per-episode factor
+  std::string estimator = "none";  // the estimator that ran (belief.estimator, auto resolved)
 
   int steps() const { return static_cast<int>(rows.size()) - 1; }
   const StepCost& total() const { return rows.back().cumulative; }

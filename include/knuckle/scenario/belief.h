@@ -20,7 +20,7 @@ struct Belief {
   // planner.expected_step_costs (FingerProblem::step_mean). False for a Belief built by hand (the
   // noise-free step cost); nominal_belief copies the scenario's, whose default is true.
   bool expected_step_costs = false;
-  // planner.noise_aware_target (FingerProblem::greedy_action); false for a Belief built by hand.
+  // experimental.noise_aware_target (FingerProblem::greedy_action); false for a Belief built by hand.
   bool noise_aware_target = false;
   // How sure the planner is of each knuckle's stiffness factor: the standard deviation of its
   // belief (the stiffness posterior's); 0 when it takes finger.k0 as known. A per-episode error

@@ -30,135 +30,85 @@ class ScenarioError : public InputError {
   std::string key_;
 };
 
-// The largest control lattice knuckle accepts: (P steps + 1)³ × (T steps + 1) states. The exact
-// search keeps about 10 bytes per state (files.h has the other limits); the default is 1.4e6.
+// The largest control lattice knuckle accepts: (P steps + 1)³ × (T steps + 1) states, each kept by
+// the exact search (files.h has the other limits).
 constexpr double kMaxLatticeStates = 1e8;
 
 struct FingerParams {
-  Eigen::Vector3d neutral_rad = Eigen::Vector3d::Zero();  // θ0_j
-  Eigen::Vector3d k0_nmm_per_rad = Eigen::Vector3d::Constant(100.0);  // K0_j
-  double alpha_per_psi = 0.3;                              // α: K = K0 (1 + α P)
-  Eigen::Vector3d moment_arm_mm = Eigen::Vector3d::Ones(); // r_j
-  double pressure_max_psi = 5.0;                           // hard limit of the paper
-  double tension_max_n = 150.0;                            // T_max
-  double sigma = 0.0;  // stiffness uncertainty, fraction of ideal K (paper Fig. 4)
+  Eigen::Vector3d neutral_rad = Eigen::Vector3d::Zero();             // θ0_j, the neutral pose, rad
+  Eigen::Vector3d k0_nmm_per_rad = Eigen::Vector3d::Constant(100.0);  // K0_j, unpressurised stiffness, N·mm/rad
+  double alpha_per_psi = 0.3;                                        // α of K = K0 (1 + α P), 1/psi
+  Eigen::Vector3d moment_arm_mm = Eigen::Vector3d::Ones();           // r_j, the tendon's moment arm, mm
+  double pressure_max_psi = 5.0;                                     // P_max, the knuckles' hard limit, psi
+  double tension_max_n = 150.0;                                      // T_max, N
+  double sigma = 0.0;  // σ, stiffness error, fraction of the ideal K (paper Fig. 4)
 };
 
 struct GoalParams {
-  std::string name;                                    // "pinch", "wrap", ...
-  Eigen::Vector3d angles_rad = Eigen::Vector3d::Zero(); // θ*_j
-  double tolerance_rad = 1.0 * M_PI / 180.0;           // every |θ_j − θ*_j| ≤ this
+  std::string name;                                     // "pinch", "wrap", ...
+  Eigen::Vector3d angles_rad = Eigen::Vector3d::Zero(); // θ*_j, rad
+  double tolerance_rad = 1.0 * M_PI / 180.0;            // every |θ_j − θ*_j| ≤ this, rad
 };
 
 enum class CostMode { eq2, positive_work };
 
 struct ProblemParams {
-  double pressure_step_psi = 0.25;  // ΔP
-  double tension_step_n = 1.0;      // ΔT
-  CostMode cost = CostMode::positive_work;
+  double pressure_step_psi = 0.25;  // ΔP of one action, psi
+  double tension_step_n = 1.0;      // ΔT of one action, N
+  CostMode cost = CostMode::positive_work;  // what the planner minimises
   double gamma = 20.0;              // γ of Eq. 2, N·mm/psi²
 };
 
 
-// The most particles root sampling may draw (each holds its goal tables, ~80 kB).
+// The most particles root sampling may draw (each holds its goal tables).
 constexpr int kMaxRootParticles = 1024;
 
+// Planner settings that were measured and not kept (docs/planner.md, "Experiments"): the
+// scenario's `experimental:` section, which the shipped scenarios omit.
+struct ExperimentalParams {
+  bool noise_aware_target = false;  // rollouts head for the point cheapest with its expected redraws (σ > 0)
+  int root_particles = 0;           // stiffness particles each search root-samples from the posterior; 0: off
+};
+
+// The planner and its closed loop (docs/planner.md explains each choice).
 struct PlannerParams {
-  // The MCTS's own settings, as the MCTS declares them (keys planner.iterations, time_per_step_s,
-  // exploration, tree_depth, rollout, epsilon, rollout_depth, noise, backup).
-  MctsSettings mcts;
-  double terminal_penalty_per_deg = 10.0;  // N·mm per degree left to the goal
-  // Added to every step of the planner's objective only (never to reported costs). Eq. 2 makes
-  // the first step off zero pressure or zero tension free, so without it an undo-redo cycle ties
-  // with progress and the planner wanders; 0.01 N·mm × ~80 steps is below 1 % of a grasp's cost.
-  double step_penalty_nmm = 0.01;
-  // Charge the planner each step's expected positive work under its belief's noise instead of the
-  // noise-free step's (FingerProblem::step_mean; only where the belief has σ > 0): under per-action
-  // noise it brings the planner closer to the lattice MDP (docs/uncertainty.md, "Per-action noise
-  // against the lattice MDP").
-  bool expected_step_costs = true;
-  // Under a noisy belief (σ > 0, positive work) the default policy heads for the lattice point whose
-  // monotone path plus the expected redraws of a failing goal test ((1 − p)/p of them, p the point's
-  // closed-form goal probability) is cheapest, not the noise-free optimum's (FingerProblem::
-  // greedy_action). The rollouts' target is what the tree's values can see 20 steps ahead. Off by
-  // default: it helps the pinch but not the wrap, and a tree built afresh every step (a belief the
-  // estimator corrects) can cycle a pressure under tension, because the tree may not revisit a key
-  // and so cannot value the dither the target needs (docs/uncertainty.md, "The rollouts' target
-  // under noise").
-  bool noise_aware_target = false;
-  int step_cap = 600;            // real steps before the run is cut off
-  // Closed loop only (episodes): how the planner's Eq. 1 model follows what MuJoCo shows
-  // (estimator.h): offset_drift_deg is the OffsetFilter's drift per step (0 turns it off);
-  // adapt_stiffness picks the StiffnessFit, Eq. 1 solved for K.
-  double offset_drift_deg = 0.2;
-  // Under per-action noise (plant.noise per_action, σ > 0) an episode's offset filter follows no
-  // offset unless this is set: each draw moves a joint by σ × its deflection (0.5–4° at σ 0.05–0.10,
-  // against the 1° tolerance), which the filter takes in part for a bias and carries into the
-  // planner's target (docs/uncertainty.md, "The noise rows: `knuckle sweep`"). At σ = 0 the filter
-  // is what absorbs gravity (per episode the posterior takes over: posterior_under_episode_noise).
-  // At small σ in air (no buoyancy) gravity's sag is larger than the draws and following it pays
-  // (docs/uncertainty.md); set this there. The stiffness fit and posterior follow their own offsets
-  // whatever this says; the gripper's fingers are not affected.
-  bool offset_under_action_noise = false;
-  bool adapt_stiffness = false;
-  // stiffness_posterior picks the StiffnessPosterior: a Bayesian belief over each
-  // knuckle's factor, its prior the scenario's finger.sigma; the planner plans on its mean.
-  bool stiffness_posterior = false;
-  // Under per-episode stiffness error (plant.noise per_episode, finger.sigma > 0) the closed loop's
-  // estimator is the stiffness posterior (with its probe) unless this is false or adapt_stiffness is
-  // set: the error is a fixed bias there, which the posterior learns and the offset filter only
-  // partly absorbs (docs/uncertainty.md, "Per-episode stiffness error against its oracle"). The
-  // gripper's fingers are not affected.
-  bool posterior_under_episode_noise = true;
-  // Probe before committing a pressure (loop.h ProbeRule, docs/DESIGN.md §6): with a
-  // belief unsure of the stiffness (only the posterior is: the others have no sd), the run opens
-  // with T+ until every knuckle's sd is at most probe_sd or the tension reaches probe_tension_n
-  // (with the defaults the cap ends most probes). 0 turns it off. The gripper's fingers never probe.
-  double probe_sd = 0.02;
-  double probe_tension_n = 10.0;
-  // Root sampling (root_sampling.h): with a belief unsure of the stiffness (the
-  // posterior's), each search draws this many stiffness particles from it and runs each iteration
-  // in one of them (POMCP-style). 0: certainty equivalence on the posterior mean (the default;
-  // measured against each other in docs/uncertainty.md, "Root sampling").
-  int root_particles = 0;  // at most kMaxRootParticles
-  // Hold the course (loop.h ConsistencyRule): a step whose outcome the (noise-free) belief predicted
-  // within this, on every joint, is not undone at the next step; positive work only, not in the
-  // gripper. With a noisy sensor the surprise includes the reading's noise. 0 turns it off.
-  double undo_surprise_deg = 0.1;
-  double cutoff_s = 100.0;       // the paper's overall cut-off, wall seconds
-  uint64_t seed = 1;             // in [0, kMaxSeed]
+  MctsSettings mcts;  // the MCTS's own settings (mcts_settings.h), keys planner.iterations … backup
+  double terminal_penalty_per_deg = 10.0;  // charged per degree a rollout ends outside the goal, N·mm/deg
+  double step_penalty_nmm = 0.01;          // added to every step of the planner's objective only, N·mm
+  bool expected_step_costs = true;         // charge each step its expected positive work under σ > 0
+  int step_cap = 600;                      // real steps before the run is cut off
+  double offset_drift_deg = 0.2;           // the estimators' angle-offset drift, deg per step
+  double probe_sd = 0.02;                  // probe (T+ first) while a stiffness factor's sd is above this; 0: off
+  double probe_tension_n = 10.0;           // the probe's tension cap, N
+  double undo_surprise_deg = 0.1;          // a step predicted within this is not undone next; 0: off, deg
+  double cutoff_s = 100.0;                 // the paper's overall cut-off, wall s
+  uint64_t seed = 1;                       // in [0, kMaxSeed]
+  ExperimentalParams experimental;         // the `experimental:` section
 };
 
 // How the MuJoCo ground truth draws the knuckles' stiffness error (docs/DESIGN.md §1).
 enum class PlantNoise { per_action, per_episode };
 
-// What the finger is immersed in (docs/DESIGN.md §3). Water is the paper's setting (its knuckles
-// are filled from the surrounding water): buoyancy, drag and added mass act on the links. Air is
-// the dry variant, modelled as no medium at all: air's buoyancy is 0.1 % of the links' weight and
-// its drag negligible at these speeds.
+// What the finger is immersed in (docs/DESIGN.md §3): water, the paper's (buoyancy, drag and
+// added mass on the links), or air, modelled as no medium at all.
 enum class Medium { water, air };
 
-// The MuJoCo ground truth (docs/DESIGN.md §3). Read by the plant module only.
+// The MuJoCo ground truth (docs/DESIGN.md §3). Read by the plant module only. The knuckle beyond
+// Eq. 1 (model mismatch: the planner keeps Eq. 1): K(P, θ) = K0 (1 + α P_k) (1 + stiffening_at_90deg
+// · |θ − θ0| / 90°), with P_k = P + sealed_psi_per_deg · (θ − θ0) (floored at 0) when sealed.
 struct PlantParams {
-  std::string model = "finger.xml";  // as written in the file: relative to the scenario's folder
-  std::string model_path = "models/finger.xml";  // resolved on load
-  bool gravity = true;                // along −z, the finger's plane is vertical
-  double fill_time_s = 0.05;          // hydraulic fill time constant of a knuckle (filter dynamics)
-  double dwell_s = 2.0;               // cap on simulated time per executed action
-  double settle_speed_rad_s = 1e-6;   // settled: every |joint speed| below this …
-  double settle_hold_s = 0.05;        // … for this long
-  PlantNoise noise = PlantNoise::per_action;  // the paper's model; per_episode: a miscalibrated knuckle
-  Medium medium = Medium::water;      // the paper's finger works underwater
-  // The knuckle beyond Eq. 1 (the planner keeps Eq. 1, so these are model mismatch):
-  // K(P, θ) = K0 (1 + α P_k) (1 + stiffening_at_90deg · |θ − θ0| / 90°), with the knuckle's own
-  // pressure P_k = P + sealed_psi_per_deg · (θ − θ0) (floored at 0) when the knuckle is sealed:
-  // the control sets the fill pressure at the rest angle, and flexion squeezes the bulb.
+  std::string model = "finger.xml";  // the MJCF file as written: relative to the scenario's folder
+  std::string model_path = "models/finger.xml";  // the same, resolved on load
+  bool gravity = true;                // along −z; the finger's plane is vertical
+  double fill_time_s = 0.05;          // a knuckle's hydraulic fill time constant, s
+  double dwell_s = 2.0;               // cap on simulated time per executed action, s
+  double settle_speed_rad_s = 1e-6;   // settled: every |joint speed| below this, rad/s …
+  double settle_hold_s = 0.05;        // … for this long, s
+  PlantNoise noise = PlantNoise::per_action;  // stiffness error drawn per action (the paper) or per episode
+  Medium medium = Medium::water;      // what the finger is immersed in
   double stiffening_at_90deg = 0;     // fraction by which K has risen at 90° of deflection
-  double sealed_psi_per_deg = 0;      // psi of pressure rise per degree of flexion; 0: pump-held (Eq. 1)
-  // Joint-angle sensor (encoder) noise, degrees: every reading the planner gets is the
-  // true angle plus N(0, this²), drawn from its own stream. Costs are charged on the true angles,
-  // the goal test on the readings. Here for the MuJoCo world and the quasi-static one alike.
-  double sensor_noise_deg = 0;
+  double sealed_psi_per_deg = 0;      // a sealed knuckle's pressure rise per degree of flexion, psi/deg; 0: pump-held
+  double sensor_noise_deg = 0;        // joint-angle reading noise (sd; costs on the true angles), deg
 };
 
 // Gravity along −z when plant.gravity is on (the plant), and the weight of the gripper's object
@@ -167,36 +117,33 @@ constexpr double kGravityM_S2 = 9.81;
 
 // The paper's gripper (docs/gripper.md): two fingers on a palm, an object on a table.
 struct GripperParams {
-  bool enabled = false;         // a `gripper:` section turns episodes into grasps
-  double gap_mm = 75;           // between the two finger bases
-  // ball (a sphere, for pinch) | can (a cylinder lying across, for wrap) | box (a square prism lying
-  // across, half-width object_radius_mm in the fingers' plane) | none
-  std::string object = "ball";
-  double object_radius_mm = 10;
-  double object_length_mm = 40;  // the can's and the box's length along y
-  double object_offset_mm = 0;   // the object's centre off the centre line, towards the right finger
-  double friction = 1.0;         // sliding friction of the links and the object (MuJoCo's geom friction)
-  // closed_loop: each finger replans on its own observations (angles, and touch where
-  // touch_sensors), then squeezes until the grasp holds; open_loop: the one-finger plan as it is
-  // (the baseline the closed loop is measured against).
-  std::string control = "closed_loop";
+  bool enabled = false;          // a `gripper:` section turns episodes into grasps
+  double gap_mm = 75;            // between the two finger bases, mm
+  std::string object = "ball";   // ball | can | box | none (docs/gripper.md)
+  double object_radius_mm = 10;  // the ball's or can's radius, the box's half-width, mm
+  double object_length_mm = 40;  // the can's and the box's length along y, mm
+  double object_offset_mm = 0;   // the object's centre off the centre line, towards the right finger, mm
+  double friction = 1.0;         // sliding friction of the links and the object
+  std::string control = "closed_loop";  // closed_loop (each finger replans, then squeezes) | open_loop
   bool touch_sensors = true;     // the closed loop reads each link's contact sensor
-  double hold_margin = 3;        // holding: friction must carry this many times the object's weight
-  double object_depth_mm = 100;  // the object's centre below the finger bases
+  double hold_margin = 3;        // friction must carry this many times the object's weight
+  double object_depth_mm = 100;  // the object's centre below the finger bases, mm
   double object_density = 100;   // kg/m³ (foam)
-  double lift_mm = 50;           // the palm's lift after the last step
-  double lift_time_s = 1.0;
-  double hold_s = 0.5;           // held still after the lift, before judging
-  double max_slip_mm = 10;       // held: the object rose with the palm to within this
+  double lift_mm = 50;           // the palm's lift after the last step, mm
+  double lift_time_s = 1.0;      // s
+  double hold_s = 0.5;           // held still after the lift, before judging, s
+  double max_slip_mm = 10;       // held: the object rose with the palm to within this, mm
 };
 
-// What the planner believes, where it differs from the nominal model (belief.h). Unset keys
-// believe the nominal model; the world (finger, plant) is what really executes.
+// How the closed loop's belief follows what the world shows (estimator.h, resolve_estimator):
+// automatic ("auto") chooses from the world's error; none keeps the nominal model.
+enum class EstimatorKind { automatic, none, offset, fit, posterior };
+
+// What the planner believes, where it differs from the nominal model (belief.h). The world
+// (finger, plant) is what really executes.
 struct BeliefParams {
-  // The stiffness noise the planner assumes per transition, a fraction of K. Unset: finger.sigma
-  // when the world redraws the error per action (the quasi-static world, plant.noise: per_action),
-  // 0 when it is drawn once per episode (a bias the estimator follows, not noise to average).
-  std::optional<double> sigma;
+  std::optional<double> sigma;  // noise assumed per transition, fraction of K; unset: σ per action, 0 per episode
+  EstimatorKind estimator = EstimatorKind::automatic;  // the closed loop's estimator
 };
 
 struct Scenario {
@@ -248,6 +195,7 @@ const char* to_string(Backup b);
 const char* to_string(NoiseModel m);
 const char* to_string(PlantNoise m);
 const char* to_string(Medium m);
+const char* to_string(EstimatorKind k);  // "auto", "none", "offset", "fit", "posterior"
 CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key);
 
 // The scenario as YAML in the file format (what was run, overrides included).

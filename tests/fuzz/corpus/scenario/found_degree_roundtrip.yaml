@@ -32,7 +32,6 @@ planner:
   cutoff_s: 100                  # the paper's overall cut-off
   seed: 1
   offset_drift_deg: 0.2          # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step
-  adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
 plant:                           # the MuJoCo ground truth (DESIGN.md §3)&  model: gripper.xml             # two fingers on a palm, an object on a table
   gravity: true                  # along -z; the finger's plane is vertical
   fill_time_s: 0.05              # hydraulic fill time constant of a knuckle

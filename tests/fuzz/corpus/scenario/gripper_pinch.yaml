@@ -32,7 +32,6 @@ planner:
   cutoff_s: 100                  # the paper's overall cut-off
   seed: 1
   offset_drift_deg: 0.2          # closed loop: how fast the angle offset (observed - Eq. 1) may drift per step
-  adapt_stiffness: false         # closed loop: estimate each knuckle's stiffness factor from what was observed
 plant:                           # the MuJoCo ground truth (DESIGN.md §3)
   model: gripper.xml             # two fingers on a palm, an object on a table
   gravity: true                  # along -z; the finger's plane is vertical
@@ -61,3 +60,5 @@ render:                          # how episodes are drawn (flags of knuckle rend
   # camera_distance_m: 0.33
   # camera_azimuth_deg: 90
   # camera_elevation_deg: -4
+belief:
+  estimator: none

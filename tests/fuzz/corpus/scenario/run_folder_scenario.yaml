@@ -31,7 +31,6 @@ planner:
   cutoff_s: 100
   seed: 1
   offset_drift_deg: 0.2
-  adapt_stiffness: false
 plant:
   model: "/opt/knuckle/models/finger.xml"
   gravity: true
@@ -45,3 +44,5 @@ render:
   height: 720
   fps: 30
   frames_per_step: 3
+belief:
+  estimator: "auto"
