@@ -578,11 +578,7 @@ std::string grasp_csv(const GraspResult& r) {
                   w.p_right_psi[2], w.t_right_n, w.touch_n[0], w.touch_n[1], w.touch_n[2], w.touch_n[3], w.touch_n[4],
                   w.touch_n[5]);
     o << b;
-    for (size_t i = 0; i < w.mj_state.size(); ++i) {
-      std::snprintf(b, sizeof b, "%s%.17g", i ? " " : "", w.mj_state[i]);
-      o << b;
-    }
-    o << "\n";
+    o << mj_state_field(w.mj_state) << "\n";
   }
   return o.str();
 }

@@ -92,6 +92,16 @@ void check_state_size(const RecordedEpisode& e, size_t size, const std::string& 
                            " numbers (time, qpos, qvel, act), got " + std::to_string(st.state_size));
 }
 
+std::string mj_state_field(const std::vector<double>& state) {
+  std::string f;
+  char b[32];
+  for (size_t i = 0; i < state.size(); ++i) {
+    std::snprintf(b, sizeof b, "%s%.17g", i ? " " : "", state[i]);
+    f += b;
+  }
+  return f;
+}
+
 std::string episode_csv(const EpisodeResult& r) {
   std::ostringstream o;
   o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg,pred1_deg,pred2_deg,pred3_deg,"
@@ -111,12 +121,7 @@ std::string episode_csv(const EpisodeResult& r) {
     o << b << d3(w.offset_rad);
     std::snprintf(b, sizeof b, ",%.6f,%.6f,%.6f,", w.stiffness_factor[0], w.stiffness_factor[1], w.stiffness_factor[2]);
     o << b;
-    // The MuJoCo state as one field of space-separated numbers (time qpos qvel act).
-    for (size_t i = 0; i < w.mj_state.size(); ++i) {
-      std::snprintf(b, sizeof b, "%s%.17g", i ? " " : "", w.mj_state[i]);
-      o << b;
-    }
-    o << '\n';
+    o << mj_state_field(w.mj_state) << '\n';
   }
   return o.str();
 }

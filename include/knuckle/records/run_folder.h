@@ -40,6 +40,8 @@ struct EpisodeResult : RunSummary {
 // What a run folder's marker says it is (files.h): an episode's, the finger's or the gripper's.
 constexpr const char* kRunFolderKind = "run folder of knuckle episode";
 
+// A MuJoCo state (time, qpos, qvel, act) as one trace.csv field: space-separated, %.17g (exact).
+std::string mj_state_field(const std::vector<double>& state);
 std::string episode_csv(const EpisodeResult& r);
 std::string episode_summary_json(const Scenario& s, const EpisodeResult& r);
 // Writes DIR/trace.csv, DIR/summary.json and DIR/scenario.yaml (the scenario as run), building
