@@ -209,8 +209,17 @@ include(GoogleTest)
 add_test(NAME Layering.no_file_includes_a_layer_above_its_own
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/layering_test.py ${CMAKE_CURRENT_SOURCE_DIR} ${KNUCKLE_LAYERS})
 # One test executable: its sources, the library it tests; it finds the CLI and the models.
+# Its sources: tests/<layer>/*_test.cc of the layers given after LAYERS (a test lives in the folder
+# of the highest layer it includes, tests/layering_test.py checks), then any file named after FILES.
 function(knuckle_test name lib)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "LAYERS;FILES")
+  set(sources ${arg_FILES})
+  foreach(layer ${arg_LAYERS})
+    file(GLOB layer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${layer}/*_test.cc)
+    list(APPEND sources ${layer_sources})
+  endforeach()
+  add_executable(${name} ${sources})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)  # fixture.h, <layer>/*_fixture.h
   target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     KNUCKLE_CLI="$<TARGET_FILE:knuckle_cli>"
@@ -221,29 +230,31 @@ function(knuckle_test name lib)
 endfunction()
 
 # The planner: model, Eq. 2, problem, toy MCTS and the finger against the exact optimum, bad input.
-knuckle_test(knuckle_tests knuckle_core
-  tests/test_model.cc tests/test_cost.cc tests/test_problem.cc tests/test_mcts_toy.cc
+knuckle_test(knuckle_tests knuckle_core LAYERS ${KNUCKLE_CORE_LAYERS}
+  FILES tests/test_model.cc tests/test_cost.cc tests/test_problem.cc tests/test_mcts_toy.cc
   tests/test_planner.cc tests/test_scenario.cc tests/test_io.cc tests/test_estimators.cc tests/test_lattice_mdp.cc)
 foreach(t ${KNUCKLE_FUZZ_TARGETS})
   add_executable(fuzz_${t}_replay tests/fuzz/fuzz_${t}.cc tests/fuzz/replay_main.cc)
   target_link_libraries(fuzz_${t}_replay PRIVATE knuckle_core)
   add_test(NAME Fuzz.${t}_corpus COMMAND fuzz_${t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/corpus/${t})
 endforeach()
-# Inputs and outputs as a user meets them, through the CLI: data loss, hangs and refusals found by probing it.
-knuckle_test(knuckle_safety_tests knuckle_core tests/test_safety.cc)
+# The CLI's tests (tests/cli/), one binary each, as a user meets the program:
+# inputs and outputs: data loss, hangs and refusals found by probing it.
+knuckle_test(knuckle_safety_tests knuckle_core FILES tests/cli/safety_test.cc)
 # Inputs that were taken badly: the cut-off inside a search, cut-off traces, NaN flags, models that
 # make MuJoCo allocate without bound, FIFOs; through the CLI and the readers and checks themselves.
-knuckle_test(knuckle_input_tests knuckle_render tests/test_inputs.cc)
+knuckle_test(knuckle_input_tests knuckle_render FILES tests/cli/inputs_test.cc)
 # Interrupts at any moment, a file-size limit, output names that look like options: through the
 # CLI, with the real ffmpeg. Under the sanitizers the interrupt loop runs fewer rounds.
-knuckle_test(knuckle_interrupt_tests knuckle_core tests/test_interrupts.cc)
+knuckle_test(knuckle_interrupt_tests knuckle_core FILES tests/cli/interrupts_test.cc)
 if(KNUCKLE_SANITIZE)
   target_compile_definitions(knuckle_interrupt_tests PRIVATE KNUCKLE_SANITIZED)
 endif()
 # Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
-knuckle_test(knuckle_plant_tests knuckle_experiments tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
+knuckle_test(knuckle_plant_tests knuckle_experiments LAYERS sim episodes experiments
+  FILES tests/test_plant.cc tests/test_episode.cc tests/test_grasp.cc)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.
-knuckle_test(knuckle_render_tests knuckle_render tests/test_render.cc)
+knuckle_test(knuckle_render_tests knuckle_render LAYERS render FILES tests/test_render.cc)
 # The Python package: its API against the CLI (same costs for the same scenario and seed), the
 # environment in both worlds, errors as exceptions (pytest, python3-pytest).
 if(KNUCKLE_PYTHON)

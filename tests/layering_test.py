@@ -5,9 +5,12 @@ Usage: layering_test.py SOURCE_DIR LAYER...   (the layers bottom first, as CMake
 
 Every header and source lives in a layer's folder (include/knuckle/<layer>/, src/<layer>/) and
 includes knuckle headers of its own layer or of layers below it only; a test in tests/<layer>/
-likewise. MuJoCo's headers appear only in sim/ and render/, yaml-cpp's only in scenario/. Exits 1
-listing every violation. A self-test runs first: the check must fail on a planted upward include
-and pass without it, so the check itself cannot rot into one that never fails.
+likewise (so a test lives in the folder of the highest layer it includes). The shared fixtures at
+tests/'s top, the bindings, the fuzzers and the CLI's tests (tests/cli/: the whole program, as a
+user runs it) are above every layer. MuJoCo's headers appear only in sim/ and render/, yaml-cpp's
+only in scenario/. Exits 1 listing every violation. A self-test runs first: the check must fail on
+a planted upward include and pass without it, so the check itself cannot rot into one that never
+fails.
 """
 import os
 import re
@@ -35,8 +38,8 @@ def violations(root, layers):
                 if not name.endswith((".h", ".cc")):
                     continue
                 path = os.path.join(top, rel, name) if rel != "." else os.path.join(top, name)
-                if first in ("python", "fuzz") or (top == "tests" and first == ""):
-                    continue  # the bindings are above every layer; shared fixtures and fuzzers link what they test
+                if first in ("python", "fuzz") or (top == "tests" and first in ("", "cli")):
+                    continue  # above every layer: the bindings, shared fixtures, fuzzers and CLI tests link what they test
                 if first not in rank:
                     found.append(f"{path}: not in a layer's folder (expected {top}/<layer>/, layers: {' '.join(layers)})")
                     continue
