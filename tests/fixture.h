@@ -1,5 +1,7 @@
 // What the tests share: the shipped scenarios, a scratch folder per test, the CLI run as a user
-// runs it (an argument vector, no shell: names with quotes and spaces arrive as they are).
+// runs it (an argument vector, no shell: names with quotes and spaces arrive as they are). The
+// tests in tests/<layer>/ include it as "fixture.h", and a layer's own helpers as
+// "<layer>/<x>_fixture.h".
 #pragma once
 
 #include <gtest/gtest.h>
@@ -24,6 +26,8 @@ namespace fs = std::filesystem;
 
 inline std::string model(const std::string& name) { return std::string(KNUCKLE_MODELS) + "/" + name; }
 inline Scenario shipped(const std::string& name) { return load_scenario(model(name)); }
+// A shipped grasp ("pinch", "wrap") as its scenario file says.
+inline Scenario grasp(const std::string& name) { return shipped(name + ".yaml"); }
 
 inline std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -20,7 +20,6 @@ using namespace knuckle::test;
 namespace fs = std::filesystem;
 
 namespace {
-Scenario grasp(const std::string& g) { return shipped(g + ".yaml"); }
 double deg(double r) { return r * 180 / M_PI; }
 
 std::string read(const std::string& p) { return read_file(p); }

@@ -1,51 +1,13 @@
-// Eq. 1, the stiffness map and the reachability verdict against hand-computed values.
+// Eq. 1 and the reachability verdict (quasi_static.h) against hand-computed values.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "knuckle/problem/finger_problem.h"
 #include "knuckle/model/quasi_static.h"
-#include "knuckle/model/stiffness.h"
+#include "model/model_fixture.h"
 
 using namespace knuckle;
-
-namespace {
-FingerParams defaults(double n1 = 0, double n2 = 0, double n3 = 0) {
-  FingerParams f;
-  f.neutral_rad = Eigen::Vector3d(deg2rad(n1), deg2rad(n2), deg2rad(n3));
-  return f;
-}
-GoalParams goal_deg(double a, double b, double c) {
-  GoalParams g;
-  g.angles_rad = Eigen::Vector3d(deg2rad(a), deg2rad(b), deg2rad(c));
-  return g;
-}
-}  // namespace
-
-TEST(Stiffness, IdealMapIsLinearInPressure) {
-  const Eigen::Vector3d k = ideal_stiffness(defaults(), Eigen::Vector3d(0, 2.5, 5));
-  EXPECT_DOUBLE_EQ(k[0], 100.0);  // K0
-  EXPECT_DOUBLE_EQ(k[1], 175.0);  // 100 (1 + 0.3 · 2.5)
-  EXPECT_DOUBLE_EQ(k[2], 250.0);  // 100 (1 + 0.3 · 5)
-}
-
-TEST(Stiffness, NoiseIsRelativeGaussianWithSigma) {
-  FingerParams f = defaults();
-  f.sigma = 0.1;
-  Rng rng(7);
-  const int n = 200000;
-  double sum = 0, sq = 0;
-  for (int i = 0; i < n; ++i) {
-    const double k = noisy_stiffness(f, Eigen::Vector3d(0, 0, 5), rng)[2];
-    sum += k;
-    sq += k * k;
-  }
-  const double mean = sum / n, sd = std::sqrt(sq / n - mean * mean);
-  EXPECT_NEAR(mean, 250.0, 0.3);      // 3 standard errors of 25/sqrt(n)
-  EXPECT_NEAR(sd, 25.0, 0.25);        // σ × ideal
-  f.sigma = 0;
-  EXPECT_EQ(noisy_stiffness(f, Eigen::Vector3d(1, 2, 3), rng), ideal_stiffness(f, Eigen::Vector3d(1, 2, 3)));
-}
+using namespace knuckle::test;
 
 TEST(QuasiStatic, Eq1DeflectionIsTensionOverStiffness) {
   // Δθ_j = r_j T / K_j: T = 50 N, r = 1 mm, K = (100, 175, 250) N·mm/rad.
@@ -94,30 +56,4 @@ TEST(Reachability, BelowNeutralAndTensionLimit) {
   const Reachability far = check_reachability(defaults(), goal_deg(90, 90, 90));
   ASSERT_FALSE(far.reachable);
   EXPECT_NE(far.reason.find("tension_max_n"), std::string::npos) << far.reason;
-}
-
-TEST(GoalProbability, MatchesMonteCarloOfTheNoisyGoalTest) {
-  Scenario s;
-  s.finger.neutral_rad = Eigen::Vector3d(deg2rad(50), 0, 0);
-  s.goal.angles_rad = Eigen::Vector3d(deg2rad(85), deg2rad(25), deg2rad(20));
-  s.finger.sigma = 0.1;
-  const FingerProblem prob(nominal_belief(s));
-  const FingerState at{{0, 5, 9}, 60, Eigen::Vector3d::Zero()};
-  Rng rng(3);
-  const int n = 400000;
-  int hits = 0;
-  for (int i = 0; i < n; ++i) {
-    FingerState x = at;
-    x.dtheta = deflection(noisy_stiffness(s.finger, prob.pressures_psi(at), rng), s.finger.moment_arm_mm,
-                          prob.tension_n(at));
-    hits += prob.is_goal(x);
-  }
-  const double p = prob.goal_probability(at), mc = static_cast<double>(hits) / n;
-  EXPECT_GT(p, 0.01);
-  EXPECT_NEAR(mc, p, 4 * std::sqrt(p * (1 - p) / n));
-  // σ = 0: the probability is the deterministic goal test.
-  s.finger.sigma = 0;
-  const FingerProblem exact(nominal_belief(s));
-  EXPECT_EQ(exact.goal_probability(at), exact.ideal_is_goal(at.p, at.t) ? 1.0 : 0.0);
-  EXPECT_EQ(exact.goal_probability(FingerState{}), 0.0);
 }

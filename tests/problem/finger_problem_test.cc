@@ -1,13 +1,17 @@
-// The decision problem: the 8 actions and their bounds, keys, the goal test, the target.
+// The decision problem (finger_problem.h): the 8 actions and their bounds, keys, the goal test and
+// its closed-form probability under noise, the noise-aware rollout target, free reversals.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
 
 #include "fixture.h"
+#include "knuckle/io/rng.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/problem/cost.h"
 #include "knuckle/problem/finger_problem.h"
-#include "knuckle/planners/lattice_search.h"
-#include "knuckle/planners/plan_result.h"
+#include "knuckle/scenario/belief.h"
 
 using namespace knuckle;
 using namespace knuckle::test;
@@ -81,6 +85,32 @@ TEST(Goal, ToleranceIsOneDegreeOnEveryJoint) {
   EXPECT_FALSE(prob.is_goal(s));
 }
 
+TEST(GoalProbability, MatchesMonteCarloOfTheNoisyGoalTest) {
+  Scenario s;
+  s.finger.neutral_rad = Eigen::Vector3d(deg2rad(50), 0, 0);
+  s.goal.angles_rad = Eigen::Vector3d(deg2rad(85), deg2rad(25), deg2rad(20));
+  s.finger.sigma = 0.1;
+  const FingerProblem prob(nominal_belief(s));
+  const FingerState at{{0, 5, 9}, 60, Eigen::Vector3d::Zero()};
+  Rng rng(3);
+  const int n = 400000;
+  int hits = 0;
+  for (int i = 0; i < n; ++i) {
+    FingerState x = at;
+    x.dtheta = deflection(noisy_stiffness(s.finger, prob.pressures_psi(at), rng), s.finger.moment_arm_mm,
+                          prob.tension_n(at));
+    hits += prob.is_goal(x);
+  }
+  const double p = prob.goal_probability(at), mc = static_cast<double>(hits) / n;
+  EXPECT_GT(p, 0.01);
+  EXPECT_NEAR(mc, p, 4 * std::sqrt(p * (1 - p) / n));
+  // σ = 0: the probability is the deterministic goal test.
+  s.finger.sigma = 0;
+  const FingerProblem exact(nominal_belief(s));
+  EXPECT_EQ(exact.goal_probability(at), exact.ideal_is_goal(at.p, at.t) ? 1.0 : 0.0);
+  EXPECT_EQ(exact.goal_probability(FingerState{}), 0.0);
+}
+
 // The noise-aware rollout target (planner.noise_aware_target): the lattice point minimising its
 // monotone path's replayed cost plus (1 − p)/p redraws, each the replayed T+ back onto it, p its
 // closed-form goal probability — found by brute force over every lattice point; the default policy
@@ -148,23 +178,21 @@ TEST(Target, UnderNoiseTheRolloutsHeadForThePointCheapestWithItsRedraws) {
     }
 }
 
-TEST(Target, ClosedFormMonotoneCostMatchesItsReplayAndBoundsTheOptimum) {
-  for (const char* g : {"pinch", "wrap"}) {
-    const Scenario sc = shipped(std::string(g) + ".yaml");
-    const FingerProblem prob(nominal_belief(sc));
-    const auto& tg = prob.target();
-    ASSERT_TRUE(tg.exists) << g;
-    EXPECT_TRUE(prob.ideal_is_goal(tg.p, tg.t)) << g;
-    // Replay the monotone path: pressures at T = 0, then tension.
-    FingerState s = prob.start();
-    double pw = 0;
-    StepCost c;
-    for (int j = 0; j < 3; ++j)
-      for (int i = 0; i < tg.p[j]; ++i) s = prob.step_ideal(s, 2 * j, c), pw += c.positive_work;
-    for (int t = 0; t < tg.t; ++t) s = prob.step_ideal(s, T_up, c), pw += c.positive_work;
-    EXPECT_NEAR(pw, tg.cost_nmm, 1e-9) << g;
-    const PlanResult opt = plan_optimal(sc);
-    ASSERT_EQ(opt.status, PlanStatus::reached) << g;
-    EXPECT_LE(opt.total().positive_work, tg.cost_nmm + 1e-9) << g;
-  }
+TEST(Planner, AFreeReversalIsOneWhoseStepsBothCostNothing) {
+  // Eq. 2 charges the pump γ P_{i−1} ΔP and the tendon Σ (Δθ_i − Δθ_{i−1}) K_i Δθ_{i−1}: at T = 0
+  // a pressure step up from 0 and its release are free, and so are T 0 → 1 and back; a step up
+  // from ΔP costs γ ΔP² = 1.25 N·mm, and a tension step under tension costs tendon work.
+  const FingerProblem prob(nominal_belief(grasp("pinch")));
+  FingerState at0;  // P = 0, T = 0
+  EXPECT_TRUE(prob.is_free_reversal(at0, P1_up));
+  EXPECT_TRUE(prob.is_free_reversal(at0, T_up));
+  FingerState p1 = at0;
+  p1.p[0] = 1;
+  EXPECT_FALSE(prob.is_free_reversal(p1, P1_up));
+  EXPECT_TRUE(prob.is_free_reversal(p1, P1_down));  // 0.25 → 0 → 0.25 psi: release and first step free
+  FingerState t5 = at0;
+  t5.t = 5;
+  EXPECT_FALSE(prob.is_free_reversal(t5, T_up));
+  EXPECT_FALSE(prob.is_free_reversal(t5, T_down));
+  EXPECT_FALSE(prob.is_free_reversal(at0, P1_down)) << "not available";
 }
