@@ -230,8 +230,7 @@ function(knuckle_test name lib)
 endfunction()
 
 # The planner: model, Eq. 2, problem, toy MCTS and the finger against the exact optimum, bad input.
-knuckle_test(knuckle_tests knuckle_core LAYERS ${KNUCKLE_CORE_LAYERS}
-  FILES tests/test_io.cc tests/test_estimators.cc)
+knuckle_test(knuckle_tests knuckle_core LAYERS ${KNUCKLE_CORE_LAYERS})
 foreach(t ${KNUCKLE_FUZZ_TARGETS})
   add_executable(fuzz_${t}_replay tests/fuzz/fuzz_${t}.cc tests/fuzz/replay_main.cc)
   target_link_libraries(fuzz_${t}_replay PRIVATE knuckle_core)

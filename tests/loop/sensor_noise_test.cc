@@ -1,0 +1,53 @@
+// Sensor noise (noisy_sensor_world.h, plant.sensor_noise_deg) in the plan (plan.h, hence this
+// folder): readings scatter, costs are charged on the truth, the goal is tested on the readings.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fixture.h"
+#include "knuckle/loop/plan.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/model/stiffness.h"
+#include "knuckle/planners/plan_result.h"
+#include "knuckle/problem/cost.h"
+
+using namespace knuckle;
+using namespace knuckle::test;
+
+namespace {
+
+// Sensor noise (plant.sensor_noise_deg): the readings scatter by the sensor's σ around the true
+// angles, the costs are charged on the true angles, the goal test on the readings.
+TEST(SensorNoise, ReadingsScatterCostsAreOnTheTruthAndTheGoalOnTheReadings) {
+  Scenario s = shipped("pinch.yaml");
+  s.plant.sensor_noise_deg = 0.5;
+  const PlanResult r = plan_mcts(s);  // σ = 0: the true angles are Eq. 1's exactly
+  ASSERT_EQ(r.status, PlanStatus::reached);
+  double sum = 0, sum2 = 0, pw = 0;
+  int n = 0;
+  for (size_t i = 0; i < r.trace.size(); ++i) {
+    const TraceRow& w = r.trace[i];
+    EXPECT_LT((w.theta_true_rad - joint_angles(s.finger, w.p_psi, w.t_n)).cwiseAbs().maxCoeff(), 1e-12) << i;
+    for (int j = 0; j < 3; ++j) {
+      const double e = (w.theta_rad[j] - w.theta_true_rad[j]) * 180 / M_PI;
+      sum += e, sum2 += e * e, ++n;
+    }
+    if (i > 0) {
+      const TraceRow& v = r.trace[i - 1];
+      pw += step_cost(v.theta_true_rad - s.finger.neutral_rad, w.theta_true_rad - s.finger.neutral_rad,
+                      ideal_stiffness(s.finger, w.p_psi), v.p_psi, w.p_psi, s.problem.gamma)
+                .positive_work;
+    }
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(sd, 0.5, 0.1);
+  EXPECT_LT(std::fabs(mean), 0.15);
+  EXPECT_NEAR(r.total().positive_work, pw, 1e-9);
+  const TraceRow& end = r.trace.back();
+  const double tol = s.goal.tolerance_rad;
+  EXPECT_LE((end.theta_rad - s.goal.angles_rad).cwiseAbs().maxCoeff(), tol + 1e-12);  // the readings pass
+  // The same seed reads the same noise.
+  EXPECT_EQ(plan_mcts(s).trace.back().theta_rad, end.theta_rad);
+}
+
+}  // namespace
