@@ -249,8 +249,7 @@ if(KNUCKLE_SANITIZE)
   target_compile_definitions(knuckle_interrupt_tests PRIVATE KNUCKLE_SANITIZED)
 endif()
 # Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
-knuckle_test(knuckle_plant_tests knuckle_experiments LAYERS sim episodes experiments
-  FILES tests/test_plant.cc tests/test_grasp.cc)
+knuckle_test(knuckle_plant_tests knuckle_experiments LAYERS sim episodes experiments)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.
 knuckle_test(knuckle_render_tests knuckle_render LAYERS render FILES tests/test_render.cc)
 # The Python package: its API against the CLI (same costs for the same scenario and seed), the

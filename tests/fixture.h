@@ -30,6 +30,8 @@ inline std::string model(const std::string& name) { return std::string(KNUCKLE_M
 inline Scenario shipped(const std::string& name) { return load_scenario(model(name)); }
 // A shipped grasp ("pinch", "wrap") as its scenario file says.
 inline Scenario grasp(const std::string& name) { return shipped(name + ".yaml"); }
+// A shipped gripper scenario ("pinch", "wrap").
+inline Scenario gripper(const std::string& g) { return shipped("gripper_" + g + ".yaml"); }
 
 inline std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
