@@ -251,7 +251,7 @@ endif()
 # Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
 knuckle_test(knuckle_plant_tests knuckle_experiments LAYERS sim episodes experiments)
 # Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.
-knuckle_test(knuckle_render_tests knuckle_render LAYERS render FILES tests/test_render.cc)
+knuckle_test(knuckle_render_tests knuckle_render LAYERS render)
 # The Python package: its API against the CLI (same costs for the same scenario and seed), the
 # environment in both worlds, errors as exceptions (pytest, python3-pytest).
 if(KNUCKLE_PYTHON)

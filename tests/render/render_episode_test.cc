@@ -1,20 +1,22 @@
-// Headless rendering, tested on real frames: OSMesa with no display, ghosts, camera framing,
-// videos decoded by ffprobe, and clean failures.
+// An episode rendered (render_episode.h, video.h): videos and frames decoded by ffprobe/ffmpeg,
+// the goal poses panel, the render command, and clean failures.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
+#include <string>
+#include <vector>
 
 #include "fixture.h"
-#include "mujoco_fixture.h"
 #include "knuckle/episodes/episode.h"
 #include "knuckle/render/render_episode.h"
 #include "knuckle/render/renderer.h"
 #include "knuckle/render/video.h"
+#include "mujoco_fixture.h"
+#include "render/render_fixture.h"
 
 using namespace knuckle;
 using namespace knuckle::test;
@@ -22,50 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kModel = KNUCKLE_MODELS "/finger.xml";
-
-struct NoDisplay : ::testing::Environment {
-  void SetUp() override { ::unsetenv("DISPLAY"); }
-};
-const auto* const no_display = ::testing::AddGlobalTestEnvironment(new NoDisplay);
-
-double variance(const std::vector<unsigned char>& rgb) {
-  double s = 0, q = 0;
-  for (unsigned char c : rgb) s += c, q += double(c) * c;
-  const double n = rgb.size();
-  return q / n - (s / n) * (s / n);
-}
-
-// Pixels whose colour differs by more than `tol` in any channel, and their bounding box.
-struct Diff {
-  long count = 0;
-  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
-  double green_gain = 0;  // mean (G − R) change over the differing pixels
-};
-Diff diff(const std::vector<unsigned char>& a, const std::vector<unsigned char>& b, int w, int h, int tol = 12) {
-  Diff d;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const size_t i = (static_cast<size_t>(y) * w + x) * 3;
-      int m = 0;
-      for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int(a[i + c]) - int(b[i + c])));
-      if (m <= tol) continue;
-      ++d.count;
-      d.x0 = std::min(d.x0, x), d.y0 = std::min(d.y0, y), d.x1 = std::max(d.x1, x), d.y1 = std::max(d.y1, y);
-      d.green_gain += (int(b[i + 1]) - int(b[i])) - (int(a[i + 1]) - int(a[i]));
-    }
-  if (d.count) d.green_gain /= d.count;
-  return d;
-}
-
 std::string run(const std::string& cmd) { return run_shell(cmd).output; }
-
-Frame at(const Eigen::Vector3d& q_deg) {
-  Frame f;
-  const Eigen::Vector3d q = q_deg * (M_PI / 180);
-  f.qpos = {q[0], q[1], q[2]};
-  return f;
-}
 
 class RenderedEpisode : public ::testing::Test {
  protected:
@@ -99,62 +58,6 @@ class RenderedEpisode : public ::testing::Test {
 RecordedEpisode* RenderedEpisode::episode_ = nullptr;
 
 }  // namespace
-
-TEST(Renderer, RendersHeadlessAndTheFrameIsNotBlank) {
-  ASSERT_EQ(std::getenv("DISPLAY"), nullptr);
-  Renderer r(kModel, 320, 240);
-  std::vector<unsigned char> rgb;
-  r.render(at(Eigen::Vector3d(50, 10, 10)), rgb);
-  ASSERT_EQ(rgb.size(), 320u * 240 * 3);
-  EXPECT_GT(variance(rgb), 100.0);  // a sky, a floor and a finger, not one flat colour
-  // Rows are top-down: the sky (top) is lighter than the floor's far edge is dark.
-  EXPECT_GT(int(rgb[3 * 160]) + rgb[3 * 160 + 1] + rgb[3 * 160 + 2], 3 * 150);
-}
-
-TEST(Renderer, TheFingerMovesAndTheGoalGhostShowsInGreen) {
-  Renderer r(kModel, 320, 240);
-  std::vector<unsigned char> a, b, ghost;
-  r.render(at(Eigen::Vector3d(50, 0, 0)), a);
-  r.render(at(Eigen::Vector3d(85, 25, 20)), b);
-  EXPECT_GT(diff(a, b, 320, 240).count, 500);
-  Frame with = at(Eigen::Vector3d(50, 0, 0));
-  with.goal_rad = Eigen::Vector3d(85, 25, 20) * (M_PI / 180);
-  r.render(with, ghost);
-  const Diff d = diff(a, ghost, 320, 240);
-  EXPECT_GT(d.count, 300);
-  EXPECT_GT(d.green_gain, 5.0) << "the goal ghost is green";
-}
-
-TEST(Renderer, TheCameraFramesTheFingerAtEveryPose) {
-  const int w = 320, h = 180;
-  Renderer r(kModel, w, h);
-  std::vector<unsigned char> plain, marked;
-  // Straight out, slightly extended, the goals, and fully curled (every joint at its limit).
-  for (const Eigen::Vector3d& q : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(-20, -20, -20), Eigen::Vector3d(85, 25, 20),
-                                   Eigen::Vector3d(60, 40, 25), Eigen::Vector3d(120, 115, 100), Eigen::Vector3d(90, 0, 0)}) {
-    // The silhouette of the finger at q: a ghost drawn over it changes exactly those pixels.
-    Frame f = at(Eigen::Vector3d(50, 0, 0));
-    r.render(f, plain);
-    f.goal_rad = q * (M_PI / 180);
-    r.render(f, marked);
-    const Diff d = diff(plain, marked, w, h, 6);
-    ASSERT_GT(d.count, 50) << q.transpose();
-    EXPECT_GE(d.x0, 2) << q.transpose();
-    EXPECT_GE(d.y0, 2) << q.transpose();
-    EXPECT_LE(d.x1, w - 3) << q.transpose();
-    EXPECT_LE(d.y1, h - 3) << q.transpose();
-  }
-}
-
-TEST(Renderer, TooLargeAResolutionIsAClearError) {
-  try {
-    Renderer r(kModel, 4000, 3000);
-    FAIL() << "expected an error";
-  } catch (const RenderError& e) {
-    EXPECT_NE(std::string(e.what()).find("offwidth offheight"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("4000x3000"), std::string::npos) << e.what();
-  }
-}
 
 TEST_F(RenderedEpisode, Mp4DecodesWithTheExpectedFramesSizeAndRate) {
   RenderOptions o = small();
