@@ -208,9 +208,10 @@ include(GoogleTest)
 # The layering (docs/DESIGN.md §4): no file includes a header of a layer above its own.
 add_test(NAME Layering.no_file_includes_a_layer_above_its_own
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/layering_test.py ${CMAKE_CURRENT_SOURCE_DIR} ${KNUCKLE_LAYERS})
-# One test executable: its sources, the library it tests; it finds the CLI and the models.
-# Its sources: tests/<layer>/*_test.cc of the layers given after LAYERS (a test lives in the folder
-# of the highest layer it includes, tests/layering_test.py checks), then any file named after FILES.
+# One test executable: its sources, the library it tests; it finds the CLI and the models. The tests
+# mirror the tree: tests/<layer>/<concept>_test.cc specifies src/<layer>/'s code, in the folder of
+# the highest layer it includes (tests/layering_test.py checks); a binary takes the folders of the
+# layers given after LAYERS, and the files given after FILES.
 function(knuckle_test name lib)
   cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "LAYERS;FILES")
   set(sources ${arg_FILES})
@@ -229,7 +230,8 @@ function(knuckle_test name lib)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-# The planner: model, Eq. 2, problem, toy MCTS and the finger against the exact optimum, bad input.
+# The core's layers (no MuJoCo), io up to records: Eq. 1 and 2, the problem, the generic MCTS, the
+# planners against the exact optimum, the estimators, the loop, the run folder and the trials.
 knuckle_test(knuckle_tests knuckle_core LAYERS ${KNUCKLE_CORE_LAYERS})
 foreach(t ${KNUCKLE_FUZZ_TARGETS})
   add_executable(fuzz_${t}_replay tests/fuzz/fuzz_${t}.cc tests/fuzz/replay_main.cc)
@@ -248,9 +250,10 @@ knuckle_test(knuckle_interrupt_tests knuckle_core FILES tests/cli/interrupts_tes
 if(KNUCKLE_SANITIZE)
   target_compile_definitions(knuckle_interrupt_tests PRIVATE KNUCKLE_SANITIZED)
 endif()
-# Physics: MuJoCo against the closed forms of Eq. 1; episodes, sweeps, the gripper.
+# MuJoCo's layers: the plant against the closed forms of Eq. 1 (sim/), episodes and the gripper
+# (episodes/), the sweep (experiments/).
 knuckle_test(knuckle_plant_tests knuckle_experiments LAYERS sim episodes experiments)
-# Rendering: real frames from OSMesa, decoded by ffmpeg/ffprobe.
+# Rendering (render/): real frames from OSMesa, decoded by ffmpeg/ffprobe.
 knuckle_test(knuckle_render_tests knuckle_render LAYERS render)
 # The Python package: its API against the CLI (same costs for the same scenario and seed), the
 # environment in both worlds, errors as exceptions (pytest, python3-pytest).
