@@ -9,13 +9,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -38,28 +36,6 @@ inline std::string read_file(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 inline void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
-// A file's text, by its name.
-inline std::string read(const std::string& p) { return read_file(p); }
-
-// A CSV without the columns named (wall-clock times differ from run to run).
-inline std::string drop_columns(const std::string& csv, const std::vector<std::string>& names) {
-  std::istringstream in(csv);
-  std::string line, out;
-  std::vector<bool> keep;
-  for (bool header = true; std::getline(in, line); header = false) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) f.push_back(c);
-    if (header)
-      for (const auto& n : f) keep.push_back(std::find(names.begin(), names.end(), n) == names.end());
-    for (size_t i = 0; i < f.size(); ++i)
-      if (i >= keep.size() || keep[i]) out += f[i] + ",";
-    out += "\n";
-  }
-  return out;
-}
-
 struct CliRun {
   int status = -1;  // exit status; 128 + signal if killed
   std::string output;  // stdout and stderr

@@ -8,6 +8,7 @@
 #include <set>
 #include <string>
 
+#include "episodes/episode_fixture.h"
 #include "fixture.h"
 #include "knuckle/episodes/episode.h"
 #include "knuckle/loop/plan.h"

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "episodes/episode_fixture.h"
 #include "fixture.h"
 #include "knuckle/episodes/episode.h"
 #include "knuckle/experiments/sweep.h"
