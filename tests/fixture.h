@@ -1,5 +1,7 @@
 // What the tests share: the shipped scenarios, a scratch folder per test, the CLI run as a user
-// runs it (an argument vector, no shell: names with quotes and spaces arrive as they are).
+// runs it (an argument vector, no shell: names with quotes and spaces arrive as they are). The
+// tests in tests/<layer>/ include it as "fixture.h", and a layer's own helpers as
+// "<layer>/<x>_fixture.h".
 #pragma once
 
 #include <gtest/gtest.h>
@@ -24,13 +26,16 @@ namespace fs = std::filesystem;
 
 inline std::string model(const std::string& name) { return std::string(KNUCKLE_MODELS) + "/" + name; }
 inline Scenario shipped(const std::string& name) { return load_scenario(model(name)); }
+// A shipped grasp ("pinch", "wrap") as its scenario file says.
+inline Scenario grasp(const std::string& name) { return shipped(name + ".yaml"); }
+// A shipped gripper scenario ("pinch", "wrap").
+inline Scenario gripper(const std::string& g) { return shipped("gripper_" + g + ".yaml"); }
 
 inline std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 inline void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
-
 struct CliRun {
   int status = -1;  // exit status; 128 + signal if killed
   std::string output;  // stdout and stderr

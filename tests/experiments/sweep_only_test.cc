@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "../fixture.h"
+#include "fixture.h"
 #include "knuckle/experiments/sweep.h"
 #include "knuckle/io/errors.h"
 #include "knuckle/records/trials.h"
