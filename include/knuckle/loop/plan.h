@@ -1,5 +1,6 @@
-// Receding-horizon planning of a whole trajectory in the quasi-static world (paper Algorithm 1's
-// outer loop, `knuckle plan`): the loop with Eq. 1 as the world and the MCTS as the planner.
+// Whole runs in the quasi-static world: receding-horizon planning (paper Algorithm 1's outer loop,
+// `knuckle plan`: the loop with Eq. 1 as the world and the MCTS as the planner), the lattice MDP's
+// policy run the same way, and a scenario's exact reference (`knuckle optimal`).
 #pragma once
 
 #include <chrono>
