@@ -38,13 +38,9 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
   MujocoWorld mujoco(plant, s.finger);
   NoisySensorWorld world(mujoco, s.plant.sensor_noise_deg, Rng::derive(s.planner.seed, streams::kSensor));
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
-  // Per action the plant redraws the stiffness every step: a posterior has no fixed factor to learn
-  // there, so its prior is σ = 0 (f stays 1; it follows the offset).
-  const EstimatorKind kind = resolve_estimator(s.belief.estimator, EstimatorLoop::episode, s.plant.noise,
-                                               believed.finger.sigma, s.finger.sigma);
   const std::unique_ptr<Estimator> estimator =
-      make_estimator(kind, s.planner.offset_drift_deg, s.finger, believed.finger.sigma,
-                     s.plant.noise == PlantNoise::per_episode ? s.finger.sigma : 0.0, s.plant.sensor_noise_deg);
+      loop_estimator(s.belief.estimator, EstimatorLoop::episode, s.plant.noise, s.finger, believed.finger.sigma,
+                     s.planner.offset_drift_deg, s.plant.sensor_noise_deg);
   r.estimator = estimator->name();
   MctsPlanner mcts(s.planner, *estimator);
   Planner& planner = given ? *given : mcts;

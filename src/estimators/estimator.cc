@@ -48,4 +48,15 @@ EstimatorKind resolve_estimator(EstimatorKind asked, EstimatorLoop loop, PlantNo
   return EstimatorKind::offset;
 }
 
+std::unique_ptr<Estimator> loop_estimator(EstimatorKind asked, EstimatorLoop loop, PlantNoise noise,
+                                          const FingerParams& truth, double belief_sigma, double offset_drift_deg,
+                                          double sensor_noise_deg) {
+  const EstimatorKind kind = resolve_estimator(asked, loop, noise, belief_sigma, truth.sigma);
+  // Per episode the prior of a stiffness posterior is the world's σ, whatever the planner's belief
+  // assumes for its transitions. Per action the world redraws the stiffness every step: a posterior
+  // has no fixed factor to learn there, so its prior is σ = 0 (f stays 1; it follows the offset).
+  return make_estimator(kind, offset_drift_deg, truth, belief_sigma, noise == PlantNoise::per_episode ? truth.sigma : 0.0,
+                        sensor_noise_deg);
+}
+
 }  // namespace knuckle

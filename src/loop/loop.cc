@@ -99,12 +99,12 @@ bool stopped_before(const Stop& stop, const Deadline& deadline, const FingerProb
 }
 
 // Why the goal is out of reach in the world: the angle offset it shows, and the corrected model's verdict.
-std::string unreachable_in_world(const World& world, const Estimator& estimator, const FingerProblem& corrected) {
+std::string unreachable_in_world(const char* world_name, const Estimator& estimator, const FingerProblem& corrected) {
   const Eigen::Vector3d b = estimator.offset_rad() * (180 / M_PI);
   char off[160];
   std::snprintf(off, sizeof off, "%.2f, %.2f, %.2f deg", b[0], b[1], b[2]);
   const std::string why = unreachable_reason(corrected);
-  return std::string("in the plant: with the angle offset ") + world.name() + " shows (" + off +
+  return std::string("in the plant: with the angle offset ") + world_name + " shows (" + off +
          ", what Eq. 1 leaves out, gravity above all) " + (why.empty() ? "no lattice point reaches the goal" : why);
 }
 
@@ -127,79 +127,99 @@ void count_reversal(LoopResult& r, const FingerProblem& nominal, const LoopState
 
 }  // namespace
 
-LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estimator, Planner& planner, const Stop& stop,
-                    const Recorder& record) {
-  const Deadline deadline = stop.deadline();
-  LoopResult r;
-  // The nominal problem judges the goal and gives the control values; the planner plans on the
-  // belief the estimator corrects.
-  const FingerProblem nominal(nominal_belief);
-  const FingerParams& calibrated = world.finger();
+LoopPolicy::LoopPolicy(const Belief& nominal, Estimator& estimator, Planner& planner, const WorldFacts& world)
+    : nominal_belief_(nominal), nominal_(nominal_belief_), estimator_(estimator), planner_(planner), world_(world) {}
 
-  LoopState ls;
-  {
-    const TraceRow start = start_world(world, nominal, ls);
-    estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, true);
-    r.steps.push_back(start);
-    if (record) record(start);
-  }
-  r.reason = unreachable_reason(nominal);
-  if (!r.reason.empty()) {
-    r.status = PlanStatus::unreachable;
-    return r;
-  }
+std::string LoopPolicy::start(const LoopState& ls) {
+  estimator_.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, true);
+  without_goal_ = 0;
+  return unreachable_reason(nominal_);
+}
 
+LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Deadline& deadline, double cutoff_s) {
+  Choice c;
+  auto stop = [&](PlanStatus status, std::string reason) {
+    c.stop = true;
+    c.status = status;
+    c.reason = std::move(reason);
+    return c;
+  };
   // Gravity can push a goal that Eq. 1 just reaches out of reach (wrap from 45°). The loop says
   // so, instead of dithering to the step cap, when the finger stands on a goal point of the
   // nominal model (so the estimate is measured at the goal pose itself) and the corrected model has
   // no goal on the lattice, for this many steps in a row. Only when the belief has no noise: under
   // noise (or a noisy sensor) a lucky draw can still pass the goal test, and the step cap decides.
   constexpr int kUnreachableSteps = 3;
-  int without_goal = 0;
+  // Plan on the corrected belief; if the correction leaves it no goal on the lattice, plan on the
+  // nominal one (the correction is an estimate, the nominal verdict said reachable).
+  const Belief believed = estimator_.corrected(nominal_belief_);
+  const FingerProblem corrected(believed);
+  const bool judged = believed.finger.sigma == 0 && !world_.noisy &&
+                      nominal_.ideal_is_goal(ls.controls.p_idx, ls.controls.t_idx);
+  without_goal_ = judged && !corrected.target().exists ? without_goal_ + 1 : 0;
+  if (without_goal_ >= kUnreachableSteps)
+    return stop(PlanStatus::unreachable, unreachable_in_world(world_.name, estimator_, corrected));
+  // An estimator that never corrects leaves the nominal problem, the same object every step
+  // (an MCTS planner may keep its tree).
+  const bool use_corrected = estimator_.corrects() && corrected.target().exists;
+  const FingerProblem& prob = use_corrected ? corrected : nominal_;
+  c.predicted_by = use_corrected ? believed.finger : nominal_belief_.finger;
+  const FingerState root = planner_root(prob, estimator_, ls.controls.p_idx, ls.controls.t_idx,
+                                        ls.seen.theta_rad - world_.calibrated.neutral_rad,
+                                        nominal_belief_.finger.neutral_rad, c.predicted_by.neutral_rad);
+  c.search = planner_.choose(prob, root, step, deadline);
+  // A choice of a search the cut-off ended depends on the machine: not acted on.
+  if (c.search.cut_off) return stop(PlanStatus::cut_off, cutoff_reason(cutoff_s));
+  if (c.search.action < 0) return stop(PlanStatus::cut_off, "no action is available");
+  return c;
+}
+
+void LoopPolicy::observed(const LoopState& ls, const Eigen::Vector3d& predicted_rad) {
+  estimator_.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, false);
+  planner_.outcome(predicted_rad, ls.seen.theta_rad);
+}
+
+LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estimator, Planner& planner, const Stop& stop,
+                    const Recorder& record) {
+  const Deadline deadline = stop.deadline();
+  LoopResult r;
+  // The nominal problem judges the goal and gives the control values; the planner plans on the
+  // belief the estimator corrects.
+  LoopPolicy policy(nominal_belief, estimator, planner, WorldFacts::of(world));
+  const FingerProblem& nominal = policy.nominal();
+
+  LoopState ls;
+  {
+    const TraceRow start = start_world(world, nominal, ls);
+    r.reason = policy.start(ls);
+    r.steps.push_back(start);
+    if (record) record(start);
+  }
+  if (!r.reason.empty()) {
+    r.status = PlanStatus::unreachable;
+    return r;
+  }
   for (int step = 0;; ++step) {
     if (stopped_before(stop, deadline, nominal, ls, step, r)) break;
-    // Plan on the corrected belief; if the correction leaves it no goal on the lattice, plan on
-    // the nominal one (the correction is an estimate, the nominal verdict said reachable).
-    const Belief believed = estimator.corrected(nominal_belief);
-    const FingerProblem corrected(believed);
-    const bool judged = believed.finger.sigma == 0 && !world.noisy() &&
-                        nominal.ideal_is_goal(ls.controls.p_idx, ls.controls.t_idx);
-    without_goal = judged && !corrected.target().exists ? without_goal + 1 : 0;
-    if (without_goal >= kUnreachableSteps) {
-      stop_with(r, PlanStatus::unreachable, unreachable_in_world(world, estimator, corrected));
+    const LoopPolicy::Choice c = policy.choose(ls, step, deadline, stop.cutoff_s);
+    add_search(r, c.search);
+    if (c.stop) {
+      stop_with(r, c.status, c.reason);
       break;
     }
-    // An estimator that never corrects leaves the nominal problem, the same object every step
-    // (an MCTS planner may keep its tree).
-    const bool use_corrected = estimator.corrects() && corrected.target().exists;
-    const FingerProblem& prob = use_corrected ? corrected : nominal;
-    const FingerParams& prob_f = use_corrected ? believed.finger : nominal_belief.finger;
-    const FingerState root = planner_root(prob, estimator, ls.controls.p_idx, ls.controls.t_idx,
-                                          ls.seen.theta_rad - calibrated.neutral_rad,
-                                          nominal_belief.finger.neutral_rad, prob_f.neutral_rad);
-    const SearchStats st = planner.choose(prob, root, step, deadline);
-    add_search(r, st);
-    if (st.cut_off) {  // a choice of a search the cut-off ended depends on the machine: not acted on
-      stop_with(r, PlanStatus::cut_off, cutoff_reason(stop.cutoff_s));
-      break;
-    }
-    if (st.action < 0) {
-      stop_with(r, PlanStatus::cut_off, "no action is available");
-      break;
-    }
+    const int action = c.search.action;
     const TraceRow& prev = r.steps.back();
     TraceRow row;
     try {
-      row = execute_action(world, nominal, prob_f, prev, st.action, ls);
+      row = execute_action(world, nominal, c.predicted_by, prev, action, ls);
     } catch (const DeadlinePassed&) {  // inside the world's step: the run ends before it
       stop_with(r, PlanStatus::cut_off, cutoff_reason(stop.cutoff_s));
       break;
     }
-    estimator.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, false);
-    planner.outcome(row.theta_pred_rad, ls.seen.theta_rad);
-    row.plan_s = st.seconds;
-    r.probe_steps += st.probe;
-    count_reversal(r, nominal, ls, prev.action, st.action);
+    policy.observed(ls, row.theta_pred_rad);
+    row.plan_s = c.search.seconds;
+    r.probe_steps += c.search.probe;
+    count_reversal(r, nominal, ls, prev.action, action);
     r.steps.push_back(row);
     if (record) record(row);
   }

@@ -33,13 +33,8 @@ PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerPar
   // the tree is planted afresh on each corrected belief.
   QuasiStaticWorld eq1(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld), noise);
   NoisySensorWorld world(eq1, sensor_noise_deg, Rng::derive(pl.seed, streams::kSensor));
-  // Per episode the prior of a stiffness posterior is the finger's σ (the world's), whatever the
-  // planner's belief assumes for its transitions; per action it is 0, as in an episode.
-  const EstimatorKind kind =
-      resolve_estimator(asked, EstimatorLoop::quasi_static, noise, belief.finger.sigma, truth.finger.sigma);
-  const std::unique_ptr<Estimator> estimator =
-      make_estimator(kind, pl.offset_drift_deg, truth.finger, belief.finger.sigma,
-                     noise == PlantNoise::per_episode ? truth.finger.sigma : 0.0, sensor_noise_deg);
+  const std::unique_ptr<Estimator> estimator = loop_estimator(asked, EstimatorLoop::quasi_static, noise, truth.finger,
+                                                               belief.finger.sigma, pl.offset_drift_deg, sensor_noise_deg);
   MctsPlanner planner(pl, *estimator);
   const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
   PlanResult r;

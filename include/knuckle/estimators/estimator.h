@@ -71,4 +71,11 @@ enum class EstimatorLoop { episode, quasi_static, gripper_finger };
 EstimatorKind resolve_estimator(EstimatorKind asked, EstimatorLoop loop, PlantNoise noise, double belief_sigma,
                                 double world_sigma);
 
+// The estimator of a closed loop (`loop`), as `asked` (belief.estimator, resolved here): relative to
+// the world's finger `truth` (its sigma is the world's error, drawn as `noise`), for a planner whose
+// belief has σ `belief_sigma`. What `knuckle plan`, `knuckle episode` and the Python agent use.
+std::unique_ptr<Estimator> loop_estimator(EstimatorKind asked, EstimatorLoop loop, PlantNoise noise,
+                                          const FingerParams& truth, double belief_sigma, double offset_drift_deg,
+                                          double sensor_noise_deg);
+
 }  // namespace knuckle

@@ -69,6 +69,48 @@ FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, 
 // The goal test of the nominal model on what the world shows.
 bool at_goal(const FingerProblem& nominal, const LoopState& st);
 
+// What a world tells the planning half of the loop about itself (World::name, noisy, finger).
+struct WorldFacts {
+  const char* name = "Eq. 1";  // for messages
+  bool noisy = false;          // its readings are noisy: no "unreachable in the plant" verdict
+  FingerParams calibrated;     // costs and roots are deflections from its neutral pose
+  static WorldFacts of(const World& w) { return {w.name(), w.noisy(), w.finger()}; }
+};
+
+// The planning half of run_loop, a step at a time: from what the world shows, the action to take
+// (or why the run ends). run_loop drives it, and so does an agent outside the loop (agent.h), so
+// both plan with the same estimator, the same planner and the same verdicts.
+class LoopPolicy {
+ public:
+  // One step's decision.
+  struct Choice {
+    SearchStats search;
+    bool stop = false;                      // the run ends here, for `reason`
+    PlanStatus status = PlanStatus::reached;
+    std::string reason;
+    FingerParams predicted_by;              // the belief whose Eq. 1 predicts the step
+  };
+  // `estimator` and `planner` are used by reference and must outlive the policy.
+  LoopPolicy(const Belief& nominal, Estimator& estimator, Planner& planner, const WorldFacts& world);
+  const FingerProblem& nominal() const { return nominal_; }
+  // The start pose, as the world showed it; returns the nominal model's unreachable verdict ("" if
+  // none: then the run goes on).
+  std::string start(const LoopState& ls);
+  // The action for step `step` (from 0) at `ls`; the search stops at `deadline`, the run's cut-off
+  // of `cutoff_s` seconds (for the reason it gives).
+  Choice choose(const LoopState& ls, int step, const Deadline& deadline, double cutoff_s);
+  // After the chosen step was executed: the estimator and the planner see what the world showed.
+  void observed(const LoopState& ls, const Eigen::Vector3d& predicted_rad);
+
+ private:
+  Belief nominal_belief_;
+  FingerProblem nominal_;
+  Estimator& estimator_;
+  Planner& planner_;
+  WorldFacts world_;
+  int without_goal_ = 0;
+};
+
 // Plans on `nominal` corrected by `estimator`, executes in `world`, observes, replans, until the
 // goal (judged on the nominal model), the step cap, the cut-off or an unreachable verdict.
 LoopResult run_loop(World& world, const Belief& nominal, Estimator& estimator, Planner& planner, const Stop& stop,
