@@ -1,0 +1,97 @@
+#include "knuckle/loop/agent.h"
+
+#include <cmath>
+
+#include "knuckle/io/errors.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/scenario/belief.h"
+
+namespace knuckle {
+
+Agent::Agent(const Scenario& s, AgentWorld world)
+    : s_(s), world_(world), belief_(planner_belief(s, s.plant.noise == PlantNoise::per_action)) {
+  if (s.gripper.enabled)
+    throw InputError(s.source, "key 'gripper'",
+                     "the agent drives one finger; this scenario has a gripper section (two fingers and an object)");
+  build();
+}
+
+void Agent::reset(std::optional<uint64_t> seed) {
+  if (seed) s_.planner.seed = *seed;
+  else if (started_) ++s_.planner.seed;
+  started_ = true;
+  build();
+}
+
+void Agent::build() {
+  policy_.reset();  // it holds the planner and the estimator it replaces
+  planner_.reset();
+  first_ = true;
+  step_ = 0;
+  stopped_ = false;
+  status_ = PlanStatus::reached;
+  reason_.clear();
+  last_ = {};
+  stop_ = Stop{};
+  stop_.step_cap = s_.planner.step_cap;
+  stop_.cutoff_s = s_.planner.cutoff_s;
+  // What `knuckle plan` and `knuckle episode` build (plan.cc, episode.cc): the world's finger is the
+  // scenario's, read through the encoder of plant.sensor_noise_deg.
+  const EstimatorLoop loop = world_ == AgentWorld::mujoco ? EstimatorLoop::episode : EstimatorLoop::quasi_static;
+  estimator_ = loop_estimator(s_.belief.estimator, loop, s_.plant.noise, s_.finger, belief_.finger.sigma,
+                              s_.planner.offset_drift_deg, s_.plant.sensor_noise_deg);
+  planner_ = std::make_unique<MctsPlanner>(s_.planner, *estimator_);
+  const WorldFacts facts{world_ == AgentWorld::mujoco ? "MuJoCo" : "Eq. 1", s_.plant.sensor_noise_deg > 0, s_.finger};
+  policy_ = std::make_unique<LoopPolicy>(belief_, *estimator_, *planner_, facts);
+}
+
+int Agent::stop(PlanStatus status, std::string reason) {
+  stopped_ = true;
+  status_ = status;
+  reason_ = std::move(reason);
+  return -1;
+}
+
+int Agent::act(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad) {
+  if (!policy_) throw std::logic_error("Agent::act before reset");
+  if (stopped_) return -1;
+  const FingerProblem& nominal = policy_->nominal();
+  // The controls as the lattice point they are (the environment applies exact control changes).
+  LoopState ls;
+  FingerState at;
+  const double dp = s_.problem.pressure_step_psi, dt = s_.problem.tension_step_n;
+  for (int j = 0; j < 3; ++j) at.p[j] = static_cast<int>(std::lround(p_psi[j] / dp));
+  at.t = static_cast<int>(std::lround(t_n / dt));
+  const Eigen::Vector3d lattice_p = nominal.pressures_psi(at);
+  if (!theta_rad.allFinite() || (lattice_p - p_psi).cwiseAbs().maxCoeff() > 1e-9 * (1 + p_psi.cwiseAbs().maxCoeff()) ||
+      std::abs(nominal.tension_n(at) - t_n) > 1e-9 * (1 + std::abs(t_n)))
+    throw InputError("Planner.act", "observation",
+                     "expected the controls on the lattice of problem.pressure_step_psi and tension_step_n and finite "
+                     "angles, as the environment shows them");
+  ls.controls = {at.p, at.t, lattice_p, nominal.tension_n(at), -1};
+  ls.seen.theta_rad = theta_rad;
+  if (first_) {
+    first_ = false;
+    stop_.started = std::chrono::steady_clock::now();  // the run's clock starts at its start pose
+    const std::string why = policy_->start(ls);
+    if (!why.empty()) return stop(PlanStatus::unreachable, why);
+  } else {
+    policy_->observed(ls, predicted_rad_);
+  }
+  // The loop's own stopping rules (loop.cc stopped_before), in its order.
+  if (at_goal(nominal, ls)) return stop(PlanStatus::reached, "");
+  if (step_ >= stop_.step_cap)
+    return stop(PlanStatus::cut_off, "the step cap of " + std::to_string(stop_.step_cap) + " steps was reached");
+  const Deadline deadline = stop_.deadline();
+  if (deadline.passed()) return stop(PlanStatus::cut_off, cutoff_reason(stop_.cutoff_s));
+  const LoopPolicy::Choice c = policy_->choose(ls, step_, deadline, stop_.cutoff_s);
+  last_ = c.search;
+  if (c.stop) return stop(c.status, c.reason);
+  const int action = c.search.action;
+  const FingerState next = nominal.apply(at, action);
+  predicted_rad_ = joint_angles(c.predicted_by, nominal.pressures_psi(next), nominal.tension_n(next));
+  ++step_;
+  return action;
+}
+
+}  // namespace knuckle
