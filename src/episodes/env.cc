@@ -1,0 +1,284 @@
+#include "knuckle/episodes/env.h"
+
+#include <algorithm>
+
+#include "knuckle/io/errors.h"
+#include "knuckle/io/rng.h"
+#include "knuckle/scenario/belief.h"
+#include "knuckle/sim/mujoco_world.h"
+#include "knuckle/worlds/noisy_sensor_world.h"
+#include "knuckle/worlds/quasi_static_world.h"
+
+namespace knuckle {
+
+EnvWorld parse_env_world(const std::string& text, const std::string& where) {
+  if (text == "quasi_static") return EnvWorld::quasi_static;
+  if (text == "mujoco") return EnvWorld::mujoco;
+  throw InputError(where, "world", "expected 'quasi_static' or 'mujoco', got '" + text + "'");
+}
+
+const char* to_string(EnvWorld w) { return w == EnvWorld::mujoco ? "mujoco" : "quasi_static"; }
+
+Env::Env(const Scenario& s, EnvWorld world, EnvOptions o) : s_(s), world_kind_(world), o_(o) {
+  if (s.gripper.enabled)
+    throw InputError(s.source, "key 'gripper'",
+                     "the environment drives one finger; this scenario has a gripper section (two fingers and an "
+                     "object): run it with `knuckle episode`");
+  if (o_.seed_stride == 0) throw std::invalid_argument("EnvOptions::seed_stride must be positive");
+  nominal_ = std::make_unique<FingerProblem>(planner_belief(s_, s_.plant.noise == PlantNoise::per_action));
+  unreachable_ = unreachable_reason(*nominal_);
+}
+
+void Env::reset(std::optional<uint64_t> seed) {
+  if (seed) s_.planner.seed = *seed;
+  else if (world_) s_.planner.seed += o_.seed_stride;
+  else s_.planner.seed += o_.seed_offset;
+  world_.reset();
+  inner_.reset();
+  plant_.reset();
+  if (world_kind_ == EnvWorld::mujoco) {
+    plant_ = std::make_unique<Plant>(plant_world(s_));
+    inner_ = std::make_unique<MujocoWorld>(*plant_, s_.finger);
+  } else {
+    inner_ = std::make_unique<QuasiStaticWorld>(nominal_belief(s_), Rng::derive(s_.planner.seed, streams::kQuasiStaticWorld),
+                                                s_.plant.noise);
+  }
+  // Read through the (possibly noisy) encoder, as plan and episode do.
+  world_ = std::make_unique<NoisySensorWorld>(*inner_, s_.plant.sensor_noise_deg, Rng::derive(s_.planner.seed, streams::kSensor));
+  rows_.clear();
+  sim_time_s_.clear();
+  actions_.clear();
+  steps_ = 0;
+  last_applied_ = true;
+  record(start_world(*world_, *nominal_, ls_));
+}
+
+bool Env::step(int action) {
+  if (!world_) throw std::logic_error("FingerEnv.step() before reset()");
+  if (action < 0 || action >= FingerProblem::kNumActions)
+    throw InputError("FingerEnv.step", "action", "expected an integer in [0, 8) (see FingerEnv.action_names), got " +
+                                                     std::to_string(action));
+  if (terminated()) throw std::logic_error("FingerEnv.step() after the goal was reached: call reset()");
+  const TraceRow prev = rows_.back();
+  TraceRow row;
+  last_applied_ = available(action);
+  if (last_applied_) {
+    row = execute_action(*world_, *nominal_, nominal_->finger(), prev, action, ls_);
+  } else if (o_.strict_actions) {
+    char b[200];
+    std::snprintf(b, sizeof b, "%d (%s) is not available at P = (%g, %g, %g) psi, T = %g N: it would leave the control "
+                  "limits; see info['action_mask']", action, action_name(action), ls_.controls.p_psi[0],
+                  ls_.controls.p_psi[1], ls_.controls.p_psi[2], ls_.controls.t_n);
+    throw InputError("FingerEnv.step", "action", b);
+  } else {
+    // At a control limit the control stays: the finger stays as it settled, and no work is done.
+    row = prev;
+    row.step = prev.step + 1;
+    row.action = action;
+    row.cost = {};
+    row.plan_s = 0;
+  }
+  ++steps_;
+  if (o_.record_trace) actions_.push_back(action);
+  record(row);
+  return last_applied_;
+}
+
+void Env::record(const TraceRow& w) {
+  if (!o_.record_trace) rows_.clear(), sim_time_s_.clear();
+  rows_.push_back(w);
+  if (plant_) sim_time_s_.push_back(plant_->observe().time_s);
+}
+
+bool Env::available(int a) const {
+  if (!world_) throw std::logic_error("FingerEnv: no run yet: call reset()");
+  FingerState at;
+  at.p = ls_.controls.p_idx;
+  at.t = ls_.controls.t_idx;
+  return nominal_->available(at, a);
+}
+
+std::array<bool, FingerProblem::kNumActions> Env::action_mask() const {
+  std::array<bool, FingerProblem::kNumActions> m{};
+  for (int a = 0; a < FingerProblem::kNumActions; ++a) m[static_cast<size_t>(a)] = available(a);
+  return m;
+}
+
+bool Env::terminated() const { return world_ && at_goal(*nominal_, ls_); }
+bool Env::truncated() const { return world_ && steps_ >= s_.planner.step_cap && !terminated(); }
+
+const TraceRow& Env::last() const {
+  if (rows_.empty()) throw std::logic_error("FingerEnv: no run yet: call reset()");
+  return rows_.back();
+}
+
+double Env::reward() const {
+  if (steps_ == 0) return 0;
+  const TraceRow& w = last();
+  return 0.0 - (s_.problem.cost == CostMode::eq2 ? w.cost.eq2 : w.cost.positive_work);  // 0, not −0, for no work
+}
+
+void Env::observation(double* out) const {
+  constexpr double kDeg = 180 / M_PI;
+  for (int j = 0; j < 3; ++j) {
+    out[j] = ls_.seen.theta_rad[j] * kDeg;
+    out[3 + j] = ls_.controls.p_psi[j];
+  }
+  out[6] = ls_.controls.t_n;
+}
+
+void Env::observation_bounds(double* low, double* high) const {
+  FingerState top;
+  top.p = {nominal_->pressure_steps(), nominal_->pressure_steps(), nominal_->pressure_steps()};
+  top.t = nominal_->tension_steps();
+  const Eigen::Vector3d p = nominal_->pressures_psi(top);
+  for (int j = 0; j < 3; ++j) {
+    low[j] = -180, high[j] = 180;
+    low[3 + j] = 0, high[3 + j] = std::max(p[j], s_.finger.pressure_max_psi);
+  }
+  low[6] = 0, high[6] = std::max(nominal_->tension_n(top), s_.finger.tension_max_n);
+}
+
+std::vector<double> Env::pose(int nq) const {
+  if (!world_) throw std::logic_error("FingerEnv.render() before reset()");
+  if (plant_) {
+    const std::vector<double> st = plant_->state();  // time, then qpos
+    return {st.begin() + 1, st.begin() + 1 + std::min<ptrdiff_t>(nq, static_cast<ptrdiff_t>(st.size()) - 1)};
+  }
+  const Eigen::Vector3d& q = ls_.seen.true_theta();
+  return {q[0], q[1], q[2]};
+}
+
+WorkerPool::WorkerPool(int threads) {
+  const int n = threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  for (int i = 1; i < n; ++i) workers_.emplace_back([this, i] { work(i); });
+}
+
+WorkerPool::~WorkerPool() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    quit_ = true;
+  }
+  wake_.notify_all();
+  for (std::thread& t : workers_) t.join();
+}
+
+namespace {
+// Part `index` of `parts` of [0, n).
+std::pair<size_t, size_t> part(size_t n, int index, int parts) {
+  const size_t p = static_cast<size_t>(parts), i = static_cast<size_t>(index);
+  return {n * i / p, n * (i + 1) / p};
+}
+}  // namespace
+
+void WorkerPool::work(int index) {
+  uint64_t seen = 0;
+  for (;;) {
+    const std::function<void(size_t, size_t)>* fn;
+    size_t n;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      wake_.wait(lock, [&] { return quit_ || batch_ != seen; });
+      if (quit_) return;
+      seen = batch_;
+      fn = fn_;
+      n = n_;
+    }
+    std::exception_ptr err;
+    const auto [b, e] = part(n, index, threads());
+    try {
+      if (b < e) (*fn)(b, e);
+    } catch (...) {
+      err = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    if (err && !error_) error_ = err;
+    if (--pending_ == 0) done_.notify_one();
+  }
+}
+
+void WorkerPool::run(size_t n, const std::function<void(size_t, size_t)>& fn) {
+  if (workers_.empty() || n < 2) {
+    if (n) fn(0, n);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    fn_ = &fn;
+    n_ = n;
+    pending_ = static_cast<int>(workers_.size());
+    error_ = nullptr;
+    ++batch_;
+  }
+  wake_.notify_all();
+  std::exception_ptr mine;
+  const auto [b, e] = part(n, 0, threads());
+  try {
+    if (b < e) fn(b, e);
+  } catch (...) {
+    mine = std::current_exception();
+  }
+  std::unique_lock<std::mutex> lock(mu_);
+  done_.wait(lock, [&] { return pending_ == 0; });
+  if (mine) std::rethrow_exception(mine);
+  if (error_) std::rethrow_exception(error_);
+}
+
+VectorEnv::VectorEnv(const Scenario& s, EnvWorld world, int n, int threads, bool strict_actions)
+    : ended_(static_cast<size_t>(std::max(n, 0)), 0), pool_(std::min(threads > 0 ? threads : 0, std::max(n, 1))) {
+  if (n < 1) throw InputError("VectorFingerEnv", "num_envs", "expected at least 1 environment, got " + std::to_string(n));
+  for (int i = 0; i < n; ++i) {
+    EnvOptions o;
+    o.strict_actions = strict_actions;
+    o.record_trace = false;
+    o.seed_offset = static_cast<uint64_t>(i);
+    o.seed_stride = static_cast<uint64_t>(n);
+    envs_.push_back(std::make_unique<Env>(s, world, o));
+  }
+}
+
+void VectorEnv::reset(std::optional<uint64_t> seed, double* obs) {
+  std::vector<std::optional<uint64_t>> seeds(envs_.size());
+  if (seed)
+    for (size_t i = 0; i < seeds.size(); ++i) seeds[i] = *seed + i;
+  reset(seeds, obs);
+}
+
+void VectorEnv::reset(const std::vector<std::optional<uint64_t>>& seeds, double* obs) {
+  if (seeds.size() != envs_.size())
+    throw InputError("VectorFingerEnv.reset", "seed", "expected " + std::to_string(envs_.size()) + " seeds, got " +
+                                                          std::to_string(seeds.size()));
+  pool_.run(envs_.size(), [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      envs_[i]->reset(seeds[i]);
+      envs_[i]->observation(obs + i * Env::kObservationSize);
+      ended_[i] = 0;
+    }
+  });
+}
+
+void VectorEnv::step(const int* actions, double* obs, double* reward, bool* terminated, bool* truncated, bool* applied) {
+  for (size_t i = 0; i < envs_.size(); ++i)
+    if (actions[i] < 0 || actions[i] >= FingerProblem::kNumActions)
+      throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]",
+                       "expected an integer in [0, 8), got " + std::to_string(actions[i]));
+  pool_.run(envs_.size(), [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      Env& env = *envs_[i];
+      if (ended_[i]) {
+        env.reset();
+        reward[i] = 0;
+        terminated[i] = truncated[i] = applied[i] = false;
+      } else {
+        applied[i] = env.step(actions[i]);
+        reward[i] = env.reward();
+        terminated[i] = env.terminated();
+        truncated[i] = env.truncated();
+      }
+      ended_[i] = terminated[i] || truncated[i];
+      env.observation(obs + i * Env::kObservationSize);
+    }
+  });
+}
+
+}  // namespace knuckle
