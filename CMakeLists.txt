@@ -143,7 +143,7 @@ if(KNUCKLE_PYTHON)
   set_target_properties(knuckle_python PROPERTIES OUTPUT_NAME _knuckle
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/knuckle)
   target_link_libraries(knuckle_python PRIVATE knuckle_render)
-  foreach(f __init__.py env.py spaces.py)
+  foreach(f __init__.py env.py spaces.py agent.py vector.py registry.py _paths.py)
     configure_file(python/knuckle/${f} ${CMAKE_BINARY_DIR}/python/knuckle/${f} COPYONLY)
   endforeach()
 endif()

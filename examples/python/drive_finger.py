@@ -20,7 +20,7 @@ def main():
           f"{plan.cost_positive_work_nmm:.2f} N mm positive work, {plan.planning_s:.3f} s planning")
 
     # The same actions, open loop, in MuJoCo (gravity on: the plant sags below Eq. 1's angles).
-    env = knuckle.FingerEnv(scenario, world="mujoco", render_size=(320, 240))
+    env = knuckle.FingerEnv(scenario, world="mujoco", render_mode="rgb_array", render_size=(320, 240))
     obs, info = env.reset(seed=scenario.seed)
     total = 0.0
     terminated = False

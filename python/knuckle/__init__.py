@@ -4,14 +4,18 @@ The C++ core (quasi-static model, MCTS, exact lattice optimum, the MuJoCo closed
 rendering) with a Python face:
 
     import knuckle
-    s = knuckle.load_scenario("models/pinch.yaml", {"planner.iterations": 100, "finger.sigma": 0.1})
-    r = knuckle.plan(s)                      # knuckle plan
+    s = knuckle.load_scenario(knuckle.models_dir() / "pinch.yaml", {"planner.iterations": 100})
+    r = knuckle.plan(s)                      # knuckle plan; knuckle.optimal(s), knuckle.episode(s)
     r.cost_positive_work_nmm, r.trace["theta_deg"]   # NumPy views of the C++ trace (no copy)
-    env = knuckle.FingerEnv(s, world="mujoco")       # Gymnasium's API: reset / step / render
+    env = knuckle.make("knuckle/FingerPinchMujoco-v0")   # Gymnasium's API (or gymnasium.make)
+    planner = knuckle.Planner(s, world="mujoco")         # the closed loop's MCTS, one action a call
+    envs = knuckle.VectorFingerEnv(64, s)                # 64 environments stepped in C++
 
-Without installing: PYTHONPATH=build/python /usr/bin/python3 your_script.py (Debian's python3, the
-interpreter whose numpy and pybind11 apt installed). Bad input raises knuckle.InputError (a
-ValueError) with the message the command line prints: the file, the key and what was expected.
+Installed with `pip install .` (docs/install.md), or without installing: PYTHONPATH=build/python
+/usr/bin/python3 your_script.py (Debian's python3, the interpreter whose numpy and pybind11 apt
+installed). Bad input raises knuckle.InputError (a ValueError) with the message the command line
+prints: the file, the key and what was expected. Importing knuckle registers its environments with
+Gymnasium when Gymnasium is importable (registry.py).
 """
 import json as _json
 import math as _math
@@ -21,8 +25,9 @@ import numbers as _numbers
 from . import _knuckle
 from ._knuckle import InputError, Result, Scenario, action_names, mujoco_version
 
-__all__ = ["InputError", "Result", "Scenario", "FingerEnv", "action_names", "episode", "load_scenario",
-           "mujoco_version", "optimal", "plan", "render"]
+__all__ = ["InputError", "Result", "Scenario", "FingerEnv", "Planner", "PlannerStopped", "VectorFingerEnv",
+           "action_names", "episode", "load_scenario", "make", "models_dir", "mujoco_version", "optimal", "plan",
+           "registered", "render"]
 
 
 def _yaml_value(key, value):
@@ -104,4 +109,17 @@ def render(scenario, result, *, width=320, height=240, frames_per_step=1, mp4=No
                             _os.fspath(mp4) if mp4 else "", _os.fspath(gif) if gif else "")
 
 
+from ._paths import models_dir  # noqa: E402
 from .env import FingerEnv  # noqa: E402  (it uses load_scenario)
+from .agent import Planner, PlannerStopped  # noqa: E402
+from .vector import VectorFingerEnv  # noqa: E402
+from .registry import make  # noqa: E402
+from . import registry as _registry  # noqa: E402
+
+
+def registered():
+    """The ids knuckle.make (and gymnasium.make, with Gymnasium) builds."""
+    return sorted(_registry.ENVIRONMENTS)
+
+
+_registry.register_with_gymnasium()

@@ -1,15 +1,21 @@
-"""FingerEnv: the finger as an environment with Gymnasium's API.
+"""FingerEnv: the finger as an environment with Gymnasium's API (https://gymnasium.farama.org/api/env/).
 
-    env = knuckle.FingerEnv("models/pinch.yaml", world="quasi_static")   # or world="mujoco"
+    env = knuckle.FingerEnv("models/pinch.yaml", world="quasi_static", render_mode="rgb_array")
     obs, info = env.reset(seed=1)
     obs, reward, terminated, truncated, info = env.step(action)
     rgb = env.render()                                                    # (H, W, 3) uint8
 
+or `knuckle.make("knuckle/FingerPinch-v0")` / `gymnasium.make("knuckle/FingerPinch-v0")` (registry.py).
+
 - Actions: the paper's 8 lattice actions (Discrete(8), knuckle.action_names): +/-dP on knuckle 1,
   2 or 3 and +/-dT on the tendon, each an exact control change (paper Sec. III) of the
-  scenario's problem.pressure_step_psi / tension_step_n. An action that would leave the control
-  limits raises; info["action_mask"] says which are available.
-- Observation: [theta1, theta2, theta3 (deg, as settled), P1, P2, P3 (psi), T (N)].
+  scenario's problem.pressure_step_psi / tension_step_n. Every action of the space can be stepped,
+  as Gymnasium's API promises: one that would leave the control limits leaves that control where
+  it is, costs nothing, still counts as a step, and says so (info["action_applied"] False).
+  info["action_mask"] says which actions change the controls. strict_actions=True raises
+  knuckle.InputError for such an action instead (the CLI's planners never take one).
+- Observation: [theta1, theta2, theta3 (deg, the reading as settled), P1, P2, P3 (psi), T (N)],
+  float64; info["theta_rad"] is the same reading in radians, unrounded (what knuckle.Planner reads).
 - Reward: minus the step's cost in the scenario's problem.cost (positive work or Eq. 2 as printed,
   N mm), on the observed angles, as the CLI charges it; the planner's step penalty is the
   planner's device and is not part of it.
@@ -21,6 +27,9 @@
   planner.seed = N does in the CLI, so the CLI's actions replayed here give its costs exactly;
   reset() without a seed takes the scenario's planner.seed the first time and the next seed after
   the last one every further time (env.seed says which), so runs differ and stay reproducible.
+  The seed also seeds env.np_random, as Gymnasium's reset does.
+- Pickling and copy.deepcopy: by the scenario (its YAML, exact) and the run (its seed and the
+  actions stepped since reset, replayed on restore), so a restored environment continues exactly.
 Gymnasium's spaces are used when gymnasium is importable, knuckle.spaces (plain NumPy) otherwise.
 """
 import numbers
@@ -39,6 +48,33 @@ except ImportError:
     from . import spaces as _spaces
     _Base = object
 
+_WORLDS = ("quasi_static", "mujoco")
+
+
+def _checked_scenario(scenario, overrides, where):
+    from . import load_scenario, InputError
+    if isinstance(scenario, (str, os.PathLike)):
+        return load_scenario(scenario, overrides)
+    if not isinstance(scenario, _knuckle.Scenario):
+        raise InputError(f"{where}: scenario: expected a path to a scenario YAML file or a knuckle.Scenario, "
+                         f"got {scenario!r}")
+    if overrides:
+        raise InputError(f"{where}: overrides: give them with a path (knuckle.load_scenario(path, overrides) "
+                         f"makes a Scenario with them)")
+    return scenario
+
+
+def _checked_world(world, where):
+    if world not in _WORLDS:
+        from . import InputError
+        raise InputError(f"{where}: world: expected 'quasi_static' or 'mujoco', got {world!r}")
+    return world
+
+
+def _observation_space(bounds):
+    low, high = bounds
+    return _spaces.Box(np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64), dtype=np.float64)
+
 
 class FingerEnv(_Base):
     """One finger on the lattice of the paper's 8 actions, in the Eq. 1 world or in MuJoCo; the
@@ -46,43 +82,67 @@ class FingerEnv(_Base):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, scenario, world="quasi_static", render_mode="rgb_array", render_size=(320, 240)):
-        from . import load_scenario, InputError
-        if isinstance(scenario, (str, os.PathLike)):
-            scenario = load_scenario(scenario)
+    def __init__(self, scenario, world="quasi_static", render_mode=None, render_size=(320, 240),
+                 strict_actions=False, overrides=None):
+        from . import InputError
+        scenario = _checked_scenario(scenario, overrides, "FingerEnv")
+        _checked_world(world, "FingerEnv")
         if render_mode not in (None, "rgb_array"):
-            raise InputError(f"FingerEnv: render_mode: expected 'rgb_array' or None, got {render_mode!r}")
-        w, h = render_size
+            raise InputError(f"FingerEnv: render_mode: expected 'rgb_array' or None (the environment draws "
+                             f"headless, OSMesa), got {render_mode!r}")
+        try:
+            w, h = render_size
+        except (TypeError, ValueError):
+            w = h = None
         low, top = _knuckle.render_limits["min_pixels"], _knuckle.render_limits["max_pixels"]
         if not all(isinstance(v, numbers.Integral) and not isinstance(v, bool) and low <= v <= top for v in (w, h)):
             raise InputError(f"FingerEnv: render_size: expected (width, height) in pixels, each in [{low}, {top}], "
                              f"got {render_size!r}")
-        self._env = _knuckle._Env(scenario, world)
+        if not isinstance(strict_actions, bool):
+            raise InputError(f"FingerEnv: strict_actions: expected True or False, got {strict_actions!r}")
+        self._env = _knuckle._Env(scenario, world, strict_actions)
         self.scenario = scenario
         self.world = world
+        self.strict_actions = strict_actions
         self.render_mode = render_mode
         self.render_size = (int(w), int(h))
+        self.metadata = dict(type(self).metadata, render_fps=scenario.render_fps)
         self.action_names = list(_knuckle.action_names)
         self.action_space = _spaces.Discrete(len(self.action_names))
-        p, t = scenario.pressure_max_psi, scenario.tension_max_n
-        self.observation_space = _spaces.Box(np.array([-180.0] * 3 + [0.0] * 4),
-                                             np.array([180.0] * 3 + [p] * 3 + [t]), dtype=np.float64)
-        self._started = False
+        self.observation_space = _observation_space(self._env.observation_bounds)
+        if _gym is None:
+            self.spec = None
+            self._np_random = None
+
+    if _gym is None:  # what gymnasium.Env gives: a generator the reset's seed seeds
+        @property
+        def np_random(self):
+            if self._np_random is None:
+                self._np_random = np.random.default_rng()
+            return self._np_random
+
+        @property
+        def unwrapped(self):
+            return self
 
     def reset(self, *, seed=None, options=None):
+        from . import InputError
+        if seed is not None and (not isinstance(seed, (numbers.Integral, np.integer)) or isinstance(seed, (bool, np.bool_))
+                                 or not 0 <= seed <= _knuckle.max_seed):
+            raise InputError(f"FingerEnv.reset: seed: expected None or a whole number in [0, {_knuckle.max_seed}], "
+                             f"got {seed!r}")
+        if options:
+            raise InputError(f"FingerEnv.reset: options: expected None or {{}} (the environment takes none), got {options!r}")
         if _gym is not None:
-            super().reset(seed=seed)
-        if seed is not None and (not isinstance(seed, numbers.Integral) or isinstance(seed, bool)
-                                 or not 0 <= seed <= 2 ** 53):
-            from . import InputError
-            raise InputError(f"FingerEnv.reset: seed: expected a whole number in [0, 2^53], got {seed!r}")
+            super().reset(seed=None if seed is None else int(seed))
+        elif seed is not None:
+            self._np_random = np.random.default_rng(int(seed))
         self._env.reset(None if seed is None else int(seed))
-        self._started = True
         return self._obs(), self._info()
 
     def step(self, action):
         from . import InputError
-        if not self._started:
+        if not self._env.started:
             raise RuntimeError("FingerEnv.step() before reset()")
         if isinstance(action, np.ndarray) and action.shape == ():
             action = action.item()
@@ -99,7 +159,8 @@ class FingerEnv(_Base):
         return self._env.render(*self.render_size)
 
     def action_mask(self):
-        return np.array([self._env.available(a) for a in range(len(self.action_names))], dtype=np.int8)
+        """Which of the 8 actions change the controls here (1) and which are no-ops at a limit (0)."""
+        return self._env.action_mask
 
     @property
     def seed(self):
@@ -114,18 +175,40 @@ class FingerEnv(_Base):
     def close(self):
         pass
 
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        env = state.pop("_env")
+        state["_run"] = (env.seed, list(env.actions)) if env.started else None
+        return state
+
+    def __setstate__(self, state):
+        run = state.pop("_run")
+        self.__dict__.update(state)
+        self._env = _knuckle._Env(self.scenario, self.world, self.strict_actions)
+        if run is not None:  # the same seed and actions: the same run, to the bit
+            seed, actions = run
+            self._env.reset(seed)
+            for a in actions:
+                self._env.step(a)
+
+    def __repr__(self):
+        return f"<FingerEnv {self.scenario.goal_name} in {self.world} from {self.scenario.source}>"
+
     def _obs(self):
-        return np.concatenate([self._env.theta_deg, self._env.p_psi, [self._env.t_n]])
+        return self._env.observation
 
     def _info(self):
         row = self._env.last_row
         return {
             "step": self._env.steps,
-            "action_mask": self.action_mask(),
+            "seed": self._env.seed,
+            "action_mask": self._env.action_mask,
+            "action_applied": self._env.applied,
             "step_cost_positive_work_nmm": row["cost_positive_work_nmm"] if row["step"] > 0 else 0.0,
             "step_cost_eq2_nmm": row["cost_eq2_nmm"] if row["step"] > 0 else 0.0,
             "cost_positive_work_nmm": row["cum_positive_work_nmm"],
             "cost_eq2_nmm": row["cum_eq2_nmm"],
+            "theta_rad": self._env.theta_rad,
             "theta_pred_deg": row["theta_pred_deg"],
             "goal_deg": self.scenario.goal_deg,
             "unreachable": self._env.unreachable,

@@ -1,4 +1,4 @@
-"""Gymnasium's two spaces that FingerEnv uses, in plain NumPy, for when Gymnasium is not
+"""Gymnasium's spaces that FingerEnv and VectorFingerEnv use, in plain NumPy, for when Gymnasium is not
 installed (Debian has no package of it). Same names, attributes and methods as gymnasium.spaces."""
 import numpy as np
 
@@ -8,8 +8,9 @@ class Discrete:
 
     def __init__(self, n, seed=None):
         self.n = int(n)
+        self.start = 0
         self.shape = ()
-        self.dtype = np.int64
+        self.dtype = np.dtype(np.int64)
         self._rng = np.random.default_rng(seed)
 
     def seed(self, seed=None):
@@ -18,11 +19,13 @@ class Discrete:
 
     def sample(self, mask=None):
         if mask is None:
-            return int(self._rng.integers(self.n))
+            return np.int64(self._rng.integers(self.n))
         choices = np.flatnonzero(np.asarray(mask, dtype=bool))
-        return int(self._rng.choice(choices)) if choices.size else 0
+        return np.int64(self._rng.choice(choices)) if choices.size else np.int64(0)
 
     def contains(self, x):
+        if isinstance(x, np.ndarray) and x.shape == () and x.dtype.kind in "iu":
+            x = x.item()
         if isinstance(x, (bool, np.bool_)):
             return False
         if isinstance(x, (int, np.integer)):
@@ -62,3 +65,31 @@ class Box:
 
     def __repr__(self):
         return f"Box({self.low}, {self.high}, {self.shape}, {self.dtype})"
+
+
+class MultiDiscrete:
+    """One Discrete(nvec[i]) per element: a vector environment's batch of actions."""
+
+    def __init__(self, nvec, seed=None):
+        self.nvec = np.asarray(nvec, dtype=np.int64)
+        self.shape = self.nvec.shape
+        self.dtype = np.dtype(np.int64)
+        self._rng = np.random.default_rng(seed)
+
+    def seed(self, seed=None):
+        self._rng = np.random.default_rng(seed)
+        return [seed]
+
+    def sample(self):
+        return self._rng.integers(self.nvec).astype(self.dtype)
+
+    def contains(self, x):
+        x = np.asarray(x)
+        return (x.shape == self.shape and x.dtype.kind in "iu" and bool(np.all(x >= 0))
+                and bool(np.all(x < self.nvec)))
+
+    def __contains__(self, x):
+        return self.contains(x)
+
+    def __repr__(self):
+        return f"MultiDiscrete({self.nvec})"

@@ -16,7 +16,9 @@
 #include <vector>
 
 #include "knuckle/scenario/belief.h"
+#include "knuckle/episodes/env.h"
 #include "knuckle/episodes/episode.h"
+#include "knuckle/loop/agent.h"
 #include "knuckle/io/errors.h"
 #include "knuckle/problem/finger_problem.h"
 #include "knuckle/planners/lattice_mdp.h"
@@ -183,124 +185,25 @@ RecordedEpisode recorded(const Scenario& s, const Result& r) {
   return e;
 }
 
-// The environment: one finger, one world (Eq. 1 or MuJoCo), driven one action at a time by the
-// loop's own steps (loop.h), so its costs and goal test are the CLI's.
-class Env {
- public:
-  Env(const Scenario& s, const std::string& world) : s_(s), mujoco_(world == "mujoco") {
-    if (world != "mujoco" && world != "quasi_static")
-      throw InputError("Env", "world", "expected 'quasi_static' or 'mujoco', got '" + world + "'");
-    refuse_gripper(s, "The environment");
-    nominal_ = std::make_unique<FingerProblem>(planner_belief(s_, s_.plant.noise == PlantNoise::per_action));
-  }
-
-  // Starts a run: `seed` seeds the world's draws as planner.seed does in the CLI (the quasi-static
-  // world's per-action stiffness, the MuJoCo plant's per-episode error). Without one, the first run
-  // takes the scenario's planner.seed and every further run the next seed after the last one, so
-  // runs differ and a sequence of resets is reproducible.
-  void reset(std::optional<uint64_t> seed) {
-    if (seed) s_.planner.seed = *seed;
-    else if (world_) ++s_.planner.seed;
-    world_.reset();
-    inner_.reset();
-    plant_.reset();
-    if (mujoco_) {
-      plant_ = std::make_unique<Plant>(plant_world(s_));
-      inner_ = std::make_unique<MujocoWorld>(*plant_, s_.finger);
-    } else {
-      inner_ = std::make_unique<QuasiStaticWorld>(nominal_belief(s_), Rng::derive(s_.planner.seed, streams::kQuasiStaticWorld),
-                                                  s_.plant.noise);
-    }
-    // Read through the (possibly noisy) encoder, as plan and episode do.
-    world_ = std::make_unique<NoisySensorWorld>(*inner_, s_.plant.sensor_noise_deg, Rng::derive(s_.planner.seed, streams::kSensor));
-    rows_.clear();
-    trace_ = Columns{};
-    rows_.push_back(start_world(*world_, *nominal_, ls_));
-    record(rows_.back());
-    unreachable_ = unreachable_reason(*nominal_);
-  }
-
-  // Executes one of the 8 lattice actions (finger_problem.h: ±ΔP on a knuckle, ±ΔT).
-  void step(int action) {
-    if (!world_) throw std::logic_error("Env.step() before reset()");
-    if (action < 0 || action >= FingerProblem::kNumActions)
-      throw InputError("Env.step", "action", "expected an integer in [0, 8) (see Env.action_names), got " +
-                                                 std::to_string(action));
-    if (terminated()) throw std::logic_error("Env.step() after the goal was reached: call reset()");
-    if (!available(action))
-      throw InputError("Env.step", "action",
-                       std::to_string(action) + " (" + action_name(action) + ") is not available at P = (" +
-                           std::to_string(ls_.controls.p_psi[0]) + ", " + std::to_string(ls_.controls.p_psi[1]) + ", " +
-                           std::to_string(ls_.controls.p_psi[2]) + ") psi, T = " + std::to_string(ls_.controls.t_n) +
-                           " N: it would leave the control limits; see info['action_mask']");
-    rows_.push_back(execute_action(*world_, *nominal_, nominal_->finger(), rows_.back(), action, ls_));
-    record(rows_.back());
-  }
-
-  bool available(int a) const {
-    if (!world_) throw std::logic_error("Env: no run yet: call reset()");
-    FingerState at;
-    at.p = ls_.controls.p_idx;
-    at.t = ls_.controls.t_idx;
-    return nominal_->available(at, a);
-  }
-  bool terminated() const { return world_ && at_goal(*nominal_, ls_); }
-  bool truncated() const { return steps() >= s_.planner.step_cap && !terminated(); }
-  int steps() const { return static_cast<int>(rows_.size()) - 1; }
-  const TraceRow& last() const {
-    if (rows_.empty()) throw std::logic_error("Env: no run yet: call reset()");
-    return rows_.back();
-  }
-  const LoopState& state() const { return ls_; }
-  const Scenario& scenario() const { return s_; }
-  const std::string& unreachable() const { return unreachable_; }
-  const Columns& trace() const { return trace_; }
-  bool mujoco() const { return mujoco_; }
-  double reward_of(const TraceRow& w) const {
-    return -(s_.problem.cost == CostMode::eq2 ? w.cost.eq2 : w.cost.positive_work);
-  }
-
-  std::vector<unsigned char> render(int width, int height) {
-    if (!world_) throw std::logic_error("Env.render() before reset()");
-    if (!renderer_ || renderer_->width() != width || renderer_->height() != height)
-      renderer_ = std::make_unique<Renderer>(s_.plant.model_path, width, height, s_.render.view(false));
-    Frame f;
-    if (mujoco_) {
-      const std::vector<double> st = plant_->state();
-      f.qpos.assign(st.begin() + 1, st.begin() + 1 + renderer_->nq());
-    } else {
-      f.qpos = {ls_.seen.true_theta()[0], ls_.seen.true_theta()[1], ls_.seen.true_theta()[2]};
-    }
-    f.goal_rad = s_.goal.angles_rad;
-    f.predicted_rad = last().theta_pred_rad;
-    std::vector<unsigned char> rgb;
-    renderer_->render(f, rgb);
-    return rgb;
-  }
-
- private:
-  void record(const TraceRow& w) {
-    trace_.add_row(w);
-    if (mujoco_) trace_.add("sim_time_s", plant_->observe().time_s);
-  }
-
-  Scenario s_;
-  bool mujoco_;
-  std::unique_ptr<FingerProblem> nominal_;
-  std::unique_ptr<Plant> plant_;
-  std::unique_ptr<World> inner_;  // the world itself, read through the sensor world_
-  std::unique_ptr<World> world_;
-  LoopState ls_;
-  std::vector<TraceRow> rows_;
-  Columns trace_;
-  std::string unreachable_;
-  std::unique_ptr<Renderer> renderer_;
-
- public:
-  // Every binding holds this while it uses the environment: its long calls release the GIL, so
-  // two Python threads may reach one Env at once (a reset would free the world under a step).
+// The environment (episodes/env.h) with the lock every binding holds while it uses it: its long
+// calls release the GIL, so two Python threads may reach one environment at once (a reset would
+// free the world under a step).
+struct LockedEnv {
+  LockedEnv(const Scenario& s, EnvWorld world, EnvOptions o) : env(s, world, o) {}
+  Env env;
+  std::unique_ptr<Renderer> renderer;
   mutable std::recursive_mutex mu;
 };
+
+// An environment's rows as columns, with the MuJoCo time of each where it has one.
+Columns env_columns(const Env& e) {
+  Columns c;
+  for (size_t i = 0; i < e.trace().size(); ++i) {
+    c.add_row(e.trace()[i]);
+    if (!e.sim_time_s().empty()) c.add("sim_time_s", e.sim_time_s()[i]);
+  }
+  return c;
+}
 
 // A Python int (any size; a NumPy integer too) as a long long, or an InputError naming `where` and
 // `name` and what was expected. pybind11's own conversion to int raises a TypeError listing the C++
@@ -324,10 +227,10 @@ long long whole_number(const py::handle& v, const std::string& where, const std:
   return n;
 }
 
-// An action for Env.step / Env.available: any Python int; out of [0, 8) an InputError naming the range.
+// An action for FingerEnv.step / available: any Python int; out of [0, 8) an InputError naming the range.
 int action_of(const py::handle& v, const char* where) {
   const std::string expected = "expected an integer in [0, " + std::to_string(FingerProblem::kNumActions) +
-                               ") (see Env.action_names)";
+                               ") (see FingerEnv.action_names)";
   const long long a = whole_number(v, where, "action", expected);
   if (a < 0 || a >= FingerProblem::kNumActions) throw InputError(where, "action", expected + ", got " + std::to_string(a));
   return static_cast<int>(a);
@@ -401,13 +304,13 @@ py::object render_result(const Scenario& s, const Result& r, int width, int heig
 // Env's methods hold its lock (Env::mu) while they touch it.
 using Lock = std::lock_guard<std::recursive_mutex>;
 
-// Env.render: the environment's pose now, one frame of width x height.
-py::array env_render(Env& e, const py::object& w, const py::object& h) {
+// FingerEnv.render: the environment's pose now, one frame of width x height.
+py::array env_render(LockedEnv& e, const py::object& w, const py::object& h) {
   const std::string pixels = "expected a whole number in [" + std::to_string(kMinPixels) + ", " +
                              std::to_string(kMaxPixels) + "] pixels";
   auto size = [&](const py::object& v, const char* name) {
-    const long long n = whole_number(v, "Env.render", name, pixels);
-    if (n < kMinPixels || n > kMaxPixels) throw InputError("Env.render", name, pixels + ", got " + std::to_string(n));
+    const long long n = whole_number(v, "FingerEnv.render", name, pixels);
+    if (n < kMinPixels || n > kMaxPixels) throw InputError("FingerEnv.render", name, pixels + ", got " + std::to_string(n));
     return static_cast<int>(n);
   };
   const int width = size(w, "width"), height = size(h, "height");
@@ -415,7 +318,14 @@ py::array env_render(Env& e, const py::object& w, const py::object& h) {
   {
     py::gil_scoped_release free;
     Lock lock(e.mu);
-    rgb = e.render(width, height);
+    const Scenario& s = e.env.scenario();
+    if (!e.renderer || e.renderer->width() != width || e.renderer->height() != height)
+      e.renderer = std::make_unique<Renderer>(s.plant.model_path, width, height, s.render.view(false));
+    Frame f;
+    f.qpos = e.env.pose(e.renderer->nq());
+    f.goal_rad = s.goal.angles_rad;
+    f.predicted_rad = e.env.last().theta_pred_rad;
+    e.renderer->render(f, rgb);
   }
   return frames_array(std::move(rgb), -1, width, height);
 }
@@ -446,7 +356,32 @@ void bind_scenario(py::module_& m) {
       .def_property_readonly("tension_max_n", [](const Scenario& s) { return s.finger.tension_max_n; })
       .def_property_readonly("gripper", [](const Scenario& s) { return s.gripper.enabled; })
       .def_property_readonly("model_path", [](const Scenario& s) { return s.plant.model_path; })
+      .def_property_readonly("render_fps", [](const Scenario& s) { return s.render.fps; })
+      .def_property_readonly("pressure_step_psi", [](const Scenario& s) { return s.problem.pressure_step_psi; })
+      .def_property_readonly("tension_step_n", [](const Scenario& s) { return s.problem.tension_step_n; })
       .def("to_yaml", &to_yaml, "The scenario in the file format, overrides included.")
+      // Pickled as its YAML and its source, with the keys the file holds in degrees and the
+      // scenario in radians carried as the radians themselves: degrees × π/180 cannot give back every
+      // double (a third of them are skipped), and a restored environment must continue exactly.
+      .def(py::pickle(
+          [](const Scenario& s) {
+            std::vector<double> rad;
+            for (int j = 0; j < 3; ++j) rad.push_back(s.finger.neutral_rad[j]);
+            for (int j = 0; j < 3; ++j) rad.push_back(s.goal.angles_rad[j]);
+            rad.push_back(s.goal.tolerance_rad);
+            return py::make_tuple(to_yaml(s), s.source, rad);
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 3) throw InputError("Scenario", "pickle", "expected (yaml, source, radians)");
+            Scenario s = parse_scenario(t[0].cast<std::string>(), t[1].cast<std::string>());
+            const std::vector<double> rad = t[2].cast<std::vector<double>>();
+            if (rad.size() != 7) throw InputError("Scenario", "pickle", "expected 7 angles in radians");
+            for (int j = 0; j < 3; ++j) s.finger.neutral_rad[j] = rad[static_cast<size_t>(j)];
+            for (int j = 0; j < 3; ++j) s.goal.angles_rad[j] = rad[static_cast<size_t>(3 + j)];
+            s.goal.tolerance_rad = rad[6];
+            validate(s);
+            return s;
+          }))
       .def("__repr__", [](const Scenario& s) { return "<knuckle.Scenario " + s.goal.name + " from " + s.source + ">"; });
 
   m.def("_load_scenario", [](const std::string& path, const std::vector<std::pair<std::string, std::string>>& settings) {
@@ -509,43 +444,76 @@ void bind_render(py::module_& m) {
   m.def("_render", &render_result);
 }
 
+py::array_t<double> observation_array(const Env& e) {
+  py::array_t<double> a(Env::kObservationSize);
+  e.observation(a.mutable_data());
+  return a;
+}
+
+// A seed for reset: None, or a whole number in [0, planner.seed's limit].
+std::optional<uint64_t> seed_of(const py::handle& v, const char* where) {
+  if (v.is_none()) return std::nullopt;
+  const std::string expected = "expected None or a whole number in [0, " + std::to_string(kMaxSeed) + "]";
+  const long long n = whole_number(v, where, "seed", expected);
+  if (n < 0 || n > kMaxSeed) throw InputError(where, "seed", expected + ", got " + std::to_string(n));
+  return static_cast<uint64_t>(n);
+}
+
 void bind_env(py::module_& m) {
-  // Each method locks the environment (Env::mu) after releasing the GIL where it does.
-  py::class_<Env>(m, "_Env")
-      .def(py::init<const Scenario&, const std::string&>(), py::arg("scenario"), py::arg("world"))
-      .def("reset", [](Env& e, std::optional<uint64_t> seed) {
+  // Each method locks the environment (LockedEnv::mu) after releasing the GIL where it does.
+  py::class_<LockedEnv>(m, "_Env")
+      .def(py::init([](const Scenario& s, const std::string& world, bool strict) {
+             EnvOptions o;
+             o.strict_actions = strict;
+             return std::make_unique<LockedEnv>(s, parse_env_world(world, "FingerEnv"), o);
+           }),
+           py::arg("scenario"), py::arg("world"), py::arg("strict_actions") = false)
+      .def("reset", [](LockedEnv& e, const py::object& seed) {
+        const std::optional<uint64_t> sd = seed_of(seed, "FingerEnv.reset");
         py::gil_scoped_release free;
         Lock lock(e.mu);
-        e.reset(seed);
+        e.env.reset(sd);
       }, py::arg("seed") = py::none())
-      .def("step", [](Env& e, const py::object& action) {
-        const int a = action_of(action, "Env.step");
+      .def("step", [](LockedEnv& e, const py::object& action) {
+        const int a = action_of(action, "FingerEnv.step");
         py::gil_scoped_release free;
         Lock lock(e.mu);
-        e.step(a);
-      }, py::arg("action"))
-      .def("available", [](const Env& e, const py::object& action) {
-        const int a = action_of(action, "Env.available");
+        return e.env.step(a);
+      }, py::arg("action"), "Returns whether the action was applied (one at a control limit is a no-op).")
+      .def("available", [](const LockedEnv& e, const py::object& action) {
+        const int a = action_of(action, "FingerEnv.available");
         Lock lock(e.mu);
-        return e.available(a);
+        return e.env.available(a);
       }, py::arg("action"))
-      .def_property_readonly("terminated", [](const Env& e) { Lock lock(e.mu); return e.terminated(); })
-      .def_property_readonly("truncated", [](const Env& e) { Lock lock(e.mu); return e.truncated(); })
-      .def_property_readonly("steps", [](const Env& e) { Lock lock(e.mu); return e.steps(); })
-      .def_property_readonly("unreachable", [](const Env& e) { Lock lock(e.mu); return e.unreachable(); })
-      .def_property_readonly("mujoco", &Env::mujoco)
-      .def_property_readonly("scenario", [](const Env& e) { Lock lock(e.mu); return e.scenario(); })
-      .def_property_readonly("seed", [](const Env& e) { Lock lock(e.mu); return e.scenario().planner.seed; })
-      .def_property_readonly("reward", [](const Env& e) {
+      .def_property_readonly("action_mask", [](const LockedEnv& e) {
         Lock lock(e.mu);
-        return e.steps() > 0 ? e.reward_of(e.last()) : 0.0;
+        const auto mask = e.env.action_mask();
+        py::array_t<int8_t> a(static_cast<py::ssize_t>(mask.size()));
+        for (size_t i = 0; i < mask.size(); ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = mask[i] ? 1 : 0;
+        return a;
       })
-      .def_property_readonly("theta_deg", [](const Env& e) { Lock lock(e.mu); return vec(e.state().seen.theta_rad, kDeg); })
-      .def_property_readonly("p_psi", [](const Env& e) { Lock lock(e.mu); return vec(e.state().controls.p_psi); })
-      .def_property_readonly("t_n", [](const Env& e) { Lock lock(e.mu); return e.state().controls.t_n; })
-      .def_property_readonly("last_row", [](const Env& e) {
+      .def_property_readonly("started", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.started(); })
+      .def_property_readonly("terminated", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.terminated(); })
+      .def_property_readonly("truncated", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.truncated(); })
+      .def_property_readonly("applied", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.last_applied(); })
+      .def_property_readonly("steps", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.steps(); })
+      .def_property_readonly("unreachable", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.unreachable(); })
+      .def_property_readonly("mujoco", [](const LockedEnv& e) { return e.env.world() == EnvWorld::mujoco; })
+      .def_property_readonly("scenario", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.scenario(); })
+      .def_property_readonly("seed", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.seed(); })
+      .def_property_readonly("actions", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.actions(); })
+      .def_property_readonly("reward", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.reward(); })
+      .def_property_readonly("observation", [](const LockedEnv& e) { Lock lock(e.mu); return observation_array(e.env); })
+      .def_property_readonly("observation_bounds", [](const LockedEnv& e) {
+        py::array_t<double> low(Env::kObservationSize), high(Env::kObservationSize);
+        e.env.observation_bounds(low.mutable_data(), high.mutable_data());
+        return py::make_tuple(low, high);
+      })
+      .def_property_readonly("theta_rad", [](const LockedEnv& e) { Lock lock(e.mu); return vec(e.env.state().seen.theta_rad); },
+                             "The joint-angle reading as the world gave it (rad, unrounded).")
+      .def_property_readonly("last_row", [](const LockedEnv& e) {
         Lock lock(e.mu);
-        const TraceRow& w = e.last();
+        const TraceRow& w = e.env.last();
         py::dict d;
         d["step"] = w.step;
         d["action"] = w.action;
@@ -556,9 +524,121 @@ void bind_env(py::module_& m) {
         d["cum_eq2_nmm"] = w.cumulative.eq2;
         return d;
       })
-      .def_property_readonly("trace", [](const Env& e) { Lock lock(e.mu); return trace_dict(e.trace(), py::none()); },
+      .def_property_readonly("trace", [](const LockedEnv& e) { Lock lock(e.mu); return trace_dict(env_columns(e.env), py::none()); },
                              "The run so far, copied (it grows with every step).")
       .def("render", &env_render, py::arg("width"), py::arg("height"));
+}
+
+// The vector of environments: every call releases the GIL while its environments step on the
+// pool. Not thread-safe across Python threads (Gymnasium's vector environments are not either).
+void bind_vector(py::module_& m) {
+  constexpr py::ssize_t kObs = Env::kObservationSize;
+  py::class_<VectorEnv>(m, "_VectorEnv")
+      .def(py::init([](const Scenario& s, const std::string& world, const py::object& n, const py::object& threads,
+                       bool strict) {
+             const long long num = whole_number(n, "VectorFingerEnv", "num_envs", "expected a whole number >= 1");
+             const long long th = whole_number(threads, "VectorFingerEnv", "threads", "expected a whole number >= 0");
+             if (num < 1 || num > 1 << 20)
+               throw InputError("VectorFingerEnv", "num_envs", "expected a whole number in [1, 1048576], got " + std::to_string(num));
+             if (th < 0 || th > 1024)
+               throw InputError("VectorFingerEnv", "threads", "expected a whole number in [0, 1024] (0: the machine's cores), got " +
+                                                                  std::to_string(th));
+             return std::make_unique<VectorEnv>(s, parse_env_world(world, "VectorFingerEnv"), static_cast<int>(num),
+                                                static_cast<int>(th), strict);
+           }),
+           py::arg("scenario"), py::arg("world"), py::arg("num_envs"), py::arg("threads") = 0, py::arg("strict_actions") = false)
+      .def_property_readonly("num_envs", &VectorEnv::size)
+      .def_property_readonly("threads", &VectorEnv::threads)
+      .def("reset", [](VectorEnv& v, const py::object& seed) {
+        py::array_t<double> obs({py::ssize_t(v.size()), kObs});
+        std::vector<std::optional<uint64_t>> seeds;
+        if (py::isinstance<py::list>(seed) || py::isinstance<py::tuple>(seed)) {
+          for (const py::handle& x : seed) seeds.push_back(seed_of(x, "VectorFingerEnv.reset"));
+        } else {
+          const std::optional<uint64_t> one = seed_of(seed, "VectorFingerEnv.reset");
+          seeds.resize(static_cast<size_t>(v.size()));
+          if (one)
+            for (size_t i = 0; i < seeds.size(); ++i) seeds[i] = *one + i;
+        }
+        double* out = obs.mutable_data();
+        {
+          py::gil_scoped_release free;
+          v.reset(seeds, out);
+        }
+        return obs;
+      }, py::arg("seed") = py::none())
+      .def("step", [](VectorEnv& v, const py::array& actions) {
+        const py::ssize_t n = v.size();
+        py::array_t<int, py::array::c_style | py::array::forcecast> a;
+        // Integers only (a float action is a mistake, not a rounding).
+        if (!py::isinstance<py::array>(actions) || actions.ndim() != 1 || actions.shape(0) != n ||
+            !(actions.dtype().kind() == 'i' || actions.dtype().kind() == 'u'))
+          throw InputError("VectorFingerEnv.step", "actions",
+                           "expected " + std::to_string(n) + " integer actions in [0, 8) (an array of shape (" +
+                               std::to_string(n) + ",)), got " + py::repr(actions).cast<std::string>().substr(0, 120));
+        a = actions;
+        py::array_t<double> obs({n, kObs}), reward(n);
+        py::array_t<bool> term(n), trunc(n), applied(n);
+        const int* act = a.data();
+        double *o = obs.mutable_data(), *r = reward.mutable_data();
+        bool *te = term.mutable_data(), *tr = trunc.mutable_data(), *ap = applied.mutable_data();
+        {
+          py::gil_scoped_release free;
+          v.step(act, o, r, te, tr, ap);
+        }
+        return py::make_tuple(obs, reward, term, trunc, applied);
+      }, py::arg("actions"))
+      .def("seeds", [](const VectorEnv& v) {
+        std::vector<uint64_t> out;
+        for (int i = 0; i < v.size(); ++i) out.push_back(v.env(i).seed());
+        return out;
+      })
+      .def("action_masks", [](const VectorEnv& v) {
+        py::array_t<int8_t> a({py::ssize_t(v.size()), py::ssize_t(FingerProblem::kNumActions)});
+        for (int i = 0; i < v.size(); ++i) {
+          const auto mask = v.env(i).action_mask();
+          for (int k = 0; k < FingerProblem::kNumActions; ++k) a.mutable_at(i, k) = mask[static_cast<size_t>(k)] ? 1 : 0;
+        }
+        return a;
+      });
+}
+
+// The closed loop's planner as an agent (loop/agent.h).
+void bind_agent(py::module_& m) {
+  py::class_<Agent>(m, "_Agent")
+      .def(py::init([](const Scenario& s, const std::string& world) {
+             return std::make_unique<Agent>(s, parse_env_world(world, "Planner") == EnvWorld::mujoco ? AgentWorld::mujoco
+                                                                                                      : AgentWorld::quasi_static);
+           }),
+           py::arg("scenario"), py::arg("world"))
+      .def("reset", [](Agent& a, const py::object& seed) { a.reset(seed_of(seed, "Planner.reset")); }, py::arg("seed") = py::none())
+      .def("act", [](Agent& a, const py::array_t<double, py::array::forcecast>& p_psi, double t_n,
+                     const py::array_t<double, py::array::forcecast>& theta_rad) {
+        if (p_psi.size() != 3 || theta_rad.size() != 3)
+          throw InputError("Planner.act", "observation", "expected 3 pressures and 3 joint angles");
+        const Eigen::Vector3d p(p_psi.at(0), p_psi.at(1), p_psi.at(2));
+        const Eigen::Vector3d th(theta_rad.at(0), theta_rad.at(1), theta_rad.at(2));
+        py::gil_scoped_release free;
+        return a.act(p, t_n, th);
+      }, py::arg("p_psi"), py::arg("t_n"), py::arg("theta_rad"))
+      .def_property_readonly("stopped", &Agent::stopped)
+      .def_property_readonly("status", [](const Agent& a) { return std::string(to_string(a.status())); })
+      .def_property_readonly("reason", &Agent::reason)
+      .def_property_readonly("seed", &Agent::seed)
+      .def_property_readonly("steps", &Agent::steps)
+      .def_property_readonly("estimator", [](const Agent& a) { return std::string(a.estimator().name()); })
+      .def_property_readonly("last_search", [](const Agent& a) {
+        const SearchStats& st = a.last_search();
+        py::dict d;
+        d["action"] = st.action;
+        d["iterations"] = st.iterations;
+        d["nodes"] = st.nodes;
+        d["max_depth"] = st.max_depth;
+        d["seconds"] = st.seconds;
+        d["root_value"] = st.root_value;
+        d["probe"] = st.probe;
+        return d;
+      });
 }
 
 // The action names, the MuJoCo version, the render limits.
@@ -569,6 +649,7 @@ void bind_constants(py::module_& m) {
     return v;
   }();
   m.attr("mujoco_version") = mujoco_version();
+  m.attr("max_seed") = kMaxSeed;
   // The ranges render options are checked against (render_settings.h), for the Python side's checks.
   py::dict limits;
   limits["min_pixels"] = kMinPixels;
@@ -590,5 +671,7 @@ PYBIND11_MODULE(_knuckle, m) {
   bind_runs(m);
   bind_render(m);
   bind_env(m);
+  bind_vector(m);
+  bind_agent(m);
   bind_constants(m);
 }

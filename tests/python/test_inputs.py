@@ -51,7 +51,7 @@ def test_render_options_are_checked_by_the_cpp_entry_point(args, option):
 def test_env_render_sizes_beyond_any_int_are_refused():
     env = knuckle.FingerEnv(PINCH)
     env.reset(seed=1)
-    with pytest.raises(knuckle.InputError, match=r"Env.render: width: expected a whole number in \[16, 8192\]"):
+    with pytest.raises(knuckle.InputError, match=r"FingerEnv.render: width: expected a whole number in \[16, 8192\]"):
         env._env.render(2 ** 40, 48)
     with pytest.raises(knuckle.InputError, match="render_size"):
         knuckle.FingerEnv(PINCH, render_size=(8, 48))

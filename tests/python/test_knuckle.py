@@ -187,7 +187,7 @@ def test_environment_on_mujoco_replays_the_cli_episode_with_its_costs():
                             "--sigma", "0.1")
     actions = [knuckle.action_names.index(w["action"]) for w in rows[1:]]
     s = knuckle.load_scenario(PINCH, {"planner.iterations": 40, "plant.noise": "per_episode", "finger.sigma": 0.1})
-    env = knuckle.FingerEnv(s, world="mujoco", render_size=(160, 120))
+    env = knuckle.FingerEnv(s, world="mujoco", render_mode="rgb_array", render_size=(160, 120))
     obs, total, terminated, info = replay(env, 2, actions)
     assert -total == pytest.approx(float(rows[-1]["cum_positive_work_nmm"]), abs=1e-6)
     assert obs[:3] == pytest.approx([float(rows[-1][f"theta{j}_deg"]) for j in (1, 2, 3)], abs=1e-5)
@@ -203,7 +203,7 @@ def test_environment_on_mujoco_replays_the_cli_episode_with_its_costs():
 def test_renderers_side_by_side_each_draw_their_own_frames():
     # Several OSMesa contexts in one process: each render makes its own current, and freeing one
     # leaves the others drawing (they had drawn black frames).
-    a, b = knuckle.FingerEnv(PINCH, render_size=(64, 48)), knuckle.FingerEnv(WRAP, render_size=(64, 48))
+    a, b = (knuckle.FingerEnv(p, render_mode="rgb_array", render_size=(64, 48)) for p in (PINCH, WRAP))
     a.reset(seed=1)
     b.reset(seed=1)
     first = a.render()
@@ -258,8 +258,15 @@ def test_bad_actions_raise_and_the_interpreter_lives_on():
     for bad in [8, -1, 2.5, True, "P1+", None]:
         with pytest.raises(knuckle.InputError, match="action"):
             env.step(bad)
-    with pytest.raises(knuckle.InputError, match="not available"):
-        env.step(knuckle.action_names.index("P1-"))  # P1 is 0 already
+    # P1 is 0 already: Gymnasium's rule, a no-op that costs nothing; strict_actions refuses it.
+    obs0 = env._env.observation
+    obs, reward, terminated, truncated, info = env.step(knuckle.action_names.index("P1-"))
+    assert not info["action_applied"] and reward == 0 and np.array_equal(obs, obs0) and info["step"] == 1
+    strict = knuckle.FingerEnv(PINCH, strict_actions=True)
+    strict.reset(seed=1)
+    with pytest.raises(knuckle.InputError, match=r"FingerEnv.step: action: 1 \(P1-\) is not available"):
+        strict.step(knuckle.action_names.index("P1-"))
+    env.reset(seed=1)
     with pytest.raises(knuckle.InputError, match="world"):
         knuckle.FingerEnv(PINCH, world="water")
     with pytest.raises(knuckle.InputError, match="seed"):
@@ -325,6 +332,9 @@ def test_gymnasium_spaces_are_used_when_gymnasium_is_importable(tmp_path):
         "class Env:\n"
         "    def reset(self, *, seed=None, options=None):\n"
         "        self.seeded = seed\n"
+        "registry = {}\n"
+        "def register(id, **kwargs):\n"
+        "    registry[id] = kwargs\n"
         "from . import spaces\n")
     (fake / "spaces.py").write_text(
         "class Discrete:\n"
@@ -336,6 +346,10 @@ def test_gymnasium_spaces_are_used_when_gymnasium_is_importable(tmp_path):
             "assert isinstance(env, gymnasium.Env) and env.action_space.gymnasium and env.observation_space.gymnasium\n"
             "obs, info = env.reset(seed=7)\n"
             "assert env.seeded == 7 and obs.shape == (7,)\n"
+            "assert sorted(gymnasium.registry) == knuckle.registered()\n"
+            "spec = gymnasium.registry['knuckle/FingerWrapMujoco-v0']\n"
+            "assert spec['entry_point'] == 'knuckle.env:FingerEnv' and spec['kwargs']['world'] == 'mujoco'\n"
+            "assert spec['max_episode_steps'] == knuckle.load_scenario(spec['kwargs']['scenario']).step_cap\n"
             "print('ok')\n")
     path = os.pathsep.join([str(tmp_path), os.environ["PYTHONPATH"]])
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

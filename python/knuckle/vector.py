@@ -1,0 +1,115 @@
+"""VectorFingerEnv: n finger environments stepped together in C++, with Gymnasium's VectorEnv API
+(https://gymnasium.farama.org/api/vector/).
+
+    envs = knuckle.VectorFingerEnv(64, "models/pinch.yaml", world="quasi_static")
+    obs, infos = envs.reset(seed=0)                   # obs: (64, 7); environment i seeded 0 + i
+    obs, rewards, terminations, truncations, infos = envs.step(actions)   # actions: (64,) ints
+
+- Each environment is a FingerEnv's C++ core (same actions, observations, rewards, costs); the
+  batch steps on a pool of `threads` threads (0: the machine's cores) with the GIL released.
+  Each environment's draws come from its own seed, so the thread count does not change a result.
+- Autoreset as Gymnasium 1.x defines by default (metadata["autoreset_mode"], NEXT_STEP): the step
+  after an environment terminated or was truncated resets it, ignores its action and returns the
+  reset's observation, reward 0, and neither flag.
+- Seeds: reset(seed=s) seeds environment i with s + i (Gymnasium's rule); a list gives one each.
+  Unseeded, environment i's first run takes planner.seed + i and every later run (an autoreset
+  among them) its last seed + n, so no two runs share a seed. infos["seed"] says which.
+- infos: after reset, "seed" and "action_mask" (n × 8); after a step, "action_applied" (an action
+  at a control limit is a no-op, as in FingerEnv; an autoreset is not applied), each with its
+  "_key" mask, Gymnasium's convention.
+Not picklable, and not for use from two Python threads at once (neither are Gymnasium's).
+"""
+import numbers
+
+import numpy as np
+
+from . import _knuckle
+from .env import _checked_scenario, _checked_world, _observation_space
+
+try:
+    import gymnasium as _gym
+    from gymnasium import spaces as _spaces
+    from gymnasium.vector import VectorEnv as _Base
+    try:
+        from gymnasium.vector import AutoresetMode as _AutoresetMode
+        _NEXT_STEP = _AutoresetMode.NEXT_STEP
+    except ImportError:  # Gymnasium before 1.0 names no modes
+        _NEXT_STEP = "NextStep"
+except ImportError:
+    _gym = None
+    from . import spaces as _spaces
+    _Base = object
+    _NEXT_STEP = "NextStep"
+
+
+class VectorFingerEnv(_Base):
+    """n FingerEnv cores stepped as one batch (module knuckle.vector)."""
+
+    metadata = {"autoreset_mode": _NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs, scenario, world="quasi_static", threads=0, strict_actions=False, overrides=None):
+        from . import InputError
+        scenario = _checked_scenario(scenario, overrides, "VectorFingerEnv")
+        _checked_world(world, "VectorFingerEnv")
+        if not isinstance(strict_actions, bool):
+            raise InputError(f"VectorFingerEnv: strict_actions: expected True or False, got {strict_actions!r}")
+        self._v = _knuckle._VectorEnv(scenario, world, num_envs, threads, strict_actions)
+        self.scenario = scenario
+        self.world = world
+        self.num_envs = self._v.num_envs
+        self.render_mode = None
+        self.spec = None
+        single = _knuckle._Env(scenario, world, strict_actions)
+        self.single_action_space = _spaces.Discrete(len(_knuckle.action_names))
+        self.single_observation_space = _observation_space(single.observation_bounds)
+        self.action_space = _spaces.MultiDiscrete(np.full(self.num_envs, len(_knuckle.action_names)))
+        low, high = single.observation_bounds
+        self.observation_space = _spaces.Box(np.tile(low, (self.num_envs, 1)), np.tile(high, (self.num_envs, 1)),
+                                             dtype=np.float64)
+        self._np_random = None
+        self._started = False
+
+    @property
+    def threads(self):
+        return self._v.threads
+
+    @property
+    def np_random(self):
+        if self._np_random is None:
+            self._np_random = np.random.default_rng()
+        return self._np_random
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def reset(self, *, seed=None, options=None):
+        from . import InputError
+        if options:
+            raise InputError(f"VectorFingerEnv.reset: options: expected None or {{}}, got {options!r}")
+        if isinstance(seed, np.ndarray):
+            seed = seed.tolist()
+        obs = self._v.reset(seed)
+        if isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
+            self._np_random = np.random.default_rng(int(seed))
+        self._started = True
+        ones = np.ones(self.num_envs, dtype=bool)
+        return obs, {"seed": np.asarray(self._v.seeds(), dtype=np.uint64), "_seed": ones,
+                     "action_mask": self._v.action_masks(), "_action_mask": ones}
+
+    def step(self, actions):
+        if not self._started:
+            raise RuntimeError("VectorFingerEnv.step() before reset()")
+        obs, rewards, terminations, truncations, applied = self._v.step(np.asarray(actions))
+        return obs, rewards, terminations, truncations, {"action_applied": applied,
+                                                         "_action_applied": np.ones(self.num_envs, dtype=bool)}
+
+    def action_masks(self):
+        """Which of the 8 actions change each environment's controls (n × 8, int8)."""
+        return self._v.action_masks()
+
+    def close(self, **kwargs):
+        pass
+
+    def __repr__(self):
+        return f"<VectorFingerEnv {self.num_envs} × {self.scenario.goal_name} in {self.world}, {self.threads} threads>"
