@@ -1,6 +1,10 @@
 #include "bench.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <filesystem>
+#include <memory>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,7 +16,10 @@
 #include "knuckle/scenario/belief.h"
 #include "knuckle/io/child_process.h"
 #include "knuckle/io/cleanup.h"
+#include "knuckle/episodes/env.h"
 #include "knuckle/episodes/episode.h"
+#include "knuckle/io/errors.h"
+#include "knuckle/io/rng.h"
 #include "knuckle/estimators/estimator.h"
 #include "knuckle/planners/lattice_mdp.h"
 #include "knuckle/io/files.h"
@@ -630,6 +637,70 @@ Json render_block(const BenchOptions& o) {
   return rj;
 }
 
+// The vectorised environment (episodes/env.h): environment steps per second of VectorEnv in C++
+// (no Python) at n = 1, 8, 64 in both worlds, on the machine's cores, uniformly random actions from
+// a seeded stream (a generic agent's; about a third are no-ops at a limit), median of 3 runs; then
+// the same from Python beside a Python loop and Gymnasium-style synchronous vectorisation
+// (tools/bench_vector_env.py), when the Python module is beside this executable.
+Json vector_block(const BenchOptions& o) {
+  std::printf("\nVectorised environment (episodes/env.h, models/pinch.yaml, random actions; median of 3 runs)\n");
+  std::printf("%-13s %4s %8s %16s\n", "world", "n", "threads", "C++ steps/s");
+  const Scenario pinch = load_scenario(o.models_dir + "/pinch.yaml");
+  Json rows = Json::array();
+  for (const EnvWorld world : {EnvWorld::quasi_static, EnvWorld::mujoco}) {
+    const int budget = world == EnvWorld::quasi_static ? 400000 : 2000;  // environment steps per run
+    for (const int n : {1, 8, 64}) {
+      const int batches = std::max(budget / n, 20);
+      Rng rng(1);
+      std::vector<int> actions(static_cast<size_t>(batches) * n);
+      for (int& a : actions) a = static_cast<int>(rng.uniform() * 8) % 8;
+      std::vector<double> rates;
+      int threads = 0;
+      for (int k = 0; k < 3; ++k) {
+        VectorEnv v(pinch, world, n);
+        threads = v.threads();
+        std::vector<double> obs(static_cast<size_t>(n) * Env::kObservationSize), reward(static_cast<size_t>(n));
+        std::unique_ptr<bool[]> te(new bool[n]), tr(new bool[n]), ap(new bool[n]);
+        v.reset(uint64_t{0}, obs.data());
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int b = 0; b < batches; ++b)
+          v.step(actions.data() + static_cast<size_t>(b) * n, obs.data(), reward.data(), te.get(), tr.get(), ap.get());
+        rates.push_back(static_cast<double>(batches) * n /
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+      std::printf("%-13s %4d %8d %16.0f\n", to_string(world), n, threads, stat(rates).median);
+      std::fflush(stdout);
+      rows.push_back({{"world", to_string(world)}, {"n", n}, {"threads", threads}, {"cpp_steps_per_s", stat(rates).median}});
+    }
+  }
+  Json out = {{"cpp", rows}};
+  // From Python: the module the build put beside this executable (build/python), with Debian's python3.
+  const std::string exe = executable_folder();
+  const std::string module = exe + "/python", script = std::string(KNUCKLE_SOURCE_DIR) + "/tools/bench_vector_env.py";
+  if (exe.empty() || ::access((module + "/knuckle/__init__.py").c_str(), R_OK) != 0 || ::access(script.c_str(), R_OK) != 0) {
+    std::printf("From Python: not measured (no Python module beside this executable: a build with KNUCKLE_PYTHON)\n");
+    return out;
+  }
+  // The script writes its figures to a temporary of ours (its stdout is not shown: run_child).
+  const std::string json = temporary_name((std::filesystem::temp_directory_path() / "knuckle-bench-vector.json").string());
+  TemporaryGuard guard(json);
+  const ChildStatus st = run_child({"/usr/bin/env", "PYTHONPATH=" + module, "/usr/bin/python3", script,
+                                    o.models_dir + "/pinch.yaml", "--json", json});
+  if (!st.ok()) {
+    std::printf("From Python: the script failed (%s)\n", st.describe().c_str());
+    return out;
+  }
+  out["python"] = Json::parse(read_text_file(json, 1 << 20, "the Python figures"));
+  std::remove(json.c_str());
+  std::printf("From Python (tools/bench_vector_env.py; median of 3 runs, steps/s):\n");
+  std::printf("%-13s %4s %16s %14s %14s\n", "world", "n", "VectorFingerEnv", "Python loop", "sync vector");
+  for (const Json& r : out["python"])
+    std::printf("%-13s %4d %16.0f %14.0f %14.0f\n", r["world"].get<std::string>().c_str(), r["n"].get<int>(),
+                r["vector_steps_per_s"].get<double>(), r["python_loop_steps_per_s"].get<double>(),
+                r["sync_vector_steps_per_s"].get<double>());
+  return out;
+}
+
 }  // namespace
 
 // Each block prints its table and gives its part of the JSON, in the order printed.
@@ -637,20 +708,30 @@ int run_bench(const BenchOptions& o) {
   if (!o.json_path.empty()) check_output_file(o.json_path);  // before the minutes of work
   // Bad input before the work, as bad input (exit 2): every block reads these two.
   for (const char* g : {"pinch", "wrap"}) load_scenario(o.models_dir + "/" + g + ".yaml");
-  const Json start_up = bench_start_up(o);
+  for (const std::string& b : o.only)
+    if (std::find(kBenchBlocks.begin(), kBenchBlocks.end(), b) == kBenchBlocks.end()) {
+      std::string all;
+      for (const std::string& k : kBenchBlocks) all += (all.empty() ? "" : ", ") + k;
+      throw InputError("bench", "--only", "expected a list of " + all + ", got '" + b + "'");
+    }
+  auto wanted = [&](const char* b) { return o.only.empty() || std::find(o.only.begin(), o.only.end(), b) != o.only.end(); };
+  Json js = {{"seeds", o.seeds}};
+  if (wanted("start_up")) js["start_up"] = bench_start_up(o);
+  // The MCTS rows and the gravity-on ratios are measured against the exact optimum.
   std::vector<double> optimum_pw;
-  const Json optimum = optimum_block(o, optimum_pw);
-  const Json mcts = mcts_block(o, mcts_variants(o.ablation), optimum_pw);
-  Json js = {{"seeds", o.seeds}, {"start_up", start_up}, {"optimum", optimum}, {"rows", mcts}};
-  js["per_action"] = per_action_block(o);
-  js["per_episode"] = per_episode_block(o);
-  js["per_episode_sensor_noise"] = sensor_noise_block(o);
-  js["plant"] = plant_block(o);
-  const Json episodes = episodes_block(o);
-  js["episodes"] = episodes;
-  js["episodes_per_episode_gravity_off"] = gravity_off_block(o);
-  js["episodes_per_episode_gravity_on"] = gravity_on_block(o, episodes, optimum);
-  js["render"] = render_block(o);
+  Json optimum;
+  if (wanted("optimum") || wanted("mcts") || wanted("gravity_on")) js["optimum"] = optimum = optimum_block(o, optimum_pw);
+  if (wanted("mcts")) js["rows"] = mcts_block(o, mcts_variants(o.ablation), optimum_pw);
+  if (wanted("per_action")) js["per_action"] = per_action_block(o);
+  if (wanted("per_episode")) js["per_episode"] = per_episode_block(o);
+  if (wanted("sensor_noise")) js["per_episode_sensor_noise"] = sensor_noise_block(o);
+  if (wanted("plant")) js["plant"] = plant_block(o);
+  Json episodes;
+  if (wanted("episodes") || wanted("gravity_on")) js["episodes"] = episodes = episodes_block(o);
+  if (wanted("gravity_off")) js["episodes_per_episode_gravity_off"] = gravity_off_block(o);
+  if (wanted("gravity_on")) js["episodes_per_episode_gravity_on"] = gravity_on_block(o, episodes, optimum);
+  if (wanted("render")) js["render"] = render_block(o);
+  if (wanted("vector")) js["vector"] = vector_block(o);
   if (!o.json_path.empty()) write_file_atomic(o.json_path, json_text(js));
   return 0;
 }

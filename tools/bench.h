@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace knuckle {
 
@@ -14,7 +15,14 @@ struct BenchOptions {
   int per_action_seeds = 100;
   std::string json_path;
   bool ablation = false;
+  // The blocks to run (kBenchBlocks); empty: all. A block that needs another's figures runs it too.
+  std::vector<std::string> only;
 };
+
+// The blocks, in the order they print.
+inline const std::vector<std::string> kBenchBlocks = {"start_up", "optimum", "mcts", "per_action", "per_episode",
+                                                      "sensor_noise", "plant", "episodes", "gravity_off", "gravity_on",
+                                                      "render", "vector"};
 
 int run_bench(const BenchOptions& o);
 

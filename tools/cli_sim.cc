@@ -312,6 +312,9 @@ struct BenchCommand : Command {
     app.add_option("--seeds", o.seeds, "seeds per configuration")->check(CLI::Range(1, 1000));
     app.add_option("--json", o.json_path, "also write the figures as JSON");
     app.add_flag("--ablation", o.ablation, "add the paper-faithful and other-rollout variants");
+    app.add_option("--only", o.only, "run only these blocks (comma-separated): start_up, optimum, mcts, per_action, "
+                   "per_episode, sensor_noise, plant, episodes, gravity_off, gravity_on, render, vector")
+        ->delimiter(',');
     app.add_option("--per-action-seeds", o.per_action_seeds, "seeds per row of the per-action block at sigma 0.05 and 0.10")
         ->check(CLI::Range(1, 10000));
     app.add_flag("--quiet", quiet, "no progress on stderr");

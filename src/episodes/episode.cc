@@ -55,7 +55,7 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
     row.offset_rad = estimator->offset_rad();
     row.stiffness_factor = estimator->stiffness_factor();
     row.mj_state = plant.state();
-    r.rows.push_back(row);
+    r.trace.push_back(row);
   });
   static_cast<RunSummary&>(r) = lr;
   r.sim_s = mujoco.last().time_s;
@@ -64,7 +64,7 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
 }
 
 std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
-  const EpisodeRow& f = r.rows.back();
+  const EpisodeRow& f = r.trace.back();
   const double d = 180 / M_PI;
   char b[2048];
   std::snprintf(b, sizeof b,

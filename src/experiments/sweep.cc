@@ -120,7 +120,7 @@ TrialResult run_trial(const Trial& t, const SweepOptions& o, const Mdps& mdps) {
   }
   const EpisodeResult e = run_episode(s);
   fill(e, e.steps(), e.total(), e.wall_s);
-  if (keep_path) r.path.assign(e.rows.begin(), e.rows.end());
+  if (keep_path) r.path.assign(e.trace.begin(), e.trace.end());
   if (per_action && !mdp->solved()) {
     r.reference.status = "unreachable";
   } else if (per_action) {
@@ -190,7 +190,7 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
     r.steps = e.steps();
     r.cost = e.total().positive_work;
     r.eq2 = e.total().eq2;
-    for (const EpisodeRow& w : e.rows)  // the settled angles against plain Eq. 1 at the same controls
+    for (const EpisodeRow& w : e.trace)  // the settled angles against plain Eq. 1 at the same controls
       r.worst_deg = std::max(r.worst_deg, (w.theta_rad - w.theta_eq1_rad).cwiseAbs().maxCoeff() * 180 / M_PI);
   });
   // The Eq. 1 plan does not depend on the plant: once per grasp.

@@ -142,7 +142,7 @@ Result from_episode(const Scenario& s, const EpisodeResult& r) {
   out.wall_s = r.wall_s;
   out.sim_s = r.sim_s;
   const RecordedEpisode drawn = record(s, r);
-  for (const EpisodeRow& w : r.rows) {
+  for (const EpisodeRow& w : r.trace) {
     out.trace.add_row(w);
     out.trace.add("theta_eq1_deg", w.theta_eq1_rad, kDeg);
     out.trace.add("sim_time_s", w.sim_time_s);

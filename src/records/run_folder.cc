@@ -112,7 +112,7 @@ std::string episode_csv(const EpisodeResult& r) {
     std::snprintf(b, sizeof b, "%.6f,%.6f,%.6f", v[0] * 180 / M_PI, v[1] * 180 / M_PI, v[2] * 180 / M_PI);
     return std::string(b);
   };
-  for (const EpisodeRow& w : r.rows) {
+  for (const EpisodeRow& w : r.trace) {
     o << w.step << ',' << action_name(w.action);
     std::snprintf(b, sizeof b, ",%.4f,%.4f,%.4f,%.4f,", w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n);
     o << b << d3(w.theta_rad) << ',' << d3(w.theta_pred_rad) << ',' << d3(w.theta_eq1_rad);
@@ -127,7 +127,7 @@ std::string episode_csv(const EpisodeResult& r) {
 }
 
 std::string episode_summary_json(const Scenario& s, const EpisodeResult& r) {
-  const EpisodeRow& f = r.rows.back();
+  const EpisodeRow& f = r.trace.back();
   const double d = 180 / M_PI;
   const Json j = {
       {"goal", s.goal.name}, {"status", to_string(r.status)}, {"reason", r.reason}, {"seed", s.planner.seed},

@@ -19,7 +19,7 @@ namespace knuckle {
 RecordedEpisode record(const Scenario& s, const EpisodeResult& r) {
   RecordedEpisode e;
   e.scenario = s;
-  for (const EpisodeRow& w : r.rows) {
+  for (const EpisodeRow& w : r.trace) {
     RecordedStep st;
     st.step = w.step;
     st.action = action_name(w.action);

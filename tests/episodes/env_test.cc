@@ -63,7 +63,7 @@ TEST(Env, TheAgentInMujocoGivesTheEpisodeExactly) {
   ASSERT_EQ(env.steps(), e.steps());
   EXPECT_EQ(env.last().cumulative.positive_work, e.total().positive_work);
   EXPECT_EQ(env.last().cumulative.eq2, e.total().eq2);
-  for (size_t i = 0; i < e.rows.size(); ++i) EXPECT_EQ(env.trace()[i].action, e.rows[i].action) << "row " << i;
+  for (size_t i = 0; i < e.trace.size(); ++i) EXPECT_EQ(env.trace()[i].action, e.trace[i].action) << "row " << i;
 }
 
 TEST(Env, ReplaysThePlanOfTheCliAndItsSeed) {

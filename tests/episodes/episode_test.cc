@@ -36,13 +36,13 @@ TEST_P(EpisodeGrasp, ReachesTheGoalInMuJoCoAtSigmaZeroAndItsCostsAddUp) {
   ASSERT_TRUE(s.plant.gravity);
   const EpisodeResult r = run_episode(s);
   ASSERT_EQ(r.status, PlanStatus::reached) << r.reason;
-  EXPECT_LE((r.rows.back().theta_rad - s.goal.angles_rad).cwiseAbs().maxCoeff(), s.goal.tolerance_rad);
+  EXPECT_LE((r.trace.back().theta_rad - s.goal.angles_rad).cwiseAbs().maxCoeff(), s.goal.tolerance_rad);
   double eq2 = 0, pw = 0;
-  for (size_t i = 1; i < r.rows.size(); ++i) {
-    eq2 += r.rows[i].cost.eq2;
-    pw += r.rows[i].cost.positive_work;
-    EXPECT_TRUE(r.rows[i].settled);
-    EXPECT_EQ(r.rows[i].mj_state.size(), 1u + 3 + 3 + 3);  // time, qpos, qvel, act
+  for (size_t i = 1; i < r.trace.size(); ++i) {
+    eq2 += r.trace[i].cost.eq2;
+    pw += r.trace[i].cost.positive_work;
+    EXPECT_TRUE(r.trace[i].settled);
+    EXPECT_EQ(r.trace[i].mj_state.size(), 1u + 3 + 3 + 3);  // time, qpos, qvel, act
   }
   EXPECT_NEAR(r.total().eq2, eq2, 1e-9);
   EXPECT_NEAR(r.total().positive_work, pw, 1e-9);
@@ -55,7 +55,7 @@ TEST_P(EpisodeGrasp, WithoutGravityObservedAndPredictedAnglesAgree) {
   const EpisodeResult r = run_episode(s);
   ASSERT_EQ(r.status, PlanStatus::reached);
   double worst = 0;
-  for (const EpisodeRow& w : r.rows) worst = std::max(worst, (w.theta_rad - w.theta_pred_rad).cwiseAbs().maxCoeff());
+  for (const EpisodeRow& w : r.trace) worst = std::max(worst, (w.theta_rad - w.theta_pred_rad).cwiseAbs().maxCoeff());
   EXPECT_LT(deg(worst), 0.05);
 }
 
@@ -89,7 +89,7 @@ TEST(Episode, GravityOffPinchUnderNoiseReachesWithoutFreeDithering) {
     EXPECT_EQ(r.status, PlanStatus::reached) << "seed " << seed << ": " << r.reason;
     EXPECT_EQ(r.free_reversals, 0) << "seed " << seed;
     std::set<std::array<double, 3>> at_zero;  // no zero-tension point is stood on twice
-    for (const EpisodeRow& row : r.rows)
+    for (const EpisodeRow& row : r.trace)
       if (row.t_n == 0) {
         EXPECT_TRUE(at_zero.insert({row.p_psi[0], row.p_psi[1], row.p_psi[2]}).second) << "seed " << seed;
       }
@@ -132,8 +132,8 @@ TEST(Episode, TheLatticeMdpPolicyIsAPlannerOfTheClosedLoop) {
   ASSERT_EQ(e.status, PlanStatus::reached) << e.reason;
   // Equal-cost paths differ only in the order of free steps: the same length, end and cost.
   ASSERT_EQ(e.steps(), opt.steps());
-  EXPECT_EQ(e.rows.back().p_psi, opt.trace.back().p_psi);
-  EXPECT_EQ(e.rows.back().t_n, opt.trace.back().t_n);
+  EXPECT_EQ(e.trace.back().p_psi, opt.trace.back().p_psi);
+  EXPECT_EQ(e.trace.back().t_n, opt.trace.back().t_n);
   EXPECT_NEAR(e.total().positive_work, opt.total().positive_work, 0.01 * opt.total().positive_work);
 }
 
@@ -142,7 +142,7 @@ TEST(Episode, TheLatticeMdpPolicyIsAPlannerOfTheClosedLoop) {
 TEST(Episode, UnderPerActionNoiseNoOffsetIsFollowedUnlessAsked) {
   auto largest_offset_deg = [](const EpisodeResult& e) {
     double m = 0;
-    for (const EpisodeRow& w : e.rows) m = std::max(m, w.offset_rad.cwiseAbs().maxCoeff() * 180 / M_PI);
+    for (const EpisodeRow& w : e.trace) m = std::max(m, w.offset_rad.cwiseAbs().maxCoeff() * 180 / M_PI);
     return m;
   };
   Scenario s = grasp("pinch");

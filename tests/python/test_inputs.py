@@ -55,3 +55,18 @@ def test_env_render_sizes_beyond_any_int_are_refused():
         env._env.render(2 ** 40, 48)
     with pytest.raises(knuckle.InputError, match="render_size"):
         knuckle.FingerEnv(PINCH, render_size=(8, 48))
+
+
+def test_a_missing_or_broken_model_is_named_with_mujocos_own_words(tmp_path):
+    text = open(PINCH).read()
+    half = tmp_path / "half.xml"
+    half.write_text(open(os.path.join(MODELS, "finger.xml")).read()[:1500])
+    for model, expected in ((tmp_path / "none.xml", r"none.xml: missing: no such file; expected an MJCF model file"),
+                            (half, r"half.xml: cannot load the MJCF model: XML parse error \d+: Error=XML_ERROR_\w+ .*"
+                                   r"Line number=\d+")):
+        scenario = tmp_path / "s.yaml"
+        scenario.write_text(text.replace("model: finger.xml", f"model: {model}"))
+        with pytest.raises(knuckle.InputError, match=expected):
+            knuckle.FingerEnv(str(scenario), world="mujoco").reset(seed=1)
+        with pytest.raises(knuckle.InputError, match=expected):
+            knuckle.episode(str(scenario))

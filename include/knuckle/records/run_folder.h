@@ -28,13 +28,18 @@ struct EpisodeRow : TraceRow {
 };
 
 struct EpisodeResult : RunSummary {
-  std::vector<EpisodeRow> rows;  // row 0 is the settled start
+  std::vector<EpisodeRow> trace;  // row 0 is the settled start (PlanResult's name, and Python's)
   double wall_s = 0, sim_s = 0;
   Eigen::Vector3d plant_factor = Eigen::Vector3d::Ones();  // the plant's true per-episode factor
   std::string estimator = "none";  // the estimator that ran (belief.estimator, auto resolved)
 
-  int steps() const { return static_cast<int>(rows.size()) - 1; }
-  const StepCost& total() const { return rows.back().cumulative; }
+  int steps() const { return static_cast<int>(trace.size()) - 1; }
+  const StepCost& total() const { return trace.back().cumulative; }
+  // The old name of `trace`, for one version.
+  [[deprecated("EpisodeResult::rows is now EpisodeResult::trace, as in PlanResult")]]
+  std::vector<EpisodeRow>& rows() { return trace; }
+  [[deprecated("EpisodeResult::rows is now EpisodeResult::trace, as in PlanResult")]]
+  const std::vector<EpisodeRow>& rows() const { return trace; }
 };
 
 // What a run folder's marker says it is (files.h): an episode's, the finger's or the gripper's.
