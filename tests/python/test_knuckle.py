@@ -322,6 +322,10 @@ def test_the_example_runs():
                          capture_output=True, text=True, env=dict(os.environ))
     assert run.returncode == 0, run.stderr
     assert "replayed in MuJoCo" in run.stdout
+    run = subprocess.run([sys.executable, os.path.join(EXAMPLES, "python", "planner_agent.py")],
+                         capture_output=True, text=True, env=dict(os.environ))
+    assert run.returncode == 0, run.stderr
+    assert "MCTS (knuckle.Planner)   reached" in run.stdout and "random (masked)" in run.stdout
 
 
 def test_gymnasium_spaces_are_used_when_gymnasium_is_importable(tmp_path):
