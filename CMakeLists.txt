@@ -19,17 +19,22 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(KNUCKLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The test targets and ctest's tests; setup.py's wheel build turns them off (it builds the Python
+# module alone, and then needs no libgtest-dev).
+option(KNUCKLE_TESTS "Build the tests and register them with ctest" ON)
 if(KNUCKLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 
-# Debian packages only: libeigen3-dev, libyaml-cpp-dev, libcli11-dev, libgtest-dev.
+# Debian packages only: libeigen3-dev, libyaml-cpp-dev, libcli11-dev, libgtest-dev (the tests').
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(GTest REQUIRED)
+if(KNUCKLE_TESTS)
+  find_package(GTest REQUIRED)
+endif()
 find_package(nlohmann_json 3 REQUIRED)  # nlohmann-json3-dev
 find_package(Threads REQUIRED)
 include(GNUInstallDirs)
@@ -143,8 +148,20 @@ if(KNUCKLE_PYTHON)
   set_target_properties(knuckle_python PROPERTIES OUTPUT_NAME _knuckle
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/knuckle)
   target_link_libraries(knuckle_python PRIVATE knuckle_render)
-  foreach(f __init__.py env.py spaces.py)
-    configure_file(python/knuckle/${f} ${CMAKE_BINARY_DIR}/python/knuckle/${f} COPYONLY)
+  # Beside the module: every python/knuckle/*.py (a new one is picked up at the next build) and the
+  # models as knuckle/models/ (the scenarios and the MJCF they name relative to themselves), the
+  # layout of the wheel setup.py builds; knuckle._paths.models_dir() finds them in either. Each is
+  # copied again when it changes (configure_file makes it a dependency of the configuration).
+  file(GLOB knuckle_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/knuckle/*.py)
+  foreach(f ${knuckle_python_sources})
+    get_filename_component(name ${f} NAME)
+    configure_file(${f} ${CMAKE_BINARY_DIR}/python/knuckle/${name} COPYONLY)
+  endforeach()
+  file(GLOB knuckle_python_models CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*.yaml
+                                                    ${CMAKE_CURRENT_SOURCE_DIR}/models/*.xml)
+  foreach(f ${knuckle_python_models})
+    get_filename_component(name ${f} NAME)
+    configure_file(${f} ${CMAKE_BINARY_DIR}/python/knuckle/models/${name} COPYONLY)
   endforeach()
 endif()
 
@@ -203,6 +220,10 @@ list(JOIN KNUCKLE_PC_LAYERS " " KNUCKLE_PC_LIBS)
 configure_file(cmake/knuckle.pc.in ${CMAKE_CURRENT_BINARY_DIR}/knuckle.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/knuckle.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
+# The rest of this file is the tests.
+if(NOT KNUCKLE_TESTS)
+  return()
+endif()
 enable_testing()
 include(GoogleTest)
 # The layering (docs/DESIGN.md §4): no file includes a header of a layer above its own.
