@@ -294,6 +294,16 @@ if(KNUCKLE_PYTHON)
     list(APPEND python_test_env "LD_PRELOAD=${asan_lib}:${cxx_lib}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endif()
   set_tests_properties(Python.pytest PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 300)
+  # The package as pip makes it (pyproject.toml, setup.py): the wheel, pip install into a venv,
+  # import and plan, uninstall, on a copy of the tree. A packaging test, which builds the module
+  # afresh in Release, so it runs in the Release suite alone, not again in the sanitized one.
+  # 130 s on this 2-core machine, idle (2 min of it the module's build); the timeout leaves room
+  # for a machine busy with the rest of the suite.
+  if(NOT KNUCKLE_SANITIZE)
+    add_test(NAME Python.pip_install
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/python/pip_install_test.sh ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(Python.pip_install PROPERTIES TIMEOUT 900)
+  endif()
 endif()
 # The install: a consumer of examples/cpp built against a fresh prefix, by CMake and by pkg-config.
 add_test(NAME Install.consumer_builds_against_prefix
