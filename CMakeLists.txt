@@ -297,12 +297,14 @@ if(KNUCKLE_PYTHON)
   # The package as pip makes it (pyproject.toml, setup.py): the wheel, pip install into a venv,
   # import and plan, uninstall, on a copy of the tree. A packaging test, which builds the module
   # afresh in Release, so it runs in the Release suite alone, not again in the sanitized one.
-  # 130 s on this 2-core machine, idle (2 min of it the module's build); the timeout leaves room
-  # for a machine busy with the rest of the suite.
+  # Most of its time is the module's build; the timeout leaves room for a machine busy with the
+  # rest of the suite.
   if(NOT KNUCKLE_SANITIZE)
     add_test(NAME Python.pip_install
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/python/pip_install_test.sh ${CMAKE_CURRENT_SOURCE_DIR})
-    set_tests_properties(Python.pip_install PROPERTIES TIMEOUT 900)
+    # COST (seconds, as ctest counts them): the long test starts first on a fresh clone, when ctest
+    # has no timings of its own yet to order by.
+    set_tests_properties(Python.pip_install PROPERTIES TIMEOUT 900 COST 130)
   endif()
 endif()
 # The install: a consumer of examples/cpp built against a fresh prefix, by CMake and by pkg-config.

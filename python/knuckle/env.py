@@ -39,6 +39,25 @@ import numpy as np
 
 from . import _knuckle
 
+
+
+class NoGymnasium:
+    """What gymnasium.Env (and its VectorEnv) give an environment, for when Gymnasium is not
+    importable: `np_random`, a generator that a seeded reset seeds; `unwrapped`; `spec`."""
+    _np_random = None
+    spec = None
+
+    @property
+    def np_random(self):
+        if self._np_random is None:
+            self._np_random = np.random.default_rng()
+        return self._np_random
+
+    @property
+    def unwrapped(self):
+        return self
+
+
 try:
     import gymnasium as _gym
     from gymnasium import spaces as _spaces
@@ -46,7 +65,7 @@ try:
 except ImportError:
     _gym = None
     from . import spaces as _spaces
-    _Base = object
+    _Base = NoGymnasium
 
 _WORLDS = ("quasi_static", "mujoco")
 
@@ -110,20 +129,6 @@ class FingerEnv(_Base):
         self.action_names = list(_knuckle.action_names)
         self.action_space = _spaces.Discrete(len(self.action_names))
         self.observation_space = _observation_space(self._env.observation_bounds)
-        if _gym is None:
-            self.spec = None
-            self._np_random = None
-
-    if _gym is None:  # what gymnasium.Env gives: a generator the reset's seed seeds
-        @property
-        def np_random(self):
-            if self._np_random is None:
-                self._np_random = np.random.default_rng()
-            return self._np_random
-
-        @property
-        def unwrapped(self):
-            return self
 
     def reset(self, *, seed=None, options=None):
         from . import InputError

@@ -24,7 +24,7 @@ import numbers
 import numpy as np
 
 from . import _knuckle
-from .env import _checked_scenario, _checked_world, _observation_space
+from .env import NoGymnasium, _checked_scenario, _checked_world, _observation_space
 
 try:
     import gymnasium as _gym
@@ -38,7 +38,7 @@ try:
 except ImportError:
     _gym = None
     from . import spaces as _spaces
-    _Base = object
+    _Base = NoGymnasium
     _NEXT_STEP = "NextStep"
 
 
@@ -58,7 +58,6 @@ class VectorFingerEnv(_Base):
         self.world = world
         self.num_envs = self._v.num_envs
         self.render_mode = None
-        self.spec = None
         single = _knuckle._Env(scenario, world, strict_actions)
         self.single_action_space = _spaces.Discrete(len(_knuckle.action_names))
         self.single_observation_space = _observation_space(single.observation_bounds)
@@ -66,22 +65,11 @@ class VectorFingerEnv(_Base):
         low, high = single.observation_bounds
         self.observation_space = _spaces.Box(np.tile(low, (self.num_envs, 1)), np.tile(high, (self.num_envs, 1)),
                                              dtype=np.float64)
-        self._np_random = None
         self._started = False
 
     @property
     def threads(self):
         return self._v.threads
-
-    @property
-    def np_random(self):
-        if self._np_random is None:
-            self._np_random = np.random.default_rng()
-        return self._np_random
-
-    @property
-    def unwrapped(self):
-        return self
 
     def reset(self, *, seed=None, options=None):
         from . import InputError

@@ -49,14 +49,14 @@ std::vector<int> actions_of(const PlanResult& r) {
   return a;
 }
 
-class AgentRun : public ::testing::TestWithParam<std::tuple<std::string, double, const char*>> {};
+class AgentRun : public ::testing::TestWithParam<std::tuple<std::string, double, std::string>> {};
 
 TEST_P(AgentRun, AskedStepByStepGivesThePlanOfTheClosedLoop) {
   const auto& [goal, sigma, noise] = GetParam();
   Scenario s = grasp(goal);
   s.planner.mcts.iterations = 150;
   s.finger.sigma = sigma;
-  s.plant.noise = std::string(noise) == "per_episode" ? PlantNoise::per_episode : PlantNoise::per_action;
+  s.plant.noise = noise == "per_episode" ? PlantNoise::per_episode : PlantNoise::per_action;
   s.planner.seed = 4;
   const PlanResult r = plan_mcts(s);
   Agent agent(s, AgentWorld::quasi_static);
