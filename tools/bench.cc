@@ -644,7 +644,7 @@ Json render_block(const BenchOptions& o) {
 // (tools/bench_vector_env.py), when the Python module is beside this executable.
 Json vector_block(const BenchOptions& o) {
   std::printf("\nVectorised environment (episodes/env.h, models/pinch.yaml, random actions; median of 3 runs)\n");
-  std::printf("%-13s %4s %8s %16s\n", "world", "n", "threads", "C++ steps/s");
+  std::printf("%-13s %4s %8s %8s %16s\n", "world", "n", "threads", "on pool", "C++ steps/s");
   const Scenario pinch = load_scenario(o.models_dir + "/pinch.yaml");
   Json rows = Json::array();
   for (const EnvWorld world : {EnvWorld::quasi_static, EnvWorld::mujoco}) {
@@ -656,6 +656,7 @@ Json vector_block(const BenchOptions& o) {
       for (int& a : actions) a = static_cast<int>(rng.uniform() * 8) % 8;
       std::vector<double> rates;
       int threads = 0;
+      bool pooled = false;
       for (int k = 0; k < 3; ++k) {
         VectorEnv v(pinch, world, n);
         threads = v.threads();
@@ -665,12 +666,14 @@ Json vector_block(const BenchOptions& o) {
         const auto t0 = std::chrono::steady_clock::now();
         for (int b = 0; b < batches; ++b)
           v.step(actions.data() + static_cast<size_t>(b) * n, obs.data(), reward.data(), te.get(), tr.get(), ap.get());
+        pooled = v.on_pool();
         rates.push_back(static_cast<double>(batches) * n /
                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       }
-      std::printf("%-13s %4d %8d %16.0f\n", to_string(world), n, threads, stat(rates).median);
+      std::printf("%-13s %4d %8d %8s %16.0f\n", to_string(world), n, threads, pooled ? "yes" : "no", stat(rates).median);
       std::fflush(stdout);
-      rows.push_back({{"world", to_string(world)}, {"n", n}, {"threads", threads}, {"cpp_steps_per_s", stat(rates).median}});
+      rows.push_back({{"world", to_string(world)}, {"n", n}, {"threads", threads}, {"on_pool", pooled},
+                      {"cpp_steps_per_s", stat(rates).median}});
     }
   }
   Json out = {{"cpp", rows}};

@@ -1,6 +1,7 @@
 #include "knuckle/episodes/env.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include "knuckle/io/errors.h"
 #include "knuckle/io/rng.h"
@@ -224,8 +225,15 @@ void WorkerPool::run(size_t n, const std::function<void(size_t, size_t)>& fn) {
   if (error_) std::rethrow_exception(error_);
 }
 
+namespace {
+int pool_size(int threads, int n) {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  return std::max(1, std::min(threads > 0 ? threads : cores, n));
+}
+}  // namespace
+
 VectorEnv::VectorEnv(const Scenario& s, EnvWorld world, int n, int threads, bool strict_actions)
-    : ended_(static_cast<size_t>(std::max(n, 0)), 0), pool_(std::min(threads > 0 ? threads : 0, std::max(n, 1))) {
+    : ended_(static_cast<size_t>(std::max(n, 0)), 0), pool_(pool_size(threads, n)) {
   if (n < 1) throw InputError("VectorFingerEnv", "num_envs", "expected at least 1 environment, got " + std::to_string(n));
   for (int i = 0; i < n; ++i) {
     EnvOptions o;
@@ -248,7 +256,7 @@ void VectorEnv::reset(const std::vector<std::optional<uint64_t>>& seeds, double*
   if (seeds.size() != envs_.size())
     throw InputError("VectorFingerEnv.reset", "seed", "expected " + std::to_string(envs_.size()) + " seeds, got " +
                                                           std::to_string(seeds.size()));
-  pool_.run(envs_.size(), [&](size_t b, size_t e) {
+  run([&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       envs_[i]->reset(seeds[i]);
       envs_[i]->observation(obs + i * Env::kObservationSize);
@@ -262,7 +270,7 @@ void VectorEnv::step(const int* actions, double* obs, double* reward, bool* term
     if (actions[i] < 0 || actions[i] >= FingerProblem::kNumActions)
       throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]",
                        "expected an integer in [0, 8), got " + std::to_string(actions[i]));
-  pool_.run(envs_.size(), [&](size_t b, size_t e) {
+  run([&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       Env& env = *envs_[i];
       if (ended_[i]) {
@@ -279,6 +287,18 @@ void VectorEnv::step(const int* actions, double* obs, double* reward, bool* term
       env.observation(obs + i * Env::kObservationSize);
     }
   });
+}
+
+void VectorEnv::run(const std::function<void(size_t, size_t)>& fn) {
+  // A batch this long (wall time on one thread) is worth the pool's wake-up and wait, some tens of
+  // microseconds; the next batch is like this one (the same world, the same n).
+  constexpr double kPoolAbove_s = 200e-6;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (on_pool_) pool_.run(envs_.size(), fn);
+  else fn(0, envs_.size());
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double one_thread_s = on_pool_ ? s * pool_.threads() : s;
+  on_pool_ = pool_.threads() > 1 && one_thread_s > kPoolAbove_s;
 }
 
 }  // namespace knuckle

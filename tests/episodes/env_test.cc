@@ -123,6 +123,50 @@ TEST(VectorEnv, AutoresetsOnTheNextStepWithTheNextSeed) {
   }
 }
 
+TEST(WorkerPool, SplitsABatchAmongItsThreadsAndPassesOnAFailure) {
+  WorkerPool pool(3);
+  EXPECT_EQ(pool.threads(), 3);
+  for (size_t n : {size_t{1}, size_t{2}, size_t{7}, size_t{100}}) {
+    std::vector<int> hits(n, 0);
+    pool.run(n, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) ++hits[i];
+    });
+    EXPECT_EQ(hits, std::vector<int>(n, 1)) << n;
+  }
+  EXPECT_THROW(pool.run(10, [](size_t b, size_t) {
+    if (b > 0) throw std::runtime_error("part failed");
+  }), std::runtime_error);
+  int after = 0;
+  pool.run(4, [&](size_t b, size_t e) { if (b == 0) after = static_cast<int>(e); });  // still usable
+  EXPECT_GT(after, 0);
+}
+
+TEST(VectorEnv, TheThreadCountDoesNotChangeAResultInMujoco) {
+  // MuJoCo's settles are long enough for the pool (VectorEnv::on_pool), Eq. 1's steps are not.
+  Scenario s = grasp("pinch");
+  s.planner.step_cap = 6;
+  const int n = 4, steps = 10;
+  const std::vector<int> a = random_actions(11, static_cast<size_t>(n * steps));
+  auto run = [&](int threads, bool* pooled) {
+    VectorEnv v(s, EnvWorld::mujoco, n, threads);
+    std::vector<double> obs(n * 7), reward(n), all;
+    bool te[n], tr[n], ap[n];
+    v.reset(uint64_t{2}, obs.data());
+    for (int k = 0; k < steps; ++k) {
+      v.step(a.data() + k * n, obs.data(), reward.data(), te, tr, ap);
+      all.insert(all.end(), obs.begin(), obs.end());
+      all.insert(all.end(), reward.begin(), reward.end());
+      *pooled |= v.on_pool();
+    }
+    return all;
+  };
+  bool inline_pooled = false, pooled = false;
+  const std::vector<double> one = run(1, &inline_pooled);
+  EXPECT_EQ(one, run(2, &pooled));
+  EXPECT_FALSE(inline_pooled);
+  EXPECT_TRUE(pooled);
+}
+
 TEST(VectorEnv, TheThreadCountDoesNotChangeAResult) {
   Scenario s = grasp("wrap");
   s.finger.sigma = 0.1;

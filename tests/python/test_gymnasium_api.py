@@ -281,16 +281,18 @@ def test_vector_env_steps_each_environment_as_a_single_one_would(world):
         envs.step(np.zeros(n))  # floats are no actions
 
 
-def test_vector_env_results_do_not_depend_on_the_thread_count():
-    s = knuckle.load_scenario(os.path.join(MODELS, "pinch.yaml"), {"finger.sigma": 0.1, "planner.step_cap": 20})
+@pytest.mark.parametrize("world, n, steps", [("quasi_static", 16, 50), ("mujoco", 4, 15)])
+def test_vector_env_results_do_not_depend_on_the_thread_count(world, n, steps):
+    # Eq. 1's batches run on the caller's thread, MuJoCo's on the pool (threads > 1).
+    s = knuckle.load_scenario(os.path.join(MODELS, "pinch.yaml"), {"finger.sigma": 0.1, "planner.step_cap": 8})
     out = []
     for threads in (1, 2, 3):
-        envs = knuckle.VectorFingerEnv(16, s, threads=threads)
+        envs = knuckle.VectorFingerEnv(n, s, world=world, threads=threads)
         obs, _ = envs.reset(seed=0)
         rng = np.random.default_rng(0)
         seen = [obs]
-        for _ in range(50):
-            obs, rewards, *_ = envs.step(rng.integers(0, 8, size=16))
+        for _ in range(steps):
+            obs, rewards, *_ = envs.step(rng.integers(0, 8, size=n))
             seen += [obs, rewards]
         out.append(seen)
     assert all(equivalent(out[0], o) for o in out[1:])

@@ -140,7 +140,9 @@ class WorkerPool {
 // on the next step (Gymnasium 1.x's default, AutoresetMode.NEXT_STEP): the step after an
 // environment terminated or was truncated resets it instead, ignoring its action, and returns the
 // reset's observation with reward 0 and neither flag. Each environment's draws are its own seed's,
-// so the thread count cannot change a result.
+// so the thread count cannot change a result. A batch runs on the pool only when it is long enough
+// to outweigh waking the threads: a batch of Eq. 1 steps (a fraction of a microsecond each) is
+// faster on one thread, one of MuJoCo settles (about a millisecond each) on all of them.
 class VectorEnv {
  public:
   // Environment i's first unseeded reset takes planner.seed + i, each later one its last seed + n.
@@ -155,11 +157,17 @@ class VectorEnv {
   // action was applied (an autoreset is not).
   void step(const int* actions, double* obs, double* reward, bool* terminated, bool* truncated, bool* applied);
   const Env& env(int i) const { return *envs_[static_cast<size_t>(i)]; }
+  bool on_pool() const { return on_pool_; }  // whether the last batch ran on the pool
 
  private:
+  // Runs fn over the environments, on the pool or on the caller's thread (on_pool_), and decides
+  // from this batch's time where the next one runs.
+  void run(const std::function<void(size_t, size_t)>& fn);
+
   std::vector<std::unique_ptr<Env>> envs_;
   std::vector<char> ended_;  // ended at the last step: the next one resets it
   WorkerPool pool_;
+  bool on_pool_ = false;
 };
 
 }  // namespace knuckle
