@@ -49,6 +49,12 @@ class EnvSpec:
     def version(self):
         return int(self.id.rsplit("-v", 1)[1])
 
+    def make(self, **kwargs):
+        """A new environment of this spec, with `kwargs` over its own (as gymnasium's
+        EnvSpec.make: the checker makes each render mode this way)."""
+        own = {k: v for k, v in self.kwargs.items() if k not in ("scenario", "world")}
+        return make(self.id, **dict(own, **kwargs))
+
 
 def _specs():
     from . import load_scenario

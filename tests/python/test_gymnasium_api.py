@@ -44,7 +44,7 @@ def check_step_result(env, result):
     check_observation(env, obs)
     assert isinstance(reward, (float, int, np.floating, np.integer)) and not isinstance(reward, bool)
     assert np.isfinite(reward)
-    assert isinstance(terminated, (bool, np.bool_)) and isinstance(truncated, (bool, np.bool_))
+    assert type(terminated) is bool and type(truncated) is bool  # the checker tests `trunc is False`
     assert isinstance(info, dict)
     return result
 
@@ -72,7 +72,7 @@ def test_the_registry_holds_both_grasps_in_both_worlds():
 def test_spec_metadata_and_spaces(env):
     assert env.spec.id in IDS and env.spec.entry_point == "knuckle.env:FingerEnv"
     assert env.spec.namespace == "knuckle" and env.spec.version == 0
-    assert env.spec.max_episode_steps == env.scenario.step_cap
+    assert env.spec.max_episode_steps == env.scenario.step_cap and env.spec.nondeterministic is False
     assert env.spec.kwargs["render_mode"] == "rgb_array"
     assert env.render_mode in env.metadata["render_modes"]
     assert isinstance(env.metadata["render_fps"], (int, float)) and env.metadata["render_fps"] > 0
@@ -138,6 +138,14 @@ def test_render_gives_rgb_frames_and_none_without_a_mode(env):
     plain = knuckle.make(env.spec.id)
     plain.reset(seed=1)
     assert plain.render_mode is None and plain.render() is None
+    # As the checker does: every declared mode made from the spec, reset and drawn; close twice.
+    for mode in env.metadata["render_modes"]:
+        made = env.spec.make(render_mode=mode)
+        assert made.spec.kwargs["render_mode"] == mode and made.spec.kwargs["render_size"] == (64, 48)
+        made.reset()
+        assert made.render().shape == (48, 64, 3)
+        made.close()
+        made.close()
     with pytest.raises(knuckle.InputError, match="render_mode: expected 'rgb_array' or None"):
         knuckle.make(env.spec.id, render_mode="human")
 
