@@ -639,16 +639,17 @@ Json render_block(const BenchOptions& o) {
 
 // The vectorised environment (episodes/env.h): environment steps per second of VectorEnv in C++
 // (no Python) at n = 1, 8, 64 in both worlds, on the machine's cores, uniformly random actions from
-// a seeded stream (a generic agent's; about a third are no-ops at a limit), median of 3 runs; then
-// the same from Python beside a Python loop and Gymnasium-style synchronous vectorisation
-// (tools/bench_vector_env.py), when the Python module is beside this executable.
+// a seeded stream (a generic agent's; the share that are no-ops at a limit is printed), median of
+// 3 runs; then the same actions from Python beside a Python loop and Gymnasium-style synchronous
+// vectorisation (tools/bench_vector_env.py), when the Python module is beside this executable.
 Json vector_block(const BenchOptions& o) {
   std::printf("\nVectorised environment (episodes/env.h, models/pinch.yaml, random actions; median of 3 runs)\n");
-  std::printf("%-13s %4s %8s %8s %16s\n", "world", "n", "threads", "on pool", "C++ steps/s");
+  std::printf("%-13s %4s %8s %8s %8s %16s\n", "world", "n", "threads", "on pool", "no-ops", "C++ steps/s");
   const Scenario pinch = load_scenario(o.models_dir + "/pinch.yaml");
   Json rows = Json::array();
   for (const EnvWorld world : {EnvWorld::quasi_static, EnvWorld::mujoco}) {
-    const int budget = world == EnvWorld::quasi_static ? 400000 : 2000;  // environment steps per run
+    // Environment steps per run, as tools/bench_vector_env.py takes them (the same actions).
+    const int budget = world == EnvWorld::quasi_static ? 200000 : 2000;
     for (const int n : {1, 8, 64}) {
       const int batches = std::max(budget / n, 20);
       Rng rng(1);
@@ -657,6 +658,7 @@ Json vector_block(const BenchOptions& o) {
       std::vector<double> rates;
       int threads = 0;
       bool pooled = false;
+      long long noops = 0;
       for (int k = 0; k < 3; ++k) {
         VectorEnv v(pinch, world, n);
         threads = v.threads();
@@ -664,16 +666,21 @@ Json vector_block(const BenchOptions& o) {
         std::unique_ptr<bool[]> te(new bool[n]), tr(new bool[n]), ap(new bool[n]);
         v.reset(uint64_t{0}, obs.data());
         const auto t0 = std::chrono::steady_clock::now();
-        for (int b = 0; b < batches; ++b)
+        noops = 0;
+        for (int b = 0; b < batches; ++b) {
           v.step(actions.data() + static_cast<size_t>(b) * n, obs.data(), reward.data(), te.get(), tr.get(), ap.get());
+          for (int i = 0; i < n; ++i) noops += !ap[i];  // an autoreset counts too: it moves nothing
+        }
         pooled = v.on_pool();
         rates.push_back(static_cast<double>(batches) * n /
                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       }
-      std::printf("%-13s %4d %8d %8s %16.0f\n", to_string(world), n, threads, pooled ? "yes" : "no", stat(rates).median);
+      const double noop_share = static_cast<double>(noops) / (static_cast<double>(batches) * n);
+      std::printf("%-13s %4d %8d %8s %7.1f%% %16.0f\n", to_string(world), n, threads, pooled ? "yes" : "no",
+                  100 * noop_share, stat(rates).median);
       std::fflush(stdout);
       rows.push_back({{"world", to_string(world)}, {"n", n}, {"threads", threads}, {"on_pool", pooled},
-                      {"cpp_steps_per_s", stat(rates).median}});
+                      {"no_op_share", noop_share}, {"cpp_steps_per_s", stat(rates).median}});
     }
   }
   Json out = {{"cpp", rows}};

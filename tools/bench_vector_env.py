@@ -3,8 +3,8 @@
 them beside the C++ figures: knuckle.VectorFingerEnv (C++, a thread pool, the GIL released), a Python
 loop over n FingerEnv, and Gymnasium-style synchronous vectorisation (SyncVector below: what
 gymnasium.vector.SyncVectorEnv does, batched arrays and the next-step autoreset, over n FingerEnv).
-Uniformly random actions from a seeded generator (a generic agent's; about a third are no-ops at
-a limit); medians of --repeats runs.
+Uniformly random actions from knuckle's seeded generator, the very actions the C++ block steps (a
+generic agent's; the block prints the share that are no-ops at a limit); medians of --repeats runs.
 
     PYTHONPATH=build/python /usr/bin/python3 tools/bench_vector_env.py models/pinch.yaml [--json out.json]
 """
@@ -74,8 +74,7 @@ def main():
         budget = 200_000 if world == "quasi_static" else 2_000  # environment steps per run
         for n in sizes:
             batches = max(budget // n, 20)
-            rng = np.random.default_rng(0)
-            actions = rng.integers(0, 8, size=(batches, n))
+            actions = knuckle._knuckle._random_actions(1, batches * n).reshape(batches, n)
             figures = {"vector": [], "loop": [], "sync": []}
             for _ in range(args.repeats):
                 v = knuckle.VectorFingerEnv(n, s, world=world)

@@ -2,8 +2,9 @@
 """Gymnasium's own checker on every registered environment, where Gymnasium is importable (Debian
 has no package of it; the suite states its rules instead, tests/python/test_gymnasium_api.py):
 gymnasium.utils.env_checker.check_env on gymnasium.make(id) for 20 seeds of the action space,
-random rollouts through gymnasium.make's wrappers, a pickled copy continuing exactly, and
-gymnasium's SyncVectorEnv and AsyncVectorEnv (multiprocessing) over the environment. Exits 1 on
+random rollouts through gymnasium.make's wrappers, a pickled copy continuing exactly,
+gymnasium.make_vec (knuckle's VectorFingerEnv, the registry's vector entry point), and Gymnasium's
+SyncVectorEnv and AsyncVectorEnv (multiprocessing) over the environment. Exits 1 on
 any failure or warning, 0 when all pass, 77 (skipped) without Gymnasium.
 
     PYTHONPATH=build/python /usr/bin/python3 tools/gymnasium_check.py
@@ -44,6 +45,12 @@ def main():
                         print(f"{env_id}: seed {seed}: a pickled copy went another way")
                         failed = True
                 env.close()
+            made = gymnasium.make_vec(env_id, num_envs=2)  # the registry's vector entry point
+            if type(made).__name__ != "VectorFingerEnv":
+                print(f"{env_id}: make_vec built a {type(made).__name__}, not knuckle's VectorFingerEnv")
+                failed = True
+            made.reset(seed=0)
+            made.step(made.action_space.sample())
             for vector in (gymnasium.vector.SyncVectorEnv, gymnasium.vector.AsyncVectorEnv):
                 v = vector([lambda: gymnasium.make(env_id) for _ in range(2)])
                 obs, _ = v.reset(seed=0)

@@ -142,8 +142,7 @@ class FingerEnv(_Base):
             super().reset(seed=None if seed is None else int(seed))
         elif seed is not None:
             self._np_random = np.random.default_rng(int(seed))
-        self._env.reset(None if seed is None else int(seed))
-        return self._obs(), self._info()
+        return self._env.reset_result(None if seed is None else int(seed))
 
     def step(self, action):
         from . import InputError
@@ -155,8 +154,7 @@ class FingerEnv(_Base):
                 or not 0 <= action < len(self.action_names)):
             raise InputError(f"FingerEnv.step: action: expected an integer in [0, {len(self.action_names)}) "
                              f"(FingerEnv.action_names), got {action!r}")
-        self._env.step(int(action))
-        return self._obs(), self._env.reward, self._env.terminated, self._env.truncated, self._info()
+        return self._env.step_result(int(action))  # taken under one lock: a consistent five
 
     def render(self):
         if self.render_mode is None:
@@ -178,7 +176,8 @@ class FingerEnv(_Base):
         return self._env.trace
 
     def close(self):
-        pass
+        """Frees the renderer (its OSMesa context); the environment stays usable."""
+        self._env.close()
 
     def __getstate__(self):
         state = self.__dict__.copy()
@@ -198,23 +197,3 @@ class FingerEnv(_Base):
 
     def __repr__(self):
         return f"<FingerEnv {self.scenario.goal_name} in {self.world} from {self.scenario.source}>"
-
-    def _obs(self):
-        return self._env.observation
-
-    def _info(self):
-        row = self._env.last_row
-        return {
-            "step": self._env.steps,
-            "seed": self._env.seed,
-            "action_mask": self._env.action_mask,
-            "action_applied": self._env.applied,
-            "step_cost_positive_work_nmm": row["cost_positive_work_nmm"] if row["step"] > 0 else 0.0,
-            "step_cost_eq2_nmm": row["cost_eq2_nmm"] if row["step"] > 0 else 0.0,
-            "cost_positive_work_nmm": row["cum_positive_work_nmm"],
-            "cost_eq2_nmm": row["cum_eq2_nmm"],
-            "theta_rad": self._env.theta_rad,
-            "theta_pred_deg": row["theta_pred_deg"],
-            "goal_deg": self.scenario.goal_deg,
-            "unreachable": self._env.unreachable,
-        }

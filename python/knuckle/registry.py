@@ -14,6 +14,7 @@ from ._paths import models_dir
 
 NAMESPACE = "knuckle"
 ENTRY_POINT = "knuckle.env:FingerEnv"
+VECTOR_ENTRY_POINT = "knuckle.vector:VectorFingerEnv"
 
 # id → (scenario file in models/, world)
 ENVIRONMENTS = {
@@ -91,6 +92,11 @@ def make(env_id, **kwargs):
                          f"world=...) for another")
     env = FingerEnv(**spec.kwargs, **kwargs)
     env.spec = dataclasses.replace(spec, kwargs=dict(spec.kwargs, **kwargs))
+    try:  # with Gymnasium, its own EnvSpec, which its wrappers and gymnasium.make(env.spec) take
+        import gymnasium
+        env.spec = dataclasses.replace(gymnasium.spec(env_id), kwargs=dict(spec.kwargs, **kwargs))
+    except Exception:  # no Gymnasium, or the id is not registered there: knuckle's EnvSpec
+        pass
     return env
 
 
@@ -100,8 +106,18 @@ def register_with_gymnasium():
         import gymnasium
     except ImportError:
         return False
-    for env_id, spec in specs().items():
+    try:
+        all_specs = specs()
+    except Exception as e:  # a package without its models: knuckle still imports, and says why
+        import warnings
+        warnings.warn(f"knuckle: its environments are not registered with Gymnasium: {e}")
+        return False
+    for env_id, spec in all_specs.items():
         if env_id not in gymnasium.registry:
-            gymnasium.register(id=env_id, entry_point=spec.entry_point, kwargs=spec.kwargs,
-                               max_episode_steps=spec.max_episode_steps)
+            fields = dict(id=env_id, entry_point=spec.entry_point, kwargs=spec.kwargs,
+                          max_episode_steps=spec.max_episode_steps)
+            try:
+                gymnasium.register(**fields, vector_entry_point=VECTOR_ENTRY_POINT)
+            except TypeError:  # Gymnasium before 1.0 has no vector entry points
+                gymnasium.register(**fields)
     return True

@@ -14,10 +14,12 @@
 - Seeds: reset(seed=s) seeds environment i with s + i (Gymnasium's rule); a list gives one each.
   Unseeded, environment i's first run takes planner.seed + i and every later run (an autoreset
   among them) its last seed + n, so no two runs share a seed. infos["seed"] says which.
-- infos: after reset, "seed" and "action_mask" (n × 8); after a step, "action_applied" (an action
-  at a control limit is a no-op, as in FingerEnv; an autoreset is not applied), each with its
-  "_key" mask, Gymnasium's convention.
-Not picklable, and not for use from two Python threads at once (neither are Gymnasium's).
+- infos, each key with its "_key" mask (Gymnasium's convention): "seed" (each environment's run's
+  seed, new after an autoreset) and "action_mask" (n × 8); after a step also "action_applied" (an
+  action at a control limit is a no-op, as in FingerEnv; an autoreset is not applied).
+- gymnasium.make_vec("knuckle/FingerPinch-v0", num_envs=n) builds this class (the registry's
+  vector_entry_point); vectorization_mode="sync" or "async" builds Gymnasium's over FingerEnv.
+Not picklable. Python threads may share one: each call holds its lock, so they run one after another.
 """
 import numbers
 
@@ -47,8 +49,20 @@ class VectorFingerEnv(_Base):
 
     metadata = {"autoreset_mode": _NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs, scenario, world="quasi_static", threads=0, strict_actions=False, overrides=None):
-        from . import InputError
+    def __init__(self, num_envs, scenario, world="quasi_static", threads=0, strict_actions=False, overrides=None,
+                 max_episode_steps=None):
+        from . import InputError, load_scenario
+        if max_episode_steps is not None:  # gymnasium.make_vec passes its spec's; it is the step cap
+            if not isinstance(max_episode_steps, numbers.Integral) or isinstance(max_episode_steps, bool):
+                raise InputError(f"VectorFingerEnv: max_episode_steps: expected a whole number, got {max_episode_steps!r}")
+            if isinstance(scenario, _knuckle.Scenario):
+                if max_episode_steps != scenario.step_cap:
+                    raise InputError(f"VectorFingerEnv: max_episode_steps: {max_episode_steps} differs from the "
+                                     f"scenario's planner.step_cap {scenario.step_cap}: give the scenario's path, or "
+                                     f"set planner.step_cap")
+            else:
+                scenario = load_scenario(scenario, dict(overrides or {}, **{"planner.step_cap": int(max_episode_steps)}))
+                overrides = None
         scenario = _checked_scenario(scenario, overrides, "VectorFingerEnv")
         _checked_world(world, "VectorFingerEnv")
         if not isinstance(strict_actions, bool):
@@ -77,20 +91,22 @@ class VectorFingerEnv(_Base):
             raise InputError(f"VectorFingerEnv.reset: options: expected None or {{}}, got {options!r}")
         if isinstance(seed, np.ndarray):
             seed = seed.tolist()
-        obs = self._v.reset(seed)
-        if isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
+        obs, seeds, masks = self._v.reset(seed)
+        if isinstance(seed, (numbers.Integral, np.integer)) and not isinstance(seed, bool):
             self._np_random = np.random.default_rng(int(seed))
+            self._np_random_seed = int(seed)
         self._started = True
         ones = np.ones(self.num_envs, dtype=bool)
-        return obs, {"seed": np.asarray(self._v.seeds(), dtype=np.uint64), "_seed": ones,
-                     "action_mask": self._v.action_masks(), "_action_mask": ones}
+        return obs, {"seed": seeds, "_seed": ones, "action_mask": masks, "_action_mask": ones}
 
     def step(self, actions):
         if not self._started:
             raise RuntimeError("VectorFingerEnv.step() before reset()")
-        obs, rewards, terminations, truncations, applied = self._v.step(np.asarray(actions))
-        return obs, rewards, terminations, truncations, {"action_applied": applied,
-                                                         "_action_applied": np.ones(self.num_envs, dtype=bool)}
+        obs, rewards, terminations, truncations, applied, seeds, masks = self._v.step(np.asarray(actions))
+        ones = np.ones(self.num_envs, dtype=bool)
+        return obs, rewards, terminations, truncations, {"action_applied": applied, "_action_applied": ones,
+                                                         "seed": seeds, "_seed": ones,
+                                                         "action_mask": masks, "_action_mask": ones}
 
     def action_masks(self):
         """Which of the 8 actions change each environment's controls (n × 8, int8)."""

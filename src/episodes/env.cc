@@ -31,12 +31,21 @@ Env::Env(const Scenario& s, EnvWorld world, EnvOptions o) : s_(s), world_kind_(w
 }
 
 void Env::reset(std::optional<uint64_t> seed) {
-  if (seed) s_.planner.seed = *seed;
-  else if (world_) s_.planner.seed += o_.seed_stride;
-  else s_.planner.seed += o_.seed_offset;
+  const uint64_t next = seed ? *seed : s_.planner.seed + (reset_before_ ? o_.seed_stride : o_.seed_offset);
+  if (next > static_cast<uint64_t>(kMaxSeed) || next < (seed ? 0 : s_.planner.seed))
+    throw InputError("FingerEnv.reset", "seed",
+                     "expected a seed in [0, " + std::to_string(kMaxSeed) + "] (planner.seed's range), got " +
+                         (seed ? std::to_string(*seed) : "past it: the next seed after " + std::to_string(s_.planner.seed)));
+  s_.planner.seed = next;
+  reset_before_ = true;
+  // Nothing of the last run survives a reset that fails part-way (a model that does not load).
   world_.reset();
   inner_.reset();
   plant_.reset();
+  rows_.clear();
+  sim_time_s_.clear();
+  actions_.clear();
+  broken_ = false;
   if (world_kind_ == EnvWorld::mujoco) {
     plant_ = std::make_unique<Plant>(plant_world(s_));
     inner_ = std::make_unique<MujocoWorld>(*plant_, s_.finger);
@@ -46,9 +55,6 @@ void Env::reset(std::optional<uint64_t> seed) {
   }
   // Read through the (possibly noisy) encoder, as plan and episode do.
   world_ = std::make_unique<NoisySensorWorld>(*inner_, s_.plant.sensor_noise_deg, Rng::derive(s_.planner.seed, streams::kSensor));
-  rows_.clear();
-  sim_time_s_.clear();
-  actions_.clear();
   steps_ = 0;
   last_applied_ = true;
   record(start_world(*world_, *nominal_, ls_));
@@ -56,6 +62,7 @@ void Env::reset(std::optional<uint64_t> seed) {
 
 bool Env::step(int action) {
   if (!world_) throw std::logic_error("FingerEnv.step() before reset()");
+  if (broken_) throw std::logic_error("FingerEnv.step() after a step failed in the world: call reset()");
   if (action < 0 || action >= FingerProblem::kNumActions)
     throw InputError("FingerEnv.step", "action", "expected an integer in [0, 8) (see FingerEnv.action_names), got " +
                                                      std::to_string(action));
@@ -64,7 +71,12 @@ bool Env::step(int action) {
   TraceRow row;
   last_applied_ = available(action);
   if (last_applied_) {
-    row = execute_action(*world_, *nominal_, nominal_->finger(), prev, action, ls_);
+    try {
+      row = execute_action(*world_, *nominal_, nominal_->finger(), prev, action, ls_);
+    } catch (...) {  // the world may be mid-step (MuJoCo's): only a reset goes on from here
+      broken_ = true;
+      throw;
+    }
   } else if (o_.strict_actions) {
     char b[200];
     std::snprintf(b, sizeof b, "%d (%s) is not available at P = (%g, %g, %g) psi, T = %g N: it would leave the control "
@@ -150,81 +162,6 @@ std::vector<double> Env::pose(int nq) const {
   return {q[0], q[1], q[2]};
 }
 
-WorkerPool::WorkerPool(int threads) {
-  const int n = threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  for (int i = 1; i < n; ++i) workers_.emplace_back([this, i] { work(i); });
-}
-
-WorkerPool::~WorkerPool() {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    quit_ = true;
-  }
-  wake_.notify_all();
-  for (std::thread& t : workers_) t.join();
-}
-
-namespace {
-// Part `index` of `parts` of [0, n).
-std::pair<size_t, size_t> part(size_t n, int index, int parts) {
-  const size_t p = static_cast<size_t>(parts), i = static_cast<size_t>(index);
-  return {n * i / p, n * (i + 1) / p};
-}
-}  // namespace
-
-void WorkerPool::work(int index) {
-  uint64_t seen = 0;
-  for (;;) {
-    const std::function<void(size_t, size_t)>* fn;
-    size_t n;
-    {
-      std::unique_lock<std::mutex> lock(mu_);
-      wake_.wait(lock, [&] { return quit_ || batch_ != seen; });
-      if (quit_) return;
-      seen = batch_;
-      fn = fn_;
-      n = n_;
-    }
-    std::exception_ptr err;
-    const auto [b, e] = part(n, index, threads());
-    try {
-      if (b < e) (*fn)(b, e);
-    } catch (...) {
-      err = std::current_exception();
-    }
-    std::lock_guard<std::mutex> lock(mu_);
-    if (err && !error_) error_ = err;
-    if (--pending_ == 0) done_.notify_one();
-  }
-}
-
-void WorkerPool::run(size_t n, const std::function<void(size_t, size_t)>& fn) {
-  if (workers_.empty() || n < 2) {
-    if (n) fn(0, n);
-    return;
-  }
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    fn_ = &fn;
-    n_ = n;
-    pending_ = static_cast<int>(workers_.size());
-    error_ = nullptr;
-    ++batch_;
-  }
-  wake_.notify_all();
-  std::exception_ptr mine;
-  const auto [b, e] = part(n, 0, threads());
-  try {
-    if (b < e) fn(b, e);
-  } catch (...) {
-    mine = std::current_exception();
-  }
-  std::unique_lock<std::mutex> lock(mu_);
-  done_.wait(lock, [&] { return pending_ == 0; });
-  if (mine) std::rethrow_exception(mine);
-  if (error_) std::rethrow_exception(error_);
-}
-
 namespace {
 int pool_size(int threads, int n) {
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
@@ -233,7 +170,7 @@ int pool_size(int threads, int n) {
 }  // namespace
 
 VectorEnv::VectorEnv(const Scenario& s, EnvWorld world, int n, int threads, bool strict_actions)
-    : ended_(static_cast<size_t>(std::max(n, 0)), 0), pool_(pool_size(threads, n)) {
+    : ended_(static_cast<size_t>(std::max(n, 0)), 0), pool_(pool_size(threads, n)), strict_(strict_actions) {
   if (n < 1) throw InputError("VectorFingerEnv", "num_envs", "expected at least 1 environment, got " + std::to_string(n));
   for (int i = 0; i < n; ++i) {
     EnvOptions o;
@@ -256,6 +193,7 @@ void VectorEnv::reset(const std::vector<std::optional<uint64_t>>& seeds, double*
   if (seeds.size() != envs_.size())
     throw InputError("VectorFingerEnv.reset", "seed", "expected " + std::to_string(envs_.size()) + " seeds, got " +
                                                           std::to_string(seeds.size()));
+  needs_reset_ = true;
   run([&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       envs_[i]->reset(seeds[i]);
@@ -263,13 +201,23 @@ void VectorEnv::reset(const std::vector<std::optional<uint64_t>>& seeds, double*
       ended_[i] = 0;
     }
   });
+  needs_reset_ = false;
 }
 
 void VectorEnv::step(const int* actions, double* obs, double* reward, bool* terminated, bool* truncated, bool* applied) {
-  for (size_t i = 0; i < envs_.size(); ++i)
+  if (needs_reset_) throw std::logic_error("VectorFingerEnv.step() after a failed step or before reset(): call reset()");
+  // Every action is checked before any environment moves, so a refused batch changes nothing.
+  for (size_t i = 0; i < envs_.size(); ++i) {
     if (actions[i] < 0 || actions[i] >= FingerProblem::kNumActions)
       throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]",
                        "expected an integer in [0, 8), got " + std::to_string(actions[i]));
+    if (strict_ && !ended_[i] && !envs_[i]->available(actions[i]))
+      throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]",
+                       std::to_string(actions[i]) + " (" + action_name(actions[i]) +
+                           ") would leave the control limits (strict_actions); see action_masks()");
+  }
+  // A failure inside a world (MuJoCo's) leaves the batch half stepped: the vector must be reset.
+  needs_reset_ = true;
   run([&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       Env& env = *envs_[i];
@@ -287,11 +235,12 @@ void VectorEnv::step(const int* actions, double* obs, double* reward, bool* term
       env.observation(obs + i * Env::kObservationSize);
     }
   });
+  needs_reset_ = false;
 }
 
 void VectorEnv::run(const std::function<void(size_t, size_t)>& fn) {
-  // A batch this long (wall time on one thread) is worth the pool's wake-up and wait, some tens of
-  // microseconds; the next batch is like this one (the same world, the same n).
+  // A batch this long (wall time on one thread) is worth the pool's wake-up and wait, which costs
+  // far less; the next batch is like this one (the same world, the same n).
   constexpr double kPoolAbove_s = 200e-6;
   const auto t0 = std::chrono::steady_clock::now();
   if (on_pool_) pool_.run(envs_.size(), fn);

@@ -1,5 +1,6 @@
 #include "knuckle/loop/agent.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "knuckle/io/errors.h"
@@ -60,14 +61,24 @@ int Agent::act(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& 
   LoopState ls;
   FingerState at;
   const double dp = s_.problem.pressure_step_psi, dt = s_.problem.tension_step_n;
-  for (int j = 0; j < 3; ++j) at.p[j] = static_cast<int>(std::lround(p_psi[j] / dp));
-  at.t = static_cast<int>(std::lround(t_n / dt));
-  const Eigen::Vector3d lattice_p = nominal.pressures_psi(at);
-  if (!theta_rad.allFinite() || (lattice_p - p_psi).cwiseAbs().maxCoeff() > 1e-9 * (1 + p_psi.cwiseAbs().maxCoeff()) ||
-      std::abs(nominal.tension_n(at) - t_n) > 1e-9 * (1 + std::abs(t_n)))
+  auto refuse = [&] {
     throw InputError("Planner.act", "observation",
-                     "expected the controls on the lattice of problem.pressure_step_psi and tension_step_n and finite "
-                     "angles, as the environment shows them");
+                     "expected finite angles and the controls on the scenario's lattice (multiples of "
+                     "problem.pressure_step_psi up to finger.pressure_max_psi, of problem.tension_step_n up to "
+                     "finger.tension_max_n), as the environment of this scenario shows them");
+  };
+  if (!theta_rad.allFinite() || !p_psi.allFinite() || !std::isfinite(t_n)) refuse();
+  // Indices of controls far outside the lattice are clamped here and refused below.
+  auto index = [](double v, double step) { return static_cast<int>(std::lround(std::clamp(v / step, -1.0, 1e9))); };
+  for (int j = 0; j < 3; ++j) at.p[j] = index(p_psi[j], dp);
+  at.t = index(t_n, dt);
+  for (int j = 0; j < 3; ++j)
+    if (at.p[j] < 0 || at.p[j] > nominal.pressure_steps()) refuse();
+  if (at.t < 0 || at.t > nominal.tension_steps()) refuse();
+  const Eigen::Vector3d lattice_p = nominal.pressures_psi(at);
+  for (int j = 0; j < 3; ++j)
+    if (std::abs(lattice_p[j] - p_psi[j]) > 1e-9 * (1 + std::abs(p_psi[j]))) refuse();
+  if (std::abs(nominal.tension_n(at) - t_n) > 1e-9 * (1 + std::abs(t_n))) refuse();
   ls.controls = {at.p, at.t, lattice_p, nominal.tension_n(at), -1};
   ls.seen.theta_rad = theta_rad;
   if (first_) {

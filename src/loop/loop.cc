@@ -47,14 +47,16 @@ TraceRow execute_action(World& world, const FingerProblem& nominal, const Finger
   from.p = st.controls.p_idx;
   from.t = st.controls.t_idx;
   const Sensed before = st.seen;
-  st.controls = controls_of(nominal, nominal.apply(from, action), action);
+  const Controls next = controls_of(nominal, nominal.apply(from, action), action);
   TraceRow row;
   row.step = prev.step + 1;
   row.action = action;
-  row.p_psi = st.controls.p_psi;
-  row.t_n = st.controls.t_n;
-  row.theta_pred_rad = joint_angles(predicted_by, st.controls.p_psi, st.controls.t_n);
-  st.seen = world.execute(st.controls);
+  row.p_psi = next.p_psi;
+  row.t_n = next.t_n;
+  row.theta_pred_rad = joint_angles(predicted_by, next.p_psi, next.t_n);
+  // The state moves on only once the world has executed (a step that throws leaves it as it was).
+  st.seen = world.execute(next);
+  st.controls = next;
   row.theta_rad = st.seen.theta_rad;
   row.theta_true_rad = st.seen.true_theta();
   // Eq. 2 on the angles the finger really took (a sensor's noise is no work): deflections from the

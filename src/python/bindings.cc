@@ -8,6 +8,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <array>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,6 +22,7 @@
 #include "knuckle/episodes/episode.h"
 #include "knuckle/loop/agent.h"
 #include "knuckle/io/errors.h"
+#include "knuckle/io/rng.h"
 #include "knuckle/problem/finger_problem.h"
 #include "knuckle/planners/lattice_mdp.h"
 #include "knuckle/planners/lattice_search.h"
@@ -362,7 +365,7 @@ void bind_scenario(py::module_& m) {
       .def("to_yaml", &to_yaml, "The scenario in the file format, overrides included.")
       // Pickled as its YAML and its source, with the keys the file holds in degrees and the
       // scenario in radians carried as the radians themselves: degrees × π/180 cannot give back every
-      // double (a third of them are skipped), and a restored environment must continue exactly.
+      // double (it skips some), and a restored environment must continue exactly.
       .def(py::pickle(
           [](const Scenario& s) {
             std::vector<double> rad;
@@ -459,6 +462,52 @@ std::optional<uint64_t> seed_of(const py::handle& v, const char* where) {
   return static_cast<uint64_t>(n);
 }
 
+// What one reset or step shows, taken under the environment's lock in one go (another thread's
+// step cannot land between the observation, the reward, the flags and the info), then made
+// into Python objects with the GIL held.
+struct EnvShot {
+  double obs[Env::kObservationSize];
+  double reward = 0;
+  bool terminated = false, truncated = false, applied = true;
+  int steps = 0;
+  uint64_t seed = 0;
+  std::array<bool, FingerProblem::kNumActions> mask{};
+  TraceRow last;
+  Eigen::Vector3d theta_rad, goal_rad;
+  std::string unreachable;
+
+  explicit EnvShot(const Env& e)
+      : reward(e.reward()), terminated(e.terminated()), truncated(e.truncated()), applied(e.last_applied()),
+        steps(e.steps()), seed(e.seed()), mask(e.action_mask()), last(e.last()), theta_rad(e.state().seen.theta_rad),
+        goal_rad(e.scenario().goal.angles_rad), unreachable(e.unreachable()) {
+    e.observation(obs);
+  }
+  py::array_t<double> observation() const {
+    py::array_t<double> a(Env::kObservationSize);
+    std::copy(obs, obs + Env::kObservationSize, a.mutable_data());
+    return a;
+  }
+  // FingerEnv's info (env.py documents it).
+  py::dict info() const {
+    py::array_t<int8_t> m(static_cast<py::ssize_t>(mask.size()));
+    for (size_t i = 0; i < mask.size(); ++i) m.mutable_at(static_cast<py::ssize_t>(i)) = mask[i] ? 1 : 0;
+    py::dict d;
+    d["step"] = steps;
+    d["seed"] = seed;
+    d["action_mask"] = m;
+    d["action_applied"] = applied;
+    d["step_cost_positive_work_nmm"] = steps > 0 ? last.cost.positive_work : 0.0;
+    d["step_cost_eq2_nmm"] = steps > 0 ? last.cost.eq2 : 0.0;
+    d["cost_positive_work_nmm"] = last.cumulative.positive_work;
+    d["cost_eq2_nmm"] = last.cumulative.eq2;
+    d["theta_rad"] = vec(theta_rad);
+    d["theta_pred_deg"] = vec(last.theta_pred_rad, kDeg);
+    d["goal_deg"] = vec(goal_rad, kDeg);
+    d["unreachable"] = unreachable;
+    return d;
+  }
+};
+
 void bind_env(py::module_& m) {
   // Each method locks the environment (LockedEnv::mu) after releasing the GIL where it does.
   py::class_<LockedEnv>(m, "_Env")
@@ -480,6 +529,28 @@ void bind_env(py::module_& m) {
         Lock lock(e.mu);
         return e.env.step(a);
       }, py::arg("action"), "Returns whether the action was applied (one at a control limit is a no-op).")
+      .def("reset_result", [](LockedEnv& e, const py::object& seed) {
+        const std::optional<uint64_t> sd = seed_of(seed, "FingerEnv.reset");
+        std::optional<EnvShot> shot;
+        {
+          py::gil_scoped_release free;
+          Lock lock(e.mu);
+          e.env.reset(sd);
+          shot.emplace(e.env);
+        }
+        return py::make_tuple(shot->observation(), shot->info());
+      }, py::arg("seed") = py::none(), "reset, then (observation, info) of that moment")
+      .def("step_result", [](LockedEnv& e, const py::object& action) {
+        const int a = action_of(action, "FingerEnv.step");
+        std::optional<EnvShot> shot;
+        {
+          py::gil_scoped_release free;
+          Lock lock(e.mu);
+          e.env.step(a);
+          shot.emplace(e.env);
+        }
+        return py::make_tuple(shot->observation(), shot->reward, shot->terminated, shot->truncated, shot->info());
+      }, py::arg("action"), "step, then Gymnasium's five results of that moment")
       .def("available", [](const LockedEnv& e, const py::object& action) {
         const int a = action_of(action, "FingerEnv.available");
         Lock lock(e.mu);
@@ -526,14 +597,42 @@ void bind_env(py::module_& m) {
       })
       .def_property_readonly("trace", [](const LockedEnv& e) { Lock lock(e.mu); return trace_dict(env_columns(e.env), py::none()); },
                              "The run so far, copied (it grows with every step).")
-      .def("render", &env_render, py::arg("width"), py::arg("height"));
+      .def("render", &env_render, py::arg("width"), py::arg("height"))
+      .def("close", [](LockedEnv& e) {
+        py::gil_scoped_release free;
+        Lock lock(e.mu);
+        e.renderer.reset();  // its OSMesa context and buffers; a later render makes a new one
+      });
 }
 
-// The vector of environments: every call releases the GIL while its environments step on the
-// pool. Not thread-safe across Python threads (Gymnasium's vector environments are not either).
+// The vector of environments, with a lock every call holds (after releasing the GIL): its pool
+// runs one batch at a time, so two Python threads' calls must not meet in it.
+struct LockedVector {
+  LockedVector(const Scenario& s, EnvWorld world, int n, int threads, bool strict) : v(s, world, n, threads, strict) {}
+  VectorEnv v;
+  std::mutex mu;
+};
+
+// Each environment's action mask as an n × 8 int8 array.
+py::array_t<int8_t> masks_array(const VectorEnv& v) {
+  py::array_t<int8_t> a({py::ssize_t(v.size()), py::ssize_t(FingerProblem::kNumActions)});
+  for (int i = 0; i < v.size(); ++i) {
+    const auto mask = v.env(i).action_mask();
+    for (int k = 0; k < FingerProblem::kNumActions; ++k) a.mutable_at(i, k) = mask[static_cast<size_t>(k)] ? 1 : 0;
+  }
+  return a;
+}
+
+py::array_t<uint64_t> seeds_array(const VectorEnv& v) {
+  py::array_t<uint64_t> a(v.size());
+  for (int i = 0; i < v.size(); ++i) a.mutable_at(i) = v.env(i).seed();
+  return a;
+}
+
 void bind_vector(py::module_& m) {
   constexpr py::ssize_t kObs = Env::kObservationSize;
-  py::class_<VectorEnv>(m, "_VectorEnv")
+  using VLock = std::lock_guard<std::mutex>;
+  py::class_<LockedVector>(m, "_VectorEnv")
       .def(py::init([](const Scenario& s, const std::string& world, const py::object& n, const py::object& threads,
                        bool strict) {
              const long long num = whole_number(n, "VectorFingerEnv", "num_envs", "expected a whole number >= 1");
@@ -543,92 +642,131 @@ void bind_vector(py::module_& m) {
              if (th < 0 || th > 1024)
                throw InputError("VectorFingerEnv", "threads", "expected a whole number in [0, 1024] (0: the machine's cores), got " +
                                                                   std::to_string(th));
-             return std::make_unique<VectorEnv>(s, parse_env_world(world, "VectorFingerEnv"), static_cast<int>(num),
-                                                static_cast<int>(th), strict);
+             return std::make_unique<LockedVector>(s, parse_env_world(world, "VectorFingerEnv"), static_cast<int>(num),
+                                                   static_cast<int>(th), strict);
            }),
            py::arg("scenario"), py::arg("world"), py::arg("num_envs"), py::arg("threads") = 0, py::arg("strict_actions") = false)
-      .def_property_readonly("num_envs", &VectorEnv::size)
-      .def_property_readonly("threads", &VectorEnv::threads)
-      .def("reset", [](VectorEnv& v, const py::object& seed) {
-        py::array_t<double> obs({py::ssize_t(v.size()), kObs});
+      .def_property_readonly("num_envs", [](const LockedVector& l) { return l.v.size(); })
+      .def_property_readonly("threads", [](const LockedVector& l) { return l.v.threads(); })
+      // reset(seed) → (observations n × 7, seeds n, masks n × 8)
+      .def("reset", [](LockedVector& l, const py::object& seed) {
+        const size_t n = static_cast<size_t>(l.v.size());
         std::vector<std::optional<uint64_t>> seeds;
         if (py::isinstance<py::list>(seed) || py::isinstance<py::tuple>(seed)) {
           for (const py::handle& x : seed) seeds.push_back(seed_of(x, "VectorFingerEnv.reset"));
         } else {
           const std::optional<uint64_t> one = seed_of(seed, "VectorFingerEnv.reset");
-          seeds.resize(static_cast<size_t>(v.size()));
+          seeds.resize(n);
           if (one)
-            for (size_t i = 0; i < seeds.size(); ++i) seeds[i] = *one + i;
+            for (size_t i = 0; i < n; ++i) seeds[i] = *one + i;
         }
+        py::array_t<double> obs({py::ssize_t(n), kObs});
         double* out = obs.mutable_data();
         {
           py::gil_scoped_release free;
-          v.reset(seeds, out);
+          VLock lock(l.mu);
+          l.v.reset(seeds, out);
         }
-        return obs;
+        VLock lock(l.mu);
+        return py::make_tuple(obs, seeds_array(l.v), masks_array(l.v));
       }, py::arg("seed") = py::none())
-      .def("step", [](VectorEnv& v, const py::array& actions) {
-        const py::ssize_t n = v.size();
-        py::array_t<int, py::array::c_style | py::array::forcecast> a;
-        // Integers only (a float action is a mistake, not a rounding).
-        if (!py::isinstance<py::array>(actions) || actions.ndim() != 1 || actions.shape(0) != n ||
-            !(actions.dtype().kind() == 'i' || actions.dtype().kind() == 'u'))
+      // step(actions) → (observations, rewards, terminations, truncations, applied, seeds, masks)
+      .def("step", [](LockedVector& l, const py::handle& actions) {
+        const py::ssize_t n = l.v.size();
+        const std::string expected = "expected " + std::to_string(n) + " integer actions in [0, 8) (an array of shape (" +
+                                     std::to_string(n) + ",))";
+        // Integers only (a float action is a mistake, not a rounding), range-checked as they are:
+        // no narrowing turns 2^32 + 1 into 1.
+        if (!py::isinstance<py::array>(actions))
+          throw InputError("VectorFingerEnv.step", "actions", expected + ", got " + py::repr(actions).cast<std::string>().substr(0, 120));
+        const py::array given = py::reinterpret_borrow<py::array>(actions);
+        const char kind = given.dtype().kind();
+        if (given.ndim() != 1 || given.shape(0) != n || !(kind == 'i' || kind == 'u'))
           throw InputError("VectorFingerEnv.step", "actions",
-                           "expected " + std::to_string(n) + " integer actions in [0, 8) (an array of shape (" +
-                               std::to_string(n) + ",)), got " + py::repr(actions).cast<std::string>().substr(0, 120));
-        a = actions;
+                           expected + ", got an array of dtype " + py::str(given.dtype()).cast<std::string>() + " and shape " +
+                               py::str(py::tuple(py::cast(std::vector<py::ssize_t>(given.shape(), given.shape() + given.ndim())))).cast<std::string>());
+        std::vector<int> act(static_cast<size_t>(n));
+        if (kind == 'u') {
+          const auto a = py::array_t<uint64_t, py::array::c_style | py::array::forcecast>::ensure(given);
+          for (py::ssize_t i = 0; i < n; ++i) {
+            const uint64_t x = a.at(i);
+            if (x >= FingerProblem::kNumActions)
+              throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]", "expected an integer in [0, 8), got " + std::to_string(x));
+            act[static_cast<size_t>(i)] = static_cast<int>(x);
+          }
+        } else {
+          const auto a = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(given);
+          for (py::ssize_t i = 0; i < n; ++i) {
+            const int64_t x = a.at(i);
+            if (x < 0 || x >= FingerProblem::kNumActions)
+              throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]", "expected an integer in [0, 8), got " + std::to_string(x));
+            act[static_cast<size_t>(i)] = static_cast<int>(x);
+          }
+        }
         py::array_t<double> obs({n, kObs}), reward(n);
         py::array_t<bool> term(n), trunc(n), applied(n);
-        const int* act = a.data();
         double *o = obs.mutable_data(), *r = reward.mutable_data();
         bool *te = term.mutable_data(), *tr = trunc.mutable_data(), *ap = applied.mutable_data();
         {
           py::gil_scoped_release free;
-          v.step(act, o, r, te, tr, ap);
+          VLock lock(l.mu);
+          l.v.step(act.data(), o, r, te, tr, ap);
         }
-        return py::make_tuple(obs, reward, term, trunc, applied);
+        VLock lock(l.mu);
+        return py::make_tuple(obs, reward, term, trunc, applied, seeds_array(l.v), masks_array(l.v));
       }, py::arg("actions"))
-      .def("seeds", [](const VectorEnv& v) {
-        std::vector<uint64_t> out;
-        for (int i = 0; i < v.size(); ++i) out.push_back(v.env(i).seed());
-        return out;
+      .def("action_masks", [](LockedVector& l) {
+        VLock lock(l.mu);
+        return masks_array(l.v);
       })
-      .def("action_masks", [](const VectorEnv& v) {
-        py::array_t<int8_t> a({py::ssize_t(v.size()), py::ssize_t(FingerProblem::kNumActions)});
-        for (int i = 0; i < v.size(); ++i) {
-          const auto mask = v.env(i).action_mask();
-          for (int k = 0; k < FingerProblem::kNumActions; ++k) a.mutable_at(i, k) = mask[static_cast<size_t>(k)] ? 1 : 0;
-        }
-        return a;
+      .def("seeds", [](LockedVector& l) {
+        VLock lock(l.mu);
+        return seeds_array(l.v);
       });
 }
 
-// The closed loop's planner as an agent (loop/agent.h).
+// The closed loop's planner as an agent (loop/agent.h), with the lock every call holds: a reset
+// rebuilds what an act() in another thread would still be using.
+struct LockedAgent {
+  LockedAgent(const Scenario& s, AgentWorld w) : agent(s, w) {}
+  Agent agent;
+  std::mutex mu;
+};
+
 void bind_agent(py::module_& m) {
-  py::class_<Agent>(m, "_Agent")
+  using ALock = std::lock_guard<std::mutex>;
+  py::class_<LockedAgent>(m, "_Agent")
       .def(py::init([](const Scenario& s, const std::string& world) {
-             return std::make_unique<Agent>(s, parse_env_world(world, "Planner") == EnvWorld::mujoco ? AgentWorld::mujoco
-                                                                                                      : AgentWorld::quasi_static);
+             return std::make_unique<LockedAgent>(s, parse_env_world(world, "Planner") == EnvWorld::mujoco
+                                                         ? AgentWorld::mujoco
+                                                         : AgentWorld::quasi_static);
            }),
            py::arg("scenario"), py::arg("world"))
-      .def("reset", [](Agent& a, const py::object& seed) { a.reset(seed_of(seed, "Planner.reset")); }, py::arg("seed") = py::none())
-      .def("act", [](Agent& a, const py::array_t<double, py::array::forcecast>& p_psi, double t_n,
+      .def("reset", [](LockedAgent& l, const py::object& seed) {
+        const std::optional<uint64_t> sd = seed_of(seed, "Planner.reset");
+        py::gil_scoped_release free;
+        ALock lock(l.mu);
+        l.agent.reset(sd);
+      }, py::arg("seed") = py::none())
+      .def("act", [](LockedAgent& l, const py::array_t<double, py::array::forcecast>& p_psi, double t_n,
                      const py::array_t<double, py::array::forcecast>& theta_rad) {
         if (p_psi.size() != 3 || theta_rad.size() != 3)
           throw InputError("Planner.act", "observation", "expected 3 pressures and 3 joint angles");
-        const Eigen::Vector3d p(p_psi.at(0), p_psi.at(1), p_psi.at(2));
-        const Eigen::Vector3d th(theta_rad.at(0), theta_rad.at(1), theta_rad.at(2));
+        const Eigen::Vector3d p(p_psi.data()[0], p_psi.data()[1], p_psi.data()[2]);
+        const Eigen::Vector3d th(theta_rad.data()[0], theta_rad.data()[1], theta_rad.data()[2]);
         py::gil_scoped_release free;
-        return a.act(p, t_n, th);
+        ALock lock(l.mu);
+        return l.agent.act(p, t_n, th);
       }, py::arg("p_psi"), py::arg("t_n"), py::arg("theta_rad"))
-      .def_property_readonly("stopped", &Agent::stopped)
-      .def_property_readonly("status", [](const Agent& a) { return std::string(to_string(a.status())); })
-      .def_property_readonly("reason", &Agent::reason)
-      .def_property_readonly("seed", &Agent::seed)
-      .def_property_readonly("steps", &Agent::steps)
-      .def_property_readonly("estimator", [](const Agent& a) { return std::string(a.estimator().name()); })
-      .def_property_readonly("last_search", [](const Agent& a) {
-        const SearchStats& st = a.last_search();
+      .def_property_readonly("stopped", [](LockedAgent& l) { ALock lock(l.mu); return l.agent.stopped(); })
+      .def_property_readonly("status", [](LockedAgent& l) { ALock lock(l.mu); return std::string(to_string(l.agent.status())); })
+      .def_property_readonly("reason", [](LockedAgent& l) { ALock lock(l.mu); return l.agent.reason(); })
+      .def_property_readonly("seed", [](LockedAgent& l) { ALock lock(l.mu); return l.agent.seed(); })
+      .def_property_readonly("steps", [](LockedAgent& l) { ALock lock(l.mu); return l.agent.steps(); })
+      .def_property_readonly("estimator", [](LockedAgent& l) { ALock lock(l.mu); return std::string(l.agent.estimator().name()); })
+      .def_property_readonly("last_search", [](LockedAgent& l) {
+        ALock lock(l.mu);
+        const SearchStats& st = l.agent.last_search();
         py::dict d;
         d["action"] = st.action;
         d["iterations"] = st.iterations;
@@ -639,6 +777,17 @@ void bind_agent(py::module_& m) {
         d["probe"] = st.probe;
         return d;
       });
+}
+
+// Random actions from knuckle's own generator (io/rng.h): the stream `knuckle bench`'s vector block
+// steps with, so tools/bench_vector_env.py's figures are for the same actions.
+void bind_bench(py::module_& m) {
+  m.def("_random_actions", [](uint64_t seed, py::ssize_t count) {
+    py::array_t<int64_t> a(count);
+    Rng rng(seed);
+    for (py::ssize_t i = 0; i < count; ++i) a.mutable_at(i) = static_cast<int64_t>(rng.uniform() * 8) % 8;
+    return a;
+  }, py::arg("seed"), py::arg("count"));
 }
 
 // The action names, the MuJoCo version, the render limits.
@@ -673,5 +822,6 @@ PYBIND11_MODULE(_knuckle, m) {
   bind_env(m);
   bind_vector(m);
   bind_agent(m);
+  bind_bench(m);
   bind_constants(m);
 }

@@ -123,24 +123,6 @@ TEST(VectorEnv, AutoresetsOnTheNextStepWithTheNextSeed) {
   }
 }
 
-TEST(WorkerPool, SplitsABatchAmongItsThreadsAndPassesOnAFailure) {
-  WorkerPool pool(3);
-  EXPECT_EQ(pool.threads(), 3);
-  for (size_t n : {size_t{1}, size_t{2}, size_t{7}, size_t{100}}) {
-    std::vector<int> hits(n, 0);
-    pool.run(n, [&](size_t b, size_t e) {
-      for (size_t i = b; i < e; ++i) ++hits[i];
-    });
-    EXPECT_EQ(hits, std::vector<int>(n, 1)) << n;
-  }
-  EXPECT_THROW(pool.run(10, [](size_t b, size_t) {
-    if (b > 0) throw std::runtime_error("part failed");
-  }), std::runtime_error);
-  int after = 0;
-  pool.run(4, [&](size_t b, size_t e) { if (b == 0) after = static_cast<int>(e); });  // still usable
-  EXPECT_GT(after, 0);
-}
-
 TEST(VectorEnv, TheThreadCountDoesNotChangeAResultInMujoco) {
   // MuJoCo's settles are long enough for the pool (VectorEnv::on_pool), Eq. 1's steps are not.
   Scenario s = grasp("pinch");
@@ -198,6 +180,24 @@ TEST(VectorEnv, TheThreadCountDoesNotChangeAResult) {
     single.observation(o);
     for (int j = 0; j < 7; ++j) EXPECT_EQ(o[j], one[static_cast<size_t>(k) * (n * 7 + n) + 3 * 7 + j]) << k;
   }
+}
+
+TEST(VectorEnv, AStrictBatchWithAnActionAtALimitIsRefusedBeforeAnyEnvironmentMoves) {
+  VectorEnv v(grasp("pinch"), EnvWorld::quasi_static, 3, 1, /*strict_actions=*/true);
+  std::vector<double> obs(21), reward(3);
+  bool te[3], tr[3], ap[3];
+  v.reset(uint64_t{1}, obs.data());
+  const int at_limit[3] = {T_up, P1_down, T_up};  // P1 is 0: P1- would leave the limits
+  try {
+    v.step(at_limit, obs.data(), reward.data(), te, tr, ap);
+    ADD_FAILURE() << "accepted P1- at P1 = 0 under strict_actions";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("actions[1]"), std::string::npos) << e.what();
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(v.env(i).steps(), 0) << i;
+  const int fine[3] = {T_up, T_up, T_up};
+  v.step(fine, obs.data(), reward.data(), te, tr, ap);  // still usable: nothing moved
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(v.env(i).steps(), 1) << i;
 }
 
 TEST(VectorEnv, ABadActionNamesItsEnvironment) {

@@ -170,6 +170,7 @@ def test_a_scenario_pickles_to_the_same_scenario_to_the_bit():
     s = knuckle.load_scenario(os.path.join(MODELS, "pinch.yaml"),
                               {"goal.angles_deg": [61.3, 33.7, 12.9], "finger.neutral_deg": [47.1, 0.3, 0]})
     back = pickle.loads(pickle.dumps(s))
+    assert back.__getstate__()[2] == s.__getstate__()[2]  # the radians themselves, to the bit
     assert back.to_yaml() == s.to_yaml()
     assert np.array_equal(back.goal_deg, s.goal_deg) and np.array_equal(back.neutral_deg, s.neutral_deg)
     assert back.tolerance_deg == s.tolerance_deg

@@ -5,16 +5,15 @@
 #pragma once
 
 #include <array>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "knuckle/io/parallel.h"
 #include "knuckle/loop/loop.h"
 #include "knuckle/planners/plan_result.h"
 #include "knuckle/problem/finger_problem.h"
@@ -107,33 +106,9 @@ class Env {
   std::vector<int> actions_;
   int steps_ = 0;
   bool last_applied_ = true;
+  bool reset_before_ = false;  // a reset was asked for (the unseeded seed rule)
+  bool broken_ = false;        // a step failed in the world
   std::string unreachable_;
-};
-
-// Runs fn(begin, end) over [0, n) split among a fixed set of threads, the caller's among them:
-// one batch after another, with no thread started per batch.
-class WorkerPool {
- public:
-  explicit WorkerPool(int threads);  // 0: the machine's cores
-  ~WorkerPool();
-  WorkerPool(const WorkerPool&) = delete;
-  WorkerPool& operator=(const WorkerPool&) = delete;
-  int threads() const { return static_cast<int>(workers_.size()) + 1; }
-  // Rethrows the first exception a part threw (after every part has ended).
-  void run(size_t n, const std::function<void(size_t, size_t)>& fn);
-
- private:
-  void work(int index);
-
-  std::vector<std::thread> workers_;
-  std::mutex mu_;
-  std::condition_variable wake_, done_;
-  const std::function<void(size_t, size_t)>* fn_ = nullptr;
-  size_t n_ = 0;
-  uint64_t batch_ = 0;
-  int pending_ = 0;
-  bool quit_ = false;
-  std::exception_ptr error_;
 };
 
 // n environments stepped together, with Gymnasium's VectorEnv rules: batched arrays, and autoreset
@@ -141,8 +116,8 @@ class WorkerPool {
 // environment terminated or was truncated resets it instead, ignoring its action, and returns the
 // reset's observation with reward 0 and neither flag. Each environment's draws are its own seed's,
 // so the thread count cannot change a result. A batch runs on the pool only when it is long enough
-// to outweigh waking the threads: a batch of Eq. 1 steps (a fraction of a microsecond each) is
-// faster on one thread, one of MuJoCo settles (about a millisecond each) on all of them.
+// to outweigh waking the threads: a batch of Eq. 1's closed-form steps is faster on one thread, one
+// of MuJoCo's settles on all of them (docs/results.md measures both).
 class VectorEnv {
  public:
   // Environment i's first unseeded reset takes planner.seed + i, each later one its last seed + n.
@@ -154,7 +129,9 @@ class VectorEnv {
   void reset(std::optional<uint64_t> seed, double* obs);
   void reset(const std::vector<std::optional<uint64_t>>& seeds, double* obs);
   // One action per environment; writes n × 7 observations, n rewards, flags, and whether each
-  // action was applied (an autoreset is not).
+  // action was applied (an autoreset is not). A bad action (or, with strict_actions, one at a
+  // limit) is refused before any environment moves; after any other failure (a world's) the
+  // vector must be reset.
   void step(const int* actions, double* obs, double* reward, bool* terminated, bool* truncated, bool* applied);
   const Env& env(int i) const { return *envs_[static_cast<size_t>(i)]; }
   bool on_pool() const { return on_pool_; }  // whether the last batch ran on the pool
@@ -167,7 +144,9 @@ class VectorEnv {
   std::vector<std::unique_ptr<Env>> envs_;
   std::vector<char> ended_;  // ended at the last step: the next one resets it
   WorkerPool pool_;
+  bool strict_;
   bool on_pool_ = false;
+  bool needs_reset_ = true;  // before the first reset, and after a batch that threw
 };
 
 }  // namespace knuckle
