@@ -13,6 +13,7 @@ import json
 import os
 import pickle
 import subprocess
+import threading
 
 import numpy as np
 import pytest
@@ -283,11 +284,15 @@ def test_vector_env_steps_each_environment_as_a_single_one_would(world):
             assert np.array_equal(obs[i], o) and rewards[i] == r and terms[i] == te and truncs[i] == tr
             assert infos["action_applied"][i] == applied
             ended[i] = te or tr
+            assert infos["seed"][i] == e.seed and np.array_equal(infos["action_mask"][i], e.action_mask())
     assert autoresets >= n  # each met the step cap of 12 at least once in 30 steps
     with pytest.raises(knuckle.InputError, match="actions"):
         envs.step(np.zeros(n + 1, dtype=int))
     with pytest.raises(knuckle.InputError, match="actions"):
         envs.step(np.zeros(n))  # floats are no actions
+    for wide in (np.array([0, 2 ** 32 + 1, 0, 0], dtype=np.int64), np.array([0, 0, 2 ** 63, 0], dtype=np.uint64)):
+        with pytest.raises(knuckle.InputError, match=r"actions\[\d\]: expected an integer in \[0, 8\)"):
+            envs.step(wide)  # not narrowed to a small action
 
 
 @pytest.mark.parametrize("world, n, steps", [("quasi_static", 16, 50), ("mujoco", 4, 15)])
@@ -305,3 +310,54 @@ def test_vector_env_results_do_not_depend_on_the_thread_count(world, n, steps):
             seen += [obs, rewards]
         out.append(seen)
     assert all(equivalent(out[0], o) for o in out[1:])
+
+
+def test_vector_env_takes_gymnasium_make_vecs_max_episode_steps_and_threads_may_share_it():
+    path = os.path.join(MODELS, "pinch.yaml")
+    envs = knuckle.VectorFingerEnv(3, path, max_episode_steps=5)
+    assert envs.scenario.step_cap == 5
+    with pytest.raises(knuckle.InputError, match="max_episode_steps"):
+        knuckle.VectorFingerEnv(3, knuckle.load_scenario(path), max_episode_steps=5)
+    envs.reset(seed=0)
+    errors = []
+
+    def stepper():
+        try:
+            for _ in range(200):
+                envs.step(np.full(3, 6))
+        except Exception as e:  # noqa: BLE001  (any failure is the test's)
+            errors.append(e)
+
+    threads = [threading.Thread(target=stepper) for _ in range(3)]
+    for t in threads:
+        t.start()
+    for _ in range(50):
+        envs.reset()
+    for t in threads:
+        t.join()
+    assert not errors
+    obs, *_ = envs.step(np.full(3, 6))
+    assert obs.shape == (3, 7)
+
+
+def test_planner_shared_by_threads_and_reset_under_them_stays_whole():
+    s = knuckle.load_scenario(os.path.join(MODELS, "pinch.yaml"), {"planner.iterations": 30})
+    planner, env = knuckle.Planner(s), knuckle.FingerEnv(s)
+    obs, info = env.reset(seed=1)
+    errors = []
+
+    def actor():
+        try:
+            for _ in range(40):
+                planner.act(obs, {"theta_rad": info["theta_rad"]})
+        except knuckle.PlannerStopped:
+            pass
+        except Exception as e:  # noqa: BLE001
+            errors.append(e)
+
+    t = threading.Thread(target=actor)
+    t.start()
+    for seed in range(40):
+        planner.reset(seed)
+    t.join()
+    assert not errors
