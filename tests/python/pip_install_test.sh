@@ -8,7 +8,8 @@
 #     (Debian's numpy) builds in the copy's tree, as pip does since 21.3, so it reuses the CMake
 #     build the wheel left: no object is compiled again;
 #   - from a folder outside the tree the venv's python imports the venv's knuckle, and the pinch of
-#     knuckle._paths.models_dir() is planned and reached;
+#     knuckle.models_dir() is planned and reached, and a registered environment (its scenario in the
+#     venv) is made and stepped;
 #   - pip uninstall removes it: import knuckle fails in the venv, no knuckle file is left there;
 #   - nothing of setuptools', build's or pip's is written into the source tree the test started from.
 # Each stage is named on stderr with its time; a failed stage shows its output's tail.
@@ -125,14 +126,19 @@ say "  incremental: none of the $objects objects compiled again"
 stage "importing knuckle in the venv from $tmp and planning models_dir()/pinch.yaml" \
   env -C "$tmp" "$venv/bin/python" -c '
 import sys
-import knuckle, knuckle._paths
+import knuckle
 venv = sys.argv[1]
 assert knuckle.__file__.startswith(venv + "/"), f"knuckle is {knuckle.__file__}, not in the venv"
-models = knuckle._paths.models_dir()
+models = knuckle.models_dir()
 assert str(models).startswith(venv + "/"), f"models_dir() is {models}, not in the venv"
 s = knuckle.load_scenario(models / "pinch.yaml", {"planner.iterations": 100})
 r = knuckle.plan(s)
 assert r.reached, f"the pinch was not reached: {r.status}"
+env = knuckle.make("knuckle/FingerWrapMujoco-v0")
+assert env.spec.kwargs["scenario"].startswith(venv + "/"), env.spec.kwargs["scenario"]
+obs, info = env.reset(seed=1)
+obs, reward, terminated, truncated, info = env.step(knuckle.Planner(env.scenario, world="mujoco").act(obs, info))
+assert info["step"] == 1 and info["action_applied"]
 print(knuckle.__file__, r.status)' "$venv"
 
 stage "pip uninstall -y knuckle" env -C "$tmp" "$venv/bin/pip" uninstall -y knuckle
