@@ -293,7 +293,8 @@ if(KNUCKLE_PYTHON)
                     OUTPUT_STRIP_TRAILING_WHITESPACE)
     list(APPEND python_test_env "LD_PRELOAD=${asan_lib}:${cxx_lib}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endif()
-  set_tests_properties(Python.pytest PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 300)
+  # The timeout leaves room for the sanitized build, several times slower.
+  set_tests_properties(Python.pytest PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 900)
   # The package as pip makes it (pyproject.toml, setup.py): the wheel, pip install into a venv,
   # import and plan, uninstall, on a copy of the tree. A packaging test, which builds the module
   # afresh in Release, so it runs in the Release suite alone, not again in the sanitized one.
