@@ -105,6 +105,18 @@ done
 grep -qx 'knuckle/_knuckle[^/]*\.so' <<<"$names" || fail "the wheel has no knuckle/_knuckle*.so; it has: $(tr '\n' ' ' <<<"$names")"
 say "  $(basename "$wheel"): $(wc -l <<<"$names") files, $(($(stat -c %s "$wheel") / 1024)) KiB"
 
+# The sdist (plain `python3 -m build` makes it, then the wheel from it): it must carry what the
+# module's CMake build reads (MANIFEST.in).
+stage "python3 -m build --sdist --no-isolation in the copy" \
+  env -C "$copy" "$python" -m build --sdist --no-isolation --outdir "$tmp/sdist"
+sdists=("$tmp"/sdist/*.tar.gz)
+[ -f "${sdists[0]}" ] || fail "no sdist in $tmp/sdist"
+in_sdist=$(tar -tzf "${sdists[0]}" | sed 's|^[^/]*/||')
+for f in CMakeLists.txt setup.py pyproject.toml cmake/knuckle.pc.in include/knuckle/episodes/env.h \
+         src/episodes/env.cc src/python/bindings.cc tools/knuckle.cc python/knuckle/__init__.py models/pinch.yaml; do
+  grep -qxF "$f" <<<"$in_sdist" || fail "the sdist has no $f (MANIFEST.in)"
+done
+
 # The CMake build the wheel left in setuptools' build_temp, which pip's build must reuse.
 cmake_builds=("$copy"/build-wheel/temp.*/CMakeCache.txt)
 [ -f "${cmake_builds[0]}" ] || fail "no CMake build in $copy/build-wheel/temp.*/"
