@@ -44,7 +44,6 @@ void Env::reset(std::optional<uint64_t> seed) {
   plant_.reset();
   rows_.clear();
   sim_time_s_.clear();
-  actions_.clear();
   broken_ = false;
   if (world_kind_ == EnvWorld::mujoco) {
     plant_ = std::make_unique<Plant>(plant_world(s_));
@@ -92,12 +91,20 @@ bool Env::step(int action) {
     row.plan_s = 0;
   }
   ++steps_;
-  if (o_.record_trace) actions_.push_back(action);
   record(row);
   return last_applied_;
 }
 
+std::vector<int> Env::actions() const {
+  std::vector<int> a;
+  if (o_.record_trace)
+    for (size_t i = 1; i < rows_.size(); ++i) a.push_back(rows_[i].action);
+  return a;
+}
+
 void Env::record(const TraceRow& w) {
+  // The goal test once per state (terminated(), truncated() and the next step all ask it).
+  at_goal_ = at_goal(*nominal_, ls_);
   if (!o_.record_trace) rows_.clear(), sim_time_s_.clear();
   rows_.push_back(w);
   if (plant_) sim_time_s_.push_back(plant_->observe().time_s);
@@ -117,7 +124,7 @@ std::array<bool, FingerProblem::kNumActions> Env::action_mask() const {
   return m;
 }
 
-bool Env::terminated() const { return world_ && at_goal(*nominal_, ls_); }
+bool Env::terminated() const { return world_ && at_goal_; }
 bool Env::truncated() const { return world_ && steps_ >= s_.planner.step_cap && !terminated(); }
 
 const TraceRow& Env::last() const {

@@ -89,13 +89,7 @@ int Agent::act(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& 
   } else {
     policy_->observed(ls, predicted_rad_);
   }
-  // The loop's own stopping rules (loop.cc stopped_before), in its order.
-  if (at_goal(nominal, ls)) return stop(PlanStatus::reached, "");
-  if (step_ >= stop_.step_cap)
-    return stop(PlanStatus::cut_off, "the step cap of " + std::to_string(stop_.step_cap) + " steps was reached");
-  const Deadline deadline = stop_.deadline();
-  if (deadline.passed()) return stop(PlanStatus::cut_off, cutoff_reason(stop_.cutoff_s));
-  const LoopPolicy::Choice c = policy_->choose(ls, step_, deadline, stop_.cutoff_s);
+  const LoopPolicy::Choice c = policy_->choose(ls, step_, stop_, stop_.deadline());
   last_ = c.search;
   if (c.stop) return stop(c.status, c.reason);
   const int action = c.search.action;

@@ -81,25 +81,6 @@ void stop_with(LoopResult& r, PlanStatus status, const std::string& reason) {
   r.reason = reason;
 }
 
-// The rules that end a run before its next step: the goal, the step cap, the cut-off. False if
-// none does.
-bool stopped_before(const Stop& stop, const Deadline& deadline, const FingerProblem& nominal, const LoopState& ls,
-                    int step, LoopResult& r) {
-  if (stop.at_goal && at_goal(nominal, ls)) {
-    r.status = PlanStatus::reached;
-    return true;
-  }
-  if (step >= stop.step_cap) {
-    stop_with(r, PlanStatus::cut_off, "the step cap of " + std::to_string(stop.step_cap) + " steps was reached");
-    return true;
-  }
-  if (deadline.passed()) {
-    stop_with(r, PlanStatus::cut_off, cutoff_reason(stop.cutoff_s));
-    return true;
-  }
-  return false;
-}
-
 // Why the goal is out of reach in the world: the angle offset it shows, and the corrected model's verdict.
 std::string unreachable_in_world(const char* world_name, const Estimator& estimator, const FingerProblem& corrected) {
   const Eigen::Vector3d b = estimator.offset_rad() * (180 / M_PI);
@@ -138,7 +119,7 @@ std::string LoopPolicy::start(const LoopState& ls) {
   return unreachable_reason(nominal_);
 }
 
-LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Deadline& deadline, double cutoff_s) {
+LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Stop& rules, const Deadline& deadline) {
   Choice c;
   auto stop = [&](PlanStatus status, std::string reason) {
     c.stop = true;
@@ -146,6 +127,11 @@ LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Deadl
     c.reason = std::move(reason);
     return c;
   };
+  // The rules that end a run before its next step: the goal, the step cap, the cut-off.
+  if (rules.at_goal && at_goal(nominal_, ls)) return stop(PlanStatus::reached, "");
+  if (step >= rules.step_cap)
+    return stop(PlanStatus::cut_off, "the step cap of " + std::to_string(rules.step_cap) + " steps was reached");
+  if (deadline.passed()) return stop(PlanStatus::cut_off, cutoff_reason(rules.cutoff_s));
   // Gravity can push a goal that Eq. 1 just reaches out of reach (wrap from 45°). The loop says
   // so, instead of dithering to the step cap, when the finger stands on a goal point of the
   // nominal model (so the estimate is measured at the goal pose itself) and the corrected model has
@@ -171,7 +157,7 @@ LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Deadl
                                         nominal_belief_.finger.neutral_rad, c.predicted_by.neutral_rad);
   c.search = planner_.choose(prob, root, step, deadline);
   // A choice of a search the cut-off ended depends on the machine: not acted on.
-  if (c.search.cut_off) return stop(PlanStatus::cut_off, cutoff_reason(cutoff_s));
+  if (c.search.cut_off) return stop(PlanStatus::cut_off, cutoff_reason(rules.cutoff_s));
   if (c.search.action < 0) return stop(PlanStatus::cut_off, "no action is available");
   return c;
 }
@@ -202,8 +188,7 @@ LoopResult run_loop(World& world, const Belief& nominal_belief, Estimator& estim
     return r;
   }
   for (int step = 0;; ++step) {
-    if (stopped_before(stop, deadline, nominal, ls, step, r)) break;
-    const LoopPolicy::Choice c = policy.choose(ls, step, deadline, stop.cutoff_s);
+    const LoopPolicy::Choice c = policy.choose(ls, step, stop, deadline);
     add_search(r, c.search);
     if (c.stop) {
       stop_with(r, c.status, c.reason);

@@ -564,24 +564,14 @@ void bind_env(py::module_& m) {
         return a;
       })
       .def_property_readonly("started", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.started(); })
-      .def_property_readonly("terminated", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.terminated(); })
-      .def_property_readonly("truncated", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.truncated(); })
-      .def_property_readonly("applied", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.last_applied(); })
-      .def_property_readonly("steps", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.steps(); })
-      .def_property_readonly("unreachable", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.unreachable(); })
-      .def_property_readonly("mujoco", [](const LockedEnv& e) { return e.env.world() == EnvWorld::mujoco; })
-      .def_property_readonly("scenario", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.scenario(); })
       .def_property_readonly("seed", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.seed(); })
       .def_property_readonly("actions", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.actions(); })
-      .def_property_readonly("reward", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.reward(); })
       .def_property_readonly("observation", [](const LockedEnv& e) { Lock lock(e.mu); return observation_array(e.env); })
       .def_property_readonly("observation_bounds", [](const LockedEnv& e) {
         py::array_t<double> low(Env::kObservationSize), high(Env::kObservationSize);
         e.env.observation_bounds(low.mutable_data(), high.mutable_data());
         return py::make_tuple(low, high);
       })
-      .def_property_readonly("theta_rad", [](const LockedEnv& e) { Lock lock(e.mu); return vec(e.env.state().seen.theta_rad); },
-                             "The joint-angle reading as the world gave it (rad, unrounded).")
       .def_property_readonly("last_row", [](const LockedEnv& e) {
         Lock lock(e.mu);
         const TraceRow& w = e.env.last();

@@ -78,8 +78,9 @@ class Env {
   // world); with record_trace false, the last row only.
   const std::vector<TraceRow>& trace() const { return rows_; }
   const std::vector<double>& sim_time_s() const { return sim_time_s_; }
-  // The actions stepped since reset (record_trace): with seed() they restore the run exactly.
-  const std::vector<int>& actions() const { return actions_; }
+  // The actions stepped since reset (record_trace; the trace's): with seed() they restore the run
+  // exactly.
+  std::vector<int> actions() const;
   const LoopState& state() const { return ls_; }
   const Scenario& scenario() const { return s_; }
   uint64_t seed() const { return s_.planner.seed; }
@@ -103,9 +104,9 @@ class Env {
   LoopState ls_;
   std::vector<TraceRow> rows_;
   std::vector<double> sim_time_s_;
-  std::vector<int> actions_;
   int steps_ = 0;
   bool last_applied_ = true;
+  bool at_goal_ = false;       // the goal test on the state now (record)
   bool reset_before_ = false;  // a reset was asked for (the unseeded seed rule)
   bool broken_ = false;        // a step failed in the world
   std::string unreachable_;

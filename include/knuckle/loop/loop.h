@@ -96,9 +96,9 @@ class LoopPolicy {
   // The start pose, as the world showed it; returns the nominal model's unreachable verdict ("" if
   // none: then the run goes on).
   std::string start(const LoopState& ls);
-  // The action for step `step` (from 0) at `ls`; the search stops at `deadline`, the run's cut-off
-  // of `cutoff_s` seconds (for the reason it gives).
-  Choice choose(const LoopState& ls, int step, const Deadline& deadline, double cutoff_s);
+  // The action for step `step` (from 0) at `ls`, or the end of the run: first `rules` (the goal,
+  // the step cap, the cut-off, whose deadline is `deadline`), then the search and its verdicts.
+  Choice choose(const LoopState& ls, int step, const Stop& rules, const Deadline& deadline);
   // After the chosen step was executed: the estimator and the planner see what the world showed.
   void observed(const LoopState& ls, const Eigen::Vector3d& predicted_rad);
 
