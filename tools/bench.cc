@@ -490,7 +490,7 @@ Json plant_block(const BenchOptions& o) {
     const Scenario s = load_scenario(o.models_dir + "/" + grasp + ".yaml");
     const PlanResult opt = plan_optimal(s);
     std::vector<ControlRow> controls;
-    for (const TraceRow& w : opt.trace) controls.push_back({w.step, action_name(w.action), w.p_psi, w.t_n});
+    for (const TraceRow& w : opt.trace) controls.push_back({w.step, action_name(w.action, s.finger.knuckles()), w.p_psi, w.t_n});
     std::vector<double> ratio, per_action;
     double sim = 0;
     for (int k = 0; k < 3; ++k) {
@@ -662,7 +662,7 @@ Json vector_block(const BenchOptions& o) {
       for (int k = 0; k < 3; ++k) {
         VectorEnv v(pinch, world, n);
         threads = v.threads();
-        std::vector<double> obs(static_cast<size_t>(n) * Env::kObservationSize), reward(static_cast<size_t>(n));
+        std::vector<double> obs(static_cast<size_t>(n) * v.env(0).observation_size()), reward(static_cast<size_t>(n));
         std::unique_ptr<bool[]> te(new bool[n]), tr(new bool[n]), ap(new bool[n]);
         v.reset(uint64_t{0}, obs.data());
         const auto t0 = std::chrono::steady_clock::now();

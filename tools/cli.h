@@ -20,7 +20,7 @@
 
 namespace knuckle::cli {
 
-Eigen::Vector3d parse_triple(const std::string& text, const std::string& flag);
+Joints parse_triple(const std::string& text, const std::string& flag);
 // A seed as the scenario file takes it: a whole number in [0, kMaxSeed] ("-1" must not wrap around).
 uint64_t parse_seed(const std::string& text, const std::string& flag);
 // --set KEY=VALUE, as a scenario Setting (scenario.h).

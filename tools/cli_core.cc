@@ -17,24 +17,26 @@
 
 namespace knuckle::cli {
 
-Eigen::Vector3d parse_triple(const std::string& text, const std::string& flag) {
+Joints parse_triple(const std::string& text, const std::string& flag) {
+  // One number per knuckle (the scenario's validation checks the count against finger.knuckles).
+  const std::string expected = "expected one number per knuckle like 50,0,0, got '" + text + "'";
   std::stringstream ss(text);
   std::string part;
-  Eigen::Vector3d v;
+  Joints v(kMaxKnuckles);
   int n = 0;
   while (std::getline(ss, part, ',')) {
-    if (n >= 3) throw ScenarioError("command line", flag, "expected three numbers like 50,0,0, got '" + text + "'");
+    if (n >= kMaxKnuckles) throw ScenarioError("command line", flag, expected);
     try {
       size_t used = 0;
       v[n] = std::stod(part, &used);
       if (used != part.size()) throw std::invalid_argument(part);
     } catch (const std::exception&) {
-      throw ScenarioError("command line", flag, "expected three numbers like 50,0,0, got '" + text + "'");
+      throw ScenarioError("command line", flag, expected);
     }
     ++n;
   }
-  if (n != 3 || (!text.empty() && text.back() == ','))
-    throw ScenarioError("command line", flag, "expected three numbers like 50,0,0, got '" + text + "'");
+  if (n == 0 || (!text.empty() && text.back() == ',')) throw ScenarioError("command line", flag, expected);
+  v.conservativeResize(n);
   return v;
 }
 
@@ -153,12 +155,12 @@ struct OptimalCommand : Command {
   void add_flags(CLI::App& app) override { f.add(&app, false); }
   int run() override {
     const Scenario s = f.load();
-    Eigen::Vector3d factors;
+    Joints factors;
     const PlanResult r = plan_reference(s, &factors);
     const int code = report(s, r, f);
     if (r.method == "oracle")  // the reference for one stiffness error a run: the optimum knowing it
-      std::printf("stiffness        the world's error for seed %llu: K x %.4f, %.4f, %.4f (known to the oracle only)\n",
-                  static_cast<unsigned long long>(s.planner.seed), factors[0], factors[1], factors[2]);
+      std::printf("stiffness        the world's error for seed %llu: K x %s (known to the oracle only)\n",
+                  static_cast<unsigned long long>(s.planner.seed), joined(factors, "%.4f").c_str());
     return code;
   }
 };

@@ -62,9 +62,9 @@ void Env::reset(std::optional<uint64_t> seed) {
 bool Env::step(int action) {
   if (!world_) throw std::logic_error("FingerEnv.step() before reset()");
   if (broken_) throw std::logic_error("FingerEnv.step() after a step failed in the world: call reset()");
-  if (action < 0 || action >= FingerProblem::kNumActions)
-    throw InputError("FingerEnv.step", "action", "expected an integer in [0, 8) (see FingerEnv.action_names), got " +
-                                                     std::to_string(action));
+  if (action < 0 || action >= num_actions())
+    throw InputError("FingerEnv.step", "action", "expected an integer in [0, " + std::to_string(num_actions()) +
+                                                     ") (see FingerEnv.action_names), got " + std::to_string(action));
   if (terminated()) throw std::logic_error("FingerEnv.step() after the goal was reached: call reset()");
   const TraceRow prev = rows_.back();
   TraceRow row;
@@ -77,11 +77,12 @@ bool Env::step(int action) {
       throw;
     }
   } else if (o_.strict_actions) {
-    char b[200];
-    std::snprintf(b, sizeof b, "%d (%s) is not available at P = (%g, %g, %g) psi, T = %g N: it would leave the control "
-                  "limits; see info['action_mask']", action, action_name(action), ls_.controls.p_psi[0],
-                  ls_.controls.p_psi[1], ls_.controls.p_psi[2], ls_.controls.t_n);
-    throw InputError("FingerEnv.step", "action", b);
+    char b[64];
+    std::snprintf(b, sizeof b, "%g", ls_.controls.t_n);
+    throw InputError("FingerEnv.step", "action",
+                     std::to_string(action) + " (" + action_name(action, knuckles()) + ") is not available at P = (" +
+                         joined(ls_.controls.p_psi, "%g") + ") psi, T = " + b +
+                         " N: it would leave the control limits; see info['action_mask']");
   } else {
     // At a control limit the control stays: the finger stays as it settled, and no work is done.
     row = prev;
@@ -118,9 +119,9 @@ bool Env::available(int a) const {
   return nominal_->available(at, a);
 }
 
-std::array<bool, FingerProblem::kNumActions> Env::action_mask() const {
-  std::array<bool, FingerProblem::kNumActions> m{};
-  for (int a = 0; a < FingerProblem::kNumActions; ++a) m[static_cast<size_t>(a)] = available(a);
+std::array<bool, FingerProblem::kMaxActions> Env::action_mask() const {
+  std::array<bool, FingerProblem::kMaxActions> m{};
+  for (int a = 0; a < num_actions(); ++a) m[static_cast<size_t>(a)] = available(a);
   return m;
 }
 
@@ -140,23 +141,25 @@ double Env::reward() const {
 
 void Env::observation(double* out) const {
   constexpr double kDeg = 180 / M_PI;
-  for (int j = 0; j < 3; ++j) {
+  const int n = knuckles();
+  for (int j = 0; j < n; ++j) {
     out[j] = ls_.seen.theta_rad[j] * kDeg;
-    out[3 + j] = ls_.controls.p_psi[j];
+    out[n + j] = ls_.controls.p_psi[j];
   }
-  out[6] = ls_.controls.t_n;
+  out[2 * n] = ls_.controls.t_n;
 }
 
 void Env::observation_bounds(double* low, double* high) const {
   FingerState top;
-  top.p = {nominal_->pressure_steps(), nominal_->pressure_steps(), nominal_->pressure_steps()};
+  const int n = knuckles();
+  for (int j = 0; j < n; ++j) top.p[j] = nominal_->pressure_steps(j);
   top.t = nominal_->tension_steps();
-  const Eigen::Vector3d p = nominal_->pressures_psi(top);
-  for (int j = 0; j < 3; ++j) {
+  const Joints p = nominal_->pressures_psi(top);
+  for (int j = 0; j < n; ++j) {
     low[j] = -180, high[j] = 180;
-    low[3 + j] = 0, high[3 + j] = std::max(p[j], s_.finger.pressure_max_psi);
+    low[n + j] = 0, high[n + j] = std::max(p[j], s_.finger.pressure_max_psi[j]);
   }
-  low[6] = 0, high[6] = std::max(nominal_->tension_n(top), s_.finger.tension_max_n);
+  low[2 * n] = 0, high[2 * n] = std::max(nominal_->tension_n(top), s_.finger.tension_max_n);
 }
 
 std::vector<double> Env::pose(int nq) const {
@@ -165,8 +168,8 @@ std::vector<double> Env::pose(int nq) const {
     const std::vector<double> st = plant_->state();  // time, then qpos
     return {st.begin() + 1, st.begin() + 1 + std::min<ptrdiff_t>(nq, static_cast<ptrdiff_t>(st.size()) - 1)};
   }
-  const Eigen::Vector3d& q = ls_.seen.true_theta();
-  return {q[0], q[1], q[2]};
+  const Joints& q = ls_.seen.true_theta();
+  return {q.data(), q.data() + q.size()};
 }
 
 namespace {
@@ -204,7 +207,7 @@ void VectorEnv::reset(const std::vector<std::optional<uint64_t>>& seeds, double*
   run([&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       envs_[i]->reset(seeds[i]);
-      envs_[i]->observation(obs + i * Env::kObservationSize);
+      envs_[i]->observation(obs + i * static_cast<size_t>(envs_[i]->observation_size()));
       ended_[i] = 0;
     }
   });
@@ -215,12 +218,13 @@ void VectorEnv::step(const int* actions, double* obs, double* reward, bool* term
   if (needs_reset_) throw std::logic_error("VectorFingerEnv.step() after a failed step or before reset(): call reset()");
   // Every action is checked before any environment moves, so a refused batch changes nothing.
   for (size_t i = 0; i < envs_.size(); ++i) {
-    if (actions[i] < 0 || actions[i] >= FingerProblem::kNumActions)
+    if (actions[i] < 0 || actions[i] >= envs_[i]->num_actions())
       throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]",
-                       "expected an integer in [0, 8), got " + std::to_string(actions[i]));
+                       "expected an integer in [0, " + std::to_string(envs_[i]->num_actions()) + "), got " +
+                           std::to_string(actions[i]));
     if (strict_ && !ended_[i] && !envs_[i]->available(actions[i]))
       throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]",
-                       std::to_string(actions[i]) + " (" + action_name(actions[i]) +
+                       std::to_string(actions[i]) + " (" + action_name(actions[i], envs_[i]->knuckles()) +
                            ") would leave the control limits (strict_actions); see action_masks()");
   }
   // A failure inside a world (MuJoCo's) leaves the batch half stepped: the vector must be reset.
@@ -239,7 +243,7 @@ void VectorEnv::step(const int* actions, double* obs, double* reward, bool* term
         truncated[i] = env.truncated();
       }
       ended_[i] = terminated[i] || truncated[i];
-      env.observation(obs + i * Env::kObservationSize);
+      env.observation(obs + i * static_cast<size_t>(env.observation_size()));
     }
   });
   needs_reset_ = false;

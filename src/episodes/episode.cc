@@ -74,19 +74,18 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
                 "cost eq2         %.3f N·mm (on the observed angles)\n"
                 "cost pos. work   %.3f N·mm\n"
                 "planning time    %.4f s (%ld iterations); wall %.3f s; simulated %.2f s\n"
-                "final P          %.2f, %.2f, %.2f psi\n"
+                "final P          %s psi\n"
                 "final T          %.2f N\n"
-                "final theta      %.2f, %.2f, %.2f deg (goal %.2f, %.2f, %.2f)\n",
+                "final theta      %s deg (goal %s)\n",
                 s.goal.name.c_str(), s.plant.model_path.c_str(), s.plant.gravity ? "on" : "off", s.finger.sigma,
                 to_string(s.plant.noise), static_cast<unsigned long long>(s.planner.seed), to_string(r.status),
                 r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.free_reversals,
-                r.total().eq2, r.total().positive_work, r.planning_s, r.iterations, r.wall_s, r.sim_s, f.p_psi[0],
-                f.p_psi[1], f.p_psi[2], f.t_n, f.theta_rad[0] * d, f.theta_rad[1] * d,
-                f.theta_rad[2] * d, s.goal.angles_rad[0] * d, s.goal.angles_rad[1] * d, s.goal.angles_rad[2] * d);
+                r.total().eq2, r.total().positive_work, r.planning_s, r.iterations, r.wall_s, r.sim_s,
+                joined(f.p_psi).c_str(), f.t_n, joined(f.theta_rad, "%.2f", d).c_str(), joined(s.goal.angles_rad, "%.2f", d).c_str());
   if (f.theta_true_rad != f.theta_rad) {  // the readings above (a noisy sensor); what the finger really did
     char t[160];
-    std::snprintf(t, sizeof t, "true theta       %.2f, %.2f, %.2f deg (the sensor's noise %.3g deg)\n",
-                  f.theta_true_rad[0] * d, f.theta_true_rad[1] * d, f.theta_true_rad[2] * d, s.plant.sensor_noise_deg);
+    std::snprintf(t, sizeof t, "true theta       %s deg (the sensor's noise %.3g deg)\n",
+                  joined(f.theta_true_rad, "%.2f", d).c_str(), s.plant.sensor_noise_deg);
     return std::string(b) + probe_line(r) + t;
   }
   return std::string(b) + probe_line(r);

@@ -31,7 +31,7 @@ std::string free_model_path(const Scenario& s) {
 }
 }  // namespace
 
-HoldPlan plan_hold(const Scenario& s, const Eigen::Vector3d& p_psi, double t_pose_n) {
+HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n) {
   HoldPlan h;
   h.p_psi = p_psi;
   h.t_pose_n = h.t_hold_n = t_pose_n;
@@ -41,7 +41,7 @@ HoldPlan plan_hold(const Scenario& s, const Eigen::Vector3d& p_psi, double t_pos
     return h;
   }
   const GripperParams& g = s.gripper;
-  const Eigen::Vector3d k = ideal_stiffness(s.finger, p_psi);
+  const Joints k = ideal_stiffness(s.finger, p_psi);
   const double need = g.hold_margin * h.weight_n;
   std::array<ContactEquilibrium, 2> eq;
   double most_support = 0, t_prev = 0;
@@ -103,7 +103,7 @@ constexpr double kSqueezeBeyondN = 10;  // the closed loop's squeeze: at most th
 // What a finger's touch readings carry: each grasp link's force times the support per newton of
 // the contact model's normal at the pose the finger reads (contact_support_n); the squeeze's cap
 // (kSqueezeBeyondN) bounds a squeeze the model's normal misjudges.
-double sensed_support_n(const Scenario& s, int finger, const Eigen::Vector3d& theta_rad, const Eigen::Vector3d& touch_n) {
+double sensed_support_n(const Scenario& s, int finger, const Joints& theta_rad, const Joints& touch_n) {
   const PlanarObject obj = object_for_finger(s.gripper, finger);
   double support = 0;
   for (int j = 0; j < 3; ++j) {
@@ -123,9 +123,10 @@ struct FingerRun {
   std::unique_ptr<Estimator> estimator;
   std::unique_ptr<MctsPlanner> planner;
   FingerState at;                 // lattice point of its controls
-  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  // The gripper's fingers have the paper's three knuckles (validate() refuses others).
+  Joints p_psi = Joints::Zero(3);
   double t_n = 0;
-  Eigen::Vector3d reading = Eigen::Vector3d::Zero(), truth = Eigen::Vector3d::Zero();
+  Joints reading = Joints::Zero(3), truth = Joints::Zero(3);
   double t_contact_n = -1;        // tension at the first touch of a grasp link (−1: none yet)
   int reversals_in_a_row = 0;     // the approach's reversals of its own last step, in a row
   int last_action = -1;
@@ -365,9 +366,9 @@ class GripperRun {
   // Both fingers' controls in one step of the gripper, the free finger the left one's; the energy,
   // the estimators' observations, the row. False if the cut-off ended it inside the step.
   bool execute_step(int step, const std::array<int, 2>& act) {
-    std::vector<Eigen::Vector3d> p(2);
+    std::vector<Joints> p(2);
     std::vector<double> t(2);
-    std::array<Eigen::Vector3d, 2> before{fr_[0].truth, fr_[1].truth}, p_before{fr_[0].p_psi, fr_[1].p_psi};
+    std::array<Joints, 2> before{fr_[0].truth, fr_[1].truth}, p_before{fr_[0].p_psi, fr_[1].p_psi};
     for (int k = 0; k < 2; ++k) {
       FingerRun& f = fr_[k];
       if (act[k] >= 0) {
@@ -466,7 +467,7 @@ GraspResult run_grasp(const Scenario& s) {
 }
 
 std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
-  const Eigen::Vector3d ce = r.contact_error_rad(), me = r.max_contact_error_rad();
+  const Joints ce = r.contact_error_rad(), me = r.max_contact_error_rad();
   std::ostringstream o;
   char b[512];
   const double d = 180 / M_PI;
@@ -507,7 +508,7 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
   std::snprintf(b, sizeof b, "energy           %.1f / %.1f N·mm positive work (left / right finger; Eq. 2 as printed %.1f / %.1f)\n",
                 r.energy[0].positive_work, r.energy[1].positive_work, r.energy[0].eq2, r.energy[1].eq2);
   o << b;
-  const Eigen::Vector3d pe0 = r.plan_error_rad[0] * d, pe1 = r.plan_error_rad[1] * d;
+  const Joints pe0 = r.plan_error_rad[0] * d, pe1 = r.plan_error_rad[1] * d;
   std::snprintf(b, sizeof b,
                 "plan error       %.2f, %.2f, %.2f / %.2f, %.2f, %.2f deg (each finger's rest pose minus the contact "
                 "model's at its last controls)\n",
@@ -528,7 +529,7 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
 
 std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
   const double d = 180 / M_PI;
-  const Eigen::Vector3d ce = r.contact_error_rad() * d, me = r.max_contact_error_rad() * d;
+  const Joints ce = r.contact_error_rad() * d, me = r.max_contact_error_rad() * d;
   Json first = Json::object();
   for (int k = 0; k < 6; ++k) first[std::string(kFingers[k / 3]) + "_" + kLinks[k % 3]] = r.first_contact_step[k];
   const Json j = {
@@ -551,7 +552,7 @@ std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
 
 namespace {
 // A row's action: "start" on row 0, "none" for a finger that did not act (waiting, or done).
-const char* row_action(int step, int action) { return step == 0 ? "start" : action < 0 ? "none" : action_name(action); }
+std::string row_action(int step, int action) { return step == 0 ? "start" : action < 0 ? "none" : action_name(action, 3); }
 }  // namespace
 
 std::string grasp_csv(const GraspResult& r) {
@@ -567,13 +568,13 @@ std::string grasp_csv(const GraspResult& r) {
     for (int k = 0; k < 6; ++k)
       if (w.touching[k]) contacts += std::string(contacts.empty() ? "" : " ") + kFingers[k / 3] + "_" + kLinks[k % 3];
     std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d,%.4f,",
-                  w.step, row_action(w.step, w.action), w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n, w.theta_left_rad[0] * d,
+                  w.step, row_action(w.step, w.action).c_str(), w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n, w.theta_left_rad[0] * d,
                   w.theta_left_rad[1] * d, w.theta_left_rad[2] * d, w.theta_right_rad[0] * d, w.theta_right_rad[1] * d,
                   w.theta_right_rad[2] * d, w.theta_free_rad[0] * d, w.theta_free_rad[1] * d, w.theta_free_rad[2] * d,
                   w.theta_eq1_rad[0] * d, w.theta_eq1_rad[1] * d, w.theta_eq1_rad[2] * d, contacts.c_str(),
                   w.fingers_touch ? 1 : 0, w.sim_time_s);
     o << b;
-    std::snprintf(b, sizeof b, "%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,", row_action(w.step, w.right_action),
+    std::snprintf(b, sizeof b, "%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,", row_action(w.step, w.right_action).c_str(),
                   w.p_right_psi[0], w.p_right_psi[1],
                   w.p_right_psi[2], w.t_right_n, w.touch_n[0], w.touch_n[1], w.touch_n[2], w.touch_n[3], w.touch_n[4],
                   w.touch_n[5]);

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "knuckle/estimators/offset_filter.h"
+#include "knuckle/model/stiffness.h"
 #include "knuckle/estimators/stiffness_fit.h"
 #include "knuckle/estimators/stiffness_posterior.h"
 
@@ -12,7 +13,7 @@ namespace knuckle {
 Belief Estimator::corrected(const Belief& nominal) const {
   Belief b = nominal;
   b.finger.neutral_rad += offset_rad();
-  b.finger.k0_nmm_per_rad = b.finger.k0_nmm_per_rad.cwiseProduct(stiffness_factor());
+  b.finger = scaled_stiffness(b.finger, stiffness_factor());
   b.stiffness_sd = factor_sd();
   return b;
 }
@@ -21,7 +22,7 @@ std::unique_ptr<Estimator> make_estimator(EstimatorKind kind, double offset_drif
                                           double sigma, double prior_sigma, double sensor_noise_deg) {
   switch (kind) {
     case EstimatorKind::none:
-      return std::make_unique<NominalModel>();
+      return std::make_unique<NominalModel>(nominal.knuckles());
     case EstimatorKind::offset:
       return std::make_unique<OffsetFilter>(nominal, offset_drift_deg, sigma);
     case EstimatorKind::fit:

@@ -8,12 +8,17 @@
 namespace knuckle {
 
 OffsetFilter::OffsetFilter(const FingerParams& nominal, double drift_deg, double sigma)
-    : f_(nominal), q_(std::pow(drift_deg * M_PI / 180, 2)), sigma_(sigma) {}
+    : Estimator(nominal.knuckles()),
+      f_(nominal),
+      q_(std::pow(drift_deg * M_PI / 180, 2)),
+      sigma_(sigma),
+      offset_(Joints::Zero(nominal.knuckles())),
+      var_(Joints::Zero(nominal.knuckles())) {}
 
-void OffsetFilter::observe(const Eigen::Vector3d& p, double t, const Eigen::Vector3d& theta, bool first) {
-  const Eigen::Vector3d x = deflection(ideal_stiffness(f_, p), f_.moment_arm_mm, t);
-  const Eigen::Vector3d dth = theta - f_.neutral_rad;
-  for (int j = 0; j < 3; ++j) {
+void OffsetFilter::observe(const Joints& p, double t, const Joints& theta, bool first) {
+  const Joints x = deflection(ideal_stiffness(f_, p), f_.moment_arm_mm, t);
+  const Joints dth = theta - f_.neutral_rad;
+  for (int j = 0; j < knuckles(); ++j) {
     const double residual = dth[j] - x[j];
     const double r = std::pow(sigma_ * x[j], 2);
     var_[j] = first ? 0.0 : var_[j] + q_;

@@ -7,13 +7,18 @@
 
 namespace knuckle {
 
-StiffnessFit::StiffnessFit(const FingerParams& nominal) : f_(nominal) {}
+StiffnessFit::StiffnessFit(const FingerParams& nominal)
+    : Estimator(nominal.knuckles()), f_(nominal) {
+  const int n = nominal.knuckles();
+  offset_ = s11_ = s1x_ = sxx_ = s1y_ = sxy_ = Joints::Zero(n);
+  factor_ = Joints::Ones(n);
+}
 
-void StiffnessFit::observe(const Eigen::Vector3d& p, double t, const Eigen::Vector3d& theta, bool) {
-  const Eigen::Vector3d x = deflection(ideal_stiffness(f_, p), f_.moment_arm_mm, t);
-  const Eigen::Vector3d dth = theta - f_.neutral_rad;
+void StiffnessFit::observe(const Joints& p, double t, const Joints& theta, bool) {
+  const Joints x = deflection(ideal_stiffness(f_, p), f_.moment_arm_mm, t);
+  const Joints dth = theta - f_.neutral_rad;
   constexpr double forget = 0.95, prior = 0.01, tiny = 1e-9;
-  for (int j = 0; j < 3; ++j) {
+  for (int j = 0; j < knuckles(); ++j) {
     s11_[j] = forget * s11_[j] + 1;
     s1x_[j] = forget * s1x_[j] + x[j];
     sxx_[j] = forget * sxx_[j] + x[j] * x[j];

@@ -15,7 +15,11 @@ constexpr double kOffsetPriorDeg = 5;
 
 StiffnessPosterior::StiffnessPosterior(const FingerParams& nominal, double prior_sigma, double sensor_noise_deg,
                                        double drift_deg)
-    : f_(nominal) {
+    : Estimator(nominal.knuckles()),
+      f_(nominal),
+      offset_(Joints::Zero(nominal.knuckles())),
+      mean_(Joints::Ones(nominal.knuckles())),
+      sd_(Joints::Zero(nominal.knuckles())) {
   const double sy = std::max(sensor_noise_deg, kFloorDeg) * kDeg;
   var_y_ = sy * sy;
   drift_var_ = drift_deg * kDeg * drift_deg * kDeg;
@@ -25,7 +29,7 @@ StiffnessPosterior::StiffnessPosterior(const FingerParams& nominal, double prior
   } else {
     grid_.push_back(1.0);
   }
-  for (int j = 0; j < 3; ++j) {
+  for (int j = 0; j < knuckles(); ++j) {
     logw_[j].resize(grid_.size());
     for (size_t i = 0; i < grid_.size(); ++i) {
       const double z = prior_sigma > 0 ? (grid_[i] - 1) / prior_sigma : 0;
@@ -37,10 +41,10 @@ StiffnessPosterior::StiffnessPosterior(const FingerParams& nominal, double prior
   summarise();
 }
 
-void StiffnessPosterior::observe(const Eigen::Vector3d& p, double t, const Eigen::Vector3d& theta, bool first) {
-  const Eigen::Vector3d x = deflection(ideal_stiffness(f_, p), f_.moment_arm_mm, t);
-  const Eigen::Vector3d y = theta - f_.neutral_rad;
-  for (int j = 0; j < 3; ++j)
+void StiffnessPosterior::observe(const Joints& p, double t, const Joints& theta, bool first) {
+  const Joints x = deflection(ideal_stiffness(f_, p), f_.moment_arm_mm, t);
+  const Joints y = theta - f_.neutral_rad;
+  for (int j = 0; j < knuckles(); ++j)
     for (size_t i = 0; i < grid_.size(); ++i) {
       double& m = m_[j][i];
       double& v = p_[j][i];
@@ -55,7 +59,7 @@ void StiffnessPosterior::observe(const Eigen::Vector3d& p, double t, const Eigen
 }
 
 void StiffnessPosterior::summarise() {
-  for (int j = 0; j < 3; ++j) {
+  for (int j = 0; j < knuckles(); ++j) {
     const double top = *std::max_element(logw_[j].begin(), logw_[j].end());
     double w = 0, fm = 0, f2 = 0, bm = 0;
     for (size_t i = 0; i < grid_.size(); ++i) {

@@ -35,13 +35,13 @@ namespace {
 
 std::string fig6_csv(const std::vector<TraceRow>& path) {
   std::ostringstream o;
-  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg\n";
-  char b[256];
+  const int n = path.empty() ? 3 : static_cast<int>(path.front().p_psi.size());
+  o << "step,action," << knuckle_columns("p", "_psi", n) << ",t_n," << knuckle_columns("theta", "_deg", n) << "\n";
+  char b[64];
   for (const TraceRow& w : path) {
-    std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", w.step, action_name(w.action), w.p_psi[0],
-                  w.p_psi[1], w.p_psi[2], w.t_n, w.theta_rad[0] * 180 / M_PI, w.theta_rad[1] * 180 / M_PI,
-                  w.theta_rad[2] * 180 / M_PI);
-    o << b;
+    o << w.step << ',' << action_name(w.action, n) << ',' << joined(w.p_psi, "%.4f", 1, ",");
+    std::snprintf(b, sizeof b, ",%.4f,", w.t_n);
+    o << b << joined_deg(w.theta_rad, "%.4f", ",") << '\n';
   }
   return o.str();
 }
@@ -141,8 +141,8 @@ std::string fig4_csv(const FingerParams& f) {
   o << "pressure_psi,k_ideal_nmm_per_rad,sigma,k_minus_2sd,k_minus_1sd,k_plus_1sd,k_plus_2sd\n";
   char b[256];
   for (double sigma : {0.05, 0.10})
-    for (int i = 0; i * 0.25 <= f.pressure_max_psi + 1e-9; ++i) {
-      const double p = i * 0.25, k = ideal_stiffness(f, Eigen::Vector3d(p, p, p))[0];
+    for (int i = 0; i * 0.25 <= f.pressure_max_psi[0] + 1e-9; ++i) {
+      const double p = i * 0.25, k = knuckle_stiffness(f, 0, p);
       std::snprintf(b, sizeof b, "%.2f,%.4f,%.2f,%.4f,%.4f,%.4f,%.4f\n", p, k, sigma, k * (1 - 2 * sigma),
                     k * (1 - sigma), k * (1 + sigma), k * (1 + 2 * sigma));
       o << b;

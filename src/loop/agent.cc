@@ -53,7 +53,7 @@ int Agent::stop(PlanStatus status, std::string reason) {
   return -1;
 }
 
-int Agent::act(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad) {
+int Agent::act(const Joints& p_psi, double t_n, const Joints& theta_rad) {
   if (!policy_) throw std::logic_error("Agent::act before reset");
   if (stopped_) return -1;
   const FingerProblem& nominal = policy_->nominal();
@@ -70,13 +70,15 @@ int Agent::act(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& 
   if (!theta_rad.allFinite() || !p_psi.allFinite() || !std::isfinite(t_n)) refuse();
   // Indices of controls far outside the lattice are clamped here and refused below.
   auto index = [](double v, double step) { return static_cast<int>(std::lround(std::clamp(v / step, -1.0, 1e9))); };
-  for (int j = 0; j < 3; ++j) at.p[j] = index(p_psi[j], dp);
+  const int n = nominal.knuckles();
+  if (p_psi.size() != n || theta_rad.size() != n) refuse();
+  for (int j = 0; j < n; ++j) at.p[j] = index(p_psi[j], dp);
   at.t = index(t_n, dt);
-  for (int j = 0; j < 3; ++j)
-    if (at.p[j] < 0 || at.p[j] > nominal.pressure_steps()) refuse();
+  for (int j = 0; j < n; ++j)
+    if (at.p[j] < 0 || at.p[j] > nominal.pressure_steps(j)) refuse();
   if (at.t < 0 || at.t > nominal.tension_steps()) refuse();
-  const Eigen::Vector3d lattice_p = nominal.pressures_psi(at);
-  for (int j = 0; j < 3; ++j)
+  const Joints lattice_p = nominal.pressures_psi(at);
+  for (int j = 0; j < n; ++j)
     if (std::abs(lattice_p[j] - p_psi[j]) > 1e-9 * (1 + std::abs(p_psi[j]))) refuse();
   if (std::abs(nominal.tension_n(at) - t_n) > 1e-9 * (1 + std::abs(t_n))) refuse();
   ls.controls = {at.p, at.t, lattice_p, nominal.tension_n(at), -1};

@@ -21,17 +21,18 @@ TraceRow start_world(World& world, const FingerProblem& nominal, LoopState& st) 
   st.seen = world.start();
   st.controls = controls_of(nominal, nominal.start(), -1);
   TraceRow start;
+  start.p_psi = st.controls.p_psi;
   start.theta_rad = start.theta_pred_rad = st.seen.theta_rad;
   start.theta_true_rad = st.seen.true_theta();
   return start;
 }
 
-FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, const std::array<int, 3>& p, int t,
-                         const Eigen::Vector3d& deflection_rad, const Eigen::Vector3d& nominal_neutral_rad,
-                         const Eigen::Vector3d& believed_neutral_rad) {
+FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, const JointIndices& p, int t,
+                         const Joints& deflection_rad, const Joints& nominal_neutral_rad,
+                         const Joints& believed_neutral_rad) {
   // observed() takes the belief's neutral (θ0 + b) off the angle it is given: from the nominal neutral
   // the root's deflection is the model's (b taken off), from the believed one the world's (b kept).
-  const Eigen::Vector3d& frame = estimator.root_in_model_frame() ? nominal_neutral_rad : believed_neutral_rad;
+  const Joints& frame = estimator.root_in_model_frame() ? nominal_neutral_rad : believed_neutral_rad;
   return prob.observed(p, t, deflection_rad + frame);
 }
 
@@ -83,9 +84,8 @@ void stop_with(LoopResult& r, PlanStatus status, const std::string& reason) {
 
 // Why the goal is out of reach in the world: the angle offset it shows, and the corrected model's verdict.
 std::string unreachable_in_world(const char* world_name, const Estimator& estimator, const FingerProblem& corrected) {
-  const Eigen::Vector3d b = estimator.offset_rad() * (180 / M_PI);
-  char off[160];
-  std::snprintf(off, sizeof off, "%.2f, %.2f, %.2f deg", b[0], b[1], b[2]);
+  const Joints b = estimator.offset_rad() * (180 / M_PI);
+  const std::string off = joined(b) + " deg";
   const std::string why = unreachable_reason(corrected);
   return std::string("in the plant: with the angle offset ") + world_name + " shows (" + off +
          ", what Eq. 1 leaves out, gravity above all) " + (why.empty() ? "no lattice point reaches the goal" : why);
@@ -103,7 +103,7 @@ void add_search(LoopResult& r, const SearchStats& st) {
 void count_reversal(LoopResult& r, const FingerProblem& nominal, const LoopState& ls, int prev_action, int action) {
   if (!is_reversal(prev_action, action)) return;
   ++r.reversals;
-  if (action < T_up) ++r.pressure_reversals;
+  if (is_pressure_action(action, nominal.knuckles())) ++r.pressure_reversals;
   if (nominal.is_free_reversal(nominal.observed(ls.controls.p_idx, ls.controls.t_idx, ls.seen.theta_rad), prev_action))
     ++r.free_reversals;
 }
@@ -162,7 +162,7 @@ LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Stop&
   return c;
 }
 
-void LoopPolicy::observed(const LoopState& ls, const Eigen::Vector3d& predicted_rad) {
+void LoopPolicy::observed(const LoopState& ls, const Joints& predicted_rad) {
   estimator_.observe(ls.controls.p_psi, ls.controls.t_n, ls.seen.theta_rad, false);
   planner_.outcome(predicted_rad, ls.seen.theta_rad);
 }

@@ -58,7 +58,7 @@ PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdp& mdp) {
   stop.step_cap = s.planner.step_cap;
   stop.cutoff_s = std::numeric_limits<double>::infinity();  // a table lookup per step
   QuasiStaticWorld world(truth, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld), PlantNoise::per_action);
-  NominalModel estimator;
+  NominalModel estimator(s.finger.knuckles());
   LatticeMdpPolicy planner(mdp);
   const LoopResult lr = run_loop(world, truth, estimator, planner, stop);
   static_cast<RunSummary&>(r) = lr;
@@ -92,8 +92,8 @@ PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o) {
   return r;
 }
 
-PlanResult plan_reference(const Scenario& s, Eigen::Vector3d* factors) {
-  if (factors) *factors = Eigen::Vector3d::Ones();
+PlanResult plan_reference(const Scenario& s, Joints* factors) {
+  if (factors) *factors = Joints::Ones(s.finger.knuckles());
   if (s.finger.sigma == 0) return plan_optimal(s);
   if (s.plant.noise == PlantNoise::per_episode) return plan_oracle(s, factors);
   return plan_lattice_mdp(s);

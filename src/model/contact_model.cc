@@ -13,27 +13,27 @@ constexpr double kKappa = 1e4;  // N/mm: the penalty's stiffness (1 N presses 1e
 // The finger's energy at tension t with the object's penalty (κ d²/2 for each link pressed in by
 // d), and its gradient and Hessian: what the equilibrium minimises.
 struct Penalised {
-  const Eigen::Vector3d& k;
-  const Eigen::Vector3d th0, r;
+  const Joints& k;
+  const Joints th0, r;
   const FingerGeometry& geo;
   const PlanarObject& obj;
 
-  double merit(const Eigen::Vector3d& th, double t) const {
+  double merit(const Joints& th, double t) const {
     double u = 0;
-    for (int j = 0; j < 3; ++j) u += 0.5 * k[j] * (th[j] - th0[j]) * (th[j] - th0[j]) - t * r[j] * th[j];
+    for (int j = 0; j < k.size(); ++j) u += 0.5 * k[j] * (th[j] - th0[j]) * (th[j] - th0[j]) - t * r[j] * th[j];
     if (obj.present)
-      for (int i = 0; i < 3; ++i) {
+      for (int i = 0; i < geo.links(); ++i) {
         const double d = link_gap_mm(th, geo, obj, i);
         if (d < 0) u += 0.5 * kKappa * d * d;
       }
     return u;
   }
-  void derivatives(const Eigen::Vector3d& th, double t, Eigen::Vector3d& g, Eigen::Matrix3d& h) const {
+  void derivatives(const Joints& th, double t, Joints& g, JointMatrix& h) const {
     g = k.cwiseProduct(th - th0) - t * r;
-    h = k.asDiagonal();
+    h = k.asDiagonal().toDenseMatrix();
     if (obj.present)
-      for (int i = 0; i < 3; ++i) {
-        Eigen::Vector3d gd;
+      for (int i = 0; i < geo.links(); ++i) {
+        Joints gd;
         const double d = link_gap_mm(th, geo, obj, i, nullptr, nullptr, &gd);
         if (d < 0) {
           g += kKappa * d * gd;
@@ -45,12 +45,12 @@ struct Penalised {
 
 // Newton's method with a backtracking line search on one stage's tension t, from `th` (left at
 // the solution). False if the solve stalled.
-bool solve_stage(const Penalised& e, double t, Eigen::Vector3d& th) {
+bool solve_stage(const Penalised& e, double t, Joints& th) {
   for (int it = 0; it < 200; ++it) {
-    Eigen::Vector3d g;
-    Eigen::Matrix3d h;
+    Joints g;
+    JointMatrix h;
     e.derivatives(th, t, g, h);
-    Eigen::Vector3d step = -h.ldlt().solve(g);
+    Joints step = -h.ldlt().solve(g);
     // A trust region of 0.5° a step: the solution follows the path the finger takes, and does not
     // jump past the object into another basin.
     const double longest = step.cwiseAbs().maxCoeff();
@@ -58,7 +58,7 @@ bool solve_stage(const Penalised& e, double t, Eigen::Vector3d& th) {
     if (step.cwiseAbs().maxCoeff() < 1e-12) return true;
     const double m0 = e.merit(th, t);
     double a = 1;
-    Eigen::Vector3d next = th + step;
+    Joints next = th + step;
     bool descended = false;
     while (a > 1e-8) {
       if (e.merit(next, t) <= m0 + 1e-4 * a * g.dot(step)) {
@@ -79,13 +79,13 @@ bool solve_stage(const Penalised& e, double t, Eigen::Vector3d& th) {
 
 }  // namespace
 
-ContactEquilibrium contact_equilibrium(const FingerParams& f, const Eigen::Vector3d& k, double t_n,
+ContactEquilibrium contact_equilibrium(const FingerParams& f, const Joints& k, double t_n,
                                        const FingerGeometry& geo, const PlanarObject& obj, const ContactEquilibrium* from,
                                        double from_t_n) {
-  const Eigen::Vector3d th0 = f.neutral_rad, r = f.moment_arm_mm;
+  const Joints th0 = f.neutral_rad, r = f.moment_arm_mm;
   const Penalised e{k, th0, r, geo, obj};
   ContactEquilibrium out;
-  Eigen::Vector3d th = from ? from->theta_rad : th0;
+  Joints th = from ? from->theta_rad : th0;
   const double t_start = from ? from_t_n : 0.0;
   // Stages of at most ~0.5° of free flexion on the softest joint each.
   const double free_deg = ((t_n - t_start) * r.cwiseQuotient(k)).cwiseAbs().maxCoeff() * 180 / M_PI;
@@ -94,11 +94,11 @@ ContactEquilibrium contact_equilibrium(const FingerParams& f, const Eigen::Vecto
   for (int s = 1; s <= stages; ++s) ok &= solve_stage(e, t_start + (t_n - t_start) * s / stages, th);
   out.theta_rad = th;
   // The contact forces are the penalty's (λ = −κ d), and what is left of the torque balance.
-  Eigen::Vector3d balance = k.cwiseProduct(th - th0) - t_n * r;
-  for (int i = 0; i < 3; ++i) {
+  Joints balance = k.cwiseProduct(th - th0) - t_n * r;
+  for (int i = 0; i < geo.links(); ++i) {
     LinkContactState& c = out.link[i];
     if (!obj.present) continue;
-    Eigen::Vector3d gd;
+    Joints gd;
     c.gap_mm = link_gap_mm(th, geo, obj, i, &c.point_mm, &c.normal, &gd);
     // Touching: pressed in, or within 1e-6 mm of the surface.
     c.touching = c.gap_mm < 1e-6;

@@ -7,20 +7,23 @@
 
 namespace knuckle {
 
-Eigen::Vector3d joint_angles(const FingerParams& f, const Eigen::Vector3d& p_psi, double tension_n) {
+Joints joint_angles(const FingerParams& f, const Joints& p_psi, double tension_n) {
   return f.neutral_rad + deflection(ideal_stiffness(f, p_psi), f.moment_arm_mm, tension_n);
 }
 
 Reachability check_reachability(const FingerParams& f, const GoalParams& g) {
-  const Eigen::Vector3d k_min = f.k0_nmm_per_rad;
-  const Eigen::Vector3d k_max = ideal_stiffness(f, Eigen::Vector3d::Constant(f.pressure_max_psi));
-  const Eigen::Vector3d need = g.angles_rad - f.neutral_rad;
+  const Joints k_min = f.k0_nmm_per_rad;
+  const Joints k_max = ideal_stiffness(f, f.pressure_max_psi);
+  const Joints need = g.angles_rad - f.neutral_rad;
   const double tol = g.tolerance_rad;
-  const char* names[3] = {"proximal", "middle", "distal"};
+  const int n = f.knuckles();
+  std::string names_s[kMaxKnuckles];
+  const char* names[kMaxKnuckles];
+  for (int j = 0; j < n; ++j) names_s[j] = knuckle_name(j, n), names[j] = names_s[j].c_str();
   char buf[512];
   Reachability r;
 
-  for (int j = 0; j < 3; ++j) {
+  for (int j = 0; j < n; ++j) {
     if (need[j] + tol < 0) {
       std::snprintf(buf, sizeof buf,
                     "joint %d (%s) must move %.1f deg below its neutral angle, but the tendon only flexes",
@@ -31,7 +34,7 @@ Reachability check_reachability(const FingerParams& f, const GoalParams& g) {
   // T must satisfy lo_j K_min,j / r_j ≤ T ≤ hi_j K_max,j / r_j for every j.
   double t_lo = 0, t_hi = f.tension_max_n;
   int j_lo = -1, j_hi = -1;
-  for (int j = 0; j < 3; ++j) {
+  for (int j = 0; j < n; ++j) {
     const double lo = std::max(0.0, need[j] - tol), hi = need[j] + tol;
     const double a = lo * k_min[j] / f.moment_arm_mm[j], b = hi * k_max[j] / f.moment_arm_mm[j];
     if (a > t_lo) t_lo = a, j_lo = j;

@@ -17,10 +17,6 @@
 
 namespace knuckle {
 
-namespace {
-constexpr int A = FingerProblem::kNumActions;
-}  // namespace
-
 // Per box state: the chance of going on (1 − p(x), the goal test failing there); per state and
 // action: the successor in the box (−1: unavailable or out of the box) and the expected step cost.
 struct LatticeMdp::Transitions {
@@ -32,17 +28,18 @@ struct LatticeMdp::Transitions {
 void LatticeMdp::decode(size_t s, FingerState& x) const {
   x.t = static_cast<int>(s % static_cast<size_t>(nt_));
   s /= static_cast<size_t>(nt_);
-  x.p[2] = static_cast<int>(s % static_cast<size_t>(np_[2]));
-  s /= static_cast<size_t>(np_[2]);
-  x.p[1] = static_cast<int>(s % static_cast<size_t>(np_[1]));
-  x.p[0] = static_cast<int>(s / static_cast<size_t>(np_[1]));
+  for (int j = nk_ - 1; j > 0; --j) {
+    x.p[j] = static_cast<int>(s % static_cast<size_t>(np_[j]));
+    s /= static_cast<size_t>(np_[j]);
+  }
+  x.p[0] = static_cast<int>(s);
 }
 
 // The expected step costs (the quadratures: nearly all the time), in slices over the threads;
 // each entry is a pure function of its state, so the result does not depend on the thread count.
 LatticeMdp::Transitions LatticeMdp::transitions(const FingerProblem& prob, const LatticeMdpOptions& o, size_t n) const {
   constexpr double kStep = 1e-6;  // N·mm per step: breaks the ties of free steps
-  Transitions tr{std::vector<double>(n * A, std::numeric_limits<double>::infinity()), std::vector<int32_t>(n * A, -1),
+  Transitions tr{std::vector<double>(n * na_, std::numeric_limits<double>::infinity()), std::vector<int32_t>(n * na_, -1),
                  std::vector<double>(n)};
   auto fill_costs = [&](size_t from, size_t to) {
     for (size_t s = from; s < to; ++s) {
@@ -50,13 +47,13 @@ LatticeMdp::Transitions LatticeMdp::transitions(const FingerProblem& prob, const
       decode(s, x);
       tr.go_on[s] = 1.0 - prob.goal_probability(x);
       if (tr.go_on[s] <= 0) continue;  // a sure goal: nothing to go
-      for (int a = 0; a < A; ++a) {
+      for (int a = 0; a < na_; ++a) {
         if (!prob.available(x, a)) continue;
         const FingerState y = prob.apply(x, a);
         const int64_t yi = index(y.p, y.t);
         if (yi < 0) continue;  // leaves the box
-        tr.next[s * A + a] = static_cast<int32_t>(yi);
-        tr.cost[s * A + a] = expected_step_cost(prob, x, a, false, o) + kStep * tr.go_on[s];
+        tr.next[s * na_ + a] = static_cast<int32_t>(yi);
+        tr.cost[s * na_ + a] = expected_step_cost(prob, x, a, false, o) + kStep * tr.go_on[s];
       }
     }
   };
@@ -78,11 +75,11 @@ void LatticeMdp::default_policy(const FingerProblem& prob, const Transitions& tr
     FingerState x;
     decode(s, x);
     int a = prob.greedy_action(x);
-    if (a < 0 || tr.next[s * A + a] < 0) {
-      for (a = 0; a < A && tr.next[s * A + a] < 0; ++a) {
+    if (a < 0 || tr.next[s * na_ + a] < 0) {
+      for (a = 0; a < na_ && tr.next[s * na_ + a] < 0; ++a) {
       }
     }
-    policy_[s] = static_cast<int8_t>(a < A ? a : -1);
+    policy_[s] = static_cast<int8_t>(a < na_ ? a : -1);
   }
 }
 
@@ -107,23 +104,23 @@ void LatticeMdp::evaluate(const Transitions& tr) {
       }
       mark[s] = 1;
       chain.push_back(s);
-      s = static_cast<size_t>(next[s * A + policy_[s]]);
+      s = static_cast<size_t>(next[s * na_ + policy_[s]]);
     }
     if (mark[s] == 1) {  // the chain closed a cycle at s
       double c = 0, keep = 1;
       size_t u = s;
       do {
-        c += keep * cost[u * A + policy_[u]];
+        c += keep * cost[u * na_ + policy_[u]];
         keep *= go_on[u];
-        u = static_cast<size_t>(next[u * A + policy_[u]]);
+        u = static_cast<size_t>(next[u * na_ + policy_[u]]);
       } while (u != s);
       w_[s] = keep < 1 ? c / (1 - keep) : std::numeric_limits<double>::infinity();
       mark[s] = 2;
     }
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
       if (mark[*it] == 2) continue;
-      const size_t y = static_cast<size_t>(next[*it * A + policy_[*it]]);
-      w_[*it] = cost[*it * A + policy_[*it]] + go_on[*it] * w_[y];
+      const size_t y = static_cast<size_t>(next[*it * na_ + policy_[*it]]);
+      w_[*it] = cost[*it * na_ + policy_[*it]] + go_on[*it] * w_[y];
       mark[*it] = 2;
     }
   }
@@ -137,10 +134,10 @@ bool LatticeMdp::improve(const Transitions& tr, double tolerance_nmm) {
     const double current = policy_[s] >= 0 ? w_[s] : std::numeric_limits<double>::infinity();
     double best = current;
     int8_t arg = policy_[s];
-    for (int a = 0; a < A; ++a) {
-      const int32_t y = tr.next[s * A + a];
+    for (int a = 0; a < na_; ++a) {
+      const int32_t y = tr.next[s * na_ + a];
       if (y < 0) continue;
-      const double v = tr.cost[s * A + a] + tr.go_on[s] * w_[static_cast<size_t>(y)];
+      const double v = tr.cost[s * na_ + a] + tr.go_on[s] * w_[static_cast<size_t>(y)];
       if (v < best - tolerance_nmm) best = v, arg = static_cast<int8_t>(a);
     }
     if (arg != policy_[s]) policy_[s] = arg, changed = true;
@@ -150,7 +147,8 @@ bool LatticeMdp::improve(const Transitions& tr, double tolerance_nmm) {
 
 // Policy iteration from the default policy. (Value iteration from W = 0 crept up by the 1e-6 step
 // cost per sweep around Eq. 2's free cycles.)
-LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
+LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o)
+    : nk_(prob.knuckles()), na_(prob.num_actions()) {
   const size_t n = box(prob, o, np_, nt_);
   if (n == 0) return;
   const Transitions tr = transitions(prob, o, n);
@@ -169,28 +167,36 @@ LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o) {
   solved_ = true;
 }
 
-size_t LatticeMdp::box(const FingerProblem& prob, const LatticeMdpOptions& o, std::array<int, 3>& np, int& nt) {
+size_t LatticeMdp::box(const FingerProblem& prob, const LatticeMdpOptions& o, JointIndices& np, int& nt) {
   const FingerProblem::Target& target = prob.target();
   if (!target.exists) return 0;
-  for (int j = 0; j < 3; ++j) np[j] = std::min(prob.pressure_steps(), target.p[j] + o.pressure_margin) + 1;
+  size_t n = 1;
+  np = JointIndices{};
+  for (int j = 0; j < prob.knuckles(); ++j) {
+    np[j] = std::min(prob.pressure_steps(j), target.p[j] + o.pressure_margin) + 1;
+    n *= static_cast<size_t>(np[j]);
+  }
   nt = std::min(prob.tension_steps(), target.t + o.tension_margin) + 1;
-  return static_cast<size_t>(np[0]) * np[1] * np[2] * nt;
+  return n * static_cast<size_t>(nt);
 }
 
 size_t LatticeMdp::box_states(const FingerProblem& prob, const LatticeMdpOptions& o) {
-  std::array<int, 3> np;
+  JointIndices np;
   int nt;
   return box(prob, o, np, nt);
 }
 
-int64_t LatticeMdp::index(const std::array<int, 3>& p, int t) const {
-  for (int j = 0; j < 3; ++j)
+int64_t LatticeMdp::index(const JointIndices& p, int t) const {
+  int64_t i = 0;
+  for (int j = 0; j < nk_; ++j) {
     if (p[j] < 0 || p[j] >= np_[j]) return -1;
+    i = i * np_[j] + p[j];
+  }
   if (t < 0 || t >= nt_) return -1;
-  return ((static_cast<int64_t>(p[0]) * np_[1] + p[1]) * np_[2] + p[2]) * nt_ + t;
+  return i * nt_ + t;
 }
 
-double LatticeMdp::value(const std::array<int, 3>& p, int t) const {
+double LatticeMdp::value(const JointIndices& p, int t) const {
   const int64_t i = solved_ ? index(p, t) : -1;
   return i < 0 ? std::numeric_limits<double>::infinity() : w_[static_cast<size_t>(i)];
 }
@@ -206,7 +212,7 @@ double LatticeMdp::advantage(const FingerProblem& prob, const FingerState& x, in
   return q(a) - q(b);
 }
 
-int LatticeMdp::action(const std::array<int, 3>& p, int t) const {
+int LatticeMdp::action(const JointIndices& p, int t) const {
   const int64_t i = solved_ ? index(p, t) : -1;
   return i < 0 ? -1 : policy_[static_cast<size_t>(i)];
 }
@@ -221,8 +227,8 @@ double advantage_excess(const FingerProblem& prob, const LatticeMdp& mdp, const 
   double sum = 0;
   for (size_t i = 1; i < run.trace.size(); ++i) {
     const TraceRow& at = run.trace[i - 1];
-    std::array<int, 3> p;
-    for (int j = 0; j < 3; ++j) p[j] = static_cast<int>(std::lround(at.p_psi[j] / prob.pressure_step_psi()));
+    JointIndices p{};
+    for (int j = 0; j < prob.knuckles(); ++j) p[j] = static_cast<int>(std::lround(at.p_psi[j] / prob.pressure_step_psi()));
     const int t = static_cast<int>(std::lround(at.t_n / prob.tension_step_n()));
     // The angles as the run saw them, which its step costs are charged on (the reference knows no
     // sensor noise: with plant.sensor_noise_deg > 0 this is no estimate of anything).

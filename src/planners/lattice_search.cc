@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdint>
@@ -19,26 +20,32 @@ namespace knuckle {
 
 namespace {
 
-// The lattice of the controls: every (p1, p2, p3, t), numbered as FingerProblem::key numbers them.
+// The lattice of the controls: every (p_1, …, p_N, t), numbered as FingerProblem::key numbers them.
 struct Lattice {
-  explicit Lattice(const FingerProblem& prob)
-      : prob(prob), np(prob.pressure_steps() + 1), nt(prob.tension_steps() + 1),
-        size(static_cast<size_t>(np) * np * np * nt) {}
+  explicit Lattice(const FingerProblem& prob) : prob(prob), nt(prob.tension_steps() + 1) {
+    double states = nt;
+    for (int j = 0; j < prob.knuckles(); ++j) states *= prob.pressure_steps(j) + 1;
+    size = static_cast<size_t>(std::min(states, 1e18));
+    size_d = states;
+  }
   // The state of lattice point `id`, its angles Eq. 1's without noise.
   FingerState decode(uint64_t id) const {
     FingerState st;
-    st.t = static_cast<int>(id % nt);
-    id /= nt;
-    st.p[2] = static_cast<int>(id % np);
-    id /= np;
-    st.p[1] = static_cast<int>(id % np);
-    st.p[0] = static_cast<int>(id / np);
+    st.t = static_cast<int>(id % static_cast<uint64_t>(nt));
+    id /= static_cast<uint64_t>(nt);
+    for (int j = prob.knuckles() - 1; j > 0; --j) {
+      const uint64_t np = static_cast<uint64_t>(prob.pressure_steps(j) + 1);
+      st.p[j] = static_cast<int>(id % np);
+      id /= np;
+    }
+    st.p[0] = static_cast<int>(id);
     st.dtheta = prob.ideal_dtheta(st.p, st.t);
     return st;
   }
   const FingerProblem& prob;
-  const int np, nt;
-  const size_t size;
+  const int nt;
+  size_t size;
+  double size_d;  // the same, as a double (a lattice too large to count in memory)
 };
 
 // What the search's arrays take (the open list comes on top, a fraction of it): refuse before
@@ -80,7 +87,7 @@ std::optional<std::vector<int>> cheapest_path(const Lattice& lattice, const Fing
       goal_id = static_cast<int64_t>(id);
       break;
     }
-    for (int a = 0; a < FingerProblem::kNumActions; ++a) {
+    for (int a = 0; a < prob.num_actions(); ++a) {
       if (!prob.available(st, a)) continue;
       StepCost c;
       const FingerState nx = prob.step_ideal(st, a, c);
@@ -120,6 +127,12 @@ PlanResult plan_optimal(const Scenario& s) {
     return r;
   }
   const Lattice lattice(prob);
+  if (lattice.size_d > kMaxLatticeStates) {
+    char b[240];
+    std::snprintf(b, sizeof b, "the exact search holds at most %.3g lattice states; this lattice has %.3g (%d knuckles): "
+                  "take larger steps", kMaxLatticeStates, lattice.size_d, prob.knuckles());
+    throw ScenarioError(s.source, "problem.pressure_step_psi", b);
+  }
   check_memory(s, lattice.size);
   const std::optional<std::vector<int>> actions = cheapest_path(lattice, start, r.iterations);
   if (!actions) {  // cannot happen when the target exists; kept as a clear verdict
@@ -139,7 +152,7 @@ PlanResult plan_optimal(const Scenario& s) {
   return r;
 }
 
-PlanResult plan_optimal_for(const Scenario& s, const Eigen::Vector3d& factors) {
+PlanResult plan_optimal_for(const Scenario& s, const Joints& factors) {
   Scenario as_it_is = s;
   as_it_is.finger = with_stiffness_factors(s.finger, factors);
   PlanResult r = plan_optimal(as_it_is);
@@ -147,8 +160,9 @@ PlanResult plan_optimal_for(const Scenario& s, const Eigen::Vector3d& factors) {
   return r;
 }
 
-PlanResult plan_oracle(const Scenario& s, Eigen::Vector3d* factors) {
-  const Eigen::Vector3d f = episode_stiffness_factors(s.finger.sigma, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld));
+PlanResult plan_oracle(const Scenario& s, Joints* factors) {
+  const Joints f = episode_stiffness_factors(s.finger.sigma, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld),
+                                             s.finger.knuckles());
   if (factors) *factors = f;
   return plan_optimal_for(s, f);
 }

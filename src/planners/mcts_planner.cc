@@ -18,7 +18,7 @@ MctsPlanner::MctsPlanner(const PlannerParams& p, const Estimator& estimator)
     : MctsPlanner(p.mcts, p.seed, /*reuse_tree=*/!estimator.corrects(), {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180},
                   p.experimental.root_particles) {}
 
-void MctsPlanner::outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) {
+void MctsPlanner::outcome(const Joints& predicted_rad, const Joints& seen_rad) {
   surprise_rad_ = (seen_rad - predicted_rad).cwiseAbs().maxCoeff();
 }
 
@@ -29,13 +29,13 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     closed_.push_back(key);
   // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain. It opens the run
   // and ends for good at the first step a search chooses (a later return to P = 0 is no probe).
-  const bool unpressurised = root.p[0] == 0 && root.p[1] == 0 && root.p[2] == 0;
+  const bool unpressurised = root.p == JointIndices{};
   const bool probed_last = probing_ && last_action_ >= 0;  // the probe chose the previous step
   probing_ = probing_ && probe_.sd > 0 && unpressurised && prob.stiffness_sd().maxCoeff() > probe_.sd &&
-             prob.available(root, T_up) && prob.tension_n(prob.apply(root, T_up)) <= probe_.tension_n + 1e-9;
+             prob.available(root, prob.t_up()) && prob.tension_n(prob.apply(root, prob.t_up())) <= probe_.tension_n + 1e-9;
   if (probing_) {
     SearchStats st;
-    st.action = last_action_ = T_up;
+    st.action = last_action_ = prob.t_up();
     st.probe = true;
     return st;
   }

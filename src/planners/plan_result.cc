@@ -40,7 +40,7 @@ void record_step(PlanResult& r, const FingerProblem& prob, const FingerState& ne
   row.plan_s = plan_s;
   if (is_reversal(prev.action, action)) {
     ++r.reversals;
-    if (action < T_up) ++r.pressure_reversals;
+    if (is_pressure_action(action, prob.knuckles())) ++r.pressure_reversals;
     if (prob.is_free_reversal(next, prev.action)) ++r.free_reversals;
   }
   r.trace.push_back(row);

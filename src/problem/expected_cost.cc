@@ -24,7 +24,7 @@ constexpr double kEdge = 8.0;  // ε beyond ±8 carries < 1e-15 of the mass
 
 // Eq. 2's knuckle term of the step x → y: the pumps' work, deterministic, N·mm.
 double pump_work(const FingerProblem& prob, const FingerState& x, const FingerState& y) {
-  const Eigen::Vector3d p0 = prob.pressures_psi(x), p1 = prob.pressures_psi(y);
+  const Joints p0 = prob.pressures_psi(x), p1 = prob.pressures_psi(y);
   return (prob.gamma() * p0.cwiseProduct(p1 - p0)).cwiseMax(0.0).sum();
 }
 
@@ -37,18 +37,28 @@ Moments tendon_moments(double a, double b, double g, double sigma) {
   return {a * g - b * g * g, sigma * sigma * b * b * g * g * g * g};
 }
 
-// E[max(0, X_0 + X_1 + X_2)] over the joints' nodes: each node's X_j Gaussian, the sum's too.
-double integrate(const JointNodes (&j)[3]) {
+// E[max(0, Σ_j X_j)] over the joints' nodes: each node's X_j Gaussian, the sum's too. The last
+// joint's Gaussian is integrated in closed form, the others by their nodes (depth-first, the
+// weights multiplied on the way down, each leaf's term added to `e`).
+void integrate_from(const JointNodes* j, int n, int d, double mu, double var, double w, double& e) {
+  if (d == n - 1) {
+    double inner = 0;
+    for (int a = 0; a < j[d].n; ++a) inner += j[d].w[a] * positive_part(mu + j[d].mu[a], std::sqrt(var + j[d].var[a]));
+    e += w * inner;
+    return;
+  }
+  for (int a = 0; a < j[d].n; ++a) integrate_from(j, n, d + 1, mu + j[d].mu[a], var + j[d].var[a], w * j[d].w[a], e);
+}
+
+double integrate(const JointNodes* j, int n) {
   double e = 0;
-  for (int a0 = 0; a0 < j[0].n; ++a0)
-    for (int a1 = 0; a1 < j[1].n; ++a1) {
-      const double mu01 = j[0].mu[a0] + j[1].mu[a1], v01 = j[0].var[a0] + j[1].var[a1];
-      const double w01 = j[0].w[a0] * j[1].w[a1];
-      double inner = 0;
-      for (int a2 = 0; a2 < j[2].n; ++a2)
-        inner += j[2].w[a2] * positive_part(mu01 + j[2].mu[a2], std::sqrt(v01 + j[2].var[a2]));
-      e += w01 * inner;
-    }
+  if (n == 1) {
+    integrate_from(j, n, 0, 0.0, 0.0, 1.0, e);
+    return e;
+  }
+  // The first joint's terms start the sums as they are (no 0 + μ), so that a finger of three
+  // computes exactly what the three nested loops did.
+  for (int a = 0; a < j[0].n; ++a) integrate_from(j, n, 1, j[0].mu[a], j[0].var[a], j[0].w[a], e);
   return e;
 }
 
@@ -56,8 +66,8 @@ double integrate(const JointNodes (&j)[3]) {
 
 double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, int a, bool unconditioned,
                           const ExpectedCostQuadrature& o) {
-  const FingerState x{x_in.p, x_in.t, Eigen::Vector3d::Zero()};
-  if (a < 0 || a >= FingerProblem::kNumActions || !prob.available(x, a))
+  const FingerState x{x_in.p, x_in.t, Joints::Zero(prob.knuckles())};
+  if (a < 0 || a >= prob.num_actions() || !prob.available(x, a))
     throw std::invalid_argument("expected_step_cost: action " + std::to_string(a) + " is not available there");
   const FingerState y = prob.apply(x, a);
   const double goal_p = unconditioned ? 0.0 : prob.goal_probability(x);
@@ -68,7 +78,7 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
 
   const FingerParams& f = prob.finger();
   const double sigma = f.sigma;
-  const Eigen::Vector3d k0 = prob.stiffness(x), k1 = prob.stiffness(y);
+  const Joints k0 = prob.stiffness(x), k1 = prob.stiffness(y);
   auto factor = [&](double eps) { return std::max(1.0 + sigma * eps, 0.05); };
 
   // Per joint (tendon_moments): X_j = a_j g − b_j g² f′ is Gaussian given the factor f = 1 / g.
@@ -83,22 +93,23 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
       out.var[k] = m.var;
     }
   };
-  JointNodes nodes[3];
+  const int n = prob.knuckles();
+  JointNodes nodes[kMaxKnuckles];
   const QuadratureRule& gh = gauss_hermite(sigma > 0 ? std::clamp(o.nodes, 1, 63) : 1);  // 1 node: ε = 0
-  for (int j = 0; j < 3; ++j) {
+  for (int j = 0; j < n; ++j) {
     nodes[j].n = static_cast<int>(gh.x.size());
     std::copy(gh.x.begin(), gh.x.end(), nodes[j].mu);
     std::copy(gh.w.begin(), gh.w.end(), nodes[j].w);
     fill(j, nodes[j]);
   }
-  double tendon = integrate(nodes);
+  double tendon = integrate(nodes, n);
 
   // Subtract the part where the goal test passed at x: each joint's f within its band.
   if (goal_p > 1e-9) {  // below, the part is under 1e-9 of the cost
     if (sigma == 0) {
       tendon = 0;  // the test passed for sure (goal_p is 1)
     } else {
-      for (int j = 0; j < 3; ++j) {
+      for (int j = 0; j < n; ++j) {
         double f_lo, f_hi;  // goal_p > 0, so every joint has a band
         prob.factor_band(j, f.moment_arm_mm[j] * t0 / k0[j], f_lo, f_hi);
         const double e_lo = std::max(-kEdge, (f_lo - 1.0) / sigma);
@@ -116,20 +127,20 @@ double expected_step_cost(const FingerProblem& prob, const FingerState& x_in, in
         }
         fill(j, nodes[j]);
       }
-      tendon -= integrate(nodes);
+      tendon -= integrate(nodes, n);
     }
   }
   return std::max(0.0, tendon) + pump * (1 - goal_p);
 }
 
 double expected_step_cost_seen(const FingerProblem& prob, const FingerState& x, int a) {
-  if (a < 0 || a >= FingerProblem::kNumActions || !prob.available(x, a))
+  if (a < 0 || a >= prob.num_actions() || !prob.available(x, a))
     throw std::invalid_argument("expected_step_cost_seen: action " + std::to_string(a) + " is not available there");
   const FingerState y = prob.apply(x, a);
   const double t1 = prob.tension_n(y), sigma = prob.finger().sigma;
-  const Eigen::Vector3d k1 = prob.stiffness(y);
+  const Joints k1 = prob.stiffness(y);
   double mu = 0, var = 0;
-  for (int j = 0; j < 3; ++j) {  // the deflection seen is known: d = Δθ_j, g = 1
+  for (int j = 0; j < prob.knuckles(); ++j) {  // the deflection seen is known: d = Δθ_j, g = 1
     const double th = x.dtheta[j];
     const Moments m = tendon_moments(prob.finger().moment_arm_mm[j] * t1 * th, k1[j] * th * th, 1.0, sigma);
     mu += m.mean;

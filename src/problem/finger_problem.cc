@@ -11,10 +11,20 @@
 
 namespace knuckle {
 
-const char* action_name(int a) {
-  static const char* names[] = {"P1+", "P1-", "P2+", "P2-", "P3+", "P3-", "T+", "T-"};
-  return a >= 0 && a < 8 ? names[a] : "start";
+std::string action_name(int a, int knuckles) {
+  if (a < 0 || a >= num_actions(knuckles)) return "start";
+  if (a >= tension_up(knuckles)) return a == tension_up(knuckles) ? "T+" : "T-";
+  return "P" + std::to_string(a / 2 + 1) + ((a & 1) == 0 ? "+" : "-");
 }
+
+namespace {
+JointIndices steps_per_knuckle(const FingerParams& f, double step) {
+  JointIndices n{};
+  // A small slack so that 5 / 0.25 is 20 steps, not 19.999…
+  for (int j = 0; j < f.knuckles(); ++j) n[j] = static_cast<int>(std::floor(f.pressure_max_psi[j] / step + 1e-9));
+  return n;
+}
+}  // namespace
 
 FingerProblem::FingerProblem(const Belief& b)
     : finger_(b.finger),
@@ -23,8 +33,8 @@ FingerProblem::FingerProblem(const Belief& b)
       tension_step_(b.problem.tension_step_n),
       gamma_(b.problem.gamma),
       cost_mode_(b.problem.cost),
-      // A small slack so that 5 / 0.25 is 20 steps, not 19.999…
-      n_p_(static_cast<int>(std::floor(b.finger.pressure_max_psi / b.problem.pressure_step_psi + 1e-9))),
+      n_(b.finger.knuckles()),
+      n_p_(steps_per_knuckle(b.finger, b.problem.pressure_step_psi)),
       n_t_(static_cast<int>(std::floor(b.finger.tension_max_n / b.problem.tension_step_n + 1e-9))),
       penalty_per_rad_(b.terminal_penalty_per_deg * 180.0 / M_PI),
       step_penalty_(b.step_penalty_nmm),
@@ -34,9 +44,9 @@ FingerProblem::FingerProblem(const Belief& b)
   build_tables();
 }
 
-FingerProblem FingerProblem::with_stiffness_factor(const Eigen::Vector3d& factor, const Eigen::Vector3d& offset_rad) const {
+FingerProblem FingerProblem::with_stiffness_factor(const Joints& factor, const Joints& offset_rad) const {
   FingerProblem q = *this;
-  q.finger_.k0_nmm_per_rad = finger_.k0_nmm_per_rad.cwiseProduct(factor);
+  q.finger_ = scaled_stiffness(finger_, factor);
   q.finger_.neutral_rad += offset_rad;
   q.stiffness_sd_.setZero();
   q.cost_cache_ = std::make_shared<CostCache>();  // the expected costs are the model's: not shared
@@ -45,19 +55,18 @@ FingerProblem FingerProblem::with_stiffness_factor(const Eigen::Vector3d& factor
 }
 
 void FingerProblem::build_tables() {
-  for (int j = 0; j < 3; ++j) {
-    k_ideal_[j].resize(n_p_ + 1);
-    for (int i = 0; i <= n_p_; ++i)
-      k_ideal_[j][i] = finger_.k0_nmm_per_rad[j] * (1.0 + finger_.alpha_per_psi * i * pressure_step_);
+  for (int j = 0; j < n_; ++j) {
+    k_ideal_[j].resize(n_p_[j] + 1);
+    for (int i = 0; i <= n_p_[j]; ++i) k_ideal_[j][i] = knuckle_stiffness(finger_, j, i * pressure_step_);
   }
   // Per-joint goal probabilities (see goal_probability): a joint's band depends only on its own
   // pressure index and the tension index.
-  for (int j = 0; j < 3; ++j) {
-    p_goal_[j].resize(static_cast<size_t>(n_p_ + 1) * (n_t_ + 1));
+  for (int j = 0; j < n_; ++j) {
+    p_goal_[j].resize(static_cast<size_t>(n_p_[j] + 1) * (n_t_ + 1));
     const double lo = goal_.angles_rad[j] - goal_.tolerance_rad - finger_.neutral_rad[j];
     const double hi = goal_.angles_rad[j] + goal_.tolerance_rad - finger_.neutral_rad[j];
     const double sigma = finger_.sigma;
-    for (int i = 0; i <= n_p_; ++i)
+    for (int i = 0; i <= n_p_[j]; ++i)
       for (int t = 0; t <= n_t_; ++t) {
         const double d = finger_.moment_arm_mm[j] * t * tension_step_ / k_ideal_[j][i];
         double p, f_lo, f_hi;
@@ -85,25 +94,28 @@ bool FingerProblem::factor_band(int j, double d, double& f_lo, double& f_hi) con
 
 double FingerProblem::goal_probability(const State& s) const {
   double p = 1.0;
-  for (int j = 0; j < 3; ++j) p *= p_goal_[j][static_cast<size_t>(s.p[j]) * (n_t_ + 1) + s.t];
+  for (int j = 0; j < n_; ++j) p *= p_goal_[j][static_cast<size_t>(s.p[j]) * (n_t_ + 1) + s.t];
   return p;
 }
 
-FingerState FingerProblem::observed(const std::array<int, 3>& p, int t, const Eigen::Vector3d& theta_rad) const {
-  for (int j = 0; j < 3; ++j) assert(p[j] >= 0 && p[j] <= n_p_);
+FingerState FingerProblem::observed(const JointIndices& p, int t, const Joints& theta_rad) const {
+  for (int j = 0; j < n_; ++j) assert(p[j] >= 0 && p[j] <= n_p_[j]);
   assert(t >= 0 && t <= n_t_);
   return State{p, t, theta_rad - finger_.neutral_rad};
 }
 
-Eigen::Vector3d FingerProblem::pressures_psi(const State& s) const {
-  return Eigen::Vector3d(s.p[0], s.p[1], s.p[2]) * pressure_step_;
+Joints FingerProblem::pressures_psi(const State& s) const {
+  Joints p(n_);
+  for (int j = 0; j < n_; ++j) p[j] = s.p[j] * pressure_step_;
+  return p;
 }
 
 bool FingerProblem::available(const State& s, int a) const {
   const bool up = (a & 1) == 0;
-  if (a < T_up) {
+  if (a < 0 || a >= num_actions()) return false;
+  if (a < t_up()) {
     const int i = s.p[a / 2];
-    return up ? i < n_p_ : i > 0;
+    return up ? i < n_p_[a / 2] : i > 0;
   }
   return up ? s.t < n_t_ : s.t > 0;
 }
@@ -112,22 +124,23 @@ FingerState FingerProblem::apply(const State& s, int a) const {
   assert(available(s, a));
   State n = s;
   const int d = (a & 1) == 0 ? 1 : -1;
-  if (a < T_up) n.p[a / 2] += d;
+  if (a < t_up()) n.p[a / 2] += d;
   else n.t += d;
   return n;
 }
 
 uint64_t FingerProblem::successor_key(const State& s, int a) const { return key(apply(s, a)); }
 
-Eigen::Vector3d FingerProblem::ideal_dtheta(const std::array<int, 3>& p, int t) const {
-  const Eigen::Vector3d k(k_ideal_[0][p[0]], k_ideal_[1][p[1]], k_ideal_[2][p[2]]);
+Joints FingerProblem::ideal_dtheta(const JointIndices& p, int t) const {
+  Joints k(n_);
+  for (int j = 0; j < n_; ++j) k[j] = k_ideal_[j][p[j]];
   return deflection(k, finger_.moment_arm_mm, t * tension_step_);
 }
 
-StepCost FingerProblem::transition(const State& s, State& next, Rng* rng, Eigen::Vector3d* k_out) const {
-  Eigen::Vector3d k = stiffness(next);
+StepCost FingerProblem::transition(const State& s, State& next, Rng* rng, Joints* k_out) const {
+  Joints k = stiffness(next);
   if (rng && finger_.sigma > 0)
-    for (int j = 0; j < 3; ++j) k[j] *= stiffness_factor(finger_.sigma, *rng);  // Fig. 4, drawn afresh
+    for (int j = 0; j < n_; ++j) k[j] *= stiffness_factor(finger_.sigma, *rng);  // Fig. 4, drawn afresh
   next.dtheta = deflection(k, finger_.moment_arm_mm, next.t * tension_step_);  // Eq. 1
   if (k_out) *k_out = k;
   return step_cost(s.dtheta, next.dtheta, k, pressures_psi(s), pressures_psi(next), gamma_);  // Eq. 2
@@ -139,14 +152,16 @@ FingerState FingerProblem::step(const State& s, int a, Rng& rng, StepCost& cost)
   return n;
 }
 
-FingerState FingerProblem::draw_step(const State& s, int a, Rng& rng, Eigen::Vector3d& k) const {
+FingerState FingerProblem::draw_step(const State& s, int a, Rng& rng, Joints& k) const {
   State n = apply(s, a);
   transition(s, n, &rng, &k);
   return n;
 }
 
-Eigen::Vector3d FingerProblem::stiffness(const State& s) const {
-  return Eigen::Vector3d(k_ideal_[0][s.p[0]], k_ideal_[1][s.p[1]], k_ideal_[2][s.p[2]]);
+Joints FingerProblem::stiffness(const State& s) const {
+  Joints k(n_);
+  for (int j = 0; j < n_; ++j) k[j] = k_ideal_[j][s.p[j]];
+  return k;
 }
 
 FingerState FingerProblem::step_ideal(const State& s, int a, StepCost& cost) const {
@@ -160,7 +175,7 @@ FingerState FingerProblem::step_mean(const State& s, int a, double& cost) const 
   State n = step_ideal(s, a, c);
   cost = c.of(cost_mode_) + step_penalty_;
   if (!expected_costs_) return n;
-  const uint64_t k = key(s) * kNumActions + static_cast<uint64_t>(a);
+  const uint64_t k = key(s) * kMaxActions + static_cast<uint64_t>(a);
   {
     std::lock_guard<std::mutex> lock(cost_cache_->m);
     if (auto it = cost_cache_->nmm.find(k); it != cost_cache_->nmm.end()) {
@@ -188,11 +203,11 @@ FingerState FingerProblem::step(const State& s, int a, Rng& rng, double& cost) c
 }
 
 bool FingerProblem::is_goal(const State& s) const {
-  const Eigen::Vector3d err = finger_.neutral_rad + s.dtheta - goal_.angles_rad;
+  const Joints err = finger_.neutral_rad + s.dtheta - goal_.angles_rad;
   return err.cwiseAbs().maxCoeff() <= goal_.tolerance_rad;
 }
 
-bool FingerProblem::ideal_is_goal(const std::array<int, 3>& p, int t) const {
+bool FingerProblem::ideal_is_goal(const JointIndices& p, int t) const {
   return is_goal(State{p, t, ideal_dtheta(p, t)});
 }
 
@@ -206,7 +221,7 @@ bool FingerProblem::is_free_reversal(const State& back_at, int prev_action) cons
 }
 
 double FingerProblem::terminal_penalty(const State& s) const {
-  const Eigen::Vector3d err = finger_.neutral_rad + s.dtheta - goal_.angles_rad;
+  const Joints err = finger_.neutral_rad + s.dtheta - goal_.angles_rad;
   return penalty_per_rad_ * (err.cwiseAbs().array() - goal_.tolerance_rad).cwiseMax(0.0).sum();
 }
 
@@ -218,13 +233,13 @@ void FingerProblem::find_target() {
   double best = std::numeric_limits<double>::infinity();
   for (int t = 0; t <= n_t_; ++t) {
     const double tension = t * tension_step_;
-    std::array<int, 3> p{};
+    JointIndices p{};
     double total = 0;
     bool ok = true;
-    for (int j = 0; j < 3 && ok; ++j) {
+    for (int j = 0; j < n_ && ok; ++j) {
       const double r = finger_.moment_arm_mm[j];
       double bj = std::numeric_limits<double>::infinity();
-      for (int i = 0; i <= n_p_; ++i) {
+      for (int i = 0; i <= n_p_[j]; ++i) {
         const double dth = r * tension / k_ideal_[j][i];
         if (std::fabs(finger_.neutral_rad[j] + dth - goal_.angles_rad[j]) > goal_.tolerance_rad) continue;
         const double c = gamma_ * dp2 * i * (i - 1) / 2.0 + r * r * dt2 * t * (t - 1.0) / (2.0 * k_ideal_[j][i]);
@@ -248,12 +263,12 @@ void FingerProblem::find_noisy_target() {
   // (1 − p)/p of them: the point to head for minimises the monotone path's cost plus that.
   const double dp2 = pressure_step_ * pressure_step_, dt2 = tension_step_ * tension_step_;
   double best = std::numeric_limits<double>::infinity();
-  std::array<std::vector<int>, 3> cand;
+  std::array<std::vector<int>, kMaxKnuckles> cand;
   for (int t = 1; t <= n_t_; ++t) {
     bool ok = true;
-    for (int j = 0; j < 3 && ok; ++j) {
+    for (int j = 0; j < n_ && ok; ++j) {
       cand[j].clear();
-      for (int i = 0; i <= n_p_; ++i)
+      for (int i = 0; i <= n_p_[j]; ++i)
         if (p_goal_[j][static_cast<size_t>(i) * (n_t_ + 1) + t] >= 0.01) cand[j].push_back(i);
       ok = !cand[j].empty();
     }
@@ -264,39 +279,43 @@ void FingerProblem::find_noisy_target() {
       redraw = r * r * (t - 1.0) * dt2 / k;
       p = p_goal_[j][static_cast<size_t>(i) * (n_t_ + 1) + t];
     };
-    for (int a : cand[0])
-      for (int b : cand[1])
-        for (int c : cand[2]) {
-          double path = 0, redraw = 0, p = 1;
-          const int ids[3] = {a, b, c};
-          for (int j = 0; j < 3; ++j) {
-            double pj, rj, qj;
-            joint(j, ids[j], pj, rj, qj);
-            path += pj, redraw += rj, p *= qj;
-          }
-          const double score = path + (1.0 / p - 1.0) * redraw;
-          if (score < best) {
-            best = score;
-            rollout_target_ = Target{true, {a, b, c}, t, path};
-          }
-        }
+    // Every combination of the knuckles' candidates, the last knuckle's varying fastest.
+    std::array<size_t, kMaxKnuckles> at{};
+    for (;;) {
+      double path = 0, redraw = 0, p = 1;
+      JointIndices ids{};
+      for (int j = 0; j < n_; ++j) {
+        double pj, rj, qj;
+        ids[j] = cand[j][at[j]];
+        joint(j, ids[j], pj, rj, qj);
+        path += pj, redraw += rj, p *= qj;
+      }
+      const double score = path + (1.0 / p - 1.0) * redraw;
+      if (score < best) {
+        best = score;
+        rollout_target_ = Target{true, ids, t, path};
+      }
+      int j = n_ - 1;
+      while (j >= 0 && ++at[j] == cand[j].size()) at[j--] = 0;
+      if (j < 0) break;
+    }
   }
 }
 
 int FingerProblem::greedy_action(const State& s) const {
-  if (!rollout_target_.exists) return T_up;  // nothing to head for: keep the rollout moving (penalised)
+  if (!rollout_target_.exists) return t_up();  // nothing to head for: keep the rollout moving (penalised)
   // Pressures first: at low tension a pressure step costs only its pump work.
   int worst = -1, gap = 0;
-  for (int j = 0; j < 3; ++j)
+  for (int j = 0; j < n_; ++j)
     if (rollout_target_.p[j] - s.p[j] > gap) gap = rollout_target_.p[j] - s.p[j], worst = j;
   if (worst >= 0) return 2 * worst;  // Pj+
-  for (int j = 0; j < 3; ++j)
+  for (int j = 0; j < n_; ++j)
     if (s.p[j] - rollout_target_.p[j] > gap) gap = s.p[j] - rollout_target_.p[j], worst = j;
   if (worst >= 0) return 2 * worst + 1;  // Pj−
-  if (s.t < rollout_target_.t) return T_up;
-  if (s.t > rollout_target_.t) return T_down;
+  if (s.t < rollout_target_.t) return t_up();
+  if (s.t > rollout_target_.t) return t_down();
   // On the target but the (noisy) goal test failed: step off and back to redraw.
-  return s.t > 0 ? T_down : T_up;
+  return s.t > 0 ? t_down() : t_up();
 }
 
 }  // namespace knuckle

@@ -66,7 +66,7 @@ struct Columns {
     return it->second;
   }
   void add(const std::string& name, double v) { column(name, 1).values.push_back(v); }
-  void add(const std::string& name, const Eigen::Vector3d& v, double scale = 1) {
+  void add(const std::string& name, const Joints& v, double scale = 1) {
     Column& c = column(name, 3);
     for (int j = 0; j < 3; ++j) c.values.push_back(v[j] * scale);
   }
@@ -173,10 +173,12 @@ RecordedEpisode recorded(const Scenario& s, const Result& r) {
   for (size_t i = 0; i < r.qpos.size(); ++i) {
     RecordedStep st;
     st.step = static_cast<int>(col.at("step").values[i]);
-    st.action = action_name(static_cast<int>(col.at("action").values[i]));
-    for (int j = 0; j < 3; ++j) {
-      st.p_psi[j] = col.at("p_psi").values[3 * i + j];
-      st.predicted_rad[j] = col.at("theta_pred_deg").values[3 * i + j] / kDeg;
+    const int n = s.finger.knuckles();
+    st.action = action_name(static_cast<int>(col.at("action").values[i]), n);
+    st.p_psi = st.predicted_rad = Joints::Zero(n);
+    for (int j = 0; j < n; ++j) {
+      st.p_psi[j] = col.at("p_psi").values[n * i + j];
+      st.predicted_rad[j] = col.at("theta_pred_deg").values[n * i + j] / kDeg;
     }
     st.t_n = col.at("t_n").values[i];
     st.cum_eq2 = col.at("cum_eq2_nmm").values[i];
@@ -230,18 +232,18 @@ long long whole_number(const py::handle& v, const std::string& where, const std:
   return n;
 }
 
-// An action for FingerEnv.step / available: any Python int; out of [0, 8) an InputError naming the range.
-int action_of(const py::handle& v, const char* where) {
-  const std::string expected = "expected an integer in [0, " + std::to_string(FingerProblem::kNumActions) +
+// An action for FingerEnv.step / available: any Python int; out of [0, 2N + 2) an InputError naming the range.
+int action_of(const py::handle& v, const char* where, int actions) {
+  const std::string expected = "expected an integer in [0, " + std::to_string(actions) +
                                ") (see FingerEnv.action_names)";
   const long long a = whole_number(v, where, "action", expected);
-  if (a < 0 || a >= FingerProblem::kNumActions) throw InputError(where, "action", expected + ", got " + std::to_string(a));
+  if (a < 0 || a >= actions) throw InputError(where, "action", expected + ", got " + std::to_string(a));
   return static_cast<int>(a);
 }
 
-py::array_t<double> vec(const Eigen::Vector3d& v, double scale = 1) {
-  py::array_t<double> a(3);
-  for (int j = 0; j < 3; ++j) a.mutable_at(j) = v[j] * scale;
+py::array_t<double> vec(const Joints& v, double scale = 1) {
+  py::array_t<double> a(v.size());
+  for (int j = 0; j < v.size(); ++j) a.mutable_at(j) = v[j] * scale;
   return a;
 }
 
@@ -448,7 +450,7 @@ void bind_render(py::module_& m) {
 }
 
 py::array_t<double> observation_array(const Env& e) {
-  py::array_t<double> a(Env::kObservationSize);
+  py::array_t<double> a(e.observation_size());
   e.observation(a.mutable_data());
   return a;
 }
@@ -466,31 +468,33 @@ std::optional<uint64_t> seed_of(const py::handle& v, const char* where) {
 // step cannot land between the observation, the reward, the flags and the info), then made
 // into Python objects with the GIL held.
 struct EnvShot {
-  double obs[Env::kObservationSize];
+  double obs[Env::kMaxObservationSize];
+  int obs_size = 0, actions = 0;
   double reward = 0;
   bool terminated = false, truncated = false, applied = true;
   int steps = 0;
   uint64_t seed = 0;
-  std::array<bool, FingerProblem::kNumActions> mask{};
+  std::array<bool, FingerProblem::kMaxActions> mask{};
   TraceRow last;
-  Eigen::Vector3d theta_rad, goal_rad;
+  Joints theta_rad, goal_rad;
   std::string unreachable;
 
   explicit EnvShot(const Env& e)
       : reward(e.reward()), terminated(e.terminated()), truncated(e.truncated()), applied(e.last_applied()),
         steps(e.steps()), seed(e.seed()), mask(e.action_mask()), last(e.last()), theta_rad(e.state().seen.theta_rad),
         goal_rad(e.scenario().goal.angles_rad), unreachable(e.unreachable()) {
+    obs_size = e.observation_size(), actions = e.num_actions();
     e.observation(obs);
   }
   py::array_t<double> observation() const {
-    py::array_t<double> a(Env::kObservationSize);
-    std::copy(obs, obs + Env::kObservationSize, a.mutable_data());
+    py::array_t<double> a(obs_size);
+    std::copy(obs, obs + obs_size, a.mutable_data());
     return a;
   }
   // FingerEnv's info (env.py documents it).
   py::dict info() const {
-    py::array_t<int8_t> m(static_cast<py::ssize_t>(mask.size()));
-    for (size_t i = 0; i < mask.size(); ++i) m.mutable_at(static_cast<py::ssize_t>(i)) = mask[i] ? 1 : 0;
+    py::array_t<int8_t> m(static_cast<py::ssize_t>(actions));
+    for (size_t i = 0; i < static_cast<size_t>(actions); ++i) m.mutable_at(static_cast<py::ssize_t>(i)) = mask[i] ? 1 : 0;
     py::dict d;
     d["step"] = steps;
     d["seed"] = seed;
@@ -524,7 +528,7 @@ void bind_env(py::module_& m) {
         e.env.reset(sd);
       }, py::arg("seed") = py::none())
       .def("step", [](LockedEnv& e, const py::object& action) {
-        const int a = action_of(action, "FingerEnv.step");
+        const int a = action_of(action, "FingerEnv.step", e.env.num_actions());
         py::gil_scoped_release free;
         Lock lock(e.mu);
         return e.env.step(a);
@@ -541,7 +545,7 @@ void bind_env(py::module_& m) {
         return py::make_tuple(shot->observation(), shot->info());
       }, py::arg("seed") = py::none(), "reset, then (observation, info) of that moment")
       .def("step_result", [](LockedEnv& e, const py::object& action) {
-        const int a = action_of(action, "FingerEnv.step");
+        const int a = action_of(action, "FingerEnv.step", e.env.num_actions());
         std::optional<EnvShot> shot;
         {
           py::gil_scoped_release free;
@@ -552,7 +556,7 @@ void bind_env(py::module_& m) {
         return py::make_tuple(shot->observation(), shot->reward, shot->terminated, shot->truncated, shot->info());
       }, py::arg("action"), "step, then Gymnasium's five results of that moment")
       .def("available", [](const LockedEnv& e, const py::object& action) {
-        const int a = action_of(action, "FingerEnv.available");
+        const int a = action_of(action, "FingerEnv.available", e.env.num_actions());
         Lock lock(e.mu);
         return e.env.available(a);
       }, py::arg("action"))
@@ -568,7 +572,7 @@ void bind_env(py::module_& m) {
       .def_property_readonly("actions", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.actions(); })
       .def_property_readonly("observation", [](const LockedEnv& e) { Lock lock(e.mu); return observation_array(e.env); })
       .def_property_readonly("observation_bounds", [](const LockedEnv& e) {
-        py::array_t<double> low(Env::kObservationSize), high(Env::kObservationSize);
+        py::array_t<double> low(e.env.observation_size()), high(e.env.observation_size());
         e.env.observation_bounds(low.mutable_data(), high.mutable_data());
         return py::make_tuple(low, high);
       })
@@ -605,10 +609,11 @@ struct LockedVector {
 
 // Each environment's action mask as an n × 8 int8 array.
 py::array_t<int8_t> masks_array(const VectorEnv& v) {
-  py::array_t<int8_t> a({py::ssize_t(v.size()), py::ssize_t(FingerProblem::kNumActions)});
+  const int na = v.env(0).num_actions();
+  py::array_t<int8_t> a({py::ssize_t(v.size()), py::ssize_t(na)});
   for (int i = 0; i < v.size(); ++i) {
     const auto mask = v.env(i).action_mask();
-    for (int k = 0; k < FingerProblem::kNumActions; ++k) a.mutable_at(i, k) = mask[static_cast<size_t>(k)] ? 1 : 0;
+    for (int k = 0; k < na; ++k) a.mutable_at(i, k) = mask[static_cast<size_t>(k)] ? 1 : 0;
   }
   return a;
 }
@@ -620,7 +625,6 @@ py::array_t<uint64_t> seeds_array(const VectorEnv& v) {
 }
 
 void bind_vector(py::module_& m) {
-  constexpr py::ssize_t kObs = Env::kObservationSize;
   using VLock = std::lock_guard<std::mutex>;
   py::class_<LockedVector>(m, "_VectorEnv")
       .def(py::init([](const Scenario& s, const std::string& world, const py::object& n, const py::object& threads,
@@ -650,6 +654,7 @@ void bind_vector(py::module_& m) {
           if (one)
             for (size_t i = 0; i < n; ++i) seeds[i] = *one + i;
         }
+        const py::ssize_t kObs = l.v.env(0).observation_size();
         py::array_t<double> obs({py::ssize_t(n), kObs});
         double* out = obs.mutable_data();
         {
@@ -663,7 +668,10 @@ void bind_vector(py::module_& m) {
       // step(actions) → (observations, rewards, terminations, truncations, applied, seeds, masks)
       .def("step", [](LockedVector& l, const py::handle& actions) {
         const py::ssize_t n = l.v.size();
-        const std::string expected = "expected " + std::to_string(n) + " integer actions in [0, 8) (an array of shape (" +
+        const int na = l.v.env(0).num_actions();
+        const py::ssize_t kObs = l.v.env(0).observation_size();
+        const std::string expected = "expected " + std::to_string(n) + " integer actions in [0, " + std::to_string(na) +
+                                     ") (an array of shape (" +
                                      std::to_string(n) + ",))";
         // Integers only (a float action is a mistake, not a rounding), range-checked as they are:
         // no narrowing turns 2^32 + 1 into 1.
@@ -680,16 +688,16 @@ void bind_vector(py::module_& m) {
           const auto a = py::array_t<uint64_t, py::array::c_style | py::array::forcecast>::ensure(given);
           for (py::ssize_t i = 0; i < n; ++i) {
             const uint64_t x = a.at(i);
-            if (x >= FingerProblem::kNumActions)
-              throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]", "expected an integer in [0, 8), got " + std::to_string(x));
+            if (x >= static_cast<uint64_t>(na))
+              throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]", "expected an integer in [0, " + std::to_string(na) + "), got " + std::to_string(x));
             act[static_cast<size_t>(i)] = static_cast<int>(x);
           }
         } else {
           const auto a = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(given);
           for (py::ssize_t i = 0; i < n; ++i) {
             const int64_t x = a.at(i);
-            if (x < 0 || x >= FingerProblem::kNumActions)
-              throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]", "expected an integer in [0, 8), got " + std::to_string(x));
+            if (x < 0 || x >= na)
+              throw InputError("VectorFingerEnv.step", "actions[" + std::to_string(i) + "]", "expected an integer in [0, " + std::to_string(na) + "), got " + std::to_string(x));
             act[static_cast<size_t>(i)] = static_cast<int>(x);
           }
         }
@@ -740,10 +748,12 @@ void bind_agent(py::module_& m) {
       }, py::arg("seed") = py::none())
       .def("act", [](LockedAgent& l, const py::array_t<double, py::array::forcecast>& p_psi, double t_n,
                      const py::array_t<double, py::array::forcecast>& theta_rad) {
-        if (p_psi.size() != 3 || theta_rad.size() != 3)
-          throw InputError("Planner.act", "observation", "expected 3 pressures and 3 joint angles");
-        const Eigen::Vector3d p(p_psi.data()[0], p_psi.data()[1], p_psi.data()[2]);
-        const Eigen::Vector3d th(theta_rad.data()[0], theta_rad.data()[1], theta_rad.data()[2]);
+        const int n = l.agent.scenario().finger.knuckles();
+        if (p_psi.size() != n || theta_rad.size() != n)
+          throw InputError("Planner.act", "observation",
+                           "expected " + std::to_string(n) + " pressures and " + std::to_string(n) + " joint angles");
+        const Joints p = Eigen::Map<const Joints>(p_psi.data(), n);
+        const Joints th = Eigen::Map<const Joints>(theta_rad.data(), n);
         py::gil_scoped_release free;
         ALock lock(l.mu);
         return l.agent.act(p, t_n, th);
@@ -784,9 +794,15 @@ void bind_bench(py::module_& m) {
 void bind_constants(py::module_& m) {
   m.attr("action_names") = [] {
     std::vector<std::string> v;
-    for (int a = 0; a < FingerProblem::kNumActions; ++a) v.push_back(action_name(a));
+    for (int a = 0; a < num_actions(3); ++a) v.push_back(action_name(a, 3));
     return v;
-  }();
+  }();  // the paper's three-knuckle finger's; _action_names(n) gives any finger's
+  m.def("_action_names", [](int n) {
+    if (n < 1 || n > kMaxKnuckles) throw InputError("action_names", "knuckles", "expected 1 to " + std::to_string(kMaxKnuckles));
+    std::vector<std::string> v;
+    for (int a = 0; a < num_actions(n); ++a) v.push_back(action_name(a, n));
+    return v;
+  });
   m.attr("mujoco_version") = mujoco_version();
   m.attr("max_seed") = kMaxSeed;
   // The ranges render options are checked against (render_settings.h), for the Python side's checks.

@@ -16,8 +16,12 @@ std::vector<RecordedStep> parse_recorded_trace(const std::string& text, const st
   const std::string expected = "a trace written by 'knuckle episode --dir'";
   auto col = [&](const char* name) { return t.column(name, expected); };
   const size_t step = col("step"), action = col("action"), t_n = col("t_n"), state = col("mj_state");
-  const size_t p[3] = {col("p1_psi"), col("p2_psi"), col("p3_psi")};
-  const size_t pred[3] = {col("pred1_deg"), col("pred2_deg"), col("pred3_deg")};
+  const int n = s.finger.knuckles();
+  size_t p[kMaxKnuckles], pred[kMaxKnuckles];
+  for (int j = 0; j < n; ++j) {
+    p[j] = col(("p" + std::to_string(j + 1) + "_psi").c_str());
+    pred[j] = col(("pred" + std::to_string(j + 1) + "_deg").c_str());
+  }
   const size_t cum_eq2 = col("cum_eq2_nmm"), cum_pw = col("cum_positive_work_nmm"), sim = col("sim_time_s");
   std::vector<RecordedStep> steps;
   for (size_t i = 0; i < t.rows(); ++i) {
@@ -27,8 +31,10 @@ std::vector<RecordedStep> parse_recorded_trace(const std::string& text, const st
       t.fail(i, step, "expected step " + std::to_string(i) + " (the rows count the steps from 0), got " + std::to_string(st.step));
     st.line = t.line(i);
     st.action = t.text(i, action);
-    for (int j = 0; j < 3; ++j) {
-      st.p_psi[j] = t.number_in(i, p[j], 0, s.finger.pressure_max_psi, "psi (finger.pressure_max_psi)");
+    st.p_psi = Joints::Zero(n);
+    st.predicted_rad = Joints::Zero(n);
+    for (int j = 0; j < n; ++j) {
+      st.p_psi[j] = t.number_in(i, p[j], 0, s.finger.pressure_max_psi[j], "psi (finger.pressure_max_psi)");
       st.predicted_rad[j] = t.number_in(i, pred[j], -360, 360, "deg") * (M_PI / 180);
     }
     st.t_n = t.number_in(i, t_n, 0, s.finger.tension_max_n, "N (finger.tension_max_n)");
@@ -36,15 +42,15 @@ std::vector<RecordedStep> parse_recorded_trace(const std::string& text, const st
     st.cum_positive_work = t.number(i, cum_pw);
     st.sim_time_s = t.number_in(i, sim, 0, 1e9, "s");
     const std::vector<double> mj = t.numbers(i, state);
-    // time, then qpos: the finger's three hinges come first.
-    if (mj.size() < 4) t.fail(i, state, "expected the MuJoCo state 'time qpos qvel act', got " + std::to_string(mj.size()) + " numbers");
+    // time, then qpos: the finger's hinges come first.
+    if (mj.size() < static_cast<size_t>(n) + 1) t.fail(i, state, "expected the MuJoCo state 'time qpos qvel act', got " + std::to_string(mj.size()) + " numbers");
     // One model wrote every row: a row whose state differs in size from the start row's was cut or
     // joined (the model's own size is checked where the model is loaded: check_state_size).
     if (!steps.empty() && mj.size() != steps.front().state_size)
       t.fail(i, state, "expected the MuJoCo state of " + std::to_string(steps.front().state_size) +
                            " numbers, as on line " + std::to_string(steps.front().line) + ", got " + std::to_string(mj.size()));
     st.state_size = mj.size();
-    st.qpos.assign(mj.begin() + 1, mj.begin() + 4);  // the three hinges of the finger
+    st.qpos.assign(mj.begin() + 1, mj.begin() + 1 + n);  // the finger's hinges
     steps.push_back(std::move(st));
   }
   if (steps.empty()) throw InputError(source, "", "no rows; expected at least the start row");
@@ -104,23 +110,22 @@ std::string mj_state_field(const std::vector<double>& state) {
 
 std::string episode_csv(const EpisodeResult& r) {
   std::ostringstream o;
-  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg,pred1_deg,pred2_deg,pred3_deg,"
-       "eq1_1_deg,eq1_2_deg,eq1_3_deg,cost_eq2_nmm,cost_positive_work_nmm,cum_eq2_nmm,cum_positive_work_nmm,"
-       "plan_s,sim_time_s,settled,offset1_deg,offset2_deg,offset3_deg,kfactor1,kfactor2,kfactor3,mj_state\n";
+  const int n = r.trace.empty() ? 3 : static_cast<int>(r.trace.front().p_psi.size());
+  o << "step,action," << knuckle_columns("p", "_psi", n) << ",t_n," << knuckle_columns("theta", "_deg", n) << ','
+    << knuckle_columns("pred", "_deg", n) << ',' << knuckle_columns("eq1_", "_deg", n)
+    << ",cost_eq2_nmm,cost_positive_work_nmm,cum_eq2_nmm,cum_positive_work_nmm,plan_s,sim_time_s,settled,"
+    << knuckle_columns("offset", "_deg", n) << ',' << knuckle_columns("kfactor", "", n) << ",mj_state\n";
   char b[256];
-  auto d3 = [&](const Eigen::Vector3d& v) {
-    std::snprintf(b, sizeof b, "%.6f,%.6f,%.6f", v[0] * 180 / M_PI, v[1] * 180 / M_PI, v[2] * 180 / M_PI);
-    return std::string(b);
-  };
+  auto d3 = [&](const Joints& v) { return joined_deg(v.size() ? v : Joints::Zero(n), "%.6f", ","); };
   for (const EpisodeRow& w : r.trace) {
-    o << w.step << ',' << action_name(w.action);
-    std::snprintf(b, sizeof b, ",%.4f,%.4f,%.4f,%.4f,", w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n);
+    o << w.step << ',' << action_name(w.action, n);
+    o << ',' << joined(w.p_psi, "%.4f", 1, ",");
+    std::snprintf(b, sizeof b, ",%.4f,", w.t_n);
     o << b << d3(w.theta_rad) << ',' << d3(w.theta_pred_rad) << ',' << d3(w.theta_eq1_rad);
     std::snprintf(b, sizeof b, ",%.9g,%.9g,%.9g,%.9g,%.6f,%.4f,%d,", w.cost.eq2, w.cost.positive_work,
                   w.cumulative.eq2, w.cumulative.positive_work, w.plan_s, w.sim_time_s, w.settled ? 1 : 0);
     o << b << d3(w.offset_rad);
-    std::snprintf(b, sizeof b, ",%.6f,%.6f,%.6f,", w.stiffness_factor[0], w.stiffness_factor[1], w.stiffness_factor[2]);
-    o << b;
+    o << ',' << joined(w.stiffness_factor.size() ? w.stiffness_factor : Joints::Ones(n), "%.6f", 1, ",") << ',';
     o << mj_state_field(w.mj_state) << '\n';
   }
   return o.str();
@@ -135,10 +140,10 @@ std::string episode_summary_json(const Scenario& s, const EpisodeResult& r) {
       {"estimator", r.estimator}, {"steps", r.steps()}, {"cost_eq2_nmm", r.total().eq2},
       {"cost_positive_work_nmm", r.total().positive_work}, {"planning_s", r.planning_s}, {"wall_s", r.wall_s},
       {"sim_s", r.sim_s}, {"iterations", r.iterations}, {"reversals", r.reversals},
-      {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals}, {"probe_steps", r.probe_steps}, {"final_p_psi", json_vec3(f.p_psi)}, {"final_t_n", f.t_n},
-      {"final_theta_deg", json_vec3(f.theta_rad * d)}, {"goal_deg", json_vec3(s.goal.angles_rad * d)},
-      {"neutral_deg", json_vec3(s.finger.neutral_rad * d)}, {"plant_stiffness_factor", json_vec3(r.plant_factor)},
-      {"estimated_stiffness_factor", json_vec3(f.stiffness_factor)}};
+      {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals}, {"probe_steps", r.probe_steps}, {"final_p_psi", json_vector(f.p_psi)}, {"final_t_n", f.t_n},
+      {"final_theta_deg", json_vector(f.theta_rad * d)}, {"goal_deg", json_vector(s.goal.angles_rad * d)},
+      {"neutral_deg", json_vector(s.finger.neutral_rad * d)}, {"plant_stiffness_factor", json_vector(r.plant_factor)},
+      {"estimated_stiffness_factor", json_vector(f.stiffness_factor)}};
   return json_text(j);
 }
 

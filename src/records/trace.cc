@@ -19,13 +19,14 @@ std::string fmt(const char* f, double v) {
 
 std::string trace_csv(const PlanResult& r) {
   std::ostringstream o;
-  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,theta1_deg,theta2_deg,theta3_deg,"
-       "cost_eq2_nmm,cost_positive_work_nmm,cum_eq2_nmm,cum_positive_work_nmm,plan_s\n";
+  const int n = r.knuckles();
+  o << "step,action," << knuckle_columns("p", "_psi", n) << ",t_n," << knuckle_columns("theta", "_deg", n)
+    << ",cost_eq2_nmm,cost_positive_work_nmm,cum_eq2_nmm,cum_positive_work_nmm,plan_s\n";
   for (const TraceRow& w : r.trace) {
-    o << w.step << ',' << action_name(w.action);
-    for (int j = 0; j < 3; ++j) o << ',' << fmt("%.4f", w.p_psi[j]);
+    o << w.step << ',' << action_name(w.action, n);
+    for (int j = 0; j < n; ++j) o << ',' << fmt("%.4f", w.p_psi[j]);
     o << ',' << fmt("%.4f", w.t_n);
-    for (int j = 0; j < 3; ++j) o << ',' << fmt("%.6f", rad2deg(w.theta_rad[j]));
+    for (int j = 0; j < n; ++j) o << ',' << fmt("%.6f", rad2deg(w.theta_rad[j]));
     o << ',' << fmt("%.9g", w.cost.eq2) << ',' << fmt("%.9g", w.cost.positive_work) << ','
       << fmt("%.9g", w.cumulative.eq2) << ',' << fmt("%.9g", w.cumulative.positive_work) << ','
       << fmt("%.6f", w.plan_s) << '\n';
@@ -39,10 +40,10 @@ std::string trace_json(const PlanResult& r) {
   for (size_t i = 0; i < r.trace.size(); ++i) {
     const TraceRow& w = r.trace[i];
     const Json row = {{"step", w.step},
-                      {"action", action_name(w.action)},
-                      {"p_psi", json_vec3(w.p_psi)},
+                      {"action", action_name(w.action, r.knuckles())},
+                      {"p_psi", json_vector(w.p_psi)},
                       {"t_n", w.t_n},
-                      {"theta_deg", json_vec3(w.theta_rad * (180 / M_PI))},
+                      {"theta_deg", json_vector(w.theta_rad * (180 / M_PI))},
                       {"cost_eq2_nmm", w.cost.eq2},
                       {"cost_positive_work_nmm", w.cost.positive_work},
                       {"cum_eq2_nmm", w.cumulative.eq2},
@@ -59,11 +60,7 @@ void write_trace(const std::string& path, const PlanResult& r) {
 }
 
 namespace {
-std::string deg3(const Eigen::Vector3d& v_rad) {
-  char b[96];
-  std::snprintf(b, sizeof b, "%.2f, %.2f, %.2f", rad2deg(v_rad[0]), rad2deg(v_rad[1]), rad2deg(v_rad[2]));
-  return b;
-}
+std::string deg3(const Joints& v_rad) { return joined_deg(v_rad); }
 }  // namespace
 
 std::string summary_text(const Scenario& s, const PlanResult& r) {
@@ -86,7 +83,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 "cost pos. work   %.3f N·mm\n"
                 "planning time    %.4f s (%ld %s)\n"
                 "%s"
-                "final P          %.2f, %.2f, %.2f psi\n"
+                "final P          %s psi\n"
                 "final T          %.2f N\n"
                 "final theta      %s deg\n",
                 r.method.c_str(), to_string(s.problem.cost), s.finger.sigma,
@@ -95,7 +92,7 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 deg3(s.finger.neutral_rad).c_str(), to_string(r.status), r.reason.empty() ? "" : ": ",
                 r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.free_reversals, r.total().eq2,
                 r.total().positive_work, r.planning_s, r.iterations,
-                r.method == "mcts" ? "iterations" : r.method == "lattice-mdp" ? "policy iterations" : "states settled", tree.c_str(), f.p_psi[0], f.p_psi[1], f.p_psi[2], f.t_n,
+                r.method == "mcts" ? "iterations" : r.method == "lattice-mdp" ? "policy iterations" : "states settled", tree.c_str(), joined(f.p_psi).c_str(), f.t_n,
                 deg3(f.theta_rad).c_str());
   if (f.theta_true_rad != f.theta_rad)  // the readings above (a noisy sensor); what the finger really did
     return std::string(b) + probe_line(r) + "true theta       " + deg3(f.theta_true_rad) + " deg (the sensor's noise " +
@@ -129,9 +126,9 @@ std::string summary_json(const Scenario& s, const PlanResult& r) {
                   {"pressure_reversals", r.pressure_reversals}, {"free_reversals", r.free_reversals},
                   {"probe_steps", r.probe_steps},
                   {"expected_nmm", std::isfinite(r.expected_nmm) ? Json(r.expected_nmm) : Json(nullptr)},
-                  {"final_p_psi", json_vec3(f.p_psi)},
+                  {"final_p_psi", json_vector(f.p_psi)},
                   {"final_t_n", f.t_n},
-                  {"final_theta_deg", json_vec3(f.theta_rad * (180 / M_PI))}};
+                  {"final_theta_deg", json_vector(f.theta_rad * (180 / M_PI))}};
   return json_text(j);
 }
 

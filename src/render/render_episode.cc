@@ -22,7 +22,7 @@ RecordedEpisode record(const Scenario& s, const EpisodeResult& r) {
   for (const EpisodeRow& w : r.trace) {
     RecordedStep st;
     st.step = w.step;
-    st.action = action_name(w.action);
+    st.action = action_name(w.action, s.finger.knuckles());
     st.p_psi = w.p_psi;
     st.t_n = w.t_n;
     st.predicted_rad = w.theta_pred_rad;
@@ -186,9 +186,11 @@ void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& p
   for (size_t k = 0; k < n; ++k) {
     const Scenario& s = grasps[k];
     Renderer renderer(s.plant.model_path, width, height, render_options(s).view(false));
-    if (renderer.nq() != 3) throw RenderError(s.plant.model_path, "", "expected the one-finger model (3 joints)");
+    const int nk = s.finger.knuckles();
+    if (renderer.nq() != nk)
+      throw RenderError(s.plant.model_path, "", "expected the one-finger model (" + std::to_string(nk) + " joints)");
     Frame f;
-    f.qpos.assign(s.goal.angles_rad.data(), s.goal.angles_rad.data() + 3);
+    f.qpos.assign(s.goal.angles_rad.data(), s.goal.angles_rad.data() + nk);
     f.predicted_rad = s.finger.neutral_rad;  // drawn as the blue ghost
     char v[256];
     std::snprintf(v, sizeof v, "%s\n%.0f  %.0f  %.0f deg\n%.0f  %.0f  %.0f deg", s.goal.name.c_str(),

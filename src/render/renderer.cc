@@ -24,8 +24,9 @@ struct Renderer::Impl {
   mjrContext con;
   bool scene_made = false, context_made = false;
   int width = 0, height = 0;
-  std::vector<std::array<int, 3>> finger_qadr;  // each finger's hinge addresses ("", left_, right_)
+  std::vector<JointIndices> finger_qadr;  // each finger's hinge addresses ("", left_, right_)
   std::vector<bool> finger_body;                // per body: a finger link (ghosts show only those)
+  int finger_knuckles = 0;                      // hinges per finger
 
   // Makes this renderer's context current on the calling thread: several renderers may live in
   // one process (the Python bindings keep one per environment), and GL draws into whichever
@@ -49,28 +50,31 @@ struct Renderer::Impl {
   // Adds the model's moving geoms posed at `q` as a translucent copy in one colour.
   void find_fingers() {
     finger_body.assign(m->nbody, false);
-    for (const char* prefix : {"", "left_", "right_"}) {
-      std::array<int, 3> adr{};
-      bool ok = true;
-      int j = 0;
-      for (const char* name : {"proximal", "middle", "distal"}) {
-        const int id = mj_name2id(m, mjOBJ_JOINT, (std::string(prefix) + name).c_str());
-        if (id < 0) {
-          ok = false;
-          break;
+    // A finger's hinges are named as knuckle_name names them (proximal … distal): the longest
+    // such chain the model has is the finger.
+    for (const char* prefix : {"", "left_", "right_"})
+      for (int n = kMaxKnuckles; n >= 1; --n) {
+        JointIndices adr{};
+        bool ok = true;
+        for (int j = 0; j < n && ok; ++j) {
+          const int id = mj_name2id(m, mjOBJ_JOINT, (std::string(prefix) + knuckle_name(j, n)).c_str());
+          ok = id >= 0;
+          if (ok) adr[j] = m->jnt_qposadr[id];
         }
-        adr[j++] = m->jnt_qposadr[id];
-        finger_body[m->jnt_bodyid[id]] = true;
+        if (!ok) continue;
+        for (int j = 0; j < n; ++j)
+          finger_body[m->jnt_bodyid[mj_name2id(m, mjOBJ_JOINT, (std::string(prefix) + knuckle_name(j, n)).c_str())]] = true;
+        finger_qadr.push_back(adr);
+        finger_knuckles = n;
+        break;
       }
-      if (ok) finger_qadr.push_back(adr);
-    }
   }
 
   // Adds every finger's links posed at `q` (the rest as simulated) as a translucent copy.
-  void add_ghost(const Eigen::Vector3d& q, const float rgba[4]) {
+  void add_ghost(const Joints& q, const float rgba[4]) {
     mju_copy(ghost->qpos, d->qpos, m->nq);
     for (const auto& adr : finger_qadr)
-      for (int j = 0; j < 3; ++j) ghost->qpos[adr[j]] = q[j];
+      for (int j = 0; j < finger_knuckles && j < q.size(); ++j) ghost->qpos[adr[j]] = q[j];
     mj_kinematics(m, ghost);
     const int first = scn.ngeom;
     mjv_addGeoms(m, ghost, &opt, &pert, mjCAT_DYNAMIC, &scn);

@@ -11,6 +11,7 @@ Belief nominal_belief(const Scenario& s) {
   b.step_penalty_nmm = s.planner.step_penalty_nmm;
   b.expected_step_costs = s.planner.expected_step_costs;
   b.noise_aware_target = s.planner.experimental.noise_aware_target;
+  b.stiffness_sd = Joints::Zero(s.finger.knuckles());
   return b;
 }
 

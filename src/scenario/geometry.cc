@@ -30,14 +30,14 @@ double object_sdf(const PlanarObject& o, const Eigen::Vector2d& p, Eigen::Vector
 
 // The joints' positions and the links' directions at pose θ.
 struct Chain {
-  std::array<Eigen::Vector2d, 4> joint;  // joint[i]: the start of link i; joint[3]: the tip
-  std::array<Eigen::Vector2d, 3> dir;
+  std::array<Eigen::Vector2d, kMaxKnuckles + 1> joint;  // joint[i]: the start of link i; joint[n]: the tip
+  std::array<Eigen::Vector2d, kMaxKnuckles> dir;
 };
-Chain chain(const Eigen::Vector3d& th, const FingerGeometry& g) {
+Chain chain(const Joints& th, const FingerGeometry& g) {
   Chain c;
   c.joint[0] = Eigen::Vector2d::Zero();
   double phi = 0;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < g.links(); ++i) {
     phi += th[i];
     c.dir[i] = Eigen::Vector2d(std::cos(phi), -std::sin(phi));
     c.joint[i + 1] = c.joint[i] + g.length_mm[i] * c.dir[i];
@@ -59,8 +59,8 @@ PlanarObject object_for_finger(const GripperParams& g, int finger) {
   return o;
 }
 
-double link_gap_mm(const Eigen::Vector3d& theta_rad, const FingerGeometry& geo, const PlanarObject& obj, int link,
-                   Eigen::Vector2d* point_mm, Eigen::Vector2d* normal, Eigen::Vector3d* gradient_mm_per_rad) {
+double link_gap_mm(const Joints& theta_rad, const FingerGeometry& geo, const PlanarObject& obj, int link,
+                   Eigen::Vector2d* point_mm, Eigen::Vector2d* normal, Joints* gradient_mm_per_rad) {
   const Chain c = chain(theta_rad, geo);
   const Eigen::Vector2d a = c.joint[link], b = c.joint[link + 1];
   // The closest point of the link's axis: in closed form for a circle; a square's distance along the
@@ -94,7 +94,8 @@ double link_gap_mm(const Eigen::Vector3d& theta_rad, const FingerGeometry& geo, 
   if (gradient_mm_per_rad) {
     // The closest point moves with the link (envelope theorem): turning joint j by dθ moves it by
     // dθ (p_z − a_z, −(p_x − a_x)) relative to that joint.
-    for (int j = 0; j < 3; ++j) {
+    gradient_mm_per_rad->setZero(geo.links());
+    for (int j = 0; j < geo.links(); ++j) {
       if (j > link) {
         (*gradient_mm_per_rad)[j] = 0;
         continue;

@@ -18,6 +18,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "knuckle/io/csv.h"
 #include "knuckle/io/files.h"
 
 namespace knuckle {
@@ -211,10 +212,32 @@ class Reader {
     fail(key, "expected true or false, got '" + v + "'" + where(n));
   }
 
+  // A point in space (x, y, z).
   Eigen::Vector3d vec3(const YAML::Node& n, const std::string& key) const {
     if (!n.IsSequence() || n.size() != 3) fail(key, "expected a list of 3 numbers" + where(n));
     Eigen::Vector3d v;
     for (int j = 0; j < 3; ++j) v[j] = number(n[j], key + "[" + std::to_string(j) + "]");
+    return v;
+  }
+
+  // One number per knuckle: a list of `count`, or with `one_for_all` a single number for every knuckle.
+  Joints joints(const YAML::Node& n, const std::string& key, int count, bool one_for_all) const {
+    if (one_for_all && n.IsScalar()) return Joints::Constant(count, number(n, key));
+    if (!n.IsSequence() || static_cast<int>(n.size()) != count)
+      fail(key, "expected a list of " + std::to_string(count) + " numbers, one per knuckle (finger.knuckles: " +
+                    std::to_string(count) + ")" + (one_for_all ? ", or one number for every knuckle" : "") +
+                    (n.IsSequence() ? ", got " + std::to_string(n.size()) : "") + where(n));
+    Joints v(count);
+    for (int j = 0; j < count; ++j) v[j] = number(n[j], key + "[" + std::to_string(j) + "]");
+    return v;
+  }
+
+  // A list of numbers (a stiffness table's column), at least `min_size` of them.
+  std::vector<double> numbers(const YAML::Node& n, const std::string& key, size_t min_size) const {
+    if (!n.IsSequence() || n.size() < min_size)
+      fail(key, "expected a list of at least " + std::to_string(min_size) + " numbers" + where(n));
+    std::vector<double> v;
+    for (size_t i = 0; i < n.size(); ++i) v.push_back(number(n[i], key + "[" + std::to_string(i) + "]"));
     return v;
   }
 
@@ -295,11 +318,18 @@ class YamlOut {
   void flag(const char* key, bool v) { e_ << YAML::Key << key << YAML::Value << (v ? "true" : "false"); }
   void word(const char* key, const char* v) { e_ << YAML::Key << key << YAML::Value << v; }
   void text(const char* key, const std::string& v) { e_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << v; }
-  void vec(const char* key, const Eigen::Vector3d& v, double scale) {
+  template <class V>
+  void vec(const char* key, const V& v, double scale) {
     e_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (int j = 0; j < 3; ++j) e_ << shortest(v[j] * scale);
+    for (Eigen::Index j = 0; j < v.size(); ++j) e_ << shortest(v[j] * scale);
     e_ << YAML::EndSeq;
   }
+  void list(const char* key, const std::vector<double>& v) {
+    e_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (double x : v) e_ << shortest(x);
+    e_ << YAML::EndSeq;
+  }
+  YAML::Emitter& emitter() { return e_; }
   std::string finish() {
     if (open_) e_ << YAML::EndMap;
     e_ << YAML::EndMap;
@@ -350,6 +380,8 @@ struct Key {
   std::function<void(const Reader&, const YAML::Node&, Scenario&, const std::string& key)> read;
   std::function<void(const Scenario&, const std::string& file, const std::string& key)> check;  // the range
   std::function<void(YamlOut&, const Scenario&)> write;
+  // Called when the file leaves the key out (its section given): what the default needs then.
+  std::function<void(Scenario&, const std::string& file, const std::string& key)> absent;
   bool required = false;
 };
 
@@ -376,18 +408,188 @@ Key number(const char* sec, const char* name, Ref<double> ref, Range range, doub
   return k;
 }
 
-// Three numbers, each checked on its own (the key names the element: finger.k0_nmm_per_rad[1]).
-Key vector3(const char* sec, const char* name, Ref<Eigen::Vector3d> ref, Range range, double scale = 1) {
+// Three coordinates of a point, each checked on its own (the key names the element).
+Key point3(const char* sec, const char* name, Ref<Eigen::Vector3d> ref, Range range) {
   Key k = key_at(sec, name);
-  k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) { ref(s) = r.vec3(n, key) * scale; };
+  k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) { ref(s) = r.vec3(n, key); };
   k.check = [=](const Scenario& s, const std::string& file, const std::string& key) {
     for (int j = 0; j < 3; ++j) {
-      const double v = ref(const_cast<Scenario&>(s))[j] / scale;
+      const double v = ref(const_cast<Scenario&>(s))[j];
       need(range.ok(v), file, key + "[" + std::to_string(j) + "]", range.expected() + ", got " + num(v));
     }
   };
+  k.write = [=](YamlOut& y, const Scenario& s) { y.vec(name, ref(const_cast<Scenario&>(s)), 1); };
+  return k;
+}
+
+// One number per knuckle, each checked on its own (the key names the element:
+// finger.k0_nmm_per_rad[1]). The count is the finger's (finger.knuckles, read first). Left out of
+// a file, the default stands if it has that count or is the same for every knuckle (then it is
+// taken for each); otherwise the key is needed (the defaults describe the paper's 3 knuckles).
+Key per_knuckle(const char* sec, const char* name, Ref<Joints> ref, Range range, double scale = 1,
+                bool one_for_all = false) {
+  Key k = key_at(sec, name);
+  k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) {
+    ref(s) = r.joints(n, key, s.finger.knuckles(), one_for_all) * scale;
+  };
+  k.absent = [=](Scenario& s, const std::string& file, const std::string& key) {
+    Joints& v = ref(s);
+    const int n = s.finger.knuckles();
+    if (v.size() == n) return;
+    if (v.size() > 0 && (v.array() == v[0]).all()) {
+      v = Joints::Constant(n, v[0]);
+      return;
+    }
+    throw ScenarioError(file, key, "missing; expected a list of " + std::to_string(n) + " numbers, one per knuckle " +
+                                       "(finger.knuckles: " + std::to_string(n) + "; the default is the paper's 3)");
+  };
+  k.check = [=](const Scenario& s, const std::string& file, const std::string& key) {
+    const Joints& v = ref(const_cast<Scenario&>(s));
+    need(v.size() == s.finger.knuckles(), file, key,
+         "expected " + std::to_string(s.finger.knuckles()) + " numbers, one per knuckle (finger.knuckles), got " +
+             std::to_string(v.size()));
+    for (int j = 0; j < v.size(); ++j)
+      need(range.ok(v[j] / scale), file, key + "[" + std::to_string(j) + "]", range.expected() + ", got " + num(v[j] / scale));
+  };
   // Divided, as read values were multiplied: deg → rad → deg is then exact more often.
   k.write = [=](YamlOut& y, const Scenario& s) { y.vec(name, ref(const_cast<Scenario&>(s)) / scale, 1); };
+  return k;
+}
+
+// A measured stiffness table from a CSV file: columns p_psi and k_nmm_per_rad, optionally sigma.
+StiffnessTable read_table_csv(const std::string& path, const std::string& written, const std::string& key) {
+  const CsvTable t(read_text_file(path, kMaxScenarioBytes, "a stiffness table (CSV: p_psi,k_nmm_per_rad[,sigma])"), path);
+  const std::string expected = "the columns p_psi and k_nmm_per_rad (and optionally sigma), one row per bench pressure";
+  const size_t cp = t.column("p_psi", expected), ck = t.column("k_nmm_per_rad", expected);
+  const bool with_sigma = t.has("sigma");
+  StiffnessTable m;
+  m.csv = written;
+  for (size_t i = 0; i < t.rows(); ++i) {
+    m.p_psi.push_back(t.number(i, cp));
+    m.k_nmm_per_rad.push_back(t.number(i, ck));
+    if (with_sigma) m.sigma.push_back(t.number(i, t.column("sigma", expected)));
+  }
+  if (m.p_psi.size() < 2) throw ScenarioError(path, key, "expected at least 2 rows of a stiffness table, got " + std::to_string(m.p_psi.size()));
+  return m;
+}
+
+// finger.stiffness_maps: one entry per knuckle, "linear" (K0 (1 + α P) from the keys above) or a
+// measured table, inline ({p_psi: […], k_nmm_per_rad: […], sigma: …, interp: linear | monotone})
+// or from a CSV file ({csv: file, interp: …, sigma: …}, relative to the scenario's folder).
+Key stiffness_maps() {
+  Key k = key_at("finger", "stiffness_maps");
+  k.read = [](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) {
+    const int count = s.finger.knuckles();
+    if (!n.IsSequence() || static_cast<int>(n.size()) != count)
+      r.fail(key, "expected a list of " + std::to_string(count) + " maps, one per knuckle (finger.knuckles: " +
+                      std::to_string(count) + "), each 'linear' or a table" + r.where(n));
+    s.finger.tables.assign(count, StiffnessTable{});
+    for (int j = 0; j < count; ++j) {
+      const std::string kj = key + "[" + std::to_string(j) + "]";
+      const YAML::Node e = n[j];
+      if (e.IsScalar()) {
+        if (r.text(e, kj) != "linear") r.fail(kj, "expected 'linear' or a table mapping, got '" + e.Scalar() + "'" + r.where(e));
+        continue;
+      }
+      r.check_map(e, kj, {"p_psi", "k_nmm_per_rad", "sigma", "interp", "csv"});
+      StiffnessTable& m = s.finger.tables[j];
+      if (e["csv"]) {
+        if (e["p_psi"] || e["k_nmm_per_rad"]) r.fail(kj, "gives both csv and the table's columns; expected one of them");
+        const std::string written = r.text(e["csv"], kj + ".csv");
+        const std::string path = written.rfind('/', 0) == 0 ? written : folder_of(s.source) + written;
+        m = read_table_csv(path, written, kj + ".csv");
+      } else {
+        if (!e["p_psi"] || !e["k_nmm_per_rad"]) r.fail(kj, "expected p_psi and k_nmm_per_rad (or csv: a file)" + r.where(e));
+        m.p_psi = r.numbers(e["p_psi"], kj + ".p_psi", 2);
+        m.k_nmm_per_rad = r.numbers(e["k_nmm_per_rad"], kj + ".k_nmm_per_rad", 2);
+      }
+      if (e["sigma"]) {
+        if (!m.sigma.empty()) r.fail(kj + ".sigma", "given in the CSV and here; expected one of them");
+        m.sigma = e["sigma"].IsScalar() ? std::vector<double>{r.number(e["sigma"], kj + ".sigma")}
+                                        : r.numbers(e["sigma"], kj + ".sigma", 1);
+      }
+      if (e["interp"]) {
+        const std::string how = r.text(e["interp"], kj + ".interp");
+        if (how != "linear" && how != "monotone") r.fail(kj + ".interp", "expected 'linear' or 'monotone', got '" + how + "'");
+        m.monotone_spline = how == "monotone";
+      }
+    }
+  };
+  k.absent = [](Scenario& s, const std::string&, const std::string&) { s.finger.tables.assign(s.finger.knuckles(), StiffnessTable{}); };
+  k.check = [](const Scenario& s, const std::string& file, const std::string& key) {
+    const FingerParams& f = s.finger;
+    need(static_cast<int>(f.tables.size()) == f.knuckles(), file, key,
+         "expected " + std::to_string(f.knuckles()) + " maps, one per knuckle, got " + std::to_string(f.tables.size()));
+    for (int j = 0; j < f.knuckles(); ++j) {
+      const StiffnessTable& m = f.tables[j];
+      if (m.empty()) continue;
+      const std::string kj = key + "[" + std::to_string(j) + "]";
+      const size_t n = m.p_psi.size();
+      need(n >= 2 && m.k_nmm_per_rad.size() == n, file, kj + ".k_nmm_per_rad",
+           "expected as many stiffnesses as pressures (" + std::to_string(n) + ", at least 2), got " + std::to_string(m.k_nmm_per_rad.size()));
+      need(m.p_psi[0] == 0, file, kj + ".p_psi", "expected the table to start at 0 psi, got " + num(m.p_psi[0]));
+      for (size_t i = 1; i < n; ++i)
+        need(m.p_psi[i] > m.p_psi[i - 1], file, kj + ".p_psi[" + std::to_string(i) + "]",
+             "expected pressures strictly increasing, got " + num(m.p_psi[i]) + " after " + num(m.p_psi[i - 1]));
+      need(m.p_psi[n - 1] >= f.pressure_max_psi[j] - 1e-12, file, kj + ".p_psi",
+           "expected the table to reach finger.pressure_max_psi (" + num(f.pressure_max_psi[j]) + " psi), got " +
+               num(m.p_psi[n - 1]) + " psi at most (knuckle does not extrapolate a measured map)");
+      for (size_t i = 0; i < n; ++i) {
+        need(m.k_nmm_per_rad[i] > 0, file, kj + ".k_nmm_per_rad[" + std::to_string(i) + "]",
+             "expected a stiffness > 0 N·mm/rad, got " + num(m.k_nmm_per_rad[i]));
+        if (i > 0)
+          need(m.k_nmm_per_rad[i] >= m.k_nmm_per_rad[i - 1], file, kj + ".k_nmm_per_rad[" + std::to_string(i) + "]",
+               "expected a stiffness that does not fall as the pressure rises (monotone), got " + num(m.k_nmm_per_rad[i]) +
+                   " after " + num(m.k_nmm_per_rad[i - 1]) + " N·mm/rad");
+      }
+      need(m.sigma.empty() || m.sigma.size() == 1 || m.sigma.size() == n, file, kj + ".sigma",
+           "expected one σ for the knuckle or one per point (" + std::to_string(n) + "), got " + std::to_string(m.sigma.size()));
+      for (size_t i = 0; i < m.sigma.size(); ++i)
+        need(m.sigma[i] >= 0 && m.sigma[i] <= 0.5, file, kj + ".sigma", "expected σ in [0, 0.5] (a fraction of K), got " + num(m.sigma[i]));
+    }
+  };
+  k.write = [](YamlOut& y, const Scenario& s) {
+    bool any = false;
+    for (const StiffnessTable& m : s.finger.tables) any = any || !m.empty();
+    if (!any) return;
+    YAML::Emitter& e = y.emitter();
+    e << YAML::Key << "stiffness_maps" << YAML::Value << YAML::BeginSeq;
+    for (const StiffnessTable& m : s.finger.tables) {
+      if (m.empty()) {
+        e << "linear";
+        continue;
+      }
+      // Inline, whatever it was read from: a run folder's scenario must load wherever it is.
+      e << YAML::Flow << YAML::BeginMap;
+      auto list = [&](const char* name, const std::vector<double>& v) {
+        e << YAML::Key << name << YAML::Value << YAML::Flow << YAML::BeginSeq;
+        for (double x : v) e << shortest(x);
+        e << YAML::EndSeq;
+      };
+      list("p_psi", m.p_psi);
+      list("k_nmm_per_rad", m.k_nmm_per_rad);
+      if (!m.sigma.empty()) list("sigma", m.sigma);
+      e << YAML::Key << "interp" << YAML::Value << (m.monotone_spline ? "monotone" : "linear") << YAML::EndMap;
+    }
+    e << YAML::EndSeq;
+  };
+  return k;
+}
+
+// The knuckle count. Read before every per-knuckle key, so it sizes them; the neutral pose's
+// vector carries it until finger.neutral_deg is read (which must have as many angles).
+Key knuckle_count() {
+  Key k = key_at("finger", "knuckles");
+  const std::string range = "[1, " + std::to_string(kMaxKnuckles) + "]";
+  k.read = [=](const Reader& r, const YAML::Node& n, Scenario& s, const std::string& key) {
+    const int count = static_cast<int>(r.integer(n, key, 1, kMaxKnuckles, range));
+    if (count != s.finger.knuckles()) s.finger.neutral_rad = Joints::Zero(count);
+  };
+  k.check = [=](const Scenario& s, const std::string& file, const std::string& key) {
+    const int c = s.finger.knuckles();
+    need(c >= 1 && c <= kMaxKnuckles, file, key, "expected a whole number in " + range + ", got " + std::to_string(c));
+  };
+  k.write = [](YamlOut& y, const Scenario& s) { y.whole("knuckles", static_cast<long long>(s.finger.knuckles())); };
   return k;
 }
 
@@ -457,17 +659,23 @@ const std::vector<Key>& schema() {
   static const std::vector<Key> keys = [] {
     std::vector<Key> v;
     // finger: docs/DESIGN.md §1
-    v.push_back(required(vector3("finger", "neutral_deg", KREF(Eigen::Vector3d, finger.neutral_rad), within(-180, 180, "an angle", "deg"), kDeg)));
-    v.push_back(vector3("finger", "k0_nmm_per_rad", KREF(Eigen::Vector3d, finger.k0_nmm_per_rad), above(0, "a stiffness", "N·mm/rad")));
-    v.push_back(number("finger", "alpha_per_psi", KREF(double, finger.alpha_per_psi), at_least(0, "a gain", "1/psi")));
-    v.push_back(vector3("finger", "moment_arm_mm", KREF(Eigen::Vector3d, finger.moment_arm_mm), above(0, "a moment arm", "mm")));
+    v.push_back(knuckle_count());
+    v.push_back(required(per_knuckle("finger", "neutral_deg", KREF(Joints, finger.neutral_rad), within(-180, 180, "an angle", "deg"), kDeg)));
+    v.push_back(per_knuckle("finger", "k0_nmm_per_rad", KREF(Joints, finger.k0_nmm_per_rad), above(0, "a stiffness", "N·mm/rad"), 1, true));
+    v.push_back(per_knuckle("finger", "alpha_per_psi", KREF(Joints, finger.alpha_per_psi), at_least(0, "a gain", "1/psi"), 1, true));
+    v.push_back(stiffness_maps());
+    v.push_back(per_knuckle("finger", "moment_arm_mm", KREF(Joints, finger.moment_arm_mm), above(0, "a moment arm", "mm"), 1, true));
+    v.push_back(per_knuckle("finger", "link_length_mm", KREF(Joints, finger.link_length_mm), within(1, 500, "a link length", "mm")));
+    v.push_back(per_knuckle("finger", "link_radius_mm", KREF(Joints, finger.link_radius_mm), within(0.5, 50, "a link radius", "mm")));
+    v.push_back(per_knuckle("finger", "range_min_deg", KREF(Joints, finger.range_min_rad), within(-90, 0, "a joint limit", "deg"), kDeg, true));
+    v.push_back(per_knuckle("finger", "range_max_deg", KREF(Joints, finger.range_max_rad), within(10, 179, "a joint limit", "deg"), kDeg, true));
     Range pmax{0, 5, true, false, "a limit", "psi", " (5 psi is the knuckle's hard limit)"};
-    v.push_back(number("finger", "pressure_max_psi", KREF(double, finger.pressure_max_psi), pmax));
+    v.push_back(per_knuckle("finger", "pressure_max_psi", KREF(Joints, finger.pressure_max_psi), pmax, 1, true));
     v.push_back(number("finger", "tension_max_n", KREF(double, finger.tension_max_n), above(0, "a tension", "N")));
     v.push_back(number("finger", "sigma", KREF(double, finger.sigma), within(0, 0.5, "a fraction of the ideal stiffness")));
     // goal: §2
     v.push_back(text("goal", "name", KREF(std::string, goal.name)));
-    v.push_back(required(vector3("goal", "angles_deg", KREF(Eigen::Vector3d, goal.angles_rad), within(-180, 180, "an angle", "deg"), kDeg)));
+    v.push_back(required(per_knuckle("goal", "angles_deg", KREF(Joints, goal.angles_rad), within(-180, 180, "an angle", "deg"), kDeg)));
     const Range tol = left_open(0, 45, "a tolerance", "deg");
     v.push_back(number("goal", "tolerance_deg", KREF(double, goal.tolerance_rad), tol, kDeg));
     // problem: §2 (the steps' ranges depend on the limits: validate())
@@ -531,7 +739,7 @@ const std::vector<Key>& schema() {
     };
     static Ref<CameraSettings> camera_ref = +cam;
     std::vector<Key> camera = {
-        vector3("render", "camera_lookat_m", [](Scenario& s) -> Eigen::Vector3d& { return camera_ref(s).lookat; }, any()),
+        point3("render", "camera_lookat_m", [](Scenario& s) -> Eigen::Vector3d& { return camera_ref(s).lookat; }, any()),
         number("render", "camera_distance_m", [](Scenario& s) -> double& { return camera_ref(s).distance_m; },
                above(0, "a distance", "m")),
         number("render", "camera_azimuth_deg", [](Scenario& s) -> double& { return camera_ref(s).azimuth_deg; }, any()),
@@ -692,9 +900,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
         if (t.key == key) set = &t;
       const Reader by(set ? source + " with the setting " + set->key + "=" + set->yaml : source);
       if (n[k.name]) k.read(by, n[k.name], s, key);
-      else if (k.required) r.fail(key, "missing; expected a list of 3 angles in degrees");
+      else if (k.required)
+        r.fail(key, "missing; expected a list of " + std::to_string(s.finger.knuckles()) + " angles in degrees");
+      else if (k.absent) k.absent(s, source, key);
     }
   }
+  derive_table_parameters(s.finger);
   s.plant.model_path = s.plant.model.rfind('/', 0) == 0 ? s.plant.model : folder_of(source) + s.plant.model;
   try {
     validate(s);
@@ -717,6 +928,22 @@ Scenario load_scenario(const std::string& path, const std::vector<Setting>& sett
   return parse_scenario(read_text_file(path, kMaxScenarioBytes, "a scenario YAML file"), path, settings);
 }
 
+double lattice_states(const Scenario& s) {
+  double states = std::floor(s.finger.tension_max_n / s.problem.tension_step_n + 1e-9) + 1;
+  for (int j = 0; j < s.finger.pressure_max_psi.size(); ++j)
+    states *= std::floor(s.finger.pressure_max_psi[j] / s.problem.pressure_step_psi + 1e-9) + 1;
+  return states;
+}
+
+void derive_table_parameters(FingerParams& f) {
+  for (int j = 0; j < static_cast<int>(f.tables.size()) && j < f.knuckles(); ++j) {
+    const StiffnessTable& m = f.tables[j];
+    if (m.empty() || m.k_nmm_per_rad.empty() || m.p_psi.back() <= 0) continue;
+    f.k0_nmm_per_rad[j] = m.k_nmm_per_rad.front();
+    f.alpha_per_psi[j] = (m.k_nmm_per_rad.back() / m.k_nmm_per_rad.front() - 1.0) / m.p_psi.back();
+  }
+}
+
 void validate(const Scenario& s) {
   const std::string& f = s.source;
   // Every key's own range, from the schema.
@@ -726,21 +953,22 @@ void validate(const Scenario& s) {
   const FingerParams& fp = s.finger;
   const ProblemParams& pp = s.problem;
   need(!s.plant.model.empty(), f, "plant.model", "expected the path of an MJCF file");
-  need(pp.pressure_step_psi > 0 && pp.pressure_step_psi <= fp.pressure_max_psi, f, "problem.pressure_step_psi",
-       "expected a step in (0, pressure_max_psi] psi, got " + num(pp.pressure_step_psi));
+  const double p_max = fp.pressure_max_psi.size() > 0 ? fp.pressure_max_psi.minCoeff() : 0;
+  need(pp.pressure_step_psi > 0 && pp.pressure_step_psi <= p_max, f, "problem.pressure_step_psi",
+       "expected a step in (0, pressure_max_psi] psi (the lowest knuckle's limit), got " + num(pp.pressure_step_psi));
   need(pp.tension_step_n > 0 && pp.tension_step_n <= fp.tension_max_n, f, "problem.tension_step_n",
        "expected a step in (0, tension_max_n] N, got " + num(pp.tension_step_n));
-  need(fp.pressure_max_psi / pp.pressure_step_psi <= 400, f, "problem.pressure_step_psi",
-       "expected at most 400 pressure steps per knuckle, got " + num(fp.pressure_max_psi / pp.pressure_step_psi));
+  const double p_top = fp.pressure_max_psi.maxCoeff();
+  need(p_top / pp.pressure_step_psi <= 400, f, "problem.pressure_step_psi",
+       "expected at most 400 pressure steps per knuckle, got " + num(p_top / pp.pressure_step_psi));
   need(fp.tension_max_n / pp.tension_step_n <= 20000, f, "problem.tension_step_n",
        "expected at most 20000 tension steps, got " + num(fp.tension_max_n / pp.tension_step_n));
-  // The whole lattice must fit the exact search (and a per-step scan must stay quick): refuse a
-  // lattice the machine cannot hold before anything allocates it.
-  const double states = std::pow(std::floor(fp.pressure_max_psi / pp.pressure_step_psi + 1e-9) + 1, 3) *
-                        (std::floor(fp.tension_max_n / pp.tension_step_n + 1e-9) + 1);
-  need(states <= kMaxLatticeStates, f, "problem.pressure_step_psi",
-       "the control lattice would have " + num(states) + " states (with problem.tension_step_n); expected at most " +
-           num(kMaxLatticeStates) + ": take larger steps");
+  // The lattice's states must be countable in a key (the exact searches hold themselves to a far
+  // smaller limit, kMaxLatticeStates, and say so when asked of a larger lattice).
+  const double states = lattice_states(s);
+  need(states <= kMaxKeyedStates, f, "problem.pressure_step_psi",
+       "the control lattice would have " + num(states) + " states (with problem.tension_step_n and " +
+           std::to_string(fp.knuckles()) + " knuckles); expected at most " + num(kMaxKeyedStates) + ": take larger steps");
   const PlannerParams& pl = s.planner;
   // 0 turned the offset filter off before belief.estimator: refused where it would now build one.
   if (s.belief.estimator == EstimatorKind::automatic || s.belief.estimator == EstimatorKind::offset)
@@ -749,6 +977,11 @@ void validate(const Scenario& s) {
              ", got 0 (0 no longer turns the offset filter off: use belief.estimator: none)");
   need(pl.mcts.iterations > 0 || pl.mcts.time_budget_s > 0, f, "planner.iterations",
        "expected iterations ≥ 1 (or a time_per_step_s > 0), got " + std::to_string(pl.mcts.iterations));
+  // The gripper's driver, its hold plan and its tables are written for the paper's three knuckles.
+  if (s.gripper.enabled)
+    need(fp.knuckles() == 3, f, "finger.knuckles",
+         "expected 3 knuckles for the gripper (its two fingers are the paper's; a gripper of other fingers is not "
+         "built yet), got " + std::to_string(fp.knuckles()));
   if (s.gripper.enabled && s.gripper.object != "none") {
     // The object must fit between the open fingers: clear of every link at the neutral pose, and
     // below the finger bases (the palm).
@@ -757,14 +990,14 @@ void validate(const Scenario& s) {
          "expected the object's centre deeper below the finger bases than its radius (" + num(g.object_radius_mm) +
              " mm): it would be in the palm, got " + num(g.object_depth_mm) + " mm");
     for (int finger = 0; finger < 2; ++finger)
-      for (int j = 0; j < 3; ++j) {
-        const double gap = link_gap_mm(fp.neutral_rad, FingerGeometry{}, object_for_finger(g, finger), j);
+      for (int j = 0; j < fp.knuckles(); ++j) {
+        const double gap = link_gap_mm(fp.neutral_rad, FingerGeometry(fp), object_for_finger(g, finger), j);
         need(gap > 0, f, g.object_offset_mm != 0 ? "gripper.object_offset_mm" : "gripper.object_radius_mm",
              "expected an object that fits between the open fingers: the " + g.object + " (radius " +
                  num(g.object_radius_mm) + " mm, " + num(g.object_depth_mm) + " mm below the finger bases, " +
                  num(g.object_offset_mm) + " mm off the centre line) overlaps the " +
-                 (finger ? "right" : "left") + " finger's " + std::array<const char*, 3>{"proximal", "middle", "distal"}[j] +
-                 " link by " + num(-gap) + " mm at the neutral pose (gap_mm " + num(g.gap_mm) + ")");
+                 (finger ? "right" : "left") + " finger's link " + std::to_string(j + 1) + " (of " +
+                 std::to_string(fp.knuckles()) + ") by " + num(-gap) + " mm at the neutral pose (gap_mm " + num(g.gap_mm) + ")");
       }
   }
   need(s.plant.settle_hold_s >= 0 && s.plant.settle_hold_s < s.plant.dwell_s, f, "plant.settle_hold_s",

@@ -8,7 +8,7 @@ MujocoWorld::MujocoWorld(Plant& plant, const FingerParams& calibrated) : plant_(
 
 Sensed MujocoWorld::start() {
   last_ = plant_.observe();
-  return {last_.theta_rad, ideal_stiffness(f_, Eigen::Vector3d::Zero())};
+  return {last_.theta_rad, ideal_stiffness(f_, Joints::Zero(f_.knuckles()))};
 }
 
 Sensed MujocoWorld::execute(const Controls& c) {

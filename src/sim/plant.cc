@@ -21,8 +21,6 @@ void on_warning(const char* msg) {
 }
 void on_error(const char* msg) { throw SimulationError(std::string("MuJoCo error: ") + msg); }
 
-const char* const kJoints[3] = {"proximal", "middle", "distal"};
-const char* const kKnuckles[3] = {"knuckle1", "knuckle2", "knuckle3"};
 const char* const kWarnings[] = {"near-singular inertia", "contact list full", "constraint list full",
                                  "visual geom list full", "bad qpos", "bad qvel", "bad qacc (unstable)",
                                  "bad ctrl"};
@@ -76,7 +74,7 @@ PlantWorld plant_world(const Scenario& s) {
   return w;
 }
 
-Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPlant)) {
+Plant::Plant(const PlantWorld& s) : s_(s), n_(s.finger.knuckles()), rng_(Rng::derive(s.seed, streams::kPlant)) {
   install_mujoco_handlers();
   const std::string& path = s_.plant.model_path;
   try {
@@ -108,8 +106,12 @@ Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPl
     } else {
       find_finger("", path);
     }
-    if (m_->na != 3 * finger_count() || m_->nu - m_->na < finger_count())
-      throw PlantError(path, "expected the filtered knuckles to be the only stateful actuators");
+    const int n = s_.finger.knuckles();
+    if (m_->na != n * finger_count() || m_->nu - m_->na < finger_count())
+      throw PlantError(path, "has " + std::to_string(m_->na) + " stateful (filter) actuators where the scenario's " +
+                                 std::to_string(finger_count()) + " finger(s) of " + std::to_string(n) +
+                                 " knuckles (finger.knuckles) need " + std::to_string(n * finger_count()) +
+                                 ": expected one filtered knuckle actuator per hinge and no other stateful actuator");
 
     // The scenario onto the loaded model (docs/DESIGN.md §3: no XML text editing).
     m_->opt.gravity[0] = m_->opt.gravity[1] = 0;
@@ -120,16 +122,17 @@ Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPl
     m_->opt.density = water ? kWaterDensity : 0.0;
     m_->opt.viscosity = water ? kWaterViscosity : 0.0;
     knuckle_beyond_eq1_ = s_.plant.stiffening_at_90deg > 0 || s_.plant.sealed_psi_per_deg > 0;
+    for (const StiffnessTable& t : s_.finger.tables) knuckle_beyond_eq1_ = knuckle_beyond_eq1_ || !t.empty();
     for (Finger& f : fingers_) {
       m_->actuator_ctrlrange[2 * f.tension + 1] = s_.finger.tension_max_n;
-      for (int j = 0; j < 3; ++j) {
-        m_->actuator_ctrlrange[2 * f.knuckle[j] + 1] = s_.finger.pressure_max_psi;
+      for (int j = 0; j < n; ++j) {
+        m_->actuator_ctrlrange[2 * f.knuckle[j] + 1] = s_.finger.pressure_max_psi[j];
         m_->actuator_dynprm[mjNDYN * f.knuckle[j]] = s_.plant.fill_time_s;
       }
       // A fixed tendon's coefficients are Eq. 1's moment arms (shortening on flexion: −r_j). A
       // spatial tendon's arms come from its geometry.
       for (int w = m_->tendon_adr[f.tendon]; w < m_->tendon_adr[f.tendon] + m_->tendon_num[f.tendon]; ++w)
-        for (int j = 0; j < 3; ++j)
+        for (int j = 0; j < n; ++j)
           if (m_->wrap_type[w] == mjWRAP_JOINT && m_->wrap_objid[w] == f.jnt[j])
             m_->wrap_prm[w] = -s_.finger.moment_arm_mm[j] * 1e-3;
     }
@@ -155,10 +158,13 @@ Plant::Plant(const PlantWorld& s) : s_(s), rng_(Rng::derive(s.seed, streams::kPl
 void Plant::find_finger(const std::string& prefix, const std::string& path) {
   Finger f;
   f.prefix = prefix;
-  for (int j = 0; j < 3; ++j) {
-    const std::string jn = prefix + kJoints[j], an = prefix + kKnuckles[j];
+  f.factor = Joints::Ones(n_);
+  for (int j = 0; j < n_; ++j) {
+    const std::string jn = prefix + knuckle_name(j, n_), an = prefix + "knuckle" + std::to_string(j + 1);
     const int jid = mj_name2id(m_, mjOBJ_JOINT, jn.c_str());
-    if (jid < 0 || m_->jnt_type[jid] != mjJNT_HINGE) throw PlantError(path, "expected a hinge joint named '" + jn + "'");
+    if (jid < 0 || m_->jnt_type[jid] != mjJNT_HINGE)
+      throw PlantError(path, "expected a hinge joint named '" + jn + "' (knuckle " + std::to_string(j + 1) + " of the " +
+                                 std::to_string(n_) + " of finger.knuckles)");
     f.jnt[j] = jid;
     f.qadr[j] = m_->jnt_qposadr[jid];
     f.dadr[j] = m_->jnt_dofadr[jid];
@@ -201,8 +207,8 @@ void Plant::setup_gripper(const std::string& path) {
   // reads them (gripper.touch_sensors) cannot take.
   std::string missing;
   for (Finger& f : fingers_)
-    for (int j = 0; j < 3; ++j) {
-      const std::string name = f.prefix + kJoints[j] + "_touch";
+    for (int j = 0; j < n_; ++j) {
+      const std::string name = f.prefix + knuckle_name(j, n_) + "_touch";
       const int id = mj_name2id(m_, mjOBJ_SENSOR, name.c_str());
       f.touch_adr[j] = id >= 0 && m_->sensor_type[id] == mjSENS_TOUCH ? m_->sensor_adr[id] : -1;
       if (f.touch_adr[j] < 0) missing += (missing.empty() ? "'" : ", '") + name + "'";
@@ -214,7 +220,7 @@ void Plant::setup_gripper(const std::string& path) {
   // have priority 1, so its value is what every contact of the object uses: with the links and with
   // the table.
   for (const Finger& f : fingers_)
-    for (int j = 0; j < 3; ++j)
+    for (int j = 0; j < n_; ++j)
       for (int geom = 0; geom < m_->ngeom; ++geom)
         if (m_->geom_bodyid[geom] == f.body[j]) m_->geom_friction[3 * geom] = g.friction;
   m_->geom_friction[3 * object_geom_] = g.friction;
@@ -281,22 +287,22 @@ Plant::~Plant() {
 
 double Plant::timestep_s() const { return m_->opt.timestep; }
 
-void Plant::set_stiffness_factor(const Eigen::Vector3d& f) {
+void Plant::set_stiffness_factor(const Joints& f) {
   for (Finger& fi : fingers_) fi.factor = f;
   write_knuckles();
 }
 
 void Plant::draw_noise() {
   for (Finger& f : fingers_)
-    for (int j = 0; j < 3; ++j) f.factor[j] = knuckle::stiffness_factor(s_.finger.sigma, rng_);
+    for (int j = 0; j < n_; ++j) f.factor[j] = knuckle::stiffness_factor(s_.finger.sigma, rng_);
 }
 
 void Plant::write_knuckles() {
   // τ = −K0 f (1 + α P)(θ − θ0) = gain·P + bias with gain = K0 f α (θ0 − θ), bias = K0 f (θ0 − θ).
   for (const Finger& f : fingers_)
-    for (int j = 0; j < 3; ++j) {
+    for (int j = 0; j < n_; ++j) {
       const double k0 = s_.finger.k0_nmm_per_rad[j] * 1e-3 * f.factor[j];  // N·mm/rad → N·m/rad
-      const double a = s_.finger.alpha_per_psi, th0 = s_.finger.neutral_rad[j];
+      const double a = s_.finger.alpha_per_psi[j], th0 = s_.finger.neutral_rad[j];
       mjtNum* g = m_->actuator_gainprm + mjNGAIN * f.knuckle[j];
       mjtNum* b = m_->actuator_biasprm + mjNBIAS * f.knuckle[j];
       g[0] = k0 * a * th0, g[1] = -k0 * a, g[2] = 0;
@@ -321,9 +327,9 @@ void Plant::check_warnings() const {
 Observation Plant::reset() {
   mj_resetData(m_, d_);
   for (const Finger& f : fingers_)
-    for (int j = 0; j < 3; ++j) d_->qpos[f.qadr[j]] = s_.finger.neutral_rad[j];
+    for (int j = 0; j < n_; ++j) d_->qpos[f.qadr[j]] = s_.finger.neutral_rad[j];
   if (is_gripper()) place_object();
-  for (Finger& f : fingers_) f.factor = Eigen::Vector3d::Ones();
+  for (Finger& f : fingers_) f.factor = Joints::Ones(n_);
   if (s_.plant.noise == PlantNoise::per_episode) draw_noise();
   write_knuckles();
   mju_zero(d_->ctrl, m_->nu);
@@ -347,7 +353,7 @@ void Plant::settle(double dwell_s, Observation& o) {
     check_warnings();
     double vmax = 0;
     for (const Finger& f : fingers_)
-      for (int j = 0; j < 3; ++j) vmax = std::max(vmax, std::fabs(d_->qvel[f.dadr[j]]));
+      for (int j = 0; j < n_; ++j) vmax = std::max(vmax, std::fabs(d_->qvel[f.dadr[j]]));
     held = vmax < s_.plant.settle_speed_rad_s ? held + dt : 0.0;
     if (held >= s_.plant.settle_hold_s - 0.5 * dt) {
       o.settled = true;
@@ -381,18 +387,19 @@ void Plant::step() {
   mj_step2(m_, d_);
 }
 
-void Plant::add_applied_forces(double* qfrc, bool buoyancy, bool knuckles, Eigen::Vector3d* pressure_psi) const {
+void Plant::add_applied_forces(double* qfrc, bool buoyancy, bool knuckles, Joints* pressure_psi) const {
   if (buoyancy)
     for (const auto& [g, f] : buoyant_) {
       mjtNum force[3] = {0, 0, f}, torque[3] = {0, 0, 0};
       mj_applyFT(m_, d_, force, torque, d_->geom_xpos + 3 * g, m_->geom_bodyid[g], qfrc);
     }
   if (!knuckles) return;
-  const double a = s_.finger.alpha_per_psi, per_rad = s_.plant.sealed_psi_per_deg * 180 / M_PI;
+  const double per_rad = s_.plant.sealed_psi_per_deg * 180 / M_PI;
   const double stiffening_per_rad = s_.plant.stiffening_at_90deg / (M_PI / 2);
   for (size_t k = 0; k < fingers_.size(); ++k) {
     const Finger& f = fingers_[k];
-    for (int j = 0; j < 3; ++j) {
+    for (int j = 0; j < n_; ++j) {
+      const double a = s_.finger.alpha_per_psi[j];
       const double dth = d_->qpos[f.qadr[j]] - s_.finger.neutral_rad[j];
       const double act = d_->act[f.knuckle[j] - (m_->nu - m_->na)];
       const double pk = std::max(0.0, act + per_rad * dth);
@@ -400,18 +407,21 @@ void Plant::add_applied_forces(double* qfrc, bool buoyancy, bool knuckles, Eigen
       if (!knuckle_beyond_eq1_) continue;
       const double k0 = s_.finger.k0_nmm_per_rad[j] * 1e-3 * f.factor[j];  // N·m/rad
       const double k_eq1 = k0 * (1 + a * act);                              // what the actuator applies
-      const double k_true = k0 * (1 + a * pk) * (1 + stiffening_per_rad * std::fabs(dth));
+      // A measured table's K(P) at the knuckle's pressure; the actuator applies its secant K0 (1 + α P).
+      const bool table = j < static_cast<int>(s_.finger.tables.size()) && !s_.finger.tables[j].empty();
+      const double k_map = table ? table_stiffness(s_.finger.tables[j], pk) * 1e-3 * f.factor[j] : k0 * (1 + a * pk);
+      const double k_true = k_map * (1 + stiffening_per_rad * std::fabs(dth));
       qfrc[f.dadr[j]] -= (k_true - k_eq1) * dth;
     }
   }
 }
 
-Observation Plant::execute(const Eigen::Vector3d& p_psi, double t_n, double dwell_s) {
-  return execute_fingers(std::vector<Eigen::Vector3d>(fingers_.size(), p_psi), std::vector<double>(fingers_.size(), t_n),
+Observation Plant::execute(const Joints& p_psi, double t_n, double dwell_s) {
+  return execute_fingers(std::vector<Joints>(fingers_.size(), p_psi), std::vector<double>(fingers_.size(), t_n),
                          dwell_s);
 }
 
-Observation Plant::execute_fingers(const std::vector<Eigen::Vector3d>& p_psi, const std::vector<double>& t_n,
+Observation Plant::execute_fingers(const std::vector<Joints>& p_psi, const std::vector<double>& t_n,
                                    double dwell_s) {
   if (p_psi.size() != fingers_.size() || t_n.size() != fingers_.size())
     throw SimulationError("execute_fingers: expected the controls of " + std::to_string(fingers_.size()) + " fingers");
@@ -421,7 +431,10 @@ Observation Plant::execute_fingers(const std::vector<Eigen::Vector3d>& p_psi, co
   }
   for (size_t k = 0; k < fingers_.size(); ++k) {
     d_->ctrl[fingers_[k].tension] = t_n[k];
-    for (int j = 0; j < 3; ++j) d_->ctrl[fingers_[k].knuckle[j]] = p_psi[k][j];
+    if (p_psi[k].size() != n_)
+      throw SimulationError("execute_fingers: expected " + std::to_string(n_) + " pressures per finger, got " +
+                            std::to_string(p_psi[k].size()));
+    for (int j = 0; j < n_; ++j) d_->ctrl[fingers_[k].knuckle[j]] = p_psi[k][j];
   }
   Observation o;
   settle(dwell_s > 0 ? dwell_s : s_.plant.dwell_s, o);
@@ -443,7 +456,7 @@ std::vector<Plant::LinkContact> Plant::link_contacts() const {
     const int other = object_first ? b2 : b2 == object_body_ ? b1 : -1;
     if (other < 0) continue;
     for (int k = 0; k < finger_count(); ++k)
-      for (int j = 0; j < 3; ++j)
+      for (int j = 0; j < n_; ++j)
         if (fingers_[k].body[j] == other) {
           mjtNum f[6];
           mj_contactForce(m_, d_, i, f);
@@ -470,7 +483,7 @@ bool Plant::fingers_touch() const {
     const int b1 = m_->geom_bodyid[d_->contact[i].geom1], b2 = m_->geom_bodyid[d_->contact[i].geom2];
     int f1 = -1, f2 = -1;
     for (int k = 0; k < finger_count(); ++k)
-      for (int j = 0; j < 3; ++j) {
+      for (int j = 0; j < n_; ++j) {
         if (fingers_[k].body[j] == b1) f1 = k;
         if (fingers_[k].body[j] == b2) f2 = k;
       }
@@ -516,19 +529,22 @@ Observation Plant::observe() const {
   const int nv = m_->nv;
   // The plant's own forces, apart: buoyancy, and the knuckles' torque beyond the actuator's.
   std::vector<mjtNum> lift(nv, 0.0), beyond(nv, 0.0);
+  for (Joints* v : {&o.theta_rad, &o.qvel_rad_s, &o.knuckle_torque_nm, &o.tendon_torque_nm, &o.gravity_torque_nm,
+                    &o.limit_torque_nm, &o.damping_torque_nm, &o.buoyancy_torque_nm, &o.act_psi, &o.knuckle_pressure_psi})
+    *v = Joints::Zero(n_);
   add_applied_forces(lift.data(), true, false);
   add_applied_forces(beyond.data(), false, true, &o.knuckle_pressure_psi);
   for (size_t k = 0; k < fingers_.size(); ++k) {
     const Finger& f = fingers_[k];
-    Eigen::Vector3d th;
-    for (int j = 0; j < 3; ++j) th[j] = d_->qpos[f.qadr[j]];
+    Joints th(n_);
+    for (int j = 0; j < n_; ++j) th[j] = d_->qpos[f.qadr[j]];
     o.finger_theta_rad.push_back(th);
-    Eigen::Vector3d touch = Eigen::Vector3d::Zero();
-    for (int j = 0; j < 3; ++j)
+    Joints touch = Joints::Zero(n_);
+    for (int j = 0; j < n_; ++j)
       if (f.touch_adr[j] >= 0) touch[j] = d_->sensordata[f.touch_adr[j]];
     o.finger_touch_n.push_back(touch);
     if (k > 0) continue;
-    for (int j = 0; j < 3; ++j) {
+    for (int j = 0; j < n_; ++j) {
       const int v = f.dadr[j];
       const double tendon = d_->actuator_moment[f.tension * nv + v] * d_->actuator_force[f.tension];
       o.theta_rad[j] = th[j];

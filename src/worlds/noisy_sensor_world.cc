@@ -10,7 +10,7 @@ NoisySensorWorld::NoisySensorWorld(World& inner, double sigma_deg, uint64_t seed
 Sensed NoisySensorWorld::read(Sensed s) {
   if (sigma_rad_ <= 0) return s;
   s.theta_true_rad = s.true_theta();
-  for (int j = 0; j < 3; ++j) s.theta_rad[j] = s.theta_true_rad[j] + sigma_rad_ * rng_.normal();
+  for (int j = 0; j < s.theta_rad.size(); ++j) s.theta_rad[j] = s.theta_true_rad[j] + sigma_rad_ * rng_.normal();
   s.noisy = true;
   return s;
 }

@@ -5,7 +5,7 @@
 
 namespace knuckle {
 
-Belief QuasiStaticWorld::as_it_is(Belief truth, const Eigen::Vector3d& factors) {
+Belief QuasiStaticWorld::as_it_is(Belief truth, const Joints& factors) {
   truth.finger = with_stiffness_factors(truth.finger, factors);
   return truth;
 }
@@ -13,8 +13,9 @@ Belief QuasiStaticWorld::as_it_is(Belief truth, const Eigen::Vector3d& factors) 
 QuasiStaticWorld::QuasiStaticWorld(const Belief& truth, uint64_t seed, PlantNoise noise)
     : calibrated_(truth.finger),
       noise_(noise),
-      factors_(noise == PlantNoise::per_episode ? episode_stiffness_factors(truth.finger.sigma, seed)
-                                                : Eigen::Vector3d::Ones()),
+      factors_(noise == PlantNoise::per_episode
+                   ? episode_stiffness_factors(truth.finger.sigma, seed, truth.finger.knuckles())
+                   : Joints::Ones(truth.finger.knuckles())),
       problem_(noise == PlantNoise::per_episode ? as_it_is(truth, factors_) : truth),
       rng_(seed) {}
 
@@ -24,7 +25,7 @@ Sensed QuasiStaticWorld::start() {
 }
 
 Sensed QuasiStaticWorld::execute(const Controls& c) {
-  Eigen::Vector3d k;
+  Joints k;
   if (noise_ == PlantNoise::per_episode) {  // the finger as it is, the same every step
     StepCost unused;
     state_ = problem_.step_ideal(state_, c.action, unused);

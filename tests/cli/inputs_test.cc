@@ -66,7 +66,7 @@ TEST(CutOff, ThePlantsWaitsEndAtTheDeadlineAndTheLoopCutsTheRunThere) {
   const Belief b = nominal_belief(s);
   QuasiStaticWorld eq1(b, 1);
   Slow world(eq1);
-  NominalModel estimator;
+  NominalModel estimator(3);
   MctsPlanner planner(s.planner, estimator);
   Stop stop;
   stop.cutoff_s = 7;

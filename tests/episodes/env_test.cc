@@ -55,7 +55,7 @@ TEST(Env, TheAgentInMujocoGivesTheEpisodeExactly) {
   env.reset(3);
   agent.reset(3);
   while (!env.terminated() && !env.truncated()) {
-    const Eigen::Vector3d p = env.state().controls.p_psi;
+    const Joints p = env.state().controls.p_psi;
     const int a = agent.act(p, env.state().controls.t_n, env.state().seen.theta_rad);
     ASSERT_GE(a, 0) << agent.reason();
     env.step(a);

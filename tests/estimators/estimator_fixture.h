@@ -12,9 +12,9 @@ namespace knuckle::test {
 
 // The angles a finger shows whose stiffness is `factor` × nominal and whose pose is shifted by
 // `offset` (what gravity does), with the stiffness redrawn by σ per observation.
-inline Eigen::Vector3d truth(const FingerParams& f, const Eigen::Vector3d& p, double t, const Eigen::Vector3d& factor,
-                             const Eigen::Vector3d& offset, double sigma, Rng& rng) {
-  Eigen::Vector3d k = ideal_stiffness(f, p).cwiseProduct(factor);
+inline Joints truth(const FingerParams& f, const Joints& p, double t, const Joints& factor,
+                             const Joints& offset, double sigma, Rng& rng) {
+  Joints k = ideal_stiffness(f, p).cwiseProduct(factor);
   for (int j = 0; j < 3; ++j) k[j] *= 1 + sigma * rng.normal();
   return f.neutral_rad + offset + deflection(k, f.moment_arm_mm, t);
 }

@@ -16,12 +16,12 @@ namespace {
 
 TEST(OffsetFilter, WithoutNoiseItFollowsTheResidualAtOnce) {
   const FingerParams f = shipped("pinch.yaml").finger;
-  const Eigen::Vector3d offset(0.03, -0.01, 0.002);
+  const Joints offset = Eigen::Vector3d(0.03, -0.01, 0.002);
   OffsetFilter est(f, 0.2, 0.0);
   Rng rng(1);
   est.observe(Eigen::Vector3d::Zero(), 0, truth(f, Eigen::Vector3d::Zero(), 0, Eigen::Vector3d::Ones(), offset, 0, rng), true);
   EXPECT_LT((est.offset_rad() - offset).norm(), 1e-12);
-  const Eigen::Vector3d p(1, 2, 3);
+  const Joints p = Eigen::Vector3d(1, 2, 3);
   est.observe(p, 40, truth(f, p, 40, Eigen::Vector3d::Ones(), offset, 0, rng), false);
   EXPECT_LT((est.offset_rad() - offset).norm(), 1e-12);
   EXPECT_EQ(est.stiffness_factor(), Eigen::Vector3d::Ones());
@@ -34,10 +34,10 @@ TEST(OffsetFilter, UnderNoiseItAveragesAndItsVarianceShrinks) {
   OffsetFilter est(f, 0.0, sigma);  // no drift: the offset is a constant, so the filter averages
   Rng rng(7);
   est.observe(p, t, truth(f, p, t, Eigen::Vector3d::Ones(), offset, sigma, rng), true);
-  const Eigen::Vector3d var0 = est.variance();
+  const Joints var0 = est.variance();
   for (int k = 0; k < 400; ++k) est.observe(p, t, truth(f, p, t, Eigen::Vector3d::Ones(), offset, sigma, rng), false);
   // One observation's error is σ x ≈ 0.1 × 0.4 rad; 400 of them average to about a 20th of it.
-  const Eigen::Vector3d x = deflection(ideal_stiffness(f, p), f.moment_arm_mm, t);
+  const Joints x = deflection(ideal_stiffness(f, p), f.moment_arm_mm, t);
   for (int j = 0; j < 3; ++j) {
     EXPECT_NEAR(est.offset_rad()[j], offset[j] + 0.01 * x[j] /* E[1/(1+σε)] − 1 ≈ σ² */, 4 * sigma * x[j] / 20) << j;
     EXPECT_LT(est.variance()[j], var0[j] / 100) << j;

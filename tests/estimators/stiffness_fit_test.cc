@@ -21,7 +21,7 @@ TEST(StiffnessFit, ItConvergesToADrawnStiffnessAfterAFewTensionedSteps) {
   Rng rng(3);
   est.observe(Eigen::Vector3d::Zero(), 0, truth(f, Eigen::Vector3d::Zero(), 0, factor, offset, 0, rng), true);
   // A pinch-like path: pressures first, then the tension in steps of 5 N.
-  const Eigen::Vector3d p(0, 1.25, 2.25);
+  const Joints p = Eigen::Vector3d(0, 1.25, 2.25);
   for (int t = 5; t <= 60; t += 5) est.observe(p, t, truth(f, p, t, factor, offset, 0, rng), false);
   for (int j = 0; j < 3; ++j) {
     EXPECT_NEAR(est.stiffness_factor()[j], factor[j], 0.01 * factor[j]) << j;

@@ -25,16 +25,16 @@ TEST(StiffnessPosterior, ItConvergesToADrawnStiffnessAndItsVarianceShrinks) {
   const double sensor_deg = 0.2, prior = 0.10;
   StiffnessPosterior est(f, prior, sensor_deg, 0.0);  // a fixed offset here (no drift)
   Rng rng(5);
-  auto read = [&](const Eigen::Vector3d& p, double t) {
-    Eigen::Vector3d th = truth(f, p, t, factor, offset, 0, rng);
+  auto read = [&](const Joints& p, double t) {
+    Joints th = truth(f, p, t, factor, offset, 0, rng);
     for (int j = 0; j < 3; ++j) th[j] += sensor_deg * M_PI / 180 * rng.normal();
     return th;
   };
   est.observe(Eigen::Vector3d::Zero(), 0, read(Eigen::Vector3d::Zero(), 0), true);
   // At T = 0 nothing is learnt of the stiffness (Δθ = 0 whatever K): the prior stands.
   for (int j = 0; j < 3; ++j) EXPECT_NEAR(est.factor_sd()[j], prior, 0.01) << j;
-  const Eigen::Vector3d p(0, 1.25, 2.25);
-  Eigen::Vector3d sd_after2;
+  const Joints p = Eigen::Vector3d(0, 1.25, 2.25);
+  Joints sd_after2;
   for (int t = 5, n = 1; t <= 60; t += 5, ++n) {
     est.observe(p, t, read(p, t), false);
     if (n == 2) sd_after2 = est.factor_sd();

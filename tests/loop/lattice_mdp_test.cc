@@ -105,13 +105,13 @@ TEST(ExpectedStepCosts, ThePlannerIsChargedTheMdpsCostAndNothingWithoutNoise) {
   const FingerProblem prob(nominal_belief(s));
   FingerState x = likeliest_goal_point(prob);
   ASSERT_GT(prob.goal_probability(x), 0.003);
-  for (int a = 0; a < FingerProblem::kNumActions; ++a) {
+  for (int a = 0; a < FingerProblem(nominal_belief(s)).num_actions(); ++a) {
     if (!prob.available(x, a)) continue;
     double cost = 0;
     x.dtheta = Eigen::Vector3d(0.1, 0.2, 0.3);
     prob.step_mean(x, a, cost);
     const double want = expected_step_cost(prob, x, a) / (1 - prob.goal_probability(x)) + s.planner.step_penalty_nmm;
-    EXPECT_NEAR(cost, want, 1e-12) << action_name(a);
+    EXPECT_NEAR(cost, want, 1e-12) << action_name(a, 3);
     double again = 0;
     prob.step_mean(x, a, again);  // from the cache
     EXPECT_EQ(again, cost);

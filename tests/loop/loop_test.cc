@@ -54,15 +54,15 @@ namespace {
 // An estimate that says the finger sits `b` off Eq. 1 (a sag), and a planner that records its roots.
 class FixedOffset final : public Estimator {
  public:
-  FixedOffset(Eigen::Vector3d b, bool model_frame) : b_(std::move(b)), model_frame_(model_frame) {}
-  void observe(const Eigen::Vector3d&, double, const Eigen::Vector3d&, bool) override {}
-  Eigen::Vector3d offset_rad() const override { return b_; }
-  Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
+  FixedOffset(Joints b, bool model_frame) : Estimator(3), b_(std::move(b)), model_frame_(model_frame) {}
+  void observe(const Joints&, double, const Joints&, bool) override {}
+  Joints offset_rad() const override { return b_; }
+  Joints stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
   bool root_in_model_frame() const override { return model_frame_; }
   const char* name() const override { return "fixed offset"; }
 
  private:
-  Eigen::Vector3d b_;
+  Joints b_;
   bool model_frame_;
 };
 class RootSpy final : public Planner {
@@ -74,7 +74,7 @@ class RootSpy final : public Planner {
     st.action = step < 3 ? int(T_up) : -1;
     return st;
   }
-  std::vector<Eigen::Vector3d> seen, deflection;
+  std::vector<Joints> seen, deflection;
 };
 }  // namespace
 
@@ -84,7 +84,7 @@ class RootSpy final : public Planner {
 TEST(Loop, TheRootIsTheReadingInTheFrameTheEstimatorAsksFor) {
   const Scenario s = grasp("pinch");
   const Belief nominal = nominal_belief(s);
-  const Eigen::Vector3d b(0.01, -0.02, 0.005);  // rad
+  const Joints b = Eigen::Vector3d(0.01, -0.02, 0.005);  // rad
   for (const bool model_frame : {true, false}) {
     QuasiStaticWorld world(nominal, 1, PlantNoise::per_episode);
     FixedOffset est(b, model_frame);
@@ -94,10 +94,10 @@ TEST(Loop, TheRootIsTheReadingInTheFrameTheEstimatorAsksFor) {
     const LoopResult r = run_loop(world, nominal, est, spy, stop);
     ASSERT_EQ(spy.seen.size(), 4u);
     for (size_t i = 0; i < spy.seen.size(); ++i) {
-      const Eigen::Vector3d reading = r.steps[i].theta_rad, world_deflection = reading - s.finger.neutral_rad;
-      const Eigen::Vector3d expected = model_frame ? Eigen::Vector3d(world_deflection - b) : world_deflection;
+      const Joints reading = r.steps[i].theta_rad, world_deflection = reading - s.finger.neutral_rad;
+      const Joints expected = model_frame ? Joints(world_deflection - b) : world_deflection;
       EXPECT_LT((spy.deflection[i] - expected).cwiseAbs().maxCoeff(), 1e-12) << i << " model frame " << model_frame;
-      EXPECT_LT((spy.seen[i] - (model_frame ? reading : Eigen::Vector3d(reading + b))).cwiseAbs().maxCoeff(), 1e-12) << i;
+      EXPECT_LT((spy.seen[i] - (model_frame ? reading : Joints(reading + b))).cwiseAbs().maxCoeff(), 1e-12) << i;
     }
   }
 }

@@ -42,7 +42,7 @@ TEST(PerEpisode, TheWorldDrawsOneErrorARunAndTheOracleIsItsExactOptimum) {
   s.finger.sigma = 0.1;
   s.planner.seed = 4;
   const uint64_t world_seed = Rng::derive(4, streams::kQuasiStaticWorld);
-  const Eigen::Vector3d f = episode_stiffness_factors(0.1, world_seed);
+  const Joints f = episode_stiffness_factors(0.1, world_seed, 3);
   EXPECT_GT((f - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff(), 0.01);  // a real draw
   // The world shows Eq. 1 with K × f at every step, the same on every visit of a lattice point.
   QuasiStaticWorld world(nominal_belief(s), world_seed, PlantNoise::per_episode);
@@ -50,7 +50,7 @@ TEST(PerEpisode, TheWorldDrawsOneErrorARunAndTheOracleIsItsExactOptimum) {
   const FingerProblem prob(nominal_belief(s));
   world.start();
   Controls c;
-  std::vector<Eigen::Vector3d> seen;
+  std::vector<Joints> seen;
   FingerState st = prob.start();
   for (const int a : {int(T_up), int(T_up), int(P1_up), int(P1_down), int(P1_up)}) {
     st = prob.apply(st, a);
@@ -58,7 +58,7 @@ TEST(PerEpisode, TheWorldDrawsOneErrorARunAndTheOracleIsItsExactOptimum) {
     seen.push_back(world.execute(c).theta_rad);
   }
   EXPECT_EQ(seen[2], seen[4]);  // P1+ again: the same angles (no redraw)
-  const Eigen::Vector3d k = ideal_stiffness(s.finger, c.p_psi).cwiseProduct(f);
+  const Joints k = ideal_stiffness(s.finger, c.p_psi).cwiseProduct(f);
   for (int j = 0; j < 3; ++j)
     EXPECT_NEAR(seen[4][j] - s.finger.neutral_rad[j], s.finger.moment_arm_mm[j] * c.t_n / k[j], 1e-12);  // Eq. 1
 
@@ -69,10 +69,10 @@ TEST(PerEpisode, TheWorldDrawsOneErrorARunAndTheOracleIsItsExactOptimum) {
       t.plant.noise = PlantNoise::per_episode;
       t.finger.sigma = 0.1;
       t.planner.seed = seed;
-      Eigen::Vector3d drawn;
+      Joints drawn;
       const PlanResult oracle = plan_oracle(t, &drawn), run = plan_mcts(t);
       EXPECT_EQ(oracle.method, "oracle");
-      EXPECT_EQ(drawn, episode_stiffness_factors(0.1, Rng::derive(seed, streams::kQuasiStaticWorld)));
+      EXPECT_EQ(drawn, episode_stiffness_factors(0.1, Rng::derive(seed, streams::kQuasiStaticWorld), 3));
       if (oracle.status != PlanStatus::reached || run.status != PlanStatus::reached) continue;
       EXPECT_GE(run.total().positive_work, oracle.total().positive_work - 1e-9) << grasp << " seed " << seed;
       // Walking the oracle's actions in that world costs what the oracle says.
@@ -80,7 +80,7 @@ TEST(PerEpisode, TheWorldDrawsOneErrorARunAndTheOracleIsItsExactOptimum) {
       std::vector<int> actions;
       for (size_t i = 1; i < oracle.trace.size(); ++i) actions.push_back(oracle.trace[i].action);
       ReplayPlanner replay(actions);
-      NominalModel none;
+      NominalModel none(3);
       Stop stop;
       const LoopResult lr = run_loop(w, nominal_belief(t), none, replay, stop);
       EXPECT_EQ(lr.status, PlanStatus::reached);

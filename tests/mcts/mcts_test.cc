@@ -17,6 +17,8 @@ struct Grid {
     int x = 0, y = 0;
   };
   static constexpr int kNumActions = 4;  // +x, −x, +y, −y
+  static constexpr int kMaxActions = kNumActions;
+  int num_actions() const { return kNumActions; }
   static constexpr int N = 8;
   double w[N][N];
 
@@ -174,6 +176,8 @@ struct Chain {
     int i = 0;
   };
   static constexpr int kNumActions = 2;  // right, left
+  static constexpr int kMaxActions = kNumActions;
+  int num_actions() const { return kNumActions; }
   double p = 0.05, c_right = 2.0, c_left = 0.5;
   bool available(const State& s, int a) const { return a == 0 ? s.i < 3 : s.i > 0; }
   State step(const State& s, int a, Rng&, double& cost) const { return step_mean(s, a, cost); }

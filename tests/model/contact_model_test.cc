@@ -18,7 +18,7 @@ TEST(ContactModel, WithoutTheObjectItIsEquationOne) {
   const Scenario s = gripper("pinch");
   PlanarObject none = object_for_finger(s.gripper, 1);
   none.present = false;
-  const Eigen::Vector3d p(1, 2, 0.5);
+  const Joints p = Eigen::Vector3d(1, 2, 0.5);
   const ContactEquilibrium e = contact_equilibrium(s.finger, ideal_stiffness(s.finger, p), 70, FingerGeometry{}, none);
   EXPECT_LT((e.theta_rad - joint_angles(s.finger, p, 70)).cwiseAbs().maxCoeff(), 1e-9);
   // And far from the object (T small), the same with it.

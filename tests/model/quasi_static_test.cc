@@ -11,14 +11,14 @@ using namespace knuckle::test;
 
 TEST(QuasiStatic, Eq1DeflectionIsTensionOverStiffness) {
   // Δθ_j = r_j T / K_j: T = 50 N, r = 1 mm, K = (100, 175, 250) N·mm/rad.
-  const Eigen::Vector3d d = deflection(Eigen::Vector3d(100, 175, 250), Eigen::Vector3d::Ones(), 50.0);
+  const Joints d = deflection(Eigen::Vector3d(100, 175, 250), Eigen::Vector3d::Ones(), 50.0);
   EXPECT_DOUBLE_EQ(d[0], 0.5);
   EXPECT_DOUBLE_EQ(d[1], 50.0 / 175.0);
   EXPECT_DOUBLE_EQ(d[2], 0.2);
   // Moment arms scale the deflection: r = 2 mm doubles it.
   EXPECT_DOUBLE_EQ(deflection(Eigen::Vector3d(100, 100, 100), Eigen::Vector3d(2, 1, 1), 10.0)[0], 0.2);
   // With neutral angles: θ = θ0 + Δθ.
-  const Eigen::Vector3d th = joint_angles(defaults(50, 0, 0), Eigen::Vector3d(0, 2.5, 5), 50.0);
+  const Joints th = joint_angles(defaults(50, 0, 0), Eigen::Vector3d(0, 2.5, 5), 50.0);
   EXPECT_NEAR(th[0], deg2rad(50) + 0.5, 1e-15);
   EXPECT_NEAR(th[2], 0.2, 1e-15);
 }

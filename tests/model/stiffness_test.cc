@@ -11,7 +11,7 @@ using namespace knuckle;
 using namespace knuckle::test;
 
 TEST(Stiffness, IdealMapIsLinearInPressure) {
-  const Eigen::Vector3d k = ideal_stiffness(defaults(), Eigen::Vector3d(0, 2.5, 5));
+  const Joints k = ideal_stiffness(defaults(), Eigen::Vector3d(0, 2.5, 5));
   EXPECT_DOUBLE_EQ(k[0], 100.0);  // K0
   EXPECT_DOUBLE_EQ(k[1], 175.0);  // 100 (1 + 0.3 · 2.5)
   EXPECT_DOUBLE_EQ(k[2], 250.0);  // 100 (1 + 0.3 · 5)

@@ -33,12 +33,12 @@ Sample monte_carlo(const FingerProblem& prob, const FingerState& at, int a, bool
   const FingerState y = prob.apply(at, a);
   double sum = 0, sum2 = 0;
   for (int i = 0; i < n; ++i) {
-    Eigen::Vector3d k0 = prob.stiffness(at), k1 = prob.stiffness(y);
+    Joints k0 = prob.stiffness(at), k1 = prob.stiffness(y);
     for (int j = 0; j < 3; ++j) k0[j] *= stiffness_factor(f.sigma, rng);
     for (int j = 0; j < 3; ++j) k1[j] *= stiffness_factor(f.sigma, rng);
     FingerState x = at;
     x.dtheta = deflection(k0, f.moment_arm_mm, prob.tension_n(at));
-    const Eigen::Vector3d d1 = deflection(k1, f.moment_arm_mm, prob.tension_n(y));
+    const Joints d1 = deflection(k1, f.moment_arm_mm, prob.tension_n(y));
     double c = step_cost(x.dtheta, d1, k1, prob.pressures_psi(at), prob.pressures_psi(y), prob.gamma()).positive_work;
     if (!unconditioned && prob.is_goal(x)) c = 0;
     sum += c;
@@ -61,13 +61,13 @@ TEST(LatticeMdp, ExpectedStepCostsMatchMonteCarlo) {
     ASSERT_GT(prob.goal_probability(target), 0.003);
     int checked = 0;
     for (const FingerState& at : {target, half})
-      for (int a = 0; a < FingerProblem::kNumActions; ++a) {
+      for (int a = 0; a < 8; ++a) {
         if (!prob.available(at, a)) continue;
         for (const bool unconditioned : {false, true}) {
           const double exact = expected_step_cost(prob, at, a, unconditioned);
           const Sample mc = monte_carlo(prob, at, a, unconditioned, 200000, 7 + a);
           EXPECT_NEAR(exact, mc.mean, 4 * mc.se + 1e-3 * std::fabs(mc.mean))
-              << "sigma " << sigma << " T " << at.t << " " << action_name(a) << (unconditioned ? "" : " | not goal");
+              << "sigma " << sigma << " T " << at.t << " " << action_name(a, 3) << (unconditioned ? "" : " | not goal");
           ++checked;
         }
       }
@@ -84,22 +84,22 @@ TEST(LatticeMdp, TheCostOfAStepFromSeenAnglesMatchesMonteCarlo) {
   int checked = 0;
   for (const double g : {0.85, 1.2}) {
     x.dtheta = deflection(prob.stiffness(x) * g, f.moment_arm_mm, prob.tension_n(x));
-    for (int a = 0; a < FingerProblem::kNumActions; ++a) {
+    for (int a = 0; a < 8; ++a) {
       if (!prob.available(x, a)) continue;
       const FingerState y = prob.apply(x, a);
       Rng rng(11 + a);
       double sum = 0, sum2 = 0;
       const int n = 200000;
       for (int i = 0; i < n; ++i) {
-        Eigen::Vector3d k1 = prob.stiffness(y);
+        Joints k1 = prob.stiffness(y);
         for (int j = 0; j < 3; ++j) k1[j] *= stiffness_factor(f.sigma, rng);
-        const Eigen::Vector3d d1 = deflection(k1, f.moment_arm_mm, prob.tension_n(y));
+        const Joints d1 = deflection(k1, f.moment_arm_mm, prob.tension_n(y));
         const double c = step_cost(x.dtheta, d1, k1, prob.pressures_psi(x), prob.pressures_psi(y), prob.gamma()).positive_work;
         sum += c;
         sum2 += c * c;
       }
       const double m = sum / n, se = std::sqrt(std::max(0.0, sum2 / n - m * m) / n);
-      EXPECT_NEAR(expected_step_cost_seen(prob, x, a), m, 4 * se + 1e-3 * std::fabs(m)) << g << " " << action_name(a);
+      EXPECT_NEAR(expected_step_cost_seen(prob, x, a), m, 4 * se + 1e-3 * std::fabs(m)) << g << " " << action_name(a, 3);
       ++checked;
     }
   }

@@ -39,7 +39,7 @@ TEST(RootSampling, ParticlesSpreadAsTheBeliefAndAgreeWithTheRoot) {
   // Each particle, at the root's controls, shows the angles the root observed.
   for (int k = 0; k < 50; ++k) {
     const FingerProblem& q = particles.particle(k);
-    const Eigen::Vector3d shown = q.finger().neutral_rad + q.ideal_dtheta(root.p, root.t);
+    const Joints shown = q.finger().neutral_rad + q.ideal_dtheta(root.p, root.t);
     EXPECT_LT((shown - mean.angles_rad(root)).cwiseAbs().maxCoeff(), 1e-12) << k;
   }
   // The root in a particle's frame: from a root off the model, particle k's step is the particle's

@@ -23,17 +23,17 @@ Scenario pinch() { return shipped("pinch.yaml"); }
 TEST(Actions, NoneLeavesTheBoundsAtTheStart) {
   const FingerProblem prob(nominal_belief(pinch()));
   const FingerState s = prob.start();
-  for (int a : {P1_up, P2_up, P3_up, T_up}) EXPECT_TRUE(prob.available(s, a)) << action_name(a);
-  for (int a : {P1_down, P2_down, P3_down, T_down}) EXPECT_FALSE(prob.available(s, a)) << action_name(a);
+  for (int a : {P1_up, P2_up, P3_up, T_up}) EXPECT_TRUE(prob.available(s, a)) << action_name(a, 3);
+  for (int a : {P1_down, P2_down, P3_down, T_down}) EXPECT_FALSE(prob.available(s, a)) << action_name(a, 3);
 }
 
 TEST(Actions, NoneLeavesTheBoundsAtTheTop) {
   const FingerProblem prob(nominal_belief(pinch()));
-  EXPECT_EQ(prob.pressure_steps(), 20);  // 5 psi / 0.25 psi
+  EXPECT_EQ(prob.pressure_steps(0), 20);  // 5 psi / 0.25 psi
   EXPECT_EQ(prob.tension_steps(), 150);  // 150 N / 1 N
   const FingerState s{{20, 20, 20}, 150, Eigen::Vector3d::Zero()};
-  for (int a : {P1_up, P2_up, P3_up, T_up}) EXPECT_FALSE(prob.available(s, a)) << action_name(a);
-  for (int a : {P1_down, P2_down, P3_down, T_down}) EXPECT_TRUE(prob.available(s, a)) << action_name(a);
+  for (int a : {P1_up, P2_up, P3_up, T_up}) EXPECT_FALSE(prob.available(s, a)) << action_name(a, 3);
+  for (int a : {P1_down, P2_down, P3_down, T_down}) EXPECT_TRUE(prob.available(s, a)) << action_name(a, 3);
 }
 
 TEST(Actions, RandomWalkStaysInsideAndChangesOneControlByOneStep) {
@@ -46,7 +46,7 @@ TEST(Actions, RandomWalkStaysInsideAndChangesOneControlByOneStep) {
     while (!prob.available(s, a));
     StepCost c;
     const FingerState n = prob.step_ideal(s, a, c);
-    const Eigen::Vector3d p = prob.pressures_psi(n);
+    const Joints p = prob.pressures_psi(n);
     ASSERT_GE(p.minCoeff(), 0.0);
     ASSERT_LE(p.maxCoeff(), 5.0);
     ASSERT_GE(prob.tension_n(n), 0.0);
@@ -125,9 +125,9 @@ TEST(Target, UnderNoiseTheRolloutsHeadForThePointCheapestWithItsRedraws) {
       double best = INFINITY;
       FingerState arg;
       StepCost c;
-      for (int a = 0; a <= prob.pressure_steps(); ++a)
-        for (int b = 0; b <= prob.pressure_steps(); ++b)
-          for (int d = 0; d <= prob.pressure_steps(); ++d) {
+      for (int a = 0; a <= prob.pressure_steps(0); ++a)
+        for (int b = 0; b <= prob.pressure_steps(0); ++b)
+          for (int d = 0; d <= prob.pressure_steps(0); ++d) {
             FingerState x;
             x.p = {a, b, d};
             // The monotone path's cost in closed form, checked below by replay at the optimum.
@@ -137,7 +137,7 @@ TEST(Target, UnderNoiseTheRolloutsHeadForThePointCheapestWithItsRedraws) {
               x.t = t;
               const double p = prob.goal_probability(x);
               if (p < 1e-6) continue;
-              const Eigen::Vector3d k = prob.stiffness(x);
+              const Joints k = prob.stiffness(x);
               double tendon = 0, back = 0;
               for (int j = 0; j < 3; ++j) {
                 const double r = prob.finger().moment_arm_mm[j], dt = prob.tension_step_n();

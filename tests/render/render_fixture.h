@@ -52,9 +52,9 @@ inline Diff diff(const std::vector<unsigned char>& a, const std::vector<unsigned
   return d;
 }
 
-inline Frame at(const Eigen::Vector3d& q_deg) {
+inline Frame at(const Joints& q_deg) {
   Frame f;
-  const Eigen::Vector3d q = q_deg * (M_PI / 180);
+  const Joints q = q_deg * (M_PI / 180);
   f.qpos = {q[0], q[1], q[2]};
   return f;
 }

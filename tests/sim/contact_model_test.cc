@@ -56,7 +56,7 @@ TEST(ContactModel, StoppingAnglesAndContactForcesMatchMuJoCo) {
       Observation o = g.execute(c.p_psi, 0);
       for (double t = 1; t <= c.t_n; t += 1) o = g.execute(c.p_psi, t);
       o = g.execute(c.p_psi, c.t_n);  // once more: settled for the reading
-      const Eigen::Vector3d k = ideal_stiffness(s.finger, c.p_psi);
+      const Joints k = ideal_stiffness(s.finger, c.p_psi);
       const std::string what = std::string(c.object) + " r " + std::to_string(c.radius_mm) + " offset " +
                                std::to_string(c.offset_mm) + " T " + std::to_string(c.t_n) + " mu " + std::to_string(mu);
       bool touched = false;
@@ -102,7 +102,7 @@ TEST(ContactModel, TheGeometryIsTheModelFile) {
   }
   // And the contact model's link tip where MuJoCo puts it: the right finger at a pose, in the
   // finger's frame (base origin, x outward, z up).
-  const Eigen::Vector3d th(1.2, 0.4, 0.3);
+  const Joints th = Eigen::Vector3d(1.2, 0.4, 0.3);
   Scenario posed = s;
   posed.gripper.object = "none";
   Plant p(plant_world(posed));

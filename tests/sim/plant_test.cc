@@ -42,10 +42,10 @@ TEST(Plant, GravityOffSettledAnglesEqualEq1OnAGridIncludingTheCorners) {
     for (double p2 : ps)
       for (double p3 : ps)
         for (double t : ts) {
-          const Eigen::Vector3d p(p1, p2, p3);
+          const Joints p = Eigen::Vector3d(p1, p2, p3);
           const Observation o = plant.execute(p, t);
           ASSERT_TRUE(o.settled) << p.transpose() << " T " << t;
-          const Eigen::Vector3d diff = o.theta_rad - joint_angles(s.finger, p, t);
+          const Joints diff = o.theta_rad - joint_angles(s.finger, p, t);
           worst = std::max(worst, diff.cwiseAbs().maxCoeff());
           ++n;
         }
@@ -62,7 +62,7 @@ TEST(Plant, GravityOnTorquesBalanceAndTheOffsetIsNetWeightOverStiffness) {
                                std::pair{Eigen::Vector3d(0, 1.25, 2.25), 60.0}}) {
       const Observation o = plant.execute(p, t);
       ASSERT_TRUE(o.settled);
-      const Eigen::Vector3d sum = o.knuckle_torque_nm + o.tendon_torque_nm + o.gravity_torque_nm + o.limit_torque_nm +
+      const Joints sum = o.knuckle_torque_nm + o.tendon_torque_nm + o.gravity_torque_nm + o.limit_torque_nm +
                                   o.damping_torque_nm + o.buoyancy_torque_nm;
       EXPECT_LT(sum.cwiseAbs().maxCoeff(), 1e-7) << "N·m, at P " << p.transpose() << " T " << t;
       EXPECT_LT(o.limit_torque_nm.cwiseAbs().maxCoeff(), 1e-12);  // no joint at its limit here
@@ -71,9 +71,9 @@ TEST(Plant, GravityOnTorquesBalanceAndTheOffsetIsNetWeightOverStiffness) {
       const double ratio = medium == Medium::water ? 1000.0 / 1100.0 : 0.0;
       for (int j = 0; j < 3; ++j) EXPECT_NEAR(o.buoyancy_torque_nm[j], -ratio * o.gravity_torque_nm[j], 1e-12);
       // −K (θ − θ0) + r T + g(θ) + b(θ) = 0  ⇒  θ − θ_Eq1 = (g(θ) + b(θ)) / K.
-      const Eigen::Vector3d k_nm = ideal_stiffness(s.finger, p) * 1e-3;
-      const Eigen::Vector3d predicted = (o.gravity_torque_nm + o.buoyancy_torque_nm).cwiseQuotient(k_nm);
-      const Eigen::Vector3d offset = o.theta_rad - joint_angles(s.finger, p, t);
+      const Joints k_nm = ideal_stiffness(s.finger, p) * 1e-3;
+      const Joints predicted = (o.gravity_torque_nm + o.buoyancy_torque_nm).cwiseQuotient(k_nm);
+      const Joints offset = o.theta_rad - joint_angles(s.finger, p, t);
       for (int j = 0; j < 3; ++j) EXPECT_NEAR(deg(offset[j]), deg(predicted[j]), 1e-4) << "joint " << j + 1;
       largest_deg = std::max(largest_deg, deg(offset.cwiseAbs().maxCoeff()));
     }
@@ -126,7 +126,7 @@ TEST(Plant, ALinkAsDenseAsWaterFloatsNeutrallyAndEq1HoldsUnderGravity) {
 TEST(Plant, WaterDampsAMovingLinkAndChangesNoSettledAngle) {
   // Drag and added mass act only on motion: with gravity off, water and air settle to the same
   // Eq. 1 angles; the fluid's drag shows in the passive torque while the finger moves.
-  const Eigen::Vector3d p(0, 1.25, 2.25);
+  const Joints p = Eigen::Vector3d(0, 1.25, 2.25);
   Scenario wet = pinch(false), dry = pinch(false, "finger.xml", Medium::air);
   Plant a(plant_world(wet)), b(plant_world(dry));
   const Observation ow = a.execute(p, 60.0), od = b.execute(p, 60.0);
@@ -160,8 +160,8 @@ TEST(Plant, AStiffeningKnuckleSettlesWhereItsClosedFormSays) {
                              std::pair{Eigen::Vector3d(5, 0, 2.5), 90.0}}) {
     const Observation o = plant.execute(p, t);
     ASSERT_TRUE(o.settled);
-    const Eigen::Vector3d k = ideal_stiffness(s.finger, p) * 1e-3;  // N·m/rad
-    const Eigen::Vector3d eq1 = joint_angles(s.finger, p, t);
+    const Joints k = ideal_stiffness(s.finger, p) * 1e-3;  // N·m/rad
+    const Joints eq1 = joint_angles(s.finger, p, t);
     for (int j = 0; j < 3; ++j) {
       const double expected = s.finger.neutral_rad[j] + stiffening_deflection(k[j], s_per_rad, 1e-3 * t);
       EXPECT_NEAR(deg(o.theta_rad[j]), deg(expected), 0.05) << "joint " << j + 1 << " at T " << t;
@@ -176,7 +176,7 @@ TEST(Plant, ASealedKnuckleGainsPressureAsItBendsAndReportsIt) {
   Scenario s = pinch(false);
   s.plant.sealed_psi_per_deg = 0.02;
   Plant plant(plant_world(s));
-  const double c_per_rad = 0.02 * 180 / M_PI, a = s.finger.alpha_per_psi;
+  const double c_per_rad = 0.02 * 180 / M_PI, a = s.finger.alpha_per_psi[0];
   for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 30.0}, std::pair{Eigen::Vector3d(1, 2, 3), 60.0}}) {
     const Observation o = plant.execute(p, t);
     ASSERT_TRUE(o.settled);
@@ -198,8 +198,8 @@ TEST(Plant, ASealedKnuckleGainsPressureAsItBendsAndReportsIt) {
 
 TEST(Plant, TooShortADwellLeavesTheFingerShortOfTheQuasiStaticAngle) {
   const Scenario s = pinch(false);
-  const Eigen::Vector3d p(0, 1.25, 2.25);
-  const Eigen::Vector3d eq1 = joint_angles(s.finger, p, 60.0);
+  const Joints p = Eigen::Vector3d(0, 1.25, 2.25);
+  const Joints eq1 = joint_angles(s.finger, p, 60.0);
   {
     Plant plant(plant_world(s));
     const Observation o = plant.execute(p, 0.0);  // pressurise first, slack tendon
@@ -235,7 +235,7 @@ TEST(Plant, PressureFilterDelaysTheResponseByItsTimeConstant) {
   // At t = τ the finger sits close to the quasi-static angle of the *filtered* pressure (it lags
   // that only by its damping), far from the one of the commanded pressure: the knuckle's response
   // is delayed by the fill time, not by the mechanics.
-  const Eigen::Vector3d filtered(0, 0, at_tau.act_psi[2]);
+  const Joints filtered = Eigen::Vector3d(0, 0, at_tau.act_psi[2]);
   const double to_filtered = deg(std::fabs(at_tau.theta_rad[2] - joint_angles(s.finger, filtered, 60.0)[2]));
   const double to_commanded = deg(std::fabs(at_tau.theta_rad[2] - joint_angles(s.finger, p1, 60.0)[2]));
   EXPECT_LT(to_filtered, 1.0);             // measured 0.86°: the damping's lag behind a moving target
@@ -271,7 +271,7 @@ TEST(Plant, SpatialTendonPartsFromEq1BeyondEightyFourDegrees) {
   const double th0 = s.finger.neutral_rad[0];
   double th = th0 + 0.9;
   for (int i = 0; i < 200; ++i) th = th0 + 1.5e-3 * std::sin(th / 2) * 90.0 / 0.1;
-  const Eigen::Vector3d eq1 = joint_angles(s.finger, Eigen::Vector3d::Zero(), 90.0);
+  const Joints eq1 = joint_angles(s.finger, Eigen::Vector3d::Zero(), 90.0);
   EXPECT_NEAR(deg(o.theta_rad[0]), deg(th), 0.05);
   EXPECT_NEAR(deg(o.theta_rad[0] - eq1[0]), 13.80, 0.05);
   EXPECT_LT(deg(std::fabs(o.theta_rad[1] - eq1[1])), 0.05);
@@ -283,13 +283,13 @@ TEST(Plant, PerEpisodeNoiseMatchesEq1WithTheDrawnStiffness) {
   s.finger.sigma = 0.10;
   s.plant.noise = PlantNoise::per_episode;
   Plant plant(plant_world(s));
-  const Eigen::Vector3d f = plant.stiffness_factor();
+  const Joints f = plant.stiffness_factor();
   EXPECT_GT((f - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff(), 1e-3);  // something was drawn
   for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 1, 2), 50.0}, std::pair{Eigen::Vector3d(3, 0, 5), 80.0}}) {
     const Observation o = plant.execute(p, t);
     EXPECT_EQ(plant.stiffness_factor(), f);  // once per episode
-    const Eigen::Vector3d k = ideal_stiffness(s.finger, p).cwiseProduct(f);
-    const Eigen::Vector3d drawn = s.finger.neutral_rad + deflection(k, s.finger.moment_arm_mm, t);
+    const Joints k = ideal_stiffness(s.finger, p).cwiseProduct(f);
+    const Joints drawn = s.finger.neutral_rad + deflection(k, s.finger.moment_arm_mm, t);
     EXPECT_LT(deg((o.theta_rad - drawn).cwiseAbs().maxCoeff()), 0.05);
     EXPECT_GT(deg((o.theta_rad - joint_angles(s.finger, p, t)).cwiseAbs().maxCoeff()), 0.1);
   }
@@ -299,7 +299,7 @@ TEST(Plant, PerEpisodeNoiseMatchesEq1WithTheDrawnStiffness) {
   s.plant.noise = PlantNoise::per_action;
   Plant per_action(plant_world(s));
   per_action.execute(Eigen::Vector3d::Zero(), 10.0);
-  const Eigen::Vector3d f1 = per_action.stiffness_factor();
+  const Joints f1 = per_action.stiffness_factor();
   per_action.execute(Eigen::Vector3d::Zero(), 11.0);
   EXPECT_NE(per_action.stiffness_factor(), f1);
 }

@@ -43,7 +43,11 @@ struct EnvOptions {
 
 class Env {
  public:
-  static constexpr int kObservationSize = 7;  // θ1..3 (deg), P1..3 (psi), T (N)
+  // θ_1..N (deg), P_1..N (psi), T (N): 2N + 1 numbers, at most kMaxObservationSize.
+  static constexpr int kMaxObservationSize = 2 * kMaxKnuckles + 1;
+  int knuckles() const { return s_.finger.knuckles(); }
+  int observation_size() const { return 2 * knuckles() + 1; }
+  int num_actions() const { return knuckle::num_actions(knuckles()); }
 
   Env(const Scenario& s, EnvWorld world, EnvOptions o = {});
   Env(const Env&) = delete;
@@ -53,14 +57,15 @@ class Env {
   // world's stiffness, the MuJoCo plant's per-episode error, the encoder); without one, see
   // EnvOptions::seed_offset.
   void reset(std::optional<uint64_t> seed = std::nullopt);
-  // One of the 8 lattice actions (finger_problem.h: ±ΔP on a knuckle, ±ΔT). Returns whether it was
+  // One of the 2N + 2 lattice actions (finger_problem.h: ±ΔP on a knuckle, ±ΔT). Returns whether it was
   // applied: one at a control limit leaves the controls where they are, costs nothing and still
   // counts as a step (an InputError with strict_actions). Throws std::logic_error before reset or
   // after the goal was reached.
   bool step(int action);
 
   bool available(int action) const;
-  std::array<bool, FingerProblem::kNumActions> action_mask() const;
+  // Entries from num_actions() on are false.
+  std::array<bool, FingerProblem::kMaxActions> action_mask() const;
   bool started() const { return world_ != nullptr; }
   bool terminated() const;  // the goal test passes on what the world shows
   bool truncated() const;   // planner.step_cap steps without it
@@ -68,7 +73,7 @@ class Env {
   bool last_applied() const { return last_applied_; }
   // Minus the last step's cost in problem.cost (N·mm), on the observed angles; 0 at the start.
   double reward() const;
-  // θ (deg, the reading), P (psi), T (N) into out[0..6].
+  // θ (deg, the reading), P (psi), T (N) into out[0 … 2N].
   void observation(double* out) const;
   // The box every observation lies in: θ in [−180, 180] deg, the controls from 0 to their lattice's
   // top (which can exceed the limit by a rounding: 50 × 0.1 psi).

@@ -28,27 +28,27 @@ namespace knuckle {
 struct HoldPlan {
   bool holds = false;
   std::string reason;
-  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  Joints p_psi;
   double t_pose_n = 0, t_hold_n = 0;  // at the end of the pose plan; with the squeeze
   // Each finger's predicted rest pose at t_hold_n, and each link's predicted contact force there.
-  std::array<Eigen::Vector3d, 2> theta_rad{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-  std::array<Eigen::Vector3d, 2> force_n{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Joints, 2> theta_rad{};
+  std::array<Joints, 2> force_n{};
   double support_n = 0, weight_n = 0;            // Σ N (n_z + μ|t_z|) over both fingers; m g
 };
-HoldPlan plan_hold(const Scenario& s, const Eigen::Vector3d& p_psi, double t_pose_n);
+HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n);
 
 struct GraspRow {
   int step = 0;
   int action = -1;        // the left finger's (−1: none this step, or the start)
   int right_action = -1;  // the right finger's (the closed loop: each finger its own)
-  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  Joints p_psi;
   double t_n = 0;
-  Eigen::Vector3d theta_left_rad = Eigen::Vector3d::Zero(), theta_right_rad = Eigen::Vector3d::Zero();
-  Eigen::Vector3d theta_free_rad = Eigen::Vector3d::Zero();  // the same controls, no object
-  Eigen::Vector3d theta_eq1_rad = Eigen::Vector3d::Zero();
+  Joints theta_left_rad, theta_right_rad;
+  Joints theta_free_rad;  // the same controls, no object
+  Joints theta_eq1_rad;
   std::array<bool, 6> touching{};  // [finger * 3 + link], links: proximal, middle, distal
   std::array<double, 6> touch_n{};  // the links' touch sensors, N (zero without touch_sensors)
-  Eigen::Vector3d p_right_psi = Eigen::Vector3d::Zero();  // the right finger's controls (closed loop:
+  Joints p_right_psi;  // the right finger's controls (closed loop:
   double t_right_n = 0;                                    // its own; p_psi/t_n are the left's)
   bool fingers_touch = false;
   double sim_time_s = 0;
@@ -76,13 +76,13 @@ struct GraspResult {
   double grasp_time_s = 0;          // simulated time until the last control step settled
   double energy_pw_mean() const { return 0.5 * (energy[0].positive_work + energy[1].positive_work); }
   // Each finger's final angles minus the hold plan's prediction (where the plan says they touch).
-  std::array<Eigen::Vector3d, 2> plan_error_rad{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Joints, 2> plan_error_rad{};
 
   int steps() const { return static_cast<int>(rows.size()) - 1; }
   // θ_left − θ_free at the last step, and its largest magnitude over the steps.
-  Eigen::Vector3d contact_error_rad() const { return rows.back().theta_left_rad - rows.back().theta_free_rad; }
-  Eigen::Vector3d max_contact_error_rad() const {
-    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  Joints contact_error_rad() const { return rows.back().theta_left_rad - rows.back().theta_free_rad; }
+  Joints max_contact_error_rad() const {
+    Joints m;
     for (const GraspRow& w : rows) m = m.cwiseMax((w.theta_left_rad - w.theta_free_rad).cwiseAbs());
     return m;
   }

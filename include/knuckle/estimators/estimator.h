@@ -12,16 +12,18 @@ namespace knuckle {
 
 class Estimator {
  public:
+  explicit Estimator(int knuckles) : n_(knuckles) {}
   virtual ~Estimator() = default;
+  int knuckles() const { return n_; }
   // One settled observation: controls (psi, N) and joint angles (rad); `first` marks the start pose.
-  virtual void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) = 0;
+  virtual void observe(const Joints& p_psi, double t_n, const Joints& theta_rad, bool first) = 0;
   // The per-joint angle offset, observed − Eq. 1 (gravity above all), rad.
-  virtual Eigen::Vector3d offset_rad() const = 0;
+  virtual Joints offset_rad() const = 0;
   // Each knuckle's stiffness as a factor of the nominal K(P).
-  virtual Eigen::Vector3d stiffness_factor() const = 0;
+  virtual Joints stiffness_factor() const = 0;
   // How uncertain each knuckle's stiffness factor still is (the belief's standard deviation); 0 for
   // an estimator that keeps no belief over it (the fit's point estimate, the offset filter).
-  virtual Eigen::Vector3d factor_sd() const { return Eigen::Vector3d::Zero(); }
+  virtual Joints factor_sd() const { return Joints::Zero(n_); }
   // Where the planner's root stands (run_loop, run_grasp; why: docs/DESIGN.md §6). True: in the
   // corrected model's frame, its deflection the reading less θ0 + b, like every state the model
   // predicts after it (the posterior). False: its deflection is the world's, b included, so the
@@ -35,14 +37,18 @@ class Estimator {
   // The nominal belief corrected by the estimate: θ_model = θ0 + b + r T / (K0 f (1 + α P)), and
   // the factors' uncertainty (Belief::stiffness_sd).
   Belief corrected(const Belief& nominal) const;
+
+ private:
+  int n_;
 };
 
 // No estimate: the nominal model as it is (offset 0, factor 1).
 class NominalModel final : public Estimator {
  public:
-  void observe(const Eigen::Vector3d&, double, const Eigen::Vector3d&, bool) override {}
-  Eigen::Vector3d offset_rad() const override { return Eigen::Vector3d::Zero(); }
-  Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
+  explicit NominalModel(int knuckles) : Estimator(knuckles) {}
+  void observe(const Joints&, double, const Joints&, bool) override {}
+  Joints offset_rad() const override { return Joints::Zero(knuckles()); }
+  Joints stiffness_factor() const override { return Joints::Ones(knuckles()); }
   bool corrects() const override { return false; }
   const char* name() const override { return "none"; }
 };

@@ -11,16 +11,16 @@ namespace knuckle {
 class OffsetFilter final : public Estimator {
  public:
   OffsetFilter(const FingerParams& nominal, double drift_deg, double sigma);
-  void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) override;
-  Eigen::Vector3d offset_rad() const override { return offset_; }
+  void observe(const Joints& p_psi, double t_n, const Joints& theta_rad, bool first) override;
+  Joints offset_rad() const override { return offset_; }
   const char* name() const override { return "offset"; }
-  Eigen::Vector3d stiffness_factor() const override { return Eigen::Vector3d::Ones(); }
-  const Eigen::Vector3d& variance() const { return var_; }  // of the offset, rad²
+  Joints stiffness_factor() const override { return Joints::Ones(knuckles()); }
+  const Joints& variance() const { return var_; }  // of the offset, rad²
 
  private:
   FingerParams f_;
   double q_, sigma_;
-  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero(), var_ = Eigen::Vector3d::Zero();
+  Joints offset_, var_;
 };
 
 }  // namespace knuckle

@@ -11,17 +11,17 @@ namespace knuckle {
 class StiffnessFit final : public Estimator {
  public:
   explicit StiffnessFit(const FingerParams& nominal);
-  void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) override;
-  Eigen::Vector3d offset_rad() const override { return offset_; }
+  void observe(const Joints& p_psi, double t_n, const Joints& theta_rad, bool first) override;
+  Joints offset_rad() const override { return offset_; }
   const char* name() const override { return "fit"; }
-  Eigen::Vector3d stiffness_factor() const override { return factor_; }
+  Joints stiffness_factor() const override { return factor_; }
 
  private:
   FingerParams f_;
-  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero(), factor_ = Eigen::Vector3d::Ones();
+  Joints offset_, factor_;
   // Discounted sums of 1, x, x², y, x y per joint (y = Δθ observed).
-  Eigen::Vector3d s11_ = Eigen::Vector3d::Zero(), s1x_ = Eigen::Vector3d::Zero(), sxx_ = Eigen::Vector3d::Zero(),
-                  s1y_ = Eigen::Vector3d::Zero(), sxy_ = Eigen::Vector3d::Zero();
+  Joints s11_, s1x_, sxx_,
+                  s1y_, sxy_;
 };
 
 }  // namespace knuckle

@@ -25,12 +25,12 @@ class StiffnessPosterior final : public Estimator {
   static constexpr int kGrid = 401;
   static constexpr double kMaxDriftDeg = 0.05;  // make_estimator caps planner.offset_drift_deg at this, deg
   StiffnessPosterior(const FingerParams& nominal, double prior_sigma, double sensor_noise_deg, double drift_deg = 0.2);
-  void observe(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad, bool first) override;
-  Eigen::Vector3d offset_rad() const override { return offset_; }
+  void observe(const Joints& p_psi, double t_n, const Joints& theta_rad, bool first) override;
+  Joints offset_rad() const override { return offset_; }
   const char* name() const override { return "posterior"; }
-  Eigen::Vector3d stiffness_factor() const override { return mean_; }
+  Joints stiffness_factor() const override { return mean_; }
   // The posterior's standard deviation of each factor.
-  Eigen::Vector3d factor_sd() const override { return sd_; }
+  Joints factor_sd() const override { return sd_; }
   bool root_in_model_frame() const override { return true; }
 
  private:
@@ -38,8 +38,8 @@ class StiffnessPosterior final : public Estimator {
   FingerParams f_;
   double var_y_, drift_var_;
   std::vector<double> grid_;                  // factor values
-  std::array<std::vector<double>, 3> logw_, m_, p_;  // per joint and grid point: log weight, b's mean, b's variance
-  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero(), mean_ = Eigen::Vector3d::Ones(), sd_ = Eigen::Vector3d::Zero();
+  std::array<std::vector<double>, kMaxKnuckles> logw_, m_, p_;  // per joint and grid point: log weight, b's mean, b's variance
+  Joints offset_, mean_, sd_;
 };
 
 }  // namespace knuckle

@@ -10,7 +10,13 @@ namespace knuckle {
 
 using Json = nlohmann::ordered_json;
 
-inline Json json_vec3(const Eigen::Vector3d& v) { return Json::array({v[0], v[1], v[2]}); }
+// A vector of any size (per-knuckle figures) as a JSON array.
+template <class V>
+Json json_vector(const Eigen::DenseBase<V>& v) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
 
 // Indented text with a final newline; invalid UTF-8 in a name is replaced, never an exception.
 inline std::string json_text(const Json& j) { return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n"; }

@@ -30,12 +30,13 @@ class Agent {
   // the start pose. When the loop would end
   // the run instead (goal, step cap, cut-off, unreachable, no action), returns −1 and says why
   // (status, reason).
-  int act(const Eigen::Vector3d& p_psi, double t_n, const Eigen::Vector3d& theta_rad);
+  int act(const Joints& p_psi, double t_n, const Joints& theta_rad);
 
   bool stopped() const { return stopped_; }
   PlanStatus status() const { return status_; }
   const std::string& reason() const { return reason_; }
   uint64_t seed() const { return s_.planner.seed; }
+  const Scenario& scenario() const { return s_; }
   int steps() const { return step_; }              // actions chosen since reset
   const SearchStats& last_search() const { return last_; }
   const Estimator& estimator() const { return *estimator_; }
@@ -54,7 +55,7 @@ class Agent {
   std::unique_ptr<Estimator> estimator_;
   std::unique_ptr<MctsPlanner> planner_;
   std::unique_ptr<LoopPolicy> policy_;
-  Eigen::Vector3d predicted_rad_ = Eigen::Vector3d::Zero();  // Eq. 1's prediction of the last action
+  Joints predicted_rad_;  // Eq. 1's prediction of the last action
   bool stopped_ = false;
   PlanStatus status_ = PlanStatus::reached;
   std::string reason_;

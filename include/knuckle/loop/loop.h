@@ -63,9 +63,9 @@ TraceRow execute_action(World& world, const FingerProblem& nominal, const Finger
 // calibrated neutral pose, rad): in the corrected model's frame or the world's, as the estimator asks
 // (Estimator::root_in_model_frame); `believed_neutral_rad` is the neutral pose of the belief `prob`
 // was built from (θ0 + the estimated offset), `nominal_neutral_rad` the uncorrected one.
-FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, const std::array<int, 3>& p, int t,
-                         const Eigen::Vector3d& deflection_rad, const Eigen::Vector3d& nominal_neutral_rad,
-                         const Eigen::Vector3d& believed_neutral_rad);
+FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, const JointIndices& p, int t,
+                         const Joints& deflection_rad, const Joints& nominal_neutral_rad,
+                         const Joints& believed_neutral_rad);
 // The goal test of the nominal model on what the world shows.
 bool at_goal(const FingerProblem& nominal, const LoopState& st);
 
@@ -100,7 +100,7 @@ class LoopPolicy {
   // the step cap, the cut-off, whose deadline is `deadline`), then the search and its verdicts.
   Choice choose(const LoopState& ls, int step, const Stop& rules, const Deadline& deadline);
   // After the chosen step was executed: the estimator and the planner see what the world showed.
-  void observed(const LoopState& ls, const Eigen::Vector3d& predicted_rad);
+  void observed(const LoopState& ls, const Joints& predicted_rad);
 
  private:
   Belief nominal_belief_;

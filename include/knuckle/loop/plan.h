@@ -43,6 +43,6 @@ PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdp& mdp);
 // The exact reference of a scenario, what `knuckle optimal` prints: without noise the lattice
 // optimum (plan_optimal), with a per-episode error the oracle of the seed's draw (plan_oracle;
 // `factors` gets the draw, else ones), with noise per action the lattice MDP (plan_lattice_mdp).
-PlanResult plan_reference(const Scenario& s, Eigen::Vector3d* factors = nullptr);
+PlanResult plan_reference(const Scenario& s, Joints* factors = nullptr);
 
 }  // namespace knuckle

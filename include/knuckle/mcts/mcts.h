@@ -54,7 +54,8 @@ namespace knuckle {
 
 template <class P>
 concept MctsProblem = requires(const P& p, const typename P::State& s, int a, Rng& rng, double& cost) {
-  { P::kNumActions } -> std::convertible_to<int>;
+  { P::kMaxActions } -> std::convertible_to<int>;  // the most actions a state can have (table size)
+  { p.num_actions() } -> std::convertible_to<int>;  // this problem's actions, numbered 0 … n − 1
   { p.available(s, a) } -> std::same_as<bool>;
   { p.step(s, a, rng, cost) } -> std::same_as<typename P::State>;  // samples a transition
   { p.step_mean(s, a, cost) } -> std::same_as<typename P::State>;   // the noise-free transition
@@ -81,7 +82,7 @@ template <MctsProblem P>
 class Mcts {
  public:
   using State = typename P::State;
-  static constexpr int A = P::kNumActions;
+  static constexpr int kMax = P::kMaxActions;
   // A problem that draws a world per iteration (root sampling, root_sampling.h) is told which: it
   // keeps that as its own (mutable) state, so it serves this one search.
   static constexpr bool kRootSampled = requires(const P& p) { p.begin_iteration(0); };
@@ -100,11 +101,15 @@ class Mcts {
     int rollouts = 0;
     double rollout_sum = 0;
     double value = 0;        // continuation value (cost to go if not already at the goal)
-    Edge edges[A];
+    Edge edges[kMax];
   };
 
   Mcts(const P& problem, MctsSettings settings, uint64_t seed)
-      : problem_(problem), settings_(settings), rng_(seed), crn_seed_(Rng::derive(seed, streams::kRolloutCommonNumbers)) {}
+      : problem_(problem),
+        settings_(settings),
+        rng_(seed),
+        crn_seed_(Rng::derive(seed, streams::kRolloutCommonNumbers)),
+        A(problem.num_actions()) {}
 
   // Runs one budget from `root` and returns the action to take, unless `deadline` passes first
   // (then SearchStats::cut_off).
@@ -393,6 +398,7 @@ class Mcts {
   MctsSettings settings_;
   Rng rng_;             // tree transitions (sampled noise)
   uint64_t crn_seed_;   // rollouts' common random streams
+  const int A;          // the problem's actions (at most kMax)
   std::vector<Node> nodes_;
   std::unordered_map<uint64_t, int> index_;
   std::vector<PathStep> path_;

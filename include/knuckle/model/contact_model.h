@@ -33,12 +33,16 @@ struct LinkContactState {
 };
 
 struct ContactEquilibrium {
-  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();
-  std::array<LinkContactState, 3> link{};
+  Joints theta_rad;
+  std::array<LinkContactState, kMaxKnuckles> link{};
   bool converged = false;
   // Eq. 1's torque balance left over (N·mm), the largest over the joints: K(θ − θ0) − rT − Σ λ ∇d.
   double residual_nmm = 0;
-  bool any_touching() const { return link[0].touching || link[1].touching || link[2].touching; }
+  bool any_touching() const {
+    for (const LinkContactState& c : link)
+      if (c.touching) return true;
+    return false;
+  }
 };
 
 // The finger at rest under stiffness `k_nmm_per_rad` and tension `t_n` with the object in the way.
@@ -47,7 +51,7 @@ struct ContactEquilibrium {
 // penalty of the gaps (penetration below 1e-3 mm at 1 N), with a backtracking line search.
 // `from`, if given, is the solution at the lower tension `from_t_n` (same stiffness) to continue
 // from: a walk up the tension solves each step from the last.
-ContactEquilibrium contact_equilibrium(const FingerParams& f, const Eigen::Vector3d& k_nmm_per_rad, double t_n,
+ContactEquilibrium contact_equilibrium(const FingerParams& f, const Joints& k_nmm_per_rad, double t_n,
                                        const FingerGeometry& geo, const PlanarObject& obj,
                                        const ContactEquilibrium* from = nullptr, double from_t_n = 0);
 

@@ -10,13 +10,13 @@ namespace knuckle {
 
 // Eq. 1, K Δθ + J_aᵀ f_a = 0 with the tendon flexing the finger: Δθ_j = r_j T / K_j (rad).
 // r in mm, T in N, K in N·mm/rad.
-inline Eigen::Vector3d deflection(const Eigen::Vector3d& k_nmm_per_rad, const Eigen::Vector3d& r_mm,
+inline Joints deflection(const Joints& k_nmm_per_rad, const Joints& r_mm,
                                   double tension_n) {
   return (r_mm * tension_n).cwiseQuotient(k_nmm_per_rad);
 }
 
 // θ = θ0 + Δθ, rad.
-Eigen::Vector3d joint_angles(const FingerParams& f, const Eigen::Vector3d& p_psi, double tension_n);
+Joints joint_angles(const FingerParams& f, const Joints& p_psi, double tension_n);
 
 struct Reachability {
   bool reachable = true;

@@ -75,12 +75,12 @@ class LatticeMdp {
 
   bool solved() const { return solved_; }
   // The policy's action at a lattice point of the box (−1 outside the box or at none).
-  int action(const std::array<int, 3>& p, int t) const;
+  int action(const JointIndices& p, int t) const;
   // Expected positive work from the start under the optimal policy, N·mm.
   double start_value() const { return start_value_; }
   // W of a lattice point of the box: the expected cost to go on arriving there, before its goal
   // test (infinity outside the box).
-  double value(const std::array<int, 3>& p, int t) const;
+  double value(const JointIndices& p, int t) const;
   // The advantage of `a` over the policy's action at an observed state x whose goal test failed:
   // Q(x, a) − Q(x, π(x)) with Q(x, a) = expected_step_cost_seen(x, a) + W(x'). The policy's value
   // from x is Q(x, π(x)) exactly (the future depends on x's deflection only through the next step's
@@ -92,9 +92,9 @@ class LatticeMdp {
   size_t states() const { return w_.size(); }
 
  private:
-  int64_t index(const std::array<int, 3>& p, int t) const;
+  int64_t index(const JointIndices& p, int t) const;
   // The box's size per knuckle and in tension, and its states (0: no goal on the lattice).
-  static size_t box(const FingerProblem& prob, const LatticeMdpOptions& o, std::array<int, 3>& np, int& nt);
+  static size_t box(const FingerProblem& prob, const LatticeMdpOptions& o, JointIndices& np, int& nt);
   // The box state numbered s (its controls; its angles left as they are).
   void decode(size_t s, FingerState& x) const;
   // The solve's steps (lattice_mdp.cc): the tables of the transitions, the default policy, one
@@ -106,7 +106,9 @@ class LatticeMdp {
   bool improve(const Transitions& tr, double tolerance_nmm);
 
   bool solved_ = false;
-  std::array<int, 3> np_{};  // box size per knuckle (indices 0 … np − 1)
+  int nk_ = 0;         // knuckles
+  int na_ = 0;         // actions per state (the tables' stride)
+  JointIndices np_{};  // box size per knuckle (indices 0 … np − 1)
   int nt_ = 0;
   std::vector<double> w_;        // W per box state
   std::vector<int8_t> policy_;  // action per box state

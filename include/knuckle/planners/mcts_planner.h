@@ -47,7 +47,7 @@ class MctsPlanner final : public Planner {
   // from step to step exactly while `estimator` does not correct the belief (docs/DESIGN.md §6).
   MctsPlanner(const PlannerParams& p, const Estimator& estimator);
   SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) override;
-  void outcome(const Eigen::Vector3d& predicted_rad, const Eigen::Vector3d& seen_rad) override;
+  void outcome(const Joints& predicted_rad, const Joints& seen_rad) override;
 
  private:
   MctsSettings settings_;

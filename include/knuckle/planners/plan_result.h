@@ -22,11 +22,11 @@ const char* to_string(PlanStatus s);
 struct TraceRow {
   int step = 0;
   int action = -1;  // −1 for the start row
-  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  Joints p_psi;
   double t_n = 0;
-  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();       // observed (settled; a sensor's reading)
-  Eigen::Vector3d theta_true_rad = Eigen::Vector3d::Zero();  // the true angles (= theta_rad without sensor noise)
-  Eigen::Vector3d theta_pred_rad = Eigen::Vector3d::Zero();  // the planner's model before the step
+  Joints theta_rad;       // observed (settled; a sensor's reading)
+  Joints theta_true_rad;  // the true angles (= theta_rad without sensor noise)
+  Joints theta_pred_rad;  // the planner's model before the step
   StepCost cost;        // of this step, Eq. 2 on the observed angles
   StepCost cumulative;  // up to and including this step
   double plan_s = 0;    // time spent choosing this step's action
@@ -53,6 +53,8 @@ struct PlanResult : RunSummary {
 
   int steps() const { return static_cast<int>(trace.size()) - 1; }
   const StepCost& total() const { return trace.back().cumulative; }
+  // The finger's knuckle count, from the start row's controls.
+  int knuckles() const { return trace.empty() ? 0 : static_cast<int>(trace.front().p_psi.size()); }
 };
 
 // Appends the executed step to a result's trace and counts reversals.

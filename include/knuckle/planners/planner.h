@@ -21,7 +21,7 @@ class Planner {
   virtual SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) = 0;
   // After the chosen step was executed: the angles the belief's Eq. 1 predicted for it and those the
   // world showed (rad). run_loop tells every planner; the default ignores it.
-  virtual void outcome(const Eigen::Vector3d& /*predicted_rad*/, const Eigen::Vector3d& /*seen_rad*/) {}
+  virtual void outcome(const Joints& /*predicted_rad*/, const Joints& /*seen_rad*/) {}
 };
 
 }  // namespace knuckle

@@ -36,7 +36,8 @@ namespace knuckle {
 class ParticleProblem {
  public:
   using State = FingerState;
-  static constexpr int kNumActions = FingerProblem::kNumActions;
+  static constexpr int kMaxActions = FingerProblem::kMaxActions;
+  int num_actions() const { return mean_.num_actions(); }
 
   // `n` particles of `mean`'s stiffness belief, drawn from `rng`, each agreeing with `root` (the
   // search's root, in mean's frame). mean must outlive this.
@@ -75,7 +76,7 @@ class ParticleProblem {
   const FingerProblem& mean_;
   State root_;
   std::vector<FingerProblem> particles_;
-  std::vector<Eigen::Vector3d> shift_;  // particle k's θ0 less mean's, rad
+  std::vector<Joints> shift_;  // particle k's θ0 less mean's, rad
   mutable int k_ = -1;  // the current particle, −1: the mean
 };
 

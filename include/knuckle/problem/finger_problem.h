@@ -21,16 +21,22 @@
 namespace knuckle {
 
 struct FingerState {
-  std::array<int, 3> p{0, 0, 0};  // pressure indices: P_j = p_j ΔP
-  int t = 0;                      // tension index: T = t ΔT
-  Eigen::Vector3d dtheta = Eigen::Vector3d::Zero();  // Δθ from neutral, rad (observed or sampled)
+  JointIndices p{};  // pressure indices: P_j = p_j ΔP (0 past the knuckle count)
+  int t = 0;         // tension index: T = t ΔT
+  Joints dtheta;     // Δθ from neutral, rad, one per knuckle (observed or sampled)
 
   bool same_controls(const FingerState& o) const { return p == o.p && t == o.t; }
 };
 
-// The 8 actions: ±ΔP on one knuckle or ±ΔT on the tendon.
+// The 2N + 2 actions of an N-knuckle finger: ±ΔP on knuckle j (2j, 2j + 1), then ±ΔT on the
+// tendon (2N, 2N + 1).
+inline int tension_up(int knuckles) { return 2 * knuckles; }
+inline int tension_down(int knuckles) { return 2 * knuckles + 1; }
+inline bool is_pressure_action(int a, int knuckles) { return a >= 0 && a < 2 * knuckles; }
+// The paper's three-knuckle finger's action numbers, for tests and examples of that finger.
 enum Action : int { P1_up, P1_down, P2_up, P2_down, P3_up, P3_down, T_up, T_down };
-const char* action_name(int a);
+// "P1+", "P2-", "T+" …; "start" for −1 (a trace's first row).
+std::string action_name(int a, int knuckles);
 inline int reverse_of(int a) { return a ^ 1; }
 // Does `a` undo the previous step `prev` (−1: there was none)? Counted in every summary.
 inline bool is_reversal(int prev, int a) { return prev >= 0 && a == reverse_of(prev); }
@@ -38,21 +44,28 @@ inline bool is_reversal(int prev, int a) { return prev >= 0 && a == reverse_of(p
 class FingerProblem {
  public:
   using State = FingerState;
-  static constexpr int kNumActions = 8;
+  // The most actions any finger has (fixed-size tables); num_actions() is this finger's.
+  static constexpr int kMaxActions = knuckle::kMaxActions;
+  int num_actions() const { return knuckle::num_actions(n_); }
+  int knuckles() const { return n_; }
+  int t_up() const { return tension_up(n_); }
+  int t_down() const { return tension_down(n_); }
 
   // The problem as the planner believes it (belief.h): never the world's parameters directly.
   explicit FingerProblem(const Belief& b);
 
   // The same problem with every knuckle's K0 scaled by `factor` and known (stiffness_sd 0), and θ0
   // moved by `offset_rad`: one particle of a root-sampled search (root_sampling.h).
-  FingerProblem with_stiffness_factor(const Eigen::Vector3d& factor,
-                                      const Eigen::Vector3d& offset_rad = Eigen::Vector3d::Zero()) const;
+  FingerProblem with_stiffness_factor(const Joints& factor, const Joints& offset_rad) const;
+  FingerProblem with_stiffness_factor(const Joints& factor) const {
+    return with_stiffness_factor(factor, Joints::Zero(n_));
+  }
 
   // Start of paper §III: P = 0, T = 0, θ = θ0.
-  State start() const { return State{}; }
+  State start() const { return State{JointIndices{}, 0, Joints::Zero(n_)}; }
 
   // A state from known controls and measured angles (closed loop; rad).
-  State observed(const std::array<int, 3>& p, int t, const Eigen::Vector3d& theta_rad) const;
+  State observed(const JointIndices& p, int t, const Joints& theta_rad) const;
 
   bool available(const State& s, int a) const;
   // Transition of the planner's model: exact control change, stiffness drawn afresh
@@ -71,9 +84,9 @@ class FingerProblem {
   State step_mean(const State& s, int a, double& cost) const;
   // The world's transition (the quasi-static world, quasi_static_world.h): as step(), returning the drawn
   // stiffness that Eq. 2 charges instead of the costs.
-  State draw_step(const State& s, int a, Rng& rng, Eigen::Vector3d& k_nmm_per_rad) const;
+  State draw_step(const State& s, int a, Rng& rng, Joints& k_nmm_per_rad) const;
   // The ideal stiffness at a state's pressures, N·mm/rad.
-  Eigen::Vector3d stiffness(const State& s) const;
+  Joints stiffness(const State& s) const;
   // The noise-free transition (σ ignored): what the exact lattice search walks.
   State step_ideal(const State& s, int a, StepCost& cost) const;
   bool is_goal(const State& s) const;
@@ -117,12 +130,12 @@ class FingerProblem {
   double terminal_penalty(const State& s) const;
 
   // Noise-free model.
-  Eigen::Vector3d ideal_dtheta(const std::array<int, 3>& p, int t) const;
-  bool ideal_is_goal(const std::array<int, 3>& p, int t) const;
+  Joints ideal_dtheta(const JointIndices& p, int t) const;
+  bool ideal_is_goal(const JointIndices& p, int t) const;
 
   struct Target {
     bool exists = false;
-    std::array<int, 3> p{0, 0, 0};
+    JointIndices p{};
     int t = 0;
     double cost_nmm = 0;  // cost of the monotone path start → target (pressures, then tension)
   };
@@ -135,12 +148,12 @@ class FingerProblem {
   // probability. Its cost_nmm is the path's alone.
   const Target& rollout_target() const { return rollout_target_; }
 
-  Eigen::Vector3d pressures_psi(const State& s) const;
+  Joints pressures_psi(const State& s) const;
   double tension_n(const State& s) const { return s.t * tension_step_; }
-  Eigen::Vector3d angles_rad(const State& s) const { return finger_.neutral_rad + s.dtheta; }
+  Joints angles_rad(const State& s) const { return finger_.neutral_rad + s.dtheta; }
   double pressure_step_psi() const { return pressure_step_; }  // ΔP of one action
   double tension_step_n() const { return tension_step_; }      // ΔT of one action
-  int pressure_steps() const { return n_p_; }  // index range [0, n_p]
+  int pressure_steps(int j) const { return n_p_[j]; }  // knuckle j's index range [0, n_p,j]
   int tension_steps() const { return n_t_; }   // index range [0, n_t]
   CostMode cost_mode() const { return cost_mode_; }
   double gamma() const { return gamma_; }  // Eq. 2's γ, N·mm/psi²
@@ -148,14 +161,17 @@ class FingerProblem {
   const FingerParams& finger() const { return finger_; }
   const GoalParams& goal() const { return goal_; }
   // The belief's uncertainty over each knuckle's stiffness factor (Belief::stiffness_sd).
-  const Eigen::Vector3d& stiffness_sd() const { return stiffness_sd_; }
+  const Joints& stiffness_sd() const { return stiffness_sd_; }
 
-  uint64_t key_of(const std::array<int, 3>& p, int t) const {
-    return ((static_cast<uint64_t>(p[0]) * (n_p_ + 1) + p[1]) * (n_p_ + 1) + p[2]) * (n_t_ + 1) + t;
+  // Mixed radix: knuckle 0's index most significant, the tension's least.
+  uint64_t key_of(const JointIndices& p, int t) const {
+    uint64_t k = 0;
+    for (int j = 0; j < n_; ++j) k = k * static_cast<uint64_t>(n_p_[j] + 1) + static_cast<uint64_t>(p[j]);
+    return k * static_cast<uint64_t>(n_t_ + 1) + static_cast<uint64_t>(t);
   }
 
  private:
-  StepCost transition(const State& s, State& next, Rng* rng, Eigen::Vector3d* k_out = nullptr) const;
+  StepCost transition(const State& s, State& next, Rng* rng, Joints* k_out = nullptr) const;
   void build_tables();  // k_ideal_, p_goal_ and the target, from finger_ and the steps
   void find_target();
   void find_noisy_target();
@@ -164,12 +180,14 @@ class FingerProblem {
   GoalParams goal_;
   double pressure_step_, tension_step_, gamma_;
   CostMode cost_mode_;
-  int n_p_, n_t_;
+  int n_;             // knuckles
+  JointIndices n_p_;  // pressure steps per knuckle
+  int n_t_;
   double penalty_per_rad_;
   double step_penalty_;
-  Eigen::Vector3d stiffness_sd_;
-  std::array<std::vector<double>, 3> k_ideal_;  // K_j at each pressure index, N·mm/rad
-  std::array<std::vector<double>, 3> p_goal_;   // per joint, at [pressure index][tension index]
+  Joints stiffness_sd_;
+  std::array<std::vector<double>, kMaxKnuckles> k_ideal_;  // K_j at each pressure index, N·mm/rad
+  std::array<std::vector<double>, kMaxKnuckles> p_goal_;   // per joint, at [pressure index][tension index]
   Target target_;
   Target rollout_target_;  // what the default policy heads for (target_, or under noise find_noisy_target's)
   bool expected_costs_ = false;
@@ -177,7 +195,7 @@ class FingerProblem {
   // The expected step costs (root included): a pure function of the model, so copies share it.
   struct CostCache {
     std::mutex m;
-    std::unordered_map<uint64_t, double> nmm;  // key_of(x) × kNumActions + a
+    std::unordered_map<uint64_t, double> nmm;  // key_of(x) × kMaxActions + a
   };
   std::shared_ptr<CostCache> cost_cache_ = std::make_shared<CostCache>();
 };

@@ -19,18 +19,18 @@ namespace knuckle {
 // A trace row (theta_rad: MuJoCo's settled angles; costs with the map's K(P)) and what only the
 // plant and the estimator know.
 struct EpisodeRow : TraceRow {
-  Eigen::Vector3d theta_eq1_rad = Eigen::Vector3d::Zero();   // plain Eq. 1, ideal stiffness
+  Joints theta_eq1_rad;   // plain Eq. 1, ideal stiffness
   double sim_time_s = 0;  // simulated time at the end of the step
   bool settled = true;
-  Eigen::Vector3d offset_rad = Eigen::Vector3d::Zero();  // b after this step
-  Eigen::Vector3d stiffness_factor = Eigen::Vector3d::Ones();  // f after this step
+  Joints offset_rad;  // b after this step
+  Joints stiffness_factor;  // f after this step
   std::vector<double> mj_state;  // time, qpos, qvel, act: enough to redraw the frame
 };
 
 struct EpisodeResult : RunSummary {
   std::vector<EpisodeRow> trace;  // row 0 is the settled start (PlanResult's name, and Python's)
   double wall_s = 0, sim_s = 0;
-  Eigen::Vector3d plant_factor = Eigen::Vector3d::Ones();  // the plant's true per-episode factor
+  Joints plant_factor;  // the plant's true per-episode factor
   std::string estimator = "none";  // the estimator that ran (belief.estimator, auto resolved)
 
   int steps() const { return static_cast<int>(trace.size()) - 1; }
@@ -61,9 +61,9 @@ void write_run_folder_files(const std::string& dir, const Scenario& s, const std
 struct RecordedStep {
   int step = 0;
   std::string action;
-  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  Joints p_psi;
   double t_n = 0;
-  Eigen::Vector3d predicted_rad = Eigen::Vector3d::Zero();
+  Joints predicted_rad;
   double cum_eq2 = 0, cum_positive_work = 0, sim_time_s = 0;
   std::vector<double> qpos;
   // Read from a trace: its line there and how many numbers its MuJoCo state held (0: not read

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "knuckle/io/errors.h"
+#include "knuckle/scenario/joints.h"
 #include "knuckle/scenario/render_settings.h"
 
 namespace knuckle {
@@ -23,8 +24,8 @@ class RenderError : public InputError {
 
 struct Frame {
   std::vector<double> qpos;                      // the model's qpos as simulated
-  std::optional<Eigen::Vector3d> goal_rad;       // every finger, a translucent green ghost
-  std::optional<Eigen::Vector3d> predicted_rad;  // the quasi-static prediction: a blue ghost
+  std::optional<Joints> goal_rad;       // every finger, a translucent green ghost
+  std::optional<Joints> predicted_rad;  // the quasi-static prediction: a blue ghost
   std::string overlay_labels, overlay_values;    // two columns of text, top left
   std::string legend;                            // bottom left
 };

@@ -25,7 +25,7 @@ struct Belief {
   // How sure the planner is of each knuckle's stiffness factor: the standard deviation of its
   // belief (the stiffness posterior's); 0 when it takes finger.k0 as known. A per-episode error
   // the planner has not yet measured is what this carries; finger.sigma is the noise per transition.
-  Eigen::Vector3d stiffness_sd = Eigen::Vector3d::Zero();
+  Joints stiffness_sd = Joints::Zero(3);  // one per knuckle
 };
 
 // The scenario's nominal model, as the world is calibrated: finger.sigma is the world's noise.

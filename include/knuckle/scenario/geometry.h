@@ -9,10 +9,14 @@
 
 namespace knuckle {
 
-// The links of models/finger.xml (and of each finger of gripper.xml): a test checks the two agree.
+// The finger's links as the MJCF has them (the model is generated from the same description; a
+// test checks the two agree).
 struct FingerGeometry {
-  Eigen::Vector3d length_mm{50, 35, 25};
-  Eigen::Vector3d radius_mm{8, 7, 6};
+  Joints length_mm = (Joints(3) << 50, 35, 25).finished();
+  Joints radius_mm = (Joints(3) << 8, 7, 6).finished();
+  FingerGeometry() = default;
+  explicit FingerGeometry(const FingerParams& f) : length_mm(f.link_length_mm), radius_mm(f.link_radius_mm) {}
+  int links() const { return static_cast<int>(length_mm.size()); }
 };
 
 enum class ObjectShape { circle, square };
@@ -29,8 +33,8 @@ PlanarObject object_for_finger(const GripperParams& g, int finger);
 
 // The gap (mm, negative inside) between link `link` at pose θ and the object; the closest point on
 // the link's surface (mm) and the unit normal from the link into the object there.
-double link_gap_mm(const Eigen::Vector3d& theta_rad, const FingerGeometry& geo, const PlanarObject& obj, int link,
+double link_gap_mm(const Joints& theta_rad, const FingerGeometry& geo, const PlanarObject& obj, int link,
                    Eigen::Vector2d* point_mm = nullptr, Eigen::Vector2d* normal = nullptr,
-                   Eigen::Vector3d* gradient_mm_per_rad = nullptr);
+                   Joints* gradient_mm_per_rad = nullptr);
 
 }  // namespace knuckle

@@ -8,9 +8,11 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "knuckle/io/errors.h"
 #include "knuckle/mcts/mcts_settings.h"
+#include "knuckle/scenario/joints.h"
 #include "knuckle/scenario/render_settings.h"
 
 namespace knuckle {
@@ -30,23 +32,52 @@ class ScenarioError : public InputError {
   std::string key_;
 };
 
-// The largest control lattice knuckle accepts: (P steps + 1)³ × (T steps + 1) states, each kept by
-// the exact search (files.h has the other limits).
+// The largest control lattice knuckle accepts: Π_j (P steps_j + 1) × (T steps + 1) states, each
+// kept by the exact search (files.h has the other limits).
 constexpr double kMaxLatticeStates = 1e8;
+// The largest lattice a scenario may describe at all: MCTS never enumerates it, so it may exceed what
+// the exact search holds (five knuckles at the shipped steps have 6.2e8 states; six, 1.3e10).
+constexpr double kMaxKeyedStates = 1e11;
 
+// A knuckle's measured stiffness map (docs/DESIGN.md §1): K at bench pressures, interpolated
+// between them, constant beyond the last. Pressures strictly increasing from 0; stiffness positive
+// and non-decreasing (a knuckle does not soften as it fills).
+struct StiffnessTable {
+  std::vector<double> p_psi;          // psi
+  std::vector<double> k_nmm_per_rad;  // N·mm/rad
+  // The map's uncertainty as a fraction of K: one per point, or one for the knuckle; empty: not given.
+  // What the estimators' priors take (belief.h); the world's noise stays finger.sigma.
+  std::vector<double> sigma;
+  bool monotone_spline = false;  // false: linear between points; true: Fritsch–Carlson monotone cubic
+  std::string csv;               // the CSV file it was read from, as written ("" if inline)
+  bool empty() const { return p_psi.empty(); }
+};
+
+// The finger (docs/DESIGN.md §1): everything else (the lattice, the goal's size, the MJCF the plant
+// loads, the contact model's links) is built from it. Index j = 0 is the proximal knuckle.
 struct FingerParams {
-  Eigen::Vector3d neutral_rad = Eigen::Vector3d::Zero();             // θ0_j, the neutral pose, rad
-  Eigen::Vector3d k0_nmm_per_rad = Eigen::Vector3d::Constant(100.0);  // K0_j, unpressurised stiffness, N·mm/rad
-  double alpha_per_psi = 0.3;                                        // α of K = K0 (1 + α P), 1/psi
-  Eigen::Vector3d moment_arm_mm = Eigen::Vector3d::Ones();           // r_j, the tendon's moment arm, mm
-  double pressure_max_psi = 5.0;                                     // P_max, the knuckles' hard limit, psi
-  double tension_max_n = 150.0;                                      // T_max, N
+  Joints neutral_rad = Joints::Zero(3);                 // θ0_j, the neutral pose, rad
+  Joints k0_nmm_per_rad = Joints::Constant(3, 100.0);   // K0_j, unpressurised stiffness, N·mm/rad
+  Joints alpha_per_psi = Joints::Constant(3, 0.3);      // α_j of K = K0 (1 + α P), 1/psi
+  // Per knuckle, empty or a measured map that replaces K0 (1 + α P) (then K0_j is the table's K at 0
+  // and α_j its mean slope over the table, kept for what needs one number: the MuJoCo actuator's
+  // affine part, the closed-form reachability bound).
+  std::vector<StiffnessTable> tables = std::vector<StiffnessTable>(3);
+  Joints moment_arm_mm = Joints::Ones(3);               // r_j, the tendon's moment arm, mm
+  Joints link_length_mm = (Joints(3) << 50, 35, 25).finished();  // link j's capsule, joint to joint, mm
+  Joints link_radius_mm = (Joints(3) << 8, 7, 6).finished();     // its radius, mm
+  Joints range_min_rad = (Joints(3) << -20, -20, -20).finished() * (M_PI / 180.0);  // joint limits, rad
+  Joints range_max_rad = (Joints(3) << 120, 115, 100).finished() * (M_PI / 180.0);
+  Joints pressure_max_psi = Joints::Constant(3, 5.0);   // P_max,j, the knuckle's hard limit, psi
+  double tension_max_n = 150.0;                         // T_max, N
   double sigma = 0.0;  // σ, stiffness error, fraction of the ideal K (paper Fig. 4)
+  // The MJCF the plant loads is generated from the above unless plant.model names a file.
+  int knuckles() const { return static_cast<int>(neutral_rad.size()); }
 };
 
 struct GoalParams {
   std::string name;                                     // "pinch", "wrap", ...
-  Eigen::Vector3d angles_rad = Eigen::Vector3d::Zero(); // θ*_j, rad
+  Joints angles_rad = Joints::Zero(3);  // θ*_j, rad, one per knuckle
   double tolerance_rad = 1.0 * M_PI / 180.0;            // every |θ_j − θ*_j| ≤ this, rad
 };
 
@@ -179,11 +210,18 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
 // Checks every range; `source` is reported as the file. Throws ScenarioError.
 void validate(const Scenario& s);
 
+// The control lattice's size: Π_j (P_max,j / ΔP + 1) × (T_max / ΔT + 1).
+double lattice_states(const Scenario& s);
+
+// A knuckle with a measured table takes K0_j (the table's K at 0 psi) and α_j (its mean slope to
+// the last point) from it; the loader calls this, and so must code that sets a table itself.
+void derive_table_parameters(FingerParams& f);
+
 // Command-line overrides of the common keys; re-validated, errors name the flag.
 struct Overrides {
   std::optional<uint64_t> seed;
   std::optional<double> sigma;
-  std::optional<Eigen::Vector3d> neutral_deg;
+  std::optional<Joints> neutral_deg;
   std::optional<int> iterations;
   std::optional<std::string> cost;  // "eq2" | "positive_work"
 };

@@ -42,22 +42,22 @@ class SimulationError : public std::runtime_error {
 };
 
 struct Observation {
-  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();
-  Eigen::Vector3d qvel_rad_s = Eigen::Vector3d::Zero();
+  Joints theta_rad;
+  Joints qvel_rad_s;
   // Generalised forces on each joint, N·m. At a settled state they sum to ~0 per joint.
-  Eigen::Vector3d knuckle_torque_nm = Eigen::Vector3d::Zero();  // the knuckles' −K(P)(θ − θ0)
-  Eigen::Vector3d tendon_torque_nm = Eigen::Vector3d::Zero();   // the tendon's r_j T
-  Eigen::Vector3d gravity_torque_nm = Eigen::Vector3d::Zero();  // −qfrc_bias (gravity when at rest)
-  Eigen::Vector3d limit_torque_nm = Eigen::Vector3d::Zero();    // joint-limit constraint forces
-  Eigen::Vector3d damping_torque_nm = Eigen::Vector3d::Zero();  // joint damping (−c θ̇) and fluid drag
-  Eigen::Vector3d buoyancy_torque_nm = Eigen::Vector3d::Zero(); // the medium's buoyancy on the links
-  Eigen::Vector3d act_psi = Eigen::Vector3d::Zero();            // the knuckles' filtered pressure
+  Joints knuckle_torque_nm;  // the knuckles' −K(P)(θ − θ0)
+  Joints tendon_torque_nm;   // the tendon's r_j T
+  Joints gravity_torque_nm;  // −qfrc_bias (gravity when at rest)
+  Joints limit_torque_nm;    // joint-limit constraint forces
+  Joints damping_torque_nm;  // joint damping (−c θ̇) and fluid drag
+  Joints buoyancy_torque_nm; // the medium's buoyancy on the links
+  Joints act_psi;            // the knuckles' filtered pressure
   // What a pressure sensor in each knuckle reads: act_psi, plus the squeeze of a sealed knuckle.
-  Eigen::Vector3d knuckle_pressure_psi = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3d> finger_theta_rad;  // every finger's angles (the gripper has two)
+  Joints knuckle_pressure_psi;
+  std::vector<Joints> finger_theta_rad;  // every finger's angles (the gripper has two)
   // Every finger's per-link contact sensors (MuJoCo touch: the summed normal force on the link's
   // touch site, N; proximal, middle, distal). Zero where the model has none.
-  std::vector<Eigen::Vector3d> finger_touch_n;
+  std::vector<Joints> finger_touch_n;
   double time_s = 0;      // simulated time since reset
   double step_s = 0;      // simulated time the last execute took
   bool settled = false;   // the last execute ended settled (else at the dwell cap)
@@ -95,26 +95,26 @@ class Plant {
 
   // Applies the controls and simulates until settled or for at most `dwell_s` (default: the
   // scenario's). Draws the per-action stiffness error first. Throws SimulationError.
-  Observation execute(const Eigen::Vector3d& p_psi, double t_n, double dwell_s = -1);
+  Observation execute(const Joints& p_psi, double t_n, double dwell_s = -1);
   // The run's cut-off: execute, execute_fingers and lift throw DeadlinePassed when it passes during
   // their simulation (a step with a small timestep and a long dwell can take seconds).
   void set_deadline(const Deadline& d) { deadline_ = d; }
   // The gripper: each finger its own controls (`p_psi[k]`, `t_n[k]` for finger k).
-  Observation execute_fingers(const std::vector<Eigen::Vector3d>& p_psi, const std::vector<double>& t_n,
+  Observation execute_fingers(const std::vector<Joints>& p_psi, const std::vector<double>& t_n,
                               double dwell_s = -1);
   Observation observe() const;
 
   // The knuckles' true stiffness factors (1 + σ ε_j) now in force (the first finger's; each finger
   // of a gripper draws its own).
-  const Eigen::Vector3d& stiffness_factor() const { return fingers_[0].factor; }
+  const Joints& stiffness_factor() const { return fingers_[0].factor; }
   // Sets them directly (tests, replays of a known miscalibration), on every finger.
-  void set_stiffness_factor(const Eigen::Vector3d& f);
+  void set_stiffness_factor(const Joints& f);
   int finger_count() const { return static_cast<int>(fingers_.size()); }
 
   // The gripper (a model with a palm on a 'lift' slide and objects 'ball' and 'can').
   bool is_gripper() const { return lift_ >= 0; }
   struct Contact {
-    int finger, link;  // link 0 proximal, 1 middle, 2 distal
+    int finger, link;  // link 0 proximal … N − 1 distal
   };
   std::vector<Contact> object_contacts() const;  // links touching the object now
   bool fingers_touch() const;                    // any contact between the two fingers' links
@@ -130,7 +130,7 @@ class Plant {
   // reset to the placed pose, at rest, before every step), so a finger presses on a fixed body.
   void pin_object(bool on);
   double palm_z() const;                         // m
-  Eigen::Vector3d object_pos() const;            // m
+  Eigen::Vector3d object_pos() const;  // m
   // Raises the palm by dz (m) along a ramp of `ramp_s`, then holds `hold_s`; samples states every
   // `sample_s` into `states` when given (for video).
   Observation lift(double dz, double ramp_s, double hold_s, std::vector<std::vector<double>>* states = nullptr,
@@ -147,9 +147,10 @@ class Plant {
  private:
   struct Finger {
     std::string prefix;  // "" for finger.xml, "left_" / "right_" for the gripper
-    int jnt[3], qadr[3], dadr[3], body[3], knuckle[3], tension = -1, tendon = -1;
-    int touch_adr[3] = {-1, -1, -1};  // sensordata address of each link's touch sensor
-    Eigen::Vector3d factor = Eigen::Vector3d::Ones();
+    int jnt[kMaxKnuckles], qadr[kMaxKnuckles], dadr[kMaxKnuckles], body[kMaxKnuckles], knuckle[kMaxKnuckles];
+    int tension = -1, tendon = -1;
+    int touch_adr[kMaxKnuckles] = {-1, -1, -1, -1, -1, -1};  // sensordata address of each link's touch sensor
+    Joints factor;
   };
   void find_finger(const std::string& prefix, const std::string& path);
   void setup_gripper(const std::string& path);
@@ -163,7 +164,7 @@ class Plant {
   // Adds to qfrc (length nv) the buoyancy on every moving geom and, per knuckle, what the scenario's
   // K(P, θ) and sealed pressure add to the actuator's Eq. 1 torque. Needs positions computed.
   // `pressure_psi`, if given, receives the first finger's knuckle pressures.
-  void add_applied_forces(double* qfrc, bool buoyancy, bool knuckles, Eigen::Vector3d* pressure_psi = nullptr) const;
+  void add_applied_forces(double* qfrc, bool buoyancy, bool knuckles, Joints* pressure_psi = nullptr) const;
 
   PlantWorld s_;
   mjModel_* m_ = nullptr;
@@ -173,6 +174,7 @@ class Plant {
   // applies ρ_medium V g upwards at each moving geom's centre (geom id, force in N).
   std::vector<std::pair<int, double>> buoyant_;
   bool knuckle_beyond_eq1_ = false;
+  int n_ = 3;  // knuckles per finger (finger.knuckles)
   int lift_ = -1, lift_jnt_ = -1, object_body_ = -1, object_geom_ = -1, object_jnt_ = -1;
   std::vector<int> parked_jnts_;  // the objects not used, parked off the table
   bool pinned_ = false;

@@ -14,7 +14,7 @@ namespace knuckle {
 struct ControlRow {
   int step = 0;
   std::string action;
-  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  Joints p_psi;
   double t_n = 0;
 };
 
@@ -25,16 +25,16 @@ std::vector<ControlRow> read_trace_controls(const std::string& csv_path, const S
 
 struct ReplayRow {
   ControlRow controls;
-  Eigen::Vector3d theta_mujoco_rad = Eigen::Vector3d::Zero();
-  Eigen::Vector3d theta_eq1_rad = Eigen::Vector3d::Zero();  // Eq. 1 with the ideal stiffness
+  Joints theta_mujoco_rad;
+  Joints theta_eq1_rad;  // Eq. 1 with the ideal stiffness
   bool settled = false;
   double step_s = 0;  // simulated time of this step
 };
 
 struct ReplayResult {
   std::vector<ReplayRow> rows;  // row 0: the start (settled at zero controls)
-  Eigen::Vector3d max_abs_diff_rad = Eigen::Vector3d::Zero();
-  Eigen::Vector3d mean_abs_diff_rad = Eigen::Vector3d::Zero();
+  Joints max_abs_diff_rad;
+  Joints mean_abs_diff_rad;
   double sim_s = 0, wall_s = 0;
   int unsettled = 0;  // steps that hit the dwell cap
 };

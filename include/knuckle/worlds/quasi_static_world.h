@@ -24,14 +24,14 @@ class QuasiStaticWorld final : public World {
   Sensed execute(const Controls& c) override;
   const FingerParams& finger() const override { return calibrated_; }
   const char* name() const override { return "Eq. 1"; }
-  const Eigen::Vector3d& stiffness_factors() const { return factors_; }  // per episode; else ones
+  const Joints& stiffness_factors() const { return factors_; }  // per episode; else ones
 
  private:
-  static Belief as_it_is(Belief truth, const Eigen::Vector3d& factors);
+  static Belief as_it_is(Belief truth, const Joints& factors);
 
   FingerParams calibrated_;
   PlantNoise noise_;
-  Eigen::Vector3d factors_;
+  Joints factors_;
   FingerProblem problem_;  // per action: the truth; per episode: the finger as it is, no noise
   Rng rng_;
   FingerState state_;

@@ -11,23 +11,23 @@ namespace knuckle {
 
 // One lattice point of the controls, as indices and in the paper's units.
 struct Controls {
-  std::array<int, 3> p_idx{0, 0, 0};
+  JointIndices p_idx{};
   int t_idx = 0;
-  Eigen::Vector3d p_psi = Eigen::Vector3d::Zero();
+  Joints p_psi;
   double t_n = 0;
   int action = -1;  // the action that led here (−1: the start)
 };
 
 // What the world shows after the controls settle.
 struct Sensed {
-  Eigen::Vector3d theta_rad = Eigen::Vector3d::Zero();
+  Joints theta_rad;
   // The stiffness Eq. 2 charges this step with (N·mm/rad): the quasi-static world's drawn K, the
   // MuJoCo world's map K(P) (what the knuckle is calibrated to; the plant's error is unseen).
-  Eigen::Vector3d k_cost_nmm_per_rad = Eigen::Vector3d::Zero();
+  Joints k_cost_nmm_per_rad;
   // With sensor noise, theta_rad is the reading and this the true angle (costs are charged on it).
-  Eigen::Vector3d theta_true_rad = Eigen::Vector3d::Zero();
+  Joints theta_true_rad = Joints();
   bool noisy = false;
-  const Eigen::Vector3d& true_theta() const { return noisy ? theta_true_rad : theta_rad; }
+  const Joints& true_theta() const { return noisy ? theta_true_rad : theta_rad; }
 };
 
 // What really executes an action. Its own randomness is its own (seeded) stream.
