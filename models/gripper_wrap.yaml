@@ -27,7 +27,8 @@ belief:                          # how the planner's belief follows what it sees
   estimator: none                # the nominal model: contact, not the pose, ends the gripper's approach,
                                  # and correcting the links' sag toward the pose band cost the wrap 15 % more
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
-  model: gripper.xml             # two fingers on a palm, an object on a table
+  model: generated               # two fingers on a palm, an object on a table, written from the finger section
+                                 # (docs/DESIGN.md §3); gripper.xml is the same model as a file
   gravity: true                  # along -z; the finger's plane is vertical
   fill_time_s: 0.05              # hydraulic fill time constant of a knuckle
   dwell_s: 2.0                   # cap on simulated time per executed action

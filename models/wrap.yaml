@@ -1,9 +1,14 @@
 # Wrap grasp (paper Fig. 5b) from the neutral pose of Fig. 6b. Every number is docs/DESIGN.md's default.
-finger:
+finger:                          # one description of the finger: the planner, the plant's MJCF and the contact model
+  knuckles: 3                    # 1 to 6; every per-knuckle list below has this many entries
   neutral_deg: [30, 0, 0]        # θ0, proximal, middle, distal
   k0_nmm_per_rad: [100, 100, 100] # unpressurised stiffness K0
   alpha_per_psi: 0.3             # K = K0 (1 + α P)
   moment_arm_mm: [1, 1, 1]       # r_j of Eq. 1
+  link_length_mm: [50, 35, 25]   # each link's capsule, joint to joint
+  link_radius_mm: [8, 7, 6]
+  range_min_deg: -20             # the joints' limits (one number: every knuckle)
+  range_max_deg: [120, 115, 100]
   pressure_max_psi: 5            # the knuckle's hard limit
   tension_max_n: 150
   sigma: 0.0                     # stiffness uncertainty, fraction of ideal K (paper: 0–0.10)
@@ -24,7 +29,8 @@ planner:
   seed: 1
                                  # every other planner key at its default: docs/cli.md, "Scenarios"
 plant:                           # the MuJoCo ground truth (docs/DESIGN.md §3)
-  model: finger.xml              # relative to this file; finger_spatial.xml routes the tendon over pulleys
+  model: generated               # written from the finger section (docs/DESIGN.md §3); or an MJCF file relative
+                                 # to this one: finger.xml is the same finger, finger_spatial.xml routes the tendon over pulleys
   gravity: true                  # along -z; the finger's plane is vertical, its zero pose horizontal
   fill_time_s: 0.05              # hydraulic fill time constant of a knuckle
   dwell_s: 2.0                   # cap on simulated time per executed action

@@ -1,5 +1,6 @@
 #include "bench.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <sstream>
 #include <vector>
 
+#include "knuckle/sim/model_file.h"
 #include "knuckle/scenario/belief.h"
 #include "knuckle/io/child_process.h"
 #include "knuckle/io/cleanup.h"
@@ -614,7 +616,7 @@ Json render_block(const BenchOptions& o) {
   Json rj = Json::array();
   const Scenario pinch = load_scenario(o.models_dir + "/pinch.yaml");
   for (const auto& [w, h] : {std::pair{1280, 720}, std::pair{640, 480}}) {
-    Renderer r(pinch.plant.model_path, w, h);
+    Renderer r(scenario_model_file(pinch), w, h);
     std::vector<unsigned char> rgb;
     std::vector<double> fps;
     for (int k = 0; k < 3; ++k) {
@@ -713,6 +715,73 @@ Json vector_block(const BenchOptions& o) {
 
 }  // namespace
 
+// The process's peak resident memory so far, MB (Linux: ru_maxrss in kB).
+double peak_rss_mb() {
+  struct rusage u {};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+// Scaling with the knuckle count: the shipped fingers of 2, 3 (pinch), 4 and 5 knuckles on the same
+// lattice steps. Per finger at σ = 0: the exact optimum (Dijkstra where its arrays fit, A* beyond:
+// lattice_search.h), its time (median of 3) and the process's peak memory after it (the fingers
+// run in growing order, so each peak is its own), MCTS's cost ratio to it and its planning time
+// per step (median over the steps). Under per-action σ = 0.10: MCTS's mean cost over o.seeds
+// seeds against the lattice MDP's expected cost, where its box is solvable.
+Json scaling_block(const BenchOptions& o) {
+  std::printf("\nscaling with the knuckle count (same steps: 0.25 psi, 1 N; time the median of 3)\n");
+  std::printf("%-8s %3s %10s %-9s %10s %9s %9s %8s %9s | %10s %10s %7s %9s\n", "finger", "N", "states", "exact", "pw N·mm",
+              "settled", "time s", "peak MB", "mcts/ex", "mdp N·mm", "mcts N·mm", "ratio", "ms/step");
+  Json rows = Json::array();
+  for (const char* name : {"finger2", "pinch", "finger4", "finger5"}) {
+    const Scenario base = load_scenario(o.models_dir + "/" + name + ".yaml");
+    const int n = base.finger.knuckles();
+    std::vector<double> times;
+    PlanResult opt;
+    for (int k = 0; k < 3; ++k) {
+      opt = plan_optimal(base);
+      times.push_back(opt.planning_s);
+    }
+    const double peak = peak_rss_mb();
+    Progress progress((std::string("bench scaling ") + name).c_str(), static_cast<size_t>(1 + o.seeds));
+    const PlanResult m0 = plan_mcts(base);
+    progress.advance();
+    std::vector<double> step_ms;
+    for (size_t i = 1; i < m0.trace.size(); ++i) step_ms.push_back(1e3 * m0.trace[i].plan_s);
+    // Per-action σ = 0.10: the MDP where its box is solvable, the planner's mean over the seeds.
+    Scenario noisy = base;
+    noisy.finger.sigma = 0.10;
+    double mdp_value = NAN;
+    try {
+      mdp_value = plan_lattice_mdp(noisy).expected_nmm;
+    } catch (const InputError&) {
+    }
+    std::vector<double> cost;
+    int reached = 0;
+    for (int seed = 1; seed <= o.seeds; ++seed) {
+      Scenario s = noisy;
+      s.planner.seed = static_cast<uint64_t>(seed);
+      const PlanResult r = plan_mcts(s);
+      if (r.status == PlanStatus::reached) ++reached, cost.push_back(r.total().positive_work);
+      for (size_t i = 1; i < r.trace.size(); ++i) step_ms.push_back(1e3 * r.trace[i].plan_s);
+      progress.advance();
+    }
+    const double ratio0 = m0.status == PlanStatus::reached ? m0.total().positive_work / opt.total().positive_work : NAN;
+    const double mean = cost.empty() ? NAN : stat(cost).mean, ratio = mean / mdp_value;
+    std::printf("%-8s %3d %10.3g %-9s %10.3f %9ld %9.3f %8.0f %9.3f | %10.2f %10.2f %7.3f %9.3f\n", name, n,
+                lattice_states(base), opt.method == "optimal" ? "dijkstra" : "a-star", opt.total().positive_work,
+                opt.iterations, stat(times).median, peak, ratio0, mdp_value, mean, ratio, stat(step_ms).median);
+    auto num = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+    rows.push_back({{"finger", name}, {"knuckles", n}, {"lattice_states", lattice_states(base)},
+                    {"exact", opt.method == "optimal" ? "dijkstra" : "astar"}, {"optimum_pw_nmm", opt.total().positive_work},
+                    {"settled", opt.iterations}, {"exact_time_s", stat(times).median}, {"peak_rss_mb", peak},
+                    {"mcts_ratio_sigma0", num(ratio0)}, {"mdp_expected_nmm_sigma010", num(mdp_value)},
+                    {"mcts_mean_nmm_sigma010", num(mean)}, {"mcts_reached_sigma010", reached}, {"runs", o.seeds},
+                    {"ratio_sigma010", num(ratio)}, {"plan_ms_per_step_median", stat(step_ms).median}});
+  }
+  return rows;
+}
+
 // Each block prints its table and gives its part of the JSON, in the order printed.
 int run_bench(const BenchOptions& o) {
   if (!o.json_path.empty()) check_output_file(o.json_path);  // before the minutes of work
@@ -742,6 +811,7 @@ int run_bench(const BenchOptions& o) {
   if (wanted("gravity_on")) js["episodes_per_episode_gravity_on"] = gravity_on_block(o, episodes, optimum);
   if (wanted("render")) js["render"] = render_block(o);
   if (wanted("vector")) js["vector"] = vector_block(o);
+  if (wanted("scaling")) js["scaling"] = scaling_block(o);
   if (!o.json_path.empty()) write_file_atomic(o.json_path, json_text(js));
   return 0;
 }

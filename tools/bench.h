@@ -22,7 +22,7 @@ struct BenchOptions {
 // The blocks, in the order they print.
 inline const std::vector<std::string> kBenchBlocks = {"start_up", "optimum", "mcts", "per_action", "per_episode",
                                                       "sensor_noise", "plant", "episodes", "gravity_off", "gravity_on",
-                                                      "render", "vector"};
+                                                      "render", "vector", "scaling"};
 
 int run_bench(const BenchOptions& o);
 

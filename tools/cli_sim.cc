@@ -178,7 +178,7 @@ struct ReplayCommand : Command {
   int run() override {
     if (!out.empty()) check_output_file(out);
     Scenario s = load_scenario(scenario);
-    if (!model.empty()) s.plant.model_path = model;
+    if (!model.empty()) s.plant.model = s.plant.model_path = model;
     if (gravity) s.plant.gravity = *gravity;
     IoPaths()
         .input(trace, "the trace")

@@ -53,15 +53,16 @@ class Planner:
         """The action at `observation` (FingerEnv's: angles in deg, pressures in psi, tension in N)."""
         from . import InputError
         obs = np.asarray(observation, dtype=np.float64)
-        if obs.shape != (7,):
-            raise InputError(f"Planner.act: observation: expected FingerEnv's 7 numbers (3 angles in deg, 3 "
-                             f"pressures in psi, the tension in N), got shape {obs.shape}")
+        n = self.scenario.knuckles
+        if obs.shape != (2 * n + 1,):
+            raise InputError(f"Planner.act: observation: expected FingerEnv's {2 * n + 1} numbers ({n} angles in deg, "
+                             f"{n} pressures in psi, the tension in N), got shape {obs.shape}")
         info = info or {}
         if info.get("step") == 0 or not self._started:
             self.reset(info.get("seed"))
         theta = info.get("theta_rad")
-        theta = np.radians(obs[:3]) if theta is None else np.asarray(theta, dtype=np.float64)
-        action = self._agent.act(obs[3:6], float(obs[6]), theta)
+        theta = np.radians(obs[:n]) if theta is None else np.asarray(theta, dtype=np.float64)
+        action = self._agent.act(obs[n:2 * n], float(obs[2 * n]), theta)
         if action < 0:
             raise PlannerStopped(self._agent.status, self._agent.reason)
         return action

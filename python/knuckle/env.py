@@ -7,15 +7,16 @@
 
 or `knuckle.make("knuckle/FingerPinch-v0")` / `gymnasium.make("knuckle/FingerPinch-v0")` (registry.py).
 
-- Actions: the paper's 8 lattice actions (Discrete(8), knuckle.action_names): +/-dP on knuckle 1,
-  2 or 3 and +/-dT on the tendon, each an exact control change (paper Sec. III) of the
+- Actions: the 2N + 2 lattice actions of the scenario's N-knuckle finger (Discrete(2N + 2),
+  env.action_names; the paper's N = 3 gives 8, knuckle.action_names): +/-dP on knuckle 1 … N
+  and +/-dT on the tendon, each an exact control change (paper Sec. III) of the
   scenario's problem.pressure_step_psi / tension_step_n. Every action of the space can be stepped,
   as Gymnasium's API promises: one that would leave the control limits leaves that control where
   it is, costs nothing, still counts as a step, and says so (info["action_applied"] False).
   info["action_mask"] says which actions change the controls. strict_actions=True raises
   knuckle.InputError for such an action instead (the CLI's planners never take one).
-- Observation: [theta1, theta2, theta3 (deg, the reading as settled), P1, P2, P3 (psi), T (N)],
-  float64; info["theta_rad"] is the same reading in radians, unrounded (what knuckle.Planner reads).
+- Observation: [theta1 … thetaN (deg, the reading as settled), P1 … PN (psi), T (N)], 2N + 1
+  numbers, float64; info["theta_rad"] is the same reading in radians, unrounded (what knuckle.Planner reads).
 - Reward: minus the step's cost in the scenario's problem.cost (positive work or Eq. 2 as printed,
   N mm), on the observed angles, as the CLI charges it; the planner's step penalty is the
   planner's device and is not part of it.
@@ -96,7 +97,7 @@ def _observation_space(bounds):
 
 
 class FingerEnv(_Base):
-    """One finger on the lattice of the paper's 8 actions, in the Eq. 1 world or in MuJoCo; the
+    """One finger on the lattice of its 2N + 2 actions, in the Eq. 1 world or in MuJoCo; the
     module's docstring (knuckle.env) says what its actions, observations and rewards are."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -126,7 +127,7 @@ class FingerEnv(_Base):
         self.render_mode = render_mode
         self.render_size = (int(w), int(h))
         self.metadata = dict(type(self).metadata, render_fps=scenario.render_fps)
-        self.action_names = list(_knuckle.action_names)
+        self.action_names = list(_knuckle._action_names(scenario.knuckles))
         self.action_space = _spaces.Discrete(len(self.action_names))
         self.observation_space = _observation_space(self._env.observation_bounds)
 
@@ -162,7 +163,7 @@ class FingerEnv(_Base):
         return self._env.render(*self.render_size)
 
     def action_mask(self):
-        """Which of the 8 actions change the controls here (1) and which are no-ops at a limit (0)."""
+        """Which of the 2N + 2 actions change the controls here (1) and which are no-ops at a limit (0)."""
         return self._env.action_mask
 
     @property

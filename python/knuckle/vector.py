@@ -73,9 +73,10 @@ class VectorFingerEnv(_Base):
         self.num_envs = self._v.num_envs
         self.render_mode = None
         single = _knuckle._Env(scenario, world, strict_actions)
-        self.single_action_space = _spaces.Discrete(len(_knuckle.action_names))
+        actions = len(_knuckle._action_names(scenario.knuckles))
+        self.single_action_space = _spaces.Discrete(actions)
         self.single_observation_space = _observation_space(single.observation_bounds)
-        self.action_space = _spaces.MultiDiscrete(np.full(self.num_envs, len(_knuckle.action_names)))
+        self.action_space = _spaces.MultiDiscrete(np.full(self.num_envs, actions))
         low, high = single.observation_bounds
         self.observation_space = _spaces.Box(np.tile(low, (self.num_envs, 1)), np.tile(high, (self.num_envs, 1)),
                                              dtype=np.float64)
@@ -109,7 +110,7 @@ class VectorFingerEnv(_Base):
                                                          "action_mask": masks, "_action_mask": ones}
 
     def action_masks(self):
-        """Which of the 8 actions change each environment's controls (n × 8, int8)."""
+        """Which of the 2N + 2 actions change each environment's controls (n × (2N + 2), int8)."""
         return self._v.action_masks()
 
     def close(self, **kwargs):

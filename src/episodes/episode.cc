@@ -77,7 +77,8 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
                 "final P          %s psi\n"
                 "final T          %.2f N\n"
                 "final theta      %s deg (goal %s)\n",
-                s.goal.name.c_str(), s.plant.model_path.c_str(), s.plant.gravity ? "on" : "off", s.finger.sigma,
+                s.goal.name.c_str(), s.plant.model == "generated" ? "the generated model" : s.plant.model_path.c_str(),
+                s.plant.gravity ? "on" : "off", s.finger.sigma,
                 to_string(s.plant.noise), static_cast<unsigned long long>(s.planner.seed), to_string(r.status),
                 r.reason.empty() ? "" : ": ", r.reason.c_str(), r.steps(), r.reversals, r.pressure_reversals, r.free_reversals,
                 r.total().eq2, r.total().positive_work, r.planning_s, r.iterations, r.wall_s, r.sim_s,

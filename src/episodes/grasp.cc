@@ -11,6 +11,7 @@
 #include "knuckle/episodes/episode.h"
 #include "knuckle/estimators/estimator.h"
 #include "knuckle/loop/loop.h"
+#include "knuckle/sim/model_file.h"
 #include "knuckle/sim/plant.h"
 #include "knuckle/model/quasi_static.h"
 #include "knuckle/model/stiffness.h"
@@ -25,7 +26,10 @@ namespace knuckle {
 namespace {
 const char* kLinks[3] = {"proximal", "middle", "distal"};
 const char* kFingers[2] = {"left", "right"};
+// The lone finger: the generated single finger of the same description, or finger.xml beside a
+// gripper model of the user's.
 std::string free_model_path(const Scenario& s) {
+  if (s.plant.model == "generated") return scenario_model_file(s.finger, s.plant, false);
   const std::filesystem::path p(s.plant.model_path);
   return (p.parent_path() / "finger.xml").string();
 }
@@ -53,7 +57,7 @@ HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n) {
     std::array<double, 2> each{0, 0};
     bool both = true;
     for (int f = 0; f < 2; ++f) {
-      eq[f] = contact_equilibrium(s.finger, k, t, FingerGeometry{}, object_for_finger(g, f),
+      eq[f] = contact_equilibrium(s.finger, k, t, FingerGeometry(s.finger), object_for_finger(g, f),
                                   t == t_pose_n ? nullptr : &eq[f], t_prev);
       bool touching = false;
       for (int j = 0; j < 3; ++j) {
@@ -109,7 +113,7 @@ double sensed_support_n(const Scenario& s, int finger, const Joints& theta_rad, 
   for (int j = 0; j < 3; ++j) {
     if (touch_n[j] <= kTouchN) continue;
     LinkContactState c;
-    link_gap_mm(theta_rad, FingerGeometry{}, obj, j, &c.point_mm, &c.normal);
+    link_gap_mm(theta_rad, FingerGeometry(s.finger), obj, j, &c.point_mm, &c.normal);
     c.touching = true;
     c.normal_n = touch_n[j];
     support += contact_support_n(c, s.gripper.friction);
@@ -407,7 +411,7 @@ class GripperRun {
   void record_plan_error() {
     for (int k = 0; k < 2; ++k) {
       const ContactEquilibrium e = contact_equilibrium(s_.finger, ideal_stiffness(s_.finger, fr_[k].p_psi), fr_[k].t_n,
-                                                       FingerGeometry{}, object_for_finger(s_.gripper, k));
+                                                       FingerGeometry(s_.finger), object_for_finger(s_.gripper, k));
       r_.plan_error_rad[k] = fr_[k].truth - e.theta_rad;
     }
   }

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <queue>
+#include <tuple>
+#include <unordered_map>
 #include <vector>
 
 #include "knuckle/problem/finger_problem.h"
@@ -114,9 +117,125 @@ std::optional<std::vector<int>> cheapest_path(const Lattice& lattice, const Fing
   return std::vector<int>(actions.rbegin(), actions.rend());
 }
 
+// The lower bound A* is guided by (lattice_search.h): the least pressure index of each knuckle and
+// the least tension index over the goal points, and the work of climbing to them.
+struct WorkBound {
+  explicit WorkBound(const FingerProblem& prob) : gamma_dp2(prob.gamma() * prob.pressure_step_psi() * prob.pressure_step_psi()) {
+    const FingerParams& f = prob.finger();
+    const int n = prob.knuckles();
+    lo.fill(std::numeric_limits<int>::max());
+    t_lo = std::numeric_limits<int>::max();
+    double inv_k = 0;  // Σ_j r_j² / K_max,j
+    for (int j = 0; j < n; ++j) inv_k += f.moment_arm_mm[j] * f.moment_arm_mm[j] / prob.stiffness(top(prob))[j];
+    tendon_step = prob.tension_step_n() * prob.tension_step_n() * inv_k;
+    for (int t = 0; t <= prob.tension_steps(); ++t) {
+      JointIndices first{};
+      bool all = true;
+      for (int j = 0; j < n && all; ++j) {
+        first[j] = -1;
+        for (int i = 0; i <= prob.pressure_steps(j) && first[j] < 0; ++i) {
+          JointIndices p{};
+          p[j] = i;
+          const double d = f.moment_arm_mm[j] * t * prob.tension_step_n() / prob.stiffness(FingerState{p, t, {}})[j];
+          if (std::fabs(f.neutral_rad[j] + d - prob.goal().angles_rad[j]) <= prob.goal().tolerance_rad) first[j] = i;
+        }
+        all = first[j] >= 0;
+      }
+      if (!all) continue;
+      t_lo = std::min(t_lo, t);
+      for (int j = 0; j < n; ++j) lo[j] = std::min(lo[j], first[j]);
+    }
+    knuckles = n;
+  }
+  static FingerState top(const FingerProblem& prob) {
+    FingerState x;
+    for (int j = 0; j < prob.knuckles(); ++j) x.p[j] = prob.pressure_steps(j);
+    return x;
+  }
+  double operator()(const FingerState& x) const {
+    if (t_lo == std::numeric_limits<int>::max()) return 0;  // no goal point: nothing to bound
+    double h = 0;
+    // Raising a pump from index i to i + 1 costs γ ΔP² i: from p up to lo, Σ_{i=p}^{lo−1} i.
+    for (int j = 0; j < knuckles; ++j)
+      if (x.p[j] < lo[j]) h += gamma_dp2 * (0.5 * lo[j] * (lo[j] - 1.0) - 0.5 * x.p[j] * (x.p[j] - 1.0));
+    if (x.t < t_lo) h += tendon_step * (0.5 * t_lo * (t_lo - 1.0) - 0.5 * x.t * (x.t - 1.0));
+    return h;
+  }
+  JointIndices lo{};
+  int t_lo = 0, knuckles = 0;
+  double gamma_dp2 = 0, tendon_step = 0;
+};
+
+// A* on positive work with WorkBound, over the states it reaches (a hash table): exact, as the
+// bound is consistent. Refuses (ScenarioError) beyond `max_states` states reached.
+std::optional<std::vector<int>> cheapest_path_astar(const Scenario& s, const Lattice& lattice, const FingerState& start,
+                                                    long& settled, size_t max_states) {
+  const FingerProblem& prob = lattice.prob;
+  const WorkBound h(prob);
+  struct Entry {
+    double g = std::numeric_limits<double>::infinity();
+    int8_t via = -1;
+    bool done = false;
+  };
+  std::unordered_map<uint64_t, Entry> seen;
+  seen.reserve(1 << 16);
+  using Item = std::tuple<double, double, uint64_t>;  // f = g + h, g, state
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  const uint64_t start_id = prob.key(start);
+  seen[start_id].g = 0;
+  open.push({h(start), 0.0, start_id});
+  int64_t goal_id = -1;
+  while (!open.empty()) {
+    const auto [f, g, id] = open.top();
+    open.pop();
+    Entry& e = seen[id];
+    if (e.done || g > e.g) continue;
+    e.done = true;
+    ++settled;
+    const FingerState st = lattice.decode(id);
+    if (prob.is_goal(st)) {
+      goal_id = static_cast<int64_t>(id);
+      break;
+    }
+    for (int a = 0; a < prob.num_actions(); ++a) {
+      if (!prob.available(st, a)) continue;
+      StepCost c;
+      const FingerState nx = prob.step_ideal(st, a, c);
+      const uint64_t nid = prob.key(nx);
+      const double ng = g + c.positive_work;
+      Entry& n = seen[nid];
+      if (ng < n.g) {
+        n.g = ng;
+        n.via = static_cast<int8_t>(a);
+        open.push({ng + h(nx), ng, nid});
+      }
+    }
+    if (seen.size() > max_states) {
+      char b[240];
+      std::snprintf(b, sizeof b, "the exact search (A*) reached more than %.3g states of this %.3g-state lattice "
+                    "without settling a goal point: take larger steps", static_cast<double>(max_states), lattice.size_d);
+      throw ScenarioError(s.source, "problem.pressure_step_psi", b);
+    }
+  }
+  if (goal_id < 0) return std::nullopt;
+  std::vector<int> actions;
+  for (uint64_t id = static_cast<uint64_t>(goal_id); id != start_id;) {
+    const int a = seen.at(id).via;
+    actions.push_back(a);
+    StepCost unused;
+    id = prob.key(prob.step_ideal(lattice.decode(id), reverse_of(a), unused));
+  }
+  return std::vector<int>(actions.rbegin(), actions.rend());
+}
+
+// The most states A* may hold: about 60 bytes each in its table and its queue.
+constexpr size_t kMaxAstarStates = 40000000;
+
 }  // namespace
 
-PlanResult plan_optimal(const Scenario& s) {
+double remaining_work_bound(const FingerProblem& prob, const FingerState& x) { return WorkBound(prob)(x); }
+
+PlanResult plan_optimal(const Scenario& s, ExactSearch how) {
   const auto t0 = std::chrono::steady_clock::now();
   const FingerProblem prob(nominal_belief(s));
   const FingerState start = prob.start();
@@ -127,14 +246,17 @@ PlanResult plan_optimal(const Scenario& s) {
     return r;
   }
   const Lattice lattice(prob);
-  if (lattice.size_d > kMaxLatticeStates) {
+  const bool astar = how == ExactSearch::astar || (how == ExactSearch::automatic && lattice.size_d > kMaxLatticeStates);
+  if (!astar && lattice.size_d > kMaxLatticeStates) {
     char b[240];
-    std::snprintf(b, sizeof b, "the exact search holds at most %.3g lattice states; this lattice has %.3g (%d knuckles): "
-                  "take larger steps", kMaxLatticeStates, lattice.size_d, prob.knuckles());
+    std::snprintf(b, sizeof b, "Dijkstra holds at most %.3g lattice states; this lattice has %.3g (%d knuckles): "
+                  "take larger steps, or A*", kMaxLatticeStates, lattice.size_d, prob.knuckles());
     throw ScenarioError(s.source, "problem.pressure_step_psi", b);
   }
-  check_memory(s, lattice.size);
-  const std::optional<std::vector<int>> actions = cheapest_path(lattice, start, r.iterations);
+  if (!astar) check_memory(s, lattice.size);
+  const std::optional<std::vector<int>> actions =
+      astar ? cheapest_path_astar(s, lattice, start, r.iterations, kMaxAstarStates) : cheapest_path(lattice, start, r.iterations);
+  if (astar) r.method = "optimal-astar";
   if (!actions) {  // cannot happen when the target exists; kept as a clear verdict
     r.status = PlanStatus::unreachable;
     r.reason = "no goal state on the lattice";

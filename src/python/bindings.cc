@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "knuckle/sim/model_file.h"
 #include "knuckle/scenario/belief.h"
 #include "knuckle/episodes/env.h"
 #include "knuckle/episodes/episode.h"
@@ -66,18 +67,21 @@ struct Columns {
     return it->second;
   }
   void add(const std::string& name, double v) { column(name, 1).values.push_back(v); }
-  void add(const std::string& name, const Joints& v, double scale = 1) {
-    Column& c = column(name, 3);
-    for (int j = 0; j < 3; ++j) c.values.push_back(v[j] * scale);
+  // One number per knuckle (`n` of them; a vector a row leaves unset, as a plan's prediction, is zeros).
+  void add(const std::string& name, const Joints& v, int n, double scale = 1) {
+    if (n < 1 || n > kMaxKnuckles) throw std::logic_error("Columns::add: a per-knuckle column of " + std::to_string(n));
+    Column& c = column(name, n);
+    for (int j = 0; j < n; ++j) c.values.push_back(j < v.size() ? v[j] * scale : 0.0);
   }
   // One row of what every run records (plan_result.h TraceRow), in the paper's units.
   void add_row(const TraceRow& w) {
     add("step", w.step);
     add("action", w.action);
-    add("p_psi", w.p_psi);
+    const int n = static_cast<int>(w.p_psi.size());
+    add("p_psi", w.p_psi, n);
     add("t_n", w.t_n);
-    add("theta_deg", w.theta_rad, kDeg);
-    add("theta_pred_deg", w.theta_pred_rad, kDeg);
+    add("theta_deg", w.theta_rad, n, kDeg);
+    add("theta_pred_deg", w.theta_pred_rad, n, kDeg);
     add("cost_eq2_nmm", w.cost.eq2);
     add("cost_positive_work_nmm", w.cost.positive_work);
     add("cum_eq2_nmm", w.cumulative.eq2);
@@ -130,7 +134,7 @@ Result from_plan(const Scenario& s, const PlanResult& r) {
   out.steps = r.steps();
   for (const TraceRow& w : r.trace) {
     out.trace.add_row(w);
-    out.qpos.push_back({w.theta_rad[0], w.theta_rad[1], w.theta_rad[2]});
+    out.qpos.push_back({w.theta_rad.data(), w.theta_rad.data() + w.theta_rad.size()});
   }
   out.summary_text = summary_text(s, r);
   return out;
@@ -147,11 +151,12 @@ Result from_episode(const Scenario& s, const EpisodeResult& r) {
   const RecordedEpisode drawn = record(s, r);
   for (const EpisodeRow& w : r.trace) {
     out.trace.add_row(w);
-    out.trace.add("theta_eq1_deg", w.theta_eq1_rad, kDeg);
+    const int n = s.finger.knuckles();
+    out.trace.add("theta_eq1_deg", w.theta_eq1_rad, n, kDeg);
     out.trace.add("sim_time_s", w.sim_time_s);
     out.trace.add("settled", w.settled ? 1 : 0);
-    out.trace.add("offset_deg", w.offset_rad, kDeg);
-    out.trace.add("stiffness_factor", w.stiffness_factor);
+    out.trace.add("offset_deg", w.offset_rad, n, kDeg);
+    out.trace.add("stiffness_factor", w.stiffness_factor.size() ? w.stiffness_factor : Joints::Ones(n), n);
     out.qpos.push_back(drawn.steps[static_cast<size_t>(w.step)].qpos);
   }
   out.summary_text = episode_summary_text(s, r);
@@ -283,7 +288,7 @@ py::object render_result(const Scenario& s, const Result& r, int width, int heig
   py::ssize_t n = 0;
   {
     py::gil_scoped_release free;
-    Renderer renderer(s.plant.model_path, width, height, o.view(false));
+    Renderer renderer(scenario_model_file(s), width, height, o.view(false));
     std::vector<unsigned char> rgb;
     auto draw = [&](const RecordedStep& st, const std::vector<double>& qpos) {
       Frame f;
@@ -325,7 +330,7 @@ py::array env_render(LockedEnv& e, const py::object& w, const py::object& h) {
     Lock lock(e.mu);
     const Scenario& s = e.env.scenario();
     if (!e.renderer || e.renderer->width() != width || e.renderer->height() != height)
-      e.renderer = std::make_unique<Renderer>(s.plant.model_path, width, height, s.render.view(false));
+      e.renderer = std::make_unique<Renderer>(scenario_model_file(s), width, height, s.render.view(false));
     Frame f;
     f.qpos = e.env.pose(e.renderer->nq());
     f.goal_rad = s.goal.angles_rad;
@@ -357,10 +362,11 @@ void bind_scenario(py::module_& m) {
       .def_property_readonly("sigma", [](const Scenario& s) { return s.finger.sigma; })
       .def_property_readonly("seed", [](const Scenario& s) { return s.planner.seed; })
       .def_property_readonly("step_cap", [](const Scenario& s) { return s.planner.step_cap; })
-      .def_property_readonly("pressure_max_psi", [](const Scenario& s) { return s.finger.pressure_max_psi; })
+      .def_property_readonly("pressure_max_psi", [](const Scenario& s) { return vec(s.finger.pressure_max_psi); })
+      .def_property_readonly("knuckles", [](const Scenario& s) { return s.finger.knuckles(); })
       .def_property_readonly("tension_max_n", [](const Scenario& s) { return s.finger.tension_max_n; })
       .def_property_readonly("gripper", [](const Scenario& s) { return s.gripper.enabled; })
-      .def_property_readonly("model_path", [](const Scenario& s) { return s.plant.model_path; })
+      .def_property_readonly("model_path", [](const Scenario& s) { return scenario_model_file(s); })
       .def_property_readonly("render_fps", [](const Scenario& s) { return s.render.fps; })
       .def_property_readonly("pressure_step_psi", [](const Scenario& s) { return s.problem.pressure_step_psi; })
       .def_property_readonly("tension_step_n", [](const Scenario& s) { return s.problem.tension_step_n; })
@@ -371,8 +377,8 @@ void bind_scenario(py::module_& m) {
       .def(py::pickle(
           [](const Scenario& s) {
             std::vector<double> rad;
-            for (int j = 0; j < 3; ++j) rad.push_back(s.finger.neutral_rad[j]);
-            for (int j = 0; j < 3; ++j) rad.push_back(s.goal.angles_rad[j]);
+            for (int j = 0; j < s.finger.knuckles(); ++j) rad.push_back(s.finger.neutral_rad[j]);
+            for (int j = 0; j < s.finger.knuckles(); ++j) rad.push_back(s.goal.angles_rad[j]);
             rad.push_back(s.goal.tolerance_rad);
             return py::make_tuple(to_yaml(s), s.source, rad);
           },
@@ -380,10 +386,12 @@ void bind_scenario(py::module_& m) {
             if (t.size() != 3) throw InputError("Scenario", "pickle", "expected (yaml, source, radians)");
             Scenario s = parse_scenario(t[0].cast<std::string>(), t[1].cast<std::string>());
             const std::vector<double> rad = t[2].cast<std::vector<double>>();
-            if (rad.size() != 7) throw InputError("Scenario", "pickle", "expected 7 angles in radians");
-            for (int j = 0; j < 3; ++j) s.finger.neutral_rad[j] = rad[static_cast<size_t>(j)];
-            for (int j = 0; j < 3; ++j) s.goal.angles_rad[j] = rad[static_cast<size_t>(3 + j)];
-            s.goal.tolerance_rad = rad[6];
+            const int n = s.finger.knuckles();
+            if (rad.size() != static_cast<size_t>(2 * n + 1))
+              throw InputError("Scenario", "pickle", "expected " + std::to_string(2 * n + 1) + " angles in radians");
+            for (int j = 0; j < n; ++j) s.finger.neutral_rad[j] = rad[static_cast<size_t>(j)];
+            for (int j = 0; j < n; ++j) s.goal.angles_rad[j] = rad[static_cast<size_t>(n + j)];
+            s.goal.tolerance_rad = rad[static_cast<size_t>(2 * n)];
             validate(s);
             return s;
           }))
@@ -563,8 +571,9 @@ void bind_env(py::module_& m) {
       .def_property_readonly("action_mask", [](const LockedEnv& e) {
         Lock lock(e.mu);
         const auto mask = e.env.action_mask();
-        py::array_t<int8_t> a(static_cast<py::ssize_t>(mask.size()));
-        for (size_t i = 0; i < mask.size(); ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = mask[i] ? 1 : 0;
+        const size_t n = static_cast<size_t>(e.env.num_actions());
+        py::array_t<int8_t> a(static_cast<py::ssize_t>(n));
+        for (size_t i = 0; i < n; ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = mask[i] ? 1 : 0;
         return a;
       })
       .def_property_readonly("started", [](const LockedEnv& e) { Lock lock(e.mu); return e.env.started(); })

@@ -1,3 +1,4 @@
+#include "knuckle/sim/model_file.h"
 #include "knuckle/render/render_episode.h"
 
 #include <chrono>
@@ -146,8 +147,8 @@ int frame_count(int n_steps, const RenderOptions& o) {
 RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
   FrameSink sink(o);  // checks each output alone (a folder of another kind is refused by name)
   check_render_paths(e.scenario, e.run_dir, o);
-  Renderer renderer(e.scenario.plant.model_path, o.width, o.height, o.view(e.scenario.gripper.enabled));
-  check_state_size(e, renderer.state_size(), e.scenario.plant.model_path);
+  Renderer renderer(scenario_model_file(e.scenario), o.width, o.height, o.view(e.scenario.gripper.enabled));
+  check_state_size(e, renderer.state_size(), scenario_model_file(e.scenario));
   const Scenario& s = e.scenario;
   const int n = static_cast<int>(e.steps.size()) - 1;
   sink.open(sink.still_only() ? 1 : frame_count(n, o));
@@ -185,7 +186,7 @@ void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& p
   std::vector<unsigned char> panel, all(static_cast<size_t>(width) * n * height * 3);
   for (size_t k = 0; k < n; ++k) {
     const Scenario& s = grasps[k];
-    Renderer renderer(s.plant.model_path, width, height, render_options(s).view(false));
+    Renderer renderer(scenario_model_file(s), width, height, render_options(s).view(false));
     const int nk = s.finger.knuckles();
     if (renderer.nq() != nk)
       throw RenderError(s.plant.model_path, "", "expected the one-finger model (" + std::to_string(nk) + " joints)");
@@ -211,7 +212,7 @@ void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& p
 RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOptions& o) {
   FrameSink sink(o);
   check_render_paths(s, "", o);
-  Renderer renderer(s.plant.model_path, o.width, o.height, o.view(s.gripper.enabled));
+  Renderer renderer(scenario_model_file(s), o.width, o.height, o.view(s.gripper.enabled));
   const int nq = renderer.nq();
   auto qpos_of = [&](const std::vector<double>& st) { return std::vector<double>(st.begin() + 1, st.begin() + 1 + nq); };
   const int n = g.steps();

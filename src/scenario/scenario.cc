@@ -707,7 +707,9 @@ const std::vector<Key>& schema() {
     // wherever it is.
     Key model = text("plant", "model", KREF(std::string, plant.model));
     model.write = [](YamlOut& y, const Scenario& s) {
-      y.text("model", std::filesystem::absolute(s.plant.model_path).lexically_normal().string());
+      y.text("model", s.plant.model == "generated"
+                          ? std::string("generated")
+                          : std::filesystem::absolute(s.plant.model_path).lexically_normal().string());
     };
     v.push_back(model);
     v.push_back(flag("plant", "gravity", KREF(bool, plant.gravity)));
@@ -906,7 +908,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     }
   }
   derive_table_parameters(s.finger);
-  s.plant.model_path = s.plant.model.rfind('/', 0) == 0 ? s.plant.model : folder_of(source) + s.plant.model;
+  s.plant.model_path = s.plant.model == "generated"           ? ""
+                       : s.plant.model.rfind('/', 0) == 0 ? s.plant.model
+                                                          : folder_of(source) + s.plant.model;
   try {
     validate(s);
   } catch (const ScenarioError& e) {
@@ -1007,7 +1011,19 @@ void validate(const Scenario& s) {
 void apply_overrides(Scenario& s, const Overrides& o) {
   if (o.seed) s.planner.seed = *o.seed;
   if (o.sigma) s.finger.sigma = *o.sigma;
-  if (o.neutral_deg) s.finger.neutral_rad = *o.neutral_deg * (M_PI / 180.0);
+  if (o.neutral_deg) {
+    // The knuckle count is the finger's (its neutral pose carries it): a pose of another size is refused here.
+    if (o.neutral_deg->size() != s.finger.knuckles())
+    {
+      static const char* const words[] = {"no", "one", "two", "three", "four", "five", "six"};
+      const int n = s.finger.knuckles();
+      throw ScenarioError("command line", "--neutral",
+                          std::string("expected ") + words[n] + (n == 1 ? " number" : " numbers") +
+                              ", one angle per knuckle (finger.knuckles: " + std::to_string(n) + " in " + s.source +
+                              "), got " + std::to_string(o.neutral_deg->size()));
+    }
+    s.finger.neutral_rad = *o.neutral_deg * (M_PI / 180.0);
+  }
   if (o.iterations) s.planner.mcts.iterations = *o.iterations;
   if (o.cost) s.problem.cost = parse_cost_mode(*o.cost, "command line", "--cost");
   try {

@@ -203,9 +203,7 @@ struct Writer {
 std::string knuckle_joint_name(int j, int n) {
   if (n < 1 || j < 0 || j >= n)
     throw std::out_of_range("knuckle_joint_name(" + std::to_string(j) + ", " + std::to_string(n) + "): expected 0 <= j < n");
-  if (j == 0) return "proximal";
-  if (j == n - 1) return "distal";
-  return n == 3 ? "middle" : "middle" + std::to_string(j);
+  return knuckle_name(j, n);
 }
 
 std::string finger_description_error(const FingerDescription& d) {

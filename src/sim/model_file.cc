@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "knuckle/io/errors.h"
+#include "knuckle/io/files.h"
 
 namespace knuckle {
 namespace {
@@ -395,6 +396,53 @@ std::string one_line(const std::string& m) {
   }
   while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
   return out;
+}
+
+FingerDescription finger_description(const FingerParams& f, const PlantParams& p) {
+  FingerDescription d;
+  const int n = f.knuckles();
+  auto list = [n](const Joints& v, double scale) {
+    std::vector<double> out;
+    for (int j = 0; j < n; ++j) out.push_back(v[j] * scale);
+    return out;
+  };
+  d.link_length_mm = list(f.link_length_mm, 1);
+  d.link_radius_mm = list(f.link_radius_mm, 1);
+  d.range_lo_deg = list(f.range_min_rad, 180 / M_PI);
+  d.range_hi_deg = list(f.range_max_rad, 180 / M_PI);
+  // The shipped ranges are whole degrees: rounded back, so that rad → deg gives them exactly.
+  for (std::vector<double>* r : {&d.range_lo_deg, &d.range_hi_deg})
+    for (double& x : *r)
+      if (std::fabs(x - std::round(x)) < 1e-9) x = std::round(x);
+  d.moment_arm_mm = list(f.moment_arm_mm, 1);
+  d.pressure_max_psi = f.pressure_max_psi.maxCoeff();  // the plant writes each knuckle's own
+  d.tension_max_n = f.tension_max_n;
+  d.fill_time_s = p.fill_time_s;
+  return d;
+}
+
+std::string scenario_model_file(const FingerParams& f, const PlantParams& p, bool gripper) {
+  if (p.model != "generated") return p.model_path;
+  const FingerDescription d = finger_description(f, p);
+  if (const std::string why = finger_description_error(d); !why.empty())
+    throw InputError("the scenario's finger", "finger", "cannot be built as an MJCF model: " + why);
+  const std::string text = gripper ? gripper_mjcf(d) : finger_mjcf(d);
+  uint64_t h = 1469598103934665603ull;  // FNV-1a over the text
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("knuckle-models-" + std::to_string(::getuid()));
+  std::error_code ec;
+  fs::create_directory(dir, ec);
+  struct stat st {};
+  // A folder that is this user's own and no link: another user's could hold a model of theirs.
+  if (::lstat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != ::getuid())
+    throw InputError(dir.string(), "", "expected a folder of this user's for the generated MJCF models");
+  ::chmod(dir.c_str(), 0700);
+  char name[40];
+  std::snprintf(name, sizeof name, "%s-%016llx.xml", gripper ? "gripper" : "finger", static_cast<unsigned long long>(h));
+  const std::string path = (dir / name).string();
+  write_file_atomic(path, text);
+  return path;
 }
 
 }  // namespace knuckle

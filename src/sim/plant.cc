@@ -6,6 +6,7 @@
 #include <cstring>
 #include <mutex>
 
+#include "knuckle/sim/model_check.h"
 #include "knuckle/sim/model_file.h"
 #include "knuckle/model/stiffness.h"
 
@@ -71,6 +72,7 @@ PlantWorld plant_world(const Scenario& s) {
   w.plant = s.plant;
   w.gripper = s.gripper;
   w.seed = s.planner.seed;
+  w.plant.model_path = scenario_model_file(s);
   return w;
 }
 
@@ -99,8 +101,13 @@ Plant::Plant(const PlantWorld& s) : s_(s), n_(s.finger.knuckles()), rng_(Rng::de
                                  std::to_string(longest_s) + " s would take more than " +
                                  std::to_string(static_cast<long>(kMaxStepsPerWait)) +
                                  " steps; expected a larger timestep (or a shorter plant.dwell_s)");
+    // The finger(s) the scenario describes, checked by name before anything relies on the names.
+    const bool two = mj_name2id(m_, mjOBJ_JOINT, "left_proximal") >= 0;
+    for (const char* prefix : two ? std::vector<const char*>{"left_", "right_"} : std::vector<const char*>{""})
+      if (const std::string why = finger_model_mismatch(m_, n_, prefix); !why.empty())
+        throw PlantError(path, std::string(*prefix ? prefix : "") + (*prefix ? "finger: " : "") + why);
     // One finger (finger.xml) or the gripper's two.
-    if (mj_name2id(m_, mjOBJ_JOINT, "left_proximal") >= 0) {
+    if (two) {
       find_finger("left_", path);
       find_finger("right_", path);
     } else {

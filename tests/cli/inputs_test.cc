@@ -179,8 +179,10 @@ TEST_F(Inputs, ACutOffTraceIsRefusedNamingTheLineAndColumn) {
   std::vector<std::string> short_states = lines;
   for (size_t i = 1; i < short_states.size(); ++i) short_states[i] = short_states[i].substr(0, short_states[i].rfind(' '));
   write_file(trace, joined(short_states));
-  expect_refused(run, "trace.csv: line 2, column 'mj_state': expected the MuJoCo state of " + model("finger.xml") +
-                          ": 10 numbers (time, qpos, qvel, act), got 9");
+  // (the model: the generated finger, written where scenario_model_file puts it)
+  expect_refused(run, "trace.csv: line 2, column 'mj_state': expected the MuJoCo state of ");
+  expect_refused(run, "finger-");
+  expect_refused(run, ".xml: 10 numbers (time, qpos, qvel, act), got 9");
   // And the summary must say how many steps there were.
   write_file(trace, whole);
   const std::string summary = read_file(run / "summary.json");
@@ -285,7 +287,7 @@ TEST_F(Models, AnOffscreenBufferBeyondTheRenderersLimitIsRefusedNamingIt) {
   EXPECT_NE(refusal(off).find(named), std::string::npos) << refusal(off);
   // Through `render` of a run folder whose scenario names that model.
   const fs::path run = dir_ / "run";
-  ASSERT_EQ(run_cli({"episode", model("pinch.yaml"), "--dir", run.string()}).status, 0);
+  ASSERT_EQ(run_cli({"episode", model("pinch.yaml"), "--set", "plant.model=finger.xml", "--dir", run.string()}).status, 0);
   std::string yaml = read_file(run / "scenario.yaml");
   const size_t at = yaml.find(model("finger.xml"));
   ASSERT_NE(at, std::string::npos) << yaml;
@@ -383,7 +385,7 @@ TEST(RetiredKeys, TheCommandLineNamesTheReplacement) {
   std::ofstream(old) << text;
   CliRun r = run_cli({"plan", old});
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("key 'planner.adapt_stiffness': removed (line 20); use belief.estimator: fit"), std::string::npos)
+  EXPECT_NE(r.output.find("key 'planner.adapt_stiffness': removed (line 25); use belief.estimator: fit"), std::string::npos)
       << r.output;
   for (const auto& [set, replacement] : std::vector<std::pair<std::string, std::string>>{
            {"planner.adapt_stiffness=true", "removed; use belief.estimator: fit"},

@@ -204,6 +204,7 @@ TEST_F(Safety, AZeroOrNegativeTimestepIsAModelError) {
     bad.replace(at, xml.find('"', at + 10) - at + 1, "timestep=\"" + dt + "\"");
     write_file(dir_ / "finger.xml", bad);
     std::string scenario = read_file(model("pinch.yaml"));
+    scenario.replace(scenario.find("model: generated"), 16, "model: finger.xml");
     write_file(dir_ / "pinch.yaml", scenario);  // plant.model is relative: it finds the bad finger.xml
     const CliRun r = run_cli({"episode", (dir_ / "pinch.yaml").string()});
     EXPECT_EQ(r.status, 2) << dt << ": " << r.output;

@@ -22,7 +22,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                            (back.finger.neutral_rad - s.finger.neutral_rad).cwiseAbs().maxCoeff() <= 1e-12;
   if (back.goal.name != (s.goal.name.empty() ? "goal" : s.goal.name) || !angles_same ||
       back.planner.seed != s.planner.seed || back.finger.sigma != s.finger.sigma ||
-      back.problem.pressure_step_psi != s.problem.pressure_step_psi || back.plant.model_path != std::filesystem::absolute(s.plant.model_path).lexically_normal().string())
+      back.problem.pressure_step_psi != s.problem.pressure_step_psi || back.plant.model != (s.plant.model == "generated" ? "generated" : back.plant.model_path) ||
+      (s.plant.model != "generated" &&
+       back.plant.model_path != std::filesystem::absolute(s.plant.model_path).lexically_normal().string()))
     __builtin_trap();
   return 0;
 }

@@ -65,7 +65,7 @@ def test_a_missing_or_broken_model_is_named_with_mujocos_own_words(tmp_path):
                             (half, r"half.xml: cannot load the MJCF model: XML parse error \d+: Error=XML_ERROR_\w+ .*"
                                    r"Line number=\d+")):
         scenario = tmp_path / "s.yaml"
-        scenario.write_text(text.replace("model: finger.xml", f"model: {model}"))
+        scenario.write_text(text.replace("model: generated", f"model: {model}"))
         with pytest.raises(knuckle.InputError, match=expected):
             knuckle.FingerEnv(str(scenario), world="mujoco").reset(seed=1)
         with pytest.raises(knuckle.InputError, match=expected):

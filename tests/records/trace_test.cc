@@ -50,7 +50,7 @@ TEST(ScenarioYaml, HostileNamesRoundTripThroughTheScenarioAndTheSummary) {
                                   std::string("tab\there"), std::string("~"), std::string("- x"),
                                   std::string("[x]"), std::string("ünïcödé")}) {
     s.goal.name = name;
-    s.plant.model_path = "/tmp/dir #1/it's: here/finger.xml";
+    s.plant.model = s.plant.model_path = "/tmp/dir #1/it's: here/finger.xml";
     const Scenario back = parse_scenario(to_yaml(s), "/tmp/run/scenario.yaml");
     EXPECT_EQ(back.goal.name, name);
     EXPECT_EQ(back.plant.model_path, s.plant.model_path);

@@ -298,7 +298,7 @@ TEST(Scenario, RetiredKeysNameTheirReplacement) {
       EXPECT_EQ(e.key(), r.key);
       const std::string what = e.what();
       EXPECT_NE(what.find(std::string("old.yaml: key '") + r.key + "': " +
-                          std::string(r.replacement).substr(0, std::string(r.replacement).find(';')) + " (line 20);"),
+                          std::string(r.replacement).substr(0, std::string(r.replacement).find(';')) + " (line 25);"),
                 std::string::npos) << what;
       EXPECT_NE(what.find(std::string(r.replacement).substr(std::string(r.replacement).find(';'))), std::string::npos) << what;
     }

@@ -20,7 +20,7 @@ TEST(Gripper, LoadsWithoutWarningAndWithoutAnObjectBothFingersMatchTheSingleFing
   EXPECT_EQ(g.finger_count(), 2);
   Scenario single = s;
   single.gripper.enabled = false;
-  single.plant.model_path = KNUCKLE_MODELS "/finger.xml";
+  single.plant.model = single.plant.model_path = KNUCKLE_MODELS "/finger.xml";
   Plant f(plant_world(single));
   for (const auto& [p, t] : {std::pair{Eigen::Vector3d(0, 0, 0), 0.0}, std::pair{Eigen::Vector3d(0, 1.25, 2.25), 60.0},
                              std::pair{Eigen::Vector3d(2, 0, 1), 90.0}}) {

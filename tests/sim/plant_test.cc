@@ -96,7 +96,7 @@ static Scenario with_link_density(const std::string& dir, double density) {
   const std::string path = dir + "/finger.xml";
   std::ofstream(path) << xml;
   Scenario s = pinch(true);
-  s.plant.model_path = path;
+  s.plant.model = s.plant.model_path = path;
   return s;
 }
 
@@ -333,7 +333,7 @@ class BadModels : public ::testing::Test {
   }
   std::string error_of(const std::string& path) {
     Scenario s = pinch(false);
-    s.plant.model_path = path;
+    s.plant.model = s.plant.model_path = path;
     try {
       Plant p(plant_world(s));
     } catch (const PlantError& e) {
@@ -359,13 +359,14 @@ TEST_F(BadModels, EachCaseNamesTheFileAndWhatIsWrong) {
   std::string renamed = good_;  // the middle joint (and its body, geom, references) renamed: valid MJCF
   for (size_t at; (at = renamed.find("\"middle\"")) != std::string::npos;) renamed.replace(at, 8, "\"mid\"");
   e = error_of(write("nojoint.xml", renamed));
-  EXPECT_NE(e.find("expected a hinge joint named 'middle'"), std::string::npos) << e;
+  EXPECT_NE(e.find("has 3 hinge joints (proximal, mid, distal) where the scenario's finger has 3 knuckles (finger.knuckles): "
+                   "expected hinges proximal, middle, distal"), std::string::npos) << e;
 
   e = error_of(write("noactuator.xml", with("name=\"knuckle2\"", "name=\"pump2\"")));
-  EXPECT_NE(e.find("expected a general actuator 'knuckle2'"), std::string::npos) << e;
+  EXPECT_NE(e.find("has no actuator 'knuckle2': expected general actuators knuckle1 … knuckle3"), std::string::npos) << e;
 
   e = error_of(write("notendon.xml", with("<motor name=\"tension\" tendon=\"flexor\"", "<motor name=\"pull\" tendon=\"flexor\"")));
-  EXPECT_NE(e.find("expected an actuator 'tension'"), std::string::npos) << e;
+  EXPECT_NE(e.find("has no actuator 'tension': expected a motor 'tension' on the tendon 'flexor'"), std::string::npos) << e;
 }
 
 TEST_F(BadModels, AnUnstableSimulationIsAnErrorNotAWarning) {
@@ -373,7 +374,7 @@ TEST_F(BadModels, AnUnstableSimulationIsAnErrorNotAWarning) {
   std::string t = with("timestep=\"0.001\"", "timestep=\"0.05\"");
   t.replace(t.find("armature=\"1e-5\""), 15, "armature=\"0\"");
   Scenario s = pinch(false);
-  s.plant.model_path = write("unstable.xml", t);
+  s.plant.model = s.plant.model_path = write("unstable.xml", t);
   s.plant.dwell_s = 10;
   s.plant.settle_hold_s = 0.5;
   bool threw = false;

@@ -14,7 +14,7 @@ inline Scenario pinch(bool gravity, const std::string& model = "finger.xml", Med
   Scenario s = shipped("pinch.yaml");
   s.plant.gravity = gravity;
   s.plant.medium = medium;
-  s.plant.model_path = std::string(KNUCKLE_MODELS "/") + model;
+  s.plant.model = s.plant.model_path = std::string(KNUCKLE_MODELS "/") + model;
   return s;
 }
 

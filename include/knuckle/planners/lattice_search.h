@@ -8,9 +8,21 @@
 
 namespace knuckle {
 
+// How the exact optimum is searched: Dijkstra over the whole lattice in arrays (its states up to
+// kMaxLatticeStates), or A* over the states it reaches (a hash table), guided by a lower bound on
+// the positive work still to come that never overestimates it and never drops by more than a
+// step's cost (so A* settles each state once, at its optimum): every knuckle below the lowest
+// pressure any goal point has must pump up to it (γ ΔP² i per step from index i), and the tension
+// must climb to the lowest a goal point has (a T+ step at index k does at least
+// k ΔT² Σ_j r_j² / K_max,j of tendon work). `automatic`: Dijkstra where it fits, else A*.
+enum class ExactSearch { automatic, dijkstra, astar };
+
 // Status reached with the optimal path as its trace (both costs of that path reported), or
 // unreachable with the reason. `iterations` counts the states settled.
-PlanResult plan_optimal(const Scenario& s);
+PlanResult plan_optimal(const Scenario& s, ExactSearch how = ExactSearch::automatic);
+
+// The lower bound A* is guided by, from `x` (N·mm; 0 at a goal point's controls and beyond).
+double remaining_work_bound(const FingerProblem& prob, const FingerState& x);
 
 // The oracle of the per-episode stiffness error (plant.noise: per_episode) in the quasi-static
 // world: the exact optimum for the stiffness that world draws for planner.seed (stiffness.h

@@ -71,7 +71,7 @@ struct FingerParams {
   Joints pressure_max_psi = Joints::Constant(3, 5.0);   // P_max,j, the knuckle's hard limit, psi
   double tension_max_n = 150.0;                         // T_max, N
   double sigma = 0.0;  // σ, stiffness error, fraction of the ideal K (paper Fig. 4)
-  // The MJCF the plant loads is generated from the above unless plant.model names a file.
+  // The MJCF the plant loads is written from the above unless plant.model names a file.
   int knuckles() const { return static_cast<int>(neutral_rad.size()); }
 };
 
@@ -128,8 +128,10 @@ enum class Medium { water, air };
 // Eq. 1 (model mismatch: the planner keeps Eq. 1): K(P, θ) = K0 (1 + α P_k) (1 + stiffening_at_90deg
 // · |θ − θ0| / 90°), with P_k = P + sealed_psi_per_deg · (θ − θ0) (floored at 0) when sealed.
 struct PlantParams {
-  std::string model = "finger.xml";  // the MJCF file as written: relative to the scenario's folder
-  std::string model_path = "models/finger.xml";  // the same, resolved on load
+  // The MJCF file as written, relative to the scenario's folder, or "generated": the model written
+  // from the finger description (sim/model_file.h scenario_model_file), the default.
+  std::string model = "generated";
+  std::string model_path;  // the file, resolved on load; "" when generated
   bool gravity = true;                // along −z; the finger's plane is vertical
   double fill_time_s = 0.05;          // a knuckle's hydraulic fill time constant, s
   double dwell_s = 2.0;               // cap on simulated time per executed action, s

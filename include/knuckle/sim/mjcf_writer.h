@@ -10,9 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "knuckle/scenario/joints.h"
+
 namespace knuckle {
 
-constexpr int kMinKnuckles = 1, kMaxKnuckles = 6;
+constexpr int kMinKnuckles = 1;  // kMaxKnuckles: scenario/joints.h
 
 // One finger; index j = 0 is the proximal knuckle and its link, the last the distal. Millimetres
 // and degrees as a scenario gives them; the writer converts to MuJoCo's metres (angles stay in

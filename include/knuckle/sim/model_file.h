@@ -10,6 +10,8 @@
 #include <string>
 
 #include "knuckle/scenario/render_settings.h"
+#include "knuckle/scenario/scenario.h"
+#include "knuckle/sim/mjcf_writer.h"
 
 namespace knuckle {
 
@@ -44,6 +46,19 @@ struct ModelLimits {
 // ModelLimits allows; the files it includes and the asset files it names are held to the same
 // rules. Anything the scan cannot read it leaves to MuJoCo's own parser and its message.
 void check_model_file(const std::string& path);
+
+// The description the MJCF writer takes, from the scenario's finger (mm, deg) and the plant's fill time.
+FingerDescription finger_description(const FingerParams& f, const PlantParams& p);
+
+// The MJCF file a scenario's plant and renderer load: plant.model as the scenario gives it, or,
+// with plant.model: generated (the default), the single finger's or (`gripper`) the gripper's model
+// written from the finger description (mjcf_writer.h) into a file named by a hash of its text, in
+// a folder of this user's under the system's temporary folder (written atomically on every call,
+// so a file there is always what this call wrote). Throws InputError naming the key.
+std::string scenario_model_file(const FingerParams& f, const PlantParams& p, bool gripper);
+inline std::string scenario_model_file(const Scenario& s) {
+  return scenario_model_file(s.finger, s.plant, s.gripper.enabled);
+}
 
 // MuJoCo's load error as one line (its messages span lines: "XML parse error 3:\nError=…").
 std::string one_line(const std::string& mujoco_message);
