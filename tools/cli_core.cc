@@ -122,6 +122,7 @@ const std::vector<CommandInfo> kSimCommands = {
     {"replay", "execute a planned trace open loop in MuJoCo beside Eq. 1"},
     {"sweep", "the paper's Table I and Figs. 4-8 on the closed loop (or --world quasi_static), with plots"},
     {"bench", "planner benchmark: reach rate, cost vs optimum, time"},
+    {"calibrate", "fit each knuckle's stiffness map K0 (1 + alpha P) from readings at rest (a CSV, or --from-plant)"},
 };
 
 const CommandInfo& sim_command(const char* name) {

@@ -25,7 +25,6 @@
 #include "knuckle/planners/plan_result.h"
 
 namespace knuckle::cli {
-namespace {
 
 // The folder of pinch.yaml and wrap.yaml when --models is not given: ./models where it exists (a
 // clone of the repository), else the install's (bin/knuckle-sim → share/knuckle/models), else the
@@ -38,16 +37,18 @@ std::string default_models_dir() {
   return "models";  // and the error names it
 }
 
-// The plot script: beside the executable in a build of the source tree (build/knuckle →
+// A plot script: beside the executable in a build of the source tree (build/knuckle →
 // tools/plot_sweep.py), in an install (bin/knuckle → share/knuckle/), or the source tree this
 // was built from. Never looked up in the working folder.
-std::string default_plot_script() {
+std::string default_plot_script(const std::string& name) {
   const std::string exe = executable_folder();
-  for (const std::string& p : {exe + "/../tools/plot_sweep.py", exe + "/../share/knuckle/plot_sweep.py",
-                               std::string(KNUCKLE_SOURCE_DIR "/tools/plot_sweep.py")})
+  for (const std::string& p : {exe + "/../tools/" + name, exe + "/../share/knuckle/" + name,
+                               std::string(KNUCKLE_SOURCE_DIR "/tools/") + name})
     if (!exe.empty() && ::access(p.c_str(), R_OK) == 0) return p;
   return "";
 }
+
+namespace {
 
 // A goal's name as the name of a file in renders/: letters, digits, '-', '_' and '.' kept, any
 // other character '_', never a leading '.' or '-' (a run folder from elsewhere names its goal, and
@@ -246,7 +247,7 @@ struct SweepCommand : Command {
     if (grasp_test && sw.world != SweepWorld::mujoco)
       throw InputError("command line", "--world", "the grasp test runs the gripper in MuJoCo only");
     if (!no_plot && sw.shards == 1) {
-      sw.plot_script = plot_script.empty() ? default_plot_script() : plot_script;
+      sw.plot_script = plot_script.empty() ? default_plot_script("plot_sweep.py") : plot_script;
       if (sw.plot_script.empty())
         throw InputError("command line", "--plot-script",
                          "cannot find tools/plot_sweep.py beside this executable; give its path, or --no-plot");
@@ -342,6 +343,7 @@ std::vector<std::unique_ptr<Command>> sim_commands() {
   v.push_back(std::make_unique<ReplayCommand>());
   v.push_back(std::make_unique<SweepCommand>());
   v.push_back(std::make_unique<BenchCommand>());
+  v.push_back(calibrate_command());
   return v;
 }
 
