@@ -97,10 +97,10 @@ std::string calibration_report(const Calibration& c) {
                                                   : std::string(": too few bins or points for the F test")) +
            "\n\n";
       if (lf.bins.empty()) continue;
-      r += std::string("| ") + (deg ? "deflection (deg)" : "pressure (psi)") + " | n | mean residual | t | |\n";
+      r += std::string("| ") + (deg ? "deflection r T / K_fit (deg)" : "pressure (psi)") + " | n | mean residual | t | |\n";
       r += "|---|---|---|---|---|\n";
       for (const ResidualBin& b : lf.bins)
-        r += "| " + fmt(deg ? "%.1f" : "%.3g", b.lo) + " – " + fmt(deg ? "%.1f" : "%.3g", b.hi) + " | " +
+        r += "| " + fmt(deg ? "%.1f" : "%.3g", b.lo) + (b.hi > b.lo ? " – " + fmt(deg ? "%.1f" : "%.3g", b.hi) : "") + " | " +
              std::to_string(b.n) + " | " + fmt("%+.2f", 100 * b.mean) + " % | " + fmt("%+.2f", b.t) + " | " +
              (b.flagged ? "**flagged**" : "") + " |\n";
     }
