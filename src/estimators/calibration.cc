@@ -194,8 +194,8 @@ bool LackOfFit::flagged() const {
 namespace {
 
 // The weighted least squares of K_obs = K0 + (K0 α) P with weights 1/K_fit², reweighted until the
-// weights are those of the fit they give (a few iterations).
-LinearMapFit fit_linear(std::vector<CalibrationPoint>& pts, const Eigen::VectorXd& deflection_pred_scale,
+// weights are those of the fit they give (a few iterations). `rt` is each point's r T (N·mm).
+LinearMapFit fit_linear(std::vector<CalibrationPoint>& pts, const Eigen::VectorXd& rt,
                         double confidence, const std::string& source, const std::string& column) {
   const int n = static_cast<int>(pts.size());
   Eigen::MatrixXd x(n, 2);
@@ -255,7 +255,7 @@ LinearMapFit fit_linear(std::vector<CalibrationPoint>& pts, const Eigen::VectorX
   for (int i = 0; i < n; ++i) {
     pts[i].k_fit = mu[i];
     pts[i].residual = e[i];
-    const double predicted = deflection_pred_scale[i] / mu[i];  // r T / K_fit
+    const double predicted = rt[i] / mu[i];
     sq_deg = sq_deg + std::pow(rad2deg(pts[i].deflection_rad - predicted), 2);
   }
   f.rms_deg = std::sqrt(sq_deg / n);
