@@ -6,6 +6,7 @@
 
 #include "knuckle/io/errors.h"
 #include "knuckle/io/rng.h"
+#include "knuckle/model/stiffness.h"
 #include "knuckle/sim/joint_ranges.h"
 #include "knuckle/sim/plant.h"
 
@@ -61,12 +62,13 @@ ProtocolResult run_calibration_protocol(const Scenario& s, const CalibrationProt
   const double sensor_sd_rad = deg2rad(s.plant.sensor_noise_deg);
   plant.reset();
   for (int l = 0; l < p.pressure_levels; ++l) {
-    const double psi = s.finger.pressure_max_psi * l / (p.pressure_levels - 1);
+    // Every knuckle alike, so up to the lowest knuckle's limit.
+    const double psi = s.finger.pressure_max_psi.minCoeff() * l / (p.pressure_levels - 1);
     // The tension that bends the knuckle with the least room for its stiffness to its room.
     double top = s.finger.tension_max_n;
     Eigen::VectorXd k_nominal(n);  // N·m/rad
     for (int j = 0; j < n; ++j) {
-      k_nominal[j] = m.k0_nmm_per_rad[j] * (1 + m.alpha_per_psi[j] * psi) * 1e-3;
+      k_nominal[j] = knuckle_stiffness(s.finger, j, psi) * 1e-3;
       top = std::min(top, k_nominal[j] * 1e3 * room_rad[j] / m.moment_arm_mm[j]);
     }
     r.pressures_psi.push_back(psi);
@@ -115,7 +117,7 @@ ProtocolResult run_calibration_protocol(const Scenario& s, const CalibrationProt
 std::string protocol_report(const Scenario& s, const ProtocolResult& r, const Calibration& c) {
   const KnuckleMaps m = knuckle_maps(s.finger);
   std::string t = "## The protocol on " + s.source + "\n\n";
-  t += std::to_string(r.pressures_psi.size()) + " pressures (0 … " + fmt("%g", s.finger.pressure_max_psi) +
+  t += std::to_string(r.pressures_psi.size()) + " pressures (0 … " + fmt("%g", s.finger.pressure_max_psi.minCoeff()) +
        " psi, every knuckle alike) × " + std::to_string(r.tensions_n.empty() ? 0 : r.tensions_n[0].size() - 1) +
        " tensions and a zero-tension reading each: " + std::to_string(r.readings) + " readings, " +
        std::to_string(r.unsettled) + " dropped unsettled, " + std::to_string(r.at_stop) +
