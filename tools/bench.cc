@@ -730,53 +730,80 @@ double peak_rss_mb() {
 // seeds against the lattice MDP's expected cost, where its box is solvable.
 Json scaling_block(const BenchOptions& o) {
   std::printf("\nscaling with the knuckle count (same steps: 0.25 psi, 1 N; time the median of 3)\n");
-  std::printf("%-8s %3s %10s %-9s %10s %9s %9s %8s %9s | %10s %10s %7s %9s\n", "finger", "N", "states", "exact", "pw N·mm",
-              "settled", "time s", "peak MB", "mcts/ex", "mdp N·mm", "mcts N·mm", "ratio", "ms/step");
+  std::printf("%-8s %3s %10s %-9s %10s %9s %9s %8s %8s | %9s %8s %10s %10s %7s %9s\n", "finger", "N", "states", "exact",
+              "pw N·mm", "settled", "time s", "peak MB", "mcts/ex", "mdp E", "solve s", "mdp runs", "mcts runs", "ratio",
+              "ms/step");
   Json rows = Json::array();
   for (const char* name : {"finger2", "pinch", "finger4", "finger5"}) {
     const Scenario base = load_scenario(o.models_dir + "/" + name + ".yaml");
     const int n = base.finger.knuckles();
     std::vector<double> times;
     PlanResult opt;
-    for (int k = 0; k < 3; ++k) {
-      opt = plan_optimal(base);
-      times.push_back(opt.planning_s);
+    try {
+      for (int k = 0; k < 3; ++k) {
+        opt = plan_optimal(base);
+        times.push_back(opt.planning_s);
+      }
+    } catch (const InputError& e) {  // beyond what the exact search holds: said, and the row goes on
+      std::printf("%-8s %3d %10.3g  no exact reference: %s\n", name, n, lattice_states(base), e.detail().c_str());
+      opt = PlanResult{};
+      times = {NAN};
     }
+    const bool exact = opt.status == PlanStatus::reached;
     const double peak = peak_rss_mb();
-    Progress progress((std::string("bench scaling ") + name).c_str(), static_cast<size_t>(1 + o.seeds));
+    Progress progress((std::string("bench scaling ") + name).c_str(), static_cast<size_t>(1 + o.per_action_seeds));
     const PlanResult m0 = plan_mcts(base);
     progress.advance();
     std::vector<double> step_ms;
     for (size_t i = 1; i < m0.trace.size(); ++i) step_ms.push_back(1e3 * m0.trace[i].plan_s);
-    // Per-action σ = 0.10: the MDP where its box is solvable, the planner's mean over the seeds.
+    // Per-action σ = 0.10: the lattice MDP's policy where its box is solvable (solved once, run on
+    // each seed's draws), and the planner on the same seeds: the ratio of their means over the
+    // seeds both reached (o.per_action_seeds: one run's cost spreads by about its own mean).
     Scenario noisy = base;
     noisy.finger.sigma = 0.10;
-    double mdp_value = NAN;
-    try {
-      mdp_value = plan_lattice_mdp(noisy).expected_nmm;
-    } catch (const InputError&) {
+    double mdp_value = NAN, mdp_solve_s = NAN;
+    std::unique_ptr<LatticeMdp> mdp;
+    {
+      const FingerProblem prob(nominal_belief(noisy));
+      const LatticeMdpOptions mo;
+      if (LatticeMdp::box_states(prob, mo) <= kMaxBoxStates) {
+        const auto t0 = std::chrono::steady_clock::now();
+        mdp = std::make_unique<LatticeMdp>(prob, mo);
+        mdp_solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        mdp_value = mdp->start_value();
+      }
     }
-    std::vector<double> cost;
+    std::vector<double> cost, both, both_ref;
     int reached = 0;
-    for (int seed = 1; seed <= o.seeds; ++seed) {
+    for (int seed = 1; seed <= o.per_action_seeds; ++seed) {
       Scenario s = noisy;
       s.planner.seed = static_cast<uint64_t>(seed);
       const PlanResult r = plan_mcts(s);
-      if (r.status == PlanStatus::reached) ++reached, cost.push_back(r.total().positive_work);
+      const bool ok = r.status == PlanStatus::reached;
+      if (ok) ++reached, cost.push_back(r.total().positive_work);
       for (size_t i = 1; i < r.trace.size(); ++i) step_ms.push_back(1e3 * r.trace[i].plan_s);
+      if (mdp) {
+        const PlanResult rr = plan_lattice_mdp(s, *mdp);
+        if (ok && rr.status == PlanStatus::reached) both.push_back(r.total().positive_work), both_ref.push_back(rr.total().positive_work);
+      }
       progress.advance();
     }
-    const double ratio0 = m0.status == PlanStatus::reached ? m0.total().positive_work / opt.total().positive_work : NAN;
-    const double mean = cost.empty() ? NAN : stat(cost).mean, ratio = mean / mdp_value;
-    std::printf("%-8s %3d %10.3g %-9s %10.3f %9ld %9.3f %8.0f %9.3f | %10.2f %10.2f %7.3f %9.3f\n", name, n,
-                lattice_states(base), opt.method == "optimal" ? "dijkstra" : "a-star", opt.total().positive_work,
-                opt.iterations, stat(times).median, peak, ratio0, mdp_value, mean, ratio, stat(step_ms).median);
+    const double mean = cost.empty() ? NAN : stat(cost).mean;
+    const double ratio = both.empty() ? NAN : stat(both).mean / stat(both_ref).mean;
+    const double ref_mean = both_ref.empty() ? NAN : stat(both_ref).mean;
+    const double opt_pw = exact ? opt.total().positive_work : NAN;
+    const double ratio0 = m0.status == PlanStatus::reached ? m0.total().positive_work / opt_pw : NAN;
+    std::printf("%-8s %3d %10.3g %-9s %10.3f %9ld %9.3f %8.0f %8.3f | %9.2f %8.2f %10.2f %10.2f %7.3f %9.3f\n", name, n,
+                lattice_states(base), !exact ? "—" : opt.method == "optimal" ? "dijkstra" : "a-star", opt_pw,
+                opt.iterations, stat(times).median, peak, ratio0, mdp_value, mdp_solve_s, ref_mean, mean, ratio,
+                stat(step_ms).median);
     auto num = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
     rows.push_back({{"finger", name}, {"knuckles", n}, {"lattice_states", lattice_states(base)},
-                    {"exact", opt.method == "optimal" ? "dijkstra" : "astar"}, {"optimum_pw_nmm", opt.total().positive_work},
+                    {"exact", !exact ? "none" : opt.method == "optimal" ? "dijkstra" : "astar"}, {"optimum_pw_nmm", num(opt_pw)},
                     {"settled", opt.iterations}, {"exact_time_s", stat(times).median}, {"peak_rss_mb", peak},
                     {"mcts_ratio_sigma0", num(ratio0)}, {"mdp_expected_nmm_sigma010", num(mdp_value)},
-                    {"mcts_mean_nmm_sigma010", num(mean)}, {"mcts_reached_sigma010", reached}, {"runs", o.seeds},
+                    {"mdp_solve_s", num(mdp_solve_s)}, {"mdp_policy_mean_nmm_sigma010", num(ref_mean)},
+                    {"mcts_mean_nmm_sigma010", num(mean)}, {"mcts_reached_sigma010", reached}, {"runs", o.per_action_seeds},
                     {"ratio_sigma010", num(ratio)}, {"plan_ms_per_step_median", stat(step_ms).median}});
   }
   return rows;

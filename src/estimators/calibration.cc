@@ -138,8 +138,7 @@ std::string calibration_csv(const CalibrationData& d) {
 // ---- The finger's per-knuckle fields ----
 
 namespace {
-// A field that is one number for every knuckle, or one per knuckle.
-double per_knuckle(double v, int) { return v; }
+// A per-knuckle field's value for knuckle j.
 template <class V>
 double per_knuckle(const V& v, int j) {
   return v[j];

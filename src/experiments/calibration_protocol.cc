@@ -127,7 +127,10 @@ std::string protocol_report(const Scenario& s, const ProtocolResult& r, const Ca
        fmt("%g", s.plant.stiffening_at_90deg) + ".\n\nTensions (N) at each pressure:\n\n";
   for (size_t l = 0; l < r.pressures_psi.size(); ++l) {
     t += "- " + fmt("%g", r.pressures_psi[l]) + " psi:";
-    for (double x : r.tensions_n[l]) t += " " + fmt("%.1f", x);
+    for (double x : r.tensions_n[l]) {
+      t += ' ';
+      t += fmt("%.1f", x);
+    }
     t += "\n";
   }
   t += "\nThe medium's torque (gravity less buoyancy) as an angle at the plant's nominal stiffness, per knuckle: at "

@@ -2,6 +2,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "knuckle/problem/expected_cost.h"
@@ -14,7 +15,9 @@ namespace knuckle {
 std::string action_name(int a, int knuckles) {
   if (a < 0 || a >= num_actions(knuckles)) return "start";
   if (a >= tension_up(knuckles)) return a == tension_up(knuckles) ? "T+" : "T-";
-  return "P" + std::to_string(a / 2 + 1) + ((a & 1) == 0 ? "+" : "-");
+  char b[16];  // (std::string + to_string trips GCC 12's false -Wrestrict, PR 105651)
+  std::snprintf(b, sizeof b, "P%d%c", a / 2 + 1, (a & 1) == 0 ? '+' : '-');
+  return b;
 }
 
 namespace {

@@ -159,10 +159,11 @@ RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
     f.predicted_rad = st.predicted_rad;
     char v[512];
     // (MuJoCo's fonts are ASCII: "N mm", not "N·mm".)
-    std::snprintf(v, sizeof v, "%d / %d  %s\n%.2f  %.2f  %.2f psi\n%.1f N\n%.2f N mm\n%.2f N mm\n%.2f s", st.step, n,
-                  st.action.c_str(), st.p_psi[0], st.p_psi[1], st.p_psi[2], st.t_n, st.cum_positive_work, st.cum_eq2,
-                  st.sim_time_s);
-    f.overlay_labels = s.goal.name + " step\nP1  P2  P3\nT\ncost, positive work\ncost, Eq. 2\nsimulated time";
+    std::snprintf(v, sizeof v, "%d / %d  %s\n%s psi\n%.1f N\n%.2f N mm\n%.2f N mm\n%.2f s", st.step, n,
+                  st.action.c_str(), joined(st.p_psi, "%.2f", 1, "  ").c_str(), st.t_n, st.cum_positive_work,
+                  st.cum_eq2, st.sim_time_s);
+    f.overlay_labels = s.goal.name + " step\n" + knuckle_columns("P", "", s.finger.knuckles(), "  ") +
+                       "\nT\ncost, positive work\ncost, Eq. 2\nsimulated time";
     f.overlay_values = v;
     f.legend = "green ghost: goal pose   blue ghost: Eq. 1's prediction for this step";
     sink.render(renderer, f);
@@ -193,12 +194,11 @@ void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& p
     Frame f;
     f.qpos.assign(s.goal.angles_rad.data(), s.goal.angles_rad.data() + nk);
     f.predicted_rad = s.finger.neutral_rad;  // drawn as the blue ghost
-    char v[256];
-    std::snprintf(v, sizeof v, "%s\n%.0f  %.0f  %.0f deg\n%.0f  %.0f  %.0f deg", s.goal.name.c_str(),
-                  s.goal.angles_rad[0] * 180 / M_PI, s.goal.angles_rad[1] * 180 / M_PI, s.goal.angles_rad[2] * 180 / M_PI,
-                  s.finger.neutral_rad[0] * 180 / M_PI, s.finger.neutral_rad[1] * 180 / M_PI,
-                  s.finger.neutral_rad[2] * 180 / M_PI);
-    f.overlay_labels = std::string("(") + static_cast<char>('a' + k) + ") goal\nproximal middle distal\nneutral (ghost)";
+    std::string names;
+    for (int j = 0; j < nk; ++j) names += (j ? " " : "") + knuckle_name(j, nk);
+    const std::string v = s.goal.name + "\n" + joined_deg(s.goal.angles_rad, "%.0f", "  ") + " deg\n" +
+                          joined_deg(s.finger.neutral_rad, "%.0f", "  ") + " deg";
+    f.overlay_labels = std::string("(") + static_cast<char>('a' + k) + ") goal\n" + names + "\nneutral (ghost)";
     f.overlay_values = v;
     f.legend = "Fig. 5: the goal pose; blue ghost: the neutral pose it starts from";
     renderer.render(f, panel);

@@ -70,7 +70,9 @@ std::string replay_table(const ReplayResult& r) {
   const int wide = 9 * n - 1;  // a column of n angles "%8.3f" apart
   std::string head = "";
   for (int j = 0; j < n; ++j) {
-    std::snprintf(b, sizeof b, " %6s", ("P" + std::to_string(j + 1)).c_str());
+    char name[16];
+    std::snprintf(name, sizeof name, "P%d", j + 1);
+    std::snprintf(b, sizeof b, " %6s", name);
     head += b;
   }
   std::snprintf(b, sizeof b, "%5s %-6s%s %7s | %*s | %*s | %*s %s\n", "step", "action", head.c_str(), "T N", wide,

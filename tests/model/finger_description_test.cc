@@ -138,7 +138,9 @@ TEST(StiffnessTable, LinearAndMonotoneInterpolation) {
     const double p = 5.0 * i / 500, k = table_stiffness(m, p);
     EXPECT_GE(k, last - 1e-12) << p;  // never falls, never overshoots the flat start
     EXPECT_LE(k, 250 + 1e-12);
-    if (p <= 1) EXPECT_NEAR(k, 100, 1e-12) << p;
+    if (p <= 1) {
+      EXPECT_NEAR(k, 100, 1e-12) << p;
+    }
     last = k;
   }
   for (size_t i = 0; i < m.p_psi.size(); ++i) EXPECT_NEAR(table_stiffness(m, m.p_psi[i]), m.k_nmm_per_rad[i], 1e-12);

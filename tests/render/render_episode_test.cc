@@ -170,3 +170,33 @@ TEST_F(RenderedEpisode, GoalPosesPanelHoldsBothGraspsSideBySide) {
   // A gripper model is refused: the panel draws one finger.
   EXPECT_THROW(render_goal_poses({shipped("gripper_pinch.yaml")}, png, 160, 120), RenderError);
 }
+
+namespace {
+
+// Fingers of other knuckle counts are drawn from their generated model: the 2- and the 4-knuckle
+// finger's goal poses differ, and a 2-knuckle episode renders a still with its own HUD (P1 P2).
+TEST_F(RenderedEpisode, FingersOfOtherKnuckleCountsAreDrawn) {
+  const std::string png = (dir_ / "goals.png").string(), raw = (dir_ / "goals.rgb").string();
+  render_goal_poses({shipped("finger2.yaml"), shipped("finger4.yaml")}, png, 160, 120);
+  run("ffmpeg -v error -y -i " + png + " -f rawvideo -pix_fmt rgb24 " + raw);
+  std::ifstream in(raw, std::ios::binary);
+  const std::vector<unsigned char> rgb((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_EQ(rgb.size(), 320u * 120 * 3);
+  std::vector<unsigned char> left, right;
+  for (int y = 0; y < 120; ++y) {
+    const auto row = rgb.begin() + y * 320 * 3;
+    left.insert(left.end(), row, row + 160 * 3);
+    right.insert(right.end(), row + 160 * 3, row + 320 * 3);
+  }
+  EXPECT_GT(variance(left), 100.0);
+  EXPECT_GT(diff(left, right, 160, 120).count, 100);
+  Scenario two = shipped("finger2.yaml");
+  const RecordedEpisode e = record(two, run_episode(two));
+  ASSERT_EQ(e.steps.back().p_psi.size(), 2);
+  RenderOptions o = small();
+  o.still = (dir_ / "two.png").string();
+  EXPECT_EQ(render_episode(e, o).frames, 1);
+  EXPECT_TRUE(fs::exists(o.still));
+}
+
+}  // namespace

@@ -34,7 +34,8 @@ inline std::string joined(const Joints& v, const char* format = "%.2f", double s
   char b[64];
   for (Eigen::Index j = 0; j < v.size(); ++j) {
     std::snprintf(b, sizeof b, format, v[j] * scale);
-    out += (j ? sep : "") + std::string(b);
+    if (j) out += sep;
+    out += b;
   }
   return out;
 }
@@ -45,7 +46,8 @@ inline std::string joined_deg(const Joints& v_rad, const char* format = "%.2f", 
   char b[64];
   for (Eigen::Index j = 0; j < v_rad.size(); ++j) {
     std::snprintf(b, sizeof b, format, v_rad[j] * 180.0 / M_PI);
-    out += (j ? sep : "") + std::string(b);
+    if (j) out += sep;
+    out += b;
   }
   return out;
 }
@@ -53,7 +55,14 @@ inline std::string joined_deg(const Joints& v_rad, const char* format = "%.2f", 
 // The per-knuckle columns of a table: ("p", "_psi", 3) gives "p1_psi,p2_psi,p3_psi".
 inline std::string knuckle_columns(const char* prefix, const char* suffix, int n, const char* sep = ",") {
   std::string out;
-  for (int j = 0; j < n; ++j) out += (j ? sep : "") + std::string(prefix) + std::to_string(j + 1) + suffix;
+  char b[16];
+  for (int j = 0; j < n; ++j) {
+    std::snprintf(b, sizeof b, "%d", j + 1);
+    if (j) out += sep;
+    out += prefix;
+    out += b;
+    out += suffix;
+  }
   return out;
 }
 
@@ -63,7 +72,9 @@ inline std::string knuckle_name(int j, int n) {
   if (j == 0) return "proximal";
   if (j == n - 1) return "distal";
   if (n == 3) return "middle";
-  return "middle" + std::to_string(j);
+  char b[24];  // (std::string + to_string trips GCC 12's false -Wrestrict, PR 105651)
+  std::snprintf(b, sizeof b, "middle%d", j);
+  return b;
 }
 
 }  // namespace knuckle
