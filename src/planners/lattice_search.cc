@@ -64,6 +64,31 @@ void check_memory(const Scenario& s, size_t n) {
   }
 }
 
+// Every available action's successor from the settled state `st` reached at cost `d`: relax(a,
+// successor's key, its cost by this way) — the step both searches take.
+template <class Relax>
+void expand(const FingerProblem& prob, const FingerState& st, double d, Relax&& relax) {
+  for (int a = 0; a < prob.num_actions(); ++a) {
+    if (!prob.available(st, a)) continue;
+    StepCost c;
+    const FingerState nx = prob.step_ideal(st, a, c);
+    relax(a, nx, prob.key(nx), d + c.positive_work);
+  }
+}
+
+// The actions of the best path, walked back from the goal by undoing each state's `via(id)`.
+template <class Via>
+std::vector<int> walk_back(const Lattice& lattice, uint64_t goal_id, uint64_t start_id, Via&& via) {
+  std::vector<int> actions;
+  for (uint64_t id = goal_id; id != start_id;) {
+    const int a = via(id);
+    actions.push_back(a);
+    StepCost unused;
+    id = lattice.prob.key(lattice.prob.step_ideal(lattice.decode(id), reverse_of(a), unused));
+  }
+  return std::vector<int>(actions.rbegin(), actions.rend());
+}
+
 // Dijkstra on positive work from `start` to the first goal point settled. The actions of the
 // cheapest path in order, or none if no goal point is reached; counts the settled states in
 // `settled`.
@@ -90,31 +115,16 @@ std::optional<std::vector<int>> cheapest_path(const Lattice& lattice, const Fing
       goal_id = static_cast<int64_t>(id);
       break;
     }
-    for (int a = 0; a < prob.num_actions(); ++a) {
-      if (!prob.available(st, a)) continue;
-      StepCost c;
-      const FingerState nx = prob.step_ideal(st, a, c);
-      const uint64_t nid = prob.key(nx);
-      const double nd = d + c.positive_work;
+    expand(prob, st, d, [&](int a, const FingerState&, uint64_t nid, double nd) {
       if (nd < dist[nid]) {
         dist[nid] = nd;
         via[nid] = static_cast<int8_t>(a);
         open.push({nd, nid});
       }
-    }
+    });
   }
   if (goal_id < 0) return std::nullopt;
-  // Walk the best path back from the goal.
-  std::vector<int> actions;
-  for (uint64_t id = static_cast<uint64_t>(goal_id); id != start_id;) {
-    const int a = via[id];
-    actions.push_back(a);
-    FingerState st = lattice.decode(id);
-    const int rev = reverse_of(a);
-    StepCost unused;
-    id = prob.key(prob.step_ideal(st, rev, unused));
-  }
-  return std::vector<int>(actions.rbegin(), actions.rend());
+  return walk_back(lattice, static_cast<uint64_t>(goal_id), start_id, [&](uint64_t id) { return via[id]; });
 }
 
 // The lower bound A* is guided by (lattice_search.h): the least pressure index of each knuckle and
@@ -197,19 +207,14 @@ std::optional<std::vector<int>> cheapest_path_astar(const Scenario& s, const Lat
       goal_id = static_cast<int64_t>(id);
       break;
     }
-    for (int a = 0; a < prob.num_actions(); ++a) {
-      if (!prob.available(st, a)) continue;
-      StepCost c;
-      const FingerState nx = prob.step_ideal(st, a, c);
-      const uint64_t nid = prob.key(nx);
-      const double ng = g + c.positive_work;
+    expand(prob, st, g, [&](int a, const FingerState& nx, uint64_t nid, double ng) {
       Entry& n = seen[nid];
       if (ng < n.g) {
         n.g = ng;
         n.via = static_cast<int8_t>(a);
         open.push({ng + h(nx), ng, nid});
       }
-    }
+    });
     if (seen.size() > max_states) {
       char b[240];
       std::snprintf(b, sizeof b, "the exact search (A*) reached more than %.3g states of this %.3g-state lattice "
@@ -218,14 +223,7 @@ std::optional<std::vector<int>> cheapest_path_astar(const Scenario& s, const Lat
     }
   }
   if (goal_id < 0) return std::nullopt;
-  std::vector<int> actions;
-  for (uint64_t id = static_cast<uint64_t>(goal_id); id != start_id;) {
-    const int a = seen.at(id).via;
-    actions.push_back(a);
-    StepCost unused;
-    id = prob.key(prob.step_ideal(lattice.decode(id), reverse_of(a), unused));
-  }
-  return std::vector<int>(actions.rbegin(), actions.rend());
+  return walk_back(lattice, static_cast<uint64_t>(goal_id), start_id, [&](uint64_t id) { return seen.at(id).via; });
 }
 
 // The most states A* may hold: about 60 bytes each in its table and its queue.

@@ -26,6 +26,21 @@ namespace {
 
 std::string run(const std::string& cmd) { return run_shell(cmd).output; }
 
+// A 320 × 120 panel of two 160 × 120 poses (render_goal_poses), decoded by ffmpeg into its halves.
+bool panel_halves(const std::string& png, const std::string& raw, std::vector<unsigned char>& left,
+                  std::vector<unsigned char>& right) {
+  run("ffmpeg -v error -y -i " + png + " -f rawvideo -pix_fmt rgb24 " + raw);
+  std::ifstream in(raw, std::ios::binary);
+  const std::vector<unsigned char> rgb((std::istreambuf_iterator<char>(in)), {});
+  if (rgb.size() != 320u * 120 * 3) return false;
+  for (int y = 0; y < 120; ++y) {
+    const auto row = rgb.begin() + y * 320 * 3;
+    left.insert(left.end(), row, row + 160 * 3);
+    right.insert(right.end(), row + 160 * 3, row + 320 * 3);
+  }
+  return true;
+}
+
 class RenderedEpisode : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -154,16 +169,8 @@ TEST_F(RenderedEpisode, RenderCommandDrawsARunFolderAndFailsWithTwoWithoutFfmpeg
 TEST_F(RenderedEpisode, GoalPosesPanelHoldsBothGraspsSideBySide) {
   const std::string png = (dir_ / "fig5.png").string(), raw = (dir_ / "fig5.rgb").string();
   render_goal_poses({shipped("pinch.yaml"), shipped("wrap.yaml")}, png, 160, 120);
-  run("ffmpeg -v error -y -i " + png + " -f rawvideo -pix_fmt rgb24 " + raw);
-  std::ifstream in(raw, std::ios::binary);
-  const std::vector<unsigned char> rgb((std::istreambuf_iterator<char>(in)), {});
-  ASSERT_EQ(rgb.size(), 320u * 120 * 3);
   std::vector<unsigned char> left, right;
-  for (int y = 0; y < 120; ++y) {
-    const auto row = rgb.begin() + y * 320 * 3;
-    left.insert(left.end(), row, row + 160 * 3);
-    right.insert(right.end(), row + 160 * 3, row + 320 * 3);
-  }
+  ASSERT_TRUE(panel_halves(png, raw, left, right));
   EXPECT_GT(variance(left), 100.0);
   EXPECT_GT(variance(right), 100.0);
   EXPECT_GT(diff(left, right, 160, 120).count, 100);  // two different poses
@@ -178,16 +185,8 @@ namespace {
 TEST_F(RenderedEpisode, FingersOfOtherKnuckleCountsAreDrawn) {
   const std::string png = (dir_ / "goals.png").string(), raw = (dir_ / "goals.rgb").string();
   render_goal_poses({shipped("finger2.yaml"), shipped("finger4.yaml")}, png, 160, 120);
-  run("ffmpeg -v error -y -i " + png + " -f rawvideo -pix_fmt rgb24 " + raw);
-  std::ifstream in(raw, std::ios::binary);
-  const std::vector<unsigned char> rgb((std::istreambuf_iterator<char>(in)), {});
-  ASSERT_EQ(rgb.size(), 320u * 120 * 3);
   std::vector<unsigned char> left, right;
-  for (int y = 0; y < 120; ++y) {
-    const auto row = rgb.begin() + y * 320 * 3;
-    left.insert(left.end(), row, row + 160 * 3);
-    right.insert(right.end(), row + 160 * 3, row + 320 * 3);
-  }
+  ASSERT_TRUE(panel_halves(png, raw, left, right));
   EXPECT_GT(variance(left), 100.0);
   EXPECT_GT(diff(left, right, 160, 120).count, 100);
   Scenario two = shipped("finger2.yaml");
