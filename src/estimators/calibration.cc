@@ -137,14 +137,6 @@ std::string calibration_csv(const CalibrationData& d) {
 
 // ---- The finger's per-knuckle fields ----
 
-namespace {
-// A per-knuckle field's value for knuckle j.
-template <class V>
-double per_knuckle(const V& v, int j) {
-  return v[j];
-}
-}  // namespace
-
 KnuckleMaps knuckle_maps(const FingerParams& f) {
   const int n = static_cast<int>(f.neutral_rad.size());
   KnuckleMaps m;
@@ -153,10 +145,10 @@ KnuckleMaps knuckle_maps(const FingerParams& f) {
   m.k0_nmm_per_rad.resize(n);
   m.alpha_per_psi.resize(n);
   for (int j = 0; j < n; ++j) {
-    m.neutral_rad[j] = per_knuckle(f.neutral_rad, j);
-    m.moment_arm_mm[j] = per_knuckle(f.moment_arm_mm, j);
-    m.k0_nmm_per_rad[j] = per_knuckle(f.k0_nmm_per_rad, j);
-    m.alpha_per_psi[j] = per_knuckle(f.alpha_per_psi, j);
+    m.neutral_rad[j] = f.neutral_rad[j];
+    m.moment_arm_mm[j] = f.moment_arm_mm[j];
+    m.k0_nmm_per_rad[j] = f.k0_nmm_per_rad[j];
+    m.alpha_per_psi[j] = f.alpha_per_psi[j];
   }
   return m;
 }

@@ -136,7 +136,8 @@ struct WorkBound {
     lo.fill(std::numeric_limits<int>::max());
     t_lo = std::numeric_limits<int>::max();
     double inv_k = 0;  // Σ_j r_j² / K_max,j
-    for (int j = 0; j < n; ++j) inv_k += f.moment_arm_mm[j] * f.moment_arm_mm[j] / prob.stiffness(top(prob))[j];
+    const Joints k_max = prob.stiffness(top(prob));
+    for (int j = 0; j < n; ++j) inv_k += f.moment_arm_mm[j] * f.moment_arm_mm[j] / k_max[j];
     tendon_step = prob.tension_step_n() * prob.tension_step_n() * inv_k;
     for (int t = 0; t <= prob.tension_steps(); ++t) {
       JointIndices first{};
