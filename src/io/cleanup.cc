@@ -19,6 +19,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <shared_mutex>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -36,6 +37,11 @@ constexpr auto kGracePeriod = std::chrono::milliseconds(1500);
 // Never destroyed: the interrupt thread may use them while the process exits.
 std::mutex& registry_mutex() {
   static std::mutex* m = new std::mutex;
+  return *m;
+}
+// Shared by the threads writing inside temporaries, taken exclusively by the handler (TemporaryWrite).
+std::shared_mutex& write_gate() {
+  static std::shared_mutex* m = new std::shared_mutex;
   return *m;
 }
 std::set<std::string>& temporaries() {
@@ -111,8 +117,10 @@ bool exited(pid_t pid) {
     while (::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOWAIT) != 0 && errno == EINTR) {
     }
   }
-  // The children are gone, so none can write a temporary again. They are reaped under the lock,
-  // which is held to the exit: no other thread signals a pid after this (stop_child takes it).
+  // The children are gone, so none can write a temporary again; once the writes in progress have
+  // ended, no thread of knuckle's can either (a new one throws). Both locks are held to the exit:
+  // no other thread signals a pid after this (stop_child takes the registry's).
+  write_gate().lock();
   {
     std::lock_guard<std::mutex> lock(registry_mutex());
     for (pid_t pid : kids) ::waitpid(pid, nullptr, WNOHANG);
@@ -232,6 +240,15 @@ bool reap_child(pid_t pid) {
   children().erase(pid);
   return true;
 }
+
+TemporaryWrite::TemporaryWrite(const std::string& path) {
+  write_gate().lock_shared();
+  if (g_interrupted) {
+    write_gate().unlock_shared();
+    throw std::runtime_error(path + ": not written, knuckle is being interrupted");
+  }
+}
+TemporaryWrite::~TemporaryWrite() { write_gate().unlock_shared(); }
 
 TemporaryGuard::TemporaryGuard(std::string path) : path_(std::move(path)) { register_temporary(path_); }
 TemporaryGuard::~TemporaryGuard() {

@@ -171,6 +171,7 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   // The name is registered before the file exists, so an interrupt in between leaves nothing.
   TemporaryGuard guard(temporary_name(path));
   const std::string& tmp = guard.path();
+  const TemporaryWrite writing(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) throw std::runtime_error(path + ": cannot write (" + errno_text() + ")");
   for (size_t done = 0; done < text.size();) {
@@ -244,6 +245,7 @@ OutputFolder::~OutputFolder() = default;  // the guard removes an uncommitted fo
 
 void OutputFolder::write(const std::string& name, const std::string& text) {
   const std::string p = path() + "/" + name;
+  const TemporaryWrite writing(dir_ + "/" + name);
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
   out << text;
   out.close();  // a write the close completes can fail too

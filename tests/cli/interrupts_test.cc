@@ -16,6 +16,8 @@
 #include <sstream>
 
 #include "fixture.h"
+#include "knuckle/io/cleanup.h"
+#include "knuckle/io/files.h"
 
 using namespace knuckle::test;
 
@@ -215,6 +217,42 @@ TEST_F(InterruptLoop, SweepWithPlots) {
   loop("sweep", {"sweep", "--out", "sw", "--world", "quasi_static", "--models", KNUCKLE_MODELS, "--table1-trials", "1",
                  "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--jobs", "2", "--quiet"},
        rounds(10), 3);
+}
+
+// The sweep's plots: a SIGTERM to the process group killed the plot script, the main thread went on
+// to write Fig. 5 and the folder's list into the folder while the handler removed it, and the
+// folder was left behind (its removal met a file that appeared meanwhile). Here threads write into
+// an output folder without pause while the process signals itself: the folder must go whole.
+TEST_F(Interrupts, AFolderBeingWrittenIsRemovedWholeWhileThreadsStillWriteIntoIt) {
+  for (int round = 0; round < 20; ++round) {
+    const fs::path work = dir_ / ("w" + std::to_string(round));
+    fs::create_directories(work);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      knuckle::install_interrupt_cleanup();
+      knuckle::OutputFolder out((work / "out").string(), "test");
+      auto writer = [&out](int who) {
+        try {
+          for (int i = 0;; ++i) out.write("f" + std::to_string(who) + "_" + std::to_string(i % 500), "x");
+        } catch (...) {  // the folder is gone or the write was refused: the handler is exiting
+        }
+        for (;;) ::pause();
+      };
+      std::thread a(writer, 0), b(writer, 1);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20 + 5 * round));
+      ::kill(::getpid(), SIGTERM);
+      a.join();  // never returns: the handler exits the process
+      ::_exit(1);
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "round " << round << ": status " << status;
+    EXPECT_EQ(WEXITSTATUS(status), 143) << "round " << round;
+    EXPECT_TRUE(temporaries_in(work).empty()) << "round " << round << ": left" << list(temporaries_in(work));
+    EXPECT_FALSE(fs::exists(work / "out")) << "round " << round;
+    if (HasFailure()) break;
+  }
 }
 
 // SIGXFSZ at a file-size limit killed knuckle (status 153, no message) and left the temporary.

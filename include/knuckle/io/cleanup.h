@@ -10,8 +10,8 @@
 // lock (to reap or unregister a child) may hold the very pipe that child waits on. So, under the
 // lock, it marks the interrupt and turns every child's stdin pipe into /dev/null (the child reads
 // the end of its input at once); then, without the lock, it stops the children (SIGTERM, SIGKILL
-// after a grace period) and waits for their exit; then, under the lock again, it removes the
-// temporaries, reaps the children and exits. Once the interrupt is marked, no other thread reaps
+// after a grace period) and waits for their exit; then it waits for the writes in progress to end
+// (TemporaryWrite) and, holding that and the lock again to the exit, it removes the temporaries, reaps the children and exits. Once the interrupt is marked, no other thread reaps
 // or signals a registered child, so no pid that the handler signals or reaps is ever reused.
 #pragma once
 
@@ -64,6 +64,19 @@ void stop_child(pid_t pid, int sig = SIGTERM);
 // if an interrupt is being handled, leaves it to the handler (unreaped, so its pid is not reused
 // while the handler may still signal it) and returns false.
 bool reap_child(pid_t pid);
+
+// Held by a thread while it creates or writes a file inside a temporary (a file of an output
+// folder, or a file written atomically): the handler takes it exclusively before it removes the
+// temporaries, so no file appears in a folder while it is being removed (which would leave the
+// folder behind). Throws std::runtime_error, naming `path`, once an interrupt is being handled.
+// Hold it only across the write itself, never while waiting for a child or another thread.
+class TemporaryWrite {
+ public:
+  explicit TemporaryWrite(const std::string& path);
+  ~TemporaryWrite();
+  TemporaryWrite(const TemporaryWrite&) = delete;
+  TemporaryWrite& operator=(const TemporaryWrite&) = delete;
+};
 
 // Registers a temporary for the lifetime of the guard; release() keeps it (it was renamed).
 class TemporaryGuard {
