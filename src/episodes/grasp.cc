@@ -24,8 +24,9 @@
 
 namespace knuckle {
 namespace {
-const char* kLinks[3] = {"proximal", "middle", "distal"};
 const char* kFingers[2] = {"left", "right"};
+// Link j of finger k (k * n + j in the rows' and the result's per-link arrays): "left_distal".
+std::string link_name(int k, int j, int n) { return std::string(kFingers[k]) + "_" + knuckle_name(j, n); }
 // The lone finger: the generated single finger of the same description, or finger.xml beside a
 // gripper model of the user's.
 std::string free_model_path(const Scenario& s) {
@@ -36,8 +37,11 @@ std::string free_model_path(const Scenario& s) {
 }  // namespace
 
 HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n) {
+  const int n = s.finger.knuckles();
   HoldPlan h;
   h.p_psi = p_psi;
+  h.theta_rad = {Joints::Zero(n), Joints::Zero(n)};
+  h.force_n = h.theta_rad;
   h.t_pose_n = h.t_hold_n = t_pose_n;
   h.weight_n = object_weight_n(s.gripper);
   if (s.gripper.object == "none") {
@@ -60,7 +64,7 @@ HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n) {
       eq[f] = contact_equilibrium(s.finger, k, t, FingerGeometry(s.finger), object_for_finger(g, f),
                                   t == t_pose_n ? nullptr : &eq[f], t_prev);
       bool touching = false;
-      for (int j = 0; j < 3; ++j) {
+      for (int j = 0; j < n; ++j) {
         each[f] += contact_support_n(eq[f].link[j], g.friction);
         touching |= eq[f].link[j].touching;
         least_gap[f] = std::min(least_gap[f], eq[f].link[j].gap_mm);
@@ -76,7 +80,7 @@ HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n) {
     h.support_n = support;
     for (int f = 0; f < 2; ++f) {
       h.theta_rad[f] = eq[f].theta_rad;
-      for (int j = 0; j < 3; ++j) h.force_n[f][j] = eq[f].link[j].normal_n;
+      for (int j = 0; j < n; ++j) h.force_n[f][j] = eq[f].link[j].normal_n;
     }
     if (both && support >= need) {
       h.holds = true;
@@ -110,7 +114,7 @@ constexpr double kSqueezeBeyondN = 10;  // the closed loop's squeeze: at most th
 double sensed_support_n(const Scenario& s, int finger, const Joints& theta_rad, const Joints& touch_n) {
   const PlanarObject obj = object_for_finger(s.gripper, finger);
   double support = 0;
-  for (int j = 0; j < 3; ++j) {
+  for (int j = 0; j < touch_n.size(); ++j) {
     if (touch_n[j] <= kTouchN) continue;
     LinkContactState c;
     link_gap_mm(theta_rad, FingerGeometry(s.finger), obj, j, &c.point_mm, &c.normal);
@@ -127,10 +131,9 @@ struct FingerRun {
   std::unique_ptr<Estimator> estimator;
   std::unique_ptr<MctsPlanner> planner;
   FingerState at;                 // lattice point of its controls
-  // The gripper's fingers have the paper's three knuckles (validate() refuses others).
-  Joints p_psi = Joints::Zero(3);
+  Joints p_psi;  // sized by GripperRun (the finger's knuckles), as reading and truth
   double t_n = 0;
-  Joints reading = Joints::Zero(3), truth = Joints::Zero(3);
+  Joints reading, truth;
   double t_contact_n = -1;        // tension at the first touch of a grasp link (−1: none yet)
   int reversals_in_a_row = 0;     // the approach's reversals of its own last step, in a row
   int last_action = -1;
@@ -193,7 +196,8 @@ class GripperRun {
   GripperRun(const Scenario& s, const Belief& noise_free, const Deadline& deadline, GraspResult& r)
       : s_(s), noise_free_(noise_free), deadline_(deadline), r_(r), gripper_(plant_world(s)),
         free_(free_finger_world(s)), sensor_(Rng::derive(s.planner.seed, streams::kSensor)),
-        sensor_rad_(s.plant.sensor_noise_deg * M_PI / 180), nominal_(noise_free) {
+        sensor_rad_(s.plant.sensor_noise_deg * M_PI / 180), nominal_(noise_free), n_(s.finger.knuckles()) {
+    for (FingerRun& f : fr_) f.p_psi = Joints::Zero(n_);
     free_.set_stiffness_factor(gripper_.stiffness_factor());
     gripper_.set_deadline(deadline);
     free_.set_deadline(deadline);
@@ -233,7 +237,7 @@ class GripperRun {
       fr_[k].truth = obs.finger_theta_rad[k];
       fr_[k].reading = fr_[k].truth;
       if (sensor_rad_ > 0)
-        for (int j = 0; j < 3; ++j) fr_[k].reading[j] += sensor_rad_ * sensor_.normal();
+        for (int j = 0; j < n_; ++j) fr_[k].reading[j] += sensor_rad_ * sensor_.normal();
     }
   }
 
@@ -251,12 +255,12 @@ class GripperRun {
     row.theta_free_rad = fo_.theta_rad;
     row.theta_eq1_rad = joint_angles(s_.finger, fr_[0].p_psi, fr_[0].t_n);
     for (const Plant::Contact& c : gripper_.object_contacts()) {
-      row.touching[c.finger * 3 + c.link] = true;
-      int& first = r_.first_contact_step[c.finger * 3 + c.link];
+      row.touching[c.finger * n_ + c.link] = true;
+      int& first = r_.first_contact_step[c.finger * n_ + c.link];
       if (first < 0) first = step;
     }
     for (int k = 0; k < 2; ++k)
-      for (int j = 0; j < 3; ++j) row.touch_n[k * 3 + j] = o_.finger_touch_n[k][j];
+      for (int j = 0; j < n_; ++j) row.touch_n[k * n_ + j] = o_.finger_touch_n[k][j];
     row.fingers_touch = gripper_.fingers_touch();
     r_.fingers_ever_touch |= row.fingers_touch;
     row.sim_time_s = o_.time_s;
@@ -290,7 +294,7 @@ class GripperRun {
     // grazing an off-centre can, is no grasp: the approach goes on).
     std::array<bool, 2> grasp_touch{false, false};
     for (int k = 0; k < 2 && s_.gripper.touch_sensors; ++k)
-      for (int j = 0; j < 3; ++j) grasp_touch[k] |= r_.hold_plan.force_n[k][j] > 0 && o_.finger_touch_n[k][j] > kTouchN;
+      for (int j = 0; j < n_; ++j) grasp_touch[k] |= r_.hold_plan.force_n[k][j] > 0 && o_.finger_touch_n[k][j] > kTouchN;
     for (int k = 0; k < 2; ++k) {
       act[k] = finger_action(k, step, grasp_touch);
       if (r_.cut_off) break;
@@ -336,11 +340,11 @@ class GripperRun {
     // not grow only pushes the object away: at most the plan's squeeze and 10 N beyond the
     // first touch.
     const bool spent = f.t_contact_n >= 0 && f.t_n >= f.t_contact_n + squeeze_n_ + kSqueezeBeyondN - 1e-9;
-    if (holds || spent || !nominal_.available(f.at, T_up)) {
+    if (holds || spent || !nominal_.available(f.at, nominal_.t_up())) {
       f.phase = FingerRun::done;
       return -1;
     }
-    return T_up;
+    return nominal_.t_up();
   }
 
   // The approach: replan on this finger's belief, as an episode does. −1 with the phase set to
@@ -451,6 +455,7 @@ class GripperRun {
   bool closed_ = false;
   double need_each_n_ = 0, squeeze_n_ = 0;
   int approach_budget_ = 0;
+  const int n_;  // knuckles per finger
 };
 
 }  // namespace
@@ -461,6 +466,10 @@ GraspResult run_grasp(const Scenario& s) {
   const Deadline deadline = Deadline::after(s.planner.cutoff_s, t0);
   GraspResult r;
   r.control = s.gripper.control;
+  const int n = s.finger.knuckles();
+  r.plan_error_rad = {Joints::Zero(n), Joints::Zero(n)};
+  r.hold_plan.p_psi = Joints::Zero(n);
+  r.hold_plan.theta_rad = r.hold_plan.force_n = r.plan_error_rad;
   Belief noise_free = nominal_belief(s);
   noise_free.finger.sigma = 0;
   const PlanResult plan = plan_pose(s, noise_free, deadline, t0, r);
@@ -484,18 +493,17 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
   o << b;
   o << "first contact    ";
   bool any = false;
-  for (int k = 0; k < 6; ++k)
+  const int n = r.knuckles();
+  for (int k = 0; k < 2 * n; ++k)
     if (r.first_contact_step[k] >= 0) {
-      std::snprintf(b, sizeof b, "%s%s %s at step %d", any ? ", " : "", kFingers[k / 3], kLinks[k % 3], r.first_contact_step[k]);
+      std::snprintf(b, sizeof b, "%s%s %s at step %d", any ? ", " : "", kFingers[k / n], knuckle_name(k % n, n).c_str(),
+                    r.first_contact_step[k]);
       o << b;
       any = true;
     }
   o << (any ? "\n" : "none\n");
-  std::snprintf(b, sizeof b,
-                "contact error    %.2f, %.2f, %.2f deg at the end (left finger minus the free finger), max %.2f, %.2f, %.2f\n",
-                ce[0] * d, ce[1] * d, ce[2] * d,
-                me[0] * d, me[1] * d, me[2] * d);
-  o << b;
+  o << "contact error    " << joined(ce, "%.2f", d) << " deg at the end (left finger minus the free finger), max "
+    << joined(me, "%.2f", d) << "\n";
   const HoldPlan& h = r.hold_plan;
   if (h.weight_n > 0 || !h.reason.empty()) {
     std::snprintf(b, sizeof b,
@@ -512,12 +520,8 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
   std::snprintf(b, sizeof b, "energy           %.1f / %.1f N·mm positive work (left / right finger; Eq. 2 as printed %.1f / %.1f)\n",
                 r.energy[0].positive_work, r.energy[1].positive_work, r.energy[0].eq2, r.energy[1].eq2);
   o << b;
-  const Joints pe0 = r.plan_error_rad[0] * d, pe1 = r.plan_error_rad[1] * d;
-  std::snprintf(b, sizeof b,
-                "plan error       %.2f, %.2f, %.2f / %.2f, %.2f, %.2f deg (each finger's rest pose minus the contact "
-                "model's at its last controls)\n",
-                pe0[0], pe0[1], pe0[2], pe1[0], pe1[1], pe1[2]);
-  o << b;
+  o << "plan error       " << joined(r.plan_error_rad[0], "%.2f", d) << " / " << joined(r.plan_error_rad[1], "%.2f", d)
+    << " deg (each finger's rest pose minus the contact model's at its last controls)\n";
   std::snprintf(b, sizeof b, "lift             palm +%.1f mm, object +%.1f mm, slip %.1f mm (limit %.1f)\n",
                 r.palm_rise_m * 1e3, r.object_rise_m * 1e3, r.slip_m * 1e3, s.gripper.max_slip_mm);
   o << b;
@@ -533,21 +537,23 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
 
 std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
   const double d = 180 / M_PI;
+  const int n = r.knuckles();
   const Joints ce = r.contact_error_rad() * d, me = r.max_contact_error_rad() * d;
+  const Joints pe0 = r.plan_error_rad[0] * d, pe1 = r.plan_error_rad[1] * d;
   Json first = Json::object();
-  for (int k = 0; k < 6; ++k) first[std::string(kFingers[k / 3]) + "_" + kLinks[k % 3]] = r.first_contact_step[k];
+  for (int k = 0; k < 2 * n; ++k) first[link_name(k / n, k % n, n)] = r.first_contact_step[k];
+  auto array = [](const Joints& v) { return Json(std::vector<double>(v.data(), v.data() + v.size())); };
   const Json j = {
       {"goal", s.goal.name}, {"object", s.gripper.object}, {"object_radius_mm", s.gripper.object_radius_mm},
       {"sigma", s.finger.sigma}, {"seed", s.planner.seed}, {"plan_status", to_string(r.plan_status)},
       {"steps", r.steps()}, {"held", r.held}, {"cut_off", r.cut_off}, {"palm_rise_mm", r.palm_rise_m * 1e3},
       {"object_rise_mm", r.object_rise_m * 1e3}, {"slip_mm", r.slip_m * 1e3}, {"fingers_touched", r.fingers_ever_touch}, {"object_lost", r.object_lost},
-      {"first_contact_step", first}, {"contact_error_deg", {ce[0], ce[1], ce[2]}},
-      {"max_contact_error_deg", {me[0], me[1], me[2]}}, {"wall_s", r.wall_s}, {"control", r.control},
+      {"first_contact_step", first}, {"contact_error_deg", array(ce)},
+      {"max_contact_error_deg", array(me)}, {"wall_s", r.wall_s}, {"control", r.control},
       {"touch_sensors", s.gripper.touch_sensors}, {"object_offset_mm", s.gripper.object_offset_mm},
       {"energy_positive_work_nmm", {r.energy[0].positive_work, r.energy[1].positive_work}},
       {"energy_eq2_nmm", {r.energy[0].eq2, r.energy[1].eq2}}, {"grasp_time_s", r.grasp_time_s},
-      {"plan_error_deg", {{r.plan_error_rad[0][0] * d, r.plan_error_rad[0][1] * d, r.plan_error_rad[0][2] * d},
-                          {r.plan_error_rad[1][0] * d, r.plan_error_rad[1][1] * d, r.plan_error_rad[1][2] * d}}},
+      {"plan_error_deg", {array(pe0), array(pe1)}},
       {"hold_plan", {{"holds", r.hold_plan.holds}, {"reason", r.hold_plan.reason}, {"t_pose_n", r.hold_plan.t_pose_n},
                      {"t_hold_n", r.hold_plan.t_hold_n}, {"support_n", r.hold_plan.support_n},
                      {"weight_n", r.hold_plan.weight_n}}}};
@@ -556,33 +562,39 @@ std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
 
 namespace {
 // A row's action: "start" on row 0, "none" for a finger that did not act (waiting, or done).
-std::string row_action(int step, int action) { return step == 0 ? "start" : action < 0 ? "none" : action_name(action, 3); }
+std::string row_action(int step, int action, int n) {
+  return step == 0 ? "start" : action < 0 ? "none" : action_name(action, n);
+}
 }  // namespace
 
 std::string grasp_csv(const GraspResult& r) {
+  const int n = r.knuckles();
+  // The paper's finger's columns are p1_psi…p3_psi, left1_deg…, touch_left1_n…: per knuckle, in order.
+  auto cols = [n](const char* prefix, const char* suffix) { return knuckle_columns(prefix, suffix, n); };
   std::ostringstream o;
-  o << "step,action,p1_psi,p2_psi,p3_psi,t_n,left1_deg,left2_deg,left3_deg,right1_deg,right2_deg,right3_deg,"
-       "free1_deg,free2_deg,free3_deg,eq1_1_deg,eq1_2_deg,eq1_3_deg,contacts,fingers_touch,sim_time_s,"
-       "right_action,right_p1_psi,right_p2_psi,right_p3_psi,right_t_n,touch_left1_n,touch_left2_n,touch_left3_n,touch_right1_n,"
-       "touch_right2_n,touch_right3_n,mj_state\n";
-  char b[512];
+  o << "step,action," << cols("p", "_psi") << ",t_n," << cols("left", "_deg") << ',' << cols("right", "_deg") << ','
+    << cols("free", "_deg") << ',' << cols("eq1_", "_deg") << ",contacts,fingers_touch,sim_time_s,right_action,"
+    << cols("right_p", "_psi") << ",right_t_n," << cols("touch_left", "_n") << ',' << cols("touch_right", "_n")
+    << ",mj_state\n";
+  char b[64];
   const double d = 180 / M_PI;
   for (const GraspRow& w : r.rows) {
     std::string contacts;
-    for (int k = 0; k < 6; ++k)
-      if (w.touching[k]) contacts += std::string(contacts.empty() ? "" : " ") + kFingers[k / 3] + "_" + kLinks[k % 3];
-    std::snprintf(b, sizeof b, "%d,%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%s,%d,%.4f,",
-                  w.step, row_action(w.step, w.action).c_str(), w.p_psi[0], w.p_psi[1], w.p_psi[2], w.t_n, w.theta_left_rad[0] * d,
-                  w.theta_left_rad[1] * d, w.theta_left_rad[2] * d, w.theta_right_rad[0] * d, w.theta_right_rad[1] * d,
-                  w.theta_right_rad[2] * d, w.theta_free_rad[0] * d, w.theta_free_rad[1] * d, w.theta_free_rad[2] * d,
-                  w.theta_eq1_rad[0] * d, w.theta_eq1_rad[1] * d, w.theta_eq1_rad[2] * d, contacts.c_str(),
-                  w.fingers_touch ? 1 : 0, w.sim_time_s);
-    o << b;
-    std::snprintf(b, sizeof b, "%s,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,", row_action(w.step, w.right_action).c_str(),
-                  w.p_right_psi[0], w.p_right_psi[1],
-                  w.p_right_psi[2], w.t_right_n, w.touch_n[0], w.touch_n[1], w.touch_n[2], w.touch_n[3], w.touch_n[4],
-                  w.touch_n[5]);
-    o << b;
+    for (int k = 0; k < 2 * n; ++k)
+      if (w.touching[k]) contacts += (contacts.empty() ? "" : " ") + link_name(k / n, k % n, n);
+    std::snprintf(b, sizeof b, "%.4f", w.t_n);
+    o << w.step << ',' << row_action(w.step, w.action, n) << ',' << joined(w.p_psi, "%.4f", 1, ",") << ',' << b << ','
+      << joined(w.theta_left_rad, "%.5f", d, ",") << ',' << joined(w.theta_right_rad, "%.5f", d, ",") << ','
+      << joined(w.theta_free_rad, "%.5f", d, ",") << ',' << joined(w.theta_eq1_rad, "%.5f", d, ",") << ',' << contacts
+      << ',' << (w.fingers_touch ? 1 : 0) << ',';
+    std::snprintf(b, sizeof b, "%.4f", w.sim_time_s);
+    o << b << ',' << row_action(w.step, w.right_action, n) << ',' << joined(w.p_right_psi, "%.4f", 1, ",") << ',';
+    std::snprintf(b, sizeof b, "%.4f", w.t_right_n);
+    o << b << ',';
+    for (int k = 0; k < 2 * n; ++k) {
+      std::snprintf(b, sizeof b, "%.5f,", w.touch_n[static_cast<size_t>(k)]);
+      o << b;
+    }
     o << mj_state_field(w.mj_state) << "\n";
   }
   return o.str();

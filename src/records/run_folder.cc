@@ -78,6 +78,11 @@ RecordedEpisode read_run_folder(const std::string& dir) {
   e.run_dir = dir;
   e.scenario = load_scenario(dir + "/scenario.yaml");
   const std::string path = dir + "/trace.csv", summary = dir + "/summary.json";
+  // A gripper's folder has the two fingers' columns, which a single finger's replay does not read.
+  if (e.scenario.gripper.enabled)
+    throw InputError(dir, "", "is a gripper run's folder, which knuckle render does not redraw; expected a single "
+                              "finger's (a gripper episode is drawn as it runs: knuckle episode S.yaml --video V.mp4 "
+                              "--still P.png)");
   e.trace_source = path;
   e.steps = parse_recorded_trace(read_text_file(path, kMaxTableBytes, "a trace written by 'knuckle episode --dir'"), path,
                                  e.scenario);

@@ -221,15 +221,17 @@ RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOp
     Frame f;
     f.qpos = qpos;
     f.goal_rad = s.goal.angles_rad;
+    const int nk = s.finger.knuckles();
     std::string touching;
-    for (int k = 0; k < 6; ++k)
-      if (row.touching[k]) touching += std::string(touching.empty() ? "" : " ") + (k < 3 ? "L" : "R") + std::to_string(k % 3 + 1);
+    for (int k = 0; k < 2 * nk; ++k)
+      if (row.touching[k]) touching += std::string(touching.empty() ? "" : " ") + (k < nk ? "L" : "R") + std::to_string(k % nk + 1);
     char v[512];
     // The closed loop's fingers have controls of their own: left, then right.
-    std::snprintf(v, sizeof v, "%s\n%d / %d\n%.2f  %.2f  %.2f psi\n%.2f  %.2f  %.2f psi\n%.1f / %.1f N\n%s", phase.c_str(),
-                  row.step, n, row.p_psi[0], row.p_psi[1], row.p_psi[2], row.p_right_psi[0], row.p_right_psi[1],
-                  row.p_right_psi[2], row.t_n, row.t_right_n, touching.empty() ? "-" : touching.c_str());
-    f.overlay_labels = s.goal.name + " grasp\nstep\nleft P1 P2 P3\nright P1 P2 P3\nT left / right\ncontact";
+    std::snprintf(v, sizeof v, "%s\n%d / %d\n%s psi\n%s psi\n%.1f / %.1f N\n%s", phase.c_str(), row.step, n,
+                  joined(row.p_psi, "%.2f", 1, "  ").c_str(), joined(row.p_right_psi, "%.2f", 1, "  ").c_str(), row.t_n,
+                  row.t_right_n, touching.empty() ? "-" : touching.c_str());
+    const std::string p_labels = knuckle_columns("P", "", nk, " ");
+    f.overlay_labels = s.goal.name + " grasp\nstep\nleft " + p_labels + "\nright " + p_labels + "\nT left / right\ncontact";
     f.overlay_values = v;
     f.legend = std::string("green ghost: the goal pose   verdict: ") + (g.held ? "held" : "dropped");
     sink.render(renderer, f);

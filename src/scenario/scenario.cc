@@ -981,11 +981,6 @@ void validate(const Scenario& s) {
              ", got 0 (0 no longer turns the offset filter off: use belief.estimator: none)");
   need(pl.mcts.iterations > 0 || pl.mcts.time_budget_s > 0, f, "planner.iterations",
        "expected iterations ≥ 1 (or a time_per_step_s > 0), got " + std::to_string(pl.mcts.iterations));
-  // The gripper's driver, its hold plan and its tables are written for the paper's three knuckles.
-  if (s.gripper.enabled)
-    need(fp.knuckles() == 3, f, "finger.knuckles",
-         "expected 3 knuckles for the gripper (its two fingers are the paper's; a gripper of other fingers is not "
-         "built yet), got " + std::to_string(fp.knuckles()));
   if (s.gripper.enabled && s.gripper.object != "none") {
     // The object must fit between the open fingers: clear of every link at the neutral pose, and
     // below the finger bases (the palm).

@@ -117,8 +117,9 @@ TEST_F(SweepTest, NoiseRowsMeasureEachTrialAgainstItsExactReference) {
       EXPECT_EQ(r.reference.status, to_string(oracle.status));
       EXPECT_DOUBLE_EQ(r.reference.cost_pw, oracle.total().positive_work);
       EXPECT_TRUE(std::isnan(r.reference.expected_pw));
-      if (r.status == "reached" && r.reference.status == "reached")
+      if (r.status == "reached" && r.reference.status == "reached") {
         EXPECT_GE(r.cost_pw, r.reference.cost_pw - 1e-9) << r.trial.grasp << " sigma " << r.trial.sigma;
+      }
     } else if (r.trial.sigma == 0.10) {  // one σ a grasp: each check solves the MDP again
       const PlanResult ref = plan_lattice_mdp(s);
       EXPECT_EQ(r.reference.status, to_string(ref.status));

@@ -103,7 +103,7 @@ TEST(Agent, SaysWhyTheLoopWouldStop) {
   EXPECT_THROW(agent.act(Eigen::Vector3d(0.1, 0, 0), 0, s.finger.neutral_rad), InputError);
   // Nor are controls beyond its limits, or numbers that are none.
   const double dp = s.problem.pressure_step_psi, top = s.finger.pressure_max_psi[0];
-  for (const Joints& p : {Eigen::Vector3d(-dp, 0, 0), Eigen::Vector3d(0, top + dp, 0),
+  for (const Joints p : {Eigen::Vector3d(-dp, 0, 0), Eigen::Vector3d(0, top + dp, 0),
                                    Eigen::Vector3d(0, 0, NAN), Eigen::Vector3d(1e300, 0, 0)})
     EXPECT_THROW(agent.act(p, 0, s.finger.neutral_rad), InputError) << p.transpose();
   EXPECT_THROW(agent.act(Eigen::Vector3d::Zero(), -s.problem.tension_step_n, s.finger.neutral_rad), InputError);

@@ -53,9 +53,10 @@ TEST(RootSampling, ParticlesSpreadAsTheBeliefAndAgreeWithTheRoot) {
       const FingerState n1 = particles.step_mean(root, a, c1), n2 = q.step_mean(own, a, c2);
       EXPECT_LT((n1.dtheta - n2.dtheta).cwiseAbs().maxCoeff(), 1e-15) << k << " " << a;
       EXPECT_NEAR(c1, c2, 1e-12) << k << " " << a;
-      if (a == T_up)  // the tendon's work is charged from the root's deflection: there the frame tells
+      if (a == T_up) {  // the tendon's work is charged from the root's deflection: there the frame tells
         EXPECT_GT(std::fabs(c1 - [&] { double c = 0; q.step_mean(root, a, c); return c; }()), 1e-3)
             << "the mapping must matter here: " << k;
+      }
     }
     EXPECT_EQ(particles.is_goal(root), q.is_goal(own));
   }

@@ -165,7 +165,9 @@ TEST(Target, UnderNoiseTheRolloutsHeadForThePointCheapestWithItsRedraws) {
         back += std::pow(prob.finger().moment_arm_mm[j] * prob.tension_step_n(), 2) * (arg.t - 1.0) / prob.stiffness(arg)[j];
       EXPECT_NEAR(c.positive_work, back, 1e-9 * back) << g << " " << sigma;
       // The pinch: not the noise-free optimum's pressures.
-      if (std::string(g) == "pinch") EXPECT_NE(rt.p, prob.target().p) << sigma;
+      if (std::string(g) == "pinch") {
+        EXPECT_NE(rt.p, prob.target().p) << sigma;
+      }
       sc.planner.experimental.noise_aware_target = false;
       const FingerProblem fixed(nominal_belief(sc));
       EXPECT_EQ(fixed.rollout_target().p, fixed.target().p);

@@ -44,7 +44,7 @@ TEST(Renderer, TheCameraFramesTheFingerAtEveryPose) {
   Renderer r(kModel, w, h);
   std::vector<unsigned char> plain, marked;
   // Straight out, slightly extended, the goals, and fully curled (every joint at its limit).
-  for (const Joints& q : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(-20, -20, -20), Eigen::Vector3d(85, 25, 20),
+  for (const Joints q : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(-20, -20, -20), Eigen::Vector3d(85, 25, 20),
                                    Eigen::Vector3d(60, 40, 25), Eigen::Vector3d(120, 115, 100), Eigen::Vector3d(90, 0, 0)}) {
     // The silhouette of the finger at q: a ghost drawn over it changes exactly those pixels.
     Frame f = at(Eigen::Vector3d(50, 0, 0));

@@ -72,9 +72,10 @@ TEST(ContactModel, StoppingAnglesAndContactForcesMatchMuJoCo) {
         for (int j = 0; j < 3; ++j) {
           EXPECT_NEAR(deg(o.finger_theta_rad[f][j]), deg(e.theta_rad[j]), tol_deg) << what << " finger " << f << " joint " << j;
           EXPECT_NEAR(o.finger_touch_n[f][j], summed[j], 1e-9) << what;
-          if (mu == 0 && c.offset_mm == 0)
+          if (mu == 0 && c.offset_mm == 0) {
             EXPECT_NEAR(o.finger_touch_n[f][j], e.link[j].normal_n, 0.05 * e.link[j].normal_n + 0.01)
                 << what << " finger " << f << " link " << j;
+          }
           touched |= e.link[j].touching;
         }
       }

@@ -79,8 +79,12 @@ TEST(Plant, GravityOnTorquesBalanceAndTheOffsetIsNetWeightOverStiffness) {
     }
     // In air the sag is not negligible on this finger (4° at the pinch's start); under water the
     // links weigh 9 % of that.
-    if (medium == Medium::air) EXPECT_GT(largest_deg, 1.0);
-    if (medium == Medium::water) EXPECT_LT(largest_deg, 0.5);
+    if (medium == Medium::air) {
+      EXPECT_GT(largest_deg, 1.0);
+    }
+    if (medium == Medium::water) {
+      EXPECT_LT(largest_deg, 0.5);
+    }
   }
 }
 

@@ -25,16 +25,15 @@ namespace knuckle {
 // the contact model's squeeze: the least tension at those pressures where both fingers' predicted
 // contacts carry hold_margin × the object's weight by friction. `holds` false: the reason says why
 // (the links never reach the object, or never press hard enough before the tension limit).
-// The gripper's fingers have the paper's three knuckles (validate() refuses others): its records'
-// per-knuckle vectors start at three zeros.
+// Both fingers have the scenario's finger.knuckles knuckles; per-knuckle vectors have that size.
 struct HoldPlan {
   bool holds = false;
   std::string reason;
-  Joints p_psi = Joints::Zero(3);
+  Joints p_psi;
   double t_pose_n = 0, t_hold_n = 0;  // at the end of the pose plan; with the squeeze
   // Each finger's predicted rest pose at t_hold_n, and each link's predicted contact force there.
-  std::array<Joints, 2> theta_rad{Joints::Zero(3), Joints::Zero(3)};
-  std::array<Joints, 2> force_n{Joints::Zero(3), Joints::Zero(3)};
+  std::array<Joints, 2> theta_rad;
+  std::array<Joints, 2> force_n;
   double support_n = 0, weight_n = 0;            // Σ N (n_z + μ|t_z|) over both fingers; m g
 };
 HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n);
@@ -43,28 +42,35 @@ struct GraspRow {
   int step = 0;
   int action = -1;        // the left finger's (−1: none this step, or the start)
   int right_action = -1;  // the right finger's (the closed loop: each finger its own)
-  Joints p_psi = Joints::Zero(3);
+  Joints p_psi;
   double t_n = 0;
-  Joints theta_left_rad = Joints::Zero(3), theta_right_rad = Joints::Zero(3);
-  Joints theta_free_rad = Joints::Zero(3);  // the same controls, no object
-  Joints theta_eq1_rad = Joints::Zero(3);
-  std::array<bool, 6> touching{};  // [finger * 3 + link], links: proximal, middle, distal
-  std::array<double, 6> touch_n{};  // the links' touch sensors, N (zero without touch_sensors)
-  Joints p_right_psi = Joints::Zero(3);  // the right finger's controls (closed loop:
-  double t_right_n = 0;                                    // its own; p_psi/t_n are the left's)
+  Joints theta_left_rad, theta_right_rad;
+  Joints theta_free_rad;  // the same controls, no object
+  Joints theta_eq1_rad;
+  // [finger * N + link] for N knuckles, links from the proximal (0) to the distal (N − 1).
+  std::array<bool, 2 * kMaxKnuckles> touching{};
+  std::array<double, 2 * kMaxKnuckles> touch_n{};  // the links' touch sensors, N (zero without touch_sensors)
+  Joints p_right_psi;    // the right finger's controls (closed loop:
+  double t_right_n = 0;  // its own; p_psi/t_n are the left's)
   bool fingers_touch = false;
   double sim_time_s = 0;
   std::vector<double> mj_state;  // time, qpos, qvel, act
 };
 
 struct GraspResult {
+  static std::array<int, 2 * kMaxKnuckles> never_touched() {
+    std::array<int, 2 * kMaxKnuckles> a;
+    a.fill(-1);
+    return a;
+  }
   PlanStatus plan_status = PlanStatus::cut_off;
   std::string reason;
   // The overall cut-off (planner.cutoff_s, from the start of the run) ended it: in the pose plan or
   // the closed loop, before the lift (`reason` stays the pose plan's).
   bool cut_off = false;
   std::vector<GraspRow> rows;  // row 0: the settled start
-  std::array<int, 6> first_contact_step{-1, -1, -1, -1, -1, -1};
+  // [finger * N + link], as GraspRow::touching; −1: never touched.
+  std::array<int, 2 * kMaxKnuckles> first_contact_step = never_touched();
   double palm_rise_m = 0, object_rise_m = 0, slip_m = 0;
   bool held = false;
   bool object_lost = false;  // it sank more than 10 mm in the lift: pushed off the table, falling
@@ -78,13 +84,14 @@ struct GraspResult {
   double grasp_time_s = 0;          // simulated time until the last control step settled
   double energy_pw_mean() const { return 0.5 * (energy[0].positive_work + energy[1].positive_work); }
   // Each finger's final angles minus the hold plan's prediction (where the plan says they touch).
-  std::array<Joints, 2> plan_error_rad{Joints::Zero(3), Joints::Zero(3)};
+  std::array<Joints, 2> plan_error_rad;
 
   int steps() const { return static_cast<int>(rows.size()) - 1; }
+  int knuckles() const { return static_cast<int>(plan_error_rad[0].size()); }  // per finger
   // θ_left − θ_free at the last step, and its largest magnitude over the steps.
   Joints contact_error_rad() const { return rows.back().theta_left_rad - rows.back().theta_free_rad; }
   Joints max_contact_error_rad() const {
-    Joints m = Joints::Zero(3);
+    Joints m = Joints::Zero(knuckles());
     for (const GraspRow& w : rows) m = m.cwiseMax((w.theta_left_rad - w.theta_free_rad).cwiseAbs());
     return m;
   }
