@@ -123,7 +123,8 @@ endforeach()
 # executes `knuckle-sim`, which has every command, for the commands that simulate or render.
 add_library(knuckle_cli_common OBJECT tools/cli_core.cc)
 target_link_libraries(knuckle_cli_common PUBLIC knuckle_core CLI11::CLI11)
-add_executable(knuckle_sim_cli tools/knuckle.cc tools/cli_sim.cc tools/bench.cc tools/cli_calibrate.cc)
+add_executable(knuckle_sim_cli tools/knuckle.cc tools/cli_sim.cc tools/bench.cc tools/cli_calibrate.cc
+               tools/cli_design.cc)
 set_target_properties(knuckle_sim_cli PROPERTIES OUTPUT_NAME knuckle-sim)
 # Where the plot script is when the executable is not beside the source tree's tools/ folder.
 target_compile_definitions(knuckle_sim_cli PRIVATE KNUCKLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

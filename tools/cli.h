@@ -1,7 +1,7 @@
 // The command line's shared parts: the flags every planning command takes, the Command interface,
 // and the two halves of the command set (docs/DESIGN.md §4, "Fast start"):
 //   core_commands()  plan, optimal: Eq. 1 only, in the `knuckle` front, which loads no MuJoCo;
-//   sim_commands()   episode, render, replay, sweep, bench, calibrate: in `knuckle-sim`, which the front
+//   sim_commands()   episode, render, replay, sweep, bench, calibrate, design: in `knuckle-sim`, which the front
 //                    executes in its place (same arguments, same exit status).
 #pragma once
 
@@ -70,6 +70,7 @@ const CommandInfo& sim_command(const char* name);
 std::vector<std::unique_ptr<Command>> core_commands();
 std::vector<std::unique_ptr<Command>> sim_commands();  // only in knuckle-sim (tools/cli_sim.cc)
 std::unique_ptr<Command> calibrate_command();          // one of them (tools/cli_calibrate.cc)
+std::unique_ptr<Command> design_command();             // and another (tools/cli_design.cc)
 
 // knuckle-sim's defaults (tools/cli_sim.cc): the folder of the shipped scenarios, and the path of a
 // script of tools/ ("plot_sweep.py") as this build or install has it ("" if there is none).

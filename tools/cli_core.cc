@@ -125,6 +125,7 @@ const std::vector<CommandInfo> kSimCommands = {
     {"sweep", "the paper's Table I and Figs. 4-8 on the closed loop (or --world quasi_static), with plots"},
     {"bench", "planner benchmark: reach rate, cost vs optimum, time"},
     {"calibrate", "fit each knuckle's stiffness map K0 (1 + alpha P) from readings at rest (a CSV, or --from-plant)"},
+    {"design", "a design study: which finger serves the goals for the least energy, and stays cheap under error"},
 };
 
 const CommandInfo& sim_command(const char* name) {

@@ -344,6 +344,7 @@ std::vector<std::unique_ptr<Command>> sim_commands() {
   v.push_back(std::make_unique<SweepCommand>());
   v.push_back(std::make_unique<BenchCommand>());
   v.push_back(calibrate_command());
+  v.push_back(design_command());
   return v;
 }
 

@@ -273,19 +273,19 @@ PlanResult plan_optimal(const Scenario& s, ExactSearch how) {
   return r;
 }
 
-PlanResult plan_optimal_for(const Scenario& s, const Joints& factors) {
+PlanResult plan_optimal_for(const Scenario& s, const Joints& factors, ExactSearch how) {
   Scenario as_it_is = s;
   as_it_is.finger = with_stiffness_factors(s.finger, factors);
-  PlanResult r = plan_optimal(as_it_is);
+  PlanResult r = plan_optimal(as_it_is, how);
   r.method = "oracle";
   return r;
 }
 
-PlanResult plan_oracle(const Scenario& s, Joints* factors) {
+PlanResult plan_oracle(const Scenario& s, Joints* factors, ExactSearch how) {
   const Joints f = episode_stiffness_factors(s.finger.sigma, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld),
                                              s.finger.knuckles());
   if (factors) *factors = f;
-  return plan_optimal_for(s, f);
+  return plan_optimal_for(s, f, how);
 }
 
 }  // namespace knuckle

@@ -24,6 +24,7 @@ constexpr uint64_t kRolloutCommonNumbers = 0xC0FFEE;  // inside the MCTS: the ro
 constexpr uint64_t kGraspTestSeedSalt = 0x6A5B;  // `sweep --grasp-test`: XORed into the base seed
 constexpr uint64_t kNoiseRowSeedSalt = 0x4E01;  // `sweep`'s noise rows: XORed into the base seed
 constexpr uint64_t kRootParticles = 0x9A27;     // a root-sampled search's stiffness particles (root_sampling.h)
+constexpr uint64_t kDesignSamples = 0xD5A0;     // `design`: a Latin hypercube's strata and points (design_study.h)
 // `sweep`: trial i's seed is derive(base seed, i) (trials.cc), a stream per trial; a noise row's trial
 // k is derive(base seed ^ kNoiseRowSeedSalt, (grasp, σ, k)), the same draws in every mode, gravity and world.
 }  // namespace streams

@@ -29,10 +29,10 @@ double remaining_work_bound(const FingerProblem& prob, const FingerState& x);
 // episode_stiffness_factors), as if the planner knew it. The reference a planner that does not
 // know it is measured against; `factors` gets the draw. A draw whose lattice holds no goal is
 // unreachable (counted apart, never averaged in).
-PlanResult plan_oracle(const Scenario& s, Joints* factors = nullptr);
+PlanResult plan_oracle(const Scenario& s, Joints* factors = nullptr, ExactSearch how = ExactSearch::automatic);
 
 // The exact optimum for the finger with its knuckles' stiffness scaled by `factors` (a draw the
 // caller knows: e.g. the MuJoCo plant's, EpisodeResult::plant_factor). Method "oracle".
-PlanResult plan_optimal_for(const Scenario& s, const Joints& factors);
+PlanResult plan_optimal_for(const Scenario& s, const Joints& factors, ExactSearch how = ExactSearch::automatic);
 
 }  // namespace knuckle
