@@ -20,7 +20,9 @@ fail() {
 command -v parallel >/dev/null || fail "GNU parallel is not installed (tools/setup.sh installs the Debian package parallel)"
 
 # The same experiments everywhere: seed, trial counts, models.
-sweep=(sweep --models "$src/models" --seed 7 --table1-trials 2 --fig7-trials 1 --fig8-trials 2 --noise-trials 1 --quiet)
+# The quasi-static world: sharding is the same in either world, and the in-process sweep tests
+# (tests/experiments/sweep_test.cc) shard the MuJoCo world.
+sweep=(sweep --models "$src/models" --world quasi_static --seed 7 --table1-trials 2 --fig7-trials 1 --fig8-trials 2 --noise-trials 1 --quiet)
 
 # --halt now,fail=1: the first shard that fails stops the others and parallel exits non-zero.
 parallel --will-cite --halt now,fail=1 -q "$knuckle" "${sweep[@]}" --jobs 1 --shard {}/4 --out "$tmp/shards/{}" \

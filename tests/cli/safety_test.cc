@@ -457,8 +457,9 @@ TEST(FastStart, PlanLoadsNoMujocoAndSimCommandsStillRun) {
 // Progress: a line with the count and the time left on a terminal (script(1) gives the
 // command one), nothing on a file or a pipe, nothing with --quiet.
 TEST_F(Safety, ProgressIsDrawnOnATerminalOnly) {
+  // The quasi-static world: the progress line is the same in either, and this one is quick.
   const std::string sweep = std::string(KNUCKLE_CLI) + " sweep --models " + KNUCKLE_MODELS + " --no-plot --jobs 1 " +
-                            "--table1-trials 1 --fig7-trials 1 --fig8-trials 1 --noise-trials 0 --out ";
+                            "--world quasi_static --table1-trials 1 --fig7-trials 1 --fig8-trials 1 --noise-trials 0 --out ";
   auto on_terminal = [&](const std::string& flags, const std::string& out) {
     return run_shell("script -qec '" + sweep + (dir_ / out).string() + flags + "' /dev/null");
   };
@@ -471,7 +472,7 @@ TEST_F(Safety, ProgressIsDrawnOnATerminalOnly) {
   EXPECT_EQ(quiet.status, 0) << quiet.output;
   EXPECT_NE(quiet.output.find("Table I"), std::string::npos) << quiet.output;
   EXPECT_EQ(quiet.output.find("sweep trials: "), std::string::npos) << quiet.output;
-  const CliRun file = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--no-plot", "--jobs", "1", "--table1-trials", "1",
+  const CliRun file = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--no-plot", "--jobs", "1", "--world", "quasi_static", "--table1-trials", "1",
                                "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--out", (dir_ / "c").string()});
   EXPECT_EQ(file.status, 0) << file.output;
   EXPECT_EQ(file.output.find("sweep trials: "), std::string::npos) << file.output;
