@@ -542,18 +542,17 @@ std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
   const Joints pe0 = r.plan_error_rad[0] * d, pe1 = r.plan_error_rad[1] * d;
   Json first = Json::object();
   for (int k = 0; k < 2 * n; ++k) first[link_name(k / n, k % n, n)] = r.first_contact_step[k];
-  auto array = [](const Joints& v) { return Json(std::vector<double>(v.data(), v.data() + v.size())); };
   const Json j = {
       {"goal", s.goal.name}, {"object", s.gripper.object}, {"object_radius_mm", s.gripper.object_radius_mm},
       {"sigma", s.finger.sigma}, {"seed", s.planner.seed}, {"plan_status", to_string(r.plan_status)},
       {"steps", r.steps()}, {"held", r.held}, {"cut_off", r.cut_off}, {"palm_rise_mm", r.palm_rise_m * 1e3},
       {"object_rise_mm", r.object_rise_m * 1e3}, {"slip_mm", r.slip_m * 1e3}, {"fingers_touched", r.fingers_ever_touch}, {"object_lost", r.object_lost},
-      {"first_contact_step", first}, {"contact_error_deg", array(ce)},
-      {"max_contact_error_deg", array(me)}, {"wall_s", r.wall_s}, {"control", r.control},
+      {"first_contact_step", first}, {"contact_error_deg", json_vector(ce)},
+      {"max_contact_error_deg", json_vector(me)}, {"wall_s", r.wall_s}, {"control", r.control},
       {"touch_sensors", s.gripper.touch_sensors}, {"object_offset_mm", s.gripper.object_offset_mm},
       {"energy_positive_work_nmm", {r.energy[0].positive_work, r.energy[1].positive_work}},
       {"energy_eq2_nmm", {r.energy[0].eq2, r.energy[1].eq2}}, {"grasp_time_s", r.grasp_time_s},
-      {"plan_error_deg", {array(pe0), array(pe1)}},
+      {"plan_error_deg", {json_vector(pe0), json_vector(pe1)}},
       {"hold_plan", {{"holds", r.hold_plan.holds}, {"reason", r.hold_plan.reason}, {"t_pose_n", r.hold_plan.t_pose_n},
                      {"t_hold_n", r.hold_plan.t_hold_n}, {"support_n", r.hold_plan.support_n},
                      {"weight_n", r.hold_plan.weight_n}}}};

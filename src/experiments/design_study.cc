@@ -18,6 +18,7 @@
 
 #include "knuckle/io/errors.h"
 #include "knuckle/io/files.h"
+#include "knuckle/io/hash.h"
 #include "knuckle/io/parallel.h"
 #include "knuckle/io/rng.h"
 #include "knuckle/planners/lattice_search.h"
@@ -50,11 +51,6 @@ std::string fixed(double v, int decimals = 4) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", decimals, v);
   return b;
-}
-
-uint64_t fnv1a(const std::string& text, uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  return h;
 }
 
 // A design's figures as one journal line (without the newline), and back.
@@ -101,15 +97,15 @@ bool parse_journal_line(const std::string& line, size_t goals, DesignFigures& f)
 // The totals over the goals (from the rounded figures, so a resumed design totals the same).
 void total(const DesignStudy& st, DesignFigures& f) {
   f.energy_nmm = f.worst_energy_nmm = f.robust_nmm = 0;
-  f.robust_complete = f.feasible() && st.draws > 0;
-  f.draws = st.draws;
+  int least = st.draws;
   for (size_t g = 0; g < f.goals.size(); ++g) {
     const GoalFigures& x = f.goals[g];
     f.energy_nmm += st.goals[g].weight * x.energy_nmm;
     f.worst_energy_nmm = std::max(f.worst_energy_nmm, x.energy_nmm);
     f.robust_nmm += st.goals[g].weight * x.oracle_mean_nmm;
-    f.robust_complete = f.robust_complete && x.oracle_reached == st.draws;
+    least = std::min(least, x.oracle_reached);
   }
+  f.draws_reached = st.draws > 0 && !f.goals.empty() ? static_cast<double>(least) / st.draws : 0;
   f.energy_nmm = rounded(f.energy_nmm), f.worst_energy_nmm = rounded(f.worst_energy_nmm), f.robust_nmm = rounded(f.robust_nmm);
 }
 
@@ -117,7 +113,7 @@ void total(const DesignStudy& st, DesignFigures& f) {
 // finishes, read back by a study started again, removed once the output is in place.
 class Journal {
  public:
-  Journal(const std::string& out_dir, size_t goals) : path_(strip(out_dir) + ".journal"), goals_(goals) {}
+  Journal(const std::string& out_dir, size_t goals) : path_(strip_trailing_slashes(out_dir) + ".journal"), goals_(goals) {}
   std::map<std::string, DesignFigures> read() const {
     std::map<std::string, DesignFigures> done;
     if (!std::filesystem::exists(path_)) return done;
@@ -125,15 +121,12 @@ class Journal {
     if (text.rfind(kJournalHeader, 0) != 0)
       throw InputError(path_, "", "is not a journal of knuckle design (its first line differs); knuckle keeps its "
                                   "resumable work there: move the file away or choose another --out");
-    std::istringstream in(text);
-    std::string line;
-    std::getline(in, line);
     // A line is complete only up to its newline: a study stopped in the middle of a write leaves
-    // a last line without one, which is evaluated again.
-    size_t consumed = line.size() + 1;
+    // a last line without one, which is dropped here and evaluated again.
+    std::istringstream in(text.substr(0, text.rfind('\n') + 1));
+    std::string line;
+    std::getline(in, line);  // the header
     while (std::getline(in, line)) {
-      consumed += line.size() + 1;
-      if (consumed > text.size() && text.back() != '\n') break;
       DesignFigures f;
       if (parse_journal_line(line, goals_, f)) done[f.hash] = f;
     }
@@ -159,10 +152,6 @@ class Journal {
   ~Journal() { close(); }
 
  private:
-  static std::string strip(std::string d) {
-    while (d.size() > 1 && d.back() == '/') d.pop_back();
-    return d;
-  }
   void close() {
     if (fd_ >= 0) ::close(fd_);
     fd_ = -1;
@@ -174,13 +163,6 @@ class Journal {
 };
 
 }  // namespace
-
-double DesignFigures::draws_reached() const {
-  if (draws <= 0 || goals.empty()) return 0;
-  int least = draws;
-  for (const GoalFigures& g : goals) least = std::min(least, g.oracle_reached);
-  return static_cast<double>(least) / draws;
-}
 
 bool DesignFigures::feasible() const {
   if (!invalid.empty() || goals.empty()) return false;
@@ -196,7 +178,7 @@ namespace {
 // invalid design is hashed by its values and gets the reason.
 DesignFigures design_identity(const DesignStudy& st, const Design& d, std::vector<Scenario>& scenarios) {
   DesignFigures f;
-  std::string key = "sigma " + exact_number(st.sigma) + " draws " + std::to_string(st.draws) + " seed " + std::to_string(st.seed) + "\n";
+  std::string key = "sigma " + shortest_decimal(st.sigma) + " draws " + std::to_string(st.draws) + " seed " + std::to_string(st.seed) + "\n";
   try {
     for (size_t g = 0; g < st.goals.size(); ++g) {
       scenarios.push_back(design_scenario(st, d, g));
@@ -207,10 +189,10 @@ DesignFigures design_identity(const DesignStudy& st, const Design& d, std::vecto
     scenarios.clear();
     key += st.base_path + "\n" + st.base_text;
     for (const DesignVariable& v : st.variables) key += v.name() + "\n";
-    for (double x : d.values) key += exact_number(x) + "\n";
+    for (double x : d.values) key += shortest_decimal(x) + "\n";
   }
   char h[24];
-  std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(fnv1a(key)));
+  std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(fnv1a_64(key)));
   f.hash = h;
   f.goals.assign(st.goals.size(), GoalFigures());
   return f;
@@ -256,19 +238,19 @@ std::vector<size_t> pareto_front(const DesignStudy& st, const std::vector<Design
   auto second = [&](const DesignFigures& x) { return draws ? x.robust_nmm : x.worst_energy_nmm; };
   std::vector<size_t> idx;
   for (size_t i = 0; i < f.size(); ++i)
-    if (f[i].feasible() && (!draws || f[i].draws_reached() > 0)) idx.push_back(i);
+    if (f[i].feasible() && (!draws || f[i].draws_reached > 0)) idx.push_back(i);
   std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
     if (f[a].energy_nmm != f[b].energy_nmm) return f[a].energy_nmm < f[b].energy_nmm;
     if (second(f[a]) != second(f[b])) return second(f[a]) < second(f[b]);
-    return f[a].draws_reached() > f[b].draws_reached();
+    return f[a].draws_reached > f[b].draws_reached;
   });
   std::vector<size_t> front;
   for (size_t i : idx) {
     bool beaten = false;
     for (size_t k : front) {
       const DesignFigures &a = f[k], &b = f[i];
-      const bool le = a.energy_nmm <= b.energy_nmm && second(a) <= second(b) && a.draws_reached() >= b.draws_reached();
-      const bool lt = a.energy_nmm < b.energy_nmm || second(a) < second(b) || a.draws_reached() > b.draws_reached();
+      const bool le = a.energy_nmm <= b.energy_nmm && second(a) <= second(b) && a.draws_reached >= b.draws_reached;
+      const bool lt = a.energy_nmm < b.energy_nmm || second(a) < second(b) || a.draws_reached > b.draws_reached;
       if (le && lt) {
         beaten = true;
         break;
@@ -344,10 +326,10 @@ std::string designs_csv(const DesignStudy& st, const DesignStudyResult& r) {
   for (size_t i = 0; i < r.designs.size(); ++i) {
     const DesignFigures& f = r.figures[i];
     o << i << ',' << f.hash;
-    for (double x : r.designs[i].values) o << ',' << exact_number(x);
+    for (double x : r.designs[i].values) o << ',' << shortest_decimal(x);
     o << ',' << (f.feasible() ? 1 : 0) << ',' << (f.feasible() ? fixed(f.energy_nmm) : "") << ','
       << (f.feasible() ? fixed(f.worst_energy_nmm) : "") << ','
-      << (f.feasible() && f.draws_reached() > 0 ? fixed(f.robust_nmm) : "") << ',' << fixed(f.draws_reached(), 4) << ','
+      << (f.feasible() && f.draws_reached > 0 ? fixed(f.robust_nmm) : "") << ',' << fixed(f.draws_reached, 4) << ','
       << (front.count(i) ? 1 : 0);
     for (const GoalFigures& g : f.goals)
       o << ',' << (g.reached ? 1 : 0) << ',' << (g.reached ? fixed(g.energy_nmm) : "") << ',' << (g.reached ? std::to_string(g.steps) : "")
@@ -365,16 +347,16 @@ std::string design_report_md(const DesignStudy& st, const DesignStudyResult& r) 
   std::ostringstream o;
   o << "# Design study: " << st.source << "\n\n";
   o << "Base scenario `" << st.base_path << "` (" << st.base.finger.knuckles() << " knuckles); goals:";
-  for (const DesignGoal& g : st.goals) o << " " << g.name << " [" << joined_deg(g.angles_rad, "%.4g") << "] deg (weight " << exact_number(g.weight) << ")";
+  for (const DesignGoal& g : st.goals) o << " " << g.name << " [" << joined_deg(g.angles_rad, "%.4g") << "] deg (weight " << shortest_decimal(g.weight) << ")";
   o << ".\n\nVariables:";
   for (const DesignVariable& v : st.variables)
-    o << " `" << v.name() << "` " << (v.is_range() ? "[" + exact_number(v.lo) + ", " + exact_number(v.hi) + "]" : std::to_string(v.values.size()) + " values");
+    o << " `" << v.name() << "` " << (v.is_range() ? "[" + shortest_decimal(v.lo) + ", " + shortest_decimal(v.hi) + "]" : std::to_string(v.values.size()) + " values");
   size_t feasible = 0;
   for (const DesignFigures& f : r.figures) feasible += f.feasible();
   o << ".\n\n" << r.designs.size() << " designs (" << st.method << (st.method == "lhs" ? ", seed " + std::to_string(st.seed) : "")
     << "), " << feasible << " feasible (every goal reachable); " << r.evaluated << " evaluated now, " << r.resumed
     << " taken from the journal. Energy: the exact optimum's positive work on Eq. 1, weighted over the goals (N·mm). "
-    << "Robustness: the per-episode oracle's mean over " << st.draws << " seeded draws at σ = " << exact_number(st.sigma)
+    << "Robustness: the per-episode oracle's mean over " << st.draws << " seeded draws at σ = " << shortest_decimal(st.sigma)
     << " (the same draws for every design), weighted the same way, over the draws whose stiffness still reaches the goal; "
     << "draws reaching: the least share over the goals.\n\n";
   auto row = [&](const std::string& name, const std::vector<double>& values, const DesignFigures& f) {
@@ -383,7 +365,7 @@ std::string design_report_md(const DesignStudy& st, const DesignStudyResult& r) 
     if (values.empty())
       for (size_t k = 0; k < st.variables.size(); ++k) o << " (base) |";
     o << ' ' << (f.feasible() ? fixed(f.energy_nmm, 1) : "infeasible") << " | "
-      << (f.feasible() && f.draws_reached() > 0 ? fixed(f.robust_nmm, 1) : "—") << " | " << fixed(100 * f.draws_reached(), 0) << " % |";
+      << (f.feasible() && f.draws_reached > 0 ? fixed(f.robust_nmm, 1) : "—") << " | " << fixed(100 * f.draws_reached, 0) << " % |";
     for (const GoalFigures& g : f.goals)
       o << ' ' << (g.reached ? fixed(g.energy_nmm, 1) : "unreachable") << " | "
         << (g.oracle_reached ? fixed(g.oracle_mean_nmm, 1) + " ± " + fixed(g.oracle_sd_nmm, 1) : "—") << " (" << g.oracle_reached << "/"

@@ -28,11 +28,6 @@ std::string human_bytes(size_t n) {
   return std::to_string(n) + " bytes";
 }
 
-std::string strip_trailing_slashes(std::string p) {
-  while (p.size() > 1 && p.back() == '/') p.pop_back();
-  return p;
-}
-
 std::string parent_of(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
@@ -123,6 +118,12 @@ int open_regular(const std::string& path, size_t max_bytes, const std::string& w
 }
 
 }  // namespace
+
+std::string strip_trailing_slashes(std::string p) {
+  while (p.size() > 1 && p.back() == '/') p.pop_back();
+  return p;
+}
+
 
 std::string read_text_file(const std::string& path, size_t max_bytes, const std::string& what) {
   struct stat st;

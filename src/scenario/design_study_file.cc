@@ -63,28 +63,16 @@ YAML::Node base_value(const YAML::Node& base, const std::string& key) {
 // The settings that make design `d` out of the base: one per key (a per-knuckle key's list has the
 // base's entries with the design's in their places).
 std::vector<Setting> design_settings(const DesignStudy& st, const Design& d) {
-  if (d.values.empty()) return {};  // the base as it is
-  const YAML::Node base = YAML::Load(st.base_text);
-  const int n = st.base.finger.knuckles();
   std::map<std::string, std::vector<std::string>> lists;
   std::vector<Setting> out;
-  for (size_t i = 0; i < st.variables.size(); ++i) {
+  for (size_t i = 0; i < d.values.size(); ++i) {  // none: the base as it is
     const DesignVariable& v = st.variables[i];
     if (v.knuckle == 0) {
-      out.push_back({v.key, exact_number(d.values[i])});
+      out.push_back({v.key, shortest_decimal(d.values[i])});
       continue;
     }
-    auto it = lists.find(v.key);
-    if (it == lists.end()) {
-      const YAML::Node b = base_value(base, v.key);
-      std::vector<std::string> items;
-      if (b.IsSequence())
-        for (const auto& e : b) items.push_back(YAML::Dump(e));
-      else if (b.IsScalar())
-        items.assign(static_cast<size_t>(n), b.Scalar());
-      it = lists.emplace(v.key, items).first;
-    }
-    it->second.at(static_cast<size_t>(v.knuckle - 1)) = exact_number(d.values[i]);
+    const auto it = lists.emplace(v.key, v.base_entries).first;  // the first of a key's variables seeds its list
+    it->second.at(static_cast<size_t>(v.knuckle - 1)) = shortest_decimal(d.values[i]);
   }
   for (const auto& [key, items] : lists) {
     std::string yaml = "[";
@@ -150,6 +138,10 @@ void read_variables(DesignStudy& st, const YAML::Node& vars) {
       if (!(b.IsSequence() && static_cast<int>(b.size()) == n) && !b.IsScalar())
         bad(st, where + ".knuckle", "varies one knuckle's entry of " + v.key + ", which the base scenario (" + st.base_path +
                                         ") does not give; expected the key in the base, a list of " + std::to_string(n) + " or one number");
+      if (b.IsSequence())
+        for (const auto& e : b) v.base_entries.push_back(YAML::Dump(e));
+      else
+        v.base_entries.assign(static_cast<size_t>(n), b.Scalar());
     }
     for (const DesignVariable& other : st.variables)
       if (other.key == v.key && (other.knuckle == v.knuckle || other.knuckle == 0 || v.knuckle == 0))
@@ -164,7 +156,7 @@ void read_variables(DesignStudy& st, const YAML::Node& vars) {
       v.lo = number(st, range[0], where + ".range");
       v.hi = number(st, range[1], where + ".range");
       if (!(v.lo < v.hi))
-        bad(st, where + ".range", "is empty or inverted: [" + exact_number(v.lo) + ", " + exact_number(v.hi) + "]; expected low < high");
+        bad(st, where + ".range", "is empty or inverted: [" + shortest_decimal(v.lo) + ", " + shortest_decimal(v.hi) + "]; expected low < high");
       v.steps = vars[i]["steps"] ? static_cast<int>(whole(st, vars[i]["steps"], where + ".steps", 2, 100000)) : 0;
     } else {
       bad(st, where, "has neither values nor range; expected values: [...] or range: [low, high]");
@@ -175,15 +167,6 @@ void read_variables(DesignStudy& st, const YAML::Node& vars) {
 }
 
 }  // namespace
-
-std::string exact_number(double v) {
-  char b[40];
-  for (int digits : {6, 10, 15, 17}) {
-    std::snprintf(b, sizeof b, "%.*g", digits, v);
-    if (std::strtod(b, nullptr) == v) break;
-  }
-  return b;
-}
 
 std::string DesignVariable::name() const { return knuckle ? key + "[" + std::to_string(knuckle) + "]" : key; }
 
@@ -233,7 +216,7 @@ DesignStudy load_design_study(const std::string& path) {
     for (const DesignVariable& v : st.variables) count *= v.is_range() ? v.steps : static_cast<double>(v.values.size());
   if (count > static_cast<double>(kMaxDesigns))
     bad(st, st.method == "lhs" ? "search.samples" : "variables",
-        "gives " + exact_number(count) + " designs; expected at most " + std::to_string(kMaxDesigns));
+        "gives " + shortest_decimal(count) + " designs; expected at most " + std::to_string(kMaxDesigns));
 
   // Each variable's extremes must make a valid scenario: a bad key or a value out of its range is
   // said now, naming the study's variable, not found in the middle of the study.
@@ -249,7 +232,7 @@ DesignStudy load_design_study(const std::string& path) {
       try {
         design_scenario(st, d, 0);
       } catch (const InputError& e) {
-        bad(st, "variables[" + std::to_string(i) + "]", v.name() + " = " + exact_number(x) + " is not a valid finger: " + e.what());
+        bad(st, "variables[" + std::to_string(i) + "]", v.name() + " = " + shortest_decimal(x) + " is not a valid finger: " + e.what());
       }
     }
   }
@@ -307,10 +290,10 @@ Scenario design_scenario(const DesignStudy& st, const Design& d, size_t goal) {
   std::vector<Setting> settings = design_settings(st, d);
   const DesignGoal& g = st.goals.at(goal);
   std::string angles = "[";
-  for (int j = 0; j < g.angles_rad.size(); ++j) angles += (j ? ", " : "") + exact_number(rad2deg(g.angles_rad[j]));
+  for (int j = 0; j < g.angles_rad.size(); ++j) angles += (j ? ", " : "") + shortest_decimal(rad2deg(g.angles_rad[j]));
   settings.push_back({"goal.name", "\"" + g.name + "\""});
   settings.push_back({"goal.angles_deg", angles + "]"});
-  if (g.tolerance_deg > 0) settings.push_back({"goal.tolerance_deg", exact_number(g.tolerance_deg)});
+  if (g.tolerance_deg > 0) settings.push_back({"goal.tolerance_deg", shortest_decimal(g.tolerance_deg)});
   return parse_scenario(st.base_text, st.base_path, settings);
 }
 

@@ -84,6 +84,15 @@ CostMode parse_cost_mode(const std::string& text, const std::string& file, const
   return parse_name(kCostModes, text, file, key);
 }
 
+std::string shortest_decimal(double v) {
+  char b[40];
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(b, sizeof b, "%.*g", digits, v);
+    if (std::strtod(b, nullptr) == v) break;
+  }
+  return b;
+}
+
 namespace {
 
 // Reads typed values out of one YAML document, naming the file and the dotted key on error.
@@ -292,16 +301,6 @@ std::string num(double v) {
   return o.str();
 }
 
-// The shortest decimal that reads back as the same double (so a run folder's scenario.yaml
-// holds exactly what was run, and 0.1 stays "0.1").
-std::string shortest(double v) {
-  char b[40];
-  for (int digits = 6; digits <= 17; ++digits) {
-    std::snprintf(b, sizeof b, "%.*g", digits, v);
-    if (std::strtod(b, nullptr) == v) break;
-  }
-  return b;
-}
 
 // yaml-cpp's emitter writes the structure and quotes the strings (a goal named "a: b" or "#x",
 // a model in a folder named "dir #1", a name with control characters all read back as written).
@@ -312,7 +311,7 @@ class YamlOut {
     e_ << YAML::Key << name << YAML::Value << YAML::BeginMap;
     open_ = true;
   }
-  void num(const char* key, double v) { e_ << YAML::Key << key << YAML::Value << shortest(v); }
+  void num(const char* key, double v) { e_ << YAML::Key << key << YAML::Value << shortest_decimal(v); }
   void whole(const char* key, long long v) { e_ << YAML::Key << key << YAML::Value << std::to_string(v); }
   void whole(const char* key, uint64_t v) { e_ << YAML::Key << key << YAML::Value << std::to_string(v); }
   void flag(const char* key, bool v) { e_ << YAML::Key << key << YAML::Value << (v ? "true" : "false"); }
@@ -321,12 +320,12 @@ class YamlOut {
   template <class V>
   void vec(const char* key, const V& v, double scale) {
     e_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (Eigen::Index j = 0; j < v.size(); ++j) e_ << shortest(v[j] * scale);
+    for (Eigen::Index j = 0; j < v.size(); ++j) e_ << shortest_decimal(v[j] * scale);
     e_ << YAML::EndSeq;
   }
   void list(const char* key, const std::vector<double>& v) {
     e_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (double x : v) e_ << shortest(x);
+    for (double x : v) e_ << shortest_decimal(x);
     e_ << YAML::EndSeq;
   }
   YAML::Emitter& emitter() { return e_; }
@@ -563,7 +562,7 @@ Key stiffness_maps() {
       e << YAML::Flow << YAML::BeginMap;
       auto list = [&](const char* name, const std::vector<double>& v) {
         e << YAML::Key << name << YAML::Value << YAML::Flow << YAML::BeginSeq;
-        for (double x : v) e << shortest(x);
+        for (double x : v) e << shortest_decimal(x);
         e << YAML::EndSeq;
       };
       list("p_psi", m.p_psi);

@@ -17,6 +17,7 @@
 #include <set>
 #include <vector>
 
+#include "knuckle/io/hash.h"
 #include "knuckle/io/errors.h"
 #include "knuckle/io/files.h"
 
@@ -427,8 +428,7 @@ std::string scenario_model_file(const FingerParams& f, const PlantParams& p, boo
   if (const std::string why = finger_description_error(d); !why.empty())
     throw InputError("the scenario's finger", "finger", "cannot be built as an MJCF model: " + why);
   const std::string text = gripper ? gripper_mjcf(d) : finger_mjcf(d);
-  uint64_t h = 1469598103934665603ull;  // FNV-1a over the text
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  const uint64_t h = fnv1a_64(text);
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("knuckle-models-" + std::to_string(::getuid()));
   std::error_code ec;

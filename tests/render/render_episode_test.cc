@@ -26,9 +26,12 @@ namespace {
 
 std::string run(const std::string& cmd) { return run_shell(cmd).output; }
 
-// A 320 × 120 panel of two 160 × 120 poses (render_goal_poses), decoded by ffmpeg into its halves.
-bool panel_halves(const std::string& png, const std::string& raw, std::vector<unsigned char>& left,
-                  std::vector<unsigned char>& right) {
+// Two scenarios' goal poses drawn side by side at 160 × 120 each (render_goal_poses) into `png`,
+// decoded by ffmpeg into the panel's halves.
+bool goal_panels(const Scenario& a, const Scenario& b, const std::string& png, std::vector<unsigned char>& left,
+                 std::vector<unsigned char>& right) {
+  render_goal_poses({a, b}, png, 160, 120);
+  const std::string raw = png + ".rgb";
   run("ffmpeg -v error -y -i " + png + " -f rawvideo -pix_fmt rgb24 " + raw);
   std::ifstream in(raw, std::ios::binary);
   const std::vector<unsigned char> rgb((std::istreambuf_iterator<char>(in)), {});
@@ -167,10 +170,9 @@ TEST_F(RenderedEpisode, RenderCommandDrawsARunFolderAndFailsWithTwoWithoutFfmpeg
 
 // The paper's Fig. 5: both goal poses side by side in one PNG, decoded by ffmpeg.
 TEST_F(RenderedEpisode, GoalPosesPanelHoldsBothGraspsSideBySide) {
-  const std::string png = (dir_ / "fig5.png").string(), raw = (dir_ / "fig5.rgb").string();
-  render_goal_poses({shipped("pinch.yaml"), shipped("wrap.yaml")}, png, 160, 120);
+  const std::string png = (dir_ / "fig5.png").string();
   std::vector<unsigned char> left, right;
-  ASSERT_TRUE(panel_halves(png, raw, left, right));
+  ASSERT_TRUE(goal_panels(shipped("pinch.yaml"), shipped("wrap.yaml"), png, left, right));
   EXPECT_GT(variance(left), 100.0);
   EXPECT_GT(variance(right), 100.0);
   EXPECT_GT(diff(left, right, 160, 120).count, 100);  // two different poses
@@ -183,10 +185,8 @@ namespace {
 // Fingers of other knuckle counts are drawn from their generated model: the 2- and the 4-knuckle
 // finger's goal poses differ, and a 2-knuckle episode renders a still with its own HUD (P1 P2).
 TEST_F(RenderedEpisode, FingersOfOtherKnuckleCountsAreDrawn) {
-  const std::string png = (dir_ / "goals.png").string(), raw = (dir_ / "goals.rgb").string();
-  render_goal_poses({shipped("finger2.yaml"), shipped("finger4.yaml")}, png, 160, 120);
   std::vector<unsigned char> left, right;
-  ASSERT_TRUE(panel_halves(png, raw, left, right));
+  ASSERT_TRUE(goal_panels(shipped("finger2.yaml"), shipped("finger4.yaml"), (dir_ / "goals.png").string(), left, right));
   EXPECT_GT(variance(left), 100.0);
   EXPECT_GT(diff(left, right, 160, 120).count, 100);
   Scenario two = shipped("finger2.yaml");

@@ -33,12 +33,11 @@ struct DesignFigures {
   std::string invalid;          // why the design is not a valid finger ("" if it is)
   std::vector<GoalFigures> goals;
   bool feasible() const;        // valid, and every goal reached (at σ = 0)
+  // The totals over the goals, derived from the above (run_design_study and evaluate_design set them).
   double energy_nmm = 0;        // Σ weight × optimum energy (feasible designs)
   double worst_energy_nmm = 0;  // the largest goal's optimum energy
   double robust_nmm = 0;        // Σ weight × the oracle's mean over the draws that reach
-  bool robust_complete = false; // every goal's every draw reached
-  int draws = 0;                // the study's draws per goal
-  double draws_reached() const; // the least share of draws reaching, over the goals
+  double draws_reached = 0;     // the least share of draws reaching, over the goals
 };
 
 DesignFigures evaluate_design(const DesignStudy& st, const Design& d);

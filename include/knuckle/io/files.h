@@ -36,6 +36,9 @@ std::string read_text_file(const std::string& path, size_t max_bytes, const std:
 // Refuses (InputError) a file output path that must not be written: empty, ending in '/', an
 // existing folder or anything else that is not a regular file, or in a folder that does not
 // exist or is not writable. Commands call it before the work, so a bad path costs nothing.
+// "out/run//" → "out/run" (a lone "/" stays).
+std::string strip_trailing_slashes(std::string p);
+
 void check_output_file(const std::string& path);
 
 // Writes `text` to `path` atomically (temporary file in the same folder, then rename).

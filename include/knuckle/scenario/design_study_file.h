@@ -17,6 +17,7 @@ constexpr size_t kMaxDesigns = 1000000;
 struct DesignVariable {
   std::string key;               // a scenario key, "section.name"
   int knuckle = 0;               // 1 … N: that knuckle's entry of a per-knuckle key; 0: the whole key
+  std::vector<std::string> base_entries;  // with a knuckle: the base's N entries of the key, as YAML
   std::vector<double> values;    // a list; or empty and a range:
   double lo = 0, hi = 0;
   int steps = 0;                 // the grid's points over the range (≥ 2)
@@ -60,7 +61,5 @@ std::vector<Design> study_designs(const DesignStudy& st);
 // The scenario of `d` for goal g (the base with the design's settings and the goal).
 Scenario design_scenario(const DesignStudy& st, const Design& d, size_t goal);
 
-// The shortest text that reads back as the same double (how a design's values are written).
-std::string exact_number(double v);
 
 }  // namespace knuckle

@@ -240,6 +240,9 @@ CostMode parse_cost_mode(const std::string& text, const std::string& file, const
 
 // The scenario as YAML in the file format (what was run, overrides included).
 std::string to_yaml(const Scenario& s);
+// The shortest decimal that reads back as the same double (so a run folder's scenario.yaml holds
+// exactly what was run, and 0.1 stays "0.1"; a design study's values are written the same way).
+std::string shortest_decimal(double v);
 
 inline double deg2rad(double deg) { return deg * M_PI / 180.0; }
 inline double rad2deg(double rad) { return rad * 180.0 / M_PI; }
