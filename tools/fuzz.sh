@@ -12,9 +12,10 @@ KNUCKLE_EXTRA_PACKAGES="clang-14 libclang-rt-14-dev" tools/setup.sh build-fuzz -
   "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 mkdir -p build-fuzz/findings
-status=0
-for t in ${KNUCKLE_FUZZ_ONLY:-scenario run_folder trials marker paths}; do
-  work="build-fuzz/corpus/$t"          # grows here; the committed seeds stay as they are
+# One fuzzer a core at a time (each is single-threaded): every target still gets SECONDS of its
+# own, in about a third of the wall time on two cores.
+fuzz_one() {
+  local t=$1 work="build-fuzz/corpus/$1"  # grows here; the committed seeds stay as they are
   mkdir -p "$work"
   echo "fuzz: $t for ${seconds} s" >&2
   if ! build-fuzz/fuzz_$t "$work" "tests/fuzz/corpus/$t" -max_total_time="$seconds" -max_len=4096 \
@@ -22,9 +23,22 @@ for t in ${KNUCKLE_FUZZ_ONLY:-scenario run_folder trials marker paths}; do
        > "build-fuzz/fuzz_$t.log" 2>&1; then
     echo "fuzz: $t FOUND A FAILURE; the input is in build-fuzz/findings/, the log:" >&2
     tail -n 40 "build-fuzz/fuzz_$t.log" >&2
-    status=1
-  else
-    grep -E "stat::number_of_executed_units|cov:" "build-fuzz/fuzz_$t.log" | tail -n 2 >&2 || true
+    return 1
   fi
+  echo "fuzz: $t done: $(grep -E "stat::number_of_executed_units" "build-fuzz/fuzz_$t.log" | tail -n 1)" >&2
+}
+status=0
+running=0
+for t in ${KNUCKLE_FUZZ_ONLY:-scenario run_folder trials marker paths}; do
+  if ((running >= $(nproc))); then
+    wait -n || status=1
+    running=$((running - 1))
+  fi
+  fuzz_one "$t" &
+  running=$((running + 1))
+done
+while ((running > 0)); do
+  wait -n || status=1
+  running=$((running - 1))
 done
 exit $status

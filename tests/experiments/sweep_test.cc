@@ -48,18 +48,18 @@ class SweepTest : public ::testing::Test {
 
 TEST_F(SweepTest, ThreadCountDoesNotChangeResultsAndShardsMergedEqualTheWhole) {
   const std::vector<std::string> times = {"planning_s", "wall_s", "planning_s_mean", "planning_s_sd", "wall_s_mean"};
-  SweepOptions one = opts("one"), two = opts("two");
+  // One thread for the whole sweep, two for each shard: the merged shards equal the whole in
+  // every column but the times, so neither the thread count nor the sharding changes a result.
+  SweepOptions one = opts("one");
   one.jobs = 1;
-  two.jobs = 2;
   run_sweep(one);
-  run_sweep(two);
   const std::string whole = drop_columns(read(one.out_dir + "/trials.csv"), times);
-  EXPECT_EQ(whole, drop_columns(read(two.out_dir + "/trials.csv"), times));
   EXPECT_GT(std::count(whole.begin(), whole.end(), '\n'), 30);
 
   SweepOptions s0 = opts("s0"), s1 = opts("s1"), merged = opts("merged");
   s0.shard = 0, s0.shards = 2;
   s1.shard = 1, s1.shards = 2;
+  s0.jobs = s1.jobs = 2;
   run_sweep(s0);
   run_sweep(s1);
   EXPECT_FALSE(fs::exists(s0.out_dir + "/table1.csv"));  // a shard does not aggregate

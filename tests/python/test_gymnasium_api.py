@@ -22,7 +22,9 @@ import knuckle
 
 MODELS = os.environ["KNUCKLE_MODELS"]
 CLI = os.environ.get("KNUCKLE_CLI")
-SEEDS = range(20)
+# The seeds of the determinism checks: 20, or KNUCKLE_TEST_SEEDS (the sanitized suite, which looks
+# for memory errors in the bindings rather than for a seed that breaks determinism, takes 3).
+SEEDS = range(int(os.environ.get("KNUCKLE_TEST_SEEDS", "20")))
 IDS = knuckle.registered()
 
 
