@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(knuckle VERSION 0.10 LANGUAGES CXX)
+project(knuckle VERSION 0.11 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -94,7 +94,7 @@ endif()
 # and knuckle::osmesa; the installed package config recreates them (the file says why).
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/knuckle_system_libraries.cmake)
 if(knuckle_SYSTEM_LIBRARIES_MISSING)
-  message(FATAL_ERROR "not found: ${knuckle_SYSTEM_LIBRARIES_MISSING} (install libmujoco-dev and libosmesa6-dev)")
+  message(FATAL_ERROR "not found: ${knuckle_SYSTEM_LIBRARIES_MISSING} (install libmujoco-dev, libosmesa6-dev and libnlopt-cxx-dev)")
 endif()
 
 # The MuJoCo ground truth: with rendering, the only layer that links MuJoCo.
@@ -108,8 +108,10 @@ find_package(ZLIB REQUIRED)
 knuckle_layer(render knuckle_episodes knuckle::osmesa ZLIB::ZLIB)
 target_include_directories(knuckle_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIR})
 
-# The experiments draw the paper's Fig. 5 (the goal poses) with the renderer.
+# The experiments draw the paper's Fig. 5 (the goal poses) with the renderer; the design study
+# optimises with NLopt.
 knuckle_layer(experiments knuckle_render)
+target_link_libraries(knuckle_experiments PRIVATE knuckle::nlopt)
 
 # Installed as knuckle::core … knuckle::render (find_package(knuckle)); the same names work in a
 # project that adds this one as a subfolder.
@@ -187,7 +189,7 @@ if(KNUCKLE_PYTHON)
 endif()
 install(DIRECTORY include/knuckle DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY models/ DESTINATION ${KNUCKLE_INSTALL_MODELSDIR})
-install(PROGRAMS tools/plot_sweep.py tools/plot_calibration.py DESTINATION ${KNUCKLE_INSTALL_DATADIR})
+install(PROGRAMS tools/plot_sweep.py tools/plot_calibration.py tools/plot_design.py DESTINATION ${KNUCKLE_INSTALL_DATADIR})
 install(EXPORT knuckleTargets NAMESPACE knuckle:: DESTINATION ${KNUCKLE_INSTALL_CMAKEDIR})
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/knuckleConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/knuckleConfig.cmake
@@ -293,6 +295,9 @@ if(KNUCKLE_PYTHON)
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so OUTPUT_VARIABLE cxx_lib
                     OUTPUT_STRIP_TRAILING_WHITESPACE)
     list(APPEND python_test_env "LD_PRELOAD=${asan_lib}:${cxx_lib}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    # Each determinism check over 3 seeds rather than 20 (tests/python/test_gymnasium_api.py): the
+    # Release suite runs all 20; here the bindings' memory is what is checked.
+    list(APPEND python_test_env "KNUCKLE_TEST_SEEDS=3")
   endif()
   # The timeout leaves room for the sanitized build, several times slower.
   set_tests_properties(Python.pytest PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 900)
@@ -309,14 +314,23 @@ if(KNUCKLE_PYTHON)
     set_tests_properties(Python.pip_install PROPERTIES TIMEOUT 900 COST 130)
   endif()
 endif()
-# The install: a consumer of examples/cpp built against a fresh prefix, by CMake and by pkg-config.
-add_test(NAME Install.consumer_builds_against_prefix
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(Install.consumer_builds_against_prefix PROPERTIES TIMEOUT 300)
-# Sharding as docs/results.md shows it: 4 shards under GNU parallel, merged, against one process.
-add_test(NAME Sweep.four_shards_with_gnu_parallel_equal_one_process
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/shards_test.sh $<TARGET_FILE:knuckle_cli> ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(Sweep.four_shards_with_gnu_parallel_equal_one_process PROPERTIES TIMEOUT 300)
+# The install and the process-level recipes (GNU parallel over shards) run in the Release suite
+# alone: they test packaging and the orchestration of processes, whose code the in-process tests
+# (sweep_test.cc, design_study_test.cc) run under the sanitizers too. CI's time goes to those.
+if(NOT KNUCKLE_SANITIZE)
+  # The install: a consumer of examples/cpp built against a fresh prefix, by CMake and by pkg-config.
+  add_test(NAME Install.consumer_builds_against_prefix
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(Install.consumer_builds_against_prefix PROPERTIES TIMEOUT 300)
+  # Sharding as docs/results.md shows it: 4 shards under GNU parallel, merged, against one process.
+  add_test(NAME Sweep.four_shards_with_gnu_parallel_equal_one_process
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/shards_test.sh $<TARGET_FILE:knuckle_cli> ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(Sweep.four_shards_with_gnu_parallel_equal_one_process PROPERTIES TIMEOUT 300)
+  # A design study's shards the same way (docs/design.md).
+  add_test(NAME Design.three_shards_with_gnu_parallel_equal_one_process
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/design_shards_test.sh $<TARGET_FILE:knuckle_cli> ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(Design.three_shards_with_gnu_parallel_equal_one_process PROPERTIES TIMEOUT 300)
+endif()
 # tools/setup.sh on a tiny project with apt-get faked: one line per step, the log, the failures.
 add_test(NAME Setup.one_line_per_step_and_the_log_on_failure
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/setup_test.sh ${CMAKE_CURRENT_SOURCE_DIR})

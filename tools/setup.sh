@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 # tests/python/pip_install_test.sh); parallel: tests/shards_test.sh.
 # shellcheck disable=SC2206  # KNUCKLE_EXTRA_PACKAGES is a list of words
 PACKAGES=(g++ make cmake pkg-config libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev
-          libmujoco-dev libosmesa6-dev zlib1g-dev ffmpeg python3-matplotlib
+          libmujoco-dev libosmesa6-dev libnlopt-cxx-dev zlib1g-dev ffmpeg python3-matplotlib
           pybind11-dev python3-dev python3-numpy python3-pytest
           python3-build python3-venv python3-pip python3-setuptools python3-wheel
           parallel ${KNUCKLE_EXTRA_PACKAGES:-})

@@ -3,6 +3,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <limits>
 
 #include "knuckle/problem/expected_cost.h"
@@ -226,6 +227,30 @@ bool FingerProblem::is_free_reversal(const State& back_at, int prev_action) cons
 double FingerProblem::terminal_penalty(const State& s) const {
   const Joints err = finger_.neutral_rad + s.dtheta - goal_.angles_rad;
   return penalty_per_rad_ * (err.cwiseAbs().array() - goal_.tolerance_rad).cwiseMax(0.0).sum();
+}
+
+double FingerProblem::goal_miss_rad(double* path_nmm) const {
+  // Eq. 1 is diagonal once the tension is fixed: per tension, each joint's best pressure alone.
+  const double dp2 = pressure_step_ * pressure_step_, dt2 = tension_step_ * tension_step_;
+  double least = std::numeric_limits<double>::infinity(), least_path = 0;
+  for (int t = 0; t <= n_t_; ++t) {
+    const double tension = t * tension_step_;
+    double worst = -std::numeric_limits<double>::infinity(), path = 0;
+    for (int j = 0; j < n_; ++j) {
+      const double r = finger_.moment_arm_mm[j];
+      double best = std::numeric_limits<double>::infinity();
+      int at = 0;
+      for (int i = 0; i <= n_p_[j]; ++i) {
+        const double e = std::fabs(finger_.neutral_rad[j] + r * tension / k_ideal_[j][i] - goal_.angles_rad[j]) - goal_.tolerance_rad;
+        if (e < best) best = e, at = i;
+      }
+      worst = std::max(worst, best);
+      path += gamma_ * dp2 * at * (at - 1) / 2.0 + r * r * dt2 * t * (t - 1.0) / (2.0 * k_ideal_[j][at]);
+    }
+    if (worst < least) least = worst, least_path = path;
+  }
+  if (path_nmm) *path_nmm = least_path;
+  return least;
 }
 
 void FingerProblem::find_target() {

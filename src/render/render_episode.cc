@@ -182,31 +182,45 @@ RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o) {
   return sink.finish();
 }
 
-void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& png, int width, int height) {
-  const size_t n = grasps.size();
+void render_pose_panels(const std::vector<PosePanel>& panels, const std::string& png, int width, int height) {
+  const size_t n = panels.size();
   std::vector<unsigned char> panel, all(static_cast<size_t>(width) * n * height * 3);
   for (size_t k = 0; k < n; ++k) {
-    const Scenario& s = grasps[k];
+    const PosePanel& p = panels[k];
+    const Scenario& s = p.scenario;
     Renderer renderer(scenario_model_file(s), width, height, render_options(s).view(false));
     const int nk = s.finger.knuckles();
     if (renderer.nq() != nk)
       throw RenderError(s.plant.model_path, "", "expected the one-finger model (" + std::to_string(nk) + " joints)");
     Frame f;
-    f.qpos.assign(s.goal.angles_rad.data(), s.goal.angles_rad.data() + nk);
-    f.predicted_rad = s.finger.neutral_rad;  // drawn as the blue ghost
-    std::string names;
-    for (int j = 0; j < nk; ++j) names += (j ? " " : "") + knuckle_name(j, nk);
-    const std::string v = s.goal.name + "\n" + joined_deg(s.goal.angles_rad, "%.0f", "  ") + " deg\n" +
-                          joined_deg(s.finger.neutral_rad, "%.0f", "  ") + " deg";
-    f.overlay_labels = std::string("(") + static_cast<char>('a' + k) + ") goal\n" + names + "\nneutral (ghost)";
-    f.overlay_values = v;
-    f.legend = "Fig. 5: the goal pose; blue ghost: the neutral pose it starts from";
+    f.qpos.assign(p.angles_rad.data(), p.angles_rad.data() + nk);
+    f.goal_rad = p.goal_rad;
+    f.predicted_rad = p.ghost_rad;
+    f.overlay_labels = p.labels;
+    f.overlay_values = p.values;
+    f.legend = p.legend;
     renderer.render(f, panel);
     for (int y = 0; y < height; ++y)
       std::copy(panel.begin() + static_cast<long>(y) * width * 3, panel.begin() + static_cast<long>(y + 1) * width * 3,
                 all.begin() + (static_cast<long>(y) * width * n + k * width) * 3);
   }
   write_png(png, all, width * static_cast<int>(n), height);
+}
+
+void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& png, int width, int height) {
+  std::vector<PosePanel> panels;
+  for (size_t k = 0; k < grasps.size(); ++k) {
+    const Scenario& s = grasps[k];
+    const int nk = s.finger.knuckles();
+    PosePanel p{s, s.goal.angles_rad, std::nullopt, s.finger.neutral_rad, "", "", ""};
+    std::string names;
+    for (int j = 0; j < nk; ++j) names += (j ? " " : "") + knuckle_name(j, nk);
+    p.values = s.goal.name + "\n" + joined_deg(s.goal.angles_rad, "%.0f", "  ") + " deg\n" + joined_deg(s.finger.neutral_rad, "%.0f", "  ") + " deg";
+    p.labels = std::string("(") + static_cast<char>('a' + k) + ") goal\n" + names + "\nneutral (ghost)";
+    p.legend = "Fig. 5: the goal pose; blue ghost: the neutral pose it starts from";
+    panels.push_back(p);
+  }
+  render_pose_panels(panels, png, width, height);
 }
 
 RenderStats render_grasp(const Scenario& s, const GraspResult& g, const RenderOptions& o) {

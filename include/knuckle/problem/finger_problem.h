@@ -143,6 +143,12 @@ class FingerProblem {
   // form: raising P_j from 0 to pΔP at T = 0 costs γΔP² p(p−1)/2 (the tendon is slack), then
   // raising T to tΔT costs Σ_j r_j² ΔT² t(t−1) / (2 K_j). Exists iff the lattice holds a goal.
   const Target& target() const { return target_; }
+  // How far the lattice is from holding the goal (rad): the least, over its points, of the largest
+  // joint error beyond the tolerance. ≤ 0 exactly when target() exists (then minus the depth of the
+  // deepest point inside the tolerance), and continuous in the finger's parameters, so a design study
+  // hands it to an optimiser as the constraint "the goal is reachable". `path_nmm` gets the
+  // closed-form cost of the monotone path (as Target's) to the point of least miss.
+  double goal_miss_rad(double* path_nmm = nullptr) const;
   // What greedy_action heads for: target(), or with Belief::noise_aware_target under σ > 0 the point
   // minimising its monotone path's cost plus (1 − p)/p redraws (T− free, T+ back), p its goal
   // probability. Its cost_nmm is the path's alone.

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,15 @@ struct RenderStats {
 int frame_count(int n_steps, const RenderOptions& o);
 RenderStats render_episode(const RecordedEpisode& e, const RenderOptions& o);
 
+// One panel of a still: a scenario's finger drawn at `angles_rad`, optionally with ghosts, and its text.
+struct PosePanel {
+  Scenario scenario;
+  Joints angles_rad;
+  std::optional<Joints> goal_rad, ghost_rad;  // green and blue ghosts
+  std::string labels, values, legend;
+};
+// The panels side by side in one PNG of (width × n) × height. Throws RenderError / VideoError.
+void render_pose_panels(const std::vector<PosePanel>& panels, const std::string& png, int width, int height);
 // The paper's Fig. 5: each scenario's finger drawn in its goal pose (the neutral pose as a ghost),
 // side by side in one PNG of (width × n) × height. Throws RenderError / VideoError.
 void render_goal_poses(const std::vector<Scenario>& grasps, const std::string& png, int width, int height);
