@@ -76,5 +76,14 @@ std::unique_ptr<Command> design_command();             // and another (tools/cli
 // script of tools/ ("plot_sweep.py") as this build or install has it ("" if there is none).
 std::string default_models_dir();
 std::string default_plot_script(const std::string& name);
+// A command's plot script (`given`, else tools/NAME as default_plot_script finds it) and Debian's
+// python3 to run it (python3-matplotlib installs there; a python3 earlier on PATH may not see it).
+// Throws InputError naming --plot-script when either is missing.
+struct PlotScript {
+  std::string script, python;
+};
+PlotScript find_plot_script(const std::string& given, const std::string& name);
+// --shard's "i/N" (0 <= i < N); false if the text is not that.
+bool parse_shard(const std::string& text, int& i, int& n);
 
 }  // namespace knuckle::cli

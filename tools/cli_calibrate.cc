@@ -2,7 +2,6 @@
 // rest, a lab's CSV or the plant's protocol (--from-plant); the fit, its intervals and lack-of-fit
 // verdict on stdout with a scenario fragment to paste in, and with --out a folder of them and the
 // Fig. 4-style plot.
-#include <unistd.h>
 
 #include <iostream>
 #include <string>
@@ -14,7 +13,6 @@
 #include "knuckle/experiments/calibration_protocol.h"
 #include "knuckle/experiments/plots.h"
 #include "knuckle/experiments/sweep.h"
-#include "knuckle/io/child_process.h"
 #include "knuckle/io/errors.h"
 #include "knuckle/io/files.h"
 #include "knuckle/io/json.h"
@@ -82,14 +80,8 @@ struct CalibrateCommand : Command {
     }
     SweepOptions plots;  // only its plot script and interpreter (plots.h's finish_folder)
     if (!out.empty() && !no_plot) {
-      plots.plot_script = plot_script.empty() ? default_plot_script("plot_calibration.py") : plot_script;
-      if (plots.plot_script.empty())
-        throw InputError("command line", "--plot-script",
-                         "cannot find tools/plot_calibration.py beside this executable; give its path, or --no-plot");
-      // Debian's interpreter, where python3-matplotlib installs.
-      plots.python = ::access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : find_program("python3");
-      if (plots.python.empty())
-        throw InputError("command line", "--plot-script", "no python3 to run it; install python3-matplotlib, or --no-plot");
+      const PlotScript p = find_plot_script(plot_script, "plot_calibration.py");
+      plots.plot_script = p.script, plots.python = p.python;
     }
     IoPaths io;
     io.input(data, "the readings").input(scenario_path, plant ? "--from-plant" : "--scenario");

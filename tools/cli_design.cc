@@ -1,7 +1,6 @@
 // `knuckle design STUDY.yaml --out DIR` (docs/design.md): a design study over finger descriptions,
 // every design judged by exact references on Eq. 1; designs.csv and report.md in DIR, the report on
 // stdout, progress on stderr.
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -12,7 +11,6 @@
 #include "cli.h"
 #include "knuckle/experiments/design_study.h"
 #include "knuckle/experiments/sweep.h"
-#include "knuckle/io/child_process.h"
 #include "knuckle/io/errors.h"
 #include "knuckle/io/files.h"
 
@@ -44,20 +42,13 @@ struct DesignCommand : Command {
     o.out_dir = out;
     if (!shard.empty()) {
       int i = 0, n = 0;
-      char tail = 0;
-      if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
-        throw InputError("command line", "--shard", "expected i/N with 0 <= i < N, got '" + shard + "'");
+      if (!parse_shard(shard, i, n)) throw InputError("command line", "--shard", "expected i/N with 0 <= i < N, got '" + shard + "'");
       if (!o.merge.empty()) throw InputError("command line", "--shard", "--merge joins shards into one folder; it takes no --shard");
       o.shard = i, o.shards = n;
     }
     if (!no_plot && o.shards == 1) {
-      o.plot_script = plot_script.empty() ? default_plot_script("plot_design.py") : plot_script;
-      if (o.plot_script.empty())
-        throw InputError("command line", "--plot-script", "cannot find tools/plot_design.py beside this executable; give its path, or --no-plot");
-      // Debian's interpreter, where python3-matplotlib installs.
-      o.python = ::access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : find_program("python3");
-      if (o.python.empty()) throw InputError("command line", "--plot-script", "no python3 to run it; install python3-matplotlib, or --no-plot");
-      o.still = true;
+      const PlotScript p = find_plot_script(plot_script, "plot_design.py");
+      o.plot_script = p.script, o.python = p.python, o.still = true;
     }
     IoPaths io;
     io.input(study, "the study").input(st.base_path, "the study's base scenario").output_folder(out, "--out");

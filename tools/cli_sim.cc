@@ -48,6 +48,20 @@ std::string default_plot_script(const std::string& name) {
   return "";
 }
 
+PlotScript find_plot_script(const std::string& given, const std::string& name) {
+  PlotScript p{given.empty() ? default_plot_script(name) : given, ""};
+  if (p.script.empty())
+    throw InputError("command line", "--plot-script", "cannot find tools/" + name + " beside this executable; give its path, or --no-plot");
+  p.python = ::access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : find_program("python3");
+  if (p.python.empty()) throw InputError("command line", "--plot-script", "no python3 to run it; install python3-matplotlib, or --no-plot");
+  return p;
+}
+
+bool parse_shard(const std::string& text, int& i, int& n) {
+  char tail = 0;
+  return std::sscanf(text.c_str(), "%d/%d%c", &i, &n, &tail) == 2 && n >= 1 && i >= 0 && i < n;
+}
+
 namespace {
 
 // A goal's name as the name of a file in renders/: letters, digits, '-', '_' and '.' kept, any
@@ -234,9 +248,7 @@ struct SweepCommand : Command {
     if (sw.models_dir.empty()) sw.models_dir = default_models_dir();
     if (!shard.empty()) {
       int i = -1, n = -1;
-      char tail = 0;
-      if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
-        throw ScenarioError("command line", "--shard", "expected i/N with 0 <= i < N, got '" + shard + "'");
+      if (!parse_shard(shard, i, n)) throw ScenarioError("command line", "--shard", "expected i/N with 0 <= i < N, got '" + shard + "'");
       sw.shard = i;
       sw.shards = n;
     }
@@ -247,15 +259,8 @@ struct SweepCommand : Command {
     if (grasp_test && sw.world != SweepWorld::mujoco)
       throw InputError("command line", "--world", "the grasp test runs the gripper in MuJoCo only");
     if (!no_plot && sw.shards == 1) {
-      sw.plot_script = plot_script.empty() ? default_plot_script("plot_sweep.py") : plot_script;
-      if (sw.plot_script.empty())
-        throw InputError("command line", "--plot-script",
-                         "cannot find tools/plot_sweep.py beside this executable; give its path, or --no-plot");
-      // Debian's interpreter, where python3-matplotlib installs (a python3 earlier on PATH, e.g.
-      // a pyenv one, does not see it).
-      sw.python = ::access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : find_program("python3");
-      if (sw.python.empty())
-        throw InputError("command line", "--plot-script", "no python3 to run it; install python3-matplotlib, or --no-plot");
+      const PlotScript p = find_plot_script(plot_script, "plot_sweep.py");
+      sw.plot_script = p.script, sw.python = p.python;
     }
     if (!merge.empty() && !shard.empty())
       throw InputError("command line", "--shard", "--merge joins shards into one folder; it takes no --shard");

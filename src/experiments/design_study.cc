@@ -603,10 +603,9 @@ DesignStudyResult run_design_study(const DesignStudy& st, const DesignOptions& o
   std::mutex m;  // r's vectors, as the optimiser's evaluations append to them
   size_t missing = 0;
   long first_missing = -1;
-  // A design's figures, from the journal (or the shards) or evaluated now (and journalled).
-  auto figures_of = [&](const Design& d, int jobs, bool& resumed) {
-    std::vector<Scenario> scenarios;
-    DesignFigures f = design_identity(st, d, scenarios);
+  // A design's figures, from the journal (or the shards) or evaluated now (and journalled); `f` and
+  // `scenarios` are its identity (design_identity).
+  auto figures_of = [&](DesignFigures f, const std::vector<Scenario>& scenarios, int jobs, bool& resumed) {
     if (const auto it = done.find(f.hash); it != done.end()) {
       f = it->second;
       resumed = true;
@@ -623,10 +622,11 @@ DesignStudyResult run_design_study(const DesignStudy& st, const DesignOptions& o
     std::map<std::string, size_t> row_of;  // a design asked for again (by a later pass) is not evaluated again
     auto evaluate = [&](const Design& d, const std::string& phase) {
       std::vector<Scenario> scenarios;
-      const std::string hash = design_identity(st, d, scenarios).hash;
+      const DesignFigures identity = design_identity(st, d, scenarios);
+      const std::string hash = identity.hash;
       if (const auto it = row_of.find(hash); it != row_of.end()) return it->second;
       bool resumed = false;
-      DesignFigures f = figures_of(d, o.jobs, resumed);
+      DesignFigures f = figures_of(identity, scenarios, o.jobs, resumed);
       const std::lock_guard<std::mutex> lock(m);
       r.number.push_back(r.designs.size());
       r.designs.push_back(d), r.phase.push_back(phase), r.figures.push_back(f);
@@ -645,7 +645,9 @@ DesignStudyResult run_design_study(const DesignStudy& st, const DesignOptions& o
     std::vector<char> resumed(r.designs.size(), 0);
     parallel_for(r.designs.size(), o.jobs, !o.quiet, "designs", [&](size_t i) {
       bool was = false;
-      r.figures[i] = figures_of(r.designs[i], 1, was);
+      std::vector<Scenario> scenarios;
+      const DesignFigures identity = design_identity(st, r.designs[i], scenarios);
+      r.figures[i] = figures_of(identity, scenarios, 1, was);
       resumed[i] = was;
       if (merging && !was) {
         const std::lock_guard<std::mutex> lock(m);
