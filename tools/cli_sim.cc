@@ -238,7 +238,7 @@ struct SweepCommand : Command {
     app.add_option("--plot-script", plot_script, "matplotlib script that draws the PNGs (default: tools/plot_sweep.py of this build)");
     app.add_flag("--no-plot", no_plot, "skip the PNG plots");
     app.add_flag("--quiet", sw.quiet, "no progress on stderr");
-    app.add_option("--only", sw.only, "run only these parts (any list): table1 fig4 fig5 fig6 fig7 fig8 noise variants; "
+    app.add_option("--only", sw.only, "run only these parts (any list): table1 fig4 fig5 fig6 fig7 fig8 noise variants sensing; "
                    "trials keep the whole sweep's numbers and seeds")
         ->check(CLI::IsMember(kSweepParts))->delimiter(',')->expected(1, -1);
     app.add_flag("--grasp-test", grasp_test, "the gripper's hold rate over sigma and object size, with a plot");

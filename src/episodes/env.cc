@@ -53,7 +53,7 @@ void Env::reset(std::optional<uint64_t> seed) {
                                                 s_.plant.noise);
   }
   // Read through the (possibly noisy) encoder, as plan and episode do.
-  world_ = std::make_unique<NoisySensorWorld>(*inner_, s_.plant.sensor_noise_deg, Rng::derive(s_.planner.seed, streams::kSensor));
+  world_ = std::make_unique<NoisySensorWorld>(*inner_, plant_sensing(s_.plant), Rng::derive(s_.planner.seed, streams::kSensor));
   steps_ = 0;
   last_applied_ = true;
   record(start_world(*world_, *nominal_, ls_));

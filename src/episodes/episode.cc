@@ -36,11 +36,11 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
   plant.set_deadline(stop.deadline());
   r.plant_factor = plant.stiffness_factor();
   MujocoWorld mujoco(plant, s.finger);
-  NoisySensorWorld world(mujoco, s.plant.sensor_noise_deg, Rng::derive(s.planner.seed, streams::kSensor));
+  NoisySensorWorld world(mujoco, plant_sensing(s.plant), Rng::derive(s.planner.seed, streams::kSensor));
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
   const std::unique_ptr<Estimator> estimator =
-      loop_estimator(s.belief.estimator, EstimatorLoop::episode, s.plant.noise, s.finger, believed.finger.sigma,
-                     s.planner.offset_drift_deg, s.plant.sensor_noise_deg);
+      loop_estimator(s.belief.estimator, EstimatorLoop::episode, s.plant.noise, nominal_belief(s).finger, believed.finger.sigma,
+                     s.planner.offset_drift_deg, plant_sensing(s.plant).reading_sd_deg());
   r.estimator = estimator->name();
   MctsPlanner mcts(s.planner, *estimator);
   Planner& planner = given ? *given : mcts;
@@ -85,8 +85,9 @@ std::string episode_summary_text(const Scenario& s, const EpisodeResult& r) {
                 joined(f.p_psi).c_str(), f.t_n, joined(f.theta_rad, "%.2f", d).c_str(), joined(s.goal.angles_rad, "%.2f", d).c_str());
   if (f.theta_true_rad != f.theta_rad) {  // the readings above (a noisy sensor); what the finger really did
     char t[160];
-    std::snprintf(t, sizeof t, "true theta       %s deg (the sensor's noise %.3g deg)\n",
-                  joined(f.theta_true_rad, "%.2f", d).c_str(), s.plant.sensor_noise_deg);
+    std::snprintf(t, sizeof t, "true theta       %s deg (the reading's noise %.3g deg, plant.sensors %s)\n",
+                  joined(f.theta_true_rad, "%.2f", d).c_str(), plant_sensing(s.plant).reading_sd_deg(),
+                  to_string(s.plant.sensors));
     return std::string(b) + probe_line(r) + t;
   }
   return std::string(b) + probe_line(r);

@@ -157,7 +157,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // needs to hold, from the contact model: a grasp that cannot hold is said before anything executes.
 PlanResult plan_pose(const Scenario& s, const Belief& noise_free, const Deadline& deadline,
                      std::chrono::steady_clock::time_point t0, GraspResult& r) {
-  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner, PlantNoise::per_action, 0, EstimatorKind::none, t0);
+  const PlanResult plan = plan_mcts(noise_free, noise_free, s.planner, PlantNoise::per_action, {}, EstimatorKind::none, t0);
   r.plan_status = plan.status;
   r.reason = plan.reason;
   r.cut_off = plan.status == PlanStatus::cut_off && deadline.passed();
@@ -273,7 +273,7 @@ class GripperRun {
     for (int k = 0; k < 2; ++k) {
       fr_[k].estimator = make_estimator(
           resolve_estimator(s_.belief.estimator, EstimatorLoop::gripper_finger, s_.plant.noise, 0.0, s_.finger.sigma),
-          s_.planner.offset_drift_deg, s_.finger, 0.0, s_.finger.sigma, s_.plant.sensor_noise_deg);
+          s_.planner.offset_drift_deg, nominal_belief(s_).finger, 0.0, s_.finger.sigma, s_.plant.sensor_noise_deg);
       fr_[k].estimator->observe(fr_[k].p_psi, 0, fr_[k].reading, true);
       fr_[k].planner = std::make_unique<MctsPlanner>(
           s_.planner.mcts, Rng::derive(s_.planner.seed, streams::kGripperFingerPlanner + static_cast<uint64_t>(k)),

@@ -2,8 +2,7 @@
 
 #include <cmath>
 
-#include "knuckle/model/quasi_static.h"
-#include "knuckle/model/stiffness.h"
+#include "knuckle/model/equilibrium.h"
 
 namespace knuckle {
 
@@ -16,7 +15,7 @@ OffsetFilter::OffsetFilter(const FingerParams& nominal, double drift_deg, double
       var_(Joints::Zero(nominal.knuckles())) {}
 
 void OffsetFilter::observe(const Joints& p, double t, const Joints& theta, bool first) {
-  const Joints x = deflection(ideal_stiffness(f_, p), f_.moment_arm_mm, t);
+  const Joints x = model_deflection(f_, p, t);  // Eq. 1, or the balance with the plant's terms the belief holds
   const Joints dth = theta - f_.neutral_rad;
   for (int j = 0; j < knuckles(); ++j) {
     const double residual = dth[j] - x[j];

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "knuckle/model/equilibrium.h"
 #include "knuckle/model/quasi_static.h"
 #include "knuckle/model/stiffness.h"
 
@@ -44,12 +45,17 @@ StiffnessPosterior::StiffnessPosterior(const FingerParams& nominal, double prior
 void StiffnessPosterior::observe(const Joints& p, double t, const Joints& theta, bool first) {
   const Joints x = deflection(ideal_stiffness(f_, p), f_.moment_arm_mm, t);
   const Joints y = theta - f_.neutral_rad;
+  // With the plant's terms (belief.model: plant) a factor's deflection is its joint's balance, the
+  // weight's torque taken at the pose read; under Eq. 1 it is x / f.
+  const bool statics = f_.statics.any();
+  const Joints load = statics ? gravity_torque_nmm(f_, theta) : Joints::Zero(knuckles());
   for (int j = 0; j < knuckles(); ++j)
     for (size_t i = 0; i < grid_.size(); ++i) {
       double& m = m_[j][i];
       double& v = p_[j][i];
       if (!first) v += drift_var_;  // b drifts between steps
-      const double s = v + var_y_, r = y[j] - m - x[j] / grid_[i];
+      const double predicted = statics ? joint_equilibrium_rad(f_, j, p[j], t, load[j], grid_[i]) : x[j] / grid_[i];
+      const double s = v + var_y_, r = y[j] - m - predicted;
       logw_[j][i] += -0.5 * (r * r / s + std::log(s));
       const double gain = v / s;  // the Kalman update of b given this f
       m += gain * r;

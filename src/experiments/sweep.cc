@@ -27,6 +27,9 @@
 #include "knuckle/model/stiffness.h"
 #include "knuckle/loop/plan.h"
 #include "knuckle/planners/plan_result.h"
+#include "knuckle/planners/replay_planner.h"
+#include "knuckle/model/quasi_static.h"
+#include "knuckle/scenario/belief.h"
 
 namespace knuckle {
 namespace fs = std::filesystem;
@@ -158,8 +161,11 @@ namespace {
 constexpr const char* kSweepKind = "knuckle sweep";
 const char* sweep_kind(const SweepOptions& o) { return o.shards > 1 ? "shard of knuckle sweep" : kSweepKind; }
 
-// How far Eq. 1 is from each plant variant (docs/physics.md): both grasps from Table I's neutral pose at
-// σ = 0, the closed loop in MuJoCo against the quasi-static plan of the same scenario.
+// How far each planner model is from each plant variant (docs/physics.md): both grasps from Table
+// I's neutral pose at σ = 0, with the planner thinking in Eq. 1 and, where the plant has terms Eq. 1
+// lacks, in the plant's quasi-static balance (belief.model: plant). Per row: the closed loop in
+// MuJoCo, the exact optimum of the planner's model (the lattice search on that model) and that
+// optimum's actions executed open loop in MuJoCo.
 std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptions& o) {
   struct V {
     const char* name;
@@ -173,45 +179,149 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
       {"sealed knuckle: 0.02 psi/deg", [](PlantParams& p) { p.sealed_psi_per_deg = 0.02; }},
   };
   struct Row {
-    std::string grasp, variant, status;
-    double cost = NAN, eq2 = NAN, worst_deg = 0;
+    std::string grasp;
+    size_t variant = 0;
+    BeliefModel model = BeliefModel::eq1;
+    std::string status, open_status;
+    double cost = NAN, eq2 = NAN, optimum = NAN, open_cost = NAN, worst_deg = 0;
     int steps = 0;
+  };
+  auto scenario_of = [&](const Row& r) {
+    Scenario s = load_scenario(o.models_dir + "/" + r.grasp + ".yaml");
+    variants[r.variant].set(s.plant);
+    s.belief.model = r.model;
+    validate(s);
+    return s;
   };
   std::vector<Row> rows;
   for (const char* g : {"pinch", "wrap"})
-    for (const V& v : variants) rows.push_back({g, v.name, ""});
+    for (size_t v = 0; v < variants.size(); ++v) {
+      rows.push_back({g, v, BeliefModel::eq1});
+      Row plant{g, v, BeliefModel::plant};
+      if (plant_static_terms(scenario_of(plant)).any()) rows.push_back(plant);  // else the same model as Eq. 1
+    }
   parallel_for(rows.size(), o.jobs, !o.quiet, "plant variants", [&](size_t i) {
     Row& r = rows[i];
-    Scenario s = load_scenario(o.models_dir + "/" + r.grasp + ".yaml");
-    variants[i % variants.size()].set(s.plant);
-    validate(s);
+    const Scenario s = scenario_of(r);
     const EpisodeResult e = run_episode(s);
     r.status = to_string(e.status);
     r.steps = e.steps();
     r.cost = e.total().positive_work;
     r.eq2 = e.total().eq2;
-    for (const EpisodeRow& w : e.trace)  // the settled angles against plain Eq. 1 at the same controls
-      r.worst_deg = std::max(r.worst_deg, (w.theta_rad - w.theta_eq1_rad).cwiseAbs().maxCoeff() * 180 / M_PI);
+    const FingerParams model = nominal_belief(s).finger;
+    for (const EpisodeRow& w : e.trace)  // the settled angles against the planner's model at the same controls
+      r.worst_deg = std::max(r.worst_deg, (w.theta_rad - joint_angles(model, w.p_psi, w.t_n)).cwiseAbs().maxCoeff() * 180 / M_PI);
+    const PlanResult optimum = plan_optimal(s);
+    if (optimum.status != PlanStatus::reached) return;
+    r.optimum = optimum.total().positive_work;
+    std::vector<int> actions;
+    for (size_t k = 1; k < optimum.trace.size(); ++k) actions.push_back(optimum.trace[k].action);
+    ReplayPlanner replay(actions);
+    const EpisodeResult open = run_episode(s, &replay);
+    // The loop stops at the goal; a plan whose actions run out short of it missed.
+    r.open_status = open.status == PlanStatus::reached ? "reached" : "missed";
+    r.open_cost = open.total().positive_work;
   });
-  // The Eq. 1 plan does not depend on the plant: once per grasp.
-  std::map<std::string, PlanResult> plans;
-  for (const char* g : {"pinch", "wrap"}) plans[g] = plan_mcts(load_scenario(o.models_dir + "/" + g + ".yaml"));
   std::ostringstream csv, md;
-  csv << "grasp,variant,status,steps,cost_positive_work_nmm,cost_eq2_nmm,quasi_static_plan_nmm,ratio,"
-         "max_angle_error_deg\n";
-  md << "| grasp | plant | closed loop | steps | cost, positive work (N·mm) | cost, Eq. 2 (N·mm) | Eq. 1 plan (N·mm) | "
-        "ratio | largest settled angle − Eq. 1's (deg) |\n|---|---|---|---|---|---|---|---|---|\n";
+  csv << "grasp,variant,planner_model,status,steps,cost_positive_work_nmm,cost_eq2_nmm,model_optimum_nmm,ratio,"
+         "open_loop_status,open_loop_nmm,open_loop_ratio,max_angle_error_deg\n";
+  md << "| grasp | plant | planner's model | closed loop | steps | cost, positive work (N·mm) | cost, Eq. 2 (N·mm) | "
+        "model's optimum (N·mm) | ratio | optimum open loop | open-loop cost (N·mm) | ratio | largest settled angle − "
+        "the model's (deg) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
-    const PlanResult& plan = plans.at(r.grasp);
-    const double plan_cost = plan.total().positive_work;
-    const double ratio = r.status == "reached" && plan.status == PlanStatus::reached ? r.cost / plan_cost : NAN;
-    csv << r.grasp << ',' << r.variant << ',' << r.status << ',' << r.steps << ',' << f2(r.cost, 4) << ','
-        << f2(r.eq2, 4) << ',' << f2(plan_cost, 4) << ',' << f2(ratio, 4) << ',' << f2(r.worst_deg, 3) << "\n";
-    md << "| " << r.grasp << " | " << r.variant << " | " << r.status << " | " << r.steps << " | " << f2(r.cost, 1)
-       << " | " << f2(r.eq2, 1) << " | " << f2(plan_cost, 1) << " | " << f2(ratio, 3) << " | " << f2(r.worst_deg, 2)
-       << " |\n";
+    const bool reached = r.status == "reached" && std::isfinite(r.optimum);
+    const double ratio = reached ? r.cost / r.optimum : NAN;
+    const double open_ratio = r.open_status == "reached" ? r.open_cost / r.optimum : NAN;
+    const char* model = r.model == BeliefModel::plant ? "plant" : "eq1";
+    csv << r.grasp << ',' << variants[r.variant].name << ',' << model << ',' << r.status << ',' << r.steps << ','
+        << f2(r.cost, 4) << ',' << f2(r.eq2, 4) << ',' << f2(r.optimum, 4) << ',' << f2(ratio, 4) << ','
+        << (r.open_status.empty() ? "-" : r.open_status) << ',' << f2(r.open_cost, 4) << ',' << f2(open_ratio, 4)
+        << ',' << f2(r.worst_deg, 3) << "\n";
+    md << "| " << r.grasp << " | " << variants[r.variant].name << " | "
+       << (r.model == BeliefModel::plant ? "the plant's balance" : "Eq. 1") << " | " << r.status << " | " << r.steps
+       << " | " << f2(r.cost, 1) << " | " << f2(r.eq2, 1) << " | " << f2(r.optimum, 1) << " | " << f2(ratio, 3) << " | "
+       << (r.open_status.empty() ? "-" : r.open_status) << " | " << f2(r.open_cost, 1) << " | " << f2(open_ratio, 3)
+       << " | " << f2(r.worst_deg, 2) << " |\n";
   }
   return {{"plant_variants.csv", csv.str()}, {"plant_variants.md", md.str()}};
+}
+
+// What the knuckle's pressure reading is worth (docs/uncertainty.md, "Reading the knuckle's
+// pressure"): per-episode stiffness error σ 0.10 on a sealed knuckle (0.02 psi/deg, the planner on
+// the plant's balance), both grasps, the closed loop reading exact encoders, encoders of 1°, encoders
+// of 1° and the pressures (σ_P = plant.pressure_sensor_noise_psi's default, 0.01 psi: 0.5° through the
+// seal), and the pressures alone; against the oracle of the plant's draw. The noise rows' per-episode
+// σ 0.10 seeds, o.noise_trials each.
+std::vector<std::pair<std::string, std::string>> sensing_rows(const SweepOptions& o) {
+  struct Mode {
+    const char* name;
+    PlantSensors sensors;
+    double encoder_deg;
+  };
+  const std::vector<Mode> modes = {{"angles, exact encoders", PlantSensors::angles, 0.0},
+                                   {"angles, encoders of 1 deg", PlantSensors::angles, 1.0},
+                                   {"angles of 1 deg and pressures", PlantSensors::angles_and_pressures, 1.0},
+                                   {"pressures only", PlantSensors::pressures, 0.0}};
+  struct Run {
+    size_t grasp = 0, mode = 0;
+    int trial = 0;
+    bool reached = false, oracle_reached = false;
+    double cost = 0, oracle = 0;
+  };
+  const char* grasps[] = {"pinch", "wrap"};
+  std::vector<Run> runs;
+  for (size_t g = 0; g < 2; ++g)
+    for (size_t m = 0; m < modes.size(); ++m)
+      for (int k = 0; k < o.noise_trials; ++k) runs.push_back({g, m, k});
+  parallel_for(runs.size(), o.jobs, !o.quiet, "sensing rows", [&](size_t i) {
+    Run& r = runs[i];
+    Scenario s = load_scenario(o.models_dir + "/" + grasps[r.grasp] + ".yaml");
+    s.finger.sigma = 0.10;
+    s.plant.noise = PlantNoise::per_episode;
+    s.plant.sealed_psi_per_deg = 0.02;
+    s.plant.sensors = modes[r.mode].sensors;
+    s.plant.sensor_noise_deg = modes[r.mode].encoder_deg;
+    s.planner.seed = Rng::derive(o.seed ^ streams::kNoiseRowSeedSalt, static_cast<uint64_t>((r.grasp * 3 + 1) * 100000 + r.trial)) >> 33;
+    validate(s);
+    const EpisodeResult e = run_episode(s);
+    r.reached = e.status == PlanStatus::reached;
+    r.cost = e.total().positive_work;
+    const PlanResult ref = plan_optimal_for(s, e.plant_factor);
+    r.oracle_reached = ref.status == PlanStatus::reached;
+    r.oracle = ref.total().positive_work;
+  });
+  std::ostringstream csv, md;
+  csv << "grasp,sensors,reading_sd_deg,trials,reached,oracle_reached,cost_positive_work_nmm,oracle_nmm,ratio,"
+         "excess_nmm,excess_se_nmm\n";
+  md << "| grasp | what the loop reads | its angle's noise (deg) | reached | oracle reached | cost, positive work (N·mm) | "
+        "oracle (N·mm) | ratio | excess, paired (N·mm) |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (size_t g = 0; g < 2; ++g)
+    for (size_t m = 0; m < modes.size(); ++m) {
+      int reached = 0, oracle_reached = 0, both = 0;
+      double cost = 0, oracle = 0, d = 0, d2 = 0;
+      for (const Run& r : runs) {
+        if (r.grasp != g || r.mode != m) continue;
+        reached += r.reached, oracle_reached += r.oracle_reached;
+        if (!r.reached || !r.oracle_reached) continue;
+        ++both, cost += r.cost, oracle += r.oracle, d += r.cost - r.oracle, d2 += (r.cost - r.oracle) * (r.cost - r.oracle);
+      }
+      Scenario probe;
+      probe.plant.sealed_psi_per_deg = 0.02;
+      probe.plant.sensors = modes[m].sensors;
+      probe.plant.sensor_noise_deg = modes[m].encoder_deg;
+      const double sd = plant_sensing(probe.plant).reading_sd_deg();
+      const double mean_d = both ? d / both : NAN;
+      const double se = both > 1 ? std::sqrt(std::max(0.0, (d2 - both * mean_d * mean_d) / (both - 1)) / both) : NAN;
+      const double ratio = both ? cost / oracle : NAN;
+      const std::string n = std::to_string(o.noise_trials);
+      csv << grasps[g] << ',' << modes[m].name << ',' << f2(sd, 3) << ',' << o.noise_trials << ',' << reached << ','
+          << oracle_reached << ',' << f2(both ? cost / both : NAN, 4) << ',' << f2(both ? oracle / both : NAN, 4) << ','
+          << f2(ratio, 4) << ',' << f2(mean_d, 4) << ',' << f2(se, 4) << "\n";
+      md << "| " << grasps[g] << " | " << modes[m].name << " | " << f2(sd, 2) << " | " << reached << "/" << n << " | "
+         << oracle_reached << "/" << n << " | " << f2(both ? cost / both : NAN, 1) << " | " << f2(both ? oracle / both : NAN, 1)
+         << " | " << f2(ratio, 3) << " | " << f2(mean_d, 1) << " ± " << f2(se, 1) << " |\n";
+    }
+  return {{"sensing.csv", csv.str()}, {"sensing.md", md.str()}};
 }
 
 void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& rs,
@@ -228,6 +338,8 @@ void write_sweep_folder(const SweepOptions& o, const std::vector<TrialResult>& r
     if (o.runs("fig4")) out.write("fig4.csv", fig4_csv(load_scenario(o.models_dir + "/pinch.yaml").finger));
     if (o.world == SweepWorld::mujoco && o.plant_variants && o.runs("variants"))
       for (const auto& [name, text] : plant_variants(o)) out.write(name, text);
+    if (o.world == SweepWorld::mujoco && o.noise_trials > 0 && o.runs("sensing"))
+      for (const auto& [name, text] : sensing_rows(o)) out.write(name, text);
     finish_folder(out, o, o.runs("fig5"));
   } else {
     out.commit();

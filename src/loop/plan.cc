@@ -17,12 +17,12 @@ namespace knuckle {
 
 PlanResult plan_mcts(const Scenario& s) {
   const bool per_action = s.plant.noise == PlantNoise::per_action;
-  return plan_mcts(nominal_belief(s), planner_belief(s, per_action), s.planner, s.plant.noise, s.plant.sensor_noise_deg,
+  return plan_mcts(nominal_belief(s), planner_belief(s, per_action), s.planner, s.plant.noise, plant_sensing(s.plant),
                    s.belief.estimator);
 }
 
 PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& pl, PlantNoise noise,
-                     double sensor_noise_deg, EstimatorKind asked, std::chrono::steady_clock::time_point started) {
+                     const Sensing& sensing, EstimatorKind asked, std::chrono::steady_clock::time_point started) {
   Stop stop;
   stop.step_cap = pl.step_cap;
   stop.cutoff_s = pl.cutoff_s;
@@ -32,9 +32,9 @@ PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerPar
   // whole run. Per episode the error is a bias: the estimator follows it (as in an episode), and
   // the tree is planted afresh on each corrected belief.
   QuasiStaticWorld eq1(truth, Rng::derive(pl.seed, streams::kQuasiStaticWorld), noise);
-  NoisySensorWorld world(eq1, sensor_noise_deg, Rng::derive(pl.seed, streams::kSensor));
+  NoisySensorWorld world(eq1, sensing, Rng::derive(pl.seed, streams::kSensor));
   const std::unique_ptr<Estimator> estimator = loop_estimator(asked, EstimatorLoop::quasi_static, noise, truth.finger,
-                                                               belief.finger.sigma, pl.offset_drift_deg, sensor_noise_deg);
+                                                               belief.finger.sigma, pl.offset_drift_deg, sensing.reading_sd_deg());
   MctsPlanner planner(pl, *estimator);
   const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
   PlanResult r;

@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "knuckle/model/equilibrium.h"
 #include "knuckle/model/stiffness.h"
 
 namespace knuckle {
 
 Joints joint_angles(const FingerParams& f, const Joints& p_psi, double tension_n) {
-  return f.neutral_rad + deflection(ideal_stiffness(f, p_psi), f.moment_arm_mm, tension_n);
+  return f.neutral_rad + model_deflection(f, p_psi, tension_n);
 }
 
 Reachability check_reachability(const FingerParams& f, const GoalParams& g) {

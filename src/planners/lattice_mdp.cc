@@ -149,6 +149,11 @@ bool LatticeMdp::improve(const Transitions& tr, double tolerance_nmm) {
 // cost per sweep around Eq. 2's free cycles.)
 LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o)
     : nk_(prob.knuckles()), na_(prob.num_actions()) {
+  // Its transition costs are the closed-form expectations of Eq. 1 (expected_cost.h), which the
+  // balance with the plant's terms does not have: refused rather than answered in the wrong model.
+  if (prob.has_statics())
+    throw std::invalid_argument("the lattice MDP takes Eq. 1's closed-form expected costs, not the plant's balance "
+                                "(belief.model: plant): set belief.model: eq1 for it");
   const size_t n = box(prob, o, np_, nt_);
   if (n == 0) return;
   const Transitions tr = transitions(prob, o, n);

@@ -139,6 +139,11 @@ struct WorkBound {
     const Joints k_max = prob.stiffness(top(prob));
     for (int j = 0; j < n; ++j) inv_k += f.moment_arm_mm[j] * f.moment_arm_mm[j] / k_max[j];
     tendon_step = prob.tension_step_n() * prob.tension_step_n() * inv_k;
+    knuckles = n;
+    // Under the plant's terms the bound's Eq. 1 reasoning does not hold (the weight bends the
+    // finger at T = 0 and the stiffening changes the tension a joint needs): no bound, so A* is
+    // Dijkstra there, still exact.
+    if (prob.has_statics()) return;
     for (int t = 0; t <= prob.tension_steps(); ++t) {
       JointIndices first{};
       bool all = true;
@@ -156,7 +161,6 @@ struct WorkBound {
       t_lo = std::min(t_lo, t);
       for (int j = 0; j < n; ++j) lo[j] = std::min(lo[j], first[j]);
     }
-    knuckles = n;
   }
   static FingerState top(const FingerProblem& prob) {
     FingerState x;

@@ -1,6 +1,8 @@
 #include "knuckle/planners/plan_result.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include "knuckle/model/quasi_static.h"
 
@@ -47,6 +49,16 @@ void record_step(PlanResult& r, const FingerProblem& prob, const FingerState& ne
 }
 
 std::string unreachable_reason(const FingerProblem& prob) {
+  if (prob.has_statics()) {  // Eq. 1's closed-form verdict does not hold for the plant's balance
+    if (prob.target().exists) return "";
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "under the plant's balance (belief.model: plant: the links' weight, the knuckles' stiffening or "
+                  "sealing) no point of the control lattice puts every joint within tolerance of the goal: the "
+                  "closest misses it by %.2f deg beyond the tolerance",
+                  std::max(0.0, prob.goal_miss_rad()) * 180 / M_PI);
+    return b;
+  }
   const Reachability reach = check_reachability(prob.finger(), prob.goal());
   if (!reach.reachable) return reach.reason;
   if (!prob.target().exists)

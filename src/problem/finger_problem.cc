@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "knuckle/model/equilibrium.h"
 #include "knuckle/problem/expected_cost.h"
 #include "knuckle/problem/quadrature.h"
 #include "knuckle/model/quasi_static.h"
@@ -54,6 +55,7 @@ FingerProblem FingerProblem::with_stiffness_factor(const Joints& factor, const J
   q.finger_.neutral_rad += offset_rad;
   q.stiffness_sd_.setZero();
   q.cost_cache_ = std::make_shared<CostCache>();  // the expected costs are the model's: not shared
+  q.equilibria_ = std::make_shared<EquilibriumCache>();
   q.build_tables();
   return q;
 }
@@ -62,6 +64,19 @@ void FingerProblem::build_tables() {
   for (int j = 0; j < n_; ++j) {
     k_ideal_[j].resize(n_p_[j] + 1);
     for (int i = 0; i <= n_p_[j]; ++i) k_ideal_[j][i] = knuckle_stiffness(finger_, j, i * pressure_step_);
+  }
+  statics_ = finger_.statics.any();
+  if (statics_) {
+    // Each joint's balance alone, the weight's torque taken at the goal pose: the per-joint tables
+    // below (goal probabilities, the target, the miss) read it where Eq. 1 has r T / K.
+    const Joints load = gravity_torque_nmm(finger_, goal_.angles_rad);
+    for (int j = 0; j < n_; ++j) {
+      joint_d_[j].resize(static_cast<size_t>(n_p_[j] + 1) * (n_t_ + 1));
+      for (int i = 0; i <= n_p_[j]; ++i)
+        for (int t = 0; t <= n_t_; ++t)
+          joint_d_[j][static_cast<size_t>(i) * (n_t_ + 1) + t] =
+              joint_equilibrium_rad(finger_, j, i * pressure_step_, t * tension_step_, load[j]);
+    }
   }
   // Per-joint goal probabilities (see goal_probability): a joint's band depends only on its own
   // pressure index and the tension index.
@@ -72,7 +87,7 @@ void FingerProblem::build_tables() {
     const double sigma = finger_.sigma;
     for (int i = 0; i <= n_p_[j]; ++i)
       for (int t = 0; t <= n_t_; ++t) {
-        const double d = finger_.moment_arm_mm[j] * t * tension_step_ / k_ideal_[j][i];
+        const double d = statics_ ? joint_dtheta(j, i, t) : finger_.moment_arm_mm[j] * t * tension_step_ / k_ideal_[j][i];
         double p, f_lo, f_hi;
         if (sigma == 0.0 || d == 0.0) p = (d >= lo && d <= hi) ? 1.0 : 0.0;
         else if (!factor_band(j, d, f_lo, f_hi)) p = 0.0;
@@ -136,16 +151,60 @@ FingerState FingerProblem::apply(const State& s, int a) const {
 uint64_t FingerProblem::successor_key(const State& s, int a) const { return key(apply(s, a)); }
 
 Joints FingerProblem::ideal_dtheta(const JointIndices& p, int t) const {
+  if (statics_) return equilibrium(p, t);
   Joints k(n_);
   for (int j = 0; j < n_; ++j) k[j] = k_ideal_[j][p[j]];
   return deflection(k, finger_.moment_arm_mm, t * tension_step_);
 }
 
+Joints FingerProblem::equilibrium(const JointIndices& p, int t, const Joints* factors) const {
+  const uint64_t key = key_of(p, t);
+  Joints ideal;
+  bool cached = false;
+  {
+    std::lock_guard<std::mutex> lock(equilibria_->m);
+    if (auto it = equilibria_->at.find(key); it != equilibria_->at.end()) ideal = it->second, cached = true;
+  }
+  const Joints pressures = pressures_psi(State{p, t, {}});
+  auto solve = [&](const Joints& f, const Joints* guess) {
+    const Equilibrium e = solve_equilibrium(finger_, pressures, t * tension_step_, f, guess);
+    if (!e.converged) {
+      char b[256];
+      std::snprintf(b, sizeof b, "the planner's quasi-static equilibrium did not converge at P = [%s] psi, T = %.3g N "
+                    "(%d Newton steps, %.3g N·mm left unbalanced)",
+                    joined(pressures, "%.3g").c_str(), t * tension_step_, e.iterations, e.residual_nmm);
+      throw std::runtime_error(b);
+    }
+    return e.dtheta_rad;
+  };
+  if (!cached) {
+    ideal = solve(Joints::Ones(n_), nullptr);
+    std::lock_guard<std::mutex> lock(equilibria_->m);
+    equilibria_->at.emplace(key, ideal);
+  }
+  if (!factors) return ideal;
+  const Joints guess = ideal.cwiseQuotient(*factors);  // Eq. 1's scaling: a near start
+  return solve(*factors, &guess);
+}
+
 StepCost FingerProblem::transition(const State& s, State& next, Rng* rng, Joints* k_out) const {
   Joints k = stiffness(next);
-  if (rng && finger_.sigma > 0)
-    for (int j = 0; j < n_; ++j) k[j] *= stiffness_factor(finger_.sigma, *rng);  // Fig. 4, drawn afresh
-  next.dtheta = deflection(k, finger_.moment_arm_mm, next.t * tension_step_);  // Eq. 1
+  if (statics_) {
+    // The plant's terms: the balance at the drawn stiffness (the factors scale the map, Fig. 4);
+    // Eq. 2 charges the map's K at the control pressures times the factors, as the worlds do.
+    if (rng && finger_.sigma > 0) {
+      Joints f(n_);
+      for (int j = 0; j < n_; ++j) f[j] = stiffness_factor(finger_.sigma, *rng);
+      next.dtheta = equilibrium(next.p, next.t, &f);
+      k = k.cwiseProduct(f);
+    } else {
+      next.dtheta = equilibrium(next.p, next.t);
+    }
+  } else {
+    if (rng && finger_.sigma > 0)
+      for (int j = 0; j < n_; ++j) k[j] *= stiffness_factor(finger_.sigma, *rng);  // Fig. 4, drawn afresh
+    next.dtheta = deflection(k, finger_.moment_arm_mm, next.t * tension_step_);  // Eq. 1
+  }
   if (k_out) *k_out = k;
   return step_cost(s.dtheta, next.dtheta, k, pressures_psi(s), pressures_psi(next), gamma_);  // Eq. 2
 }
@@ -241,7 +300,8 @@ double FingerProblem::goal_miss_rad(double* path_nmm) const {
       double best = std::numeric_limits<double>::infinity();
       int at = 0;
       for (int i = 0; i <= n_p_[j]; ++i) {
-        const double e = std::fabs(finger_.neutral_rad[j] + r * tension / k_ideal_[j][i] - goal_.angles_rad[j]) - goal_.tolerance_rad;
+        const double d = statics_ ? joint_dtheta(j, i, t) : r * tension / k_ideal_[j][i];
+        const double e = std::fabs(finger_.neutral_rad[j] + d - goal_.angles_rad[j]) - goal_.tolerance_rad;
         if (e < best) best = e, at = i;
       }
       worst = std::max(worst, best);
@@ -268,7 +328,7 @@ void FingerProblem::find_target() {
       const double r = finger_.moment_arm_mm[j];
       double bj = std::numeric_limits<double>::infinity();
       for (int i = 0; i <= n_p_[j]; ++i) {
-        const double dth = r * tension / k_ideal_[j][i];
+        const double dth = statics_ ? joint_dtheta(j, i, t) : r * tension / k_ideal_[j][i];
         if (std::fabs(finger_.neutral_rad[j] + dth - goal_.angles_rad[j]) > goal_.tolerance_rad) continue;
         const double c = gamma_ * dp2 * i * (i - 1) / 2.0 + r * r * dt2 * t * (t - 1.0) / (2.0 * k_ideal_[j][i]);
         if (c < bj) bj = c, p[j] = i;
@@ -276,6 +336,9 @@ void FingerProblem::find_target() {
       ok = std::isfinite(bj);
       total += bj;
     }
+    // Under the plant's terms the per-joint tables take the weight's torque at the goal pose: a
+    // point they pass is checked on the whole balance before it is a target.
+    if (ok && statics_ && !is_goal(State{p, t, ideal_dtheta(p, t)})) ok = false;
     if (ok && total < best) {
       best = total;
       target_ = Target{true, p, t, total};

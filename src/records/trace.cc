@@ -95,8 +95,9 @@ std::string summary_text(const Scenario& s, const PlanResult& r) {
                 r.method == "mcts" ? "iterations" : r.method == "lattice-mdp" ? "policy iterations" : "states settled", tree.c_str(), joined(f.p_psi).c_str(), f.t_n,
                 deg3(f.theta_rad).c_str());
   if (f.theta_true_rad != f.theta_rad)  // the readings above (a noisy sensor); what the finger really did
-    return std::string(b) + probe_line(r) + "true theta       " + deg3(f.theta_true_rad) + " deg (the sensor's noise " +
-           std::to_string(s.plant.sensor_noise_deg).substr(0, 5) + " deg)\n";
+    return std::string(b) + probe_line(r) + "true theta       " + deg3(f.theta_true_rad) + " deg (the reading's noise " +
+           std::to_string(plant_sensing(s.plant).reading_sd_deg()).substr(0, 5) + " deg, plant.sensors " +
+           to_string(s.plant.sensors) + ")\n";
   return std::string(b) + probe_line(r);
 }
 

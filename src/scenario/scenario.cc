@@ -44,6 +44,11 @@ const Names<Medium> kMedia = {{Medium::water, "water"}, {Medium::air, "air"}};
 const Names<EstimatorKind> kEstimators = {{EstimatorKind::automatic, "auto"}, {EstimatorKind::none, "none"},
                                           {EstimatorKind::offset, "offset"}, {EstimatorKind::fit, "fit"},
                                           {EstimatorKind::posterior, "posterior"}};
+const Names<PlantSensors> kPlantSensors = {{PlantSensors::angles, "angles"},
+                                           {PlantSensors::pressures, "pressures"},
+                                           {PlantSensors::angles_and_pressures, "both"}};
+const Names<BeliefModel> kBeliefModels = {
+    {BeliefModel::automatic, "auto"}, {BeliefModel::eq1, "eq1"}, {BeliefModel::plant, "plant"}};
 const Names<std::string> kGraspControls = {{"closed_loop", "closed_loop"}, {"open_loop", "open_loop"}};
 const Names<std::string> kObjects = {{"ball", "ball"}, {"can", "can"}, {"box", "box"}, {"none", "none"}};
 
@@ -79,6 +84,20 @@ const char* to_string(NoiseModel m) { return name_of(kNoiseModels, m); }
 const char* to_string(PlantNoise m) { return name_of(kPlantNoises, m); }
 const char* to_string(Medium m) { return name_of(kMedia, m); }
 const char* to_string(EstimatorKind k) { return name_of(kEstimators, k); }
+const char* to_string(BeliefModel m) { return name_of(kBeliefModels, m); }
+const char* to_string(PlantSensors s) { return name_of(kPlantSensors, s); }
+
+Sensing plant_sensing(const PlantParams& p) {
+  return Sensing{p.sensor_noise_deg, p.sensors, p.pressure_sensor_noise_psi, p.sealed_psi_per_deg};
+}
+
+double Sensing::reading_sd_deg() const {
+  if (sensors == PlantSensors::angles || sealed_psi_per_deg <= 0) return angle_sd_deg;
+  const double via_pressure = pressure_sd_psi / sealed_psi_per_deg;  // deg
+  if (sensors == PlantSensors::pressures) return via_pressure;
+  if (angle_sd_deg == 0 || via_pressure == 0) return 0;
+  return 1 / std::sqrt(1 / (angle_sd_deg * angle_sd_deg) + 1 / (via_pressure * via_pressure));
+}
 
 CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key) {
   return parse_name(kCostModes, text, file, key);
@@ -728,6 +747,20 @@ const std::vector<Key>& schema() {
                        within(0, 0.1, "a pressure rise", "psi/deg")));
     v.push_back(number("plant", "sensor_noise_deg", KREF(double, plant.sensor_noise_deg),
                        within(0, 10, "an encoder noise (standard deviation)", "deg")));
+    // Written only when not the default, so older scenario files read back alike.
+    Key sensors = choice("plant", "sensors", KREF(PlantSensors, plant.sensors), kPlantSensors);
+    auto write_sensors = sensors.write;
+    sensors.write = [write_sensors](YamlOut& y, const Scenario& s) {
+      if (s.plant.sensors != PlantSensors::angles) write_sensors(y, s);
+    };
+    v.push_back(sensors);
+    Key pressure_noise = number("plant", "pressure_sensor_noise_psi", KREF(double, plant.pressure_sensor_noise_psi),
+                                within(0, 1, "a pressure reading's noise (standard deviation)", "psi"));
+    auto write_pressure_noise = pressure_noise.write;
+    pressure_noise.write = [write_pressure_noise](YamlOut& y, const Scenario& s) {
+      if (s.plant.sensors != PlantSensors::angles) write_pressure_noise(y, s);
+    };
+    v.push_back(pressure_noise);
     // render: how episodes are drawn; a camera key leaves the model's default view.
     v.push_back(whole<int>("render", "width", KREF(int, render.width), kMinPixels, kMaxPixels));
     v.push_back(whole<int>("render", "height", KREF(int, render.height), kMinPixels, kMaxPixels));
@@ -787,6 +820,12 @@ const std::vector<Key>& schema() {
     };
     v.push_back(sigma);
     v.push_back(choice("belief", "estimator", KREF(EstimatorKind, belief.estimator), kEstimators));
+    Key belief_model = choice("belief", "model", KREF(BeliefModel, belief.model), kBeliefModels);
+    auto write_model = belief_model.write;
+    belief_model.write = [write_model](YamlOut& y, const Scenario& s) {  // written when not the default
+      if (s.belief.model != BeliefModel::automatic) write_model(y, s);
+    };
+    v.push_back(belief_model);
     // experimental: planner settings measured and not kept (docs/uncertainty.md); the shipped
     // scenarios omit the section.
     v.push_back(flag("experimental", "noise_aware_target", KREF(bool, planner.experimental.noise_aware_target)));
@@ -956,6 +995,13 @@ void validate(const Scenario& s) {
   const FingerParams& fp = s.finger;
   const ProblemParams& pp = s.problem;
   need(!s.plant.model.empty(), f, "plant.model", "expected the path of an MJCF file");
+  need(s.belief.model != BeliefModel::plant || !s.gripper.enabled, f, "belief.model",
+       "expected auto or eq1 for the gripper: its contact model and hold plan are Eq. 1's");
+  need(s.plant.sensors == PlantSensors::angles || !s.gripper.enabled, f, "plant.sensors",
+       "expected angles for the gripper: its fingers read their encoders and touch sensors");
+  need(s.plant.sensors == PlantSensors::angles || s.plant.sealed_psi_per_deg > 0, f, "plant.sensors",
+       std::string("expected angles: a knuckle's pressure tells its angle only when it is sealed "
+                   "(plant.sealed_psi_per_deg > 0), got ") + to_string(s.plant.sensors));
   const double p_max = fp.pressure_max_psi.size() > 0 ? fp.pressure_max_psi.minCoeff() : 0;
   need(pp.pressure_step_psi > 0 && pp.pressure_step_psi <= p_max, f, "problem.pressure_step_psi",
        "expected a step in (0, pressure_max_psi] psi (the lowest knuckle's limit), got " + num(pp.pressure_step_psi));

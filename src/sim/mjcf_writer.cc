@@ -7,11 +7,13 @@
 #include <stdexcept>
 #include <utility>
 
+#include "knuckle/scenario/scenario.h"
+
 namespace knuckle {
 namespace {
 
 // What the shipped models hold and the description does not set.
-constexpr double kDensity = 1100;          // kg/m³, the links' (finger.xml says why)
+constexpr double kDensity = kLinkDensityKgM3;  // kg/m³, the links' (finger.xml says why)
 constexpr double kArmature = 1e-5;         // kg·m², every hinge's
 constexpr double kDamping = 0.005;         // N·m·s/rad, the hinges' default
 constexpr double kFloorClearanceMm = 4;    // the single finger: its reach ends this far above the floor

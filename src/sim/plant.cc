@@ -30,7 +30,7 @@ const char* const kWarnings[] = {"near-singular inertia", "contact list full", "
 // the deadline, rarely enough to cost nothing beside the steps.
 constexpr long kStepsPerDeadlineCheck = 256;
 
-constexpr double kWaterDensity = 1000;      // kg/m³, fresh water
+constexpr double kWaterDensity = kWaterDensityKgM3;  // kg/m³, fresh water
 constexpr double kWaterViscosity = 0.0009;  // Pa·s, water at 25 °C
 
 // The volume a geom displaces; 0 for shapes with none (planes, meshes: not used on moving bodies here).

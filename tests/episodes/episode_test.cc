@@ -11,7 +11,9 @@
 #include "episodes/episode_fixture.h"
 #include "fixture.h"
 #include "knuckle/episodes/episode.h"
+#include "knuckle/io/rng.h"
 #include "knuckle/loop/plan.h"
+#include "knuckle/model/stiffness.h"
 #include "knuckle/model/quasi_static.h"
 #include "knuckle/planners/lattice_mdp.h"
 #include "knuckle/planners/lattice_search.h"
@@ -97,14 +99,14 @@ TEST(Episode, GravityOffPinchUnderNoiseReachesWithoutFreeDithering) {
 }
 
 // Under water with a per-episode error and the stiffness posterior, the wrap (σ 0.05, seed
-// 9) flipped P1 between 0.5 and 0.75 psi sixteen times on the way up, each step exactly as the belief
-// predicted (within 0.02°): two near-equal routes told apart by the search's noise. Holding the
-// course (planner.undo_surprise_deg) ends that.
+// 13) flips a pressure back and forth eighteen times on the way up, each step as the belief
+// predicted: two near-equal routes told apart by the search's noise. Holding the course
+// (planner.undo_surprise_deg) ends that.
 TEST(Episode, AStepThatWentAsPredictedIsNotUndone) {
   Scenario s = grasp("wrap");
   s.plant.noise = PlantNoise::per_episode;
   s.finger.sigma = 0.05;
-  s.planner.seed = 9;
+  s.planner.seed = 13;
   s.belief.estimator = EstimatorKind::posterior;
   const EpisodeResult held = run_episode(s);
   s.planner.undo_surprise_deg = 0;
@@ -184,6 +186,36 @@ TEST(Episode, WhereTheBeliefStaysTheTreeIsKeptAsInTheEq1World) {
   EXPECT_LE(plan_mcts(s).nodes, one_search);
 }
 
+TEST(Episode, OnOneSeedMuJoCoAndTheEq1WorldMeetTheSameDrawsTakeTheSameStepsAtTheSameCost) {
+  // Without gravity the MuJoCo plant settles on Eq. 1 (< 0.05°), and a seed's stiffness draws are the
+  // same in both worlds (streams::kStiffnessDraws): the MCTS closed loop and the lattice MDP's policy
+  // take the same actions in `episode` and in `plan` and pay the same Eq. 2 (MuJoCo charges the
+  // plant's drawn K, as the Eq. 1 world charges its own). What separates the worlds' noise rows is
+  // then the plant alone (docs/uncertainty.md, "The noise rows").
+  Scenario s = grasp("pinch");
+  s.finger.sigma = 0.10;
+  s.plant.gravity = false;
+  const LatticeMdp mdp(FingerProblem(nominal_belief(s)), LatticeMdpOptions{});
+  for (const uint64_t seed : {1000u, 1004u}) {
+    s.planner.seed = seed;
+    LatticeMdpPolicy policy(mdp);
+    const EpisodeResult mcts_mj = run_episode(s), policy_mj = run_episode(s, &policy);
+    const PlanResult mcts_eq1 = plan_mcts(s), policy_eq1 = plan_lattice_mdp(s, mdp);
+    for (const auto& [mj, eq1] : {std::pair{&mcts_mj, &mcts_eq1}, std::pair{&policy_mj, &policy_eq1}}) {
+      ASSERT_EQ(mj->trace.size(), eq1->trace.size()) << seed;
+      for (size_t i = 0; i < eq1->trace.size(); ++i) ASSERT_EQ(mj->trace[i].action, eq1->trace[i].action) << seed << " " << i;
+      EXPECT_NEAR(mj->total().positive_work, eq1->total().positive_work, 1e-3 * eq1->total().positive_work) << seed;
+    }
+  }
+  // Per episode the plant's error is the quasi-static world's.
+  s.plant.noise = PlantNoise::per_episode;
+  const EpisodeResult e = run_episode(s);
+  EXPECT_LT((e.plant_factor - episode_stiffness_factors(0.10, Rng::derive(s.planner.seed, streams::kQuasiStaticWorld), 3))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-15);
+}
+
 TEST(Episode, UnreachableNeutralEndsAtOnceWithTheReason) {
   Scenario s = grasp("pinch");
   s.finger.neutral_rad = Eigen::Vector3d(deg2rad(25), 0, 0);
@@ -199,10 +231,17 @@ TEST(Episode, GravityInAirTakesWrapFromFortyFiveDegreesOutOfReachAndItSaysSo) {
   s.finger.neutral_rad = Eigen::Vector3d(deg2rad(45), 0, 0);
   s.plant.medium = Medium::air;
   ASSERT_TRUE(check_reachability(s.finger, s.goal).reachable);  // Eq. 1 reaches it …
+  s.belief.model = BeliefModel::eq1;
   const EpisodeResult r = run_episode(s);
   EXPECT_EQ(r.status, PlanStatus::unreachable);               // … MuJoCo with gravity in air does not
   EXPECT_NE(r.reason.find("in the plant"), std::string::npos) << r.reason;
   EXPECT_LT(r.steps(), 150);
+  // Planning on the plant's balance (auto, in air) it knows before the first step.
+  s.belief.model = BeliefModel::automatic;
+  const EpisodeResult knew = run_episode(s);
+  EXPECT_EQ(knew.status, PlanStatus::unreachable);
+  EXPECT_EQ(knew.steps(), 0);
+  EXPECT_NE(knew.reason.find("under the plant's balance"), std::string::npos) << knew.reason;
   s.plant.gravity = false;
   EXPECT_EQ(run_episode(s).status, PlanStatus::reached);
   // Under water (the default) the links weigh 9 % of that: it reaches, as Eq. 1 says.

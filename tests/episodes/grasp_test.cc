@@ -71,7 +71,7 @@ TEST(GripperClosedLoop, EachFingerClosesOnItsOwnAndWaitsForTheOther) {
   // approach on touch and squeezes only when both touch; it holds where today's open loop drops.
   Scenario s = gripper("pinch");
   s.finger.sigma = 0.10;
-  s.planner.seed = 2;  // the open loop stops short of the ball with this draw (no contact at all)
+  s.planner.seed = 19;  // the open loop stops short of the ball with this draw (no contact at all)
   const GraspResult closed = run_grasp(s);
   EXPECT_TRUE(closed.held) << grasp_summary_text(s, closed);
   // The fingers ended on different controls: each planned on its own observations.

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -79,9 +80,24 @@ TEST_F(SweepTest, TablesMarkUnreachablePointsAndReportTheReachedOnes) {
   // Every plant variant reaches both grasps; without gravity MuJoCo settles on Eq. 1 (< 0.05°), and the
   // stiffening knuckle is where Eq. 1 is furthest off.
   const std::string variants = read(o.out_dir + "/plant_variants.csv");
-  EXPECT_EQ(std::count(variants.begin(), variants.end(), '\n'), 11) << variants;
+  EXPECT_EQ(std::count(variants.begin(), variants.end(), '\n'), 19) << variants;
   EXPECT_EQ(variants.find("unreachable"), std::string::npos) << variants;
-  EXPECT_NE(variants.find("pinch,no gravity,reached,74,98.6"), std::string::npos) << variants;
+  EXPECT_NE(variants.find("pinch,no gravity,eq1,reached,74,98.6"), std::string::npos) << variants;
+  // Planning on the plant's balance, each option's closed loop and its model's optimum executed open
+  // loop are within 3 % of that optimum (columns 9 and 12: ratio, open_loop_ratio).
+  int plant_rows = 0;
+  std::istringstream lines(variants);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> c;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) c.push_back(cell);
+    if (c.size() < 13 || c[2] != "plant") continue;
+    ++plant_rows;
+    EXPECT_NEAR(std::stod(c[8]), 1.0, 0.03) << line;
+    EXPECT_EQ(c[9], "reached") << line;
+    EXPECT_NEAR(std::stod(c[11]), 1.0, 0.03) << line;
+  }
+  EXPECT_EQ(plant_rows, 8);
   const std::string fig7 = read(o.out_dir + "/fig7.md");
   EXPECT_NE(fig7.find("| pinch | 25 | unreachable |"), std::string::npos) << fig7;
   EXPECT_NE(fig7.find("| wrap | 60 | unreachable |"), std::string::npos) << fig7;

@@ -7,6 +7,7 @@
 
 #include "fixture.h"
 #include "knuckle/io/rng.h"
+#include "knuckle/model/equilibrium.h"
 #include "knuckle/model/quasi_static.h"
 #include "knuckle/model/stiffness.h"
 #include "knuckle/problem/cost.h"
@@ -197,4 +198,40 @@ TEST(Planner, AFreeReversalIsOneWhoseStepsBothCostNothing) {
   EXPECT_FALSE(prob.is_free_reversal(t5, T_up));
   EXPECT_FALSE(prob.is_free_reversal(t5, T_down));
   EXPECT_FALSE(prob.is_free_reversal(at0, P1_down)) << "not available";
+}
+
+TEST(PlantTerms, TheProblemStepsOnTheBalanceAndDrawsItsNoiseOnIt) {
+  Scenario s = pinch();
+  s.plant.medium = Medium::air;
+  s.plant.stiffening_at_90deg = 0.5;
+  s.finger.sigma = 0.1;
+  const Belief b = nominal_belief(s);
+  const FingerProblem prob(b);
+  ASSERT_TRUE(prob.has_statics());
+  // Noise-free: the lattice point's balance, solved once and kept.
+  const JointIndices p{0, 4, 9};
+  const Equilibrium e = solve_equilibrium(b.finger, prob.pressures_psi(FingerState{p, 60, {}}), 60.0, Joints::Ones(3));
+  ASSERT_TRUE(e.converged);
+  EXPECT_LT((prob.ideal_dtheta(p, 60) - e.dtheta_rad).cwiseAbs().maxCoeff(), 1e-12);
+  // A noisy step: its deflection balances the drawn stiffness (the K it returns is the map's × f).
+  Rng rng(7);
+  FingerState x{p, 59, prob.ideal_dtheta(p, 59)};
+  Joints k;
+  const FingerState y = prob.draw_step(x, T_up, rng, k);
+  const Joints factors = k.cwiseQuotient(prob.stiffness(y));
+  EXPECT_GT((factors - Joints::Ones(3)).cwiseAbs().maxCoeff(), 1e-3);
+  const Joints g = gravity_torque_nmm(b.finger, b.finger.neutral_rad + y.dtheta);
+  for (int j = 0; j < 3; ++j)
+    EXPECT_NEAR(knuckle_torque_nmm(b.finger, j, prob.pressures_psi(y)[j], y.dtheta[j], factors[j]), 60.0 + g[j], 1e-7);
+  // A root-sampling particle keeps the terms, at its own stiffness.
+  const FingerProblem particle = prob.with_stiffness_factor(Eigen::Vector3d(0.9, 1.0, 1.1));
+  ASSERT_TRUE(particle.has_statics());
+  const Equilibrium scaled = solve_equilibrium(b.finger, prob.pressures_psi(FingerState{p, 60, {}}), 60.0,
+                                               Eigen::Vector3d(0.9, 1.0, 1.1));
+  EXPECT_LT((particle.ideal_dtheta(p, 60) - scaled.dtheta_rad).cwiseAbs().maxCoeff(), 1e-10);
+  // The target the rollouts head for is a goal of the whole balance.
+  ASSERT_TRUE(prob.target().exists);
+  EXPECT_TRUE(prob.ideal_is_goal(prob.target().p, prob.target().t));
+  // The goal's miss is negative where it is reachable, as under Eq. 1.
+  EXPECT_LT(prob.goal_miss_rad(), 0);
 }

@@ -145,6 +145,14 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
                "0 no longer turns the offset filter off: use belief.estimator: none"},
            Bad{"render:", "belief:\n  estimator: kalman\nrender:", "belief.estimator",
                "expected 'auto', 'none', 'offset', 'fit' or 'posterior', got 'kalman'"},
+           Bad{"  sensor_noise_deg:", "  sensor_noise_deg: 0\n  sensors: pressures", "plant.sensors",
+               "a knuckle's pressure tells its angle only when it is sealed (plant.sealed_psi_per_deg > 0), got pressures"},
+           Bad{"  sensor_noise_deg:", "  sensor_noise_deg: 0\n  pressure_sensor_noise_psi: -0.1",
+               "plant.pressure_sensor_noise_psi", "expected a pressure reading's noise (standard deviation) in [0, 1] psi"},
+           Bad{"  sensor_noise_deg:", "  sensor_noise_deg: 0\n  sensors: sonar", "plant.sensors",
+               "expected 'angles', 'pressures' or 'both', got 'sonar'"},
+           Bad{"render:", "belief:\n  model: newton\nrender:", "belief.model",
+               "expected 'auto', 'eq1' or 'plant', got 'newton'"},
            Bad{"render:", "experimental:\n  noise_aware_target: 2\nrender:", "experimental.noise_aware_target",
                "expected true or false, got '2'"},
            Bad{"render:", "experimental:\n  root_particles: -1\nrender:", "experimental.root_particles",
@@ -328,4 +336,12 @@ TEST(Scenario, TheEstimatorAndTheExperimentalSectionRoundTrip) {
   EXPECT_EQ(e.planner.experimental.root_particles, 16);
   EXPECT_EQ(parse_scenario(to_yaml(e), "round trip").planner.experimental.root_particles, 16);
   EXPECT_EQ(shipped("gripper_pinch.yaml").belief.estimator, EstimatorKind::none);
+  // belief.model likewise; written only when it is not auto (so older scenario files read back alike).
+  for (const char* v : {"eq1", "plant"}) {
+    const Scenario m = load_scenario(model("pinch.yaml"), {{"belief.model", v}});
+    EXPECT_STREQ(to_string(m.belief.model), v);
+    EXPECT_EQ(parse_scenario(to_yaml(m), "round trip").belief.model, m.belief.model);
+  }
+  EXPECT_EQ(plain.belief.model, BeliefModel::automatic);
+  EXPECT_EQ(to_yaml(plain).find("model: auto"), std::string::npos);
 }

@@ -12,6 +12,7 @@
 #include "fixture.h"
 #include "knuckle/model/quasi_static.h"
 #include "knuckle/model/stiffness.h"
+#include "knuckle/scenario/belief.h"
 #include "knuckle/sim/plant.h"
 #include "mujoco_fixture.h"
 #include "sim/sim_fixture.h"
@@ -51,6 +52,44 @@ TEST(Plant, GravityOffSettledAnglesEqualEq1OnAGridIncludingTheCorners) {
         }
   EXPECT_EQ(n, 108);
   EXPECT_LT(deg(worst), 0.05);
+}
+
+TEST(Plant, SettledAnglesAreThePlannersBalanceForEveryPlantOption) {
+  // belief.model: plant (equilibrium.h) against the MuJoCo plant on a grid of controls, each option
+  // on its own and all together: within 0.001° (the settle test stops at 1e-6 rad/s) inside the ranges.
+  struct Option {
+    const char* name;
+    Medium medium;
+    double stiffening, sealed;
+  };
+  for (const Option& op : {Option{"air", Medium::air, 0, 0}, Option{"water", Medium::water, 0, 0},
+                           Option{"stiffening 0.5", Medium::water, 0.5, 0}, Option{"sealed 0.02", Medium::water, 0, 0.02},
+                           Option{"all, in air", Medium::air, 0.5, 0.02}}) {
+    Scenario s = pinch(true, "finger.xml", op.medium);
+    s.plant.stiffening_at_90deg = op.stiffening;
+    s.plant.sealed_psi_per_deg = op.sealed;
+    s.belief.model = BeliefModel::plant;
+    const FingerParams model = nominal_belief(s).finger;
+    ASSERT_TRUE(model.statics.any());
+    Plant plant(plant_world(s));
+    double worst = 0, worst_eq1 = 0;
+    int n = 0;
+    for (double p1 : {0.0, 5.0})
+      for (double p2 : {0.0, 2.5, 5.0})
+        for (double p3 : {0.0, 2.5, 5.0})
+          for (double t : {0.0, 30.0, 60.0, 90.0}) {
+            const Joints p = Eigen::Vector3d(p1, p2, p3);
+            const Observation o = plant.execute(p, t);
+            ASSERT_TRUE(o.settled) << op.name << " P " << p.transpose() << " T " << t;
+            EXPECT_LT(o.limit_torque_nm.cwiseAbs().maxCoeff(), 1e-12) << op.name;  // inside the ranges
+            worst = std::max(worst, (o.theta_rad - joint_angles(model, p, t)).cwiseAbs().maxCoeff());
+            worst_eq1 = std::max(worst_eq1, (o.theta_rad - joint_angles(s.finger, p, t)).cwiseAbs().maxCoeff());
+            ++n;
+          }
+    EXPECT_EQ(n, 72);
+    EXPECT_LT(deg(worst), 0.001) << op.name;
+    EXPECT_GT(deg(worst_eq1), 0.2) << op.name;  // where Eq. 1 is off, by more than the balance
+  }
 }
 
 TEST(Plant, GravityOnTorquesBalanceAndTheOffsetIsNetWeightOverStiffness) {

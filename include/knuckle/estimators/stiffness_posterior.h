@@ -2,7 +2,8 @@
 // (K = K0 f (1 + α P)) given every reading so far, on a grid of factors, with the angle offset b
 // (what Eq. 1 leaves out: gravity) integrated out exactly for each grid point.
 //
-// Per joint j and reading k: y_k = Δθ_k = b + x_k / f + ε_k, x_k = r T / K(P) the ideal deflection,
+// Per joint j and reading k: y_k = Δθ_k = b + x_k / f + ε_k, x_k = r T / K(P) the ideal deflection
+// (with the plant's terms, belief.model: plant, x_k / f is the joint's balance at factor f instead),
 // ε_k ~ N(0, σ_y²) with σ_y the sensor's noise (floored at kFloorDeg: Eq. 1 is never exact), b a
 // random walk (drift `drift_deg` a step, at most kMaxDriftDeg from make_estimator; prior N(0, (5°)²)). Given f this is linear and Gaussian, so
 // each grid point carries a scalar Kalman filter on b and its predictive likelihood reweights the

@@ -14,8 +14,13 @@ namespace knuckle {
 // consumer of randomness takes a new number here, so no two draw the same sequence by accident.
 namespace streams {
 constexpr uint64_t kPlanner = 1;                 // `plan`: what the MCTS imagines
-constexpr uint64_t kQuasiStaticWorld = 2;        // `plan`: the executed steps' stiffness draws
-constexpr uint64_t kPlant = 3;                   // the MuJoCo plant's stiffness errors
+// The stiffness errors a seed draws, in either world: the quasi-static world's executed steps and
+// the MuJoCo plant's knuckles take the same draws (per action one per knuckle a step, per episode
+// one per knuckle at the start), so a seed's runs in the two worlds meet the same knuckles.
+constexpr uint64_t kStiffnessDraws = 2;
+constexpr uint64_t kQuasiStaticWorld = kStiffnessDraws;  // `plan`: the executed steps' stiffness draws
+constexpr uint64_t kPlant = kStiffnessDraws;             // the MuJoCo plant's stiffness errors
+// (3 was the plant's own stream before 0.12: then the two worlds met other draws for one seed.)
 constexpr uint64_t kSensor = 4;                  // the joint-angle sensor's noise (either world)
 constexpr uint64_t kGripperFingerPlanner = 5;    // the gripper's closed loop: finger k's MCTS seed is derived
                                                  // from seed with 5 + k (then 1000 + step as an episode's)

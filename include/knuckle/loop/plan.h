@@ -21,11 +21,11 @@ namespace knuckle {
 // estimator belief.estimator names (resolve_estimator, EstimatorLoop::quasi_static: auto is the
 // stiffness posterior there, and none under per-action noise), as an episode does.
 PlanResult plan_mcts(const Scenario& s);
-// sensor_noise_deg: the world is read through a noisy sensor (NoisySensorWorld, streams::kSensor).
+// sensing: the world is read through the finger's sensors (NoisySensorWorld, streams::kSensor).
 // `estimator`: belief.estimator. planner.cutoff_s counts from `started`: a caller whose run the
 // plan is part of (the gripper) gives its own start, so that one cut-off bounds the whole run.
 PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerParams& planner,
-                     PlantNoise noise = PlantNoise::per_action, double sensor_noise_deg = 0,
+                     PlantNoise noise = PlantNoise::per_action, const Sensing& sensing = {},
                      EstimatorKind estimator = EstimatorKind::automatic,
                      std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now());
 

@@ -15,7 +15,8 @@ inline Joints deflection(const Joints& k_nmm_per_rad, const Joints& r_mm,
   return (r_mm * tension_n).cwiseQuotient(k_nmm_per_rad);
 }
 
-// θ = θ0 + Δθ, rad.
+// θ = θ0 + Δθ, rad: Eq. 1, or the finger's static balance if it holds the plant's terms
+// (FingerParams::statics, equilibrium.h).
 Joints joint_angles(const FingerParams& f, const Joints& p_psi, double tension_n);
 
 struct Reachability {

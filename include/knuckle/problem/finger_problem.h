@@ -129,8 +129,14 @@ class FingerProblem {
   // Charged when a rollout stops short: N·mm per degree outside the tolerance, summed over joints.
   double terminal_penalty(const State& s) const;
 
-  // Noise-free model.
+  // Noise-free model: Eq. 1, or under the plant's terms (finger().statics, model/equilibrium.h) the
+  // static balance, solved once per lattice point and kept (copies share what was solved).
   Joints ideal_dtheta(const JointIndices& p, int t) const;
+  // The model holds terms beyond Eq. 1 (belief.model: plant). Then the per-joint tables (goal
+  // probabilities, target(), goal_miss_rad) take each joint's balance alone with the weight's
+  // torque at the goal pose, and target() is checked on the whole balance: exact at σ = 0 for the
+  // goal test, an estimate for the goal probabilities and the target's cost_nmm (Eq. 1's form).
+  bool has_statics() const { return statics_; }
   bool ideal_is_goal(const JointIndices& p, int t) const;
 
   struct Target {
@@ -178,6 +184,11 @@ class FingerProblem {
 
  private:
   StepCost transition(const State& s, State& next, Rng* rng, Joints* k_out = nullptr) const;
+  // The plant-terms balance at a lattice point (kept), or at stiffness factors (solved each time).
+  // Throws std::runtime_error if Newton's method does not converge.
+  Joints equilibrium(const JointIndices& p, int t, const Joints* factors = nullptr) const;
+  // Joint j's balance alone at pressure index i and tension index t (plant terms only).
+  double joint_dtheta(int j, int i, int t) const { return joint_d_[j][static_cast<size_t>(i) * (n_t_ + 1) + t]; }
   void build_tables();  // k_ideal_, p_goal_ and the target, from finger_ and the steps
   void find_target();
   void find_noisy_target();
@@ -204,6 +215,14 @@ class FingerProblem {
     std::unordered_map<uint64_t, double> nmm;  // key_of(x) × kMaxActions + a
   };
   std::shared_ptr<CostCache> cost_cache_ = std::make_shared<CostCache>();
+  bool statics_ = false;  // finger_.statics holds a term
+  std::array<std::vector<double>, kMaxKnuckles> joint_d_;  // per joint, at [pressure index][tension index], rad
+  // The balance solved at lattice points (plant terms): a pure function of the model, so copies share it.
+  struct EquilibriumCache {
+    std::mutex m;
+    std::unordered_map<uint64_t, Joints> at;  // key_of(p, t) → Δθ, rad
+  };
+  std::shared_ptr<EquilibriumCache> equilibria_ = std::make_shared<EquilibriumCache>();
 };
 
 }  // namespace knuckle

@@ -32,9 +32,10 @@ struct TrialPlan {
   bool runs(const std::string& part) const;
 };
 
-// The parts of a sweep `only` may name: the paper's Table I and Figs. 4-8, the noise rows and the
-// plant variants (plant_variants.csv, MuJoCo world).
-inline const std::vector<std::string> kSweepParts = {"table1", "fig4", "fig5", "fig6", "fig7", "fig8", "noise", "variants"};
+// The parts of a sweep `only` may name: the paper's Table I and Figs. 4-8, the noise rows, the
+// plant variants (plant_variants.csv) and the sensing rows (sensing.csv; both MuJoCo world).
+inline const std::vector<std::string> kSweepParts = {"table1", "fig4", "fig5", "fig6", "fig7",
+                                                     "fig8",   "noise", "variants", "sensing"};
 
 struct Trial {
   int index = 0;

@@ -28,8 +28,20 @@ struct Belief {
   Joints stiffness_sd = Joints::Zero(3);  // one per knuckle
 };
 
-// The scenario's nominal model, as the world is calibrated: finger.sigma is the world's noise.
+// The scenario's nominal model, as the world is calibrated: finger.sigma is the world's noise, and
+// finger.statics the plant's terms if the resolved belief.model is `plant`.
 Belief nominal_belief(const Scenario& s);
+// belief.model with `auto` resolved: `plant` where the plant has a term Eq. 1 lacks that moves the
+// finger beyond its tolerance (stiffening, sealed knuckles, gravity in air), else `eq1`; always
+// `eq1` for the gripper, whose contact model and hold plan are Eq. 1's (validate refuses `plant` there). Under water
+// the links weigh 9 % of their weight in air: the sag stays near 0.5°, inside the 1° tolerance,
+// and Eq. 1's plan costs within 0.1 % in the plant (docs/sweep/plant_variants.md), so the paper's
+// figures keep Eq. 1.
+BeliefModel resolved_belief_model(const Scenario& s);
+// The plant's terms as a quasi-static model holds them: its stiffening and sealing, and each link's
+// weight less its buoyancy (the generated MJCF's capsules at kLinkDensityKgM3; water's buoyancy
+// where plant.medium is water), none without gravity.
+StaticTerms plant_static_terms(const Scenario& s);
 // What the planner believes (the scenario's `belief:` section, else the nominal model): the noise
 // it assumes is belief.sigma if given, else finger.sigma if the world redraws the error per
 // action, else 0.

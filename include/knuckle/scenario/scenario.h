@@ -53,6 +53,16 @@ struct StiffnessTable {
   bool empty() const { return p_psi.empty(); }
 };
 
+// What a quasi-static model holds beyond Eq. 1 (model/equilibrium.h, docs/physics.md): a belief's
+// finger carries the plant's terms when the planner thinks with them (belief.model); a scenario's
+// own finger, which the plant reads, never does (the plant takes them from its plant section).
+struct StaticTerms {
+  double stiffening_at_90deg = 0;  // K × (1 + this · |Δθ| / 90°)
+  double sealed_psi_per_deg = 0;   // the knuckle's pressure is P + this · Δθ (deg), floored at 0
+  Joints link_weight_n;            // each link's weight less its buoyancy, N, at its centre; empty: none
+  bool any() const { return stiffening_at_90deg > 0 || sealed_psi_per_deg > 0 || link_weight_n.size() > 0; }
+};
+
 // The finger (docs/DESIGN.md §1): everything else (the lattice, the goal's size, the MJCF the plant
 // loads, the contact model's links) is built from it. Index j = 0 is the proximal knuckle.
 struct FingerParams {
@@ -71,6 +81,7 @@ struct FingerParams {
   Joints pressure_max_psi = Joints::Constant(3, 5.0);   // P_max,j, the knuckle's hard limit, psi
   double tension_max_n = 150.0;                         // T_max, N
   double sigma = 0.0;  // σ, stiffness error, fraction of the ideal K (paper Fig. 4)
+  StaticTerms statics;  // the model's terms beyond Eq. 1; none in a scenario's finger (StaticTerms)
   // The MJCF the plant loads is written from the above unless plant.model names a file.
   int knuckles() const { return static_cast<int>(neutral_rad.size()); }
 };
@@ -120,6 +131,11 @@ struct PlannerParams {
 // How the MuJoCo ground truth draws the knuckles' stiffness error (docs/DESIGN.md §1).
 enum class PlantNoise { per_action, per_episode };
 
+// What the closed loop reads of the finger (docs/uncertainty.md, "Reading the knuckle's pressure"):
+// joint encoders, the sealed knuckles' pressures (no encoder: a soft finger without joint sensors),
+// or both.
+enum class PlantSensors { angles, pressures, angles_and_pressures };
+
 // What the finger is immersed in (docs/DESIGN.md §3): water, the paper's (buoyancy, drag and
 // added mass on the links), or air, modelled as no medium at all.
 enum class Medium { water, air };
@@ -142,11 +158,32 @@ struct PlantParams {
   double stiffening_at_90deg = 0;     // fraction by which K has risen at 90° of deflection
   double sealed_psi_per_deg = 0;      // a sealed knuckle's pressure rise per degree of flexion, psi/deg; 0: pump-held
   double sensor_noise_deg = 0;        // joint-angle reading noise (sd; costs on the true angles), deg
+  PlantSensors sensors = PlantSensors::angles;  // what the loop reads: encoders, pressures (sealed), both
+  double pressure_sensor_noise_psi = 0.01;      // a knuckle pressure reading's noise (sd), psi
 };
+
+// How the loop's angle reading comes about (worlds/noisy_sensor_world.h): the encoder's reading, the
+// angle a sealed knuckle's pressure reading implies (Δθ = (P̃ − P) / c), or the two fused by their
+// inverse variances.
+struct Sensing {
+  double angle_sd_deg = 0;        // plant.sensor_noise_deg
+  PlantSensors sensors = PlantSensors::angles;
+  double pressure_sd_psi = 0;     // plant.pressure_sensor_noise_psi
+  double sealed_psi_per_deg = 0;  // plant.sealed_psi_per_deg: c
+  // The noise (sd) of the angle the loop reads, deg: the encoder's, the pressure's σ_P / c, or
+  // 1 / sqrt(1/σ_θ² + c²/σ_P²) for both. What the estimators weigh a reading by.
+  double reading_sd_deg() const;
+};
+Sensing plant_sensing(const PlantParams& p);
 
 // Gravity along −z when plant.gravity is on (the plant), and the weight of the gripper's object
 // (the contact model), m/s².
 constexpr double kGravityM_S2 = 9.81;
+// The links' density (silicone and plastic; the generated MJCF's, sim/mjcf_writer.cc says why) and
+// the water's, kg/m³: the links' weight in the medium, for the plant's buoyancy and the planner's
+// model alike.
+constexpr double kLinkDensityKgM3 = 1100;
+constexpr double kWaterDensityKgM3 = 1000;
 
 // The paper's gripper (docs/gripper.md): two fingers on a palm, an object on a table.
 struct GripperParams {
@@ -172,11 +209,17 @@ struct GripperParams {
 // automatic ("auto") chooses from the world's error; none keeps the nominal model.
 enum class EstimatorKind { automatic, none, offset, fit, posterior };
 
+// The quasi-static model the planner thinks with (model/equilibrium.h): Eq. 1, or the static
+// equilibrium with the plant's terms (its stiffening, sealed knuckles, the links' weight in the
+// medium); automatic takes the plant's terms where the plant has them (resolved_belief_model).
+enum class BeliefModel { automatic, eq1, plant };
+
 // What the planner believes, where it differs from the nominal model (belief.h). The world
 // (finger, plant) is what really executes.
 struct BeliefParams {
   std::optional<double> sigma;  // noise assumed per transition, fraction of K; unset: σ per action, 0 per episode
   EstimatorKind estimator = EstimatorKind::automatic;  // the closed loop's estimator
+  BeliefModel model = BeliefModel::automatic;          // the planner's quasi-static model
 };
 
 struct Scenario {
@@ -236,6 +279,8 @@ const char* to_string(NoiseModel m);
 const char* to_string(PlantNoise m);
 const char* to_string(Medium m);
 const char* to_string(EstimatorKind k);  // "auto", "none", "offset", "fit", "posterior"
+const char* to_string(BeliefModel m);    // "auto", "eq1", "plant"
+const char* to_string(PlantSensors s);   // "angles", "pressures", "both"
 CostMode parse_cost_mode(const std::string& text, const std::string& file, const std::string& key);
 
 // The scenario as YAML in the file format (what was run, overrides included).

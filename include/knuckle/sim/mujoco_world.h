@@ -9,7 +9,9 @@
 namespace knuckle {
 
 // MuJoCo as the world of the loop (loop.h): an action settles in the plant; Eq. 2 charges the
-// knuckles' map K(P), what the knuckle is calibrated to (the plant's own error stays unseen).
+// knuckles' map K(P) times the stiffness error the plant drew for the step (per action) or the run
+// (per episode), as the quasi-static world charges its drawn K: the work the tendon did against the
+// knuckles as they are (docs/deviations.md). The map's stiffening and sealing terms are not charged.
 class MujocoWorld final : public World {
  public:
   MujocoWorld(Plant& plant, const FingerParams& calibrated);
@@ -20,6 +22,7 @@ class MujocoWorld final : public World {
   const Observation& last() const { return last_; }
 
  private:
+  Joints charged_stiffness(const Joints& p_psi) const;  // what Eq. 2 charges, N·mm/rad
   Plant& plant_;
   const FingerParams& f_;
   Observation last_;

@@ -21,11 +21,14 @@ struct Controls {
 // What the world shows after the controls settle.
 struct Sensed {
   Joints theta_rad;
-  // The stiffness Eq. 2 charges this step with (N·mm/rad): the quasi-static world's drawn K, the
-  // MuJoCo world's map K(P) (what the knuckle is calibrated to; the plant's error is unseen).
+  // The stiffness Eq. 2 charges this step with (N·mm/rad): the drawn K, the map's K(P) times the
+  // world's stiffness error (the quasi-static world's draw; the MuJoCo plant's).
   Joints k_cost_nmm_per_rad;
   // With sensor noise, theta_rad is the reading and this the true angle (costs are charged on it).
   Joints theta_true_rad = Joints();
+  // Each knuckle's own pressure where the world knows it (MuJoCo: a sealed knuckle's P + c Δθ),
+  // psi; empty otherwise (NoisySensorWorld then computes it from the angle).
+  Joints pressure_psi = Joints();
   bool noisy = false;
   const Joints& true_theta() const { return noisy ? theta_true_rad : theta_rad; }
 };
