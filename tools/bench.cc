@@ -764,6 +764,7 @@ Json scaling_block(const BenchOptions& o) {
     double mdp_value = NAN, mdp_solve_s = NAN;
     std::unique_ptr<LatticeMdp> mdp;
     {
+      require_eq1_for_lattice_mdp(noisy);
       const FingerProblem prob(nominal_belief(noisy));
       const LatticeMdpOptions mo;
       if (LatticeMdp::box_states(prob, mo) <= kMaxBoxStates) {

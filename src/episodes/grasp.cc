@@ -400,9 +400,11 @@ class GripperRun {
     for (int k = 0; k < 2; ++k) {
       FingerRun& f = fr_[k];
       // Charged to a waiting finger too: if the other finger's push moves its joints, its tendon
-      // (held at its tension) does work as they flex.
+      // (held at its tension) does work as they flex. The map's K(P) times the finger's drawn error,
+      // as an episode charges it (MujocoWorld).
       const StepCost c = step_cost(before[k] - s_.finger.neutral_rad, f.truth - s_.finger.neutral_rad,
-                                   ideal_stiffness(s_.finger, f.p_psi), p_before[k], f.p_psi, s_.problem.gamma);
+                                   ideal_stiffness(s_.finger, f.p_psi).cwiseProduct(gripper_.stiffness_factor(k)),
+                                   p_before[k], f.p_psi, s_.problem.gamma);
       r_.energy[k].eq2 += c.eq2;
       r_.energy[k].positive_work += c.positive_work;
       if (act[k] >= 0) f.estimator->observe(f.p_psi, f.t_n, f.reading, false);

@@ -496,6 +496,7 @@ void confirm_best(const DesignStudy& st, DesignStudyResult& r, const DesignOptio
       n.plant.noise = PlantNoise::per_action;
       LatticeMdpOptions mo;
       mo.threads = 1;  // the goals and designs are the parallel work
+      require_eq1_for_lattice_mdp(n);
       const LatticeMdp m(FingerProblem(nominal_belief(n)), mo);
       if (m.solved()) c.mdp_nmm[g] = rounded(m.start_value());
     }

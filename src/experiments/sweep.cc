@@ -76,6 +76,7 @@ Mdps solve_mdps(const std::vector<Trial>& trials, const SweepOptions& o) {
   if (todo.empty()) return mdps;
   Progress progress("noise references (lattice MDPs)", todo.size(), !o.quiet);
   for (const Trial* t : todo) {  // one at a time: each solve uses every core
+    require_eq1_for_lattice_mdp(trial_scenario(*t, o));
     const FingerProblem prob(nominal_belief(trial_scenario(*t, o)));
     LatticeMdpOptions mo;
     mo.threads = o.jobs;  // --jobs (0: the machine's cores); the result does not depend on it
@@ -248,24 +249,27 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
 
 // What the knuckle's pressure reading is worth (docs/uncertainty.md, "Reading the knuckle's
 // pressure"): per-episode stiffness error σ 0.10 on a sealed knuckle (0.02 psi/deg, the planner on
-// the plant's balance), both grasps, the closed loop reading exact encoders, encoders of 1°, encoders
-// of 1° and the pressures (σ_P = plant.pressure_sensor_noise_psi's default, 0.01 psi: 0.5° through the
-// seal), and the pressures alone; against the oracle of the plant's draw. The noise rows' per-episode
-// σ 0.10 seeds, o.noise_trials each.
+// the plant's balance), both grasps, the closed loop reading exact encoders, encoders of 1°, and
+// pressure sensors of 0.01 psi (plant.pressure_sensor_noise_psi's default: 0.5° through the seal) or
+// 0.002 psi (0.1°) with those encoders and alone; against the oracle of the plant's draw. A noisy
+// reading can pass the goal test off the goal: "at the goal" counts the runs whose true angles end
+// within the tolerance. The noise rows' per-episode σ 0.10 seeds, o.noise_trials each.
 std::vector<std::pair<std::string, std::string>> sensing_rows(const SweepOptions& o) {
   struct Mode {
     const char* name;
     PlantSensors sensors;
-    double encoder_deg;
+    double encoder_deg, pressure_psi;
   };
-  const std::vector<Mode> modes = {{"angles, exact encoders", PlantSensors::angles, 0.0},
-                                   {"angles, encoders of 1 deg", PlantSensors::angles, 1.0},
-                                   {"angles of 1 deg and pressures", PlantSensors::angles_and_pressures, 1.0},
-                                   {"pressures only", PlantSensors::pressures, 0.0}};
+  const std::vector<Mode> modes = {{"exact encoders", PlantSensors::angles, 0.0, 0.01},
+                                   {"encoders of 1 deg", PlantSensors::angles, 1.0, 0.01},
+                                   {"encoders of 1 deg and pressures of 0.01 psi", PlantSensors::angles_and_pressures, 1.0, 0.01},
+                                   {"pressures of 0.01 psi only", PlantSensors::pressures, 0.0, 0.01},
+                                   {"encoders of 1 deg and pressures of 0.002 psi", PlantSensors::angles_and_pressures, 1.0, 0.002},
+                                   {"pressures of 0.002 psi only", PlantSensors::pressures, 0.0, 0.002}};
   struct Run {
     size_t grasp = 0, mode = 0;
     int trial = 0;
-    bool reached = false, oracle_reached = false;
+    bool reached = false, oracle_reached = false, at_goal = false;
     double cost = 0, oracle = 0;
   };
   const char* grasps[] = {"pinch", "wrap"};
@@ -281,27 +285,29 @@ std::vector<std::pair<std::string, std::string>> sensing_rows(const SweepOptions
     s.plant.sealed_psi_per_deg = 0.02;
     s.plant.sensors = modes[r.mode].sensors;
     s.plant.sensor_noise_deg = modes[r.mode].encoder_deg;
+    s.plant.pressure_sensor_noise_psi = modes[r.mode].pressure_psi;
     s.planner.seed = Rng::derive(o.seed ^ streams::kNoiseRowSeedSalt, static_cast<uint64_t>((r.grasp * 3 + 1) * 100000 + r.trial)) >> 33;
     validate(s);
     const EpisodeResult e = run_episode(s);
     r.reached = e.status == PlanStatus::reached;
+    r.at_goal = (e.trace.back().theta_true_rad - s.goal.angles_rad).cwiseAbs().maxCoeff() <= s.goal.tolerance_rad;
     r.cost = e.total().positive_work;
     const PlanResult ref = plan_optimal_for(s, e.plant_factor);
     r.oracle_reached = ref.status == PlanStatus::reached;
     r.oracle = ref.total().positive_work;
   });
   std::ostringstream csv, md;
-  csv << "grasp,sensors,reading_sd_deg,trials,reached,oracle_reached,cost_positive_work_nmm,oracle_nmm,ratio,"
+  csv << "grasp,sensors,reading_sd_deg,trials,reached,at_goal,oracle_reached,cost_positive_work_nmm,oracle_nmm,ratio,"
          "excess_nmm,excess_se_nmm\n";
-  md << "| grasp | what the loop reads | its angle's noise (deg) | reached | oracle reached | cost, positive work (N·mm) | "
-        "oracle (N·mm) | ratio | excess, paired (N·mm) |\n|---|---|---|---|---|---|---|---|---|\n";
+  md << "| grasp | what the loop reads | its angle's noise (deg) | reached | at the goal | oracle reached | cost, positive "
+        "work (N·mm) | oracle (N·mm) | ratio | excess, paired (N·mm) |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (size_t g = 0; g < 2; ++g)
     for (size_t m = 0; m < modes.size(); ++m) {
-      int reached = 0, oracle_reached = 0, both = 0;
+      int reached = 0, at_goal = 0, oracle_reached = 0, both = 0;
       double cost = 0, oracle = 0, d = 0, d2 = 0;
       for (const Run& r : runs) {
         if (r.grasp != g || r.mode != m) continue;
-        reached += r.reached, oracle_reached += r.oracle_reached;
+        reached += r.reached, at_goal += r.at_goal, oracle_reached += r.oracle_reached;
         if (!r.reached || !r.oracle_reached) continue;
         ++both, cost += r.cost, oracle += r.oracle, d += r.cost - r.oracle, d2 += (r.cost - r.oracle) * (r.cost - r.oracle);
       }
@@ -309,16 +315,17 @@ std::vector<std::pair<std::string, std::string>> sensing_rows(const SweepOptions
       probe.plant.sealed_psi_per_deg = 0.02;
       probe.plant.sensors = modes[m].sensors;
       probe.plant.sensor_noise_deg = modes[m].encoder_deg;
+      probe.plant.pressure_sensor_noise_psi = modes[m].pressure_psi;
       const double sd = plant_sensing(probe.plant).reading_sd_deg();
       const double mean_d = both ? d / both : NAN;
       const double se = both > 1 ? std::sqrt(std::max(0.0, (d2 - both * mean_d * mean_d) / (both - 1)) / both) : NAN;
       const double ratio = both ? cost / oracle : NAN;
       const std::string n = std::to_string(o.noise_trials);
       csv << grasps[g] << ',' << modes[m].name << ',' << f2(sd, 3) << ',' << o.noise_trials << ',' << reached << ','
-          << oracle_reached << ',' << f2(both ? cost / both : NAN, 4) << ',' << f2(both ? oracle / both : NAN, 4) << ','
+          << at_goal << ',' << oracle_reached << ',' << f2(both ? cost / both : NAN, 4) << ',' << f2(both ? oracle / both : NAN, 4) << ','
           << f2(ratio, 4) << ',' << f2(mean_d, 4) << ',' << f2(se, 4) << "\n";
       md << "| " << grasps[g] << " | " << modes[m].name << " | " << f2(sd, 2) << " | " << reached << "/" << n << " | "
-         << oracle_reached << "/" << n << " | " << f2(both ? cost / both : NAN, 1) << " | " << f2(both ? oracle / both : NAN, 1)
+         << at_goal << "/" << n << " | " << oracle_reached << "/" << n << " | " << f2(both ? cost / both : NAN, 1) << " | " << f2(both ? oracle / both : NAN, 1)
          << " | " << f2(ratio, 3) << " | " << f2(mean_d, 1) << " ± " << f2(se, 1) << " |\n";
     }
   return {{"sensing.csv", csv.str()}, {"sensing.md", md.str()}};

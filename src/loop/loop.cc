@@ -87,8 +87,9 @@ std::string unreachable_in_world(const char* world_name, const Estimator& estima
   const Joints b = estimator.offset_rad() * (180 / M_PI);
   const std::string off = joined(b) + " deg";
   const std::string why = unreachable_reason(corrected);
-  return std::string("in the plant: with the angle offset ") + world_name + " shows (" + off +
-         ", what Eq. 1 leaves out, gravity above all) " + (why.empty() ? "no lattice point reaches the goal" : why);
+  const char* left_out = corrected.has_statics() ? "what the planner's balance leaves out" : "what Eq. 1 leaves out, gravity above all";
+  return std::string("in the plant: with the angle offset ") + world_name + " shows (" + off + ", " + left_out + ") " +
+         (why.empty() ? "no lattice point reaches the goal" : why);
 }
 
 // A search's figures into the run's.

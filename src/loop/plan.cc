@@ -78,6 +78,7 @@ PlanResult plan_lattice_mdp(const Scenario& s, const LatticeMdpOptions& o) {
                   "0.05 floor of the stiffness factor); got %g", kMaxSigma, s.finger.sigma);
     throw ScenarioError(s.source, "finger.sigma", b);
   }
+  require_eq1_for_lattice_mdp(s);
   const FingerProblem prob(nominal_belief(s));
   if (const size_t n = LatticeMdp::box_states(prob, o); n > kMaxBoxStates) {
     char b[240];

@@ -136,7 +136,9 @@ Equilibrium solve_equilibrium(const FingerParams& f, const Joints& p_psi, double
   return e;
 }
 
-double joint_equilibrium_rad(const FingerParams& f, int j, double p_psi, double t_n, double load_nmm, double factor) {
+double joint_equilibrium_rad(const FingerParams& f, int j, double p_psi, double t_n, double load_nmm, double factor,
+                             bool* converged) {
+  if (converged) *converged = true;
   const double target = f.moment_arm_mm[j] * t_n + load_nmm;
   if (target == 0) return 0;
   auto g = [&](double x, double* d) { return knuckle_torque_nmm(f, j, p_psi, x, factor, d) - target; };
@@ -158,6 +160,7 @@ double joint_equilibrium_rad(const FingerParams& f, int j, double p_psi, double 
     if (!(nx > std::min(neg, pos) && nx < std::max(neg, pos))) nx = 0.5 * (neg + pos);
     x = nx;
   }
+  if (converged) *converged = std::isfinite(x) && std::fabs(g(x, nullptr)) <= kEquilibriumTolNmm;
   return x;
 }
 

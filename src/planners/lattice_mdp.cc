@@ -9,6 +9,8 @@
 #include <thread>
 
 #include "knuckle/io/errors.h"
+#include "knuckle/scenario/belief.h"
+#include "knuckle/scenario/scenario.h"
 #include "knuckle/estimators/estimator.h"
 #include "knuckle/planners/lattice_search.h"
 #include "knuckle/problem/quadrature.h"
@@ -147,6 +149,15 @@ bool LatticeMdp::improve(const Transitions& tr, double tolerance_nmm) {
 
 // Policy iteration from the default policy. (Value iteration from W = 0 crept up by the 1e-6 step
 // cost per sweep around Eq. 2's free cycles.)
+void require_eq1_for_lattice_mdp(const Scenario& s) {
+  if (!nominal_belief(s).finger.statics.any()) return;
+  throw ScenarioError(s.source, "belief.model",
+                      std::string("expected eq1 for the lattice MDP (its expected step costs are Eq. 1's closed forms), got ") +
+                          to_string(s.belief.model) + (s.belief.model == BeliefModel::automatic
+                                                           ? " (the plant's stiffening, sealing or gravity in air make it plant)"
+                                                           : ""));
+}
+
 LatticeMdp::LatticeMdp(const FingerProblem& prob, const LatticeMdpOptions& o)
     : nk_(prob.knuckles()), na_(prob.num_actions()) {
   // Its transition costs are the closed-form expectations of Eq. 1 (expected_cost.h), which the

@@ -53,8 +53,9 @@ struct Lattice {
 
 // What the search's arrays take (the open list comes on top, a fraction of it): refuse before
 // allocating what the machine does not have, rather than die of bad_alloc halfway.
-void check_memory(const Scenario& s, size_t n) {
-  const double bytes = static_cast<double>(n) * (sizeof(double) + sizeof(int8_t) + 1.0 / 8);
+// `extra` bytes a state on top: the plant's balance kept per lattice point (about 100 B a point).
+void check_memory(const Scenario& s, size_t n, double extra = 0) {
+  const double bytes = static_cast<double>(n) * (sizeof(double) + sizeof(int8_t) + 1.0 / 8 + extra);
   const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
   if (physical > 0 && bytes > 0.5 * physical) {
     char b[200];
@@ -256,9 +257,12 @@ PlanResult plan_optimal(const Scenario& s, ExactSearch how) {
                   "take larger steps, or A*", kMaxLatticeStates, lattice.size_d, prob.knuckles());
     throw ScenarioError(s.source, "problem.pressure_step_psi", b);
   }
-  if (!astar) check_memory(s, lattice.size);
+  // Under the plant's balance every state reached also keeps its solved angles (FingerProblem's table).
+  constexpr double kBalanceBytes = 100;
+  if (!astar) check_memory(s, lattice.size, prob.has_statics() ? kBalanceBytes : 0);
+  const size_t max_states = prob.has_statics() ? kMaxAstarStates / 3 : kMaxAstarStates;
   const std::optional<std::vector<int>> actions =
-      astar ? cheapest_path_astar(s, lattice, start, r.iterations, kMaxAstarStates) : cheapest_path(lattice, start, r.iterations);
+      astar ? cheapest_path_astar(s, lattice, start, r.iterations, max_states) : cheapest_path(lattice, start, r.iterations);
   if (astar) r.method = "optimal-astar";
   if (!actions) {  // cannot happen when the target exists; kept as a clear verdict
     r.status = PlanStatus::unreachable;

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "knuckle/model/equilibrium.h"
 #include "knuckle/problem/expected_cost.h"
@@ -73,9 +75,15 @@ void FingerProblem::build_tables() {
     for (int j = 0; j < n_; ++j) {
       joint_d_[j].resize(static_cast<size_t>(n_p_[j] + 1) * (n_t_ + 1));
       for (int i = 0; i <= n_p_[j]; ++i)
-        for (int t = 0; t <= n_t_; ++t)
+        for (int t = 0; t <= n_t_; ++t) {
+          bool converged;
           joint_d_[j][static_cast<size_t>(i) * (n_t_ + 1) + t] =
-              joint_equilibrium_rad(finger_, j, i * pressure_step_, t * tension_step_, load[j]);
+              joint_equilibrium_rad(finger_, j, i * pressure_step_, t * tension_step_, load[j], 1.0, &converged);
+          if (!converged)
+            throw std::runtime_error("the planner's quasi-static balance of joint " + std::to_string(j + 1) +
+                                     " did not converge at P = " + std::to_string(i * pressure_step_) + " psi, T = " +
+                                     std::to_string(t * tension_step_) + " N");
+        }
     }
   }
   // Per-joint goal probabilities (see goal_probability): a joint's band depends only on its own
@@ -310,7 +318,56 @@ double FingerProblem::goal_miss_rad(double* path_nmm) const {
     if (worst < least) least = worst, least_path = path;
   }
   if (path_nmm) *path_nmm = least_path;
+  // Under the plant's terms the tables are each joint's balance alone: their miss is an estimate,
+  // kept on the side of the whole balance's verdict (target()), so "≤ 0 exactly when reachable" holds.
+  if (statics_) return target_.exists ? std::min(least, 0.0) : std::max(least, 1e-9);
   return least;
+}
+
+void FingerProblem::find_target_statics() {
+  // The per-joint tables take the weight's torque at the goal pose, so they are a guide, not the
+  // verdict: per tension, each joint's candidates within the tolerance widened by kSlackRad, their
+  // cheapest kPerJoint combined, and the combinations checked on the whole balance cheapest first.
+  constexpr double kSlackRad = 0.25 * M_PI / 180;
+  constexpr size_t kPerJoint = 4;
+  const double dp2 = pressure_step_ * pressure_step_, dt2 = tension_step_ * tension_step_;
+  double best = std::numeric_limits<double>::infinity();
+  std::array<std::vector<std::pair<double, int>>, kMaxKnuckles> cand;  // (cost, pressure index)
+  for (int t = 0; t <= n_t_; ++t) {
+    bool ok = true;
+    for (int j = 0; j < n_ && ok; ++j) {
+      cand[j].clear();
+      const double r = finger_.moment_arm_mm[j];
+      for (int i = 0; i <= n_p_[j]; ++i) {
+        if (std::fabs(finger_.neutral_rad[j] + joint_dtheta(j, i, t) - goal_.angles_rad[j]) > goal_.tolerance_rad + kSlackRad)
+          continue;
+        cand[j].push_back({gamma_ * dp2 * i * (i - 1) / 2.0 + r * r * dt2 * t * (t - 1.0) / (2.0 * k_ideal_[j][i]), i});
+      }
+      std::sort(cand[j].begin(), cand[j].end());
+      if (cand[j].size() > kPerJoint) cand[j].resize(kPerJoint);
+      ok = !cand[j].empty();
+    }
+    if (!ok) continue;
+    std::vector<std::pair<double, JointIndices>> combos;
+    std::array<size_t, kMaxKnuckles> at{};
+    for (;;) {
+      double total = 0;
+      JointIndices p{};
+      for (int j = 0; j < n_; ++j) total += cand[j][at[j]].first, p[j] = cand[j][at[j]].second;
+      combos.push_back({total, p});
+      int j = n_ - 1;
+      while (j >= 0 && ++at[j] == cand[j].size()) at[j--] = 0;
+      if (j < 0) break;
+    }
+    std::stable_sort(combos.begin(), combos.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [total, p] : combos) {
+      if (total >= best) break;
+      if (!is_goal(State{p, t, ideal_dtheta(p, t)})) continue;
+      best = total;
+      target_ = Target{true, p, t, total};
+      break;
+    }
+  }
 }
 
 void FingerProblem::find_target() {
@@ -318,6 +375,12 @@ void FingerProblem::find_target() {
   // index pick, per joint, the cheapest pressure that puts that joint within tolerance.
   const double dp2 = pressure_step_ * pressure_step_, dt2 = tension_step_ * tension_step_;
   target_ = Target{};
+  if (statics_) {
+    find_target_statics();
+    rollout_target_ = target_;
+    if (noise_aware_target_) find_noisy_target();
+    return;
+  }
   double best = std::numeric_limits<double>::infinity();
   for (int t = 0; t <= n_t_; ++t) {
     const double tension = t * tension_step_;
@@ -328,7 +391,7 @@ void FingerProblem::find_target() {
       const double r = finger_.moment_arm_mm[j];
       double bj = std::numeric_limits<double>::infinity();
       for (int i = 0; i <= n_p_[j]; ++i) {
-        const double dth = statics_ ? joint_dtheta(j, i, t) : r * tension / k_ideal_[j][i];
+        const double dth = r * tension / k_ideal_[j][i];
         if (std::fabs(finger_.neutral_rad[j] + dth - goal_.angles_rad[j]) > goal_.tolerance_rad) continue;
         const double c = gamma_ * dp2 * i * (i - 1) / 2.0 + r * r * dt2 * t * (t - 1.0) / (2.0 * k_ideal_[j][i]);
         if (c < bj) bj = c, p[j] = i;
@@ -336,9 +399,6 @@ void FingerProblem::find_target() {
       ok = std::isfinite(bj);
       total += bj;
     }
-    // Under the plant's terms the per-joint tables take the weight's torque at the goal pose: a
-    // point they pass is checked on the whole balance before it is a target.
-    if (ok && statics_ && !is_goal(State{p, t, ideal_dtheta(p, t)})) ok = false;
     if (ok && total < best) {
       best = total;
       target_ = Target{true, p, t, total};

@@ -747,7 +747,7 @@ const std::vector<Key>& schema() {
                        within(0, 0.1, "a pressure rise", "psi/deg")));
     v.push_back(number("plant", "sensor_noise_deg", KREF(double, plant.sensor_noise_deg),
                        within(0, 10, "an encoder noise (standard deviation)", "deg")));
-    // Written only when not the default, so older scenario files read back alike.
+    // Written only when not the default: a scenario that leaves them out is written as it was read.
     Key sensors = choice("plant", "sensors", KREF(PlantSensors, plant.sensors), kPlantSensors);
     auto write_sensors = sensors.write;
     sensors.write = [write_sensors](YamlOut& y, const Scenario& s) {

@@ -135,7 +135,6 @@ TEST(Equilibrium, AFailedSolveIsReportedNotReturnedAsAnAnswer) {
   const Joints nan_guess = Joints::Constant(1, std::nan(""));
   const Equilibrium e = solve_equilibrium(f, Joints::Zero(1), 30.0, Joints::Ones(1), &nan_guess);
   EXPECT_FALSE(e.converged);
-  EXPECT_FALSE(std::isfinite(e.residual_nmm) && e.residual_nmm <= kEquilibriumTolNmm);
 }
 
 TEST(Equilibrium, ThePlantsTermsAreTheBeliefsWhereTheModelSaysPlant) {

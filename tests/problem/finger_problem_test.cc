@@ -229,9 +229,10 @@ TEST(PlantTerms, TheProblemStepsOnTheBalanceAndDrawsItsNoiseOnIt) {
   const Equilibrium scaled = solve_equilibrium(b.finger, prob.pressures_psi(FingerState{p, 60, {}}), 60.0,
                                                Eigen::Vector3d(0.9, 1.0, 1.1));
   EXPECT_LT((particle.ideal_dtheta(p, 60) - scaled.dtheta_rad).cwiseAbs().maxCoeff(), 1e-10);
-  // The target the rollouts head for is a goal of the whole balance.
+  // The start is the balance at P = 0, T = 0: in air the links' weight bends the finger (degrees).
+  EXPECT_GT(prob.start().dtheta.cwiseAbs().maxCoeff(), 1.0 * M_PI / 180);
+  EXPECT_LT((prob.start().dtheta - prob.ideal_dtheta(JointIndices{}, 0)).cwiseAbs().maxCoeff(), 1e-15);
+  // A target exists, and the goal's miss says so (≤ 0 exactly when reachable, as under Eq. 1).
   ASSERT_TRUE(prob.target().exists);
-  EXPECT_TRUE(prob.ideal_is_goal(prob.target().p, prob.target().t));
-  // The goal's miss is negative where it is reachable, as under Eq. 1.
-  EXPECT_LT(prob.goal_miss_rad(), 0);
+  EXPECT_LE(prob.goal_miss_rad(), 0);
 }

@@ -181,7 +181,25 @@ TEST_F(ScenarioFiles, BadGripperSettingsNameTheKey) {
              "expected 'closed_loop' or 'open_loop'");
   const std::string palm = variant("  object_depth_mm:", "  object_depth_mm: 5");
   expect_bad(cli("episode " + palm + " --dir " + (dir_ / "run").string()), palm, "gripper.object_depth_mm", "it would be in the palm");
+  // The gripper's contact model and hold plan are Eq. 1's, and its fingers read encoders and touch.
+  const std::string balance = variant("  medium:", "  medium: air\n  stiffening_at_90deg: 0.5");
+  base_ = read_file(balance);
+  const std::string plant_model = variant("  estimator:", "  estimator: none\n  model: plant");
+  expect_bad(cli("episode " + plant_model + " --dir " + (dir_ / "run").string()), plant_model, "belief.model",
+             "expected auto or eq1 for the gripper");
+  base_ = read_file(KNUCKLE_MODELS "/gripper_pinch.yaml");
+  const std::string pressures = variant("  medium:", "  medium: air\n  sealed_psi_per_deg: 0.02\n  sensors: pressures");
+  expect_bad(cli("episode " + pressures + " --dir " + (dir_ / "run").string()), pressures, "plant.sensors",
+             "expected angles for the gripper");
   EXPECT_FALSE(fs::exists(dir_ / "run"));
+}
+
+TEST_F(ScenarioFiles, TheLatticeMdpRefusesThePlantsBalanceNamingTheKey) {
+  // `optimal` under per-action noise solves the lattice MDP, whose costs are Eq. 1's closed forms.
+  base_ = read_file(KNUCKLE_MODELS "/pinch.yaml");
+  const std::string f = variant("  stiffening_at_90deg:", "  stiffening_at_90deg: 0.5");
+  expect_bad(cli("optimal " + f + " --sigma 0.1"), f, "belief.model", "expected eq1 for the lattice MDP");
+  EXPECT_EQ(cli("optimal " + f + " --sigma 0.1 --set belief.model=eq1").status, 0);
 }
 
 TEST_F(ScenarioFiles, RenderAndGripperSectionsAreCheckedToo) {
@@ -336,7 +354,7 @@ TEST(Scenario, TheEstimatorAndTheExperimentalSectionRoundTrip) {
   EXPECT_EQ(e.planner.experimental.root_particles, 16);
   EXPECT_EQ(parse_scenario(to_yaml(e), "round trip").planner.experimental.root_particles, 16);
   EXPECT_EQ(shipped("gripper_pinch.yaml").belief.estimator, EstimatorKind::none);
-  // belief.model likewise; written only when it is not auto (so older scenario files read back alike).
+  // belief.model likewise; written only when it is not auto.
   for (const char* v : {"eq1", "plant"}) {
     const Scenario m = load_scenario(model("pinch.yaml"), {{"belief.model", v}});
     EXPECT_STREQ(to_string(m.belief.model), v);

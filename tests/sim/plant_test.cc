@@ -13,7 +13,9 @@
 #include "knuckle/model/quasi_static.h"
 #include "knuckle/model/stiffness.h"
 #include "knuckle/scenario/belief.h"
+#include "knuckle/sim/mujoco_world.h"
 #include "knuckle/sim/plant.h"
+#include "knuckle/worlds/noisy_sensor_world.h"
 #include "mujoco_fixture.h"
 #include "sim/sim_fixture.h"
 
@@ -448,4 +450,26 @@ TEST_F(BadModels, ReplayCommandExitsWithTwoOnABadModelOrTrace) {
   const std::string bad = write("bad.csv", "step,action,p1_psi,p2_psi,t_n\n0,start,0,0,0\n");
   EXPECT_EQ(run(std::string(KNUCKLE_CLI) + " replay " + bad + " --scenario " KNUCKLE_MODELS "/pinch.yaml", &out), 2) << out;
   EXPECT_NE(out.find("p3_psi"), std::string::npos) << out;
+}
+
+TEST(Plant, ASealedKnucklesPressureReadingIsItsAngleThroughTheSeal) {
+  // MujocoWorld passes the plant's knuckle pressures on; without noise the pressure sensors alone
+  // read the settled angles (the fill pressure has settled on its control).
+  Scenario s = pinch(false);
+  s.plant.sealed_psi_per_deg = 0.02;
+  s.plant.sensors = PlantSensors::pressures;
+  s.plant.pressure_sensor_noise_psi = 0;
+  Plant plant(plant_world(s));
+  MujocoWorld mujoco(plant, s.finger);
+  NoisySensorWorld world(mujoco, plant_sensing(s.plant), 3);
+  world.start();
+  Controls c;
+  c.p_psi = Eigen::Vector3d(1, 2, 3);
+  c.t_n = 60;
+  const Sensed r = world.execute(c);
+  ASSERT_EQ(r.pressure_psi.size(), 3);
+  const Joints dth = r.true_theta() - s.finger.neutral_rad;
+  EXPECT_LT((r.pressure_psi - c.p_psi - 0.02 * 180 / M_PI * dth).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT(deg((r.theta_rad - r.true_theta()).cwiseAbs().maxCoeff()), 1e-3);
+  EXPECT_GT(deg(dth.cwiseAbs().minCoeff()), 5);  // a real bend, read from the pressure alone
 }

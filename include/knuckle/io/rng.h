@@ -11,7 +11,8 @@
 namespace knuckle {
 
 // The named streams of one seed, all in one place: Rng(Rng::derive(seed, streams::kX)). A new
-// consumer of randomness takes a new number here, so no two draw the same sequence by accident.
+// consumer of randomness takes a new number here, so no two draw the same sequence by accident;
+// the two worlds' stiffness errors share one on purpose (kStiffnessDraws).
 namespace streams {
 constexpr uint64_t kPlanner = 1;                 // `plan`: what the MCTS imagines
 // The stiffness errors a seed draws, in either world: the quasi-static world's executed steps and
@@ -20,7 +21,6 @@ constexpr uint64_t kPlanner = 1;                 // `plan`: what the MCTS imagin
 constexpr uint64_t kStiffnessDraws = 2;
 constexpr uint64_t kQuasiStaticWorld = kStiffnessDraws;  // `plan`: the executed steps' stiffness draws
 constexpr uint64_t kPlant = kStiffnessDraws;             // the MuJoCo plant's stiffness errors
-// (3 was the plant's own stream before 0.12: then the two worlds met other draws for one seed.)
 constexpr uint64_t kSensor = 4;                  // the joint-angle sensor's noise (either world)
 constexpr uint64_t kGripperFingerPlanner = 5;    // the gripper's closed loop: finger k's MCTS seed is derived
                                                  // from seed with 5 + k (then 1000 + step as an episode's)

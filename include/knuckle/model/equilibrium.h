@@ -46,7 +46,9 @@ Equilibrium solve_equilibrium(const FingerParams& f, const Joints& p_psi, double
 // Joint j's balance alone, the other joints' pose given through the load G_j (N·mm) it carries:
 // the Δθ_j (rad) with f K_j(P̃) S Δθ_j = r_j T + load. What the per-joint tables of a finger problem
 // take (the weight's torque taken at the goal pose). Bisection-safeguarded Newton; exact for Eq. 1.
-double joint_equilibrium_rad(const FingerParams& f, int j, double p_psi, double t_n, double load_nmm, double factor = 1);
+// `converged`, if given, says whether the balance was met within kEquilibriumTolNmm.
+double joint_equilibrium_rad(const FingerParams& f, int j, double p_psi, double t_n, double load_nmm, double factor = 1,
+                             bool* converged = nullptr);
 
 // Δθ of the finger's quasi-static model: Eq. 1 if f.statics holds no term, else the equilibrium
 // (factor 1). Throws std::runtime_error naming the controls if the solve does not converge.

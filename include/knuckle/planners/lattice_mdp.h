@@ -65,6 +65,11 @@ inline double expected_step_cost(const FingerProblem& prob, const FingerState& x
   return expected_step_cost(prob, x, a, unconditioned, ExpectedCostQuadrature{o.nodes, o.band_nodes});
 }
 
+// Refuses (ScenarioError naming belief.model) a scenario whose planner model is the plant's
+// balance: the MDP's transition costs are Eq. 1's closed-form expectations. Every caller that
+// builds a LatticeMdp from a scenario asks this first; the constructor refuses such a problem too.
+void require_eq1_for_lattice_mdp(const Scenario& s);
+
 class LatticeMdp {
  public:
   // Solves the MDP of `prob` (its σ and goal). If the lattice holds no goal, solved() is false.

@@ -61,8 +61,9 @@ class FingerProblem {
     return with_stiffness_factor(factor, Joints::Zero(n_));
   }
 
-  // Start of paper §III: P = 0, T = 0, θ = θ0.
-  State start() const { return State{JointIndices{}, 0, Joints::Zero(n_)}; }
+  // Start of paper §III: P = 0, T = 0, θ = θ0 (under the plant's terms the balance there: the
+  // weight's sag).
+  State start() const { return State{JointIndices{}, 0, statics_ ? ideal_dtheta(JointIndices{}, 0) : Joints::Zero(n_)}; }
 
   // A state from known controls and measured angles (closed loop; rad).
   State observed(const JointIndices& p, int t, const Joints& theta_rad) const;
@@ -191,6 +192,7 @@ class FingerProblem {
   double joint_dtheta(int j, int i, int t) const { return joint_d_[j][static_cast<size_t>(i) * (n_t_ + 1) + t]; }
   void build_tables();  // k_ideal_, p_goal_ and the target, from finger_ and the steps
   void find_target();
+  void find_target_statics();  // target_ under the plant's terms
   void find_noisy_target();
 
   FingerParams finger_;

@@ -16,8 +16,8 @@
 
 namespace knuckle {
 
-// A trace row (theta_rad: MuJoCo's settled angles; costs with the map's K(P)) and what only the
-// plant and the estimator know.
+// A trace row (theta_rad: MuJoCo's settled angles; costs with the map's K(P) times the plant's
+// drawn error) and what only the plant and the estimator know.
 struct EpisodeRow : TraceRow {
   Joints theta_eq1_rad;   // plain Eq. 1, ideal stiffness
   double sim_time_s = 0;  // simulated time at the end of the step

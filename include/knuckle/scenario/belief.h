@@ -31,8 +31,8 @@ struct Belief {
 // The scenario's nominal model, as the world is calibrated: finger.sigma is the world's noise, and
 // finger.statics the plant's terms if the resolved belief.model is `plant`.
 Belief nominal_belief(const Scenario& s);
-// belief.model with `auto` resolved: `plant` where the plant has a term Eq. 1 lacks that moves the
-// finger beyond its tolerance (stiffening, sealed knuckles, gravity in air), else `eq1`; always
+// belief.model with `auto` resolved: `plant` where the plant has stiffening, sealed knuckles or
+// gravity in air (terms that move the shipped finger by more than its tolerance), else `eq1`; always
 // `eq1` for the gripper, whose contact model and hold plan are Eq. 1's (validate refuses `plant` there). Under water
 // the links weigh 9 % of their weight in air: the sag stays near 0.5°, inside the 1° tolerance,
 // and Eq. 1's plan costs within 0.1 % in the plant (docs/sweep/plant_variants.md), so the paper's

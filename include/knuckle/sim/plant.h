@@ -107,6 +107,7 @@ class Plant {
   // The knuckles' true stiffness factors (1 + σ ε_j) now in force (the first finger's; each finger
   // of a gripper draws its own).
   const Joints& stiffness_factor() const { return fingers_[0].factor; }
+  const Joints& stiffness_factor(int finger) const { return fingers_[static_cast<size_t>(finger)].factor; }
   // Sets them directly (tests, replays of a known miscalibration), on every finger.
   void set_stiffness_factor(const Joints& f);
   int finger_count() const { return static_cast<int>(fingers_.size()); }

@@ -23,7 +23,8 @@ class QuasiStaticWorld final : public World {
   Sensed start() override;
   Sensed execute(const Controls& c) override;
   const FingerParams& finger() const override { return calibrated_; }
-  const char* name() const override { return "Eq. 1"; }
+  // "Eq. 1", or the plant's balance where the truth holds the plant's terms (belief.model: plant).
+  const char* name() const override { return problem_.has_statics() ? "the quasi-static balance" : "Eq. 1"; }
   const Joints& stiffness_factors() const { return factors_; }  // per episode; else ones
 
  private:
