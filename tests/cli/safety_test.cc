@@ -172,8 +172,10 @@ TEST_F(Safety, AnInterruptWhilePlottingLeavesNoFolderAndFails) {
   const std::string plot = (dir_ / "plot.py").string();
   write_file(plot, "import time\nopen('" + (dir_ / "plotting").string() + "', 'w').close()\ntime.sleep(30)\n");
   const fs::path out = dir_ / "sweep";
+  // Table I alone: the plot stage comes within seconds, also under the sanitizers (the plant
+  // variants' exact searches on the balance would take minutes there).
   const CliRun r = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--out", out.string(), "--table1-trials", "1",
-                            "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--quiet", "--plot-script", plot},
+                            "--only", "table1", "--quiet", "--plot-script", plot},
                            {}, {}, [&](pid_t pid) {
                              ASSERT_TRUE(wait_for_file(dir_ / "plotting"));
                              ::kill(pid, SIGINT);
@@ -188,7 +190,7 @@ TEST_F(Safety, APlotScriptThatFailsIsAFailureButTheTablesAreKept) {
   write_file(plot, "import sys\nsys.stderr.write('no matplotlib here\\n')\nsys.exit(1)\n");
   const fs::path out = dir_ / "sweep";
   const CliRun r = run_cli({"sweep", "--models", KNUCKLE_MODELS, "--out", out.string(), "--table1-trials", "1",
-                            "--fig7-trials", "1", "--fig8-trials", "1", "--noise-trials", "0", "--quiet", "--plot-script", plot});
+                            "--only", "table1", "--quiet", "--plot-script", plot});
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("no matplotlib here"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(out / "table1.md"));
