@@ -164,17 +164,19 @@ double joint_equilibrium_rad(const FingerParams& f, int j, double p_psi, double 
   return x;
 }
 
+std::string equilibrium_failure(const Equilibrium& e, const Joints& p_psi, double t_n) {
+  char b[256];
+  std::snprintf(b, sizeof b,
+                "the quasi-static equilibrium did not converge at P = [%s] psi, T = %.3g N (%d Newton steps, "
+                "%.3g N·mm left unbalanced)",
+                joined(p_psi, "%.3g").c_str(), t_n, e.iterations, e.residual_nmm);
+  return b;
+}
+
 Joints model_deflection(const FingerParams& f, const Joints& p_psi, double t_n) {
   if (!f.statics.any()) return deflection(ideal_stiffness(f, p_psi), f.moment_arm_mm, t_n);
   const Equilibrium e = solve_equilibrium(f, p_psi, t_n, Joints::Ones(f.knuckles()));
-  if (!e.converged) {
-    char b[256];
-    std::snprintf(b, sizeof b,
-                  "the quasi-static equilibrium did not converge at P = [%s] psi, T = %.3g N (%d Newton steps, "
-                  "%.3g N·mm left unbalanced)",
-                  joined(p_psi, "%.3g").c_str(), t_n, e.iterations, e.residual_nmm);
-    throw std::runtime_error(b);
-  }
+  if (!e.converged) throw std::runtime_error(equilibrium_failure(e, p_psi, t_n));
   return e.dtheta_rad;
 }
 

@@ -176,13 +176,7 @@ Joints FingerProblem::equilibrium(const JointIndices& p, int t, const Joints* fa
   const Joints pressures = pressures_psi(State{p, t, {}});
   auto solve = [&](const Joints& f, const Joints* guess) {
     const Equilibrium e = solve_equilibrium(finger_, pressures, t * tension_step_, f, guess);
-    if (!e.converged) {
-      char b[256];
-      std::snprintf(b, sizeof b, "the planner's quasi-static equilibrium did not converge at P = [%s] psi, T = %.3g N "
-                    "(%d Newton steps, %.3g N·mm left unbalanced)",
-                    joined(pressures, "%.3g").c_str(), t * tension_step_, e.iterations, e.residual_nmm);
-      throw std::runtime_error(b);
-    }
+    if (!e.converged) throw std::runtime_error("the planner's " + equilibrium_failure(e, pressures, t * tension_step_));
     return e.dtheta_rad;
   };
   if (!cached) {

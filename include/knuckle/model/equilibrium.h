@@ -11,6 +11,8 @@
 // Eq. 1 exactly: Δθ_j = r_j T / (f_j K_j(P_j)). Units: K N·mm/rad, r and lengths mm, T and w N.
 #pragma once
 
+#include <string>
+
 #include "knuckle/scenario/scenario.h"
 
 namespace knuckle {
@@ -49,6 +51,9 @@ Equilibrium solve_equilibrium(const FingerParams& f, const Joints& p_psi, double
 // `converged`, if given, says whether the balance was met within kEquilibriumTolNmm.
 double joint_equilibrium_rad(const FingerParams& f, int j, double p_psi, double t_n, double load_nmm, double factor = 1,
                              bool* converged = nullptr);
+
+// What a solve that did not converge says: the controls, the steps taken, the torque left.
+std::string equilibrium_failure(const Equilibrium& e, const Joints& p_psi, double t_n);
 
 // Δθ of the finger's quasi-static model: Eq. 1 if f.statics holds no term, else the equilibrium
 // (factor 1). Throws std::runtime_error naming the controls if the solve does not converge.
