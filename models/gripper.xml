@@ -8,7 +8,8 @@
      The plant writes from the scenario: the gap between the finger bases (body_pos of left_base and
      right_base), the object (which of ball/can/box is used, its size, mass and offset, the friction
      of links and object), the palm's height.
-     Contact (docs/DESIGN.md §3, what held objects in 2.2.2): elliptic cones, impratio 10, condim 4;
+     Contact (docs/DESIGN.md §3, what held objects in 2.2.2): elliptic cones, impratio 10, condim 4,
+     10 noslip iterations (without them a held object creeps down: static friction is soft);
      the objects' contacts stiffer than the default (solref 0.004 s: at 0.02 s a light link
      sank 1.6 mm into the object). Each link has a touch sensor on an invisible site.
      Collision bits: links contype 2 / conaffinity 0 (never each other, never the palm), objects
@@ -16,7 +17,7 @@
 -->
 <mujoco model="knuckle gripper">
   <compiler angle="degree"/>
-  <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81" cone="elliptic" impratio="10"/>
+  <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81" cone="elliptic" impratio="10" noslip_iterations="10"/>
   <visual>
     <global offwidth="1920" offheight="1080"/>
     <quality shadowsize="2048"/>

@@ -241,7 +241,13 @@ struct SweepCommand : Command {
     app.add_option("--only", sw.only, "run only these parts (any list): table1 fig4 fig5 fig6 fig7 fig8 noise variants sensing; "
                    "trials keep the whole sweep's numbers and seeds")
         ->check(CLI::IsMember(kSweepParts))->delimiter(',')->expected(1, -1);
-    app.add_flag("--grasp-test", grasp_test, "the gripper's hold rate over sigma and object size, with a plot");
+    app.add_flag("--grasp-test", grasp_test, "the gripper's hold rate over sigma and object size, with a plot, and "
+                                             "the limits where held turns to dropped");
+    app.add_option("--grasp-sigma-trials", sw.grasp_sigma_trials, "--grasp-test: seeds per sigma row (0: none)")
+        ->check(CLI::Range(0, 1000));
+    app.add_option("--grasp-size-trials", sw.grasp_size_trials, "--grasp-test: seeds per size and offset row (0: none)")
+        ->check(CLI::Range(0, 1000));
+    app.add_flag("!--no-grasp-limits", sw.grasp_limits, "--grasp-test: without the limits' ladders");
   }
   int run() override {
     set_quiet(sw.quiet);

@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "knuckle/model/contact_model.h"
+#include "knuckle/model/hold_model.h"
+#include "knuckle/scenario/belief.h"
 #include "knuckle/episodes/episode.h"
 #include "knuckle/estimators/estimator.h"
 #include "knuckle/loop/loop.h"
@@ -36,6 +38,13 @@ std::string free_model_path(const Scenario& s) {
 }
 }  // namespace
 
+HoldPrediction predict_hold(const Scenario& s, const std::array<Joints, 2>& k_nmm_per_rad, const std::array<double, 2>& t_n,
+                            double max_load, const std::array<ContactEquilibrium, 2>* squeeze) {
+  const Joints weights = s.plant.gravity ? plant_static_terms(s).link_weight_n : Joints();
+  return predict_hold(s.finger, s.gripper, k_nmm_per_rad, t_n, object_weight_n(s.gripper), weights,
+                      s.gripper.max_slip_mm, max_load, squeeze);
+}
+
 HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n) {
   const int n = s.finger.knuckles();
   HoldPlan h;
@@ -50,22 +59,22 @@ HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n) {
   }
   const GripperParams& g = s.gripper;
   const Joints k = ideal_stiffness(s.finger, p_psi);
-  const double need = g.hold_margin * h.weight_n;
   std::array<ContactEquilibrium, 2> eq;
-  double most_support = 0, t_prev = 0;
+  double t_prev = 0, best_t = t_pose_n;
+  HoldPrediction best;
+  best.capacity = -1;
   std::array<double, 2> least_gap{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   bool ever_both = false;
-  // Up the tension from the pose plan's last controls, one tension step at a time (each solve
-  // continues from the last): the first tension that holds.
+  // Up the tension from the pose plan's last controls, one tension step at a time (each squeeze
+  // continues from the last): the first tension at which the hold model carries hold_margin × the
+  // weight.
   for (double t = t_pose_n; t <= s.finger.tension_max_n + 1e-9; t += s.problem.tension_step_n) {
-    std::array<double, 2> each{0, 0};
     bool both = true;
     for (int f = 0; f < 2; ++f) {
       eq[f] = contact_equilibrium(s.finger, k, t, FingerGeometry(s.finger), object_for_finger(g, f),
                                   t == t_pose_n ? nullptr : &eq[f], t_prev);
       bool touching = false;
       for (int j = 0; j < n; ++j) {
-        each[f] += contact_support_n(eq[f].link[j], g.friction);
         touching |= eq[f].link[j].touching;
         least_gap[f] = std::min(least_gap[f], eq[f].link[j].gap_mm);
       }
@@ -73,19 +82,20 @@ HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n) {
     }
     t_prev = t;
     ever_both |= both;
-    // Each finger carries its half (the closed loop asks the same of each finger's touch forces).
-    const double support = 2 * std::min(each[0], each[1]);
-    most_support = std::max(most_support, support);
-    h.t_hold_n = t;
-    h.support_n = support;
-    for (int f = 0; f < 2; ++f) {
-      h.theta_rad[f] = eq[f].theta_rad;
-      for (int j = 0; j < n; ++j) h.force_n[f][j] = eq[f].link[j].normal_n;
-    }
-    if (both && support >= need) {
-      h.holds = true;
-      return h;
-    }
+    if (!both) continue;
+    const HoldPrediction p = predict_hold(s, {k, k}, {t, t}, g.hold_margin, &eq);
+    if (p.capacity > best.capacity + 1e-12) best = p, best_t = t;
+    if (p.capacity >= g.hold_margin - 1e-12) break;
+  }
+  if (ever_both) {
+    h.t_hold_n = best_t;
+    h.capacity = best.capacity;
+    h.support_n = best.capacity * h.weight_n;
+    h.predicted_slip_mm = best.slip_mm;
+    h.theta_rad = best.theta_rad;
+    for (const HoldContact& c : best.contacts) h.force_n[c.finger][c.link] = c.normal_n;
+    h.holds = best.capacity >= g.hold_margin - 1e-12;
+    if (h.holds) return h;
   }
   char b[400];
   if (!ever_both)
@@ -95,10 +105,9 @@ HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n) {
                   s.finger.tension_max_n, g.object.c_str(), std::max(0.0, std::max(least_gap[0], least_gap[1])));
   else
     std::snprintf(b, sizeof b,
-                  "cannot hold: friction %.2f carries at most %.3g N (twice the weaker finger's share) up to the "
-                  "tension limit of %.0f N, against %.3g N "
-                  "(%.3g x the %s's weight of %.3g N)",
-                  g.friction, most_support, s.finger.tension_max_n, need, g.hold_margin, g.object.c_str(), h.weight_n);
+                  "cannot hold: at most %.2f x the %s's weight of %.3g N (at T %.0f N; friction %.2f), against the "
+                  "margin of %.3g: %s",
+                  best.capacity, g.object.c_str(), h.weight_n, best_t, g.friction, g.hold_margin, best.reason.c_str());
   h.reason = b;
   return h;
 }
@@ -108,19 +117,18 @@ namespace {
 constexpr double kTouchN = 1e-3;  // a link touches when its sensor reads more than this
 constexpr double kSqueezeBeyondN = 10;  // the closed loop's squeeze: at most this beyond the plan's
 
-// What a finger's touch readings carry: each grasp link's force times the support per newton of
-// the contact model's normal at the pose the finger reads (contact_support_n); the squeeze's cap
-// (kSqueezeBeyondN) bounds a squeeze the model's normal misjudges.
+// What a finger's touch readings carry by friction: each touching link's force times the support
+// per newton, n_z + μ|t_z|, of the contact model's normal at the pose the finger reads. The squeeze
+// asks this of the real finger's forces as well as the hold model's margin of its controls: a finger
+// softer than its nominal map presses less than the model says, and its sensors tell.
 double sensed_support_n(const Scenario& s, int finger, const Joints& theta_rad, const Joints& touch_n) {
   const PlanarObject obj = object_for_finger(s.gripper, finger);
   double support = 0;
   for (int j = 0; j < touch_n.size(); ++j) {
     if (touch_n[j] <= kTouchN) continue;
-    LinkContactState c;
-    link_gap_mm(theta_rad, FingerGeometry(s.finger), obj, j, &c.point_mm, &c.normal);
-    c.touching = true;
-    c.normal_n = touch_n[j];
-    support += contact_support_n(c, s.gripper.friction);
+    Eigen::Vector2d point, normal;
+    link_gap_mm(theta_rad, FingerGeometry(s.finger), obj, j, &point, &normal);
+    support += touch_n[j] * (normal[1] + s.gripper.friction * std::fabs(normal[0]));
   }
   return support;
 }
@@ -164,7 +172,7 @@ PlanResult plan_pose(const Scenario& s, const Belief& noise_free, const Deadline
   if (plan.status == PlanStatus::reached) {
     r.hold_plan = plan_hold(s, plan.trace.back().p_psi, plan.trace.back().t_n);
     // (The open loop is the baseline: it executes its plan whatever the model says.)
-    if (!r.hold_plan.holds && s.gripper.object != "none" && s.gripper.control == "closed_loop") {
+    if (!r.hold_plan.holds && s.gripper.object != "none" && s.gripper.control == "closed_loop" && !s.gripper.try_anyway) {
       r.plan_status = PlanStatus::unreachable;
       r.reason = r.hold_plan.reason;
     }
@@ -227,6 +235,10 @@ class GripperRun {
     }
     r_.grasp_time_s = o_.time_s;
     record_plan_error();
+    if (s_.gripper.object != "none") {  // the hold model on the grasp as executed
+      const std::array<Joints, 2> k{ideal_stiffness(s_.finger, fr_[0].p_psi), ideal_stiffness(s_.finger, fr_[1].p_psi)};
+      r_.executed_hold = predict_hold(s_, k, {fr_[0].t_n, fr_[1].t_n}, std::max(1.0, s_.gripper.hold_margin));
+    }
     // A run the cut-off ended ends there: no lift, nothing held.
     if (!r_.cut_off) lift_and_judge();
   }
@@ -334,8 +346,16 @@ class GripperRun {
     FingerRun& f = fr_[k];
     // Without touch sensors the squeeze is the plan's, from where the approach ended.
     if (!s_.gripper.touch_sensors && f.t_contact_n < 0) f.t_contact_n = f.t_n;
-    const bool holds = s_.gripper.touch_sensors ? sensed_support_n(s_, k, f.reading, o_.finger_touch_n[k]) >= need_each_n_
-                                                : f.t_n >= f.t_contact_n + squeeze_n_ - 1e-9;
+    // With touch sensors: squeezed until the finger touches, its sensed forces carry its half of
+    // the margin by friction and the hold model, at both fingers' controls now, carries the margin;
+    // a plan that cannot hold it (tried anyway) squeezes to the tension that carries the most.
+    // Without: the plan's squeeze.
+    const bool touches = o_.finger_touch_n[k].maxCoeff() > kTouchN;
+    const bool holds =
+        !s_.gripper.touch_sensors ? f.t_n >= f.t_contact_n + squeeze_n_ - 1e-9
+        : !r_.hold_plan.holds     ? touches && f.t_n >= f.t_contact_n + squeeze_n_ - 1e-9
+                                  : touches && sensed_support_n(s_, k, f.reading, o_.finger_touch_n[k]) >= need_each_n_ &&
+                                    model_carries_margin();
     // The squeeze closes the finger until it touches; then squeezing on where the force does
     // not grow only pushes the object away: at most the plan's squeeze and 10 N beyond the
     // first touch.
@@ -345,6 +365,12 @@ class GripperRun {
       return -1;
     }
     return nominal_.t_up();
+  }
+
+  // The hold model at both fingers' controls now (their nominal stiffness): does it carry the margin?
+  bool model_carries_margin() const {
+    const std::array<Joints, 2> k{ideal_stiffness(s_.finger, fr_[0].p_psi), ideal_stiffness(s_.finger, fr_[1].p_psi)};
+    return predict_hold(s_, k, {fr_[0].t_n, fr_[1].t_n}, s_.gripper.hold_margin).capacity >= s_.gripper.hold_margin - 1e-12;
   }
 
   // The approach: replan on this finger's belief, as an episode does. −1 with the phase set to
@@ -509,10 +535,11 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
   const HoldPlan& h = r.hold_plan;
   if (h.weight_n > 0 || !h.reason.empty()) {
     std::snprintf(b, sizeof b,
-                  "hold plan        %s: T %.0f N after the pose plan's %.0f N, support %.3g N for a weight of %.3g N "
-                  "(margin %.3g, friction %.2f)%s%s\n",
-                  h.holds ? "holds" : "cannot hold", h.t_hold_n, h.t_pose_n, h.support_n, h.weight_n, s.gripper.hold_margin,
-                  s.gripper.friction, h.holds ? "" : ": ", h.holds ? "" : h.reason.c_str());
+                  "hold plan        %s: T %.0f N after the pose plan's %.0f N, carries %.2f x a weight of %.3g N, "
+                  "sinking %.2f mm (margin %.3g, friction %.2f)%s%s\n",
+                  h.holds ? "holds" : "cannot hold", h.t_hold_n, h.t_pose_n, h.capacity, h.weight_n,
+                  h.predicted_slip_mm, s.gripper.hold_margin, s.gripper.friction, h.holds ? "" : ": ",
+                  h.holds ? "" : h.reason.c_str());
     o << b;
   }
   std::snprintf(b, sizeof b, "control          %s%s, %d steps, grasp done at %.2f s simulated\n", r.control.c_str(),
@@ -524,6 +551,12 @@ std::string grasp_summary_text(const Scenario& s, const GraspResult& r) {
   o << b;
   o << "plan error       " << joined(r.plan_error_rad[0], "%.2f", d) << " / " << joined(r.plan_error_rad[1], "%.2f", d)
     << " deg (each finger's rest pose minus the contact model's at its last controls)\n";
+  if (r.steps() > 0 && s.gripper.object != "none") {
+    std::snprintf(b, sizeof b, "hold model       %s: carries %.2f x the weight at the controls executed, sinking %.2f mm%s%s\n",
+                  r.executed_hold.held() ? "held" : "dropped", r.executed_hold.capacity, r.executed_hold.slip_mm,
+                  r.executed_hold.held() ? "" : ": ", r.executed_hold.held() ? "" : r.executed_hold.reason.c_str());
+    o << b;
+  }
   std::snprintf(b, sizeof b, "lift             palm +%.1f mm, object +%.1f mm, slip %.1f mm (limit %.1f)\n",
                 r.palm_rise_m * 1e3, r.object_rise_m * 1e3, r.slip_m * 1e3, s.gripper.max_slip_mm);
   o << b;
@@ -557,7 +590,10 @@ std::string grasp_summary_json(const Scenario& s, const GraspResult& r) {
       {"plan_error_deg", {json_vector(pe0), json_vector(pe1)}},
       {"hold_plan", {{"holds", r.hold_plan.holds}, {"reason", r.hold_plan.reason}, {"t_pose_n", r.hold_plan.t_pose_n},
                      {"t_hold_n", r.hold_plan.t_hold_n}, {"support_n", r.hold_plan.support_n},
-                     {"weight_n", r.hold_plan.weight_n}}}};
+                     {"capacity", r.hold_plan.capacity}, {"predicted_slip_mm", r.hold_plan.predicted_slip_mm},
+                     {"weight_n", r.hold_plan.weight_n}}},
+      {"hold_model_executed", {{"capacity", r.executed_hold.capacity}, {"predicted_slip_mm", r.executed_hold.slip_mm},
+                               {"reason", r.executed_hold.reason}}}};
   return json_text(j);
 }
 

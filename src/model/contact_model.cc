@@ -8,7 +8,7 @@ namespace knuckle {
 namespace {
 
 constexpr double kMaxStepRad = 0.5 * M_PI / 180;
-constexpr double kKappa = 1e4;  // N/mm: the penalty's stiffness (1 N presses 1e-4 mm in)
+constexpr double kKappa = kContactStiffnessNPerMm;
 
 // The finger's energy at tension t with the object's penalty (κ d²/2 for each link pressed in by
 // d), and its gradient and Hessian: what the equilibrium minimises.
@@ -108,13 +108,6 @@ ContactEquilibrium contact_equilibrium(const FingerParams& f, const Joints& k, d
   out.residual_nmm = balance.cwiseAbs().maxCoeff();
   out.converged = ok;
   return out;
-}
-
-double contact_support_n(const LinkContactState& c, double mu) {
-  if (!c.touching) return 0;
-  // The tangent in the plane, either way along the surface: friction may act up or down it.
-  const Eigen::Vector2d t(-c.normal[1], c.normal[0]);
-  return c.normal_n * (c.normal[1] + mu * std::fabs(t[1]));
 }
 
 double object_weight_n(const GripperParams& g) {

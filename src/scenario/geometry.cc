@@ -28,13 +28,10 @@ double object_sdf(const PlanarObject& o, const Eigen::Vector2d& p, Eigen::Vector
   return std::max(a[0], a[1]);
 }
 
-// The joints' positions and the links' directions at pose θ.
-struct Chain {
-  std::array<Eigen::Vector2d, kMaxKnuckles + 1> joint;  // joint[i]: the start of link i; joint[n]: the tip
-  std::array<Eigen::Vector2d, kMaxKnuckles> dir;
-};
-Chain chain(const Joints& th, const FingerGeometry& g) {
-  Chain c;
+}  // namespace
+
+LinkChain link_chain(const Joints& th, const FingerGeometry& g) {
+  LinkChain c;
   c.joint[0] = Eigen::Vector2d::Zero();
   double phi = 0;
   for (int i = 0; i < g.links(); ++i) {
@@ -44,8 +41,6 @@ Chain chain(const Joints& th, const FingerGeometry& g) {
   }
   return c;
 }
-
-}  // namespace
 
 PlanarObject object_for_finger(const GripperParams& g, int finger) {
   PlanarObject o;
@@ -61,7 +56,7 @@ PlanarObject object_for_finger(const GripperParams& g, int finger) {
 
 double link_gap_mm(const Joints& theta_rad, const FingerGeometry& geo, const PlanarObject& obj, int link,
                    Eigen::Vector2d* point_mm, Eigen::Vector2d* normal, Joints* gradient_mm_per_rad) {
-  const Chain c = chain(theta_rad, geo);
+  const LinkChain c = link_chain(theta_rad, geo);
   const Eigen::Vector2d a = c.joint[link], b = c.joint[link + 1];
   // The closest point of the link's axis: in closed form for a circle; a square's distance along the
   // segment is convex, so a golden-section search finds its least.

@@ -796,6 +796,12 @@ const std::vector<Key>& schema() {
     v.push_back(number("gripper", "object_length_mm", KREF(double, gripper.object_length_mm), within(5, 200, "a length", "mm")));
     v.push_back(choice("gripper", "control", KREF(std::string, gripper.control), kGraspControls));
     v.push_back(flag("gripper", "touch_sensors", KREF(bool, gripper.touch_sensors)));
+    Key try_anyway = flag("gripper", "try_anyway", KREF(bool, gripper.try_anyway));
+    auto write_try = try_anyway.write;
+    try_anyway.write = [write_try](YamlOut& y, const Scenario& s) {  // written when set
+      if (s.gripper.try_anyway) write_try(y, s);
+    };
+    v.push_back(try_anyway);
     v.push_back(number("gripper", "hold_margin", KREF(double, gripper.hold_margin), within(1, 100, "a safety factor on the weight")));
     v.push_back(number("gripper", "object_offset_mm", KREF(double, gripper.object_offset_mm), within(-60, 60, "an offset", "mm")));
     v.push_back(number("gripper", "friction", KREF(double, gripper.friction), within(0, 5, "a friction coefficient", "")));

@@ -334,7 +334,8 @@ std::string gripper_mjcf(const FingerDescription& d) {
   w.line(0, "     The plant writes from the scenario: the gap between the finger bases (body_pos of left_base and");
   w.line(0, "     right_base), the object (which of ball/can/box is used, its size, mass and offset, the friction");
   w.line(0, "     of links and object), the palm's height.");
-  w.line(0, "     Contact (docs/DESIGN.md §3, what held objects in 2.2.2): elliptic cones, impratio 10, condim 4;");
+  w.line(0, "     Contact (docs/DESIGN.md §3, what held objects in 2.2.2): elliptic cones, impratio 10, condim 4,");
+  w.line(0, "     10 noslip iterations (without them a held object creeps down: static friction is soft);");
   w.line(0, "     the objects' contacts stiffer than the default (solref 0.004 s: at 0.02 s a light link");
   w.line(0, "     sank 1.6 mm into the object). Each link has a touch sensor on an invisible site.");
   w.line(0, "     Collision bits: links contype 2 / conaffinity 0 (never each other, never the palm), objects");
@@ -343,7 +344,7 @@ std::string gripper_mjcf(const FingerDescription& d) {
   w.line(0, "<mujoco model=\"knuckle gripper\">");
   w.line(2, "<compiler angle=\"degree\"/>");
   w.line(2, "<!-- The finger's timestep, integrator and joint defaults (the single finger's model says why). -->");
-  w.line(2, "<option timestep=\"0.001\" integrator=\"Euler\" gravity=\"0 0 -9.81\" cone=\"elliptic\" impratio=\"10\"/>");
+  w.line(2, "<option timestep=\"0.001\" integrator=\"Euler\" gravity=\"0 0 -9.81\" cone=\"elliptic\" impratio=\"10\" noslip_iterations=\"10\"/>");
   w.visual(false);
   w.line(2, "<default>");
   w.joint_default(4);

@@ -44,9 +44,10 @@ TEST(Gripper, WrapContactStopsTheFingersShortOfTheFreeFinger) {
 // ---- The closed loop on the gripper and the hold plan ----
 
 TEST(GripperClosedLoop, AtSigmaZeroItHoldsWhereThePlanSaysWithAtMostTheOpenLoopsEnergyPlusTenPercent) {
-  // The pinch's fingers rest within 1° of the contact model; the wrap's proximal joint 1.15° (the
-  // can's friction holds the contact where the frictionless model slides it: see the contact tests).
-  for (const auto& [grasp, plan_tol_deg] : {std::pair{"pinch", 1.0}, std::pair{"wrap", 1.2}}) {
+  // The pinch's fingers rest within 1° of the contact model; the wrap's within 2° (the can's
+  // friction, which the noslip solver makes stick, holds the contact where the frictionless model
+  // slides it: see the contact tests).
+  for (const auto& [grasp, plan_tol_deg] : {std::pair{"pinch", 1.0}, std::pair{"wrap", 2.0}}) {
     Scenario s = gripper(grasp);
     ASSERT_EQ(s.gripper.control, "closed_loop");
     const GraspResult closed = run_grasp(s);
@@ -121,4 +122,24 @@ TEST(GripperClosedLoop, AGraspThatCannotHoldIsReportedBeforeExecution) {
   const HoldPlan h = plan_hold(far, Eigen::Vector3d(0, 1.25, 2.25), 60);
   EXPECT_FALSE(h.holds);
   EXPECT_NE(h.reason.find("brings both fingers onto the ball"), std::string::npos) << h.reason;
+}
+
+// ---- The hold model against the plant's lift ----
+
+TEST(GripperHold, TheHoldModelsVerdictMeetsThePlantsOnBothSidesOfTheBallsDensityLimit) {
+  // The 10 mm ball pinched, tried whatever its hold plan says: the plant holds it up to about
+  // 14,000 kg/m³ (docs/gripper.md, "Where held turns to dropped"), the hold model to about 13,000.
+  for (const auto& [density, held] : {std::pair{8000.0, true}, std::pair{20000.0, false}}) {
+    Scenario s = gripper("pinch");
+    s.gripper.object_density = density;
+    s.gripper.try_anyway = true;
+    const GraspResult r = run_grasp(s);
+    ASSERT_GT(r.steps(), 0) << grasp_summary_text(s, r);
+    EXPECT_FALSE(r.hold_plan.holds) << "below the margin of 3 at " << density;
+    EXPECT_EQ(r.executed_hold.held(), held) << density << ": " << grasp_summary_text(s, r);
+    EXPECT_EQ(r.held, held) << density << ": " << grasp_summary_text(s, r);
+    // The model's capacity on the side of the limit it names, by a clear margin.
+    if (held) EXPECT_GT(r.executed_hold.capacity, 1.3);
+    else EXPECT_LT(r.executed_hold.capacity, 0.8);
+  }
 }

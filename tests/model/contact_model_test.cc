@@ -28,15 +28,7 @@ TEST(ContactModel, WithoutTheObjectItIsEquationOne) {
   EXPECT_LT((near.theta_rad - joint_angles(s.finger, p, 10)).cwiseAbs().maxCoeff(), 1e-9);
 }
 
-TEST(GripperClosedLoop, SupportIsFrictionTimesNormalForceOnAVerticalContact) {
-  // A contact whose normal is horizontal carries μ N; one pressing straight up carries N.
-  LinkContactState c;
-  c.touching = true;
-  c.normal_n = 2;
-  c.normal = Eigen::Vector2d(-1, 0);
-  EXPECT_NEAR(contact_support_n(c, 0.5), 1.0, 1e-12);
-  c.normal = Eigen::Vector2d(0, 1);
-  EXPECT_NEAR(contact_support_n(c, 0.5), 2.0, 1e-12);
+TEST(GripperClosedLoop, AnObjectsWeightIsItsVolumeTimesItsDensityTimesG) {
   GripperParams g;
   g.object = "ball";
   g.object_radius_mm = 10;

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "knuckle/model/hold_model.h"
 #include "knuckle/problem/cost.h"
 #include "knuckle/planners/plan_result.h"
 #include "knuckle/scenario/scenario.h"
@@ -22,9 +23,10 @@
 namespace knuckle {
 
 // The grasp as planned before execution: the one-finger pose plan's last controls, then
-// the contact model's squeeze: the least tension at those pressures where both fingers' predicted
-// contacts carry hold_margin × the object's weight by friction. `holds` false: the reason says why
-// (the links never reach the object, or never press hard enough before the tension limit).
+// the contact model's squeeze: the least tension at those pressures at which the hold model
+// (hold_model.h) carries hold_margin × the object's weight. `holds` false: the reason says why (the
+// links never reach the object, or no tension up to the limit carries the margin; then t_hold_n is
+// the tension that carries the most).
 // Both fingers have the scenario's finger.knuckles knuckles; per-knuckle vectors have that size.
 struct HoldPlan {
   bool holds = false;
@@ -34,9 +36,16 @@ struct HoldPlan {
   // Each finger's predicted rest pose at t_hold_n, and each link's predicted contact force there.
   std::array<Joints, 2> theta_rad;
   std::array<Joints, 2> force_n;
-  double support_n = 0, weight_n = 0;            // Σ N (n_z + μ|t_z|) over both fingers; m g
+  // The hold model's (hold_model.h) capacity at t_hold_n: the most weight it carries, as a multiple
+  // of the object's and in N, and how far the object sinks under its own weight (mm).
+  double capacity = 0, support_n = 0, weight_n = 0, predicted_slip_mm = 0;
 };
 HoldPlan plan_hold(const Scenario& s, const Joints& p_psi, double t_pose_n);
+
+// The hold model on the scenario's gripper: both fingers' stiffness and tension, the links' weight
+// if the plant has gravity, the object's weight and the slip limit from the gripper section.
+HoldPrediction predict_hold(const Scenario& s, const std::array<Joints, 2>& k_nmm_per_rad, const std::array<double, 2>& t_n,
+                            double max_load, const std::array<ContactEquilibrium, 2>* squeeze = nullptr);
 
 struct GraspRow {
   int step = 0;
@@ -78,6 +87,9 @@ struct GraspResult {
   std::vector<std::vector<double>> lift_states;  // sampled during the lift (for video)
   double wall_s = 0;
   HoldPlan hold_plan;
+  // The hold model at the controls both fingers ended on (capacity up to max(1, hold_margin)): its
+  // verdict on the grasp the plant lifts. Empty if nothing executed.
+  HoldPrediction executed_hold;
   std::string control;              // closed_loop | open_loop
   // Eq. 2 on each finger's observed angles with the calibrated K(P), as the episodes charge it.
   std::array<StepCost, 2> energy{};

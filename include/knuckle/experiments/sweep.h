@@ -27,6 +27,7 @@ struct SweepOptions : TrialPlan {
   bool plant_variants = true;  // plant_variants.csv/.md: Eq. 1 against each plant option (MuJoCo world)
   bool quiet = false;      // no progress on stderr
   int grasp_sigma_trials = 10, grasp_size_trials = 5;  // --grasp-test
+  bool grasp_limits = true;                            // --grasp-test: the limits' ladders too
   // The matplotlib script that draws the PNGs into the output folder before it is renamed into
   // place, and the interpreter that runs it; an empty script draws nothing.
   std::string plot_script, python = "/usr/bin/python3";

@@ -7,7 +7,8 @@
 // d_i being the gap (mm) between link i's capsule and the object. A link that meets the object stops
 // there and further tension becomes contact force: the KKT multiplier λ_i (N) of its gap is the
 // normal force, and K(θ − θ0) − rT = Σ_i λ_i ∇d_i is Eq. 1's torque balance with the contact's
-// torque in it. Frictionless and without gravity, like Eq. 1 (friction enters only the hold test).
+// torque in it. Frictionless and without gravity, like Eq. 1: friction, the weights and the lift are the hold
+// model's (hold_model.h).
 //
 // Geometry, in one finger's own plane: origin at its base, x along its zero pose (outward, away from
 // the other finger), z up; flexion θ_j turns link j down (its direction at φ_j = θ_1 + … + θ_j is
@@ -23,6 +24,10 @@
 #include "knuckle/scenario/scenario.h"
 
 namespace knuckle {
+
+// The contacts' penalty stiffness (N/mm): a link pressed in by d carries κ d (1 N presses 1e-4 mm in).
+// The hold model's stuck contacts have the same stiffness along the surface.
+constexpr double kContactStiffnessNPerMm = 1e4;
 
 struct LinkContactState {
   bool touching = false;
@@ -54,12 +59,6 @@ struct ContactEquilibrium {
 ContactEquilibrium contact_equilibrium(const FingerParams& f, const Joints& k_nmm_per_rad, double t_n,
                                        const FingerGeometry& geo, const PlanarObject& obj,
                                        const ContactEquilibrium* from = nullptr, double from_t_n = 0);
-
-// The most weight (N) a set of link contacts can carry by friction μ: Σ_i N_i (n_z + μ |t_z|) over
-// both fingers, the force on the object being N n from the link plus up to μ N along the link's
-// surface (t ⟂ n in the plane). The two fingers are mirror images, so their horizontal components
-// cancel when their forces are equal; that is the assumption.
-double contact_support_n(const LinkContactState& c, double mu);
 
 // The object's weight (N) in air from the gripper's section (shape, size, density).
 double object_weight_n(const GripperParams& g);

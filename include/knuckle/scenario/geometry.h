@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 
 #include "knuckle/scenario/scenario.h"
 
@@ -18,6 +19,14 @@ struct FingerGeometry {
   explicit FingerGeometry(const FingerParams& f) : length_mm(f.link_length_mm), radius_mm(f.link_radius_mm) {}
   int links() const { return static_cast<int>(length_mm.size()); }
 };
+
+// The joints' positions (mm) and the links' directions at pose θ, in the finger's frame: joint[i] is
+// the start of link i, joint[links] the tip; link i points along dir[i] = (cos φ_i, −sin φ_i).
+struct LinkChain {
+  std::array<Eigen::Vector2d, kMaxKnuckles + 1> joint;
+  std::array<Eigen::Vector2d, kMaxKnuckles> dir;
+};
+LinkChain link_chain(const Joints& theta_rad, const FingerGeometry& geo);
 
 enum class ObjectShape { circle, square };
 

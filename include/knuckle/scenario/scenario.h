@@ -196,7 +196,8 @@ struct GripperParams {
   double friction = 1.0;         // sliding friction of the links and the object
   std::string control = "closed_loop";  // closed_loop (each finger replans, then squeezes) | open_loop
   bool touch_sensors = true;     // the closed loop reads each link's contact sensor
-  double hold_margin = 3;        // friction must carry this many times the object's weight
+  double hold_margin = 3;        // the hold model must carry this many times the object's weight
+  bool try_anyway = false;       // the closed loop executes a grasp its hold plan says cannot hold
   double object_depth_mm = 100;  // the object's centre below the finger bases, mm
   double object_density = 100;   // kg/m³ (foam)
   double lift_mm = 50;           // the palm's lift after the last step, mm
