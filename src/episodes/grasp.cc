@@ -234,11 +234,16 @@ class GripperRun {
       if (!execute_step(step, act)) break;
     }
     r_.grasp_time_s = o_.time_s;
-    record_plan_error();
-    if (s_.gripper.object != "none") {  // the hold model on the grasp as executed
-      const std::array<Joints, 2> k{ideal_stiffness(s_.finger, fr_[0].p_psi), ideal_stiffness(s_.finger, fr_[1].p_psi)};
-      r_.executed_hold = predict_hold(s_, k, {fr_[0].t_n, fr_[1].t_n}, std::max(1.0, s_.gripper.hold_margin));
+    // Where the contact model says each finger rests at the controls it ended on: the plan error,
+    // and the squeeze the hold model lifts from on the grasp as executed.
+    const std::array<Joints, 2> k{ideal_stiffness(s_.finger, fr_[0].p_psi), ideal_stiffness(s_.finger, fr_[1].p_psi)};
+    std::array<ContactEquilibrium, 2> squeeze;
+    for (int f = 0; f < 2; ++f) {
+      squeeze[f] = contact_equilibrium(s_.finger, k[f], fr_[f].t_n, FingerGeometry(s_.finger), object_for_finger(s_.gripper, f));
+      r_.plan_error_rad[f] = fr_[f].truth - squeeze[f].theta_rad;
     }
+    if (s_.gripper.object != "none")
+      r_.executed_hold = predict_hold(s_, k, {fr_[0].t_n, fr_[1].t_n}, std::max(1.0, s_.gripper.hold_margin), &squeeze);
     // A run the cut-off ended ends there: no lift, nothing held.
     if (!r_.cut_off) lift_and_judge();
   }
@@ -437,15 +442,6 @@ class GripperRun {
     }
     record(step + 1, act[0], act[1]);
     return true;
-  }
-
-  // Where the plan says each finger rests: the contact model at the controls it ended on.
-  void record_plan_error() {
-    for (int k = 0; k < 2; ++k) {
-      const ContactEquilibrium e = contact_equilibrium(s_.finger, ideal_stiffness(s_.finger, fr_[k].p_psi), fr_[k].t_n,
-                                                       FingerGeometry(s_.finger), object_for_finger(s_.gripper, k));
-      r_.plan_error_rad[k] = fr_[k].truth - e.theta_rad;
-    }
   }
 
   // The lift: the palm rises by lift_mm; held if the object rose with it (slip below the limit).

@@ -45,7 +45,6 @@ struct Stick {
   Eigen::Vector2d w = Eigen::Vector2d::Zero();
   Eigen::Vector2d tangent = Eigen::Vector2d::Zero();
   double anchor = 0;
-  double force_n = 0;  // the surface force at the last rest, N
 };
 
 enum class Rest { at_rest, dropped, stalled };
@@ -146,8 +145,7 @@ class HoldSolver {
           ns.u = rel.dot(ch.dir[i]), ns.v = rel.dot(perp(ch.dir[i]));
           ns.w = rotated(side_[k].world(pt) - c, -roll);
           ns.tangent = perp(nw);
-          ns.force_n = hc.friction_n;
-          ns.anchor = ns.force_n / kKappaSurface;  // s is 0 where the two points meet: −κ (0 − a) = F
+          ns.anchor = hc.friction_n / kKappaSurface;  // s is 0 where the two points meet: −κ (0 − a) = F
           touching->push_back(ns);
         }
       }
@@ -295,7 +293,6 @@ HoldPrediction predict_hold(const FingerParams& f, const GripperParams& g, const
   double carried = 0, failed = -1;
   Eigen::VectorXd last = q;
   std::vector<Stick> last_sticks = hs.sticks_;
-  bool recorded_one = false;
   Rest why = Rest::at_rest;
   double load = 0;
   while (true) {
@@ -310,7 +307,8 @@ HoldPrediction predict_hold(const FingerParams& f, const GripperParams& g, const
       last = trial;
       hs.restick(trial, load);
       last_sticks = hs.sticks_;
-      if (load <= 1 || !recorded_one) record(trial, load), recorded_one = load >= 1;
+      // (Loads above 1 come only after 1 itself was carried: the weight's own rest is the one kept.)
+      if (load <= 1) record(trial, load);
       if (failed < 0 && carried >= max_load - 1e-12) break;
     } else {
       failed = load;
