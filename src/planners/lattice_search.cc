@@ -11,7 +11,7 @@
 #include <optional>
 #include <queue>
 #include <tuple>
-#include <unordered_map>
+#include <stdexcept>
 #include <vector>
 
 #include "knuckle/problem/finger_problem.h"
@@ -182,19 +182,82 @@ struct WorkBound {
   double gamma_dp2 = 0, tendon_step = 0;
 };
 
-// A* on positive work with WorkBound, over the states it reaches (a hash table): exact, as the
+// The states A* reached, by lattice id: open addressing with linear probing in a power-of-two
+// table kept at most three quarters full. A node-based map spent about half of a design study's
+// time in its lookups and allocations; this is one flat array of 16-byte slots (the id, the action
+// that reached the state and whether it is settled packed in one word beside the cost so far), its
+// memory following the states reached, not the lattice (which may be far too large to hold).
+class ReachedStates {
+ public:
+  static constexpr uint64_t kMaxId = (uint64_t{1} << 56) - 2;  // the largest lattice id a slot holds
+  struct Slot {
+    uint64_t word = kEmpty;  // bits 0–55 the id, 56–59 via + 1, 60 settled
+    double g = std::numeric_limits<double>::infinity();
+    int via() const { return static_cast<int>((word >> 56) & 0xF) - 1; }
+    void set_via(int a) { word = (word & ~(uint64_t{0xF} << 56)) | (static_cast<uint64_t>(a + 1) << 56); }
+    bool settled() const { return (word >> 60) & 1; }
+    void settle() { word |= uint64_t{1} << 60; }
+  };
+  static_assert(kMaxActions <= 14, "a slot keeps via + 1 in 4 bits");
+  ReachedStates() { rehash(size_t{1} << 16); }
+  // The slot of `id`, a fresh one if it was not reached yet. Valid until the next new id.
+  Slot& operator[](uint64_t id) {
+    size_t i = find(id);
+    if (id_of(slots_[i]) == id) return slots_[i];
+    if (4 * (count_ + 1) > 3 * slots_.size()) {
+      rehash(2 * slots_.size());
+      i = find(id);
+    }
+    slots_[i].word = id;
+    ++count_;
+    return slots_[i];
+  }
+  const Slot& at(uint64_t id) const {
+    const size_t i = find(id);
+    if (id_of(slots_[i]) != id) throw std::logic_error("A*: a state on the best path was never reached");
+    return slots_[i];
+  }
+  size_t size() const { return count_; }
+  // Start loading the slot where `id` would be (a hint: the successors' slots are loaded together,
+  // their cache misses overlapping, before the search reads them one by one).
+  void prefetch(uint64_t id) const { __builtin_prefetch(&slots_[home(id)]); }
+
+ private:
+  static constexpr uint64_t kEmpty = ~uint64_t{0};  // its id bits are kMaxId + 1: no lattice id
+  static uint64_t id_of(const Slot& x) { return x.word & ((uint64_t{1} << 56) - 1); }
+  size_t home(uint64_t id) const { return static_cast<size_t>((id * 0x9E3779B97F4A7C15ull) >> shift_); }  // Fibonacci hashing
+  // The slot holding `id`, or the empty slot where it belongs.
+  size_t find(uint64_t id) const {
+    const size_t mask = slots_.size() - 1;
+    size_t i = home(id);
+    while (id_of(slots_[i]) != id && slots_[i].word != kEmpty) i = (i + 1) & mask;
+    return i;
+  }
+  void rehash(size_t capacity) {
+    std::vector<Slot> old(capacity);
+    old.swap(slots_);
+    shift_ = 64 - __builtin_ctzll(capacity);
+    for (const Slot& x : old)
+      if (x.word != kEmpty) slots_[find(id_of(x))] = x;
+  }
+  std::vector<Slot> slots_;
+  size_t count_ = 0;
+  int shift_ = 64;
+};
+
+// A* on positive work with WorkBound, over the states it reaches (ReachedStates): exact, as the
 // bound is consistent. Refuses (ScenarioError) beyond `max_states` states reached.
 std::optional<std::vector<int>> cheapest_path_astar(const Scenario& s, const Lattice& lattice, const FingerState& start,
                                                     long& settled, size_t max_states) {
   const FingerProblem& prob = lattice.prob;
   const WorkBound h(prob);
-  struct Entry {
-    double g = std::numeric_limits<double>::infinity();
-    int8_t via = -1;
-    bool done = false;
-  };
-  std::unordered_map<uint64_t, Entry> seen;
-  seen.reserve(1 << 16);
+  if (lattice.size_d > static_cast<double>(ReachedStates::kMaxId)) {
+    char b[200];
+    std::snprintf(b, sizeof b, "the exact search (A*) numbers at most %.3g lattice states; this lattice has %.3g: take larger steps",
+                  static_cast<double>(ReachedStates::kMaxId), lattice.size_d);
+    throw ScenarioError(s.source, "problem.pressure_step_psi", b);
+  }
+  ReachedStates seen;
   using Item = std::tuple<double, double, uint64_t>;  // f = g + h, g, state
   std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
   const uint64_t start_id = prob.key(start);
@@ -204,20 +267,22 @@ std::optional<std::vector<int>> cheapest_path_astar(const Scenario& s, const Lat
   while (!open.empty()) {
     const auto [f, g, id] = open.top();
     open.pop();
-    Entry& e = seen[id];
-    if (e.done || g > e.g) continue;
-    e.done = true;
+    ReachedStates::Slot& e = seen[id];
+    if (e.settled() || g > e.g) continue;
+    e.settle();
     ++settled;
     const FingerState st = lattice.decode(id);
     if (prob.is_goal(st)) {
       goal_id = static_cast<int64_t>(id);
       break;
     }
+    for (int a = 0; a < prob.num_actions(); ++a)
+      if (prob.available(st, a)) seen.prefetch(prob.successor_key(st, a));
     expand(prob, st, g, [&](int a, const FingerState& nx, uint64_t nid, double ng) {
-      Entry& n = seen[nid];
+      ReachedStates::Slot& n = seen[nid];
       if (ng < n.g) {
         n.g = ng;
-        n.via = static_cast<int8_t>(a);
+        n.set_via(a);
         open.push({ng + h(nx), ng, nid});
       }
     });
@@ -229,10 +294,11 @@ std::optional<std::vector<int>> cheapest_path_astar(const Scenario& s, const Lat
     }
   }
   if (goal_id < 0) return std::nullopt;
-  return walk_back(lattice, static_cast<uint64_t>(goal_id), start_id, [&](uint64_t id) { return seen.at(id).via; });
+  return walk_back(lattice, static_cast<uint64_t>(goal_id), start_id, [&](uint64_t id) { return seen.at(id).via(); });
 }
 
-// The most states A* may hold: about 60 bytes each in its table and its queue.
+// The most states A* may hold: about 50 bytes each in its table (16-byte slots, at most three
+// quarters full, twice that while it grows) and its queue.
 constexpr size_t kMaxAstarStates = 40000000;
 
 }  // namespace
