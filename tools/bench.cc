@@ -163,6 +163,7 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
           if (est != Est::probe && est != Est::root) s.planner.probe_sd = 0;
           s.planner.experimental.root_particles = est == Est::root ? kBenchRootParticles : 0;
           s.plant.sensor_noise_deg = sensor_deg;
+          if (sensor_deg > 0) s.belief.aim_inside_sd = o.aim_inside_sd;
           s.planner.seed = static_cast<uint64_t>(seed);
           const OracleRun r = run(s);
           const bool ok = r.run.status == PlanStatus::reached, ref_ok = r.oracle.status == PlanStatus::reached;
@@ -473,11 +474,14 @@ Json per_episode_block(const BenchOptions& o) {
   return oracle_rows(o, "bench per-episode", true, eq1_run, {0.05, 0.10, 0.20}, 0, /*root_sampled=*/true);
 }
 
-// The same with a noisy joint-angle sensor: costs on the true angles, the goal test on
-// the readings; belief: off = the offset filter, fit = StiffnessFit, post = StiffnessPosterior.
+// The same with a noisy joint-angle sensor: costs on the true angles, the goal test on the readings
+// (on the posterior's estimate with --aim-inside-sd); belief: off = the offset filter, fit =
+// StiffnessFit, post = StiffnessPosterior.
 Json sensor_noise_block(const BenchOptions& o) {
-  std::printf("\nPer-episode stiffness error with joint-angle sensor noise 0.5 deg, Eq. 1 world, %d seeds per row\n",
-              o.seeds);
+  char aim[80] = "";
+  if (o.aim_inside_sd) std::snprintf(aim, sizeof aim, ", the goal on the estimate (aim_inside_sd %g)", *o.aim_inside_sd);
+  std::printf("\nPer-episode stiffness error with joint-angle sensor noise 0.5 deg, Eq. 1 world, %d seeds per row%s\n",
+              o.seeds, aim);
   return oracle_rows(o, "bench sensor noise", true, eq1_run, {0.05, 0.10}, 0.5);
 }
 

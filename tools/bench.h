@@ -2,6 +2,7 @@
 // planning time, iterations per second). The only place speed is measured.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,8 @@ struct BenchOptions {
   bool ablation = false;
   // The blocks to run (kBenchBlocks); empty: all. A block that needs another's figures runs it too.
   std::vector<std::string> only;
+  // belief.aim_inside_sd for the sensor-noise block's rows (unset: the goal judged on the reading).
+  std::optional<double> aim_inside_sd;
 };
 
 // The blocks, in the order they print.

@@ -329,6 +329,10 @@ struct BenchCommand : Command {
         ->delimiter(',');
     app.add_option("--per-action-seeds", o.per_action_seeds, "seeds per row of the per-action block at sigma 0.05 and 0.10")
         ->check(CLI::Range(1, 10000));
+    app.add_option("--aim-inside-sd", o.aim_inside_sd,
+                   "the sensor_noise block: judge the goal on the estimate of the angles, this many deviations inside "
+                   "(belief.aim_inside_sd; default: on the reading)")
+        ->check(CLI::Range(0.0, 5.0));
     app.add_flag("--quiet", quiet, "no progress on stderr");
   }
   int run() override {

@@ -37,6 +37,7 @@ StiffnessPosterior::StiffnessPosterior(const FingerParams& nominal, double prior
       logw_[j][i] = -0.5 * z * z;
     }
     m_[j].assign(grid_.size(), 0.0);
+    last_[j].assign(grid_.size(), 0.0);
     p_[j].assign(grid_.size(), kOffsetPriorDeg * kDeg * kOffsetPriorDeg * kDeg);
   }
   summarise();
@@ -55,6 +56,7 @@ void StiffnessPosterior::observe(const Joints& p, double t, const Joints& theta,
       double& v = p_[j][i];
       if (!first) v += drift_var_;  // b drifts between steps
       const double predicted = statics ? joint_equilibrium_rad(f_, j, p[j], t, load[j], grid_[i]) : x[j] / grid_[i];
+      last_[j][i] = predicted;
       const double s = v + var_y_, r = y[j] - m - predicted;
       logw_[j][i] += -0.5 * (r * r / s + std::log(s));
       const double gain = v / s;  // the Kalman update of b given this f
@@ -62,6 +64,23 @@ void StiffnessPosterior::observe(const Joints& p, double t, const Joints& theta,
       v *= 1 - gain;
     }
   summarise();
+}
+
+bool StiffnessPosterior::angle_estimate(Joints& mean_rad, Joints& sd_rad) const {
+  mean_rad = Joints::Zero(knuckles());
+  sd_rad = Joints::Zero(knuckles());
+  for (int j = 0; j < knuckles(); ++j) {
+    // Given grid point i the angle is Gaussian, mean θ0 + m_i + deflection_i, variance p_i (b's).
+    double w = 0, m1 = 0, m2 = 0;
+    for (size_t i = 0; i < grid_.size(); ++i) {
+      const double wi = std::exp(logw_[j][i]), mi = m_[j][i] + last_[j][i];
+      w += wi, m1 += wi * mi, m2 += wi * (p_[j][i] + mi * mi);
+    }
+    m1 /= w;
+    mean_rad[j] = f_.neutral_rad[j] + m1;
+    sd_rad[j] = std::sqrt(std::max(0.0, m2 / w - m1 * m1));
+  }
+  return true;
 }
 
 void StiffnessPosterior::summarise() {

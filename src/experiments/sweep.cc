@@ -253,19 +253,29 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
 // pressure sensors of 0.01 psi (plant.pressure_sensor_noise_psi's default: 0.5° through the seal) or
 // 0.002 psi (0.1°) with those encoders and alone; against the oracle of the plant's draw. A noisy
 // reading can pass the goal test off the goal: "at the goal" counts the runs whose true angles end
-// within the tolerance. The noise rows' per-episode σ 0.10 seeds, o.noise_trials each.
+// within the tolerance. Each noisy sensor twice: the goal judged on the reading (the default) and
+// on the stiffness posterior's estimate of the angles (belief.aim_inside_sd 1). The noise rows'
+// per-episode σ 0.10 seeds, o.noise_trials each.
 std::vector<std::pair<std::string, std::string>> sensing_rows(const SweepOptions& o) {
   struct Mode {
-    const char* name;
+    std::string name;
     PlantSensors sensors;
     double encoder_deg, pressure_psi;
+    bool on_estimate = false;  // the goal judged on the posterior's estimate (belief.aim_inside_sd 1)
   };
-  const std::vector<Mode> modes = {{"exact encoders", PlantSensors::angles, 0.0, 0.01},
-                                   {"encoders of 1 deg", PlantSensors::angles, 1.0, 0.01},
-                                   {"encoders of 1 deg and pressures of 0.01 psi", PlantSensors::angles_and_pressures, 1.0, 0.01},
-                                   {"pressures of 0.01 psi only", PlantSensors::pressures, 0.0, 0.01},
-                                   {"encoders of 1 deg and pressures of 0.002 psi", PlantSensors::angles_and_pressures, 1.0, 0.002},
-                                   {"pressures of 0.002 psi only", PlantSensors::pressures, 0.0, 0.002}};
+  std::vector<Mode> modes = {{"exact encoders", PlantSensors::angles, 0.0, 0.01},
+                             {"encoders of 1 deg", PlantSensors::angles, 1.0, 0.01},
+                             {"encoders of 1 deg and pressures of 0.01 psi", PlantSensors::angles_and_pressures, 1.0, 0.01},
+                             {"pressures of 0.01 psi only", PlantSensors::pressures, 0.0, 0.01},
+                             {"encoders of 1 deg and pressures of 0.002 psi", PlantSensors::angles_and_pressures, 1.0, 0.002},
+                             {"pressures of 0.002 psi only", PlantSensors::pressures, 0.0, 0.002}};
+  // Each noisy sensor again with the goal judged on the estimate, aiming one deviation inside.
+  for (size_t m = 1, n = modes.size(); m < n; ++m) {
+    Mode e = modes[m];
+    e.name += ", goal on the estimate";
+    e.on_estimate = true;
+    modes.push_back(e);
+  }
   struct Run {
     size_t grasp = 0, mode = 0;
     int trial = 0;
@@ -286,6 +296,7 @@ std::vector<std::pair<std::string, std::string>> sensing_rows(const SweepOptions
     s.plant.sensors = modes[r.mode].sensors;
     s.plant.sensor_noise_deg = modes[r.mode].encoder_deg;
     s.plant.pressure_sensor_noise_psi = modes[r.mode].pressure_psi;
+    if (modes[r.mode].on_estimate) s.belief.aim_inside_sd = 1.0;
     s.planner.seed = Rng::derive(o.seed ^ streams::kNoiseRowSeedSalt, static_cast<uint64_t>((r.grasp * 3 + 1) * 100000 + r.trial)) >> 33;
     validate(s);
     const EpisodeResult e = run_episode(s);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 
 #include "knuckle/model/quasi_static.h"
 #include "knuckle/planners/root_sampling.h"
@@ -36,8 +37,10 @@ FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, 
   return prob.observed(p, t, deflection_rad + frame);
 }
 
-bool at_goal(const FingerProblem& nominal, const LoopState& st) {
-  return nominal.is_goal(nominal.observed(st.controls.p_idx, st.controls.t_idx, st.seen.theta_rad));
+bool at_goal(const FingerProblem& nominal, const LoopState& st, double margin_rad) {
+  const FingerState x = nominal.observed(st.controls.p_idx, st.controls.t_idx, st.seen.theta_rad);
+  const Joints err = nominal.finger().neutral_rad + x.dtheta - nominal.goal().angles_rad;
+  return err.cwiseAbs().maxCoeff() <= nominal.goal().tolerance_rad - margin_rad;
 }
 
 TraceRow execute_action(World& world, const FingerProblem& nominal, const FingerParams& predicted_by,
@@ -128,8 +131,29 @@ LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Stop&
     c.reason = std::move(reason);
     return c;
   };
+  // What the loop takes the finger's angles to be: the reading, or, with belief.aim_inside_sd set
+  // and a noisy sensor, the estimator's estimate (every reading through its model) where it keeps
+  // one, so that a single reading's noise does not decide the goal test and move the planner's
+  // root. The goal is then judged and planned belief.aim_inside_sd of the estimate's deviation
+  // inside the tolerance (at most half of it), so that the truth, not only the estimate, ends within
+  // it. Not the default: on the Eq. 1 bench it costs more (docs/uncertainty.md).
+  LoopState seen = ls;
+  double margin = 0;
+  Joints est, sd;
+  if (nominal_belief_.aim_inside_sd && world_.noisy && estimator_.angle_estimate(est, sd)) {
+    seen.seen.theta_rad = est;
+    margin = std::min(*nominal_belief_.aim_inside_sd * sd.maxCoeff(), 0.5 * nominal_belief_.goal.tolerance_rad);
+  }
+  Belief believed = estimator_.corrected(nominal_belief_);
+  believed.goal.tolerance_rad -= margin;
+  std::optional<FingerProblem> corrected(believed);
+  if (margin > 0 && !corrected->target().exists) {  // no lattice point so far inside: the tolerance itself
+    margin = 0;
+    believed.goal.tolerance_rad = nominal_belief_.goal.tolerance_rad;
+    corrected.emplace(believed);
+  }
   // The rules that end a run before its next step: the goal, the step cap, the cut-off.
-  if (rules.at_goal && at_goal(nominal_, ls)) return stop(PlanStatus::reached, "");
+  if (rules.at_goal && at_goal(nominal_, seen, margin)) return stop(PlanStatus::reached, "");
   if (step >= rules.step_cap)
     return stop(PlanStatus::cut_off, "the step cap of " + std::to_string(rules.step_cap) + " steps was reached");
   if (deadline.passed()) return stop(PlanStatus::cut_off, cutoff_reason(rules.cutoff_s));
@@ -141,20 +165,18 @@ LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Stop&
   constexpr int kUnreachableSteps = 3;
   // Plan on the corrected belief; if the correction leaves it no goal on the lattice, plan on the
   // nominal one (the correction is an estimate, the nominal verdict said reachable).
-  const Belief believed = estimator_.corrected(nominal_belief_);
-  const FingerProblem corrected(believed);
   const bool judged = believed.finger.sigma == 0 && !world_.noisy &&
                       nominal_.ideal_is_goal(ls.controls.p_idx, ls.controls.t_idx);
-  without_goal_ = judged && !corrected.target().exists ? without_goal_ + 1 : 0;
+  without_goal_ = judged && !corrected->target().exists ? without_goal_ + 1 : 0;
   if (without_goal_ >= kUnreachableSteps)
-    return stop(PlanStatus::unreachable, unreachable_in_world(world_.name, estimator_, corrected));
+    return stop(PlanStatus::unreachable, unreachable_in_world(world_.name, estimator_, *corrected));
   // An estimator that never corrects leaves the nominal problem, the same object every step
   // (an MCTS planner may keep its tree).
-  const bool use_corrected = estimator_.corrects() && corrected.target().exists;
-  const FingerProblem& prob = use_corrected ? corrected : nominal_;
+  const bool use_corrected = estimator_.corrects() && corrected->target().exists;
+  const FingerProblem& prob = use_corrected ? *corrected : nominal_;
   c.predicted_by = use_corrected ? believed.finger : nominal_belief_.finger;
   const FingerState root = planner_root(prob, estimator_, ls.controls.p_idx, ls.controls.t_idx,
-                                        ls.seen.theta_rad - world_.calibrated.neutral_rad,
+                                        seen.seen.theta_rad - world_.calibrated.neutral_rad,
                                         nominal_belief_.finger.neutral_rad, c.predicted_by.neutral_rad);
   c.search = planner_.choose(prob, root, step, deadline);
   // A choice of a search the cut-off ended depends on the machine: not acted on.

@@ -38,6 +38,7 @@ Belief nominal_belief(const Scenario& s) {
   b.expected_step_costs = s.planner.expected_step_costs;
   b.noise_aware_target = s.planner.experimental.noise_aware_target;
   b.stiffness_sd = Joints::Zero(s.finger.knuckles());
+  b.aim_inside_sd = s.belief.aim_inside_sd;
   b.finger.statics = resolved_belief_model(s) == BeliefModel::plant ? plant_static_terms(s) : StaticTerms{};
   return b;
 }

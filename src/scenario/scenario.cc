@@ -832,6 +832,19 @@ const std::vector<Key>& schema() {
       if (s.belief.model != BeliefModel::automatic) write_model(y, s);
     };
     v.push_back(belief_model);
+    Key aim = number("belief", "aim_inside_sd", [](Scenario& s) -> double& {
+      if (!s.belief.aim_inside_sd) s.belief.aim_inside_sd = 1.0;
+      return *s.belief.aim_inside_sd;
+    }, within(0, 5, "a number of the angle estimate's standard deviations", ""));
+    auto check_aim = aim.check;
+    aim.check = [check_aim](const Scenario& s, const std::string& file, const std::string& key) {
+      if (s.belief.aim_inside_sd) check_aim(s, file, key);
+    };
+    auto write_aim = aim.write;
+    aim.write = [write_aim](YamlOut& y, const Scenario& s) {  // written when set
+      if (s.belief.aim_inside_sd) write_aim(y, s);
+    };
+    v.push_back(aim);
     // experimental: planner settings measured and not kept (docs/uncertainty.md); the shipped
     // scenarios omit the section.
     v.push_back(flag("experimental", "noise_aware_target", KREF(bool, planner.experimental.noise_aware_target)));

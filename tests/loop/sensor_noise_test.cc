@@ -1,5 +1,6 @@
 // Sensor noise (noisy_sensor_world.h, plant.sensor_noise_deg) in the plan (plan.h, hence this
-// folder): readings scatter, costs are charged on the truth, the goal is tested on the readings.
+// folder): readings scatter, costs are charged on the truth, the goal is tested on the readings, or on
+// the estimator's estimate of the angles where it keeps one.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,6 +49,30 @@ TEST(SensorNoise, ReadingsScatterCostsAreOnTheTruthAndTheGoalOnTheReadings) {
   EXPECT_LE((end.theta_rad - s.goal.angles_rad).cwiseAbs().maxCoeff(), tol + 1e-12);  // the readings pass
   // The same seed reads the same noise.
   EXPECT_EQ(plan_mcts(s).trace.back().theta_rad, end.theta_rad);
+}
+
+// Per-episode error with a 1° encoder: the stiffness posterior keeps an estimate of the angles, and
+// with belief.aim_inside_sd set the loop judges the goal on it, one of its deviations inside the
+// tolerance.
+// Every run ends truly at the goal, though a last reading may lie outside the tolerance (the goal
+// test on readings would have gone on, or stopped on a lucky reading off the goal).
+TEST(SensorNoise, UnderPerEpisodeErrorTheGoalIsJudgedOnTheEstimateAndTheTruthEndsWithinIt) {
+  Scenario s = shipped("pinch.yaml");
+  s.plant.noise = PlantNoise::per_episode;
+  s.finger.sigma = 0.10;
+  s.plant.sensor_noise_deg = 1.0;
+  s.belief.aim_inside_sd = 1.0;
+  const double tol = s.goal.tolerance_rad;
+  int reading_outside = 0;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    s.planner.seed = seed;
+    const PlanResult r = plan_mcts(s);
+    ASSERT_EQ(r.status, PlanStatus::reached) << seed << ": " << r.reason;
+    const TraceRow& end = r.trace.back();
+    EXPECT_LE((end.theta_true_rad - s.goal.angles_rad).cwiseAbs().maxCoeff(), tol) << seed;
+    reading_outside += (end.theta_rad - s.goal.angles_rad).cwiseAbs().maxCoeff() > tol;
+  }
+  EXPECT_GE(reading_outside, 1);
 }
 
 }  // namespace

@@ -153,6 +153,8 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
                "expected 'angles', 'pressures' or 'both', got 'sonar'"},
            Bad{"render:", "belief:\n  model: newton\nrender:", "belief.model",
                "expected 'auto', 'eq1' or 'plant', got 'newton'"},
+           Bad{"render:", "belief:\n  aim_inside_sd: -0.5\nrender:", "belief.aim_inside_sd",
+               "expected a number of the angle estimate's standard deviations in [0, 5], got -0.5"},
            Bad{"render:", "experimental:\n  noise_aware_target: 2\nrender:", "experimental.noise_aware_target",
                "expected true or false, got '2'"},
            Bad{"render:", "experimental:\n  root_particles: -1\nrender:", "experimental.root_particles",

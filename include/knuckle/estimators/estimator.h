@@ -24,6 +24,10 @@ class Estimator {
   // How uncertain each knuckle's stiffness factor still is (the belief's standard deviation); 0 for
   // an estimator that keeps no belief over it (the fit's point estimate, the offset filter).
   virtual Joints factor_sd() const { return Joints::Zero(n_); }
+  // The belief's estimate of the true joint angles at the controls of the last observation (rad),
+  // and each one's standard deviation: every reading so far through the model, not the last one
+  // alone. False for an estimator that keeps no such belief (then the reading is the estimate).
+  virtual bool angle_estimate(Joints& /*mean_rad*/, Joints& /*sd_rad*/) const { return false; }
   // Where the planner's root stands (run_loop, run_grasp; why: docs/DESIGN.md §6). True: in the
   // corrected model's frame, its deflection the reading less θ0 + b, like every state the model
   // predicts after it (the posterior). False: its deflection is the world's, b included, so the

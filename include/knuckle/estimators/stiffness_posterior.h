@@ -33,6 +33,8 @@ class StiffnessPosterior final : public Estimator {
   // The posterior's standard deviation of each factor.
   Joints factor_sd() const override { return sd_; }
   bool root_in_model_frame() const override { return true; }
+  // The mixture over the grid of θ0 + b + the factor's deflection at the last controls.
+  bool angle_estimate(Joints& mean_rad, Joints& sd_rad) const override;
 
  private:
   void summarise();
@@ -40,6 +42,7 @@ class StiffnessPosterior final : public Estimator {
   double var_y_, drift_var_;
   std::vector<double> grid_;                  // factor values
   std::array<std::vector<double>, kMaxKnuckles> logw_, m_, p_;  // per joint and grid point: log weight, b's mean, b's variance
+  std::array<std::vector<double>, kMaxKnuckles> last_;  // per joint and grid point: the deflection at the last controls
   Joints offset_, mean_, sd_;
 };
 

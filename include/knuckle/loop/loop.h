@@ -66,8 +66,8 @@ TraceRow execute_action(World& world, const FingerProblem& nominal, const Finger
 FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, const JointIndices& p, int t,
                          const Joints& deflection_rad, const Joints& nominal_neutral_rad,
                          const Joints& believed_neutral_rad);
-// The goal test of the nominal model on what the world shows.
-bool at_goal(const FingerProblem& nominal, const LoopState& st);
+// The goal test of the nominal model on what the world shows, `margin_rad` inside the tolerance.
+bool at_goal(const FingerProblem& nominal, const LoopState& st, double margin_rad = 0);
 
 // What a world tells the planning half of the loop about itself (World::name, noisy, finger).
 struct WorldFacts {

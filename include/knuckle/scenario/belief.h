@@ -7,6 +7,8 @@
 // built from a Belief, never from a Scenario; estimators (estimator.h) update it from what was seen.
 #pragma once
 
+#include <optional>
+
 #include "knuckle/scenario/scenario.h"
 
 namespace knuckle {
@@ -26,6 +28,10 @@ struct Belief {
   // belief (the stiffness posterior's); 0 when it takes finger.k0 as known. A per-episode error
   // the planner has not yet measured is what this carries; finger.sigma is the noise per transition.
   Joints stiffness_sd = Joints::Zero(3);  // one per knuckle
+  // belief.aim_inside_sd: when set, under a noisy sensor the closed loop judges and plans the goal
+  // on the estimator's estimate of the angles, this many of its standard deviations inside the
+  // tolerance; unset, on the reading.
+  std::optional<double> aim_inside_sd;
 };
 
 // The scenario's nominal model, as the world is calibrated: finger.sigma is the world's noise, and

@@ -221,6 +221,10 @@ struct BeliefParams {
   std::optional<double> sigma;  // noise assumed per transition, fraction of K; unset: σ per action, 0 per episode
   EstimatorKind estimator = EstimatorKind::automatic;  // the closed loop's estimator
   BeliefModel model = BeliefModel::automatic;          // the planner's quasi-static model
+  // Under a noisy sensor, when set: judge the goal on the estimator's estimate of the angles (every
+  // reading through the model), aiming this many of its standard deviations inside the tolerance.
+  // Unset: the goal is judged on the reading.
+  std::optional<double> aim_inside_sd;
 };
 
 struct Scenario {
