@@ -191,6 +191,7 @@ Json oracle_rows(const BenchOptions& o, const char* what, bool plan_time, const 
                     stat(rev).mean, stat(free).mean, stat(probe).mean, pt);
         rows.push_back({{"grasp", grasp}, {"sigma", sigma}, {"estimator", est_name(est)},
                         {"sensor_noise_deg", sensor_deg}, {"runs", o.seeds},
+                        {"aim_inside_sd", sensor_deg > 0 && o.aim_inside_sd ? Json(*o.aim_inside_sd) : Json(nullptr)},
                         {"reached", reached}, {"oracle_reached", oracle_reached}, {"positive_work_mean", sc.mean},
                         {"positive_work_sd", sc.sd}, {"oracle_mean", so.mean}, {"oracle_sd", so.sd},
                         {"ratio_to_oracle", std::isnan(ratio) ? Json(nullptr) : Json(ratio)},
@@ -479,7 +480,7 @@ Json per_episode_block(const BenchOptions& o) {
 // StiffnessFit, post = StiffnessPosterior.
 Json sensor_noise_block(const BenchOptions& o) {
   char aim[80] = "";
-  if (o.aim_inside_sd) std::snprintf(aim, sizeof aim, ", the goal on the estimate (aim_inside_sd %g)", *o.aim_inside_sd);
+  if (o.aim_inside_sd) std::snprintf(aim, sizeof aim, ", post and probe: the goal on the estimate (aim_inside_sd %g)", *o.aim_inside_sd);
   std::printf("\nPer-episode stiffness error with joint-angle sensor noise 0.5 deg, Eq. 1 world, %d seeds per row%s\n",
               o.seeds, aim);
   return oracle_rows(o, "bench sensor noise", true, eq1_run, {0.05, 0.10}, 0.5);

@@ -272,7 +272,7 @@ std::vector<std::pair<std::string, std::string>> sensing_rows(const SweepOptions
   // Each noisy sensor again with the goal judged on the estimate, aiming one deviation inside.
   for (size_t m = 1, n = modes.size(); m < n; ++m) {
     Mode e = modes[m];
-    e.name += ", goal on the estimate";
+    e.name += " (goal on the estimate)";
     e.on_estimate = true;
     modes.push_back(e);
   }

@@ -136,7 +136,8 @@ LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Stop&
   // one, so that a single reading's noise does not decide the goal test and move the planner's
   // root. The goal is then judged and planned belief.aim_inside_sd of the estimate's deviation
   // inside the tolerance (at most half of it), so that the truth, not only the estimate, ends within
-  // it. Not the default: on the Eq. 1 bench it costs more (docs/uncertainty.md).
+  // it; where no lattice point lies so far inside, at the tolerance itself. Not the default
+  // (docs/uncertainty.md, "Reading the knuckle's pressure").
   LoopState seen = ls;
   double margin = 0;
   Joints est, sd;
@@ -145,12 +146,15 @@ LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Stop&
     margin = std::min(*nominal_belief_.aim_inside_sd * sd.maxCoeff(), 0.5 * nominal_belief_.goal.tolerance_rad);
   }
   Belief believed = estimator_.corrected(nominal_belief_);
-  believed.goal.tolerance_rad -= margin;
-  std::optional<FingerProblem> corrected(believed);
-  if (margin > 0 && !corrected->target().exists) {  // no lattice point so far inside: the tolerance itself
-    margin = 0;
-    believed.goal.tolerance_rad = nominal_belief_.goal.tolerance_rad;
+  std::optional<FingerProblem> corrected;
+  if (margin > 0) {
+    believed.goal.tolerance_rad -= margin;
     corrected.emplace(believed);
+    if (!corrected->target().exists) {
+      margin = 0;
+      believed.goal.tolerance_rad = nominal_belief_.goal.tolerance_rad;
+      corrected.reset();
+    }
   }
   // The rules that end a run before its next step: the goal, the step cap, the cut-off.
   if (rules.at_goal && at_goal(nominal_, seen, margin)) return stop(PlanStatus::reached, "");
@@ -165,6 +169,7 @@ LoopPolicy::Choice LoopPolicy::choose(const LoopState& ls, int step, const Stop&
   constexpr int kUnreachableSteps = 3;
   // Plan on the corrected belief; if the correction leaves it no goal on the lattice, plan on the
   // nominal one (the correction is an estimate, the nominal verdict said reachable).
+  if (!corrected) corrected.emplace(believed);
   const bool judged = believed.finger.sigma == 0 && !world_.noisy &&
                       nominal_.ideal_is_goal(ls.controls.p_idx, ls.controls.t_idx);
   without_goal_ = judged && !corrected->target().exists ? without_goal_ + 1 : 0;

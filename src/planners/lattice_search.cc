@@ -183,10 +183,10 @@ struct WorkBound {
 };
 
 // The states A* reached, by lattice id: open addressing with linear probing in a power-of-two
-// table kept at most three quarters full. A node-based map spent about half of a design study's
-// time in its lookups and allocations; this is one flat array of 16-byte slots (the id, the action
-// that reached the state and whether it is settled packed in one word beside the cost so far), its
-// memory following the states reached, not the lattice (which may be far too large to hold).
+// table kept at most three quarters full, one flat array of 16-byte slots (the id, the action that
+// reached the state and whether it is settled packed in one word beside the cost so far): no
+// allocation per state, and memory following the states reached, not the lattice (which may be far
+// too large to hold).
 class ReachedStates {
  public:
   static constexpr uint64_t kMaxId = (uint64_t{1} << 56) - 2;  // the largest lattice id a slot holds
@@ -199,6 +199,7 @@ class ReachedStates {
     void settle() { word |= uint64_t{1} << 60; }
   };
   static_assert(kMaxActions <= 14, "a slot keeps via + 1 in 4 bits");
+  static_assert(kMaxKeyedStates < static_cast<double>(kMaxId), "a validated lattice's ids fit a slot's 56 bits");
   ReachedStates() { rehash(size_t{1} << 16); }
   // The slot of `id`, a fresh one if it was not reached yet. Valid until the next new id.
   Slot& operator[](uint64_t id) {
@@ -251,12 +252,6 @@ std::optional<std::vector<int>> cheapest_path_astar(const Scenario& s, const Lat
                                                     long& settled, size_t max_states) {
   const FingerProblem& prob = lattice.prob;
   const WorkBound h(prob);
-  if (lattice.size_d > static_cast<double>(ReachedStates::kMaxId)) {
-    char b[200];
-    std::snprintf(b, sizeof b, "the exact search (A*) numbers at most %.3g lattice states; this lattice has %.3g: take larger steps",
-                  static_cast<double>(ReachedStates::kMaxId), lattice.size_d);
-    throw ScenarioError(s.source, "problem.pressure_step_psi", b);
-  }
   ReachedStates seen;
   using Item = std::tuple<double, double, uint64_t>;  // f = g + h, g, state
   std::priority_queue<Item, std::vector<Item>, std::greater<>> open;

@@ -1014,6 +1014,8 @@ void validate(const Scenario& s) {
   const FingerParams& fp = s.finger;
   const ProblemParams& pp = s.problem;
   need(!s.plant.model.empty(), f, "plant.model", "expected the path of an MJCF file");
+  need(!s.belief.aim_inside_sd || !s.gripper.enabled, f, "belief.aim_inside_sd",
+       "the gripper's fingers judge their approach on their readings; expected no belief.aim_inside_sd with a gripper section");
   need(s.belief.model != BeliefModel::plant || !s.gripper.enabled, f, "belief.model",
        "expected auto or eq1 for the gripper: its contact model and hold plan are Eq. 1's");
   need(s.plant.sensors == PlantSensors::angles || !s.gripper.enabled, f, "plant.sensors",

@@ -193,6 +193,9 @@ TEST_F(ScenarioFiles, BadGripperSettingsNameTheKey) {
   const std::string pressures = variant("  medium:", "  medium: air\n  sealed_psi_per_deg: 0.02\n  sensors: pressures");
   expect_bad(cli("episode " + pressures + " --dir " + (dir_ / "run").string()), pressures, "plant.sensors",
              "expected angles for the gripper");
+  const std::string aim = variant("  estimator:", "  estimator: none\n  aim_inside_sd: 1");
+  expect_bad(cli("episode " + aim + " --dir " + (dir_ / "run").string()), aim, "belief.aim_inside_sd",
+             "expected no belief.aim_inside_sd with a gripper section");
   EXPECT_FALSE(fs::exists(dir_ / "run"));
 }
 
