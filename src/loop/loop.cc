@@ -39,8 +39,7 @@ FingerState planner_root(const FingerProblem& prob, const Estimator& estimator, 
 
 bool at_goal(const FingerProblem& nominal, const LoopState& st, double margin_rad) {
   const FingerState x = nominal.observed(st.controls.p_idx, st.controls.t_idx, st.seen.theta_rad);
-  const Joints err = nominal.finger().neutral_rad + x.dtheta - nominal.goal().angles_rad;
-  return err.cwiseAbs().maxCoeff() <= nominal.goal().tolerance_rad - margin_rad;
+  return nominal.goal_error_rad(x) <= nominal.goal().tolerance_rad - margin_rad;
 }
 
 TraceRow execute_action(World& world, const FingerProblem& nominal, const FingerParams& predicted_by,

@@ -267,10 +267,11 @@ FingerState FingerProblem::step(const State& s, int a, Rng& rng, double& cost) c
   return n;
 }
 
-bool FingerProblem::is_goal(const State& s) const {
-  const Joints err = finger_.neutral_rad + s.dtheta - goal_.angles_rad;
-  return err.cwiseAbs().maxCoeff() <= goal_.tolerance_rad;
+double FingerProblem::goal_error_rad(const State& s) const {
+  return (finger_.neutral_rad + s.dtheta - goal_.angles_rad).cwiseAbs().maxCoeff();
 }
+
+bool FingerProblem::is_goal(const State& s) const { return goal_error_rad(s) <= goal_.tolerance_rad; }
 
 bool FingerProblem::ideal_is_goal(const JointIndices& p, int t) const {
   return is_goal(State{p, t, ideal_dtheta(p, t)});

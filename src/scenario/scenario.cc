@@ -426,6 +426,21 @@ Key number(const char* sec, const char* name, Ref<double> ref, Range range, doub
   return k;
 }
 
+// A number the scenario may leave unset: `ref` sets it (to its value when unset) before it is read,
+// and it is checked and written only when set (`is_set`).
+Key optional_number(const char* sec, const char* name, Ref<double> ref, bool (*is_set)(const Scenario&), Range range) {
+  Key k = number(sec, name, ref, std::move(range));
+  auto check = k.check;
+  k.check = [check, is_set](const Scenario& s, const std::string& file, const std::string& key) {
+    if (is_set(s)) check(s, file, key);
+  };
+  auto write = k.write;
+  k.write = [write, is_set](YamlOut& y, const Scenario& s) {
+    if (is_set(s)) write(y, s);
+  };
+  return k;
+}
+
 // Three coordinates of a point, each checked on its own (the key names the element).
 Key point3(const char* sec, const char* name, Ref<Eigen::Vector3d> ref, Range range) {
   Key k = key_at(sec, name);
@@ -812,19 +827,10 @@ const std::vector<Key>& schema() {
     v.push_back(number("gripper", "hold_s", KREF(double, gripper.hold_s), within(0, 30, "a time", "s")));
     v.push_back(number("gripper", "max_slip_mm", KREF(double, gripper.max_slip_mm), above(0, "a slip", "mm")));
     // belief: what the planner assumes where it differs from the nominal model (scenario.h).
-    Key sigma = number("belief", "sigma", [](Scenario& s) -> double& {
+    v.push_back(optional_number("belief", "sigma", [](Scenario& s) -> double& {
       if (!s.belief.sigma) s.belief.sigma = s.finger.sigma;
       return *s.belief.sigma;
-    }, within(0, 0.5, "a fraction of the ideal stiffness"));
-    auto check = sigma.check;
-    sigma.check = [check](const Scenario& s, const std::string& file, const std::string& key) {
-      if (s.belief.sigma) check(s, file, key);
-    };
-    auto write = sigma.write;
-    sigma.write = [write](YamlOut& y, const Scenario& s) {
-      if (s.belief.sigma) write(y, s);
-    };
-    v.push_back(sigma);
+    }, [](const Scenario& s) { return s.belief.sigma.has_value(); }, within(0, 0.5, "a fraction of the ideal stiffness")));
     v.push_back(choice("belief", "estimator", KREF(EstimatorKind, belief.estimator), kEstimators));
     Key belief_model = choice("belief", "model", KREF(BeliefModel, belief.model), kBeliefModels);
     auto write_model = belief_model.write;
@@ -832,19 +838,11 @@ const std::vector<Key>& schema() {
       if (s.belief.model != BeliefModel::automatic) write_model(y, s);
     };
     v.push_back(belief_model);
-    Key aim = number("belief", "aim_inside_sd", [](Scenario& s) -> double& {
+    v.push_back(optional_number("belief", "aim_inside_sd", [](Scenario& s) -> double& {
       if (!s.belief.aim_inside_sd) s.belief.aim_inside_sd = 1.0;
       return *s.belief.aim_inside_sd;
-    }, within(0, 5, "a number of the angle estimate's standard deviations", ""));
-    auto check_aim = aim.check;
-    aim.check = [check_aim](const Scenario& s, const std::string& file, const std::string& key) {
-      if (s.belief.aim_inside_sd) check_aim(s, file, key);
-    };
-    auto write_aim = aim.write;
-    aim.write = [write_aim](YamlOut& y, const Scenario& s) {  // written when set
-      if (s.belief.aim_inside_sd) write_aim(y, s);
-    };
-    v.push_back(aim);
+    }, [](const Scenario& s) { return s.belief.aim_inside_sd.has_value(); },
+                                within(0, 5, "a number of the angle estimate's standard deviations", "")));
     // experimental: planner settings measured and not kept (docs/uncertainty.md); the shipped
     // scenarios omit the section.
     v.push_back(flag("experimental", "noise_aware_target", KREF(bool, planner.experimental.noise_aware_target)));

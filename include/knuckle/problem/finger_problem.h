@@ -91,6 +91,8 @@ class FingerProblem {
   // The noise-free transition (σ ignored): what the exact lattice search walks.
   State step_ideal(const State& s, int a, StepCost& cost) const;
   bool is_goal(const State& s) const;
+  // The largest joint's distance from the goal's angle, rad (is_goal: at most the tolerance).
+  double goal_error_rad(const State& s) const;
   // Probability that the goal test passes on arriving at this lattice point, in closed form: with
   // K = K_ideal (1 + σ ε_j), Δθ_j = Δθ_ideal,j / (1 + σ ε_j), so each joint's band on Δθ is a band
   // on ε_j, and the joints' draws are independent. 0 or 1 when σ = 0. (The 0.05 floor on the
