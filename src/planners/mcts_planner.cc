@@ -8,15 +8,41 @@
 #include "knuckle/model/stiffness.h"
 
 namespace knuckle {
+namespace {
+
+bool is_release(int a, int knuckles) { return is_pressure_action(a, knuckles) && (a & 1); }
+
+// ReleaseRule on a finished search: `chosen`, a pressure release, gives way to the best explored
+// action that is no release if the tree values that within margin × the re-raise's cost of it.
+template <class Tree>
+int keep_pressure(const Tree& tree, const FingerProblem& prob, const FingerState& root, int chosen,
+                  const std::vector<uint64_t>& closed, double margin) {
+  if (margin <= 0 || !is_release(chosen, prob.knuckles())) return chosen;
+  const auto* node = tree.find(prob.key(root));
+  if (!node || node->edges[chosen].n == 0) return chosen;
+  StepCost back;
+  prob.step_ideal(prob.apply(root, chosen), reverse_of(chosen), back);
+  int best = -1;
+  double best_q = INFINITY;
+  for (int a = 0; a < prob.num_actions(); ++a) {
+    if (is_release(a, prob.knuckles()) || !prob.available(root, a) || node->edges[a].n == 0) continue;
+    if (std::find(closed.begin(), closed.end(), prob.successor_key(root, a)) != closed.end()) continue;
+    const double v = tree.q(*node, a);
+    if (v < best_q) best_q = v, best = a;
+  }
+  return best >= 0 && best_q <= tree.q(*node, chosen) + margin * back.of(prob.cost_mode()) ? best : chosen;
+}
+
+}  // namespace
 
 MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe,
-                         ConsistencyRule consistency, int root_particles)
+                         ConsistencyRule consistency, int root_particles, ReleaseRule release)
     : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe), consistency_(consistency),
-      root_particles_(root_particles) {}
+      root_particles_(root_particles), release_(release) {}
 
-MctsPlanner::MctsPlanner(const PlannerParams& p, const Estimator& estimator)
+MctsPlanner::MctsPlanner(const PlannerParams& p, const Estimator& estimator, bool noisy_readings)
     : MctsPlanner(p.mcts, p.seed, /*reuse_tree=*/!estimator.corrects(), {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180},
-                  p.experimental.root_particles) {}
+                  p.experimental.root_particles, {noisy_readings && estimator.corrects() ? p.release_margin : 0}) {}
 
 void MctsPlanner::outcome(const Joints& predicted_rad, const Joints& seen_rad) {
   surprise_rad_ = (seen_rad - predicted_rad).cwiseAbs().maxCoeff();
@@ -24,7 +50,7 @@ void MctsPlanner::outcome(const Joints& predicted_rad, const Joints& seen_rad) {
 
 SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) {
   const uint64_t key = prob.key(root);
-  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true;
+  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true, releases_held_ = 0;
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
     closed_.push_back(key);
   // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain. It opens the run
@@ -58,6 +84,7 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
   if (prob.cost_mode() == CostMode::positive_work)  // the signed eq2 is left to farm, as documented
     settings.tie_tolerance = std::max(settings.tie_tolerance, prob.step_penalty());
   SearchStats st;
+  int kept = -1;  // the search's choice after the release rule
   if (!reuse_ && root_particles_ > 0 && prob.stiffness_sd().maxCoeff() > 0) {
     // Root sampling: this step's particles from their own stream, the search's as without them.
     Rng draws(Rng::derive(Rng::derive(seed_, streams::kRootParticles), static_cast<uint64_t>(step)));
@@ -66,10 +93,12 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
                                Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
     mcts.set_closed(closed);
     st = mcts.search(root, deadline);
+    kept = keep_pressure(mcts, prob, root, st.action, closed, release_.margin);
   } else if (!reuse_) {
     Mcts<FingerProblem> mcts(prob, settings, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
     mcts.set_closed(closed);
     st = mcts.search(root, deadline);
+    kept = keep_pressure(mcts, prob, root, st.action, closed, release_.margin);
   } else {
     if (!tree_ || tree_problem_ != &prob) {
       tree_ = std::make_unique<Mcts<FingerProblem>>(prob, settings, Rng::derive(seed_, streams::kPlanner));
@@ -77,7 +106,15 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     }
     tree_->set_closed(closed);
     st = tree_->search(root, deadline);
+    kept = keep_pressure(*tree_, prob, root, st.action, closed, release_.margin);
   }
+  // A release the searches choose at kReleasePatience steps in a row is no flip of a near-tie: it
+  // stands (a goal that only a release reaches would otherwise be held off to the step cap).
+  constexpr int kReleasePatience = 10;
+  if (kept != st.action && ++releases_held_ < kReleasePatience)
+    st.action = kept;
+  else
+    releases_held_ = 0;
   last_action_ = st.action;
   return st;
 }

@@ -736,6 +736,7 @@ const std::vector<Key>& schema() {
     v.push_back(number("planner", "probe_sd", KREF(double, planner.probe_sd), within(0, 1, "a standard deviation of the stiffness factor")));
     v.push_back(number("planner", "probe_tension_n", KREF(double, planner.probe_tension_n), at_least(0, "a tension", "N")));
     v.push_back(number("planner", "undo_surprise_deg", KREF(double, planner.undo_surprise_deg), within(0, 90, "an angle", "deg")));
+    v.push_back(number("planner", "release_margin", KREF(double, planner.release_margin), within(0, 100, "a multiple of a re-raise's cost")));
     // plant: §3. The model is written back absolute, so that a run folder's scenario loads from
     // wherever it is.
     Key model = text("plant", "model", KREF(std::string, plant.model));

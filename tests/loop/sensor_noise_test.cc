@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "fixture.h"
 #include "knuckle/loop/plan.h"
@@ -73,6 +74,40 @@ TEST(SensorNoise, UnderPerEpisodeErrorTheGoalIsJudgedOnTheEstimateAndTheTruthEnd
     reading_outside += (end.theta_rad - s.goal.angles_rad).cwiseAbs().maxCoeff() > tol;
   }
   EXPECT_GE(reading_outside, 1);
+}
+
+// A fine pressure reading (0.002 psi through a sealed knuckle: 0.1° of angle) moves the stiffness
+// posterior every step, and with it the near-tie between two final pressures. Without the release rule
+// the planner released a pressure (free) and raised it back (not free) as the tie flipped; with
+// planner.release_margin a release must save more than its undoing costs, and no pressure is retraced.
+TEST(SensorNoise, UnderAFinePressureReadingTheReleaseRuleRetracesNoPressureAndCostsLess) {
+  Scenario s = shipped("pinch.yaml");
+  s.plant.noise = PlantNoise::per_episode;
+  s.finger.sigma = 0.10;
+  s.plant.sealed_psi_per_deg = 0.02;
+  s.plant.sensors = PlantSensors::pressures;
+  s.plant.pressure_sensor_noise_psi = 0.002;
+  int retraced_without = 0, retraced_with = 0;
+  double cost_without = 0, cost_with = 0, oracle = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    s.planner.seed = seed;
+    s.planner.release_margin = 0;
+    const PlanResult without = plan_mcts(s);
+    s.planner.release_margin = 1;
+    const PlanResult with = plan_mcts(s);
+    const PlanResult ref = plan_reference(s);
+    ASSERT_EQ(without.status, PlanStatus::reached) << seed;
+    ASSERT_EQ(with.status, PlanStatus::reached) << seed;
+    ASSERT_EQ(ref.status, PlanStatus::reached) << seed;
+    retraced_without += without.pressure_reversals, retraced_with += with.pressure_reversals;
+    cost_without += without.total().positive_work, cost_with += with.total().positive_work;
+    oracle += ref.total().positive_work;
+  }
+  std::printf("pressure reversals %d -> %d, cost %.1f -> %.1f N·mm (oracle %.1f)\n", retraced_without, retraced_with,
+              cost_without, cost_with, oracle);
+  EXPECT_GE(retraced_without, 5);
+  EXPECT_EQ(retraced_with, 0);
+  EXPECT_LT(cost_with, 0.8 * cost_without);
 }
 
 }  // namespace

@@ -137,6 +137,8 @@ TEST_F(ScenarioFiles, BadMediumAndKnuckleSettingsNameTheKey) {
            Bad{"planner:", "planner:\n  probe_tension_n: -1", "planner.probe_tension_n", "expected a tension"},
            Bad{"planner:", "planner:\n  undo_surprise_deg: -0.1", "planner.undo_surprise_deg",
                "expected an angle in [0, 90] deg"},
+           Bad{"planner:", "planner:\n  release_margin: -1", "planner.release_margin",
+               "expected a multiple of a re-raise's cost in [0, 100], got -1"},
            Bad{"planner:", "planner:\n  expected_step_costs: maybe", "planner.expected_step_costs",
                "expected true or false, got 'maybe'"},
            Bad{"planner:", "planner:\n  offset_drift_deg: -1", "planner.offset_drift_deg",

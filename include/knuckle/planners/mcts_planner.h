@@ -37,15 +37,26 @@ struct ProbeRule {
 struct ConsistencyRule {
   double surprise_rad = 0;  // 0: off
 };
+// Keep a pressure (planner.release_margin; why: docs/uncertainty.md, "Reading the knuckle's
+// pressure"): a search's choice of a pressure release stands only if the tree values it cheaper
+// than its best other explored action (no release) by more than `margin` × the noise-free cost of
+// raising that pressure back. Under a belief that moves every step a near-tie between two final
+// pressures flips with it: a release is free, its undoing is not. A release chosen at three searches
+// in a row stands.
+struct ReleaseRule {
+  double margin = 0;  // 0: off
+};
 class MctsPlanner final : public Planner {
  public:
   // root_particles > 0: where the belief is unsure of the stiffness (stiffness_sd > 0) each search
   // is root-sampled over that many particles (root_sampling.h); 0: certainty equivalence.
   MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse_tree, ProbeRule probe = {},
-              ConsistencyRule consistency = {}, int root_particles = 0);
-  // The scenario's planner in a closed loop: its MCTS settings, seed and both rules; the tree is kept
-  // from step to step exactly while `estimator` does not correct the belief (docs/DESIGN.md §6).
-  MctsPlanner(const PlannerParams& p, const Estimator& estimator);
+              ConsistencyRule consistency = {}, int root_particles = 0, ReleaseRule release = {});
+  // The scenario's planner in a closed loop: its MCTS settings, seed and rules; the tree is kept
+  // from step to step exactly while `estimator` does not correct the belief (docs/DESIGN.md §6). The
+  // release rule (planner.release_margin) holds only where the loop reads a noisy sensor
+  // (`noisy_readings`) and the tree is planted afresh every step: there each reading moves the belief.
+  MctsPlanner(const PlannerParams& p, const Estimator& estimator, bool noisy_readings = false);
   SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) override;
   void outcome(const Joints& predicted_rad, const Joints& seen_rad) override;
 
@@ -58,6 +69,8 @@ class MctsPlanner final : public Planner {
   double surprise_rad_ = INFINITY;  // the last executed step's largest |seen − predicted|
   bool probing_ = true;              // the run has not yet left its probe (ProbeRule)
   int root_particles_ = 0;
+  ReleaseRule release_;
+  int releases_held_ = 0;  // searches in a row whose release the rule held back
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
   std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)

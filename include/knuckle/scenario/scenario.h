@@ -123,6 +123,7 @@ struct PlannerParams {
   double probe_sd = 0.02;                  // probe (T+ first) while a stiffness factor's sd is above this; 0: off
   double probe_tension_n = 10.0;           // the probe's tension cap, N
   double undo_surprise_deg = 0.1;          // a step predicted within this is not undone next; 0: off, deg
+  double release_margin = 1;               // under a noisy sensor a release must save this × raising it back; 0: off
   double cutoff_s = 100.0;                 // the paper's overall cut-off, wall s
   uint64_t seed = 1;                       // in [0, kMaxSeed]
   ExperimentalParams experimental;         // the `experimental:` section
