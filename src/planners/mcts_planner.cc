@@ -20,8 +20,8 @@ int keep_pressure(const Tree& tree, const FingerProblem& prob, const FingerState
   if (margin <= 0 || !is_release(chosen, prob.knuckles())) return chosen;
   const auto* node = tree.find(prob.key(root));
   if (!node || node->edges[chosen].n == 0) return chosen;
-  StepCost back;
-  prob.step_ideal(prob.apply(root, chosen), reverse_of(chosen), back);
+  StepCost there, back;  // noise-free both ways: the reading at the root plays no part
+  prob.step_ideal(prob.step_ideal(root, chosen, there), reverse_of(chosen), back);
   int best = -1;
   double best_q = INFINITY;
   for (int a = 0; a < prob.num_actions(); ++a) {

@@ -41,7 +41,7 @@ struct ConsistencyRule {
 // pressure"): a search's choice of a pressure release stands only if the tree values it cheaper
 // than its best other explored action (no release) by more than `margin` × the noise-free cost of
 // raising that pressure back. Under a belief that moves every step a near-tie between two final
-// pressures flips with it: a release is free, its undoing is not. A release chosen at three searches
+// pressures flips with it: a release is free, its undoing is not. A release chosen at ten searches
 // in a row stands.
 struct ReleaseRule {
   double margin = 0;  // 0: off
@@ -56,7 +56,7 @@ class MctsPlanner final : public Planner {
   // from step to step exactly while `estimator` does not correct the belief (docs/DESIGN.md §6). The
   // release rule (planner.release_margin) holds only where the loop reads a noisy sensor
   // (`noisy_readings`) and the tree is planted afresh every step: there each reading moves the belief.
-  MctsPlanner(const PlannerParams& p, const Estimator& estimator, bool noisy_readings = false);
+  MctsPlanner(const PlannerParams& p, const Estimator& estimator, bool noisy_readings);
   SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) override;
   void outcome(const Joints& predicted_rad, const Joints& seen_rad) override;
 
