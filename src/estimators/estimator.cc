@@ -30,9 +30,13 @@ std::unique_ptr<Estimator> make_estimator(EstimatorKind kind, double offset_drif
     case EstimatorKind::posterior:
       // The posterior's offset drifts at most 0.05° a step: with the stiffness in its model, the
       // offset is only what is left (gravity's remainder); at the offset filter's 0.2° it absorbed
-      // the stiffness instead (docs/uncertainty.md).
-      return std::make_unique<StiffnessPosterior>(nominal, prior_sigma, sensor_noise_deg,
-                                                  std::min(offset_drift_deg, StiffnessPosterior::kMaxDriftDeg));
+      // the stiffness instead (docs/uncertainty.md). On the plant's balance (nominal.statics) gravity
+      // and the seal are in the model too, and it drifts at most 0.01° a step: faster, it took up the
+      // factor's error as the tendon rose and the plan's pressures moved with it.
+      return std::make_unique<StiffnessPosterior>(
+          nominal, prior_sigma, sensor_noise_deg,
+          std::min(offset_drift_deg, nominal.statics.any() ? StiffnessPosterior::kMaxDriftOnBalanceDeg
+                                                           : StiffnessPosterior::kMaxDriftDeg));
     case EstimatorKind::automatic:
       break;
   }

@@ -60,7 +60,8 @@ class NominalModel final : public Estimator {
 // The estimator `kind` names (not EstimatorKind::automatic: resolve_estimator first):
 // none → NominalModel, offset → OffsetFilter (drift `offset_drift_deg` a step, measurement noise
 // `sigma`, a fraction of K), fit → StiffnessFit, posterior → StiffnessPosterior (prior σ
-// `prior_sigma`, the sensor's `sensor_noise_deg`, drift min(offset_drift_deg, kMaxDriftDeg)).
+// `prior_sigma`, the sensor's `sensor_noise_deg`, drift min(offset_drift_deg, kMaxDriftDeg), or
+// kMaxDriftOnBalanceDeg where `nominal` holds the plant's terms).
 // `nominal` is the finger the estimate is relative to. Throws std::invalid_argument for automatic.
 std::unique_ptr<Estimator> make_estimator(EstimatorKind kind, double offset_drift_deg, const FingerParams& nominal,
                                           double sigma, double prior_sigma = 0, double sensor_noise_deg = 0);

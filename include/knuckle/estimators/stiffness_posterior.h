@@ -25,6 +25,7 @@ class StiffnessPosterior final : public Estimator {
   static constexpr double kFloorDeg = 0.05;
   static constexpr int kGrid = 401;
   static constexpr double kMaxDriftDeg = 0.05;  // make_estimator caps planner.offset_drift_deg at this, deg
+  static constexpr double kMaxDriftOnBalanceDeg = 0.01;  // … at this on the plant's balance (FingerParams::statics), deg
   StiffnessPosterior(const FingerParams& nominal, double prior_sigma, double sensor_noise_deg, double drift_deg = 0.2);
   void observe(const Joints& p_psi, double t_n, const Joints& theta_rad, bool first) override;
   Joints offset_rad() const override { return offset_; }
