@@ -31,8 +31,8 @@ std::unique_ptr<Estimator> make_estimator(EstimatorKind kind, double offset_drif
       // The posterior's offset drifts at most 0.05° a step: with the stiffness in its model, the
       // offset is only what is left (gravity's remainder); at the offset filter's 0.2° it absorbed
       // the stiffness instead (docs/uncertainty.md). On the plant's balance (nominal.statics) gravity
-      // and the seal are in the model too, and it drifts at most 0.01° a step: faster, it took up the
-      // factor's error as the tendon rose and the plan's pressures moved with it.
+      // and the seal are in the model too, and it drifts at most 0.01° a step: a faster offset would
+      // take up the factor's error as the tendon rises, and move the plan's pressures with it.
       return std::make_unique<StiffnessPosterior>(
           nominal, prior_sigma, sensor_noise_deg,
           std::min(offset_drift_deg, nominal.statics.any() ? StiffnessPosterior::kMaxDriftOnBalanceDeg

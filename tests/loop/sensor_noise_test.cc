@@ -76,8 +76,8 @@ TEST(SensorNoise, UnderPerEpisodeErrorTheGoalIsJudgedOnTheEstimateAndTheTruthEnd
 }
 
 // A fine pressure reading (0.002 psi through a sealed knuckle: 0.1° of angle) moves the stiffness
-// posterior every step, and with it the near-tie between two final pressures. Without the release rule
-// the planner released a pressure (free) and raised it back (not free) as the tie flipped; with
+// posterior every step, and with it the near-tie between two final pressures: without the release rule
+// the planner releases a pressure (free) and raises it back (not free) as the tie flips; with
 // planner.release_margin a release must save more than its undoing costs: fewer pressures retraced.
 TEST(SensorNoise, UnderAFinePressureReadingTheReleaseRuleRetracesFewerPressuresAndCostsLess) {
   Scenario s = shipped("pinch.yaml");
@@ -109,8 +109,8 @@ TEST(SensorNoise, UnderAFinePressureReadingTheReleaseRuleRetracesFewerPressuresA
 }
 
 // The rule holds only where the readings are noisy: with exact encoders a run is the same step for
-// step whatever planner.release_margin says (these wraps release a pressure once each, which the
-// rule, were it applied, would hold back).
+// step whatever planner.release_margin says (seeds on which the wrap releases a pressure, which the
+// rule, were it applied, could hold back).
 TEST(SensorNoise, WithExactReadingsTheReleaseRuleChangesNothing) {
   Scenario s = shipped("wrap.yaml");
   s.plant.noise = PlantNoise::per_episode;
