@@ -120,6 +120,10 @@ bool FingerProblem::factor_band(int j, double d, double& f_lo, double& f_hi) con
 }
 
 double FingerProblem::goal_probability(const State& s) const {
+  // On the plant's balance the per-joint tables are a guide (each joint alone, the weight's torque
+  // at the goal pose); without noise the goal test itself decides, so that a search's goal is the
+  // one target() was checked on and the loop tests (the two disagreed at the tolerance's edge).
+  if (statics_ && finger_.sigma == 0.0) return is_goal(s) ? 1.0 : 0.0;
   double p = 1.0;
   for (int j = 0; j < n_; ++j) p *= p_goal_[j][static_cast<size_t>(s.p[j]) * (n_t_ + 1) + s.t];
   return p;

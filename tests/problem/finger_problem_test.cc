@@ -236,3 +236,31 @@ TEST(PlantTerms, TheProblemStepsOnTheBalanceAndDrawsItsNoiseOnIt) {
   ASSERT_TRUE(prob.target().exists);
   EXPECT_LE(prob.goal_miss_rad(), 0);
 }
+
+// Without noise a search's goal is the goal test itself on the balance, as target() was checked: the
+// per-joint tables (each joint alone, the weight's torque at the goal pose) are only a guide, and at
+// the tolerance's edge they can say 0 at the target (here a sealed pinch at one stiffness draw; a run
+// at such a draw never saw a goal in its searches and wandered to the step cap).
+TEST(PlantTerms, WithoutNoiseTheGoalProbabilityIsTheGoalTestOnTheBalance) {
+  Scenario s = pinch();
+  s.plant.sealed_psi_per_deg = 0.02;
+  const FingerProblem prob = FingerProblem(nominal_belief(s)).with_stiffness_factor(Eigen::Vector3d(1.0493, 1.1583, 1.0607));
+  ASSERT_TRUE(prob.has_statics());
+  ASSERT_TRUE(prob.target().exists);
+  const FingerProblem::Target& tg = prob.target();
+  EXPECT_EQ(prob.goal_probability(FingerState{tg.p, tg.t, prob.ideal_dtheta(tg.p, tg.t)}), 1.0);
+  int goals = 0;
+  for (int a = -2; a <= 2; ++a)
+    for (int b = -2; b <= 2; ++b)
+      for (int c = -2; c <= 2; ++c)
+        for (int t = tg.t - 3; t <= tg.t + 3; ++t) {
+          const JointIndices p{tg.p[0] + a, tg.p[1] + b, tg.p[2] + c};
+          if (p[0] < 0 || p[1] < 0 || p[2] < 0 || p[0] > prob.pressure_steps(0) || p[1] > prob.pressure_steps(1) ||
+              p[2] > prob.pressure_steps(2) || t < 0 || t > prob.tension_steps())
+            continue;
+          const FingerState x{p, t, prob.ideal_dtheta(p, t)};
+          EXPECT_EQ(prob.goal_probability(x), prob.is_goal(x) ? 1.0 : 0.0) << p[0] << " " << p[1] << " " << p[2] << " " << t;
+          goals += prob.is_goal(x);
+        }
+  EXPECT_GE(goals, 1);
+}

@@ -95,7 +95,8 @@ class FingerProblem {
   double goal_error_rad(const State& s) const;
   // Probability that the goal test passes on arriving at this lattice point, in closed form: with
   // K = K_ideal (1 + σ ε_j), Δθ_j = Δθ_ideal,j / (1 + σ ε_j), so each joint's band on Δθ is a band
-  // on ε_j, and the joints' draws are independent. 0 or 1 when σ = 0. (The 0.05 floor on the
+  // on ε_j, and the joints' draws are independent. 0 or 1 when σ = 0 (on the plant's balance the
+  // goal test itself on the state's angles). (The 0.05 floor on the
   // stiffness factor is ignored; it matters only for σ near the validated maximum.)
   double goal_probability(const State& s) const;
   // Joint j's goal band as a band on its stiffness factor f: with the ideal deflection d > 0 (rad),
