@@ -139,7 +139,8 @@ class FingerProblem {
   // The model holds terms beyond Eq. 1 (belief.model: plant). Then the per-joint tables (goal
   // probabilities, target(), goal_miss_rad) take each joint's balance alone with the weight's
   // torque at the goal pose, and target() is checked on the whole balance: exact at σ = 0 for the
-  // goal test, an estimate for the goal probabilities and the target's cost_nmm (Eq. 1's form).
+  // goal test and the goal probability (then the goal test itself), an estimate for the goal
+  // probabilities under noise and the target's cost_nmm (Eq. 1's form).
   bool has_statics() const { return statics_; }
   bool ideal_is_goal(const JointIndices& p, int t) const;
 
