@@ -36,13 +36,14 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
   plant.set_deadline(stop.deadline());
   r.plant_factor = plant.stiffness_factor();
   MujocoWorld mujoco(plant, s.finger);
-  NoisySensorWorld world(mujoco, plant_sensing(s.plant), Rng::derive(s.planner.seed, streams::kSensor));
+  const Sensing sensing = plant_sensing(s.plant);
+  NoisySensorWorld world(mujoco, sensing, Rng::derive(s.planner.seed, streams::kSensor));
   const Belief believed = planner_belief(s, s.plant.noise == PlantNoise::per_action);
   const std::unique_ptr<Estimator> estimator =
       loop_estimator(s.belief.estimator, EstimatorLoop::episode, s.plant.noise, nominal_belief(s).finger, believed.finger.sigma,
-                     s.planner.offset_drift_deg, plant_sensing(s.plant).reading_sd_deg());
+                     s.planner.offset_drift_deg, sensing.reading_sd_deg());
   r.estimator = estimator->name();
-  MctsPlanner mcts(s.planner, *estimator, plant_sensing(s.plant).reading_sd_deg() > 0);
+  MctsPlanner mcts(s.planner, *estimator, sensing.reading_sd_deg() > 0);
   Planner& planner = given ? *given : mcts;
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;

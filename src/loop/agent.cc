@@ -39,11 +39,11 @@ void Agent::build() {
   // What `knuckle plan` and `knuckle episode` build (plan.cc, episode.cc): the world's finger is the
   // scenario's, read through the encoder of plant.sensor_noise_deg.
   const EstimatorLoop loop = world_ == AgentWorld::mujoco ? EstimatorLoop::episode : EstimatorLoop::quasi_static;
+  const double reading_sd_deg = plant_sensing(s_.plant).reading_sd_deg();
   estimator_ = loop_estimator(s_.belief.estimator, loop, s_.plant.noise, nominal_belief(s_).finger, belief_.finger.sigma,
-                              s_.planner.offset_drift_deg, plant_sensing(s_.plant).reading_sd_deg());
-  planner_ = std::make_unique<MctsPlanner>(s_.planner, *estimator_, plant_sensing(s_.plant).reading_sd_deg() > 0);
-  const WorldFacts facts{world_ == AgentWorld::mujoco ? "MuJoCo" : "Eq. 1", plant_sensing(s_.plant).reading_sd_deg() > 0,
-                         s_.finger};
+                              s_.planner.offset_drift_deg, reading_sd_deg);
+  planner_ = std::make_unique<MctsPlanner>(s_.planner, *estimator_, reading_sd_deg > 0);
+  const WorldFacts facts{world_ == AgentWorld::mujoco ? "MuJoCo" : "Eq. 1", reading_sd_deg > 0, s_.finger};
   policy_ = std::make_unique<LoopPolicy>(belief_, *estimator_, *planner_, facts);
 }
 

@@ -85,28 +85,27 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     settings.tie_tolerance = std::max(settings.tie_tolerance, prob.step_penalty());
   SearchStats st;
   int kept = -1;  // the search's choice after the release rule
+  auto search = [&](auto& mcts) {
+    mcts.set_closed(closed);
+    st = mcts.search(root, deadline);
+    kept = keep_pressure(mcts, prob, root, st.action, closed, release_.margin);
+  };
   if (!reuse_ && root_particles_ > 0 && prob.stiffness_sd().maxCoeff() > 0) {
     // Root sampling: this step's particles from their own stream, the search's as without them.
     Rng draws(Rng::derive(Rng::derive(seed_, streams::kRootParticles), static_cast<uint64_t>(step)));
     const ParticleProblem particles(prob, root, root_particles_, draws);
     Mcts<ParticleProblem> mcts(particles, settings,
                                Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
-    mcts.set_closed(closed);
-    st = mcts.search(root, deadline);
-    kept = keep_pressure(mcts, prob, root, st.action, closed, release_.margin);
+    search(mcts);
   } else if (!reuse_) {
     Mcts<FingerProblem> mcts(prob, settings, Rng::derive(seed_, streams::kEpisodePlannerBase + static_cast<uint64_t>(step)));
-    mcts.set_closed(closed);
-    st = mcts.search(root, deadline);
-    kept = keep_pressure(mcts, prob, root, st.action, closed, release_.margin);
+    search(mcts);
   } else {
     if (!tree_ || tree_problem_ != &prob) {
       tree_ = std::make_unique<Mcts<FingerProblem>>(prob, settings, Rng::derive(seed_, streams::kPlanner));
       tree_problem_ = &prob;
     }
-    tree_->set_closed(closed);
-    st = tree_->search(root, deadline);
-    kept = keep_pressure(*tree_, prob, root, st.action, closed, release_.margin);
+    search(*tree_);
   }
   // A release the searches choose at kReleasePatience steps in a row is no flip of a near-tie: it
   // stands (a goal that only a release reaches would otherwise be held off to the step cap).
