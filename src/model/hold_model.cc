@@ -20,6 +20,8 @@ constexpr int kMaxNewtonSteps = 400;
 // At rest: every joint's torque within this (N·mm), the object's force within this / 10 mm (N).
 constexpr double kRestTol = 1e-6;
 constexpr double kLeverMm = 10;
+constexpr int kMaxHeldTried = 4;  // a stall's sliding contacts held stuck: every subset, for at most this many
+constexpr double kSqueezeStepN = 5;    // the squeeze with friction's tension steps, at most
 constexpr double kLoadStep = 0.1;  // the load's steps (× the weight) before the capacity is bisected
 
 // Finger k's frame in the gripper's plane: world = base + (side · x, z).
@@ -45,6 +47,7 @@ struct Stick {
   Eigen::Vector2d w = Eigen::Vector2d::Zero();
   Eigen::Vector2d tangent = Eigen::Vector2d::Zero();
   double anchor = 0;
+  bool held = false;  // stuck whatever its cone says (a stall's fallback: HoldSolver::solve_step)
 };
 
 enum class Rest { at_rest, dropped, stalled };
@@ -109,7 +112,7 @@ class HoldSolver {
         r -= fn * grad_d;
         if (jac) *jac += kKappaNormal * grad_d * grad_d.transpose();
         HoldContact hc{k, i, fn, 0, false};
-        const Stick* st = pinned ? nullptr : find(k, i);
+        const Stick* st = pinned && !table_friction_ ? nullptr : find(k, i);
         if (st) {
           const Eigen::Vector2d xl_own = ch.joint[i] + st->u * ch.dir[i] + st->v * perp(ch.dir[i]);
           const Eigen::Vector2d xl = side_[k].world(xl_own);
@@ -125,7 +128,7 @@ class HoldSolver {
           if (round_) grad_s[m_ - 1] = st->tangent.dot(perp(rw));
           const double trial = -kKappaSurface * (s - st->anchor), cap = g_.friction * fn;
           double ft = trial;
-          if (std::fabs(trial) <= cap) {
+          if (st->held || std::fabs(trial) <= cap) {
             if (jac) *jac += kKappaSurface * grad_s * grad_s.transpose();
           } else {
             const double sg = trial > 0 ? 1.0 : -1.0;
@@ -201,13 +204,86 @@ class HoldSolver {
     return Rest::stalled;
   }
 
+  // One load step from q. Where Newton stalls with contacts sliding (its steps chatter across a
+  // cone's edge, or two sliding contacts leave a round object's roll without stiffness: their
+  // friction does not change as it turns), the step's rest, if it has one, has some of them stuck,
+  // such as the object rolling on one contact and sliding on the other. So the sliding contacts are
+  // held stuck, fewer first and among as many the most pressed first, each solved from the step's
+  // start; a rest counts only if every contact held stuck is inside its cone there, so that it is a
+  // rest of the same problem. (Friction's rest need not be unique: this one slides least.)
+  Rest solve_step(Eigen::VectorXd& q, double load, double x0, double z0) {
+    const Eigen::VectorXd start = q;
+    const Rest first = solve(q, load, false, x0, z0);
+    if (first != Rest::stalled) return first;
+    std::vector<HoldContact> at_stall;
+    Eigen::VectorXd r;
+    evaluate(q, load, false, r, nullptr, &at_stall);
+    std::vector<std::pair<double, int>> sliding;  // (normal force, index in sticks_), most pressed first
+    for (const HoldContact& c : at_stall)
+      if (c.sliding)
+        for (size_t i = 0; i < sticks_.size(); ++i)
+          if (sticks_[i].finger == c.finger && sticks_[i].link == c.link) sliding.push_back({c.normal_n, int(i)});
+    std::sort(sliding.begin(), sliding.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    const int ns = int(sliding.size());
+    if (ns == 0 || ns > kMaxHeldTried) return Rest::stalled;
+    std::vector<int> masks;  // bit b: the b-th most pressed sliding contact held
+    for (int mask = 1; mask < (1 << ns); ++mask) masks.push_back(mask);
+    std::stable_sort(masks.begin(), masks.end(), [](int a, int b) { return __builtin_popcount(a) < __builtin_popcount(b); });
+    for (int mask : masks) {
+      for (int b = 0; b < ns; ++b) sticks_[sliding[b].second].held = (mask >> b) & 1;
+      Eigen::VectorXd trial = start;
+      bool inside = solve(trial, load, false, x0, z0) == Rest::at_rest;
+      if (inside) {
+        std::vector<HoldContact> cs;
+        evaluate(trial, load, false, r, nullptr, &cs);
+        for (const HoldContact& c : cs)
+          for (int b = 0; b < ns; ++b) {
+            const Stick& st = sticks_[sliding[b].second];
+            if (st.held && st.finger == c.finger && st.link == c.link)
+              inside &= std::fabs(c.friction_n) <= g_.friction * c.normal_n * (1 + 1e-9);
+          }
+      }
+      for (Stick& st : sticks_) st.held = false;
+      if (inside) {
+        q = trial;
+        return Rest::at_rest;
+      }
+    }
+    return Rest::stalled;
+  }
+
+  // The squeeze on the table with friction: both fingers close on the object from the neutral pose
+  // as their tensions rise from zero to `t` in steps of at most kSqueezeStepN, each contact's
+  // spring made where it first touches and remade after every step (sticking, or sliding where
+  // its cone binds), as the plant's links stick where they meet the object. As in the
+  // frictionless squeeze the table holds the object's height and roll, its place along the table
+  // free; q ends at the rest under `t`.
+  Rest squeeze_with_friction(Eigen::VectorXd& q, const std::array<double, 2>& t) {
+    for (int k = 0; k < 2; ++k) q.segment(k * n_, n_) = f_.neutral_rad;
+    sticks_.clear();
+    table_friction_ = true;
+    const int steps = std::max(1, int(std::ceil(std::max(t[0], t[1]) / kSqueezeStepN - 1e-9)));
+    Rest rest = Rest::at_rest;
+    for (int i = 1; i <= steps && rest == Rest::at_rest; ++i) {
+      t_ = {t[0] * i / steps, t[1] * i / steps};
+      rest = solve(q, 0, true, q[cx()], q[cz()]);
+      if (rest == Rest::at_rest) restick(q, 0);
+    }
+    table_friction_ = false;
+    t_ = t;
+    return rest;
+  }
+
   // The residual's Jacobian by central differences: the analytic one leaves out the contacts'
   // curvature (the gap's and the surface's second derivatives), which near a rest can stall Newton.
+  // In the squeeze's walk its steps are smaller (about 1e-7 mm at the contacts), so as not to cross
+  // a contact just formed, pressed in by a few 1e-6 mm, where the differences would see half a
+  // spring; in the lift the contacts are pressed in further and the larger steps are kept.
   void difference_jacobian(const Eigen::VectorXd& q, double load, bool pinned, Eigen::MatrixXd& jac) const {
     Eigen::VectorXd rp, rm;
     for (int a = 0; a < m_; ++a) {
       if (pinned && a >= cz()) continue;
-      const double h = a < 2 * n_ ? 1e-7 : a < m_ - (round_ ? 1 : 0) ? 1e-6 : 1e-7;
+      const double h = (a < 2 * n_ || (a == m_ - 1 && round_) ? 1e-7 : 1e-6) * (table_friction_ ? 1e-2 : 1.0);
       Eigen::VectorXd qp = q, qm = q;
       qp[a] += h, qm[a] -= h;
       evaluate(qp, load, pinned, rp, nullptr);
@@ -234,11 +310,12 @@ class HoldSolver {
   std::vector<Stick> sticks_;
 
  private:
+  bool table_friction_ = false;  // on the table, the contacts' springs act too (the squeeze with friction)
   FingerParams f_;
   const FingerGeometry geo_;
   const GripperParams g_;
   const std::array<Joints, 2> k_;
-  const std::array<double, 2> t_;
+  std::array<double, 2> t_;
   const double weight_, max_slip_;
   const int n_;
   const bool round_;
@@ -249,25 +326,29 @@ class HoldSolver {
 
 }  // namespace
 
-HoldPrediction predict_hold(const FingerParams& f, const GripperParams& g, const std::array<Joints, 2>& k,
-                            const std::array<double, 2>& t_n, double weight_n, const Joints& link_weight_n,
-                            double max_slip_mm, double max_load, const std::array<ContactEquilibrium, 2>* squeeze) {
+namespace {
+
+// The hold model from one squeeze on the table: with friction (the squeeze walked up the tension)
+// or the contact model's frictionless rest (`frictionless_q`). `stalled_early`: the lift's first
+// load step found no rest at all, a failure of the solve rather than a verdict.
+HoldPrediction lift(HoldSolver& hs, const FingerParams& f, const std::array<double, 2>& t_n, const Eigen::VectorXd& frictionless_q,
+                    bool with_friction, double max_slip_mm, double max_load, bool* stalled_early) {
   const int n = f.knuckles();
   HoldPrediction out;
-  HoldSolver hs(f, g, k, t_n, weight_n, link_weight_n, max_slip_mm);
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(hs.size());
-  for (int fi = 0; fi < 2; ++fi) {
-    const Joints th = squeeze ? (*squeeze)[fi].theta_rad
-                              : contact_equilibrium(f, k[fi], t_n[fi], FingerGeometry(f), object_for_finger(g, fi)).theta_rad;
-    q.segment(fi * n, n) = th;
-    out.theta_rad[fi] = th;
-  }
-  q[hs.cx()] = g.object_offset_mm;
-  q[hs.cz()] = -g.object_depth_mm;
+  Eigen::VectorXd q = frictionless_q;
+  for (int fi = 0; fi < 2; ++fi) out.theta_rad[fi] = q.segment(fi * n, n);
   // On the table: the squeeze with the links' weight, the object free to be pushed along the table
-  // (frictionless, as the contact model's squeeze) but not into it.
-  const Rest on_table = hs.solve(q, 0, true, q[hs.cx()], q[hs.cz()]);
+  // but not into it; with friction walked up the tension, else from the frictionless rest (and so
+  // too where the walk finds no rest).
+  Rest on_table = with_friction ? hs.squeeze_with_friction(q, t_n) : Rest::stalled;
+  out.squeeze_with_friction = on_table != Rest::stalled;
+  if (on_table == Rest::stalled) {
+    q = frictionless_q;
+    hs.sticks_.clear();
+    on_table = hs.solve(q, 0, true, q[hs.cx()], q[hs.cz()]);
+  }
   const double x0 = q[hs.cx()], z0 = q[hs.cz()];
+  for (int fi = 0; fi < 2; ++fi) out.squeeze_theta_rad[fi] = q.segment(fi * n, n);
   hs.restick(q, 0);
   std::array<bool, 2> touches{false, false};
   for (const Stick& s : hs.sticks_) touches[s.finger] = true;
@@ -296,12 +377,15 @@ HoldPrediction predict_hold(const FingerParams& f, const GripperParams& g, const
   Rest why = Rest::at_rest;
   double load = 0;
   while (true) {
-    const double next = failed < 0 ? std::min(max_load, carried + kLoadStep) : 0.5 * (carried + failed);
+    // The steps as whole multiples of kLoadStep, so that ten of them are the weight itself and not
+    // 0.999…, which held() would not count.
+    const double next = failed < 0 ? std::min(max_load, std::round(carried / kLoadStep + 1) * kLoadStep)
+                                   : 0.5 * (carried + failed);
     // The weight itself is always one of the steps, so the slip reported is its own.
     load = (failed < 0 && carried < 1 && next > 1) ? 1.0 : next;
     Eigen::VectorXd trial = last;
     hs.sticks_ = last_sticks;
-    const Rest rest = hs.solve(trial, load, false, x0, z0);
+    const Rest rest = hs.solve_step(trial, load, x0, z0);
     if (rest == Rest::at_rest) {
       carried = load;
       last = trial;
@@ -317,6 +401,7 @@ HoldPrediction predict_hold(const FingerParams& f, const GripperParams& g, const
     if (failed >= 0 && failed - carried <= kCapacityResolution) break;
   }
   out.capacity = carried;
+  *stalled_early = why == Rest::stalled && carried == 0;
   if (carried < max_load - 1e-12) {
     char b[200];
     if (why == Rest::dropped)
@@ -327,6 +412,31 @@ HoldPrediction predict_hold(const FingerParams& f, const GripperParams& g, const
     out.reason = b;
   }
   return out;
+}
+
+}  // namespace
+
+HoldPrediction predict_hold(const FingerParams& f, const GripperParams& g, const std::array<Joints, 2>& k,
+                            const std::array<double, 2>& t_n, double weight_n, const Joints& link_weight_n,
+                            double max_slip_mm, double max_load, const std::array<ContactEquilibrium, 2>* squeeze) {
+  const int n = f.knuckles();
+  HoldSolver hs(f, g, k, t_n, weight_n, link_weight_n, max_slip_mm);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(hs.size());
+  for (int fi = 0; fi < 2; ++fi)
+    q.segment(fi * n, n) = squeeze ? (*squeeze)[fi].theta_rad
+                                   : contact_equilibrium(f, k[fi], t_n[fi], FingerGeometry(f), object_for_finger(g, fi)).theta_rad;
+  q[hs.cx()] = g.object_offset_mm;
+  q[hs.cz()] = -g.object_depth_mm;
+  // With friction the squeeze is the one walked up the tension, as the plant's links stick where
+  // they touch. Where its lift finds no rest even at the first load step (seen with the can off
+  // the centre line), the frictionless squeeze is lifted instead: that is the solve failing, not a
+  // verdict.
+  bool stalled_early = false;
+  if (g.friction > 0) {
+    HoldPrediction with = lift(hs, f, t_n, q, true, max_slip_mm, max_load, &stalled_early);
+    if (!stalled_early) return with;
+  }
+  return lift(hs, f, t_n, q, false, max_slip_mm, max_load, &stalled_early);
 }
 
 }  // namespace knuckle
