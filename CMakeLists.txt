@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(knuckle VERSION 0.15 LANGUAGES CXX)
+project(knuckle VERSION 0.16 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -4,7 +4,7 @@
 cmake_minimum_required(VERSION 3.20)
 project(knuckle_example LANGUAGES CXX)
 
-find_package(knuckle 0.15 CONFIG REQUIRED)
+find_package(knuckle 0.16 CONFIG REQUIRED)
 
 # The MCTS on the quasi-static model: knuckle::core alone, no MuJoCo.
 add_executable(plan_pinch plan_pinch.cc)
