@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 
@@ -210,7 +211,8 @@ class HoldSolver {
   // such as the object rolling on one contact and sliding on the other. So the sliding contacts are
   // held stuck, fewer first and among as many the most pressed first, each solved from the step's
   // start; a rest counts only if every contact held stuck is inside its cone there, so that it is a
-  // rest of the same problem. (Friction's rest need not be unique: this one slides least.)
+  // rest of the same problem. (Friction's rest need not be unique: this takes the first found, the
+  // one with the fewest contacts held.)
   Rest solve_step(Eigen::VectorXd& q, double load, double x0, double z0) {
     const Eigen::VectorXd start = q;
     const Rest first = solve(q, load, false, x0, z0);
@@ -228,7 +230,9 @@ class HoldSolver {
     if (ns == 0 || ns > kMaxHeldTried) return Rest::stalled;
     std::vector<int> masks;  // bit b: the b-th most pressed sliding contact held
     for (int mask = 1; mask < (1 << ns); ++mask) masks.push_back(mask);
-    std::stable_sort(masks.begin(), masks.end(), [](int a, int b) { return __builtin_popcount(a) < __builtin_popcount(b); });
+    std::stable_sort(masks.begin(), masks.end(), [](int a, int b) {
+      return std::popcount(unsigned(a)) < std::popcount(unsigned(b));
+    });
     for (int mask : masks) {
       for (int b = 0; b < ns; ++b) sticks_[sliding[b].second].held = (mask >> b) & 1;
       Eigen::VectorXd trial = start;
@@ -253,9 +257,10 @@ class HoldSolver {
   }
 
   // The squeeze on the table with friction: both fingers close on the object from the neutral pose
-  // as their tensions rise from zero to `t` in steps of at most kSqueezeStepN, each contact's
-  // spring made where it first touches and remade after every step (sticking, or sliding where
-  // its cone binds), as the plant's links stick where they meet the object. As in the
+  // as their tensions rise from zero to `t` in steps of at most kSqueezeStepN. A contact's surface
+  // spring is made at the end of the step in which it first touches (within that step it slides
+  // freely) and remade after every step, sticking, or sliding where its cone binds, as the plant's
+  // links stick where they meet the object. As in the
   // frictionless squeeze the table holds the object's height and roll, its place along the table
   // free; q ends at the rest under `t`.
   Rest squeeze_with_friction(Eigen::VectorXd& q, const std::array<double, 2>& t) {
@@ -276,9 +281,9 @@ class HoldSolver {
 
   // The residual's Jacobian by central differences: the analytic one leaves out the contacts'
   // curvature (the gap's and the surface's second derivatives), which near a rest can stall Newton.
-  // In the squeeze's walk its steps are smaller (about 1e-7 mm at the contacts), so as not to cross
-  // a contact just formed, pressed in by a few 1e-6 mm, where the differences would see half a
-  // spring; in the lift the contacts are pressed in further and the larger steps are kept.
+  // In the squeeze's walk its steps are 100 times smaller, so as not to cross a contact just
+  // formed and barely pressed in, where the differences would see half a spring; in the lift the
+  // contacts are pressed in further and the larger steps are kept.
   void difference_jacobian(const Eigen::VectorXd& q, double load, bool pinned, Eigen::MatrixXd& jac) const {
     Eigen::VectorXd rp, rm;
     for (int a = 0; a < m_; ++a) {
@@ -324,15 +329,12 @@ class HoldSolver {
   double rest_tol_ = kRestTol;
 };
 
-}  // namespace
-
-namespace {
-
 // The hold model from one squeeze on the table: with friction (the squeeze walked up the tension)
-// or the contact model's frictionless rest (`frictionless_q`). `stalled_early`: the lift's first
-// load step found no rest at all, a failure of the solve rather than a verdict.
-HoldPrediction lift(HoldSolver& hs, const FingerParams& f, const std::array<double, 2>& t_n, const Eigen::VectorXd& frictionless_q,
-                    bool with_friction, double max_slip_mm, double max_load, bool* stalled_early) {
+// or the contact model's frictionless rest (`frictionless_q`). `stalled_early`: the lift carried
+// nothing above zero and its last failure was a stall, a failure of the solve rather than a verdict.
+HoldPrediction lift(HoldSolver& hs, const FingerParams& f, const std::array<double, 2>& t_n,
+                    const Eigen::VectorXd& frictionless_q, bool with_friction, double max_slip_mm, double max_load,
+                    bool* stalled_early) {
   const int n = f.knuckles();
   HoldPrediction out;
   Eigen::VectorXd q = frictionless_q;
@@ -423,18 +425,19 @@ HoldPrediction predict_hold(const FingerParams& f, const GripperParams& g, const
   HoldSolver hs(f, g, k, t_n, weight_n, link_weight_n, max_slip_mm);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(hs.size());
   for (int fi = 0; fi < 2; ++fi)
-    q.segment(fi * n, n) = squeeze ? (*squeeze)[fi].theta_rad
-                                   : contact_equilibrium(f, k[fi], t_n[fi], FingerGeometry(f), object_for_finger(g, fi)).theta_rad;
+    q.segment(fi * n, n) =
+        squeeze ? (*squeeze)[fi].theta_rad
+                : contact_equilibrium(f, k[fi], t_n[fi], FingerGeometry(f), object_for_finger(g, fi)).theta_rad;
   q[hs.cx()] = g.object_offset_mm;
   q[hs.cz()] = -g.object_depth_mm;
   // With friction the squeeze is the one walked up the tension, as the plant's links stick where
-  // they touch. Where its lift finds no rest even at the first load step (seen with the can off
-  // the centre line), the frictionless squeeze is lifted instead: that is the solve failing, not a
-  // verdict.
+  // they touch. Where its lift carries nothing and stalls, the frictionless squeeze is lifted
+  // instead: that is the solve failing, not a verdict. (If the walk itself stalled, that lift was
+  // already the frictionless one.)
   bool stalled_early = false;
   if (g.friction > 0) {
     HoldPrediction with = lift(hs, f, t_n, q, true, max_slip_mm, max_load, &stalled_early);
-    if (!stalled_early) return with;
+    if (!stalled_early || !with.squeeze_with_friction) return with;
   }
   return lift(hs, f, t_n, q, false, max_slip_mm, max_load, &stalled_early);
 }

@@ -128,9 +128,8 @@ TEST(GripperClosedLoop, AGraspThatCannotHoldIsReportedBeforeExecution) {
 // ---- The hold model against the plant's lift ----
 
 TEST(GripperHold, TheHoldModelsVerdictMeetsThePlantsOnBothSidesOfTheBallsDensityLimit) {
-  // The 10 mm ball pinched, tried whatever its hold plan says: the plant holds it up to 14,000
-  // kg/m³ and drops it at 16,000, as the hold model does (docs/gripper.md, "Where held turns to
-  // dropped").
+  // The 10 mm ball pinched, tried whatever its hold plan says, on either side of its density limit
+  // (docs/gripper.md, "The squeeze with friction, and a lift that finds its rest").
   for (const auto& [density, held] : {std::pair{8000.0, true}, std::pair{20000.0, false}}) {
     Scenario s = gripper("pinch");
     s.gripper.object_density = density;
@@ -148,9 +147,9 @@ TEST(GripperHold, TheHoldModelsVerdictMeetsThePlantsOnBothSidesOfTheBallsDensity
 
 TEST(GripperHold, ASmallCanOnTwoSlidingFingertipsFindsItsRest) {
   // The 25 mm can is wrapped by the two distal links alone. As the load rises both contacts slide,
-  // and between two sliding contacts the can's roll has no stiffness: Newton alone stalled at 0.18 ×
-  // its weight ("the grasp finds no rest") although the plant holds it. The load step's fallback
-  // (hold_model.cc, solve_step) finds the rest with a contact held stuck inside its cone.
+  // and between two sliding contacts the can's roll has no stiffness: Newton alone finds no rest
+  // although the plant holds the can. The load step's fallback (hold_model.cc, solve_step) finds
+  // the rest with a contact held stuck inside its cone.
   Scenario s = gripper("wrap");
   s.gripper.object_radius_mm = 25;
   s.gripper.object_density = 200;
@@ -160,17 +159,17 @@ TEST(GripperHold, ASmallCanOnTwoSlidingFingertipsFindsItsRest) {
   EXPECT_TRUE(r.hold_plan.holds) << r.hold_plan.reason;
   EXPECT_NEAR(r.hold_plan.capacity, s.gripper.hold_margin, 1e-9) << r.hold_plan.reason;
   EXPECT_TRUE(r.held) << grasp_summary_text(s, r);
-  // The rest under the weight at the plan's controls, against statics: every contact inside its
-  // cone, and the friction forces' torques about the can's centre cancel (each contact's force acts
-  // at the radius along its tangent, so their sum is zero to the rest's tolerance).
+  // The rest under the weight at the plan's controls: the two fingertips alone carry the can, and
+  // their friction forces' torques about its centre cancel (each acts at the radius along its
+  // tangent, so their sum is zero to the rest's tolerance).
   const Joints k = ideal_stiffness(s.finger, r.hold_plan.p_psi);
   const double t = r.hold_plan.t_hold_n;
   const HoldPrediction p = predict_hold(s, {k, k}, {t, t}, 1.0);
   ASSERT_TRUE(p.held()) << p.capacity << ": " << p.reason;
-  ASSERT_GE(p.contacts.size(), 2u);
+  ASSERT_EQ(p.contacts.size(), 2u);
   double friction_sum = 0, normal_sum = 0;
   for (const HoldContact& c : p.contacts) {
-    EXPECT_LE(std::fabs(c.friction_n), s.gripper.friction * c.normal_n * (1 + 1e-9));
+    EXPECT_EQ(c.link, s.finger.knuckles() - 1) << "finger " << c.finger;
     friction_sum += c.friction_n, normal_sum += c.normal_n;
   }
   EXPECT_LT(std::fabs(friction_sum), 1e-6 * normal_sum);
@@ -180,27 +179,23 @@ TEST(GripperHold, TheBallsSqueezeWithFrictionRestsWhereThePlantsLinksDo) {
   // The plant's links stick where they first touch the object; the contact model's frictionless
   // squeeze lets them slide on and rests degrees away (the plan error). The hold model's squeeze,
   // walked up the tension with friction, rests where the plant does. (The walk does not always
-  // find a rest, the box's and the can's least often; their hold model then lifts the frictionless
-  // squeeze: docs/gripper.md.)
-  {
-    const char* object = "ball";
-    Scenario s = gripper("pinch");
-    s.gripper.object_density = 14000;  // near its limit: squeezed hard, far past first touch
-    s.gripper.try_anyway = true;
-    const GraspResult r = run_grasp(s);
-    ASSERT_GT(r.steps(), 0) << grasp_summary_text(s, r);
-    const GraspRow& end = r.rows.back();
-    const std::array<Joints, 2> k{ideal_stiffness(s.finger, end.p_psi), ideal_stiffness(s.finger, end.p_right_psi)};
-    const HoldPrediction p = predict_hold(s, k, {end.t_n, end.t_right_n}, 1.0);
-    ASSERT_TRUE(p.squeeze_with_friction) << object;
-    const std::array<Joints, 2> plant{end.theta_left_rad, end.theta_right_rad};
-    for (int f = 0; f < 2; ++f) {
-      const double walked = (plant[f] - p.squeeze_theta_rad[f]).cwiseAbs().maxCoeff() * 180 / M_PI;
-      const double frictionless = r.plan_error_rad[f].cwiseAbs().maxCoeff() * 180 / M_PI;
-      std::printf("%s, finger %d: the squeeze with friction %.2f deg from the plant, the frictionless %.2f\n", object, f,
-                  walked, frictionless);
-      EXPECT_LT(walked, 1.0) << object << " finger " << f;
-      EXPECT_LT(walked, 0.5 * frictionless) << object << " finger " << f;
-    }
+  // find a rest; the hold model then lifts the frictionless squeeze: docs/gripper.md.)
+  Scenario s = gripper("pinch");
+  s.gripper.object_density = 14000;  // near its limit: squeezed hard, far past first touch
+  s.gripper.try_anyway = true;
+  const GraspResult r = run_grasp(s);
+  ASSERT_GT(r.steps(), 0) << grasp_summary_text(s, r);
+  const GraspRow& end = r.rows.back();
+  const std::array<Joints, 2> k{ideal_stiffness(s.finger, end.p_psi), ideal_stiffness(s.finger, end.p_right_psi)};
+  const HoldPrediction p = predict_hold(s, k, {end.t_n, end.t_right_n}, 1.0);
+  ASSERT_TRUE(p.squeeze_with_friction);
+  const std::array<Joints, 2> plant{end.theta_left_rad, end.theta_right_rad};
+  for (int f = 0; f < 2; ++f) {
+    const double walked = (plant[f] - p.squeeze_theta_rad[f]).cwiseAbs().maxCoeff() * 180 / M_PI;
+    const double frictionless = r.plan_error_rad[f].cwiseAbs().maxCoeff() * 180 / M_PI;
+    std::printf("finger %d: the squeeze with friction %.2f deg from the plant, the frictionless %.2f\n", f, walked,
+                frictionless);
+    EXPECT_LT(walked, 1.0) << "finger " << f;
+    EXPECT_LT(walked, 0.5 * frictionless) << "finger " << f;
   }
 }

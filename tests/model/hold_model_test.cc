@@ -75,6 +75,17 @@ TEST(HoldModel, ParallelFingersCarryTwiceFrictionTimesTheSqueeze) {
   }
 }
 
+TEST(HoldModel, AGraspAskedForExactlyItsWeightCarriesIt) {
+  // Parallel links carrying 2 μ N0 = 4 × the weight, asked for 1 ×: the load's steps reach the
+  // weight itself (ten steps of 0.1 summed would be 0.999…, which held() does not count).
+  const RigidPinch p(60, 1.0, 90);
+  const Joints k = p.f.k0_nmm_per_rad;
+  const HoldPrediction h = predict_hold(p.f, p.g, {k, k}, {0.0, 0.0}, 50, Joints(), 10, 1.0);
+  EXPECT_EQ(h.capacity, 1.0);
+  EXPECT_TRUE(h.held());
+  EXPECT_TRUE(h.reason.empty()) << h.reason;
+}
+
 TEST(HoldModel, AFrictionlessWedgeHoldsTheBallWhereItsNormalsCarryTheWeight) {
   // Links at 100° close in below the ball: a wedge. Without friction each normal force settles at
   // N = W / (2 n_z), the ball sunk by (N − N0) / (κ n_z) from where the table left it.

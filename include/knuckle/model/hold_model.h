@@ -1,9 +1,10 @@
 // The hold model: what happens to a grasp when the palm lifts. Planner side: no MuJoCo.
 //
 // First the squeeze on the table: both fingers close on the object as their tensions rise from zero
-// in steps, each contact sticking where it first touches and sliding only where its cone binds, as
-// the plant's links do (without friction, and where that walk or the lift after it finds no rest at
-// all, the contact model's frictionless squeeze, contact_model.h). Then the hold model lets the object go: the two fingers
+// in steps, each contact sticking from the step after it first touches and sliding only where its
+// cone binds, as the plant's links do. Without friction, and where that walk stalls or the lift
+// after it carries nothing and stalls, the squeeze is the contact model's frictionless one
+// (contact_model.h). Then the hold model lets the object go: the two fingers
 // (joints as springs K(θ − θ0) under their tendons, the links' own weight) and the object (free to
 // move in the gripper's plane and, when round, to roll) come to rest under a load that rises from
 // zero to a multiple L of the object's weight, the palm's frame being the reference. Each contact
