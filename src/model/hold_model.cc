@@ -220,11 +220,9 @@ class HoldSolver {
     std::vector<HoldContact> at_stall;
     Eigen::VectorXd r;
     evaluate(q, load, false, r, nullptr, &at_stall);
-    std::vector<std::pair<double, int>> sliding;  // (normal force, index in sticks_), most pressed first
+    std::vector<std::pair<double, size_t>> sliding;  // (normal force, index in sticks_), most pressed first
     for (const HoldContact& c : at_stall)
-      if (c.sliding)
-        for (size_t i = 0; i < sticks_.size(); ++i)
-          if (sticks_[i].finger == c.finger && sticks_[i].link == c.link) sliding.push_back({c.normal_n, int(i)});
+      if (const Stick* st = c.sliding ? find(c.finger, c.link) : nullptr) sliding.push_back({c.normal_n, st - sticks_.data()});
     std::sort(sliding.begin(), sliding.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
     const int ns = int(sliding.size());
     if (ns == 0 || ns > kMaxHeldTried) return Rest::stalled;
@@ -241,11 +239,8 @@ class HoldSolver {
         std::vector<HoldContact> cs;
         evaluate(trial, load, false, r, nullptr, &cs);
         for (const HoldContact& c : cs)
-          for (int b = 0; b < ns; ++b) {
-            const Stick& st = sticks_[sliding[b].second];
-            if (st.held && st.finger == c.finger && st.link == c.link)
-              inside &= std::fabs(c.friction_n) <= g_.friction * c.normal_n * (1 + 1e-9);
-          }
+          if (const Stick* st = find(c.finger, c.link); st && st->held)
+            inside &= std::fabs(c.friction_n) <= g_.friction * c.normal_n * (1 + 1e-9);
       }
       for (Stick& st : sticks_) st.held = false;
       if (inside) {
@@ -260,9 +255,8 @@ class HoldSolver {
   // as their tensions rise from zero to `t` in steps of at most kSqueezeStepN. A contact's surface
   // spring is made at the end of the step in which it first touches (within that step it slides
   // freely) and remade after every step, sticking, or sliding where its cone binds, as the plant's
-  // links stick where they meet the object. As in the
-  // frictionless squeeze the table holds the object's height and roll, its place along the table
-  // free; q ends at the rest under `t`.
+  // links stick where they meet the object. As in the frictionless squeeze the table holds the
+  // object's height and roll, its place along the table free; q ends at the rest under `t`.
   Rest squeeze_with_friction(Eigen::VectorXd& q, const std::array<double, 2>& t) {
     for (int k = 0; k < 2; ++k) q.segment(k * n_, n_) = f_.neutral_rad;
     sticks_.clear();

@@ -4,16 +4,15 @@
 // in steps, each contact sticking from the step after it first touches and sliding only where its
 // cone binds, as the plant's links do. Without friction, and where that walk stalls or the lift
 // after it carries nothing and stalls, the squeeze is the contact model's frictionless one
-// (contact_model.h). Then the hold model lets the object go: the two fingers
-// (joints as springs K(θ − θ0) under their tendons, the links' own weight) and the object (free to
-// move in the gripper's plane and, when round, to roll) come to rest under a load that rises from
-// zero to a multiple L of the object's weight, the palm's frame being the reference. Each contact
-// is a stiff spring along its normal (the contact model's penalty) and along its surface, the
-// surface spring capped by the friction cone |F_t| ≤ μ F_n (Coulomb: where the cap binds, the
-// contact slides). So the model has what the frictionless squeeze lacks: the weight's load on the
-// links, the fingers yielding under it (a fingertip dragged down opens its
-// joints, which lowers the squeeze), friction that sticks or slides, and contacts that form or part
-// as the object sinks.
+// (contact_model.h). Then the hold model lets the object go: the two fingers (joints as springs
+// K(θ − θ0) under their tendons, the links' own weight) and the object (free to move in the
+// gripper's plane and, when round, to roll) come to rest under a load that rises from zero to a
+// multiple L of the object's weight, the palm's frame being the reference. Each contact is a stiff
+// spring along its normal (the contact model's penalty) and along its surface, the surface spring
+// capped by the friction cone |F_t| ≤ μ F_n (Coulomb: where the cap binds, the contact slides). So
+// the model has what the frictionless squeeze lacks: the weight's load on the links, the fingers
+// yielding under it (a fingertip dragged down opens its joints, which lowers the squeeze), friction
+// that sticks or slides, and contacts that form or part as the object sinks.
 //
 // The object is carried at load L if the fingers and object reach rest with the object sunk by at
 // most the slip limit; the grasp's capacity is the largest L carried, every lower load carried too
