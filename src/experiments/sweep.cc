@@ -183,7 +183,7 @@ std::vector<std::pair<std::string, std::string>> plant_variants(const SweepOptio
     std::string grasp;
     size_t variant = 0;
     BeliefModel model = BeliefModel::eq1;
-    std::string status, open_status;
+    std::string status{}, open_status{};
     double cost = NAN, eq2 = NAN, optimum = NAN, open_cost = NAN, worst_deg = 0;
     int steps = 0;
   };

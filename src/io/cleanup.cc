@@ -253,8 +253,13 @@ TemporaryWrite::~TemporaryWrite() { write_gate().unlock_shared(); }
 TemporaryGuard::TemporaryGuard(std::string path) : path_(std::move(path)) { register_temporary(path_); }
 TemporaryGuard::~TemporaryGuard() {
   if (!active_) return;
-  unregister_temporary(path_);
+  // Removed before it is unregistered, and inside a write: unregistered first, an interrupt handled
+  // in between would not remove it and would exit before this thread did. Once an interrupt is
+  // marked it is the handler's to remove.
+  const std::shared_lock<std::shared_mutex> writing(write_gate());
+  if (g_interrupted) return;
   remove_path(path_);
+  unregister_temporary(path_);
 }
 void TemporaryGuard::release() {
   if (active_) unregister_temporary(path_);

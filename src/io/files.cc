@@ -234,6 +234,9 @@ void check_output_folder(const std::string& dir_in, const std::string& kind) {
 OutputFolder::OutputFolder(std::string dir, std::string kind)
     : dir_(strip_trailing_slashes(dir)), kind_(std::move(kind)), tmp_(temporary_name(dir_)) {
   check_output_folder(dir, kind_);
+  // The folder is made inside a write: an interrupt handled between the name's registration (tmp_)
+  // and the mkdir would otherwise remove nothing and leave the folder made after it.
+  const TemporaryWrite making(dir_);
   const std::string parent = parent_of(dir_);
   std::error_code ec;
   fs::create_directories(parent, ec);

@@ -255,6 +255,40 @@ TEST_F(Interrupts, AFolderBeingWrittenIsRemovedWholeWhileThreadsStillWriteIntoIt
   }
 }
 
+// The sweep makes its output folder after the work: a SIGTERM after the folder's name was
+// registered and before the folder was made left the folder behind (the handler removed nothing,
+// then the main thread made it). Here threads make output folders without pause while the process
+// signals itself: none may be left.
+TEST_F(Interrupts, AFolderBeingMadeWhenTheSignalComesIsNotLeftBehind) {
+  for (int round = 0; round < 20; ++round) {
+    const fs::path work = dir_ / ("w" + std::to_string(round));
+    fs::create_directories(work);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      knuckle::install_interrupt_cleanup();
+      auto maker = [&work](int who) {
+        try {
+          for (int i = 0;; ++i) knuckle::OutputFolder out((work / ("out" + std::to_string(who))).string(), "test");
+        } catch (...) {  // refused: the handler is exiting
+        }
+        for (;;) ::pause();
+      };
+      std::thread a(maker, 0), b(maker, 1);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20 + 3 * round));
+      ::kill(::getpid(), SIGTERM);
+      a.join();  // never returns: the handler exits the process
+      ::_exit(1);
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "round " << round << ": status " << status;
+    EXPECT_EQ(WEXITSTATUS(status), 143) << "round " << round;
+    EXPECT_TRUE(temporaries_in(work).empty()) << "round " << round << ": left" << list(temporaries_in(work));
+    if (HasFailure()) break;
+  }
+}
+
 // SIGXFSZ at a file-size limit killed knuckle (status 153, no message) and left the temporary.
 TEST_F(Interrupts, AFileSizeLimitIsAWriteFailureNamingTheFile) {
   const fs::path run = run_folder();

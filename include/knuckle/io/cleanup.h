@@ -82,7 +82,7 @@ class TemporaryWrite {
 class TemporaryGuard {
  public:
   explicit TemporaryGuard(std::string path);
-  ~TemporaryGuard();  // removes the temporary unless released
+  ~TemporaryGuard();  // removes the temporary unless released (once an interrupt is marked, the handler does)
   TemporaryGuard(const TemporaryGuard&) = delete;
   TemporaryGuard& operator=(const TemporaryGuard&) = delete;
   void release();
