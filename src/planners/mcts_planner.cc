@@ -50,7 +50,7 @@ void MctsPlanner::outcome(const Joints& predicted_rad, const Joints& seen_rad) {
 
 SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) {
   const uint64_t key = prob.key(root);
-  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true, releases_held_ = 0;
+  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true, held_roots_.clear();
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
     closed_.push_back(key);
   // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain. It opens the run
@@ -107,13 +107,14 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     }
     search(*tree_);
   }
-  // A release the searches choose at kReleasePatience steps in a row is no flip of a near-tie: it
-  // stands (a goal that only a release reaches would otherwise be held off to the step cap).
-  constexpr int kReleasePatience = 10;
-  if (kept != st.action && ++releases_held_ < kReleasePatience)
-    st.action = kept;
-  else
-    releases_held_ = 0;
+  // A release held back at a root where the run already held one back stands: the hold has led
+  // round in a circle (T+ and T− in turn, to the step cap, where only the release reaches the goal).
+  // While the finger moves on, the hold stands: there the tree values the release and the step it
+  // defers alike, and the release can still be taken later, once it is worth its re-raise.
+  if (kept != st.action) {
+    if (std::find(held_roots_.begin(), held_roots_.end(), key) == held_roots_.end())
+      held_roots_.push_back(key), st.action = kept;
+  }
   last_action_ = st.action;
   return st;
 }

@@ -3,6 +3,7 @@
 // the estimator's estimate of the angles where it keeps one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fixture.h"
@@ -106,6 +107,65 @@ TEST(SensorNoise, UnderAFinePressureReadingTheReleaseRuleRetracesFewerPressuresA
   EXPECT_LE(retraced_with, retraced_without / 2);
   EXPECT_LT(cost_with, 0.9 * cost_without);
   EXPECT_LT(cost_with, 1.2 * oracle);
+}
+
+// Whether the run raises a knuckle's pressure back to a level it released it from earlier (at any
+// later step, not only the next): how many times.
+int pressures_raised_back(const PlanResult& r) {
+  int n = 0;
+  for (int j = 0; j < r.knuckles(); ++j) {
+    double highest = 0;
+    for (size_t k = 1; k < r.trace.size(); ++k) {
+      const double before = r.trace[k - 1].p_psi[j], after = r.trace[k].p_psi[j];
+      if (after > before && after <= highest + 1e-9) ++n;
+      highest = std::max(highest, after);
+    }
+  }
+  return n;
+}
+
+// The release rule holds a release back however many searches in a row choose it, while the finger
+// moves on: there the tree values the release and the tension step it defers alike, and a release
+// taken at such a tie is raised back later (seeds on which a patience of ten searches let one stand).
+TEST(SensorNoise, AReleaseHeldBackWhileTheFingerMovesOnIsNeverRaisedBackLater) {
+  Scenario s = shipped("pinch.yaml");
+  s.plant.noise = PlantNoise::per_episode;
+  s.finger.sigma = 0.10;
+  s.plant.sealed_psi_per_deg = 0.02;
+  s.plant.sensors = PlantSensors::pressures;
+  s.plant.pressure_sensor_noise_psi = 0.002;
+  double cost = 0, oracle = 0;
+  for (const uint64_t seed : {2, 10}) {
+    s.planner.seed = seed;
+    const PlanResult r = plan_mcts(s);
+    const PlanResult ref = plan_reference(s);
+    ASSERT_EQ(r.status, PlanStatus::reached) << seed;
+    ASSERT_EQ(ref.status, PlanStatus::reached) << seed;
+    EXPECT_EQ(pressures_raised_back(r), 0) << seed;
+    cost += r.total().positive_work, oracle += ref.total().positive_work;
+  }
+  EXPECT_LT(cost, 1.05 * oracle);
+}
+
+// A release that only the goal needs still stands: held back at a root the run already held one back
+// at, the hold has gone round in a circle (T+ and T- in turn) and the release is taken. Held for
+// ever, these runs (coarse encoders, the goal on the estimate) were cut off at the step cap.
+TEST(SensorNoise, AReleaseOnlyTheGoalNeedsStandsOnceHoldingItGoesRoundInACircle) {
+  Scenario s = shipped("pinch.yaml");
+  s.plant.noise = PlantNoise::per_episode;
+  s.finger.sigma = 0.10;
+  s.plant.sealed_psi_per_deg = 0.02;
+  s.plant.sensor_noise_deg = 1.0;
+  s.belief.aim_inside_sd = 1.0;
+  for (const uint64_t seed : {3, 4}) {
+    s.planner.seed = seed;
+    const PlanResult r = plan_mcts(s);
+    ASSERT_EQ(r.status, PlanStatus::reached) << seed << ": " << r.reason;
+    int releases = 0;
+    for (size_t k = 1; k < r.trace.size(); ++k)
+      releases += (r.trace[k].p_psi - r.trace[k - 1].p_psi).minCoeff() < 0;
+    EXPECT_GE(releases, 1) << seed;
+  }
 }
 
 // The rule holds only where the readings are noisy: with exact encoders a run is the same step for

@@ -41,8 +41,8 @@ struct ConsistencyRule {
 // pressure"): a search's choice of a pressure release stands only if the tree values it cheaper
 // than its best other explored action (no release) by more than `margin` × the noise-free cost of
 // raising that pressure back. Under a belief that moves every step a near-tie between two final
-// pressures flips with it: a release is free, its undoing is not. A release chosen at ten searches
-// in a row stands.
+// pressures flips with it: a release is free, its undoing is not. A release held back at a root the
+// run already held one back at stands (the hold went round in a circle).
 struct ReleaseRule {
   double margin = 0;  // 0: off
 };
@@ -70,7 +70,7 @@ class MctsPlanner final : public Planner {
   bool probing_ = true;              // the run has not yet left its probe (ProbeRule)
   int root_particles_ = 0;
   ReleaseRule release_;
-  int releases_held_ = 0;  // searches in a row whose release the rule held back
+  std::vector<uint64_t> held_roots_;  // lattice keys of the roots where the rule held a release back
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
   std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)
