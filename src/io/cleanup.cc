@@ -60,6 +60,19 @@ void remove_path(const std::string& p) {
 
 // Set (under the registry's lock) once an interrupt is being handled; never cleared.
 std::atomic<bool> g_interrupted{false};
+
+// Removes a registered temporary, then unregisters it, inside a write: unregistered first, an
+// interrupt handled in between would not remove it and would exit before this thread did; removed
+// outside a write, the handler's removal of the same tree would race this one and stop at the
+// first entry gone. Once an interrupt is marked it is the handler's to remove.
+void remove_temporary(const std::string& path) {
+  const std::shared_lock<std::shared_mutex> writing(write_gate());
+  if (g_interrupted) return;
+  remove_path(path);
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  temporaries().erase(path);
+}
+
 std::atomic<bool> g_installed{false};
 
 bool exited(pid_t pid) {
@@ -204,10 +217,7 @@ void rename_into_place(const std::string& tmp, const std::string& dst, bool repl
     }
     temporaries().erase(tmp);
   }
-  if (!old.empty()) {
-    remove_path(old);
-    unregister_temporary(old);
-  }
+  if (!old.empty()) remove_temporary(old);
 }
 
 pid_t start_child(const std::function<pid_t()>& start, int stdin_fd) {
@@ -252,14 +262,7 @@ TemporaryWrite::~TemporaryWrite() { write_gate().unlock_shared(); }
 
 TemporaryGuard::TemporaryGuard(std::string path) : path_(std::move(path)) { register_temporary(path_); }
 TemporaryGuard::~TemporaryGuard() {
-  if (!active_) return;
-  // Removed before it is unregistered, and inside a write: unregistered first, an interrupt handled
-  // in between would not remove it and would exit before this thread did. Once an interrupt is
-  // marked it is the handler's to remove.
-  const std::shared_lock<std::shared_mutex> writing(write_gate());
-  if (g_interrupted) return;
-  remove_path(path_);
-  unregister_temporary(path_);
+  if (active_) remove_temporary(path_);
 }
 void TemporaryGuard::release() {
   if (active_) unregister_temporary(path_);

@@ -42,7 +42,9 @@ MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse
 
 MctsPlanner::MctsPlanner(const PlannerParams& p, const Estimator& estimator, bool noisy_readings)
     : MctsPlanner(p.mcts, p.seed, /*reuse_tree=*/!estimator.corrects(), {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180},
-                  p.experimental.root_particles, {noisy_readings && estimator.corrects() ? p.release_margin : 0}) {}
+                  p.experimental.root_particles, {noisy_readings && estimator.corrects() ? p.release_margin : 0}) {
+  break_cycles_ = !noisy_readings;
+}
 
 void MctsPlanner::outcome(const Joints& predicted_rad, const Joints& seen_rad) {
   surprise_rad_ = (seen_rad - predicted_rad).cwiseAbs().maxCoeff();
@@ -50,7 +52,7 @@ void MctsPlanner::outcome(const Joints& predicted_rad, const Joints& seen_rad) {
 
 SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) {
   const uint64_t key = prob.key(root);
-  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true, held_roots_.clear();
+  if (step == 0) closed_.clear(), last_action_ = -1, surprise_rad_ = INFINITY, probing_ = true, held_roots_.clear(), taken_.clear();
   if (prob.revisit_is_useless(root) && std::find(closed_.begin(), closed_.end(), key) == closed_.end())
     closed_.push_back(key);
   // The probe (ProbeRule): T+ before any pressure while the stiffness is uncertain. It opens the run
@@ -64,6 +66,19 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     st.action = last_action_ = prob.t_up();
     st.probe = true;
     return st;
+  }
+  // A root the run stands on again, where the belief has no transition noise, the readings are
+  // exact and each search plans on the one corrected model (no root sampling, whose particles are
+  // drawn afresh every step): the step taken from it last time led back here, and it would again
+  // (the plant settles where it settled). Its successor is closed for the run, so the cycle is not
+  // gone round twice. The belief had valued it as a way to a goal its prediction put just inside the
+  // tolerance and the plant just outside.
+  if (break_cycles_ && root_particles_ == 0 && prob.cost_mode() == CostMode::positive_work && prob.finger().sigma == 0) {
+    const auto it = std::find_if(taken_.begin(), taken_.end(), [key](const auto& e) { return e.first == key; });
+    if (it != taken_.end() && prob.available(root, it->second)) {
+      const uint64_t next = prob.successor_key(root, it->second);
+      if (std::find(closed_.begin(), closed_.end(), next) == closed_.end()) closed_.push_back(next);
+    }
   }
   // Nor does it undo its last step where both steps are free (at T ≤ 1 N: tension 0 ↔ 1 N, or a
   // first pressure step at zero tension): the cycle would change nothing but a redraw of a
@@ -116,6 +131,11 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
       held_roots_.push_back(key), st.action = kept;
   }
   last_action_ = st.action;
+  const auto it = std::find_if(taken_.begin(), taken_.end(), [key](const auto& e) { return e.first == key; });
+  if (it != taken_.end())
+    it->second = st.action;
+  else
+    taken_.emplace_back(key, st.action);
   return st;
 }
 

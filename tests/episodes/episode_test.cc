@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <filesystem>
+#include <map>
+#include <sstream>
 #include <set>
 #include <string>
 
@@ -117,6 +119,32 @@ TEST(Episode, AStepThatWentAsPredictedIsNotUndone) {
   EXPECT_EQ(held.reversals, 0);
   EXPECT_LT(held.total().positive_work, 0.9 * flipped.total().positive_work);
   // (A noisy belief is left alone: Loop.HoldingTheCourseLeavesANoisyBeliefAlone.)
+}
+
+// With exact readings and a belief without transition noise, a root the run stands on again does not
+// take the step it took there last time: the plant settles where it settled, so that step would lead
+// round the same circle. On this draw (per episode, σ 0.05, gravity on) the posterior puts a goal
+// point 0.01° inside the tolerance that the plant holds 0.01° outside, and the run went P1+, T−, P1−,
+// T+ round it to the step cap.
+TEST(Episode, ARootStoodOnAgainDoesNotRepeatTheStepItTookThere) {
+  Scenario s = grasp("pinch");
+  s.plant.noise = PlantNoise::per_episode;
+  s.plant.gravity = true;
+  s.finger.sigma = 0.05;
+  s.planner.seed = 454443918;
+  const EpisodeResult r = run_episode(s);
+  ASSERT_EQ(r.status, PlanStatus::reached) << r.reason;
+  std::map<std::string, int> last;  // a root's controls -> the action taken there last
+  int repeated = 0;
+  for (size_t k = 1; k < r.trace.size(); ++k) {
+    std::ostringstream root;
+    root << r.trace[k - 1].p_psi.transpose() << " " << r.trace[k - 1].t_n;
+    const auto it = last.find(root.str());
+    repeated += it != last.end() && it->second == r.trace[k].action;
+    last[root.str()] = r.trace[k].action;
+  }
+  EXPECT_EQ(repeated, 0);
+  EXPECT_LT(r.steps(), 300);
 }
 
 // The per-action reference of the sweep's noise rows runs in MuJoCo: without noise the MDP's policy is

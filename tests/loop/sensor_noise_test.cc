@@ -126,7 +126,8 @@ int pressures_raised_back(const PlanResult& r) {
 
 // The release rule holds a release back however many searches in a row choose it, while the finger
 // moves on: there the tree values the release and the tension step it defers alike, and a release
-// taken at such a tie is raised back later (seeds on which a patience of ten searches let one stand).
+// taken at such a tie is raised back later (on these seeds, where the searches choose one for ten
+// steps and more).
 TEST(SensorNoise, AReleaseHeldBackWhileTheFingerMovesOnIsNeverRaisedBackLater) {
   Scenario s = shipped("pinch.yaml");
   s.plant.noise = PlantNoise::per_episode;
@@ -149,7 +150,7 @@ TEST(SensorNoise, AReleaseHeldBackWhileTheFingerMovesOnIsNeverRaisedBackLater) {
 
 // A release that only the goal needs still stands: held back at a root the run already held one back
 // at, the hold has gone round in a circle (T+ and T- in turn) and the release is taken. Held for
-// ever, these runs (coarse encoders, the goal on the estimate) were cut off at the step cap.
+// ever, these runs (coarse encoders, the goal on the estimate) are cut off at the step cap.
 TEST(SensorNoise, AReleaseOnlyTheGoalNeedsStandsOnceHoldingItGoesRoundInACircle) {
   Scenario s = shipped("pinch.yaml");
   s.plant.noise = PlantNoise::per_episode;

@@ -69,7 +69,8 @@ bool reap_child(pid_t pid);
 // folder, or a file written atomically): the handler takes it exclusively before it removes the
 // temporaries, so no file appears in a folder while it is being removed (which would leave the
 // folder behind). Throws std::runtime_error, naming `path`, once an interrupt is being handled.
-// Hold it only across the write itself, never while waiting for a child or another thread.
+// Hold it only across the write itself, never while waiting for a child or another thread, and
+// never while a TemporaryGuard or an OutputFolder is destroyed (that takes it too).
 class TemporaryWrite {
  public:
   explicit TemporaryWrite(const std::string& path);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "knuckle/estimators/estimator.h"
@@ -71,6 +72,8 @@ class MctsPlanner final : public Planner {
   int root_particles_ = 0;
   ReleaseRule release_;
   std::vector<uint64_t> held_roots_;  // lattice keys of the roots where the rule held a release back
+  bool break_cycles_ = false;  // exact readings (the scenario's planner): a root stood on again closes its last successor
+  std::vector<std::pair<uint64_t, int>> taken_;  // each root's lattice key and the action last chosen there
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
   std::vector<uint64_t> closed_;  // lattice keys (the same on every step's problem)
