@@ -43,7 +43,8 @@ EpisodeResult run_episode(const Scenario& s, Planner* given) {
       loop_estimator(s.belief.estimator, EstimatorLoop::episode, s.plant.noise, nominal_belief(s).finger, believed.finger.sigma,
                      s.planner.offset_drift_deg, sensing.reading_sd_deg());
   r.estimator = estimator->name();
-  MctsPlanner mcts(s.planner, *estimator, sensing.reading_sd_deg() > 0);
+  MctsPlanner mcts(s.planner, *estimator, sensing.reading_sd_deg() > 0,
+                   s.plant.noise == PlantNoise::per_action && s.finger.sigma > 0);
   Planner& planner = given ? *given : mcts;
   const LoopResult lr = run_loop(world, believed, *estimator, planner, stop, [&](const TraceRow& w) {
     EpisodeRow row;

@@ -42,7 +42,8 @@ void Agent::build() {
   const double reading_sd_deg = plant_sensing(s_.plant).reading_sd_deg();
   estimator_ = loop_estimator(s_.belief.estimator, loop, s_.plant.noise, nominal_belief(s_).finger, belief_.finger.sigma,
                               s_.planner.offset_drift_deg, reading_sd_deg);
-  planner_ = std::make_unique<MctsPlanner>(s_.planner, *estimator_, reading_sd_deg > 0);
+  planner_ = std::make_unique<MctsPlanner>(s_.planner, *estimator_, reading_sd_deg > 0,
+                                           s_.plant.noise == PlantNoise::per_action && s_.finger.sigma > 0);
   const WorldFacts facts{world_ == AgentWorld::mujoco ? "MuJoCo" : "Eq. 1", reading_sd_deg > 0, s_.finger};
   policy_ = std::make_unique<LoopPolicy>(belief_, *estimator_, *planner_, facts);
 }

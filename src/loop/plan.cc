@@ -35,7 +35,7 @@ PlanResult plan_mcts(const Belief& truth, const Belief& belief, const PlannerPar
   NoisySensorWorld world(eq1, sensing, Rng::derive(pl.seed, streams::kSensor));
   const std::unique_ptr<Estimator> estimator = loop_estimator(asked, EstimatorLoop::quasi_static, noise, truth.finger,
                                                                belief.finger.sigma, pl.offset_drift_deg, sensing.reading_sd_deg());
-  MctsPlanner planner(pl, *estimator, sensing.reading_sd_deg() > 0);
+  MctsPlanner planner(pl, *estimator, sensing.reading_sd_deg() > 0, noise == PlantNoise::per_action && truth.finger.sigma > 0);
   const LoopResult lr = run_loop(world, belief, *estimator, planner, stop);
   PlanResult r;
   static_cast<RunSummary&>(r) = lr;

@@ -40,10 +40,10 @@ MctsPlanner::MctsPlanner(const MctsSettings& settings, uint64_t seed, bool reuse
     : settings_(settings), seed_(seed), reuse_(reuse_tree), probe_(probe), consistency_(consistency),
       root_particles_(root_particles), release_(release) {}
 
-MctsPlanner::MctsPlanner(const PlannerParams& p, const Estimator& estimator, bool noisy_readings)
+MctsPlanner::MctsPlanner(const PlannerParams& p, const Estimator& estimator, bool noisy_readings, bool redrawn_per_action)
     : MctsPlanner(p.mcts, p.seed, /*reuse_tree=*/!estimator.corrects(), {p.probe_sd, p.probe_tension_n}, {p.undo_surprise_deg * M_PI / 180},
                   p.experimental.root_particles, {noisy_readings && estimator.corrects() ? p.release_margin : 0}) {
-  break_cycles_ = !noisy_readings;
+  break_cycles_ = !noisy_readings && !redrawn_per_action;
 }
 
 void MctsPlanner::outcome(const Joints& predicted_rad, const Joints& seen_rad) {
@@ -67,17 +67,23 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
     st.probe = true;
     return st;
   }
-  // A root the run stands on again, where the belief has no transition noise, the readings are
-  // exact and each search plans on the one corrected model (no root sampling, whose particles are
-  // drawn afresh every step): the step taken from it last time led back here, and it would again
-  // (the plant settles where it settled). Its successor is closed for the run, so the cycle is not
-  // gone round twice. The belief had valued it as a way to a goal its prediction put just inside the
-  // tolerance and the plant just outside.
+  // A root the run stands on again, where the world does not redraw the stiffness, the readings are
+  // exact, the belief has no transition noise and each search plans on the one corrected model (no
+  // root sampling, whose particles are drawn afresh every step): the step taken from it last time
+  // led back here, and a return observes what it observed (the plant settles where it settled).
+  // Its successor is closed for the run, so the circle is not gone round twice: the case is a goal
+  // point that the belief predicts just inside the tolerance and the plant holds just outside. The
+  // last open successor of a root is never closed (the run would have no action).
   if (break_cycles_ && root_particles_ == 0 && prob.cost_mode() == CostMode::positive_work && prob.finger().sigma == 0) {
     const auto it = std::find_if(taken_.begin(), taken_.end(), [key](const auto& e) { return e.first == key; });
     if (it != taken_.end() && prob.available(root, it->second)) {
       const uint64_t next = prob.successor_key(root, it->second);
-      if (std::find(closed_.begin(), closed_.end(), next) == closed_.end()) closed_.push_back(next);
+      auto is_closed = [&](uint64_t k) { return std::find(closed_.begin(), closed_.end(), k) != closed_.end(); };
+      bool another = false;
+      for (int a = 0; a < prob.num_actions() && !another; ++a)
+        if (prob.available(root, a) && prob.successor_key(root, a) != next && !is_closed(prob.successor_key(root, a)))
+          another = true;
+      if (another && !is_closed(next)) closed_.push_back(next);
     }
   }
   // Nor does it undo its last step where both steps are free (at T ≤ 1 N: tension 0 ↔ 1 N, or a

@@ -67,7 +67,7 @@ TEST(CutOff, ThePlantsWaitsEndAtTheDeadlineAndTheLoopCutsTheRunThere) {
   QuasiStaticWorld eq1(b, 1);
   Slow world(eq1);
   NominalModel estimator(3);
-  MctsPlanner planner(s.planner, estimator, /*noisy_readings=*/false);
+  MctsPlanner planner(s.planner, estimator, /*noisy_readings=*/false, /*redrawn_per_action=*/false);
   Stop stop;
   stop.cutoff_s = 7;
   const LoopResult r = run_loop(world, b, estimator, planner, stop);

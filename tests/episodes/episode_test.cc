@@ -124,8 +124,8 @@ TEST(Episode, AStepThatWentAsPredictedIsNotUndone) {
 // With exact readings and a belief without transition noise, a root the run stands on again does not
 // take the step it took there last time: the plant settles where it settled, so that step would lead
 // round the same circle. On this draw (per episode, σ 0.05, gravity on) the posterior puts a goal
-// point 0.01° inside the tolerance that the plant holds 0.01° outside, and the run went P1+, T−, P1−,
-// T+ round it to the step cap.
+// point under 0.01° inside the tolerance that the plant holds under 0.01° outside; without the rule
+// the run goes P1+, T−, P1−, T+ round it to the step cap.
 TEST(Episode, ARootStoodOnAgainDoesNotRepeatTheStepItTookThere) {
   Scenario s = grasp("pinch");
   s.plant.noise = PlantNoise::per_episode;

@@ -7,6 +7,7 @@
 #include "fixture.h"
 #include "knuckle/planners/mcts_planner.h"
 #include "knuckle/problem/finger_problem.h"
+#include "knuckle/estimators/estimator.h"
 #include "knuckle/scenario/belief.h"
 
 using namespace knuckle;
@@ -38,4 +39,29 @@ TEST(Probe, ItEndsForTheRunAtTheFirstSearchedStep) {
   b.stiffness_sd.setZero();
   const FingerProblem sure(b);
   EXPECT_FALSE(planner.choose(sure, sure.start(), 0, {}).probe);
+}
+
+// A root stood on again does not take the step it took there last time where a return observes
+// what it observed (exact readings, no per-action redraw): the lattice point that step reached is
+// closed for the run. Where the world redraws the stiffness at each action a return is a fresh draw
+// of the goal test, and the same step is allowed again.
+TEST(Circle, ARootStoodOnAgainTakesAnotherStepUnlessTheWorldRedrawsPerAction) {
+  Scenario s = grasp("pinch");
+  s.planner.probe_sd = 0;
+  const FingerProblem prob(nominal_belief(s));
+  NominalModel estimator(3);
+  FingerState root = prob.start();
+  for (int k = 0; k < 40; ++k) root = prob.apply(root, T_up);  // off the zero-tension points closed anyway
+  for (const bool redrawn : {false, true}) {
+    MctsPlanner planner(s.planner, estimator, /*noisy_readings=*/false, redrawn);
+    const int first = planner.choose(prob, root, 0, {}).action;
+    const FingerState away = prob.apply(root, first);
+    planner.choose(prob, away, 1, {});
+    const int again = planner.choose(prob, root, 2, {}).action;
+    ASSERT_GE(first, 0);
+    if (redrawn)
+      EXPECT_EQ(again, first);
+    else
+      EXPECT_NE(again, first);
+  }
 }

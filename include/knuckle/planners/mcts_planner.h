@@ -57,7 +57,10 @@ class MctsPlanner final : public Planner {
   // from step to step exactly while `estimator` does not correct the belief (docs/DESIGN.md §6). The
   // release rule (planner.release_margin) holds only where the loop reads a noisy sensor
   // (`noisy_readings`) and the tree is planted afresh every step: there each reading moves the belief.
-  MctsPlanner(const PlannerParams& p, const Estimator& estimator, bool noisy_readings);
+  // A root stood on again closes the lattice point its last step from there reached, only where the
+  // readings are exact and the world does not redraw the stiffness at each action (`redrawn_per_action`):
+  // there a return observes what it observed.
+  MctsPlanner(const PlannerParams& p, const Estimator& estimator, bool noisy_readings, bool redrawn_per_action);
   SearchStats choose(const FingerProblem& prob, const FingerState& root, int step, const Deadline& deadline) override;
   void outcome(const Joints& predicted_rad, const Joints& seen_rad) override;
 
@@ -72,7 +75,7 @@ class MctsPlanner final : public Planner {
   int root_particles_ = 0;
   ReleaseRule release_;
   std::vector<uint64_t> held_roots_;  // lattice keys of the roots where the rule held a release back
-  bool break_cycles_ = false;  // exact readings (the scenario's planner): a root stood on again closes its last successor
+  bool break_cycles_ = false;  // exact readings, no per-action redraw: a root stood on again closes its last successor
   std::vector<std::pair<uint64_t, int>> taken_;  // each root's lattice key and the action last chosen there
   std::unique_ptr<Mcts<FingerProblem>> tree_;
   const FingerProblem* tree_problem_ = nullptr;
