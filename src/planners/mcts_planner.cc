@@ -137,11 +137,13 @@ SearchStats MctsPlanner::choose(const FingerProblem& prob, const FingerState& ro
       held_roots_.push_back(key), st.action = kept;
   }
   last_action_ = st.action;
-  const auto it = std::find_if(taken_.begin(), taken_.end(), [key](const auto& e) { return e.first == key; });
-  if (it != taken_.end())
-    it->second = st.action;
-  else
-    taken_.emplace_back(key, st.action);
+  if (break_cycles_) {  // what the circle rule reads at the next return here
+    const auto it = std::find_if(taken_.begin(), taken_.end(), [key](const auto& e) { return e.first == key; });
+    if (it != taken_.end())
+      it->second = st.action;
+    else
+      taken_.emplace_back(key, st.action);
+  }
   return st;
 }
 

@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -219,6 +221,32 @@ TEST_F(InterruptLoop, SweepWithPlots) {
        rounds(10), 3);
 }
 
+// Forks a process that installs the interrupt clean-up, runs what `make` returns on two threads
+// without pause (each stops where the work throws: refused, or the folder gone, as the handler
+// exits) and signals itself SIGTERM after `delay_ms`; returns its wait status.
+int status_when_signalled(int delay_ms, const std::function<std::function<void(int)>()>& make) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    knuckle::install_interrupt_cleanup();
+    const std::function<void(int)> work = make();
+    auto thread = [&work](int who) {
+      try {
+        work(who);
+      } catch (...) {
+      }
+      for (;;) ::pause();
+    };
+    std::thread a(thread, 0), b(thread, 1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    ::kill(::getpid(), SIGTERM);
+    a.join();  // never returns: the handler exits the process
+    ::_exit(1);
+  }
+  int status = 0;
+  if (pid < 0 || ::waitpid(pid, &status, 0) != pid) return -1;
+  return status;
+}
+
 // The sweep's plots: a SIGTERM to the process group killed the plot script, the main thread went on
 // to write Fig. 5 and the folder's list into the folder while the handler removed it, and the
 // folder was left behind (its removal met a file that appeared meanwhile). Here threads write into
@@ -227,26 +255,12 @@ TEST_F(Interrupts, AFolderBeingWrittenIsRemovedWholeWhileThreadsStillWriteIntoIt
   for (int round = 0; round < 20; ++round) {
     const fs::path work = dir_ / ("w" + std::to_string(round));
     fs::create_directories(work);
-    const pid_t pid = ::fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      knuckle::install_interrupt_cleanup();
-      knuckle::OutputFolder out((work / "out").string(), "test");
-      auto writer = [&out](int who) {
-        try {
-          for (int i = 0;; ++i) out.write("f" + std::to_string(who) + "_" + std::to_string(i % 500), "x");
-        } catch (...) {  // the folder is gone or the write was refused: the handler is exiting
-        }
-        for (;;) ::pause();
+    const int status = status_when_signalled(20 + 5 * round, [&work] {
+      auto out = std::make_shared<knuckle::OutputFolder>((work / "out").string(), "test");
+      return [out](int who) {
+        for (int i = 0;; ++i) out->write("f" + std::to_string(who) + "_" + std::to_string(i % 500), "x");
       };
-      std::thread a(writer, 0), b(writer, 1);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20 + 5 * round));
-      ::kill(::getpid(), SIGTERM);
-      a.join();  // never returns: the handler exits the process
-      ::_exit(1);
-    }
-    int status = 0;
-    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    });
     ASSERT_TRUE(WIFEXITED(status)) << "round " << round << ": status " << status;
     EXPECT_EQ(WEXITSTATUS(status), 143) << "round " << round;
     EXPECT_TRUE(temporaries_in(work).empty()) << "round " << round << ": left" << list(temporaries_in(work));
@@ -263,25 +277,11 @@ TEST_F(Interrupts, AFolderBeingMadeWhenTheSignalComesIsNotLeftBehind) {
   for (int round = 0; round < 20; ++round) {
     const fs::path work = dir_ / ("w" + std::to_string(round));
     fs::create_directories(work);
-    const pid_t pid = ::fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      knuckle::install_interrupt_cleanup();
-      auto maker = [&work](int who) {
-        try {
-          for (int i = 0;; ++i) knuckle::OutputFolder out((work / ("out" + std::to_string(who))).string(), "test");
-        } catch (...) {  // refused: the handler is exiting
-        }
-        for (;;) ::pause();
+    const int status = status_when_signalled(20 + 3 * round, [&work] {
+      return [&work](int who) {
+        for (;;) knuckle::OutputFolder out((work / ("out" + std::to_string(who))).string(), "test");
       };
-      std::thread a(maker, 0), b(maker, 1);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20 + 3 * round));
-      ::kill(::getpid(), SIGTERM);
-      a.join();  // never returns: the handler exits the process
-      ::_exit(1);
-    }
-    int status = 0;
-    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    });
     ASSERT_TRUE(WIFEXITED(status)) << "round " << round << ": status " << status;
     EXPECT_EQ(WEXITSTATUS(status), 143) << "round " << round;
     EXPECT_TRUE(temporaries_in(work).empty()) << "round " << round << ": left" << list(temporaries_in(work));

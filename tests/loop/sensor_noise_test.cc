@@ -76,17 +76,24 @@ TEST(SensorNoise, UnderPerEpisodeErrorTheGoalIsJudgedOnTheEstimateAndTheTruthEnd
   EXPECT_GE(reading_outside, 1);
 }
 
-// A fine pressure reading (0.002 psi through a sealed knuckle: 0.1° of angle) moves the stiffness
-// posterior every step, and with it the near-tie between two final pressures: without the release rule
-// the planner releases a pressure (free) and raises it back (not free) as the tie flips; with
-// planner.release_margin a release must save more than its undoing costs: fewer pressures retraced.
-TEST(SensorNoise, UnderAFinePressureReadingTheReleaseRuleRetracesFewerPressuresAndCostsLess) {
+// The pinch under per-episode error σ 0.10 on sealed knuckles (0.02 psi/deg), read through their
+// pressures alone at 0.002 psi (0.1° of angle).
+Scenario pinch_read_through_fine_pressures() {
   Scenario s = shipped("pinch.yaml");
   s.plant.noise = PlantNoise::per_episode;
   s.finger.sigma = 0.10;
   s.plant.sealed_psi_per_deg = 0.02;
   s.plant.sensors = PlantSensors::pressures;
   s.plant.pressure_sensor_noise_psi = 0.002;
+  return s;
+}
+
+// A fine pressure reading (0.002 psi through a sealed knuckle: 0.1° of angle) moves the stiffness
+// posterior every step, and with it the near-tie between two final pressures: without the release rule
+// the planner releases a pressure (free) and raises it back (not free) as the tie flips; with
+// planner.release_margin a release must save more than its undoing costs: fewer pressures retraced.
+TEST(SensorNoise, UnderAFinePressureReadingTheReleaseRuleRetracesFewerPressuresAndCostsLess) {
+  Scenario s = pinch_read_through_fine_pressures();
   int retraced_without = 0, retraced_with = 0;
   double cost_without = 0, cost_with = 0, oracle = 0;
   for (uint64_t seed = 1; seed <= 4; ++seed) {
@@ -129,12 +136,7 @@ int pressures_raised_back(const PlanResult& r) {
 // taken at such a tie is raised back later (on these seeds, where the searches choose one for ten
 // steps and more).
 TEST(SensorNoise, AReleaseHeldBackWhileTheFingerMovesOnIsNeverRaisedBackLater) {
-  Scenario s = shipped("pinch.yaml");
-  s.plant.noise = PlantNoise::per_episode;
-  s.finger.sigma = 0.10;
-  s.plant.sealed_psi_per_deg = 0.02;
-  s.plant.sensors = PlantSensors::pressures;
-  s.plant.pressure_sensor_noise_psi = 0.002;
+  Scenario s = pinch_read_through_fine_pressures();
   double cost = 0, oracle = 0;
   for (const uint64_t seed : {2, 10}) {
     s.planner.seed = seed;
